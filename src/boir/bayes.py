@@ -1,0 +1,164 @@
+"""Recursive Bayes filter over a finite set of goals, in log space.
+
+The vocabulary is the usual one: the *prior* is the belief carried from the last step, the
+*predicted* belief is the prior pushed through the transition model, the *likelihood* comes
+from the observation model, and the *posterior* is their normalised product (Eq. 1 of the
+paper). Everything is natural-log; nothing here ever exponentiates a belief that could
+underflow, so a posterior of 1e-300 keeps its exact value.
+
+Examples
+--------
+>>> import numpy as np
+>>> log_prior = np.log([0.5, 0.5])
+>>> log_transition = np.log([[0.8, 0.2], [0.2, 0.8]])
+>>> log_predicted = predict(log_prior, log_transition)
+>>> posterior = update(log_predicted, np.log([0.3, 0.1]))
+>>> np.exp(posterior).round(3).tolist()
+[0.75, 0.25]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from boir.errors import ParameterError
+from boir.trial import FloatArray
+
+__all__ = ["filter_step", "log_normalize", "log_uniform", "predict", "run_filter", "update"]
+
+
+def log_uniform(n_goals: int) -> FloatArray:
+    """The uniform log-belief over ``n_goals`` goals."""
+    return np.full(int(n_goals), -np.log(float(n_goals)), dtype=np.float64)
+
+
+def _log_sum(values: FloatArray) -> float:
+    peak = float(np.max(values))
+    if peak == -np.inf:
+        return -np.inf
+    if peak == np.inf or np.isnan(peak):
+        raise ParameterError(f"log-belief: expected values below +inf and not NaN, got {values}")
+    return peak + float(np.log(np.sum(np.exp(values - peak))))
+
+
+def log_normalize(log_weights: npt.ArrayLike) -> FloatArray:
+    """Normalise unnormalised log-weights so that their exponentials sum to 1.
+
+    Raises ParameterError when every weight is zero (all ``-inf``): no distribution exists.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> np.exp(log_normalize(np.log([2.0, 6.0]))).tolist()
+    [0.25, 0.75]
+    """
+    w = np.asarray(log_weights, dtype=np.float64)
+    total = _log_sum(w)
+    if total == -np.inf:
+        raise ParameterError("log-weights: every goal has zero weight; cannot normalise")
+    out: FloatArray = w - total
+    return out
+
+
+def predict(log_prior: FloatArray, log_transition: FloatArray) -> FloatArray:
+    """The predicted belief ``prior @ transition`` (Eq. 1, second term), in log space.
+
+    ``log_transition[i, j] = log P(goal_t = j | goal_{t-1} = i)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.log([[1.0, 0.0], [0.5, 0.5]])  # from goal 1, half the mass moves to goal 0
+    >>> np.exp(predict(np.log([0.0, 1.0]), t)).tolist()
+    [0.5, 0.5]
+    """
+    joint = log_prior[:, None] + log_transition
+    peak = np.max(joint, axis=0)
+    peak = np.where(np.isfinite(peak), peak, 0.0)
+    with np.errstate(divide="ignore"):
+        out: FloatArray = np.log(np.sum(np.exp(joint - peak), axis=0)) + peak
+    return out
+
+
+def update(log_predicted: FloatArray, log_likelihood: FloatArray,
+           log_action: FloatArray | None = None) -> FloatArray:
+    """The posterior: normalised ``likelihood * predicted [* action]`` (Eq. 1), in log space.
+
+    Raises ParameterError if the product is zero for every goal; callers that can meet that
+    case (every goal unreachable) check for it first and keep their belief.
+    """
+    joint = log_predicted + log_likelihood
+    if log_action is not None:
+        joint = joint + log_action
+    return log_normalize(joint)
+
+
+def filter_step(
+    log_prior: FloatArray,
+    log_transition: FloatArray,
+    log_likelihood: FloatArray,
+    log_action: FloatArray | None = None,
+) -> tuple[FloatArray, bool]:
+    """One predict-update cycle; returns ``(log_posterior, updated)``.
+
+    When the evidence is zero for every goal (for example, every goal is unreachable), no
+    posterior exists: the prior is returned unchanged with ``updated=False``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.log([[0.8, 0.2], [0.2, 0.8]])
+    >>> post, ok = filter_step(np.log([0.5, 0.5]), t, np.array([-np.inf, -np.inf]))
+    >>> ok, np.exp(post).tolist()
+    (False, [0.5, 0.5])
+    """
+    joint = predict(log_prior, log_transition) + log_likelihood
+    if log_action is not None:
+        joint = joint + log_action
+    total = _log_sum(joint)
+    if total == -np.inf:
+        return log_prior, False
+    out: FloatArray = joint - total
+    return out, True
+
+
+def run_filter(
+    log_likelihood: FloatArray,
+    log_transition: FloatArray,
+    *,
+    log_prior: FloatArray | None = None,
+    log_resets: list[FloatArray | None] | None = None,
+    log_actions: list[FloatArray | None] | None = None,
+) -> FloatArray:
+    """Run the recursive filter over a whole trial; the function form of a recogniser.
+
+    At each step t: if ``log_resets[t]`` is given, the running belief is replaced by it (AIRM's
+    relabelling of the prior at a click); then predict with the transition (applied at every
+    step, the first included); then update with ``log_likelihood[t]`` and, if given,
+    ``log_actions[t]``. A step whose likelihood is zero for every goal leaves the belief as
+    it was.
+
+    Parameters
+    ----------
+    log_likelihood : ndarray, shape (T, N)
+    log_transition : ndarray, shape (N, N)
+    log_prior : ndarray, shape (N,), optional
+        The belief before the first step; uniform by default.
+    log_resets, log_actions : list of (ndarray or None), length T, optional
+
+    Returns
+    -------
+    ndarray, shape (T, N)
+        The log-posterior after each step.
+    """
+    n_steps, n_goals = log_likelihood.shape
+    belief = log_uniform(n_goals) if log_prior is None else np.asarray(log_prior, np.float64)
+    out = np.empty((n_steps, n_goals), dtype=np.float64)
+    for t in range(n_steps):
+        if log_resets is not None and log_resets[t] is not None:
+            belief = np.asarray(log_resets[t], dtype=np.float64)
+        action = None if log_actions is None else log_actions[t]
+        belief, _ = filter_step(belief, log_transition, log_likelihood[t], action)
+        out[t] = belief
+    return out

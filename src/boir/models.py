@@ -1,0 +1,266 @@
+"""The three models of BOIR, and the likelihoods of the baselines, as pure functions.
+
+Equation numbers refer to Panagopoulos et al., "A Bayesian-Based Approach to Human Operator
+Intent Recognition in Remote Mobile Robot Navigation", IEEE SMC 2021 (Eq. 1 the posterior,
+Eq. 3 the transition, Eq. 4 AIRM, Eq. 5 its rate). Details the paper leaves out follow
+``spec/METHODS.md`` §2 of the project (how Table I was really computed).
+
+Every function works in natural-log space and on arrays of any leading shape whose last axis is
+the goal axis, so a whole trial ``(T, N)`` is as easy as one step ``(N,)``.
+
+Conventions
+-----------
+* Transition matrices are indexed ``transition[i, j] = P(goal_t = j | goal_{t-1} = i)``: rows
+  are "from", columns "to", rows sum to 1, and prediction is ``prior @ transition``.
+* Angles are in degrees (0..180), lengths in metres.
+
+Examples
+--------
+>>> import numpy as np
+>>> sticky_transition(3, switch_probability=0.2).round(2).tolist()
+[[0.8, 0.1, 0.1], [0.1, 0.8, 0.1], [0.1, 0.1, 0.8]]
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from boir.errors import ParameterError
+from boir.trial import FloatArray
+
+__all__ = [
+    "airm_action",
+    "airm_log_action",
+    "airm_log_prior",
+    "boir_log_likelihood",
+    "check_probability",
+    "distance_log_likelihood",
+    "ecf_geometric_log_confidence",
+    "ecf_log_confidence",
+    "sticky_transition",
+]
+
+
+def check_probability(value: float, name: str, *, open_low: bool = False,
+                      open_high: bool = False) -> float:
+    """Return ``value`` as float if it is a probability, else raise ParameterError."""
+    v = float(value)
+    low_ok = v > 0.0 if open_low else v >= 0.0
+    high_ok = v < 1.0 if open_high else v <= 1.0
+    if not (np.isfinite(v) and low_ok and high_ok):
+        lo = "(0" if open_low else "[0"
+        hi = "1)" if open_high else "1]"
+        raise ParameterError(f"{name}: expected a probability in {lo}, {hi}, got {value!r}")
+    return v
+
+
+def _positive(value: float, name: str) -> float:
+    v = float(value)
+    if not (np.isfinite(v) and v > 0.0):
+        raise ParameterError(f"{name}: expected a positive finite number, got {value!r}")
+    return v
+
+
+def boir_log_likelihood(
+    angle_deg: npt.ArrayLike,
+    path_m: npt.ArrayLike,
+    *,
+    weight_angle: float = 0.6,
+    weight_path: float = 0.4,
+    angle_max_deg: float = 180.0,
+    path_max_m: float = 25.0,
+) -> FloatArray:
+    """Log of BOIR's observation model (Eq. 1, first term; section III-A).
+
+    ``L_i = exp(-(angle_i / angle_max) / w_angle) * exp(-(path_i / path_max) / w_path)``.
+    The paper's "min-max normalisation" is division by fixed maxima (METHODS.md §2). An
+    infinite path (unreachable goal) gives ``-inf``: zero likelihood.
+
+    Parameters
+    ----------
+    angle_deg : array_like, shape (..., N)
+        Unsigned bearing of each goal in the robot frame, degrees.
+    path_m : array_like, shape (..., N)
+        Planner path length to each goal, metres.
+    weight_angle, weight_path : float
+        The scaling parameters w_phi and w_l (0.6 and 0.4 in the paper); positive.
+    angle_max_deg, path_max_m : float
+        Normalisation maxima (180 degrees and 25 m in the authors' code).
+
+    Returns
+    -------
+    ndarray
+        ``log L``, the same shape as the inputs.
+
+    Examples
+    --------
+    >>> float(boir_log_likelihood(90.0, 5.0))  # -(0.5/0.6) - (0.2/0.4)
+    -1.3333333333333333
+    """
+    w_a = _positive(weight_angle, "weight_angle")
+    w_p = _positive(weight_path, "weight_path")
+    a_max = _positive(angle_max_deg, "angle_max_deg")
+    p_max = _positive(path_max_m, "path_max_m")
+    angle = np.asarray(angle_deg, dtype=np.float64)
+    path = np.asarray(path_m, dtype=np.float64)
+    out: FloatArray = -(angle / a_max) / w_a - (path / p_max) / w_p
+    return out
+
+
+def distance_log_likelihood(euclid_m: npt.ArrayLike, *, rate_per_m: float) -> FloatArray:
+    """Log of RBII-1's observation model: ``L_i = exp(-k d_i)`` with d unnormalised, metres.
+
+    After Jain & Argall's recursive Bayesian intent inference, observation scheme one; the
+    authors used k = 5.5 (S1, S2), 10 (S3) and 9 (S4) per metre.
+
+    Examples
+    --------
+    >>> distance_log_likelihood([1.0, 2.0], rate_per_m=5.5).tolist()
+    [-5.5, -11.0]
+    """
+    k = _positive(rate_per_m, "rate_per_m")
+    out: FloatArray = -k * np.asarray(euclid_m, dtype=np.float64)
+    return out
+
+
+def ecf_log_confidence(euclid_m: npt.ArrayLike, term_deg: npt.ArrayLike, *,
+                       heading_gain: float = 10.0) -> FloatArray:
+    """Log of ECF's unnormalised confidence, as the authors computed it.
+
+    ``C_i = exp(-d_i) * exp(k * term_i / 180 - k)`` with the recorded ``term``
+    (METHODS.md §2: ``term = 180 - |rot - angle|``, which equals the heading error only where
+    ``rot <= min angle``).
+
+    Examples
+    --------
+    >>> float(ecf_log_confidence(2.0, 180.0))
+    -2.0
+    """
+    k = _positive(heading_gain, "heading_gain")
+    d = np.asarray(euclid_m, dtype=np.float64)
+    term = np.asarray(term_deg, dtype=np.float64)
+    out: FloatArray = -d + k * term / 180.0 - k
+    return out
+
+
+def ecf_geometric_log_confidence(euclid_m: npt.ArrayLike, angle_deg: npt.ArrayLike, *,
+                                 heading_gain: float = 10.0) -> FloatArray:
+    """Log of ECF with the heading factor taken from the angle: ``exp(-d) * exp(-k angle/180)``.
+
+    Examples
+    --------
+    >>> float(ecf_geometric_log_confidence(1.0, 90.0))
+    -6.0
+    """
+    k = _positive(heading_gain, "heading_gain")
+    d = np.asarray(euclid_m, dtype=np.float64)
+    angle = np.asarray(angle_deg, dtype=np.float64)
+    out: FloatArray = -d - k * angle / 180.0
+    return out
+
+
+def sticky_transition(n_goals: int, *, switch_probability: float = 0.2) -> FloatArray:
+    """The transition model of Eq. 3: stay with ``1 - Δ``, switch to each other goal ``Δ/(N-1)``.
+
+    Returns ``transition[i, j] = P(goal_t = j | goal_{t-1} = i)``; rows sum to 1.
+
+    Examples
+    --------
+    >>> sticky_transition(2, switch_probability=0.2).tolist()
+    [[0.8, 0.2], [0.2, 0.8]]
+    """
+    n = _goal_count(n_goals)
+    delta = check_probability(switch_probability, "switch_probability")
+    out = np.full((n, n), delta / (n - 1), dtype=np.float64)
+    np.fill_diagonal(out, 1.0 - delta)
+    return out
+
+
+def _goal_count(n_goals: int) -> int:
+    if isinstance(n_goals, bool) or int(n_goals) != n_goals or n_goals < 2:
+        raise ParameterError(f"n_goals: expected an integer >= 2, got {n_goals!r}")
+    return int(n_goals)
+
+
+def _check_selected(selected: int, n: int) -> int:
+    if isinstance(selected, bool) or int(selected) != selected or not 0 <= selected < n:
+        raise ParameterError(f"selected goal: expected an index in 0..{n - 1}, got {selected!r}")
+    return int(selected)
+
+
+def airm_log_prior(n_goals: int, selected: int, *, activated_belief: float = 0.95) -> FloatArray:
+    """The prior AIRM puts in place of the running belief at a click (section III-C).
+
+    ``[λ for the selected goal, (1 - λ)/(N - 1) for the others]``, in log space.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> np.exp(airm_log_prior(3, 0, activated_belief=0.9)).round(3).tolist()
+    [0.9, 0.05, 0.05]
+    """
+    n = _goal_count(n_goals)
+    y = _check_selected(selected, n)
+    lam = check_probability(activated_belief, "activated_belief", open_low=True, open_high=True)
+    out = np.full(n, np.log((1.0 - lam) / (n - 1)), dtype=np.float64)
+    out[y] = np.log(lam)
+    return out
+
+
+def airm_action(
+    n_goals: int,
+    selected: int,
+    elapsed: float,
+    *,
+    window: float,
+    activated_belief: float = 0.95,
+    threshold_belief: float = 0.35,
+) -> FloatArray | None:
+    """AIRM's action vector (Eq. 4 and 5), or ``None`` outside its window.
+
+    For ``0 <= elapsed < window``: ``a_y = λ - R·elapsed`` with ``R = (λ - tB)/window`` for the
+    selected goal y, and ``(1 - a_y)/(N - 1)`` for each other goal. ``elapsed`` and ``window``
+    share one unit, steps or seconds. Outside the window the action term is 1 (no effect),
+    returned as ``None``.
+
+    Examples
+    --------
+    >>> airm_action(3, 1, 5, window=10, activated_belief=0.95, threshold_belief=0.35).tolist()
+    [0.175, 0.65, 0.175]
+    >>> airm_action(3, 1, 10, window=10) is None
+    True
+    """
+    n = _goal_count(n_goals)
+    y = _check_selected(selected, n)
+    lam = check_probability(activated_belief, "activated_belief", open_low=True, open_high=True)
+    t_b = check_probability(threshold_belief, "threshold_belief", open_low=True, open_high=True)
+    if t_b > lam:
+        raise ParameterError(f"threshold_belief: expected at most activated_belief ({lam}), "
+                             f"got {threshold_belief!r}")
+    span = _positive(window, "window")
+    tau = float(elapsed)
+    if not np.isfinite(tau):
+        raise ParameterError(f"elapsed: expected a finite number, got {elapsed!r}")
+    if not 0.0 <= tau < span:
+        return None
+    rate = (lam - t_b) / span  # Eq. 5
+    a_y = lam - rate * tau  # Eq. 4
+    out = np.full(n, (1.0 - a_y) / (n - 1), dtype=np.float64)
+    out[y] = a_y
+    return out
+
+
+def airm_log_action(
+    n_goals: int,
+    selected: int,
+    elapsed: float,
+    *,
+    window: float,
+    activated_belief: float = 0.95,
+    threshold_belief: float = 0.35,
+) -> FloatArray | None:
+    """Natural log of :func:`airm_action` (``None`` outside the window)."""
+    action = airm_action(n_goals, selected, elapsed, window=window,
+                         activated_belief=activated_belief, threshold_belief=threshold_belief)
+    return None if action is None else np.log(action)

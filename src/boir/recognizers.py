@@ -1,0 +1,507 @@
+"""Intent recognisers: BOIR (with or without AIRM) and the paper's baselines.
+
+Each recogniser comes twice, and the two forms agree (a test runs them side by side):
+
+* a class with one protocol, :class:`Recognizer` — ``reset(n_goals)``, then
+  ``step(observation, click=..., time_s=...)`` returning the posterior — for streaming use;
+* a function over a whole trial's arrays (``boir_log_beliefs`` ...) returning the
+  log-posterior of every step, for batch evaluation.
+
+Registry names are the ones the paper's tables use: ``BOIR``, ``BOIR-AIRM``, ``RBII-1``,
+``ECF`` and ``ECF-geometric`` (METHODS.md §2).
+
+Examples
+--------
+>>> import numpy as np
+>>> from boir.trial import StepObservation
+>>> boir = BOIR()
+>>> boir.reset(2)
+>>> obs = StepObservation(angle_deg=np.array([5.0, 120.0]), path_m=np.array([3.0, 4.0]),
+...                       euclid_m=np.array([3.0, 4.0]))
+>>> belief = boir.step(obs)
+>>> int(np.argmax(belief)), round(float(belief.sum()), 12)
+(0, 1.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from boir.bayes import filter_step, log_normalize, log_uniform, run_filter
+from boir.errors import DataError, ParameterError
+from boir.models import (
+    airm_log_action,
+    airm_log_prior,
+    boir_log_likelihood,
+    check_probability,
+    distance_log_likelihood,
+    ecf_geometric_log_confidence,
+    ecf_log_confidence,
+    sticky_transition,
+)
+from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
+
+__all__ = [
+    "BOIR",
+    "ECF",
+    "METHOD_NAMES",
+    "PAPER_AIRM",
+    "RBII1",
+    "RBII1_PAPER_RATE_PER_M",
+    "AIRMParams",
+    "BOIRParams",
+    "ECFGeometric",
+    "Recognizer",
+    "airm_schedule",
+    "boir_log_beliefs",
+    "ecf_geometric_log_beliefs",
+    "ecf_log_beliefs",
+    "make_recognizer",
+    "rbii1_log_beliefs",
+    "run",
+]
+
+#: RBII-1's distance rate k (1/m) per scenario of the paper, as the authors ran it (METHODS.md §2).
+RBII1_PAPER_RATE_PER_M: Mapping[str, float] = {"1": 5.5, "2": 5.5, "3": 10.0, "4": 9.0}
+
+
+@dataclass(frozen=True)
+class BOIRParams:
+    """Parameters of BOIR's observation and transition models (paper, section IV-C).
+
+    Attributes
+    ----------
+    weight_angle, weight_path : float
+        Scaling parameters w_phi and w_l of the exponential decays (0.6, 0.4).
+    angle_max_deg, path_max_m : float
+        Normalisation maxima: 180 degrees and 25 metres.
+    switch_probability : float
+        Δ of Eq. 3: the probability that the operator changes goal between two steps (0.2).
+    """
+
+    weight_angle: float = 0.6
+    weight_path: float = 0.4
+    angle_max_deg: float = 180.0
+    path_max_m: float = 25.0
+    switch_probability: float = 0.2
+
+    def __post_init__(self) -> None:
+        check_probability(self.switch_probability, "switch_probability")
+        boir_log_likelihood(0.0, 0.0, weight_angle=self.weight_angle,
+                            weight_path=self.weight_path, angle_max_deg=self.angle_max_deg,
+                            path_max_m=self.path_max_m)  # validates the other fields
+
+
+@dataclass(frozen=True)
+class AIRMParams:
+    """Parameters of the action model AIRM (Eq. 4, 5).
+
+    Attributes
+    ----------
+    activated_belief : float
+        λ: the probability given to the clicked goal when the click arrives (0.95).
+    threshold_belief : float
+        tB: the value λ decays to, linearly, by the end of the window (0.35).
+    window_steps : int or None
+        T counted in steps, as the paper's evaluation did (10). Exactly one of
+        ``window_steps`` and ``window_s`` is set.
+    window_s : float or None
+        T in seconds, as the paper's text says (10 s); for streaming use.
+    """
+
+    activated_belief: float = 0.95
+    threshold_belief: float = 0.35
+    window_steps: int | None = 10
+    window_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if (self.window_steps is None) == (self.window_s is None):
+            raise ParameterError("AIRM window: set exactly one of window_steps and window_s, "
+                                 f"got window_steps={self.window_steps!r}, "
+                                 f"window_s={self.window_s!r}")
+        if self.window_steps is not None and (
+            isinstance(self.window_steps, bool) or int(self.window_steps) != self.window_steps
+            or self.window_steps < 1
+        ):
+            raise ParameterError(f"window_steps: expected an integer >= 1, "
+                                 f"got {self.window_steps!r}")
+        if self.window_s is not None and not (np.isfinite(self.window_s) and self.window_s > 0):
+            raise ParameterError(f"window_s: expected a positive number of seconds, "
+                                 f"got {self.window_s!r}")
+        airm_log_action(2, 0, 0.0, window=1.0, activated_belief=self.activated_belief,
+                        threshold_belief=self.threshold_belief)  # validates λ and tB
+
+    @property
+    def window(self) -> float:
+        """T in its own unit (steps or seconds)."""
+        return float(self.window_steps if self.window_steps is not None else self.window_s or 0)
+
+    @property
+    def in_seconds(self) -> bool:
+        """Whether the window counts seconds (else steps)."""
+        return self.window_s is not None
+
+
+#: The paper's AIRM, window counted in steps as in its evaluation.
+PAPER_AIRM = AIRMParams()
+
+
+@runtime_checkable
+class Recognizer(Protocol):
+    """What every recogniser offers: a recursive (or memoryless) belief over N goals."""
+
+    @property
+    def name(self) -> str:
+        """Registry name, as used in tables."""
+        ...
+
+    @property
+    def log_belief(self) -> FloatArray:
+        """Natural log of the current belief, shape (N,)."""
+        ...
+
+    def reset(self, n_goals: int) -> None:
+        """Forget everything and start from the uniform prior over ``n_goals`` goals."""
+        ...
+
+    def step(self, observation: StepObservation, *, click: int | None = None,
+             time_s: float | None = None) -> FloatArray:
+        """Take one step's observation (and a click, if any); return the posterior (N,)."""
+        ...
+
+
+def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = False) -> None:
+    for name in ("angle_deg", "path_m", "euclid_m") + (("term_deg",) if need_term else ()):
+        arr = getattr(obs, name)
+        if arr is None:
+            raise DataError(f"observation.{name}: required by this recogniser but missing")
+        if arr.shape != (n_goals,):
+            raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
+        if np.isnan(arr).any():
+            raise DataError(f"observation.{name}: contains NaN")
+
+
+class _Recursive:
+    """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
+
+    def __init__(self, switch_probability: float, airm: AIRMParams | None) -> None:
+        self._switch = check_probability(switch_probability, "switch_probability")
+        self._airm = airm
+        self._n = 0
+        self._log_belief = np.zeros(0)
+        self._log_transition = np.zeros((0, 0))
+        self._click_goal: int | None = None
+        self._click_steps = 0
+        self._click_time = 0.0
+        self.last_step_updated = True
+
+    @property
+    def log_belief(self) -> FloatArray:
+        return self._log_belief.copy()
+
+    @property
+    def belief(self) -> FloatArray:
+        """Current belief (probabilities), shape (N,)."""
+        return np.exp(self._log_belief)
+
+    def reset(self, n_goals: int) -> None:
+        with np.errstate(divide="ignore"):
+            self._log_transition = np.log(
+                sticky_transition(n_goals, switch_probability=self._switch))
+        self._n = int(n_goals)
+        self._log_belief = log_uniform(self._n)
+        self._click_goal = None
+        self._click_steps = 0
+        self._click_time = 0.0
+        self.last_step_updated = True
+
+    def _log_likelihood(self, obs: StepObservation) -> FloatArray:
+        raise NotImplementedError
+
+    def step(self, observation: StepObservation, *, click: int | None = None,
+             time_s: float | None = None) -> FloatArray:
+        if self._n == 0:
+            self.reset(observation.n_goals)
+        _check_observation(observation, self._n)
+        log_action = None
+        if self._airm is not None:
+            if self._airm.in_seconds and time_s is None:
+                raise ParameterError("time_s: required when the AIRM window is in seconds")
+            if click is not None:
+                # AIRM relabels the prior at the click (section III-C, METHODS.md §2).
+                self._log_belief = airm_log_prior(
+                    self._n, click, activated_belief=self._airm.activated_belief)
+                self._click_goal = click
+                self._click_steps = 0
+                self._click_time = float(time_s) if time_s is not None else 0.0
+            if self._click_goal is not None:
+                elapsed = (float(time_s) - self._click_time if self._airm.in_seconds and
+                           time_s is not None else float(self._click_steps))
+                log_action = airm_log_action(
+                    self._n, self._click_goal, elapsed, window=self._airm.window,
+                    activated_belief=self._airm.activated_belief,
+                    threshold_belief=self._airm.threshold_belief)
+                self._click_steps += 1
+        self._log_belief, self.last_step_updated = filter_step(
+            self._log_belief, self._log_transition, self._log_likelihood(observation),
+            log_action)
+        return np.exp(self._log_belief)
+
+
+class BOIR(_Recursive):
+    """Bayesian Operator Intent Recognition: angle and path length, sticky transition, AIRM.
+
+    Parameters
+    ----------
+    params : BOIRParams
+        Observation and transition parameters (paper defaults).
+    airm : AIRMParams or None
+        The action model; ``None`` for plain BOIR (clicks are then ignored).
+    """
+
+    def __init__(self, params: BOIRParams | None = None, airm: AIRMParams | None = None) -> None:
+        self.params = params or BOIRParams()
+        super().__init__(self.params.switch_probability, airm)
+
+    @property
+    def name(self) -> str:
+        return "BOIR" if self._airm is None else "BOIR-AIRM"
+
+    def _log_likelihood(self, obs: StepObservation) -> FloatArray:
+        p = self.params
+        return boir_log_likelihood(obs.angle_deg, obs.path_m, weight_angle=p.weight_angle,
+                                   weight_path=p.weight_path, angle_max_deg=p.angle_max_deg,
+                                   path_max_m=p.path_max_m)
+
+
+class RBII1(_Recursive):
+    """Recursive Bayesian intent inference, observation scheme 1 (Jain & Argall).
+
+    The same recursive filter as BOIR with ``L_i = exp(-k d_i)`` on the Euclidean distance.
+
+    Parameters
+    ----------
+    rate_per_m : float
+        k, per metre; the paper's values per scenario are in ``RBII1_PAPER_RATE_PER_M``.
+    switch_probability : float
+        Δ of the sticky transition (0.2).
+    """
+
+    def __init__(self, rate_per_m: float = 5.5, switch_probability: float = 0.2) -> None:
+        distance_log_likelihood(0.0, rate_per_m=rate_per_m)
+        self.rate_per_m = float(rate_per_m)
+        super().__init__(switch_probability, None)
+
+    @property
+    def name(self) -> str:
+        return "RBII-1"
+
+    def _log_likelihood(self, obs: StepObservation) -> FloatArray:
+        return distance_log_likelihood(obs.euclid_m, rate_per_m=self.rate_per_m)
+
+
+class _Memoryless:
+    """Shared state of ECF-style recognisers: a confidence normalised over goals each step."""
+
+    _need_term = False
+
+    def __init__(self, heading_gain: float = 10.0) -> None:
+        ecf_log_confidence(0.0, 0.0, heading_gain=heading_gain)
+        self.heading_gain = float(heading_gain)
+        self._n = 0
+        self._log_belief = np.zeros(0)
+        self.last_step_updated = True
+
+    @property
+    def log_belief(self) -> FloatArray:
+        return self._log_belief.copy()
+
+    @property
+    def belief(self) -> FloatArray:
+        """Current belief (probabilities), shape (N,)."""
+        return np.exp(self._log_belief)
+
+    def reset(self, n_goals: int) -> None:
+        self._n = int(n_goals)
+        self._log_belief = log_uniform(self._n)
+
+    def _log_confidence(self, obs: StepObservation) -> FloatArray:
+        raise NotImplementedError
+
+    def step(self, observation: StepObservation, *, click: int | None = None,
+             time_s: float | None = None) -> FloatArray:
+        if self._n == 0:
+            self.reset(observation.n_goals)
+        _check_observation(observation, self._n, self._need_term)
+        self._log_belief = log_normalize(self._log_confidence(observation))
+        return np.exp(self._log_belief)
+
+
+class ECF(_Memoryless):
+    """Exponential confidence function (after Carlson & Demiris), as the authors computed it.
+
+    ``P_i ∝ exp(-d_i) · exp(k·term_i/180 - k)`` with the authors' ``term`` (METHODS.md §2);
+    memoryless, normalised over goals at each step.
+    """
+
+    _need_term = True
+
+    @property
+    def name(self) -> str:
+        return "ECF"
+
+    def _log_confidence(self, obs: StepObservation) -> FloatArray:
+        assert obs.term_deg is not None
+        return ecf_log_confidence(obs.euclid_m, obs.term_deg, heading_gain=self.heading_gain)
+
+
+class ECFGeometric(_Memoryless):
+    """ECF with the heading factor taken from the angle: ``exp(-d_i)·exp(-k·angle_i/180)``."""
+
+    @property
+    def name(self) -> str:
+        return "ECF-geometric"
+
+    def _log_confidence(self, obs: StepObservation) -> FloatArray:
+        return ecf_geometric_log_confidence(obs.euclid_m, obs.angle_deg,
+                                            heading_gain=self.heading_gain)
+
+
+_FACTORIES: dict[str, Callable[..., Recognizer]] = {
+    "BOIR": lambda **kw: BOIR(kw.pop("params", None), **kw),
+    "BOIR-AIRM": lambda **kw: BOIR(kw.pop("params", None), kw.pop("airm", None) or PAPER_AIRM, **kw),
+    "RBII-1": RBII1,
+    "ECF": ECF,
+    "ECF-geometric": ECFGeometric,
+}
+
+#: The registry names, in the order the paper's tables list them.
+METHOD_NAMES: tuple[str, ...] = tuple(_FACTORIES)
+
+
+def make_recognizer(name: str, **params: object) -> Recognizer:
+    """Build a recogniser by registry name.
+
+    Keyword arguments go to its class (``params=``/``airm=`` for BOIR, ``rate_per_m=`` for
+    RBII-1, ``heading_gain=`` for ECF ...).
+
+    Examples
+    --------
+    >>> make_recognizer("RBII-1", rate_per_m=10.0).name
+    'RBII-1'
+    >>> make_recognizer("Kalman")
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: unknown method 'Kalman'; expected one of BOIR, BOIR-AIRM, \
+RBII-1, ECF, ECF-geometric
+    """
+    try:
+        factory = _FACTORIES[name]
+    except KeyError:
+        raise ParameterError(f"unknown method {name!r}; expected one of "
+                             f"{', '.join(METHOD_NAMES)}") from None
+    try:
+        return factory(**params)
+    except TypeError as err:
+        raise ParameterError(f"method {name}: {err}") from err
+
+
+def run(recognizer: Recognizer, trial: Trial) -> Trace:
+    """Run a recogniser over a trial, step by step; clicks and times as the trial has them."""
+    recognizer.reset(trial.n_goals)
+    clicks = trial.click_goal_per_step
+    out = np.empty((trial.n_steps, trial.n_goals), dtype=np.float64)
+    for t in range(trial.n_steps):
+        recognizer.step(trial.observations.at(t), click=clicks[t], time_s=float(trial.time_s[t]))
+        out[t] = recognizer.log_belief
+    return Trace(method=recognizer.name, log_belief=out)
+
+
+# ---- function forms -------------------------------------------------------------------------
+
+def airm_schedule(
+    click_goal_per_step: Sequence[int | None],
+    n_goals: int,
+    airm: AIRMParams,
+    time_s: FloatArray | None = None,
+) -> tuple[list[FloatArray | None], list[FloatArray | None]]:
+    """AIRM's per-step prior resets and action terms (log space) for :func:`bayes.run_filter`.
+
+    A click replaces the running belief by AIRM's prior and starts the action window; a newer
+    click replaces an older one (the most recent click wins).
+    """
+    n_steps = len(click_goal_per_step)
+    if airm.in_seconds and (time_s is None or len(time_s) != n_steps):
+        raise ParameterError("time_s: one time per step is required when the AIRM window is "
+                             "in seconds")
+    resets: list[FloatArray | None] = [None] * n_steps
+    actions: list[FloatArray | None] = [None] * n_steps
+    goal: int | None = None
+    start = 0.0
+    for t, click in enumerate(click_goal_per_step):
+        now = float(time_s[t]) if airm.in_seconds and time_s is not None else float(t)
+        if click is not None:
+            resets[t] = airm_log_prior(n_goals, click, activated_belief=airm.activated_belief)
+            goal, start = click, now
+        if goal is not None:
+            actions[t] = airm_log_action(n_goals, goal, now - start, window=airm.window,
+                                         activated_belief=airm.activated_belief,
+                                         threshold_belief=airm.threshold_belief)
+    return resets, actions
+
+
+def _log_sticky(n_goals: int, switch_probability: float) -> FloatArray:
+    with np.errstate(divide="ignore"):
+        out: FloatArray = np.log(sticky_transition(n_goals, switch_probability=switch_probability))
+    return out
+
+
+def boir_log_beliefs(
+    observations: Observations,
+    click_goal_per_step: Sequence[int | None] | None = None,
+    *,
+    params: BOIRParams | None = None,
+    airm: AIRMParams | None = None,
+    time_s: FloatArray | None = None,
+) -> FloatArray:
+    """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N)."""
+    p = params or BOIRParams()
+    log_lik = boir_log_likelihood(observations.angle_deg, observations.path_m,
+                                  weight_angle=p.weight_angle, weight_path=p.weight_path,
+                                  angle_max_deg=p.angle_max_deg, path_max_m=p.path_max_m)
+    resets = actions = None
+    if airm is not None:
+        clicks = click_goal_per_step or [None] * observations.n_steps
+        resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
+    return run_filter(log_lik, _log_sticky(observations.n_goals, p.switch_probability),
+                      log_resets=resets, log_actions=actions)
+
+
+def rbii1_log_beliefs(observations: Observations, *, rate_per_m: float = 5.5,
+                      switch_probability: float = 0.2) -> FloatArray:
+    """RBII-1 over a whole trial; log-posterior (T, N)."""
+    log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
+    return run_filter(log_lik, _log_sticky(observations.n_goals, switch_probability))
+
+
+def _normalize_rows(log_conf: FloatArray) -> FloatArray:
+    return np.stack([log_normalize(row) for row in log_conf]) if len(log_conf) else log_conf
+
+
+def ecf_log_beliefs(observations: Observations, *, heading_gain: float = 10.0) -> FloatArray:
+    """ECF as published over a whole trial (needs ``term_deg``); log-belief (T, N)."""
+    if observations.term_deg is None:
+        raise DataError("observations.term_deg: required by ECF but missing")
+    return _normalize_rows(ecf_log_confidence(observations.euclid_m, observations.term_deg,
+                                              heading_gain=heading_gain))
+
+
+def ecf_geometric_log_beliefs(observations: Observations, *,
+                              heading_gain: float = 10.0) -> FloatArray:
+    """ECF-geometric over a whole trial; log-belief (T, N)."""
+    return _normalize_rows(ecf_geometric_log_confidence(
+        observations.euclid_m, observations.angle_deg, heading_gain=heading_gain))
