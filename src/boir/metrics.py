@@ -17,7 +17,7 @@ Examples
 >>> trace = Trace("BOIR", np.log([[0.9, 0.1], [0.4, 0.6], [0.5, 0.5]]))
 >>> s = score(trace, [0, 0, 1], scenario="1", trial=1)
 >>> round(s.accuracy, 4), round(s.logloss, 4)
-(33.3333, 0.2465)
+(33.3333, 0.2482)
 >>> paper_rounded(s).accuracy, paper_rounded(s).logloss
 (33.0, 0.25)
 """
@@ -135,9 +135,9 @@ def log_loss(log_belief: npt.ArrayLike, truth: npt.ArrayLike) -> float:
     Examples
     --------
     >>> import numpy as np
-    >>> round(log_loss(np.log([[0.1, 0.9], [0.5, 0.5]]), [1, 0]), 6)  # (0.0458 + 0.3010) / 2
-    0.173384
-    >>> log_loss([[-1000.0 * np.log(10), 0.0]], [0])  # P(true) = 1e-1000
+    >>> round(log_loss(np.log([[0.1, 0.9], [0.5, 0.5]]), [1, 0]), 6)  # (0.045757 + 0.301030) / 2
+    0.173394
+    >>> round(log_loss([[-1000.0 * np.log(10), 0.0]], [0]), 9)  # P(true) = 1e-1000
     1000.0
     """
     try:
@@ -159,14 +159,18 @@ def log_loss(log_belief: npt.ArrayLike, truth: npt.ArrayLike) -> float:
     bad = (tru < 0) | (tru >= n_goals)
     if bad.any():
         step = int(np.argmax(bad))
-        raise TruthError(f"truth names goal index {int(tru[step])} at step {step}, but the "
-                         f"belief has goals 0..{n_goals - 1}")
+        raise TruthError(
+            f"truth names goal index {int(tru[step])} at step {step}, but the "
+            f"belief has goals 0..{n_goals - 1}"
+        )
     row_lse: FloatArray = np.asarray(logsumexp(lb, axis=1), dtype=np.float64)
     off = ~(np.abs(row_lse) <= NORMALISATION_TOLERANCE)
     if off.any():
         step = int(np.argmax(off))
-        raise DataError(f"log_belief: row {step} is not normalised (sum of probabilities "
-                        f"{math.exp(float(row_lse[step])):.9g}, expected 1)")
+        raise DataError(
+            f"log_belief: row {step} is not normalised (sum of probabilities "
+            f"{math.exp(float(row_lse[step])):.9g}, expected 1)"
+        )
     log_p_true = np.minimum(lb[np.arange(lb.shape[0]), tru], 0.0)
     return float(-np.mean(log_p_true) / _LN10) + 0.0
 

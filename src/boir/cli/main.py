@@ -1,0 +1,52 @@
+"""Entry point of the ``boir`` command."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+
+from boir import __version__
+from boir.cli import reproduce
+from boir.errors import BoirError
+
+__all__ = ["build_parser", "main"]
+
+#: Subcommand modules, in the order ``boir --help`` lists them.
+_SUBCOMMANDS = [reproduce]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``boir`` with every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="boir",
+        description="Bayesian Operator Intent Recognition: which goal is the operator of a "
+                    "teleoperated robot driving towards?")
+    parser.add_argument("--version", action="version", version=f"boir {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in _SUBCOMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``boir`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")
+    logging.captureWarnings(True)
+    try:
+        code: int = args.func(args)
+    except BoirError as err:
+        message = " ".join(str(err).split())
+        print(f"boir {args.command}: error: {message}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"boir {args.command}: interrupted", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Reports of evaluations: figures (extra ``plot``) and an offline HTML page."""

@@ -1,0 +1,484 @@
+"""Aggregate statistics of trial scores: Table I, Table II and η² (METHODS.md §3).
+
+All functions take :class:`boir.metrics.TrialScore` values as given. For the paper's numbers
+(``--paper-rounding``) the caller first rounds every score with
+:func:`boir.metrics.paper_rounded`, because the paper rounded each trial before every aggregate
+(Table I, Table II and η² alike).
+
+* :func:`describe` -- Table I: mean and sample SD (``ddof=1``) per scenario and method.
+* :func:`paired_comparisons` -- Table II: per pair of methods and metric, a paired t-test when
+  Shapiro–Wilk finds both methods' values normal, else a Wilcoxon signed-rank test reported as
+  Z; Bonferroni-corrected p-values.
+* :func:`eta_squared` -- classic η² of a one-way repeated-measures ANOVA over the paper's
+  methods.
+
+Scenarios come out in natural order (``"2"`` before ``"10"``, ``"S2"`` before ``"S10"``;
+numbered ones before the rest), methods in the order of :data:`METHOD_ORDER`, then any others
+alphabetically (ignoring case).
+
+Examples
+--------
+>>> from boir.metrics import TrialScore
+>>> scores = [TrialScore("1", t, m, 100, acc, ll)
+...           for t, (a, b) in enumerate([(80.0, 60.0), (90.0, 62.0), (85.0, 67.0)], start=1)
+...           for m, acc, ll in (("BOIR", a, 0.2), ("RBII-1", b, 1.5))]
+>>> [(r.method, r.accuracy_mean, r.accuracy_sd) for r in describe(scores)]
+[('BOIR', 85.0, 5.0), ('RBII-1', 63.0, 3.605551275463989)]
+>>> [round(e.eta_squared, 4) for e in eta_squared(scores)]
+[0.9052, 1.0]
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats as sps
+
+from boir.errors import DataError, ParameterError
+from boir.metrics import TrialScore
+from boir.trial import FloatArray
+
+__all__ = [
+    "METHOD_ORDER",
+    "METRICS",
+    "PAPER_METHODS",
+    "PAPER_PAIRS",
+    "TIE_SIGNIFICANT_DIGITS",
+    "EffectSize",
+    "Table1Row",
+    "Table2Row",
+    "WilcoxonResult",
+    "describe",
+    "eta_squared",
+    "paired_comparisons",
+    "paired_t",
+    "shapiro_normal",
+    "wilcoxon_z",
+]
+
+METHOD_ORDER: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
+"""Order of methods in every output; methods not listed follow, alphabetically."""
+
+PAPER_METHODS: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF")
+"""The methods of the paper's Table I; η² is computed over those present in a scenario."""
+
+PAPER_PAIRS: tuple[tuple[str, str], ...] = (
+    ("BOIR", "RBII-1"),
+    ("BOIR", "ECF"),
+    ("ECF", "RBII-1"),
+    ("BOIR-AIRM", "BOIR"),
+    ("BOIR-AIRM", "RBII-1"),
+    ("BOIR-AIRM", "ECF"),
+)
+"""The paper's Table II pairs ``(method_a, method_b)``, in its order; statistics are of a − b."""
+
+METRICS: tuple[str, ...] = ("accuracy", "logloss")
+"""The metrics compared, as :class:`boir.metrics.TrialScore` attribute names."""
+
+TIE_SIGNIFICANT_DIGITS = 12
+"""Digits to which absolute differences are rounded before the Wilcoxon test ranks them.
+
+Subtracting decimal values leaves float noise (``0.35 - 0.12 != 0.45 - 0.22``). Rounding to
+12 significant digits makes such differences tie, as they do on paper.
+"""
+
+
+@dataclass(frozen=True)
+class Table1Row:
+    """Descriptive statistics of one method in one scenario (a row of Table I).
+
+    The SDs are sample SDs (``ddof=1``); with a single trial the SD is reported as ``0.0``.
+    """
+
+    scenario: str
+    method: str
+    n_trials: int
+    accuracy_mean: float
+    accuracy_sd: float
+    logloss_mean: float
+    logloss_sd: float
+
+
+@dataclass(frozen=True)
+class Table2Row:
+    """One paired comparison (a cell pair of Table II).
+
+    Attributes
+    ----------
+    scenario, method_a, method_b : str
+        The comparison is of ``method_a`` minus ``method_b``.
+    metric : str
+        ``"accuracy"`` or ``"logloss"``.
+    test : str
+        ``"t"`` (paired t-test; ``statistic`` is t with ``n_pairs - 1`` degrees of freedom) or
+        ``"wilcoxon"`` (signed-rank test; ``statistic`` is Z of the normal approximation,
+        ``(T - n(n+1)/4) / sd`` with ``T = min(W+, W-)``, so never positive).
+    statistic : float
+        The test statistic.
+    p_corrected : float
+        Two-sided p-value times the number of pairs evaluated in the scenario, capped at 1.
+    n_pairs : int
+        Number of paired trials.
+    p_uncorrected : float or None
+        The two-sided p-value before the Bonferroni correction (None if not recorded).
+    """
+
+    scenario: str
+    method_a: str
+    method_b: str
+    metric: str
+    test: str
+    statistic: float
+    p_corrected: float
+    n_pairs: int = 0
+    p_uncorrected: float | None = None
+
+
+@dataclass(frozen=True)
+class EffectSize:
+    """Classic η² of a scenario's paper methods for one metric."""
+
+    scenario: str
+    metric: str
+    eta_squared: float
+
+
+@dataclass(frozen=True)
+class WilcoxonResult:
+    """Result of :func:`wilcoxon_z`.
+
+    Attributes
+    ----------
+    t : float
+        ``min(W+, W-)``, the smaller signed-rank sum (zero differences dropped).
+    z : float
+        The normal approximation ``(t - n(n+1)/4) / sd``, ``<= 0``; ``0.0`` if no
+        difference is non-zero.
+    p : float
+        Two-sided p-value ``2 * (1 - Phi(|z|))``; ``1.0`` if no difference is non-zero.
+    n : int
+        Number of non-zero differences.
+    """
+
+    t: float
+    z: float
+    p: float
+    n: int
+
+
+def _natural_key(text: str) -> tuple[tuple[int, int, str], ...]:
+    parts = re.split(r"(\d+)", text)
+    chunks = [(0, int(p), "") if p.isdigit() else (1, 0, p) for p in parts if p]
+    return (*chunks, (2, 0, text))
+
+
+def _method_key(method: str) -> tuple[int, str, str]:
+    if method in METHOD_ORDER:
+        return (METHOD_ORDER.index(method), "", "")
+    return (len(METHOD_ORDER), method.casefold(), method)
+
+
+_Grouped = dict[str, dict[str, dict[int, TrialScore]]]
+
+
+def _group(scores: Iterable[TrialScore]) -> _Grouped:
+    """scenario -> method -> trial -> score, in output order; checks duplicates and values."""
+    grouped: _Grouped = {}
+    for s in scores:
+        if not isinstance(s, TrialScore):
+            raise DataError(f"expected TrialScore values, got {type(s).__name__}: {s!r}")
+        by_trial = grouped.setdefault(s.scenario, {}).setdefault(s.method, {})
+        if s.trial in by_trial:
+            raise DataError(
+                f"two scores for method {s.method!r}, scenario {s.scenario!r}, trial {s.trial}"
+            )
+        for metric in METRICS:
+            value = getattr(s, metric)
+            if not math.isfinite(value):
+                raise DataError(
+                    f"{metric} of method {s.method!r}, scenario {s.scenario!r}, "
+                    f"trial {s.trial} is {value}; statistics need finite values"
+                )
+        by_trial[s.trial] = s
+    return {
+        scenario: {
+            method: dict(sorted(grouped[scenario][method].items()))
+            for method in sorted(grouped[scenario], key=_method_key)
+        }
+        for scenario in sorted(grouped, key=_natural_key)
+    }
+
+
+def _values(by_trial: dict[int, TrialScore], metric: str) -> FloatArray:
+    return np.array([getattr(s, metric) for s in by_trial.values()], dtype=np.float64)
+
+
+def _check_same_trials(scenario: str, by_method: dict[str, dict[int, TrialScore]]) -> None:
+    methods = list(by_method)
+    reference = set(by_method[methods[0]])
+    for method in methods[1:]:
+        trials = set(by_method[method])
+        if trials != reference:
+            only_a = sorted(reference - trials)
+            only_b = sorted(trials - reference)
+            raise DataError(
+                f"scenario {scenario!r}: cannot pair {methods[0]!r} with {method!r} by trial; "
+                f"trials only in {methods[0]!r}: {only_a}, only in {method!r}: {only_b}"
+            )
+
+
+def describe(scores: Sequence[TrialScore]) -> list[Table1Row]:
+    """Table I: mean and sample SD of accuracy and log-loss per scenario and method.
+
+    Parameters
+    ----------
+    scores : sequence of TrialScore
+        One score per (scenario, method, trial); rounded by the caller if wanted.
+
+    Returns
+    -------
+    list of Table1Row
+        Scenarios in natural order, methods in :data:`METHOD_ORDER` then alphabetically.
+        SD uses ``ddof=1``; for a method with a single trial, where the sample SD is undefined,
+        it is reported as ``0.0`` (never NaN). An empty input gives an empty list.
+
+    Raises
+    ------
+    DataError
+        On two scores for the same (scenario, method, trial) or a non-finite value.
+
+    Examples
+    --------
+    >>> from boir.metrics import TrialScore
+    >>> rows = describe([TrialScore("1", 1, "ECF", 50, 80.0, 0.3),
+    ...                  TrialScore("1", 2, "ECF", 60, 90.0, 0.1)])
+    >>> rows[0].n_trials, rows[0].accuracy_mean, round(rows[0].accuracy_sd, 4)
+    (2, 85.0, 7.0711)
+    """
+    rows = []
+    for scenario, by_method in _group(scores).items():
+        for method, by_trial in by_method.items():
+            stats: list[float] = []
+            for metric in METRICS:
+                x = _values(by_trial, metric)
+                stats += [float(np.mean(x)), float(np.std(x, ddof=1)) if x.size > 1 else 0.0]
+            rows.append(Table1Row(scenario, method, len(by_trial), *stats))
+    return rows
+
+
+def shapiro_normal(values: FloatArray, alpha: float = 0.05) -> bool:
+    """Whether Shapiro–Wilk does not reject normality (``p > alpha``).
+
+    The test is undefined for fewer than 3 values or for values that are all equal; such
+    samples are treated as **not** normal, so the caller falls back to a rank test.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> shapiro_normal(np.array([1.0, 2.0, 3.0, 4.0, 5.0]))
+    True
+    >>> shapiro_normal(np.array([7.0, 7.0, 7.0, 7.0]))
+    False
+    """
+    x = np.asarray(values, dtype=np.float64)
+    if x.size < 3 or float(np.ptp(x)) == 0.0:
+        return False
+    return bool(float(sps.shapiro(x).pvalue) > alpha)
+
+
+def paired_t(a: FloatArray, b: FloatArray) -> tuple[float, float]:
+    """Paired t-test of ``a - b``: ``(t, two-sided p)``, via :func:`scipy.stats.ttest_rel`.
+
+    Requires at least 2 pairs whose differences are not all equal (otherwise t is undefined
+    or infinite; :func:`paired_comparisons` uses the Wilcoxon test then).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t, p = paired_t(np.array([3.0, 5.0, 7.0]), np.array([1.0, 2.0, 3.0]))
+    >>> round(t, 4), round(p, 4)  # d = 2, 3, 4: mean 3, SD 1, t = 3 / (1 / sqrt 3)
+    (5.1962, 0.0351)
+    """
+    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
+    if d.size < 2 or float(np.ptp(d)) == 0.0:
+        raise DataError("paired t-test: needs at least 2 pairs whose differences are not all equal")
+    res = sps.ttest_rel(a, b)
+    return float(res.statistic), float(res.pvalue)
+
+
+def wilcoxon_z(a: FloatArray, b: FloatArray) -> WilcoxonResult:
+    """Wilcoxon signed-rank test of ``a - b`` by the normal approximation, as Z.
+
+    Zero differences are dropped; the absolute differences (rounded to
+    :data:`TIE_SIGNIFICANT_DIGITS` significant digits) get average ranks. With ``n`` non-zero
+    differences, ``T = min(W+, W-)`` and
+
+    ``Z = (T - n(n+1)/4) / sqrt(n(n+1)(2n+1)/24 - sum(t^3 - t)/48)``
+
+    summing over groups of ``t`` tied ranks; no continuity correction. This is the Z of
+    ``scipy.stats.wilcoxon(a, b, method="approx")`` (its ``zstatistic``). If every difference
+    is zero the result is ``Z = 0.0, p = 1.0, n = 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = wilcoxon_z(np.arange(20.0) + 10.0, np.zeros(20))  # all 20 differences positive
+    >>> r.t, round(r.z, 2), r.n  # (0 - 105) / sqrt(717.5)
+    (0.0, -3.92, 20)
+    """
+    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
+    if d.shape != np.asarray(b).shape:
+        raise DataError("wilcoxon: a and b must have the same shape")
+    d = d[d != 0.0]
+    n = int(d.size)
+    if n == 0:
+        return WilcoxonResult(t=0.0, z=0.0, p=1.0, n=0)
+    magnitude = np.array([float(f"{v:.{TIE_SIGNIFICANT_DIGITS}g}") for v in np.abs(d)])
+    ranks = np.asarray(sps.rankdata(magnitude), dtype=np.float64)
+    w_plus = float(np.sum(ranks[d > 0]))
+    w_minus = float(np.sum(ranks[d < 0]))
+    t = min(w_plus, w_minus)
+    _, counts = np.unique(magnitude, return_counts=True)
+    tie_term = float(np.sum(counts.astype(np.float64) ** 3 - counts)) / 48.0
+    variance = n * (n + 1) * (2 * n + 1) / 24.0 - tie_term  # > 0 for every n >= 1
+    z = (t - n * (n + 1) / 4.0) / math.sqrt(variance)
+    p = min(1.0, float(2.0 * sps.norm.sf(abs(z))))
+    return WilcoxonResult(t=t, z=z, p=p, n=n)
+
+
+def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> list[Table2Row]:
+    """Table II: paired comparisons of the paper's method pairs, Bonferroni-corrected.
+
+    In each scenario the pairs of :data:`PAPER_PAIRS` whose two methods are both present are
+    evaluated, in that order, each for accuracy then log-loss. The two methods' scores are
+    paired by trial number. If Shapiro–Wilk (:func:`shapiro_normal`, at ``alpha``) finds each
+    method's values normal, a paired t-test of a − b is used (:func:`paired_t`); otherwise,
+    and also when the differences are all equal (t undefined or infinite), the Wilcoxon
+    signed-rank test (:func:`wilcoxon_z`). All-zero differences give ``Z = 0.0``, ``p = 1.0``.
+    Bonferroni: ``p_corrected = min(1, p * c)``, c = the number of pairs evaluated in the
+    scenario (3 in the paper's S1/S2, 6 in S3/S4).
+
+    Parameters
+    ----------
+    scores : sequence of TrialScore
+        Rounded by the caller if wanted (:func:`boir.metrics.paper_rounded`).
+    alpha : float
+        Significance level of the Shapiro–Wilk normality checks, in (0, 1).
+
+    Returns
+    -------
+    list of Table2Row
+        Scenarios in natural order; an empty list if no pair is present.
+
+    Raises
+    ------
+    ParameterError
+        If ``alpha`` is not in (0, 1).
+    DataError
+        If the two methods of a pair were scored on different trials, on duplicate scores, or
+        on non-finite values.
+
+    Examples
+    --------
+    >>> from boir.metrics import TrialScore
+    >>> scores = [TrialScore("1", t, m, 100, acc, 0.5)
+    ...           for t in range(1, 21)
+    ...           for m, acc in (("BOIR", 60.0 + t), ("ECF", 50.0))]
+    >>> row = paired_comparisons(scores)[0]
+    >>> row.method_a, row.method_b, row.metric, row.test, round(row.statistic, 2)
+    ('BOIR', 'ECF', 'accuracy', 'wilcoxon', -3.92)
+    """
+    if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0.0 < alpha < 1.0:
+        raise ParameterError(f"alpha: expected a number in (0, 1), got {alpha!r}")
+    rows: list[Table2Row] = []
+    for scenario, by_method in _group(scores).items():
+        pairs = [(a, b) for a, b in PAPER_PAIRS if a in by_method and b in by_method]
+        for method_a, method_b in pairs:
+            _check_same_trials(scenario, {m: by_method[m] for m in (method_a, method_b)})
+            for metric in METRICS:
+                a = _values(by_method[method_a], metric)
+                b = _values(by_method[method_b], metric)
+                d = a - b
+                if (
+                    shapiro_normal(a, alpha)
+                    and shapiro_normal(b, alpha)
+                    and float(np.ptp(d)) != 0.0
+                ):
+                    test = "t"
+                    statistic, p = paired_t(a, b)
+                else:
+                    test = "wilcoxon"
+                    w = wilcoxon_z(a, b)
+                    statistic, p = w.z, w.p
+                rows.append(
+                    Table2Row(
+                        scenario=scenario,
+                        method_a=method_a,
+                        method_b=method_b,
+                        metric=metric,
+                        test=test,
+                        statistic=statistic,
+                        p_corrected=min(1.0, p * len(pairs)),
+                        n_pairs=int(a.size),
+                        p_uncorrected=p,
+                    )
+                )
+    return rows
+
+
+def eta_squared(scores: Sequence[TrialScore]) -> list[EffectSize]:
+    """Classic η² of a one-way repeated-measures ANOVA over each scenario's paper methods.
+
+    For the k methods of :data:`PAPER_METHODS` present in a scenario (ECF-geometric and other
+    methods are ignored), each scored on the same n trials, with ``x_ij`` the value of trial i
+    under method j:
+
+    ``η² = SS_methods / SS_total``, ``SS_methods = n * sum_j (mean_j - grand_mean)^2``,
+    ``SS_total = sum_ij (x_ij - grand_mean)^2``.
+
+    Parameters
+    ----------
+    scores : sequence of TrialScore
+        Rounded by the caller if wanted (:func:`boir.metrics.paper_rounded`).
+
+    Returns
+    -------
+    list of EffectSize
+        Per scenario (natural order) accuracy then log-loss, in ``[0, 1]``. Scenarios with
+        fewer than 2 paper methods are left out (there is no effect to measure). If all values
+        of a metric are equal (``SS_total = 0``) η² is reported as ``0.0``.
+
+    Raises
+    ------
+    DataError
+        If the paper methods of a scenario were scored on different trials, on duplicate
+        scores, or on non-finite values.
+
+    Examples
+    --------
+    >>> from boir.metrics import TrialScore
+    >>> scores = [TrialScore("1", 1, "BOIR", 9, 90.0, 0.2),
+    ...           TrialScore("1", 2, "BOIR", 9, 80.0, 0.2),
+    ...           TrialScore("1", 1, "ECF", 9, 70.0, 0.4), TrialScore("1", 2, "ECF", 9, 60.0, 0.4)]
+    >>> [(e.metric, e.eta_squared) for e in eta_squared(scores)]  # SS_methods 400 / SS_total 500
+    [('accuracy', 0.8), ('logloss', 1.0)]
+    """
+    out: list[EffectSize] = []
+    for scenario, by_method in _group(scores).items():
+        paper = {m: by_method[m] for m in PAPER_METHODS if m in by_method}
+        if len(paper) < 2:
+            continue
+        _check_same_trials(scenario, paper)
+        for metric in METRICS:
+            x = np.stack([_values(by_trial, metric) for by_trial in paper.values()], axis=1)
+            n_trials = x.shape[0]
+            grand = float(np.mean(x))
+            ss_total = float(np.sum((x - grand) ** 2))
+            ss_methods = n_trials * float(np.sum((np.mean(x, axis=0) - grand) ** 2))
+            value = 0.0 if ss_total == 0.0 else min(1.0, max(0.0, ss_methods / ss_total))
+            out.append(EffectSize(scenario, metric, value))
+    return out
