@@ -50,7 +50,7 @@ def log_normalize(log_weights: npt.ArrayLike) -> FloatArray:
     Examples
     --------
     >>> import numpy as np
-    >>> np.exp(log_normalize(np.log([2.0, 6.0]))).tolist()
+    >>> np.exp(log_normalize(np.log([2.0, 6.0]))).round(6).tolist()
     [0.25, 0.75]
     """
     w = np.asarray(log_weights, dtype=np.float64)
@@ -81,8 +81,9 @@ def predict(log_prior: FloatArray, log_transition: FloatArray) -> FloatArray:
     return out
 
 
-def update(log_predicted: FloatArray, log_likelihood: FloatArray,
-           log_action: FloatArray | None = None) -> FloatArray:
+def update(
+    log_predicted: FloatArray, log_likelihood: FloatArray, log_action: FloatArray | None = None
+) -> FloatArray:
     """The posterior: normalised ``likelihood * predicted [* action]`` (Eq. 1), in log space.
 
     Raises ParameterError if the product is zero for every goal; callers that can meet that

@@ -70,7 +70,8 @@ class MethodConfig:
     boir: BOIRParams = field(default_factory=BOIRParams)
     airm: AIRMParams = field(default_factory=AIRMParams)
     rbii1_rate_per_m: Mapping[str, float] | float = field(
-        default_factory=lambda: dict(RBII1_PAPER_RATE_PER_M))
+        default_factory=lambda: dict(RBII1_PAPER_RATE_PER_M)
+    )
     rbii1_switch_probability: float = 0.2
     ecf_heading_gain: float = 10.0
 
@@ -87,8 +88,11 @@ class MethodConfig:
         if method == "BOIR-AIRM":
             return make_recognizer(method, params=self.boir, airm=self.airm)
         if method == "RBII-1":
-            return make_recognizer(method, rate_per_m=self.rbii1_rate(scenario),
-                                   switch_probability=self.rbii1_switch_probability)
+            return make_recognizer(
+                method,
+                rate_per_m=self.rbii1_rate(scenario),
+                switch_probability=self.rbii1_switch_probability,
+            )
         return make_recognizer(method, heading_gain=self.ecf_heading_gain)
 
 
@@ -118,8 +122,9 @@ def check_methods(methods: Iterable[str]) -> tuple[str, ...]:
     chosen = tuple(dict.fromkeys(methods))
     for name in chosen:
         if name not in METHOD_NAMES:
-            raise ParameterError(f"unknown method {name!r}; expected one of "
-                                 f"{', '.join(METHOD_NAMES)}")
+            raise ParameterError(
+                f"unknown method {name!r}; expected one of {', '.join(METHOD_NAMES)}"
+            )
     if not chosen:
         raise ParameterError("methods: expected at least one method")
     return chosen
@@ -144,7 +149,7 @@ def evaluate(
     config: MethodConfig | None = None,
     paper_rounding: bool = False,
     alpha: float = 0.05,
-    progress: Callable[[Trial], None] | None = None,
+    progress: Callable[[Trial], object] | None = None,
 ) -> Evaluation:
     """Run ``methods`` over ``trials`` and compute the paper's tables.
 
@@ -176,6 +181,10 @@ def evaluate(
             scores.append(paper_rounded(s) if paper_rounding else s)
         if progress is not None:
             progress(trial)
-    return Evaluation(scores=scores, table1=describe(scores),
-                      table2=paired_comparisons(scores, alpha=alpha),
-                      effect_sizes=eta_squared(scores), traces=traces)
+    return Evaluation(
+        scores=scores,
+        table1=describe(scores),
+        table2=paired_comparisons(scores, alpha=alpha),
+        effect_sizes=eta_squared(scores),
+        traces=traces,
+    )

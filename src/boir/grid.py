@@ -395,7 +395,8 @@ def inflate(grid: OccupancyGrid, params: CostmapParams | None = None) -> UInt8Ar
     cells within ``inscribed_radius`` of an obstacle cell centre get
     ``INSCRIBED_INFLATED_OBSTACLE`` (253); up to ``inflation_radius`` the cost is
     ``int(252 · exp(−cost_scaling_factor · (d − inscribed_radius)))`` (costmap_2d's
-    ``InflationLayer::computeCost``), beyond it 0. Unknown cells keep ``NO_INFORMATION`` (255)
+    ``InflationLayer::computeCost``), beyond it 0 (costmap_2d stops at
+    ``ceil(inflation_radius / resolution)`` cells). Unknown cells keep ``NO_INFORMATION`` (255)
     unless they are within the inscribed radius (the inflation layer with
     ``inflate_unknown: false``). Distances are Euclidean between cell centres
     (``scipy.ndimage.distance_transform_edt``), as costmap_2d's cached distance table.
@@ -415,16 +416,20 @@ def inflate(grid: OccupancyGrid, params: CostmapParams | None = None) -> UInt8Ar
     >>> g = OccupancyGrid([[0, 0, 0, 0, 100]], resolution_m=0.1)
     >>> inflate(g, CostmapParams(inscribed_radius=0.15, inflation_radius=0.3,
     ...                          cost_scaling_factor=10.0)).tolist()
-    [[0, 152, 253, 253, 254]]
+    [[0, 56, 152, 253, 254]]
     """
     p = params if params is not None else CostmapParams()
     occupied = grid.occupied_mask(p.lethal_cost_threshold)
     costs = np.zeros(grid.shape, dtype=np.uint8)
     costs[grid.unknown] = NO_INFORMATION
     if occupied.any():
-        dist_m = ndimage.distance_transform_edt(~occupied) * grid.resolution_m
+        dist_cells = ndimage.distance_transform_edt(~occupied)
+        dist_m = dist_cells * grid.resolution_m
+        # costmap_2d compares ``distance * resolution <= inscribed_radius`` in metres, but limits
+        # the inflation to ``cellDistance(inflation_radius) = ceil(radius / resolution)`` cells.
+        cell_inflation_radius = max(0.0, math.ceil(p.inflation_radius / grid.resolution_m))
         inscribed = (dist_m > 0) & (dist_m <= p.inscribed_radius)
-        band = (dist_m > p.inscribed_radius) & (dist_m <= p.inflation_radius)
+        band = (dist_m > p.inscribed_radius) & (dist_cells <= cell_inflation_radius)
         decay = np.exp(-p.cost_scaling_factor * (dist_m[band] - p.inscribed_radius))
         inflated = np.floor((INSCRIBED_INFLATED_OBSTACLE - 1) * decay).astype(np.uint8)
         # An unknown cell keeps NO_INFORMATION below the inscribed cost (inflate_unknown false);

@@ -263,7 +263,7 @@ class TrialScore:
     accuracy : float
         Accuracy in percent, in ``[0, 100]``.
     logloss : float
-        Log-loss (mean ``-log10 P(true)``); not NaN, may be ``inf``.
+        Log-loss (mean ``-log10 P(true)``), ``>= 0``; not NaN, may be ``inf``.
 
     Raises
     ------
@@ -307,6 +307,8 @@ class TrialScore:
             object.__setattr__(self, name, number)
         if not 0.0 <= self.accuracy <= 100.0:
             raise DataError(f"{where}: accuracy must be in [0, 100], got {self.accuracy}")
+        if self.logloss < 0.0:
+            raise DataError(f"{where}: logloss must be >= 0, got {self.logloss}")
 
 
 def score_trial(

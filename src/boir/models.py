@@ -42,8 +42,9 @@ __all__ = [
 ]
 
 
-def check_probability(value: float, name: str, *, open_low: bool = False,
-                      open_high: bool = False) -> float:
+def check_probability(
+    value: float, name: str, *, open_low: bool = False, open_high: bool = False
+) -> float:
     """Return ``value`` as float if it is a probability, else raise ParameterError."""
     v = float(value)
     low_ok = v > 0.0 if open_low else v >= 0.0
@@ -95,8 +96,8 @@ def boir_log_likelihood(
 
     Examples
     --------
-    >>> float(boir_log_likelihood(90.0, 5.0))  # -(0.5/0.6) - (0.2/0.4)
-    -1.3333333333333333
+    >>> round(float(boir_log_likelihood(90.0, 5.0)), 6)  # -(0.5/0.6) - (0.2/0.4)
+    -1.333333
     """
     w_a = _positive(weight_angle, "weight_angle")
     w_p = _positive(weight_path, "weight_path")
@@ -124,8 +125,9 @@ def distance_log_likelihood(euclid_m: npt.ArrayLike, *, rate_per_m: float) -> Fl
     return out
 
 
-def ecf_log_confidence(euclid_m: npt.ArrayLike, term_deg: npt.ArrayLike, *,
-                       heading_gain: float = 10.0) -> FloatArray:
+def ecf_log_confidence(
+    euclid_m: npt.ArrayLike, term_deg: npt.ArrayLike, *, heading_gain: float = 10.0
+) -> FloatArray:
     """Log of ECF's unnormalised confidence, as the authors computed it.
 
     ``C_i = exp(-d_i) * exp(k * term_i / 180 - k)`` with the recorded ``term``
@@ -144,8 +146,9 @@ def ecf_log_confidence(euclid_m: npt.ArrayLike, term_deg: npt.ArrayLike, *,
     return out
 
 
-def ecf_geometric_log_confidence(euclid_m: npt.ArrayLike, angle_deg: npt.ArrayLike, *,
-                                 heading_gain: float = 10.0) -> FloatArray:
+def ecf_geometric_log_confidence(
+    euclid_m: npt.ArrayLike, angle_deg: npt.ArrayLike, *, heading_gain: float = 10.0
+) -> FloatArray:
     """Log of ECF with the heading factor taken from the angle: ``exp(-d) * exp(-k angle/180)``.
 
     Examples
@@ -226,8 +229,8 @@ def airm_action(
 
     Examples
     --------
-    >>> airm_action(3, 1, 5, window=10, activated_belief=0.95, threshold_belief=0.35).tolist()
-    [0.175, 0.65, 0.175]
+    >>> airm_action(3, 1, 5, window=10, activated_belief=0.95, threshold_belief=0.35).round(3)
+    array([0.175, 0.65 , 0.175])
     >>> airm_action(3, 1, 10, window=10) is None
     True
     """
@@ -236,8 +239,9 @@ def airm_action(
     lam = check_probability(activated_belief, "activated_belief", open_low=True, open_high=True)
     t_b = check_probability(threshold_belief, "threshold_belief", open_low=True, open_high=True)
     if t_b > lam:
-        raise ParameterError(f"threshold_belief: expected at most activated_belief ({lam}), "
-                             f"got {threshold_belief!r}")
+        raise ParameterError(
+            f"threshold_belief: expected at most activated_belief ({lam}), got {threshold_belief!r}"
+        )
     span = _positive(window, "window")
     tau = float(elapsed)
     if not np.isfinite(tau):
@@ -261,6 +265,12 @@ def airm_log_action(
     threshold_belief: float = 0.35,
 ) -> FloatArray | None:
     """Natural log of :func:`airm_action` (``None`` outside the window)."""
-    action = airm_action(n_goals, selected, elapsed, window=window,
-                         activated_belief=activated_belief, threshold_belief=threshold_belief)
+    action = airm_action(
+        n_goals,
+        selected,
+        elapsed,
+        window=window,
+        activated_belief=activated_belief,
+        threshold_belief=threshold_belief,
+    )
     return None if action is None else np.log(action)

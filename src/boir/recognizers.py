@@ -91,9 +91,14 @@ class BOIRParams:
 
     def __post_init__(self) -> None:
         check_probability(self.switch_probability, "switch_probability")
-        boir_log_likelihood(0.0, 0.0, weight_angle=self.weight_angle,
-                            weight_path=self.weight_path, angle_max_deg=self.angle_max_deg,
-                            path_max_m=self.path_max_m)  # validates the other fields
+        boir_log_likelihood(
+            0.0,
+            0.0,
+            weight_angle=self.weight_angle,
+            weight_path=self.weight_path,
+            angle_max_deg=self.angle_max_deg,
+            path_max_m=self.path_max_m,
+        )  # validates the other fields
 
 
 @dataclass(frozen=True)
@@ -120,20 +125,31 @@ class AIRMParams:
 
     def __post_init__(self) -> None:
         if (self.window_steps is None) == (self.window_s is None):
-            raise ParameterError("AIRM window: set exactly one of window_steps and window_s, "
-                                 f"got window_steps={self.window_steps!r}, "
-                                 f"window_s={self.window_s!r}")
+            raise ParameterError(
+                "AIRM window: set exactly one of window_steps and window_s, "
+                f"got window_steps={self.window_steps!r}, "
+                f"window_s={self.window_s!r}"
+            )
         if self.window_steps is not None and (
-            isinstance(self.window_steps, bool) or int(self.window_steps) != self.window_steps
+            isinstance(self.window_steps, bool)
+            or int(self.window_steps) != self.window_steps
             or self.window_steps < 1
         ):
-            raise ParameterError(f"window_steps: expected an integer >= 1, "
-                                 f"got {self.window_steps!r}")
+            raise ParameterError(
+                f"window_steps: expected an integer >= 1, got {self.window_steps!r}"
+            )
         if self.window_s is not None and not (np.isfinite(self.window_s) and self.window_s > 0):
-            raise ParameterError(f"window_s: expected a positive number of seconds, "
-                                 f"got {self.window_s!r}")
-        airm_log_action(2, 0, 0.0, window=1.0, activated_belief=self.activated_belief,
-                        threshold_belief=self.threshold_belief)  # validates λ and tB
+            raise ParameterError(
+                f"window_s: expected a positive number of seconds, got {self.window_s!r}"
+            )
+        airm_log_action(
+            2,
+            0,
+            0.0,
+            window=1.0,
+            activated_belief=self.activated_belief,
+            threshold_belief=self.threshold_belief,
+        )  # validates λ and tB
 
     @property
     def window(self) -> float:
@@ -168,8 +184,9 @@ class Recognizer(Protocol):
         """Forget everything and start from the uniform prior over ``n_goals`` goals."""
         ...
 
-    def step(self, observation: StepObservation, *, click: int | None = None,
-             time_s: float | None = None) -> FloatArray:
+    def step(
+        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
+    ) -> FloatArray:
         """Take one step's observation (and a click, if any); return the posterior (N,)."""
         ...
 
@@ -211,7 +228,8 @@ class _Recursive:
     def reset(self, n_goals: int) -> None:
         with np.errstate(divide="ignore"):
             self._log_transition = np.log(
-                sticky_transition(n_goals, switch_probability=self._switch))
+                sticky_transition(n_goals, switch_probability=self._switch)
+            )
         self._n = int(n_goals)
         self._log_belief = log_uniform(self._n)
         self._click_goal = None
@@ -222,8 +240,9 @@ class _Recursive:
     def _log_likelihood(self, obs: StepObservation) -> FloatArray:
         raise NotImplementedError
 
-    def step(self, observation: StepObservation, *, click: int | None = None,
-             time_s: float | None = None) -> FloatArray:
+    def step(
+        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
+    ) -> FloatArray:
         if self._n == 0:
             self.reset(observation.n_goals)
         _check_observation(observation, self._n)
@@ -234,21 +253,29 @@ class _Recursive:
             if click is not None:
                 # AIRM relabels the prior at the click (section III-C, METHODS.md §2).
                 self._log_belief = airm_log_prior(
-                    self._n, click, activated_belief=self._airm.activated_belief)
+                    self._n, click, activated_belief=self._airm.activated_belief
+                )
                 self._click_goal = click
                 self._click_steps = 0
                 self._click_time = float(time_s) if time_s is not None else 0.0
             if self._click_goal is not None:
-                elapsed = (float(time_s) - self._click_time if self._airm.in_seconds and
-                           time_s is not None else float(self._click_steps))
+                elapsed = (
+                    float(time_s) - self._click_time
+                    if self._airm.in_seconds and time_s is not None
+                    else float(self._click_steps)
+                )
                 log_action = airm_log_action(
-                    self._n, self._click_goal, elapsed, window=self._airm.window,
+                    self._n,
+                    self._click_goal,
+                    elapsed,
+                    window=self._airm.window,
                     activated_belief=self._airm.activated_belief,
-                    threshold_belief=self._airm.threshold_belief)
+                    threshold_belief=self._airm.threshold_belief,
+                )
                 self._click_steps += 1
         self._log_belief, self.last_step_updated = filter_step(
-            self._log_belief, self._log_transition, self._log_likelihood(observation),
-            log_action)
+            self._log_belief, self._log_transition, self._log_likelihood(observation), log_action
+        )
         return np.exp(self._log_belief)
 
 
@@ -273,9 +300,14 @@ class BOIR(_Recursive):
 
     def _log_likelihood(self, obs: StepObservation) -> FloatArray:
         p = self.params
-        return boir_log_likelihood(obs.angle_deg, obs.path_m, weight_angle=p.weight_angle,
-                                   weight_path=p.weight_path, angle_max_deg=p.angle_max_deg,
-                                   path_max_m=p.path_max_m)
+        return boir_log_likelihood(
+            obs.angle_deg,
+            obs.path_m,
+            weight_angle=p.weight_angle,
+            weight_path=p.weight_path,
+            angle_max_deg=p.angle_max_deg,
+            path_max_m=p.path_max_m,
+        )
 
 
 class RBII1(_Recursive):
@@ -332,8 +364,9 @@ class _Memoryless:
     def _log_confidence(self, obs: StepObservation) -> FloatArray:
         raise NotImplementedError
 
-    def step(self, observation: StepObservation, *, click: int | None = None,
-             time_s: float | None = None) -> FloatArray:
+    def step(
+        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
+    ) -> FloatArray:
         if self._n == 0:
             self.reset(observation.n_goals)
         _check_observation(observation, self._n, self._need_term)
@@ -367,13 +400,16 @@ class ECFGeometric(_Memoryless):
         return "ECF-geometric"
 
     def _log_confidence(self, obs: StepObservation) -> FloatArray:
-        return ecf_geometric_log_confidence(obs.euclid_m, obs.angle_deg,
-                                            heading_gain=self.heading_gain)
+        return ecf_geometric_log_confidence(
+            obs.euclid_m, obs.angle_deg, heading_gain=self.heading_gain
+        )
 
 
 _FACTORIES: dict[str, Callable[..., Recognizer]] = {
     "BOIR": lambda **kw: BOIR(kw.pop("params", None), **kw),
-    "BOIR-AIRM": lambda **kw: BOIR(kw.pop("params", None), kw.pop("airm", None) or PAPER_AIRM, **kw),
+    "BOIR-AIRM": lambda **kw: BOIR(
+        kw.pop("params", None), kw.pop("airm", None) or PAPER_AIRM, **kw
+    ),
     "RBII-1": RBII1,
     "ECF": ECF,
     "ECF-geometric": ECFGeometric,
@@ -402,8 +438,9 @@ RBII-1, ECF, ECF-geometric
     try:
         factory = _FACTORIES[name]
     except KeyError:
-        raise ParameterError(f"unknown method {name!r}; expected one of "
-                             f"{', '.join(METHOD_NAMES)}") from None
+        raise ParameterError(
+            f"unknown method {name!r}; expected one of {', '.join(METHOD_NAMES)}"
+        ) from None
     try:
         return factory(**params)
     except TypeError as err:
@@ -423,6 +460,7 @@ def run(recognizer: Recognizer, trial: Trial) -> Trace:
 
 # ---- function forms -------------------------------------------------------------------------
 
+
 def airm_schedule(
     click_goal_per_step: Sequence[int | None],
     n_goals: int,
@@ -436,8 +474,9 @@ def airm_schedule(
     """
     n_steps = len(click_goal_per_step)
     if airm.in_seconds and (time_s is None or len(time_s) != n_steps):
-        raise ParameterError("time_s: one time per step is required when the AIRM window is "
-                             "in seconds")
+        raise ParameterError(
+            "time_s: one time per step is required when the AIRM window is in seconds"
+        )
     resets: list[FloatArray | None] = [None] * n_steps
     actions: list[FloatArray | None] = [None] * n_steps
     goal: int | None = None
@@ -448,9 +487,14 @@ def airm_schedule(
             resets[t] = airm_log_prior(n_goals, click, activated_belief=airm.activated_belief)
             goal, start = click, now
         if goal is not None:
-            actions[t] = airm_log_action(n_goals, goal, now - start, window=airm.window,
-                                         activated_belief=airm.activated_belief,
-                                         threshold_belief=airm.threshold_belief)
+            actions[t] = airm_log_action(
+                n_goals,
+                goal,
+                now - start,
+                window=airm.window,
+                activated_belief=airm.activated_belief,
+                threshold_belief=airm.threshold_belief,
+            )
     return resets, actions
 
 
@@ -470,19 +514,29 @@ def boir_log_beliefs(
 ) -> FloatArray:
     """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N)."""
     p = params or BOIRParams()
-    log_lik = boir_log_likelihood(observations.angle_deg, observations.path_m,
-                                  weight_angle=p.weight_angle, weight_path=p.weight_path,
-                                  angle_max_deg=p.angle_max_deg, path_max_m=p.path_max_m)
+    log_lik = boir_log_likelihood(
+        observations.angle_deg,
+        observations.path_m,
+        weight_angle=p.weight_angle,
+        weight_path=p.weight_path,
+        angle_max_deg=p.angle_max_deg,
+        path_max_m=p.path_max_m,
+    )
     resets = actions = None
     if airm is not None:
         clicks = click_goal_per_step or [None] * observations.n_steps
         resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
-    return run_filter(log_lik, _log_sticky(observations.n_goals, p.switch_probability),
-                      log_resets=resets, log_actions=actions)
+    return run_filter(
+        log_lik,
+        _log_sticky(observations.n_goals, p.switch_probability),
+        log_resets=resets,
+        log_actions=actions,
+    )
 
 
-def rbii1_log_beliefs(observations: Observations, *, rate_per_m: float = 5.5,
-                      switch_probability: float = 0.2) -> FloatArray:
+def rbii1_log_beliefs(
+    observations: Observations, *, rate_per_m: float = 5.5, switch_probability: float = 0.2
+) -> FloatArray:
     """RBII-1 over a whole trial; log-posterior (T, N)."""
     log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
     return run_filter(log_lik, _log_sticky(observations.n_goals, switch_probability))
@@ -496,12 +550,17 @@ def ecf_log_beliefs(observations: Observations, *, heading_gain: float = 10.0) -
     """ECF as published over a whole trial (needs ``term_deg``); log-belief (T, N)."""
     if observations.term_deg is None:
         raise DataError("observations.term_deg: required by ECF but missing")
-    return _normalize_rows(ecf_log_confidence(observations.euclid_m, observations.term_deg,
-                                              heading_gain=heading_gain))
+    return _normalize_rows(
+        ecf_log_confidence(observations.euclid_m, observations.term_deg, heading_gain=heading_gain)
+    )
 
 
-def ecf_geometric_log_beliefs(observations: Observations, *,
-                              heading_gain: float = 10.0) -> FloatArray:
+def ecf_geometric_log_beliefs(
+    observations: Observations, *, heading_gain: float = 10.0
+) -> FloatArray:
     """ECF-geometric over a whole trial; log-belief (T, N)."""
-    return _normalize_rows(ecf_geometric_log_confidence(
-        observations.euclid_m, observations.angle_deg, heading_gain=heading_gain))
+    return _normalize_rows(
+        ecf_geometric_log_confidence(
+            observations.euclid_m, observations.angle_deg, heading_gain=heading_gain
+        )
+    )

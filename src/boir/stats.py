@@ -80,10 +80,12 @@ METRICS: tuple[str, ...] = ("accuracy", "logloss")
 """The metrics compared, as :class:`boir.metrics.TrialScore` attribute names."""
 
 TIE_SIGNIFICANT_DIGITS = 12
-"""Digits to which absolute differences are rounded before the Wilcoxon test ranks them.
+"""Significant digits to which paired differences are rounded when comparing them.
 
-Subtracting decimal values leaves float noise (``0.35 - 0.12 != 0.45 - 0.22``). Rounding to
-12 significant digits makes such differences tie, as they do on paper.
+Used for ranking (ties) in :func:`wilcoxon_z` and for the "all differences equal" check that
+rules out the t-test. Subtracting decimal values leaves float noise
+(``0.35 - 0.12 != 0.45 - 0.22``); at 12 significant digits such differences are equal, as they
+are on paper. The test statistics themselves are computed from the unrounded values.
 """
 
 
@@ -290,11 +292,32 @@ def shapiro_normal(values: FloatArray, alpha: float = 0.05) -> bool:
     return bool(float(sps.shapiro(x).pvalue) > alpha)
 
 
+def _paired(a: FloatArray, b: FloatArray, test: str) -> tuple[FloatArray, FloatArray]:
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise DataError(
+            f"{test}: a and b must be 1-d arrays of the same length, got shapes "
+            f"{x.shape} and {y.shape}"
+        )
+    return x, y
+
+
+def _denoise(values: FloatArray) -> FloatArray:
+    """Values rounded to :data:`TIE_SIGNIFICANT_DIGITS` significant digits."""
+    return np.array([float(f"{v:.{TIE_SIGNIFICANT_DIGITS}g}") for v in values], dtype=np.float64)
+
+
+def _all_equal(values: FloatArray) -> bool:
+    return values.size == 0 or float(np.ptp(_denoise(values))) == 0.0
+
+
 def paired_t(a: FloatArray, b: FloatArray) -> tuple[float, float]:
     """Paired t-test of ``a - b``: ``(t, two-sided p)``, via :func:`scipy.stats.ttest_rel`.
 
-    Requires at least 2 pairs whose differences are not all equal (otherwise t is undefined
-    or infinite; :func:`paired_comparisons` uses the Wilcoxon test then).
+    Requires at least 2 pairs whose differences are not all equal, after rounding to
+    :data:`TIE_SIGNIFICANT_DIGITS` significant digits (otherwise t is undefined or infinite;
+    :func:`paired_comparisons` uses the Wilcoxon test then).
 
     Examples
     --------
@@ -303,10 +326,10 @@ def paired_t(a: FloatArray, b: FloatArray) -> tuple[float, float]:
     >>> round(t, 4), round(p, 4)  # d = 2, 3, 4: mean 3, SD 1, t = 3 / (1 / sqrt 3)
     (5.1962, 0.0351)
     """
-    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
-    if d.size < 2 or float(np.ptp(d)) == 0.0:
+    x, y = _paired(a, b, "paired t-test")
+    if x.size < 2 or _all_equal(x - y):
         raise DataError("paired t-test: needs at least 2 pairs whose differences are not all equal")
-    res = sps.ttest_rel(a, b)
+    res = sps.ttest_rel(x, y)
     return float(res.statistic), float(res.pvalue)
 
 
@@ -330,14 +353,13 @@ def wilcoxon_z(a: FloatArray, b: FloatArray) -> WilcoxonResult:
     >>> r.t, round(r.z, 2), r.n  # (0 - 105) / sqrt(717.5)
     (0.0, -3.92, 20)
     """
-    d = np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)
-    if d.shape != np.asarray(b).shape:
-        raise DataError("wilcoxon: a and b must have the same shape")
+    x, y = _paired(a, b, "wilcoxon")
+    d = x - y
     d = d[d != 0.0]
     n = int(d.size)
     if n == 0:
         return WilcoxonResult(t=0.0, z=0.0, p=1.0, n=0)
-    magnitude = np.array([float(f"{v:.{TIE_SIGNIFICANT_DIGITS}g}") for v in np.abs(d)])
+    magnitude = _denoise(np.abs(d))
     ranks = np.asarray(sps.rankdata(magnitude), dtype=np.float64)
     w_plus = float(np.sum(ranks[d > 0]))
     w_minus = float(np.sum(ranks[d < 0]))
@@ -357,7 +379,8 @@ def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> lis
     evaluated, in that order, each for accuracy then log-loss. The two methods' scores are
     paired by trial number. If Shapiro–Wilk (:func:`shapiro_normal`, at ``alpha``) finds each
     method's values normal, a paired t-test of a − b is used (:func:`paired_t`); otherwise,
-    and also when the differences are all equal (t undefined or infinite), the Wilcoxon
+    and also when the differences are all equal (t undefined or infinite; compared at
+    :data:`TIE_SIGNIFICANT_DIGITS` significant digits), the Wilcoxon
     signed-rank test (:func:`wilcoxon_z`). All-zero differences give ``Z = 0.0``, ``p = 1.0``.
     Bonferroni: ``p_corrected = min(1, p * c)``, c = the number of pairs evaluated in the
     scenario (3 in the paper's S1/S2, 6 in S3/S4).
@@ -402,12 +425,7 @@ def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> lis
             for metric in METRICS:
                 a = _values(by_method[method_a], metric)
                 b = _values(by_method[method_b], metric)
-                d = a - b
-                if (
-                    shapiro_normal(a, alpha)
-                    and shapiro_normal(b, alpha)
-                    and float(np.ptp(d)) != 0.0
-                ):
+                if shapiro_normal(a, alpha) and shapiro_normal(b, alpha) and not _all_equal(a - b):
                     test = "t"
                     statistic, p = paired_t(a, b)
                 else:

@@ -75,8 +75,9 @@ class Goal:
         for axis in ("x", "y"):
             value = getattr(self, axis)
             if not isinstance(value, (int, float)) or not np.isfinite(value):
-                raise DataError(f"goal {self.name!r} field {axis}: expected a finite number, "
-                                f"got {value!r}")
+                raise DataError(
+                    f"goal {self.name!r} field {axis}: expected a finite number, got {value!r}"
+                )
 
 
 @dataclass(frozen=True)
@@ -120,7 +121,9 @@ class Observations:
     term_deg: FloatArray | None = None
 
     def __post_init__(self) -> None:
-        names = ["angle_deg", "path_m", "euclid_m"] + ([] if self.term_deg is None else ["term_deg"])
+        names = ["angle_deg", "path_m", "euclid_m"] + (
+            [] if self.term_deg is None else ["term_deg"]
+        )
         shape: tuple[int, ...] | None = None
         for name in names:
             arr = _frozen_float(getattr(self, name), f"observations.{name}", 2)
@@ -128,8 +131,9 @@ class Observations:
             if shape is None:
                 shape = arr.shape
             elif arr.shape != shape:
-                raise DataError(f"observations.{name}: shape {arr.shape} differs from "
-                                f"angle_deg's {shape}")
+                raise DataError(
+                    f"observations.{name}: shape {arr.shape} differs from angle_deg's {shape}"
+                )
             if np.isnan(arr).any():
                 raise DataError(f"observations.{name}: contains NaN")
         assert shape is not None
@@ -237,29 +241,35 @@ class Trial:
         if list(self.change_steps) != sorted(set(self.change_steps)) or any(
             not 0 <= s < n_steps for s in self.change_steps
         ):
-            raise DataError(f"{where}: change steps {self.change_steps} must be increasing "
-                            f"and within 0..{n_steps - 1}")
+            raise DataError(
+                f"{where}: change steps {self.change_steps} must be increasing "
+                f"and within 0..{n_steps - 1}"
+            )
         if not self.truth_sequence:
             raise TruthError(f"{where}: the truth sequence is empty")
         bad = [g for g in self.truth_sequence if not 0 <= g < n_goals]
         if bad:
-            raise TruthError(f"{where}: truth names goal index {bad[0]}, but the trial has "
-                             f"goals 0..{n_goals - 1}")
+            raise TruthError(
+                f"{where}: truth names goal index {bad[0]}, but the trial has "
+                f"goals 0..{n_goals - 1}"
+            )
         if len(self.truth_sequence) < len(self.change_steps) + 1:
-            raise TruthError(f"{where}: {len(self.truth_sequence)} truth goals for "
-                             f"{len(self.change_steps)} changes; expected "
-                             f"{len(self.change_steps) + 1}")
+            raise TruthError(
+                f"{where}: {len(self.truth_sequence)} truth goals for "
+                f"{len(self.change_steps)} changes; expected "
+                f"{len(self.change_steps) + 1}"
+            )
         steps = [c.step for c in self.clicks]
         if steps != sorted(steps) or any(not 0 <= s < n_steps for s in steps):
-            raise DataError(f"{where}: click steps {steps} must be non-decreasing and within "
-                            f"0..{n_steps - 1}")
+            raise DataError(
+                f"{where}: click steps {steps} must be non-decreasing and within 0..{n_steps - 1}"
+            )
         if any(not 0 <= c.goal < n_goals for c in self.clicks):
             raise DataError(f"{where}: a click selects a goal outside 0..{n_goals - 1}")
         if self.poses is not None:
             poses = _frozen_float(self.poses, f"{where}: poses", 2)
             if poses.shape != (n_steps, 3):
-                raise DataError(f"{where}: poses have shape {poses.shape}, expected "
-                                f"({n_steps}, 3)")
+                raise DataError(f"{where}: poses have shape {poses.shape}, expected ({n_steps}, 3)")
             if not np.isfinite(poses).all():
                 raise DataError(f"{where}: poses must be finite")
             object.__setattr__(self, "poses", poses)
@@ -277,9 +287,11 @@ class Trial:
     @property
     def truth_per_step(self) -> IntArray:
         """The true goal index at every step, shape (T,)."""
-        segment = np.searchsorted(np.asarray(self.change_steps, dtype=np.int64),
-                                  np.arange(self.n_steps), side="right")
-        return np.asarray(self.truth_sequence, dtype=np.int64)[segment]
+        segment = np.searchsorted(
+            np.asarray(self.change_steps, dtype=np.int64), np.arange(self.n_steps), side="right"
+        )
+        out: IntArray = np.asarray(self.truth_sequence, dtype=np.int64)[segment]
+        return out
 
     @property
     def click_goal_per_step(self) -> list[int | None]:
@@ -317,5 +329,5 @@ class Trace:
     @property
     def estimate(self) -> IntArray:
         """The most probable goal per step (Eq. 2; the first index on ties)."""
-        return np.argmax(self.log_belief, axis=1).astype(np.int64)
-
+        out: IntArray = np.argmax(self.log_belief, axis=1).astype(np.int64)
+        return out

@@ -7,7 +7,7 @@ import math
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from tqdm import tqdm
 
@@ -28,10 +28,17 @@ __all__ = [
 ]
 
 
-def progress_bar(total: int, description: str, *, quiet: bool = False) -> tqdm[None]:
+def progress_bar(total: int, description: str, *, quiet: bool = False) -> tqdm[Any]:
     """A progress bar on stderr (none with ``quiet``)."""
-    return tqdm(total=total, desc=description, unit="trial", file=sys.stderr, disable=quiet,
-                leave=False, dynamic_ncols=True)
+    return tqdm(
+        total=total,
+        desc=description,
+        unit="trial",
+        file=sys.stderr,
+        disable=quiet,
+        leave=False,
+        dynamic_ncols=True,
+    )
 
 
 def parse_methods(values: Sequence[str] | None) -> tuple[str, ...]:
@@ -44,17 +51,35 @@ def parse_methods(values: Sequence[str] | None) -> tuple[str, ...]:
 
 def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
     """Options every evaluating subcommand shares."""
-    parser.add_argument("--out", required=True, type=Path, metavar="OUT_DIR",
-                        help="folder for the result files (must be new or empty unless --force)")
-    parser.add_argument("--force", action="store_true",
-                        help="write into a non-empty OUT_DIR, replacing boir's own files there")
-    parser.add_argument("--methods", nargs="+", metavar="METHOD",
-                        help=f"methods to run (default all: {' '.join(METHOD_NAMES)})")
-    parser.add_argument("--paper-rounding", action="store_true",
-                        help="round each trial's accuracy to a whole percent and log-loss to 2 "
-                             "decimals before every aggregate, as the paper did")
-    parser.add_argument("--plots", action="store_true",
-                        help="also write accuracy.png and logloss.png (needs boir[plot])")
+    parser.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="OUT_DIR",
+        help="folder for the result files (must be new or empty unless --force)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty OUT_DIR, replacing boir's own files there",
+    )
+    parser.add_argument(
+        "--methods",
+        nargs="+",
+        metavar="METHOD",
+        help=f"methods to run (default all: {' '.join(METHOD_NAMES)})",
+    )
+    parser.add_argument(
+        "--paper-rounding",
+        action="store_true",
+        help="round each trial's accuracy to a whole percent and log-loss to 2 "
+        "decimals before every aggregate, as the paper did",
+    )
+    parser.add_argument(
+        "--plots",
+        action="store_true",
+        help="also write accuracy.png and logloss.png (needs boir[plot])",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
 
 
@@ -62,8 +87,10 @@ def format_table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
     """Left-aligned text columns, two spaces apart, with a rule under the header."""
     body = [list(header), *[list(r) for r in rows]]
     widths = [max(len(r[i]) for r in body) for i in range(len(header))]
-    lines = ["  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
-             for row in body]
+    lines = [
+        "  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip()
+        for row in body
+    ]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
 
@@ -79,11 +106,17 @@ def format_table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> s
     for row in rows:
         acc_eta = eta.get((row.scenario, "accuracy"))
         ll_eta = eta.get((row.scenario, "logloss"))
-        out.append([row.scenario, row.method, str(row.n_trials),
-                    f"{_num(row.accuracy_mean, 2)} ({_num(row.accuracy_sd, 2)})",
-                    f"{_num(row.logloss_mean, 3)} ({_num(row.logloss_sd, 3)})",
-                    "" if acc_eta is None else f"{acc_eta:.3f}",
-                    "" if ll_eta is None else f"{ll_eta:.3f}"])
+        out.append(
+            [
+                row.scenario,
+                row.method,
+                str(row.n_trials),
+                f"{_num(row.accuracy_mean, 2)} ({_num(row.accuracy_sd, 2)})",
+                f"{_num(row.logloss_mean, 3)} ({_num(row.logloss_sd, 3)})",
+                "" if acc_eta is None else f"{acc_eta:.3f}",
+                "" if ll_eta is None else f"{ll_eta:.3f}",
+            ]
+        )
     # η² belongs to the scenario: show it once, on its first row.
     seen: set[str] = set()
     for line in out:
@@ -91,7 +124,8 @@ def format_table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> s
             line[5] = line[6] = ""
         seen.add(line[0])
     return "Table I: accuracy (%) and log-loss, mean (SD) over trials\n" + format_table(
-        ["scenario", "method", "trials", "accuracy", "log-loss", "η² acc", "η² log-loss"], out)
+        ["scenario", "method", "trials", "accuracy", "log-loss", "η² acc", "η² log-loss"], out
+    )
 
 
 def _p(value: float) -> str:
@@ -104,12 +138,23 @@ def format_table2(rows: Sequence[Table2Row]) -> str:
     """Table II as text: the paired comparisons with Bonferroni-corrected p-values."""
     out = []
     for row in rows:
-        stat = (f"t({row.n_pairs - 1}) = {row.statistic:.2f}" if row.test == "t"
-                else f"Z = {row.statistic:.2f}")
-        out.append([row.scenario, f"{row.method_a} vs {row.method_b}", row.metric, stat,
-                    _p(row.p_corrected)])
+        stat = (
+            f"t({row.n_pairs - 1}) = {row.statistic:.2f}"
+            if row.test == "t"
+            else f"Z = {row.statistic:.2f}"
+        )
+        out.append(
+            [
+                row.scenario,
+                f"{row.method_a} vs {row.method_b}",
+                row.metric,
+                stat,
+                _p(row.p_corrected),
+            ]
+        )
     return "Table II: paired comparisons, Bonferroni-corrected\n" + format_table(
-        ["scenario", "comparison", "metric", "statistic", "p"], out)
+        ["scenario", "comparison", "metric", "statistic", "p"], out
+    )
 
 
 def print_tables(evaluation: Evaluation, stream: TextIO | None = None) -> None:
@@ -123,8 +168,13 @@ def print_tables(evaluation: Evaluation, stream: TextIO | None = None) -> None:
 
 def write_outputs(folder: Path, evaluation: Evaluation, *, plots: bool) -> list[Path]:
     """Write the CSV files (and, with ``plots``, the bar charts) into ``folder``."""
-    written = write_evaluation(folder, scores=evaluation.scores, table1=evaluation.table1,
-                               table2=evaluation.table2, effect_sizes=evaluation.effect_sizes)
+    written = write_evaluation(
+        folder,
+        scores=evaluation.scores,
+        table1=evaluation.table1,
+        table2=evaluation.table2,
+        effect_sizes=evaluation.effect_sizes,
+    )
     if plots:
         from boir.report.plots import bar_charts
 

@@ -22,7 +22,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="boir",
         description="Bayesian Operator Intent Recognition: which goal is the operator of a "
-                    "teleoperated robot driving towards?")
+        "teleoperated robot driving towards?",
+    )
     parser.add_argument("--version", action="version", version=f"boir {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for module in _SUBCOMMANDS:

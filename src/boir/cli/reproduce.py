@@ -23,14 +23,24 @@ __all__ = ["add_parser", "run"]
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser: argparse.ArgumentParser = sub.add_parser(
-        "reproduce", help="reproduce the paper's Table I and II from the published recordings",
+        "reproduce",
+        help="reproduce the paper's Table I and II from the published recordings",
         description="Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the authors' "
-                    "recordings (data_collection layout), print Table I and Table II and write "
-                    "per_trial.csv, table1.csv, table2.csv and effect_sizes.csv.")
-    parser.add_argument("data_dir", type=Path, metavar="DATA_DIR",
-                        help="the authors' data_collection folder (data1 .. data4 inside)")
-    parser.add_argument("--truth", type=Path, metavar="CSV",
-                        help="ground truth (scenario,trial,goals); default: the published table")
+        "recordings (data_collection layout), print Table I and Table II and write "
+        "per_trial.csv, table1.csv, table2.csv and effect_sizes.csv.",
+    )
+    parser.add_argument(
+        "data_dir",
+        type=Path,
+        metavar="DATA_DIR",
+        help="the authors' data_collection folder (data1 .. data4 inside)",
+    )
+    parser.add_argument(
+        "--truth",
+        type=Path,
+        metavar="CSV",
+        help="ground truth (scenario,trial,goals); default: the published table",
+    )
     add_evaluation_options(parser)
     parser.set_defaults(func=run)
 
@@ -45,8 +55,12 @@ def run(args: argparse.Namespace) -> int:
         trials = read_recordings(args.data_dir, truth=truth)
         bar.update(total)
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
-        result = evaluate(trials, methods, paper_rounding=args.paper_rounding,
-                          progress=lambda _trial: bar.update(1))
+        result = evaluate(
+            trials,
+            methods,
+            paper_rounding=args.paper_rounding,
+            progress=lambda _trial: bar.update(1),
+        )
     with OutputFolder(args.out, force=args.force) as staging:
         write_outputs(staging, result, plots=args.plots)
     if not args.quiet:

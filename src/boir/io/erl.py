@@ -52,8 +52,28 @@ __all__ = [
 #: ``(scenario, trial) -> true goal sequence`` (1-based goal numbers, as in the recordings).
 TruthTable = Mapping[tuple[str, int], tuple[int, ...]]
 
-_S4_TRUTH = ("4>3 2>5 2>3 5>4 2>4 1>5 1>2 2>5 2>3 5>3 4>1 2>5 1>5 1>3 1>2 3>5 2>4 5>4 2>1 "
-             "5>1").split()
+_S4_TRUTH = [
+    "4>3",
+    "2>5",
+    "2>3",
+    "5>4",
+    "2>4",
+    "1>5",
+    "1>2",
+    "2>5",
+    "2>3",
+    "5>3",
+    "4>1",
+    "2>5",
+    "1>5",
+    "1>3",
+    "1>2",
+    "3>5",
+    "2>4",
+    "5>4",
+    "2>1",
+    "5>1",
+]
 
 
 def _published() -> dict[tuple[str, int], tuple[int, ...]]:
@@ -96,11 +116,14 @@ def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
                 raise ValueError(line)
             stamp, value = int(parts[0]), float(parts[1])
         except ValueError as err:
-            raise RecordingError(f"{path}, line {number}: expected 'ROS_time_ns,value' with "
-                                 f"numbers, got {line.strip()!r}") from err
+            raise RecordingError(
+                f"{path}, line {number}: expected 'ROS_time_ns,value' with "
+                f"numbers, got {line.strip()!r}"
+            ) from err
         if not math.isfinite(value):
-            raise RecordingError(f"{path}, line {number}: value {parts[1].strip()!r} is not a "
-                                 "finite number")
+            raise RecordingError(
+                f"{path}, line {number}: value {parts[1].strip()!r} is not a finite number"
+            )
         times.append(stamp)
         values.append(value)
     if not times:
@@ -113,8 +136,9 @@ def parse_truth_sequence(text: str, *, where: str) -> tuple[int, ...]:
     try:
         goals = tuple(int(part) for part in text.strip().split(">"))
     except ValueError as err:
-        raise TruthError(f"{where}: goals {text!r}: expected 1-based goal numbers separated by "
-                         "'>', like 2>1") from err
+        raise TruthError(
+            f"{where}: goals {text!r}: expected 1-based goal numbers separated by '>', like 2>1"
+        ) from err
     if any(g < 1 for g in goals):
         raise TruthError(f"{where}: goals {text!r}: goal numbers start at 1")
     return goals
@@ -133,29 +157,39 @@ def read_truth_csv(path: Path) -> dict[tuple[str, int], tuple[int, ...]]:
     for number, row in enumerate(rows, start=2):
         missing = [c for c in ("scenario", "trial", "goals") if not row.get(c)]
         if missing:
-            raise TruthError(f"{path}, line {number}: missing field {missing[0]!r} (expected "
-                             "columns scenario,trial,goals)")
+            raise TruthError(
+                f"{path}, line {number}: missing field {missing[0]!r} (expected "
+                "columns scenario,trial,goals)"
+            )
         try:
             key = (str(int(row["scenario"])), int(row["trial"]))
         except ValueError as err:
-            raise TruthError(f"{path}, line {number}: scenario and trial must be integers, got "
-                             f"{row['scenario']!r}, {row['trial']!r}") from err
+            raise TruthError(
+                f"{path}, line {number}: scenario and trial must be integers, got "
+                f"{row['scenario']!r}, {row['trial']!r}"
+            ) from err
         if key in table:
-            raise TruthError(f"{path}, line {number}: scenario {key[0]} trial {key[1]} appears "
-                             "twice")
+            raise TruthError(
+                f"{path}, line {number}: scenario {key[0]} trial {key[1]} appears twice"
+            )
         table[key] = parse_truth_sequence(row["goals"], where=f"{path}, line {number}")
     return table
 
 
 def _scenario_dirs(data_dir: Path) -> dict[str, Path]:
     if not data_dir.is_dir():
-        raise RecordingError(f"{data_dir}: folder not found (expected the authors' "
-                             "data_collection folder, holding data1 .. data4)")
+        raise RecordingError(
+            f"{data_dir}: folder not found (expected the authors' "
+            "data_collection folder, holding data1 .. data4)"
+        )
     own = _SCENARIO_DIR.match(data_dir.name)
     if own and (data_dir / "path").is_dir():
         return {str(int(own.group(1))): data_dir}
-    found = {str(int(m.group(1))): child for child in data_dir.iterdir()
-             if child.is_dir() and (m := _SCENARIO_DIR.match(child.name))}
+    found = {
+        str(int(m.group(1))): child
+        for child in data_dir.iterdir()
+        if child.is_dir() and (m := _SCENARIO_DIR.match(child.name))
+    }
     if not found:
         raise RecordingError(f"{data_dir}: no scenario folders data1, data2, ... found")
     return dict(sorted(found.items(), key=lambda kv: int(kv[0])))
@@ -179,11 +213,16 @@ def discover(data_dir: Path) -> dict[str, list[int]]:
 
 def _goal_count(scenario_dir: Path, tag: str) -> int:
     pattern = re.compile(rf"^angle(\d+)_{tag}\.text$")
-    goals = sorted(int(m.group(1)) for f in (scenario_dir / "angle").glob(f"angle*_{tag}.text")
-                   if (m := pattern.match(f.name)))
+    goals = sorted(
+        int(m.group(1))
+        for f in (scenario_dir / "angle").glob(f"angle*_{tag}.text")
+        if (m := pattern.match(f.name))
+    )
     if len(goals) < 2 or goals != list(range(1, len(goals) + 1)):
-        raise RecordingError(f"{scenario_dir / 'angle'}: expected angle1_{tag}.text .. "
-                             f"angleN_{tag}.text with N >= 2, found goals {goals}")
+        raise RecordingError(
+            f"{scenario_dir / 'angle'}: expected angle1_{tag}.text .. "
+            f"angleN_{tag}.text with N >= 2, found goals {goals}"
+        )
     return len(goals)
 
 
@@ -195,16 +234,17 @@ def _event_steps(path: Path, axis: IntArray, axis_file: Path) -> list[int]:
     for stamp in times:
         where = np.flatnonzero(axis == stamp)
         if len(where) != 1:
-            raise RecordingError(f"{path}: event time {stamp} matches {len(where)} timestamps "
-                                 f"of {axis_file} (expected exactly one)")
+            raise RecordingError(
+                f"{path}: event time {stamp} matches {len(where)} timestamps "
+                f"of {axis_file} (expected exactly one)"
+            )
         steps.append(int(where[0]))
     if steps != sorted(steps):
         raise RecordingError(f"{path}: event times are not in increasing order")
     return steps
 
 
-def read_trial(scenario_dir: Path, scenario: str, trial: int,
-               truth: tuple[int, ...]) -> Trial:
+def read_trial(scenario_dir: Path, scenario: str, trial: int, truth: tuple[int, ...]) -> Trial:
     """Read one trial of one scenario folder; ``truth`` is its 1-based goal sequence."""
     tag = f"{trial:02d}"
     n_goals = _goal_count(scenario_dir, tag)
@@ -220,9 +260,11 @@ def read_trial(scenario_dir: Path, scenario: str, trial: int,
             if n_rows is None:
                 n_rows, first_file = len(values), path
             elif len(values) != n_rows:
-                raise RecordingError(f"{path}: {len(values)} rows, but {first_file} has "
-                                     f"{n_rows}; every per-goal file of a trial has one row "
-                                     "per step")
+                raise RecordingError(
+                    f"{path}: {len(values)} rows, but {first_file} has "
+                    f"{n_rows}; every per-goal file of a trial has one row "
+                    "per step"
+                )
             if folder == "path" and k == 1:
                 axis = times
             per_goal.append(values)
@@ -231,29 +273,44 @@ def read_trial(scenario_dir: Path, scenario: str, trial: int,
     where = f"scenario {scenario} trial {trial}"
     bad = [g for g in truth if g > n_goals]
     if bad:
-        raise TruthError(f"{where}: truth {'>'.join(map(str, truth))} names goal {bad[0]}, but "
-                         f"the scenario has goals 1..{n_goals}")
+        raise TruthError(
+            f"{where}: truth {'>'.join(map(str, truth))} names goal {bad[0]}, but "
+            f"the scenario has goals 1..{n_goals}"
+        )
     changes = _event_steps(scenario_dir / "change" / f"change_{tag}.text", axis, axis_file)
     if len(truth) < len(changes) + 1:
-        raise TruthError(f"{where}: truth {'>'.join(map(str, truth))} has {len(truth)} goals, "
-                         f"but the recording has {len(changes)} changes; expected "
-                         f"{len(changes) + 1} goals")
+        raise TruthError(
+            f"{where}: truth {'>'.join(map(str, truth))} has {len(truth)} goals, "
+            f"but the recording has {len(changes)} changes; expected "
+            f"{len(changes) + 1} goals"
+        )
     click_steps = _event_steps(scenario_dir / "click" / f"click_{tag}.text", axis, axis_file)
     if len(click_steps) > len(truth):
-        raise TruthError(f"{where}: {len(click_steps)} clicks but only {len(truth)} truth goals "
-                         "(the k-th click selects the k-th truth goal)")
+        raise TruthError(
+            f"{where}: {len(click_steps)} clicks but only {len(truth)} truth goals "
+            "(the k-th click selects the k-th truth goal)"
+        )
     clicks = tuple(Click(step=s, goal=truth[k] - 1) for k, s in enumerate(click_steps))
-    observations = Observations(angle_deg=columns["angle"], path_m=columns["path"],
-                                euclid_m=columns["euclidean"], term_deg=columns["term"])
+    observations = Observations(
+        angle_deg=columns["angle"],
+        path_m=columns["path"],
+        euclid_m=columns["euclidean"],
+        term_deg=columns["term"],
+    )
     time_s = (axis - axis[0]).astype(np.float64) / 1e9
     if (np.diff(time_s) < 0).any():
         raise RecordingError(f"{axis_file}: timestamps go backwards")
-    return Trial(scenario=scenario, trial=trial,
-                 goal_names=tuple(chr(ord("a") + k) if k < 26 else f"g{k + 1}"
-                                  for k in range(n_goals)),
-                 time_s=time_s, observations=observations,
-                 truth_sequence=tuple(g - 1 for g in truth), change_steps=tuple(changes),
-                 clicks=clicks, source=str(scenario_dir))
+    return Trial(
+        scenario=scenario,
+        trial=trial,
+        goal_names=tuple(chr(ord("a") + k) if k < 26 else f"g{k + 1}" for k in range(n_goals)),
+        time_s=time_s,
+        observations=observations,
+        truth_sequence=tuple(g - 1 for g in truth),
+        change_steps=tuple(changes),
+        clicks=clicks,
+        source=str(scenario_dir),
+    )
 
 
 def read_recordings(
@@ -280,8 +337,10 @@ def read_recordings(
     if wanted is not None:
         missing = [s for s in wanted if s not in dirs]
         if missing:
-            raise RecordingError(f"{data_dir}: no folder data{missing[0]} (found "
-                                 f"{', '.join('data' + s for s in dirs)})")
+            raise RecordingError(
+                f"{data_dir}: no folder data{missing[0]} (found "
+                f"{', '.join('data' + s for s in dirs)})"
+            )
     chosen_trials = None if trials is None else {int(t) for t in trials}
     out: list[Trial] = []
     for scenario, folder in dirs.items():
@@ -292,8 +351,10 @@ def read_recordings(
                 continue
             sequence = table.get((scenario, trial))
             if sequence is None:
-                raise TruthError(f"no ground truth for scenario {scenario} trial {trial}; give "
-                                 "a truth CSV (columns scenario,trial,goals)")
+                raise TruthError(
+                    f"no ground truth for scenario {scenario} trial {trial}; give "
+                    "a truth CSV (columns scenario,trial,goals)"
+                )
             out.append(read_trial(folder, scenario, trial, sequence))
     if not out:
         raise RecordingError(f"{data_dir}: no trials matched the chosen scenarios and trials")

@@ -32,8 +32,10 @@ def check_output_folder(target: Path, *, force: bool = False) -> None:
     if target.exists() and not target.is_dir():
         raise OutputError(f"{target}: exists and is not a folder")
     if target.is_dir() and any(target.iterdir()) and not force:
-        raise OutputError(f"{target}: folder exists and is not empty; pass --force to write "
-                          "into it (only boir's own output files are replaced)")
+        raise OutputError(
+            f"{target}: folder exists and is not empty; pass --force to write "
+            "into it (only boir's own output files are replaced)"
+        )
 
 
 class OutputFolder:
@@ -54,8 +56,12 @@ class OutputFolder:
             raise OutputError(f"{self.target}: cannot create the output folder ({err})") from err
         return self._staging
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
-                 tb: TracebackType | None) -> None:
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
         staging = self._staging
         assert staging is not None
         try:

@@ -39,10 +39,16 @@ __all__ = [
 ]
 
 PER_TRIAL_HEADER = ("scenario", "trial", "method", "n_steps", "accuracy", "logloss")
-TABLE1_HEADER = ("scenario", "method", "n_trials", "accuracy_mean", "accuracy_sd",
-                 "logloss_mean", "logloss_sd")
-TABLE2_HEADER = ("scenario", "method_a", "method_b", "metric", "test", "statistic",
-                 "p_corrected")
+TABLE1_HEADER = (
+    "scenario",
+    "method",
+    "n_trials",
+    "accuracy_mean",
+    "accuracy_sd",
+    "logloss_mean",
+    "logloss_sd",
+)
+TABLE2_HEADER = ("scenario", "method_a", "method_b", "metric", "test", "statistic", "p_corrected")
 EFFECT_SIZES_HEADER = ("scenario", "metric", "eta_squared")
 
 
@@ -55,20 +61,43 @@ def _write(handle: TextIO, header: Sequence[str], rows: Iterable[Sequence[object
 
 def write_per_trial(handle: TextIO, scores: Iterable[TrialScore]) -> None:
     """Write ``per_trial.csv`` rows."""
-    _write(handle, PER_TRIAL_HEADER, ((s.scenario, s.trial, s.method, s.n_steps, s.accuracy,
-                                       s.logloss) for s in scores))
+    _write(
+        handle,
+        PER_TRIAL_HEADER,
+        ((s.scenario, s.trial, s.method, s.n_steps, s.accuracy, s.logloss) for s in scores),
+    )
 
 
 def write_table1(handle: TextIO, rows: Iterable[Table1Row]) -> None:
     """Write ``table1.csv`` rows."""
-    _write(handle, TABLE1_HEADER, ((r.scenario, r.method, r.n_trials, r.accuracy_mean,
-                                    r.accuracy_sd, r.logloss_mean, r.logloss_sd) for r in rows))
+    _write(
+        handle,
+        TABLE1_HEADER,
+        (
+            (
+                r.scenario,
+                r.method,
+                r.n_trials,
+                r.accuracy_mean,
+                r.accuracy_sd,
+                r.logloss_mean,
+                r.logloss_sd,
+            )
+            for r in rows
+        ),
+    )
 
 
 def write_table2(handle: TextIO, rows: Iterable[Table2Row]) -> None:
     """Write ``table2.csv`` rows."""
-    _write(handle, TABLE2_HEADER, ((r.scenario, r.method_a, r.method_b, r.metric, r.test,
-                                    r.statistic, r.p_corrected) for r in rows))
+    _write(
+        handle,
+        TABLE2_HEADER,
+        (
+            (r.scenario, r.method_a, r.method_b, r.metric, r.test, r.statistic, r.p_corrected)
+            for r in rows
+        ),
+    )
 
 
 def write_effect_sizes(handle: TextIO, rows: Iterable[EffectSize]) -> None:
@@ -76,9 +105,14 @@ def write_effect_sizes(handle: TextIO, rows: Iterable[EffectSize]) -> None:
     _write(handle, EFFECT_SIZES_HEADER, ((r.scenario, r.metric, r.eta_squared) for r in rows))
 
 
-def write_evaluation(folder: Path, *, scores: Iterable[TrialScore], table1: Iterable[Table1Row],
-                     table2: Iterable[Table2Row] | None = None,
-                     effect_sizes: Iterable[EffectSize] | None = None) -> list[Path]:
+def write_evaluation(
+    folder: Path,
+    *,
+    scores: Iterable[TrialScore],
+    table1: Iterable[Table1Row],
+    table2: Iterable[Table2Row] | None = None,
+    effect_sizes: Iterable[EffectSize] | None = None,
+) -> list[Path]:
     """Write the evaluation's CSV files into ``folder``; returns the paths written."""
     written = []
 

@@ -59,14 +59,26 @@ def bar_charts(table1: Sequence[Table1Row], folder: Path) -> list[Path]:
                 xs.append(s_index - 0.4 + width * (m_index + 0.5))
                 means.append(getattr(row, f"{metric}_mean"))
                 sds.append(getattr(row, f"{metric}_sd"))
-            ax.bar(xs, means, width=width, yerr=sds, capsize=3, label=method,
-                   color=METHOD_COLOURS.get(method))
+            ax.bar(
+                xs,
+                means,
+                width=width,
+                yerr=sds,
+                capsize=3,
+                label=method,
+                color=METHOD_COLOURS.get(method),
+            )
         ax.set_xticks(range(len(scenarios)), [f"scenario {s}" for s in scenarios])
         ax.set_ylabel(label)
         if metric == "logloss":
             ax.set_yscale("symlog", linthresh=1.0)
-        ax.legend(fontsize="small", ncols=min(len(methods), 5), loc="upper center",
-                  bbox_to_anchor=(0.5, -0.1), frameon=False)
+        ax.legend(
+            fontsize="small",
+            ncols=min(len(methods), 5),
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.1),
+            frameon=False,
+        )
         ax.set_title("mean ± SD over trials")
         fig.tight_layout()
         path = folder / f"{metric}.png"

@@ -1,0 +1,696 @@
+"""Path-length fields: per goal, once, the length of the planner's path from every cell.
+
+The paper's key observation is the length ``l`` of the path the ROS ``global_planner`` plans from
+the robot to each goal (Eq. 5; METHODS.md §1). The authors called the planner once per goal per
+step. The default ``global_planner`` (``use_dijkstra: true``, ``use_grid_path: false``) computes a
+potential — an eikonal solution over the cell costs ``neutral_cost + cost_factor · cost`` — from
+the goal, then follows its gradient from the robot. boir solves the same eikonal problem once per
+goal with fast marching (scikit-fmm) and keeps, for every cell, the *geometric* length in metres
+of the cost-optimal path:
+
+1. ``T = skfmm.travel_time(φ, speed = 1 / cell cost)`` from a small circle around the goal,
+   lethal cells masked. The optimal path from a cell runs down ``−∇T``.
+2. The length ``L`` along that path satisfies the transport equation ``∇L · ∇T / |∇T| = 1``
+   with ``L = 0`` at the goal. Discretised upwind exactly as the fast-marching update (one-sided
+   differences towards the smaller neighbour ``T`` on each axis, weights ``a = T − T_x``,
+   ``b = T − T_y``)::
+
+       L = (h · √(a² + b²) + a · L_x + b · L_y) / (a + b)
+
+   Every cell depends only on neighbours with smaller ``T``, so in increasing-``T`` order the
+   system is triangular; scipy's sparse triangular solver solves it for the whole grid at once.
+
+Metrics: ``"cost"`` (default, the above), ``"geodesic"`` (unit cost: ``skfmm.distance`` around
+lethal cells) and ``"euclidean"`` (straight line, obstacles ignored).
+
+Rules (issue 3): a goal off the map or in an occupied cell is a :class:`GoalError`; a goal in
+the inflated (lethal for the planner) zone is moved to the nearest traversable cell within
+``snap_tolerance_m`` (0.5 m) with a warning; unreachable cells have length ``+inf``; a pose in
+the inflated zone uses the nearest traversable cell within ``pose_tolerance_m`` (1 m), beyond
+that its lengths are ``+inf``.
+
+Examples
+--------
+>>> import numpy as np
+>>> from boir.grid import OccupancyGrid, CostmapParams
+>>> from boir.trial import Goal
+>>> grid = OccupancyGrid(np.zeros((20, 40), dtype=np.int8), resolution_m=0.1)
+>>> fields = GoalFields.build(grid, [Goal("a", 0.55, 1.05), Goal("b", 3.45, 1.05)],
+...                           CostmapParams(inscribed_radius=0.0, inflation_radius=0.0))
+>>> [round(v, 2) for v in fields.path_m(2.05, 1.05)]
+[1.5, 1.4]
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import math
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal, cast
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sps
+import skfmm
+from scipy import ndimage
+from scipy.sparse.linalg import spsolve_triangular
+
+from boir.errors import GoalError, MapError, ParameterError
+from boir.grid import CostmapParams, OccupancyGrid, inflate, planner_costs
+from boir.trial import Goal
+
+__all__ = [
+    "METRICS",
+    "FieldSolver",
+    "GoalFields",
+    "Metric",
+    "PathField",
+    "length_field",
+]
+
+log = logging.getLogger(__name__)
+
+FloatArray = npt.NDArray[np.float64]
+Float32Array = npt.NDArray[np.float32]
+IntArray = npt.NDArray[np.int64]
+
+Metric = Literal["cost", "geodesic", "euclidean"]
+METRICS: tuple[str, ...] = ("cost", "geodesic", "euclidean")
+_CACHE_VERSION = "boir-field-v1"
+
+
+def _check_metric(metric: str) -> Metric:
+    if metric not in METRICS:
+        raise ParameterError(f"metric: expected one of {', '.join(METRICS)}, got {metric!r}")
+    return cast(Metric, metric)
+
+
+def _solve_cost_length(cost: FloatArray, dist: FloatArray, reach: npt.NDArray[np.bool_],
+                       h: float, radius: float) -> FloatArray:
+    """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes."""
+    phi = np.ma.MaskedArray(dist - radius, mask=~reach)
+    speed = np.where(reach, 1.0 / np.where(reach, cost, 1.0), 1.0)
+    seeds = reach & (dist < radius)
+    out = np.full(cost.shape, np.inf)
+    out[seeds] = dist[seeds]
+    try:
+        t_ma = skfmm.travel_time(phi, speed, dx=h, order=2)
+    except ValueError:  # no zero contour: the reachable region lies inside the seed circle
+        return out
+    t = np.ma.filled(t_ma, np.inf).astype(np.float64)
+    t[~reach] = np.inf
+    t[seeds] = -np.abs(t[seeds])  # inside the start circle: earlier than the contour
+    rows, cols = t.shape
+    size = rows * cols
+    flat_t = t.ravel()
+    tp = np.pad(t, 2, constant_values=np.inf)
+
+    # Per axis: the upwind neighbour (smaller T) at distance 1, and at distance 2 beyond it for
+    # the second-order one-sided difference (1.5 f - 2 f1 + 0.5 f2) where T keeps decreasing, as
+    # in skfmm's order-2 update; else first order (f - f1). Coefficients are computed in grid
+    # order (cache friendly) and gathered into increasing-T order afterwards.
+    diag = np.zeros(t.shape)
+    grad_sq = np.zeros(t.shape)
+    per_axis: list[tuple[FloatArray, FloatArray, npt.NDArray[np.int8], int]] = []
+    axes = (
+        (tp[2:-2, 1:-3], tp[2:-2, 3:-1], tp[2:-2, :-4], tp[2:-2, 4:], 1),
+        (tp[1:-3, 2:-2], tp[3:-1, 2:-2], tp[:-4, 2:-2], tp[4:, 2:-2], cols),
+    )
+    not_seed = ~seeds
+    with np.errstate(invalid="ignore"):
+        for t_m1, t_p1, t_m2, t_p2, step in axes:
+            minus = t_m1 <= t_p1
+            t1 = np.where(minus, t_m1, t_p1)
+            t2 = np.where(minus, t_m2, t_p2)
+            g2 = 1.5 * t - 2.0 * t1 + 0.5 * t2
+            second = (t2 < t1) & (t1 < t) & (g2 > 0) & not_seed
+            g1 = t - t1
+            first = ~second & (g1 > 0) & not_seed
+            g = np.where(second, g2, np.where(first, g1, 0.0))
+            diag += np.where(second, 1.5 * g, g)
+            grad_sq += g * g
+            # code: 0 no neighbour, 1 first order, 2 second order; negative: towards minus
+            code = (first.astype(np.int8) + 2 * second.astype(np.int8))
+            code = np.where(minus, -code, code).astype(np.int8)
+            w1 = np.where(second, -2.0 * g, -g)
+            per_axis.append((w1, 0.5 * g, code, step))
+    rhs_grid = h * np.sqrt(grad_sq)
+    rhs_grid[seeds] = dist[seeds]
+    degenerate = (diag <= 0) & not_seed & np.isfinite(t)
+    if degenerate.any():  # a cell with no smaller neighbour (ties): no direction
+        log.debug("path-length field: %d cells without a downhill neighbour", degenerate.sum())
+        rhs_grid[degenerate] = np.inf
+    diag[seeds | degenerate] = 1.0
+
+    cells = np.flatnonzero(np.isfinite(flat_t))
+    order = cells[np.argsort(flat_t[cells], kind="stable")]
+    n = order.size
+    rank = np.full(size, -1, dtype=np.int64)
+    rank[order] = np.arange(n, dtype=np.int64)
+    inv_diag = 1.0 / diag.ravel()[order]
+    rhs = rhs_grid.ravel()[order] * inv_diag
+    # Rows in increasing-T order, scaled to a unit diagonal; absent neighbours dropped. (scipy
+    # puts the column indices of each row in canonical order itself.)
+    cols5 = np.full((n, 5), -1, dtype=np.int64)
+    data5 = np.zeros((n, 5))
+    for k, (w1, w2, code, step) in enumerate(per_axis):
+        c = code.ravel()[order]
+        kind = np.abs(c)
+        sign = np.where(c < 0, -step, step)
+        has1 = kind > 0
+        has2 = kind == 2
+        cols5[has1, 2 * k] = rank[order[has1] + sign[has1]]
+        data5[:, 2 * k] = w1.ravel()[order] * inv_diag
+        cols5[has2, 2 * k + 1] = rank[order[has2] + 2 * sign[has2]]
+        data5[:, 2 * k + 1] = w2.ravel()[order] * inv_diag
+    cols5[:, 4] = np.arange(n)
+    data5[:, 4] = 1.0
+    keep = cols5 >= 0
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(keep.sum(axis=1), out=indptr[1:])
+    matrix = sps.csr_matrix((data5[keep], cols5[keep], indptr), shape=(n, n))
+    with np.errstate(invalid="ignore"):
+        sol = spsolve_triangular(matrix, rhs, lower=True, unit_diagonal=True, overwrite_A=True,
+                                 overwrite_b=True)
+    sol = np.asarray(sol, dtype=np.float64)
+    sol[~np.isfinite(sol)] = np.inf
+    flat = out.ravel()
+    flat[order] = sol
+    return out
+
+
+def length_field(
+    cost: npt.ArrayLike,
+    goal_x_m: float,
+    goal_y_m: float,
+    *,
+    resolution_m: float,
+    origin_x_m: float = 0.0,
+    origin_y_m: float = 0.0,
+    metric: str = "cost",
+) -> FloatArray:
+    """Path length in metres from every cell centre to a goal point, over a cost grid.
+
+    Parameters
+    ----------
+    cost : array_like, shape (rows, cols)
+        Positive cell costs (:func:`boir.grid.planner_costs`); ``inf`` (or ≤ 0 / NaN) where the
+        path may not go. Row 0 is the lowest-y row.
+    goal_x_m, goal_y_m : float
+        The goal, which must lie in a traversable cell.
+    resolution_m, origin_x_m, origin_y_m : float
+        Grid geometry as in :class:`boir.grid.OccupancyGrid`.
+    metric : {"cost", "geodesic", "euclidean"}
+        ``"cost"``: geometric length of the cost-optimal path; ``"geodesic"``: shortest path
+        length around blocked cells; ``"euclidean"``: straight-line distance everywhere.
+
+    Returns
+    -------
+    ndarray of float64, shape (rows, cols)
+        ``inf`` on blocked and unreachable cells (except for ``"euclidean"``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cost = np.ones((5, 30))
+    >>> L = length_field(cost, 0.05, 0.25, resolution_m=0.1)
+    >>> round(float(L[2, 20]), 3)
+    2.0
+    >>> cost[:, 10] = np.inf  # a wall
+    >>> bool(np.isinf(length_field(cost, 0.05, 0.25, resolution_m=0.1)[2, 20]))
+    True
+    """
+    m = _check_metric(metric)
+    c = np.array(cost, dtype=np.float64)
+    if c.ndim != 2 or c.size == 0:
+        raise MapError(f"cost grid: expected a non-empty 2-d array, got shape {c.shape}")
+    h = float(resolution_m)
+    rows, cols = c.shape
+    xs = origin_x_m + (np.arange(cols) + 0.5) * h
+    ys = origin_y_m + (np.arange(rows) + 0.5) * h
+    if m == "euclidean":
+        return np.hypot(xs[None, :] - goal_x_m, ys[:, None] - goal_y_m)
+    ok = np.isfinite(c) & (c > 0)
+    gr = math.floor((goal_y_m - origin_y_m) / h)
+    gc = math.floor((goal_x_m - origin_x_m) / h)
+    if not (0 <= gr < rows and 0 <= gc < cols):
+        raise GoalError(f"goal ({goal_x_m}, {goal_y_m}) is off the cost grid")
+    if not ok[gr, gc]:
+        raise GoalError(f"goal ({goal_x_m}, {goal_y_m}) lies in a blocked cell ({gr}, {gc})")
+    labels, _ = ndimage.label(ok)
+    return _solve_component(c, labels, int(labels[gr, gc]), goal_x_m, goal_y_m, h, origin_x_m,
+                            origin_y_m, m)
+
+
+def _solve_component(cost: FloatArray, labels: npt.NDArray[np.int32], label: int, gx: float,
+                     gy: float, h: float, ox: float, oy: float, metric: Metric) -> FloatArray:
+    """Solve on the bounding box of the goal's 4-connected component (one cell margin)."""
+    rows, cols = cost.shape
+    comp = labels == label
+    r_idx = np.flatnonzero(comp.any(axis=1))
+    c_idx = np.flatnonzero(comp.any(axis=0))
+    r0, r1 = max(int(r_idx[0]) - 1, 0), min(int(r_idx[-1]) + 2, rows)
+    c0, c1 = max(int(c_idx[0]) - 1, 0), min(int(c_idx[-1]) + 2, cols)
+    reach = comp[r0:r1, c0:c1]
+    xs = ox + (np.arange(c0, c1) + 0.5) * h
+    ys = oy + (np.arange(r0, r1) + 0.5) * h
+    dist = np.hypot(xs[None, :] - gx, ys[:, None] - gy)
+    radius = 2.0 * h  # start circle: holds the goal's cell; exact Euclidean lengths inside
+    if metric == "cost":
+        sub = _solve_cost_length(cost[r0:r1, c0:c1], dist, reach, h, radius)
+    else:
+        sub = np.full(reach.shape, np.inf)
+        seeds = reach & (dist < radius)
+        sub[seeds] = dist[seeds]
+        try:
+            d_ma = skfmm.distance(np.ma.MaskedArray(dist - radius, mask=~reach), dx=h)
+            d = np.ma.filled(d_ma, np.inf)
+            outside = reach & ~seeds & np.isfinite(d)
+            sub[outside] = d[outside] + radius
+        except ValueError:
+            pass
+    out = np.full((rows, cols), np.inf)
+    out[r0:r1, c0:c1] = sub
+    return out
+
+
+@dataclass(frozen=True)
+class PathField:
+    """The path-length field of one goal.
+
+    Attributes
+    ----------
+    goal : Goal
+        The goal as given.
+    source_x_m, source_y_m : float
+        Where the field starts: the goal, or the traversable cell centre it was snapped to.
+    snap_m : float
+        Distance the goal was moved (0 if not snapped).
+    metric : str
+        ``"cost"``, ``"geodesic"`` or ``"euclidean"``.
+    length_m : ndarray of float32, shape (rows, cols)
+        Path length from each cell centre, metres; ``inf`` where blocked or unreachable.
+    resolution_m, origin_x_m, origin_y_m : float
+        Grid geometry.
+    nearest_cell : ndarray of int64, shape (rows * cols,), optional
+        For each cell the flat index of the traversable cell whose length a pose there uses
+        (itself if traversable; the nearest within the pose tolerance; ``-1`` if none).
+    """
+
+    goal: Goal
+    source_x_m: float
+    source_y_m: float
+    snap_m: float
+    metric: str
+    length_m: Float32Array
+    resolution_m: float
+    origin_x_m: float
+    origin_y_m: float
+    nearest_cell: IntArray | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(rows, cols)`` of the field."""
+        return (int(self.length_m.shape[0]), int(self.length_m.shape[1]))
+
+    def effective_length_m(self) -> Float32Array:
+        """The field as poses see it: blocked cells take their nearest traversable cell's value."""
+        if self.nearest_cell is None or self.metric == "euclidean":
+            return self.length_m
+        flat = np.append(self.length_m.ravel(), np.float32(np.inf))
+        return flat[self.nearest_cell].reshape(self.length_m.shape)
+
+    def path_length_m(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
+        """Path length from world point(s) to the goal, by bilinear interpolation.
+
+        Interpolates between the four surrounding cell centres; corners with infinite length
+        are left out and the weights renormalised; all four infinite → ``inf``. A pose in a
+        blocked cell uses the nearest traversable cell within the pose tolerance.
+
+        Parameters
+        ----------
+        x_m, y_m : float or array_like
+            World coordinates, metres.
+
+        Returns
+        -------
+        ndarray of float64
+            Same shape as the broadcast inputs (0-d for scalars).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from boir.grid import OccupancyGrid, CostmapParams
+        >>> from boir.trial import Goal
+        >>> grid = OccupancyGrid(np.zeros((10, 10), dtype=np.int8), resolution_m=0.1)
+        >>> f = FieldSolver(grid, CostmapParams(inscribed_radius=0, inflation_radius=0),
+        ...                 metric="geodesic").solve(Goal("g", 0.55, 0.55))
+        >>> round(float(f.path_length_m(0.55, 0.25)), 3)
+        0.3
+        """
+        xs, ys = np.broadcast_arrays(np.asarray(x_m, dtype=np.float64),
+                                     np.asarray(y_m, dtype=np.float64))
+        if self.metric == "euclidean":
+            return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
+        eff = self.effective_length_m()[..., None]
+        return _bilinear(eff, self.resolution_m, self.origin_x_m, self.origin_y_m,
+                         xs.ravel(), ys.ravel())[:, 0].reshape(xs.shape)
+
+
+def _bilinear(stack: npt.NDArray[np.floating], h: float, ox: float, oy: float,
+              xs: FloatArray, ys: FloatArray) -> FloatArray:
+    """Bilinear lookup in a (rows, cols, N) stack; infinite corners dropped. → (P, N)."""
+    rows, cols, n = stack.shape
+    u = (xs - ox) / h - 0.5
+    v = (ys - oy) / h - 0.5
+    j0 = np.floor(u)
+    i0 = np.floor(v)
+    fx = u - j0
+    fy = v - i0
+    i0 = i0.astype(np.int64)
+    j0 = j0.astype(np.int64)
+    total = np.zeros((xs.size, n))
+    weight = np.zeros((xs.size, n))
+    for di, dj, w in ((0, 0, (1 - fx) * (1 - fy)), (0, 1, fx * (1 - fy)),
+                      (1, 0, (1 - fx) * fy), (1, 1, fx * fy)):
+        ii = i0 + di
+        jj = j0 + dj
+        inside = (ii >= 0) & (ii < rows) & (jj >= 0) & (jj < cols)
+        vals = np.full((xs.size, n), np.inf)
+        vals[inside] = stack[ii[inside], jj[inside]]
+        finite = np.isfinite(vals)
+        # a tiny floor keeps finite corners of zero weight usable when all others are inf
+        ww = np.where(finite, np.maximum(w, 1e-12)[:, None], 0.0)
+        total += np.where(finite, vals, 0.0) * ww
+        weight += ww
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(weight > 0, total / np.where(weight > 0, weight, 1.0), np.inf)
+    return np.asarray(out, dtype=np.float64)
+
+
+class FieldSolver:
+    """Builds :class:`PathField` objects for goals on one map with one set of parameters.
+
+    The costmap, the planner costs, the connected components and the nearest-traversable-cell
+    table are computed once, here; :meth:`solve` then costs one fast-marching run per goal.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+    params : CostmapParams, optional
+        Costmap and planner settings; defaults to ``CostmapParams()`` (ROS defaults). Use
+        :data:`boir.grid.ERL_COSTMAP` for the paper's experiment.
+    metric : {"cost", "geodesic", "euclidean"}
+    snap_tolerance_m : float
+        How far a goal in the inflated zone may be moved to a traversable cell (0.5 m).
+    pose_tolerance_m : float
+        How far a pose in the inflated zone may look for a traversable cell (1 m).
+    cache_dir : str or Path, optional
+        Folder for ``.npz`` field caches keyed by map, parameters and goal; none if omitted.
+    """
+
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        params: CostmapParams | None = None,
+        *,
+        metric: str = "cost",
+        snap_tolerance_m: float = 0.5,
+        pose_tolerance_m: float = 1.0,
+        cache_dir: str | Path | None = None,
+    ) -> None:
+        self.grid = grid
+        self.params = params if params is not None else CostmapParams()
+        self.metric: Metric = _check_metric(metric)
+        for name, value in (("snap_tolerance_m", snap_tolerance_m),
+                            ("pose_tolerance_m", pose_tolerance_m)):
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ParameterError(f"{name}: expected a finite number >= 0, got {value!r}")
+        self.snap_tolerance_m = float(snap_tolerance_m)
+        self.pose_tolerance_m = float(pose_tolerance_m)
+        self.cache_dir = Path(cache_dir) if cache_dir is not None else None
+        self.costmap = inflate(grid, self.params)
+        self.cost = planner_costs(self.costmap, self.params)
+        if self.metric == "geodesic":
+            self.cost = np.where(np.isfinite(self.cost), 1.0, np.inf)
+        self.traversable = np.isfinite(self.cost)
+        self._labels: npt.NDArray[np.int32] | None = None
+        self._nearest: IntArray | None = None
+
+    @property
+    def labels(self) -> npt.NDArray[np.int32]:
+        """4-connected components of the traversable cells (0 = blocked)."""
+        if self._labels is None:
+            self._labels = ndimage.label(self.traversable)[0].astype(np.int32)
+        return self._labels
+
+    @property
+    def nearest_cell(self) -> IntArray:
+        """Flat index of the traversable cell a pose in each cell uses, or -1 (see PathField)."""
+        if self._nearest is None:
+            rows, cols = self.grid.shape
+            if not self.traversable.any():
+                self._nearest = np.full(rows * cols, -1, dtype=np.int64)
+            else:
+                dist, (ri, ci) = ndimage.distance_transform_edt(~self.traversable,
+                                                                return_indices=True)
+                near = (ri.astype(np.int64) * cols + ci).ravel()
+                near[(dist * self.grid.resolution_m).ravel() > self.pose_tolerance_m] = -1
+                self._nearest = near
+        return self._nearest
+
+    def snap_goal(self, goal: Goal) -> tuple[float, float, float]:
+        """Where the field of ``goal`` starts: ``(x, y, distance moved)``.
+
+        Raises
+        ------
+        GoalError
+            The goal is off the map, in an occupied cell, or farther than the snap tolerance
+            from every traversable cell.
+        """
+        grid = self.grid
+        row, col = grid.world_to_cell(goal.x, goal.y)
+        if not grid.contains_cell(row, col):
+            x0, x1, y0, y1 = grid.extent_m
+            raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
+                            f"{grid.source or ''} (x {x0}..{x1}, y {y0}..{y1})")
+        if grid.occupancy[row, col] >= self.params.lethal_cost_threshold:
+            raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle "
+                            f"(cell {row}, {col}, occupancy {int(grid.occupancy[row, col])})")
+        if self.traversable[row, col]:
+            return goal.x, goal.y, 0.0
+        h = grid.resolution_m
+        reach = int(math.ceil(self.snap_tolerance_m / h)) + 1
+        r0, r1 = max(row - reach, 0), min(row + reach + 1, grid.rows)
+        c0, c1 = max(col - reach, 0), min(col + reach + 1, grid.cols)
+        xs = grid.origin_x_m + (np.arange(c0, c1) + 0.5) * h
+        ys = grid.origin_y_m + (np.arange(r0, r1) + 0.5) * h
+        d = np.hypot(xs[None, :] - goal.x, ys[:, None] - goal.y)
+        d[~self.traversable[r0:r1, c0:c1]] = np.inf
+        k = int(np.argmin(d))
+        dk = float(d.ravel()[k])
+        if not dk <= self.snap_tolerance_m:
+            raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated "
+                            f"zone of an obstacle and no traversable cell is within "
+                            f"{self.snap_tolerance_m} m")
+        sr, sc = divmod(k, c1 - c0)
+        sx, sy = float(xs[sc]), float(ys[sr])
+        warnings.warn(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated zone; "
+                      f"moved {dk:.3f} m to the nearest traversable cell ({sx:.3f}, {sy:.3f})",
+                      stacklevel=2)
+        return sx, sy, dk
+
+    def _cache_path(self, goal: Goal) -> Path | None:
+        if self.cache_dir is None:
+            return None
+        digest = hashlib.sha256()
+        digest.update(_CACHE_VERSION.encode())
+        digest.update(self.grid.geometry_key())
+        digest.update(self.params.key().encode())
+        digest.update(f"|{self.metric}|{self.snap_tolerance_m!r}|{goal.x!r}|{goal.y!r}".encode())
+        return self.cache_dir / f"field-{digest.hexdigest()[:32]}.npz"
+
+    def solve(self, goal: Goal) -> PathField:
+        """The :class:`PathField` of one goal (from the cache if one is set and holds it)."""
+        sx, sy, snap = self.snap_goal(goal)
+        path = self._cache_path(goal)
+        length: Float32Array | None = None
+        if path is not None and path.exists():
+            try:
+                with np.load(path) as data:
+                    loaded = np.asarray(data["length_m"], dtype=np.float32)
+                if loaded.shape == self.grid.shape:
+                    length = loaded
+                else:
+                    log.warning("field cache %s has shape %s, expected %s; recomputing", path,
+                                loaded.shape, self.grid.shape)
+            except (OSError, ValueError, KeyError) as err:
+                log.warning("field cache %s unreadable (%s); recomputing", path, err)
+        if length is None:
+            g = self.grid
+            if self.metric == "euclidean":
+                full = length_field(self.cost, sx, sy, resolution_m=g.resolution_m,
+                                    origin_x_m=g.origin_x_m, origin_y_m=g.origin_y_m,
+                                    metric="euclidean")
+            else:
+                row, col = g.world_to_cell(sx, sy)
+                full = _solve_component(self.cost, self.labels, int(self.labels[row, col]), sx,
+                                        sy, g.resolution_m, g.origin_x_m, g.origin_y_m,
+                                        self.metric)
+            length = full.astype(np.float32)
+            if path is not None:
+                try:
+                    path.parent.mkdir(parents=True, exist_ok=True)
+                    tmp = path.with_name(path.stem + ".tmp.npz")
+                    np.savez(tmp, length_m=length)
+                    tmp.replace(path)
+                except OSError as err:
+                    log.warning("cannot write field cache %s: %s", path, err)
+        length.setflags(write=False)
+        nearest = None if self.metric == "euclidean" else self.nearest_cell
+        return PathField(goal=goal, source_x_m=sx, source_y_m=sy, snap_m=snap,
+                         metric=self.metric, length_m=length, resolution_m=self.grid.resolution_m,
+                         origin_x_m=self.grid.origin_x_m, origin_y_m=self.grid.origin_y_m,
+                         nearest_cell=nearest)
+
+
+class GoalFields:
+    """The fields of a whole goal set, with a fast lookup of every goal's path length at a pose.
+
+    The per-goal fields, with the nearest-traversable-cell rule already applied, are stacked into
+    one padded ``float32`` array of shape ``(rows + 2, cols + 2, N)``, so a pose costs four
+    reads of ``N`` neighbouring values and plain float arithmetic (a few µs for 5 goals).
+
+    Parameters
+    ----------
+    fields : sequence of PathField
+        One per goal, same grid and metric, N ≥ 1.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boir.grid import OccupancyGrid, CostmapParams
+    >>> from boir.trial import Goal
+    >>> grid = OccupancyGrid(np.zeros((10, 30), dtype=np.int8), resolution_m=0.1)
+    >>> gf = GoalFields.build(grid, [Goal("a", 0.25, 0.55), Goal("b", 2.75, 0.55)],
+    ...                       CostmapParams(inscribed_radius=0, inflation_radius=0),
+    ...                       metric="geodesic")
+    >>> [round(v, 3) for v in gf.path_m(1.25, 0.55)]
+    [1.0, 1.5]
+    """
+
+    def __init__(self, fields: Sequence[PathField]) -> None:
+        if not fields:
+            raise ParameterError("GoalFields: need at least one field")
+        first = fields[0]
+        for f in fields[1:]:
+            if (f.shape != first.shape or f.metric != first.metric
+                    or f.resolution_m != first.resolution_m
+                    or (f.origin_x_m, f.origin_y_m) != (first.origin_x_m, first.origin_y_m)):
+                raise ParameterError("GoalFields: fields differ in grid or metric")
+        self.goals: tuple[Goal, ...] = tuple(f.goal for f in fields)
+        self.sources_m: tuple[tuple[float, float], ...] = tuple(
+            (f.source_x_m, f.source_y_m) for f in fields)
+        self.snaps_m: tuple[float, ...] = tuple(f.snap_m for f in fields)
+        self.metric = first.metric
+        self.resolution_m = first.resolution_m
+        self.origin_x_m = first.origin_x_m
+        self.origin_y_m = first.origin_y_m
+        self.rows, self.cols = first.shape
+        self.n_goals = len(fields)
+        self._gx = [g.x for g in self.goals]
+        self._gy = [g.y for g in self.goals]
+        self._inv_h = 1.0 / self.resolution_m
+        if self.metric == "euclidean":
+            self.stack: Float32Array = np.zeros((0, 0, self.n_goals), dtype=np.float32)
+        else:
+            stack = np.full((self.rows + 2, self.cols + 2, self.n_goals), np.inf,
+                            dtype=np.float32)
+            for k, f in enumerate(fields):
+                stack[1:-1, 1:-1, k] = f.effective_length_m()
+            stack.setflags(write=False)
+            self.stack = stack
+        self._flat = memoryview(self.stack.reshape(-1))  # Python floats on indexing
+        self._row_stride = (self.cols + 2) * self.n_goals
+
+    @classmethod
+    def build(
+        cls,
+        grid: OccupancyGrid,
+        goals: Sequence[Goal],
+        params: CostmapParams | None = None,
+        *,
+        metric: str = "cost",
+        snap_tolerance_m: float = 0.5,
+        pose_tolerance_m: float = 1.0,
+        cache_dir: str | Path | None = None,
+    ) -> GoalFields:
+        """Solve the field of every goal (see :class:`FieldSolver` for the parameters)."""
+        solver = FieldSolver(grid, params, metric=metric, snap_tolerance_m=snap_tolerance_m,
+                             pose_tolerance_m=pose_tolerance_m, cache_dir=cache_dir)
+        names = [g.name for g in goals]
+        if len(set(names)) != len(names):
+            raise GoalError(f"goal names are not unique: {names}")
+        return cls([solver.solve(g) for g in goals])
+
+    def path_m(self, x_m: float, y_m: float) -> list[float]:
+        """Path length to every goal from one pose, metres (``inf`` where unreachable).
+
+        Plain-Python bilinear interpolation over the stacked fields; see
+        :meth:`PathField.path_length_m` for the rules.
+        """
+        n = self.n_goals
+        if self.metric == "euclidean":
+            return [math.hypot(gx - x_m, gy - y_m) for gx, gy in zip(self._gx, self._gy,
+                                                                      strict=True)]
+        u = (x_m - self.origin_x_m) * self._inv_h - 0.5
+        v = (y_m - self.origin_y_m) * self._inv_h - 0.5
+        j0 = math.floor(u)
+        i0 = math.floor(v)
+        if not (-1 <= i0 < self.rows and -1 <= j0 < self.cols):
+            return [math.inf] * n
+        fx = u - j0
+        fy = v - i0
+        gx = 1.0 - fx
+        gy = 1.0 - fy
+        w00 = gx * gy
+        w01 = fx * gy
+        w10 = gx * fy
+        w11 = fx * fy
+        flat = self._flat
+        b00 = ((i0 + 1) * (self.cols + 2) + (j0 + 1)) * n
+        b10 = b00 + self._row_stride
+        out = []
+        inf = math.inf
+        for k in range(n):
+            a = flat[b00 + k]
+            b = flat[b00 + n + k]
+            c = flat[b10 + k]
+            d = flat[b10 + n + k]
+            if a + b + c + d < inf:
+                out.append(w00 * a + w01 * b + w10 * c + w11 * d)
+            else:
+                total = 0.0
+                weight = 0.0
+                for val, w in ((a, w00), (b, w01), (c, w10), (d, w11)):
+                    if val < inf:
+                        w = w if w > 1e-12 else 1e-12
+                        total += w * val
+                        weight += w
+                out.append(total / weight if weight > 0 else inf)
+        return out
+
+    def path_m_many(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
+        """Vectorised :meth:`path_m`: shape (P, N) for P poses."""
+        xs = np.asarray(x_m, dtype=np.float64).ravel()
+        ys = np.asarray(y_m, dtype=np.float64).ravel()
+        if self.metric == "euclidean":
+            gx = np.asarray(self._gx)
+            gy = np.asarray(self._gy)
+            return np.asarray(np.hypot(gx[None, :] - xs[:, None], gy[None, :] - ys[:, None]))
+        h = self.resolution_m
+        return _bilinear(self.stack, h, self.origin_x_m - h, self.origin_y_m - h, xs, ys)

@@ -1,0 +1,260 @@
+"""Read and write ROS map_server maps (YAML + PGM) as :class:`~boir.grid.OccupancyGrid`.
+
+The YAML holds ``image`` (relative to the YAML's folder, or absolute), ``resolution``,
+``origin: [x, y, yaw]``, and optionally ``negate`` (0), ``occupied_thresh`` (0.65),
+``free_thresh`` (0.196) and ``mode`` (``trinary``, ``scale`` or ``raw``). Pixel values are
+interpreted as map_server's ``image_loader`` does: ``p = value / maxval · 255`` (inverted by
+``negate``), ``occ = (255 − p) / 255``; ``occ > occupied_thresh`` → 100, ``occ < free_thresh``
+→ 0, otherwise −1 (trinary) or ``1 + 98·(occ − free)/(occupied − free)`` (scale). In ``raw``
+mode the pixel value is the cell value (255 → −1).
+
+A PGM's first row is the top of the map; the grid's row 0 is the bottom (OccupancyGrid
+convention), so rows are flipped on reading and writing.
+
+Examples
+--------
+>>> import tempfile, pathlib, numpy as np
+>>> from boir.grid import OccupancyGrid
+>>> folder = pathlib.Path(tempfile.mkdtemp())
+>>> grid = OccupancyGrid([[0, 100, -1]], resolution_m=0.05, origin_x_m=-1.0)
+>>> path = write_map(grid, folder / "tiny.yaml")
+>>> read_map(path).occupancy.tolist()
+[[0, 100, -1]]
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import yaml
+
+from boir.errors import MapError
+from boir.grid import OccupancyGrid
+
+__all__ = ["read_map", "read_pgm", "write_map", "write_pgm"]
+
+_MODES = ("trinary", "scale", "raw")
+_TOKEN = re.compile(rb"\s*(?:#[^\n]*\n\s*)*(\S+)")
+
+
+def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
+    """Read a PGM image (P5 binary or P2 ASCII, 8 or 16 bit) with numpy.
+
+    Returns
+    -------
+    pixels : ndarray of int64, shape (height, width)
+        As stored: row 0 is the top of the image.
+    maxval : int
+
+    Raises
+    ------
+    MapError
+        Missing file, unknown magic number, bad header, or too few / too many pixels.
+    """
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except OSError as err:
+        raise MapError(f"{p}: cannot read map image: {err.strerror or err}") from err
+    magic = raw[:2]
+    if magic not in (b"P5", b"P2"):
+        raise MapError(f"{p}: not a PGM image (magic number {magic!r}, expected b'P5' or "
+                       "b'P2')")
+    pos = 2
+    header: list[int] = []
+    for name in ("width", "height", "maxval"):
+        m = _TOKEN.match(raw, pos)
+        if m is None:
+            raise MapError(f"{p}: PGM header ends before the {name} field")
+        try:
+            header.append(int(m.group(1)))
+        except ValueError as err:
+            raise MapError(f"{p}: PGM header field {name}: expected an integer, got "
+                           f"{m.group(1)[:20]!r}") from err
+        pos = m.end()
+    width, height, maxval = header
+    if width < 1 or height < 1:
+        raise MapError(f"{p}: PGM header: width and height must be positive, got "
+                       f"{width}×{height}")
+    if not 1 <= maxval <= 65535:
+        raise MapError(f"{p}: PGM header field maxval: expected 1..65535, got {maxval}")
+    count = width * height
+    if magic == b"P5":
+        data = raw[pos + 1:]  # exactly one whitespace byte after maxval
+        dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
+        expected = count * dtype.itemsize
+        if len(data) != expected:
+            raise MapError(f"{p}: PGM size mismatch: header says {width}×{height} pixels "
+                           f"({expected} bytes), the file holds {len(data)} bytes of pixels")
+        pixels = np.frombuffer(data, dtype=dtype).astype(np.int64)
+    else:
+        body = re.sub(rb"#[^\n]*", b" ", raw[pos:])
+        try:
+            pixels = np.array(body.split(), dtype=np.int64)
+        except ValueError as err:
+            raise MapError(f"{p}: P2 PGM pixels: expected integers") from err
+        if pixels.size != count:
+            raise MapError(f"{p}: PGM size mismatch: header says {width}×{height} = {count} "
+                           f"pixels, the file holds {pixels.size}")
+    if pixels.size and pixels.max() > maxval:
+        raise MapError(f"{p}: PGM pixel value {int(pixels.max())} exceeds maxval {maxval}")
+    return pixels.reshape(height, width), maxval
+
+
+def _field(doc: dict[str, Any], key: str, where: Path, default: Any = None,
+           required: bool = False) -> Any:
+    if key not in doc or doc[key] is None:
+        if required:
+            raise MapError(f"{where}: missing field {key!r}")
+        return default
+    return doc[key]
+
+
+def _number(value: Any, key: str, where: Path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MapError(f"{where}: field {key!r}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def read_map(path: str | Path) -> OccupancyGrid:
+    """Read a map_server YAML and its image into an :class:`~boir.grid.OccupancyGrid`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The YAML file.
+
+    Raises
+    ------
+    MapError
+        Naming the file and the field for every problem: missing or unreadable file, bad YAML,
+        missing or malformed field, bad thresholds, unknown mode, bad PGM, rotated origin.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as err:
+        raise MapError(f"{p}: cannot read map file: {err.strerror or err}") from err
+    except UnicodeDecodeError as err:
+        raise MapError(f"{p}: map file is not UTF-8 text") from err
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        raise MapError(f"{p}: not valid YAML: {err}") from err
+    if not isinstance(doc, dict):
+        raise MapError(f"{p}: expected a YAML mapping with fields image, resolution, origin")
+    image = _field(doc, "image", p, required=True)
+    if not isinstance(image, str) or not image:
+        raise MapError(f"{p}: field 'image': expected a file name, got {image!r}")
+    resolution = _number(_field(doc, "resolution", p, required=True), "resolution", p)
+    if resolution <= 0:
+        raise MapError(f"{p}: field 'resolution': must be > 0, got {resolution}")
+    origin = _field(doc, "origin", p, required=True)
+    if not isinstance(origin, list) or len(origin) not in (2, 3):
+        raise MapError(f"{p}: field 'origin': expected [x, y, yaw], got {origin!r}")
+    ox, oy = (_number(v, "origin", p) for v in origin[:2])
+    oyaw = _number(origin[2], "origin", p) if len(origin) == 3 else 0.0
+    if abs(math.remainder(oyaw, 2 * math.pi)) > 1e-9:
+        raise MapError(f"{p}: field 'origin': yaw {oyaw} is not supported (only 0)")
+    negate = _field(doc, "negate", p, default=0)
+    if isinstance(negate, bool):
+        negate = int(negate)
+    if negate not in (0, 1):
+        raise MapError(f"{p}: field 'negate': expected 0 or 1, got {negate!r}")
+    occ_th = _number(_field(doc, "occupied_thresh", p, default=0.65), "occupied_thresh", p)
+    free_th = _number(_field(doc, "free_thresh", p, default=0.196), "free_thresh", p)
+    if not 0.0 <= free_th <= occ_th <= 1.0:
+        raise MapError(f"{p}: fields 'free_thresh' ({free_th}) and 'occupied_thresh' "
+                       f"({occ_th}): expected 0 <= free_thresh <= occupied_thresh <= 1")
+    mode = _field(doc, "mode", p, default="trinary")
+    if mode not in _MODES:
+        raise MapError(f"{p}: field 'mode': expected one of {', '.join(_MODES)}, got {mode!r}")
+    image_path = Path(image) if Path(image).is_absolute() else p.parent / image
+    pixels, maxval = read_pgm(image_path)
+    # map_server works on 8-bit values; scale 16-bit images to 0..255.
+    value = pixels.astype(np.float64) * (255.0 / maxval) if maxval != 255 else \
+        pixels.astype(np.float64)
+    if negate:
+        value = 255.0 - value
+    if mode == "raw":
+        cells = np.rint(value).astype(np.int64)
+        cells[cells == 255] = -1
+        bad = (cells < -1) | (cells > 100)
+        if bad.any():
+            raise MapError(f"{image_path}: raw mode: pixel value {int(cells[bad][0])} is not a "
+                           "cell value (0..100, or 255 for unknown)")
+    else:
+        occ = (255.0 - value) / 255.0
+        cells = np.full(value.shape, -1, dtype=np.int64)
+        if mode == "scale":
+            span = occ_th - free_th
+            if span > 0:
+                cells = np.trunc(1 + 98 * (occ - free_th) / span).astype(np.int64)
+        cells[occ > occ_th] = 100
+        cells[occ < free_th] = 0
+    return OccupancyGrid(cells[::-1], resolution, ox, oy, 0.0, source=str(p))
+
+
+def write_pgm(path: str | Path, pixels: npt.ArrayLike, comment: str = "") -> None:
+    """Write an 8-bit P5 PGM; ``pixels[0]`` is the top row."""
+    arr = np.asarray(pixels)
+    if arr.ndim != 2 or arr.size == 0 or arr.min() < 0 or arr.max() > 255:
+        raise MapError(f"{path}: PGM pixels must be a non-empty 2-d array of 0..255")
+    header = b"P5\n"
+    if comment:
+        header += b"# " + comment.replace("\n", " ").encode("ascii", "replace") + b"\n"
+    header += f"{arr.shape[1]} {arr.shape[0]}\n255\n".encode()
+    try:
+        Path(path).write_bytes(header + arr.astype(np.uint8).tobytes())
+    except OSError as err:
+        raise MapError(f"{path}: cannot write map image: {err.strerror or err}") from err
+
+
+def write_map(grid: OccupancyGrid, path: str | Path, image: str | None = None,
+              occupied_threshold: int = 65, free_threshold: int = 25) -> Path:
+    """Write ``grid`` as map_server YAML + trinary PGM, like map_saver.
+
+    Cells ``>= occupied_threshold`` are written black (0, occupied), known cells
+    ``<= free_threshold`` white (254, free), everything else grey (205, unknown); the YAML says
+    ``occupied_thresh: 0.65``, ``free_thresh: 0.196`` and ``negate: 0`` so that
+    :func:`read_map` gives back 100 / 0 / −1.
+
+    Parameters
+    ----------
+    grid : OccupancyGrid
+    path : str or Path
+        The YAML to write; the PGM goes next to it.
+    image : str, optional
+        PGM file name; defaults to the YAML's stem + ``.pgm``.
+
+    Returns
+    -------
+    Path
+        The YAML path.
+    """
+    p = Path(path)
+    name = image or p.with_suffix(".pgm").name
+    occ = grid.occupancy
+    pixels = np.full(occ.shape, 205, dtype=np.uint8)
+    pixels[(occ >= 0) & (occ <= free_threshold)] = 254
+    pixels[occ >= occupied_threshold] = 0
+    write_pgm(p.parent / name, pixels[::-1], comment="written by boir")
+    doc = {
+        "image": name,
+        "resolution": grid.resolution_m,
+        "origin": [grid.origin_x_m, grid.origin_y_m, 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+        "mode": "trinary",
+    }
+    try:
+        p.write_text(yaml.safe_dump(doc, sort_keys=False), encoding="utf-8")
+    except OSError as err:
+        raise MapError(f"{p}: cannot write map file: {err.strerror or err}") from err
+    return p

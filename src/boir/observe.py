@@ -1,0 +1,178 @@
+"""From a robot pose to what every recogniser sees: the one place that computes observations.
+
+For a pose ``(x, y, yaw)`` in the map frame (metres, radians, yaw counter-clockwise from the map's
+x axis) and each goal ``i`` (METHODS.md §1):
+
+- ``angle_deg`` = |bearing of the goal in the robot frame| in degrees, 0..180 (the recordings'
+  ``angle``: ``|atan2(y, x)|`` of the goal expressed in ``base_link``);
+- ``path_m`` = planner path length from the pose to the goal (:mod:`boir.fields`; ``inf`` if
+  unreachable); the Euclidean distance if no fields are given;
+- ``euclid_m`` = straight-line distance (the recordings' ``dis``);
+- ``term_deg`` = ``180 − |rot − angle_deg|`` with ``rot = −yaw`` in degrees wrapped to
+  (−180, 180] (the authors' ECF heading term).
+
+Examples
+--------
+>>> import math
+>>> from boir.trial import Goal
+>>> obs = Observer([Goal("a", 1.0, 1.0), Goal("b", -2.0, 0.0)])
+>>> step = obs.step(0.0, 0.0, math.pi / 2)
+>>> step.angle_deg.round(6).tolist(), step.euclid_m.round(4).tolist()
+([45.0, 90.0], [1.4142, 2.0])
+>>> step.term_deg.round(6).tolist()  # rot = -90: 180 - |-90 - 45|, 180 - |-90 - 90|
+[45.0, 0.0]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from boir.errors import ParameterError, TrajectoryError
+from boir.fields import GoalFields
+from boir.trial import FloatArray, Goal, Observations, StepObservation
+
+__all__ = ["Observer", "observe_pose", "observe_trajectory", "wrap_deg"]
+
+_DEG = 180.0 / math.pi
+
+
+def wrap_deg(angle_deg: float) -> float:
+    """Wrap an angle in degrees to (−180, 180].
+
+    Examples
+    --------
+    >>> wrap_deg(190.0), wrap_deg(-180.0), wrap_deg(180.0)
+    (-170.0, 180.0, 180.0)
+    """
+    return 180.0 - (180.0 - angle_deg) % 360.0
+
+
+class Observer:
+    """Computes :class:`~boir.trial.StepObservation` values for one goal set.
+
+    Parameters
+    ----------
+    goals : sequence of Goal, optional
+        The goals, as given (angles and distances use these coordinates, not snapped ones).
+        Defaults to ``fields.goals``.
+    fields : GoalFields, optional
+        Path-length fields of the same goals, in the same order. Without them ``path_m`` is the
+        Euclidean distance.
+    """
+
+    def __init__(self, goals: Sequence[Goal] | None = None,
+                 fields: GoalFields | None = None) -> None:
+        if goals is None:
+            if fields is None:
+                raise ParameterError("Observer: give goals, fields or both")
+            goals = fields.goals
+        self.goals: tuple[Goal, ...] = tuple(goals)
+        if len(self.goals) < 1:
+            raise ParameterError("Observer: need at least one goal")
+        if fields is not None and tuple(g.name for g in fields.goals) != tuple(
+                g.name for g in self.goals):
+            raise ParameterError("Observer: the fields are for goals "
+                                 f"{[g.name for g in fields.goals]}, not "
+                                 f"{[g.name for g in self.goals]}")
+        self.fields = fields
+        self.n_goals = len(self.goals)
+        self._gx = [g.x for g in self.goals]
+        self._gy = [g.y for g in self.goals]
+        self._gxy = list(zip(self._gx, self._gy, strict=True))
+
+    def values(self, x_m: float, y_m: float,
+               yaw_rad: float) -> tuple[list[float], list[float], list[float], list[float]]:
+        """``(angle_deg, path_m, euclid_m, term_deg)`` as Python lists: the fast path.
+
+        Raises
+        ------
+        TrajectoryError
+            A coordinate is NaN or infinite.
+        """
+        if not (math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(yaw_rad)):
+            raise TrajectoryError(f"pose ({x_m}, {y_m}, {yaw_rad}): coordinates must be finite")
+        yaw_deg = yaw_rad * _DEG
+        rot = 180.0 - (180.0 + yaw_deg) % 360.0  # wrap_deg(-yaw_deg)
+        angles = []
+        dists = []
+        terms = []
+        atan2 = math.atan2
+        hypot = math.hypot
+        for gx, gy in self._gxy:
+            dx = gx - x_m
+            dy = gy - y_m
+            a = abs((atan2(dy, dx) * _DEG - yaw_deg + 180.0) % 360.0 - 180.0)
+            angles.append(a)
+            dists.append(hypot(dx, dy))
+            terms.append(180.0 - abs(rot - a))
+        path = dists if self.fields is None else self.fields.path_m(x_m, y_m)
+        return angles, path, dists, terms
+
+    def step(self, x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
+        """The observation at one pose (see the module notes)."""
+        angles, path, dists, terms = self.values(x_m, y_m, yaw_rad)
+        return StepObservation(angle_deg=np.array(angles), path_m=np.array(path),
+                               euclid_m=np.array(dists), term_deg=np.array(terms))
+
+    def trajectory(self, poses: npt.ArrayLike) -> Observations:
+        """Observations of a whole trajectory, vectorised.
+
+        Parameters
+        ----------
+        poses : array_like, shape (T, 3)
+            Rows ``x_m, y_m, yaw_rad``.
+
+        Raises
+        ------
+        TrajectoryError
+            Wrong shape, or a NaN / infinite value (naming the first bad step).
+        """
+        try:
+            arr = np.asarray(poses, dtype=np.float64)
+        except (TypeError, ValueError) as err:
+            raise TrajectoryError(f"poses: expected numbers, got {err}") from err
+        if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
+            raise TrajectoryError(f"poses: expected shape (T, 3) with T >= 1, got {arr.shape}")
+        bad = ~np.isfinite(arr).all(axis=1)
+        if bad.any():
+            step = int(np.flatnonzero(bad)[0])
+            raise TrajectoryError(f"poses: step {step} has a non-finite coordinate "
+                                  f"{arr[step].tolist()}")
+        if self.n_goals < 2:
+            raise ParameterError("Observer.trajectory: Observations need at least 2 goals")
+        x, y, yaw = arr[:, 0:1], arr[:, 1:2], arr[:, 2:3]
+        gx = np.asarray(self._gx)[None, :]
+        gy = np.asarray(self._gy)[None, :]
+        dx = gx - x
+        dy = gy - y
+        yaw_deg = np.degrees(yaw)
+        angle = np.abs((np.degrees(np.arctan2(dy, dx)) - yaw_deg + 180.0) % 360.0 - 180.0)
+        euclid = np.hypot(dx, dy)
+        rot = 180.0 - (180.0 + yaw_deg) % 360.0
+        term = 180.0 - np.abs(rot - angle)
+        path: FloatArray = euclid if self.fields is None else \
+            self.fields.path_m_many(arr[:, 0], arr[:, 1])
+        return Observations(angle_deg=angle, path_m=path, euclid_m=euclid, term_deg=term)
+
+
+def observe_pose(x_m: float, y_m: float, yaw_rad: float, goals: Sequence[Goal],
+                 fields: GoalFields | None = None) -> StepObservation:
+    """One-off :meth:`Observer.step` (build an :class:`Observer` for repeated use).
+
+    Examples
+    --------
+    >>> from boir.trial import Goal
+    >>> observe_pose(0.0, 0.0, 0.0, [Goal("a", 0.0, 2.0), Goal("b", 3.0, 0.0)]).angle_deg.tolist()
+    [90.0, 0.0]
+    """
+    return Observer(goals, fields).step(x_m, y_m, yaw_rad)
+
+
+def observe_trajectory(poses: npt.ArrayLike, goals: Sequence[Goal],
+                       fields: GoalFields | None = None) -> Observations:
+    """One-off :meth:`Observer.trajectory`."""
+    return Observer(goals, fields).trajectory(poses)

@@ -1,0 +1,282 @@
+"""The streaming recogniser: poses and clicks in, a belief over named goals out.
+
+On a robot nobody hands boir angles and path lengths: it gets a pose stream, a map, a goal set
+and operator clicks. :class:`StreamingRecognizer` joins an *observer* (anything that turns a
+pose into a :class:`~boir.trial.StepObservation`; normally :class:`boir.observe.Observer`
+built on the map's path-length fields) with any recogniser of :mod:`boir.recognizers`.
+
+* ``update(x_m, y_m, yaw_rad, t_s)`` observes the pose and advances the filter one step;
+* ``click(target, t_s)`` records an explicit statement of intent — a goal name, or a map point
+  that selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node) — which
+  takes effect at the next update (AIRM's window starts there);
+* AIRM's window counts seconds by default (10 s, as the paper states).
+
+Time must not go backwards: by default that raises :class:`~boir.errors.TrajectoryError`;
+with ``on_time_jump="reset"`` (what a ROS node wants when a bag loops or a simulation resets)
+the belief is reset and a warning is logged.
+
+Examples
+--------
+>>> import numpy as np
+>>> from boir.trial import Goal, StepObservation
+>>> goals = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
+>>> def straight_line(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
+...     dx = np.array([g.x - x_m for g in goals]); dy = np.array([g.y - y_m for g in goals])
+...     bearing = np.degrees(np.arctan2(dy, dx) - yaw_rad)
+...     angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
+...     dist = np.hypot(dx, dy)
+...     return StepObservation(angle_deg=angle, path_m=dist, euclid_m=dist)
+>>> stream = StreamingRecognizer(straight_line, goals, method="BOIR")
+>>> belief = stream.update(0.0, 0.0, 0.0, 0.0)
+>>> stream.most_probable
+'a'
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from boir.errors import GoalError, ParameterError, TrajectoryError
+from boir.recognizers import (
+    METHOD_NAMES,
+    AIRMParams,
+    BOIRParams,
+    Recognizer,
+    make_recognizer,
+)
+from boir.trial import FloatArray, Goal, StepObservation
+
+__all__ = ["Belief", "Observe", "StreamingRecognizer"]
+
+_log = logging.getLogger(__name__)
+
+#: A pose observer: ``(x_m, y_m, yaw_rad) -> StepObservation``.
+Observe = Callable[[float, float, float], StepObservation]
+
+
+@dataclass(frozen=True)
+class Belief:
+    """A belief over named goals at one instant.
+
+    Attributes
+    ----------
+    t_s : float
+        Time of the update, seconds.
+    goal_names : tuple of str
+    probabilities : ndarray, shape (N,)
+        Sums to 1.
+    updated : bool
+        False when the step could not use its observation (every goal unreachable) and the
+        belief was carried over unchanged.
+    """
+
+    t_s: float
+    goal_names: tuple[str, ...]
+    probabilities: FloatArray
+
+    updated: bool = True
+
+    @property
+    def most_probable(self) -> str:
+        """Name of the most probable goal (the first on ties, Eq. 2)."""
+        return self.goal_names[int(np.argmax(self.probabilities))]
+
+    def as_dict(self) -> dict[str, float]:
+        """``{goal name: probability}``."""
+        return {n: float(p) for n, p in zip(self.goal_names, self.probabilities, strict=True)}
+
+
+class StreamingRecognizer:
+    """Intent recognition from a live pose stream.
+
+    Parameters
+    ----------
+    observe : callable
+        ``(x_m, y_m, yaw_rad) -> StepObservation`` for the goals, in their order.
+    goals : sequence of Goal
+        The goal set, N >= 2, unique names.
+    method : str or Recognizer
+        A registry name (default ``"BOIR-AIRM"``) or a ready recogniser.
+    boir : BOIRParams, optional
+        Parameters for BOIR / BOIR-AIRM built by name.
+    airm_window_s, airm_window_steps : float or int, optional
+        AIRM's window T, in seconds (default 10 s) or in steps (give exactly one).
+    click_radius_m : float
+        A clicked map point selects the nearest goal within this distance (4 m).
+    on_time_jump : {"raise", "reset"}
+        What a time earlier than the last update does.
+    rbii1_rate_per_m, ecf_heading_gain : float
+        Parameters of the baselines built by name.
+    """
+
+    def __init__(
+        self,
+        observe: Observe,
+        goals: Sequence[Goal],
+        *,
+        method: str | Recognizer = "BOIR-AIRM",
+        boir: BOIRParams | None = None,
+        airm_window_s: float | None = None,
+        airm_window_steps: int | None = None,
+        activated_belief: float = 0.95,
+        threshold_belief: float = 0.35,
+        click_radius_m: float = 4.0,
+        on_time_jump: Literal["raise", "reset"] = "raise",
+        rbii1_rate_per_m: float = 5.5,
+        ecf_heading_gain: float = 10.0,
+    ) -> None:
+        self.goals = tuple(goals)
+        if len(self.goals) < 2:
+            raise GoalError(f"goals: expected at least 2 goals, got {len(self.goals)}")
+        names = [g.name for g in self.goals]
+        if len(set(names)) != len(names):
+            raise GoalError(f"goals: names must be unique, got {names}")
+        if not (math.isfinite(click_radius_m) and click_radius_m > 0):
+            raise ParameterError(
+                f"click_radius_m: expected a positive distance, got {click_radius_m!r}"
+            )
+        if on_time_jump not in ("raise", "reset"):
+            raise ParameterError(f"on_time_jump: expected 'raise' or 'reset', got {on_time_jump!r}")
+        self._observe = observe
+        self.click_radius_m = float(click_radius_m)
+        self.on_time_jump = on_time_jump
+        if isinstance(method, str):
+            if method not in METHOD_NAMES:
+                raise ParameterError(
+                    f"unknown method {method!r}; expected one of {', '.join(METHOD_NAMES)}"
+                )
+            if airm_window_s is None and airm_window_steps is None:
+                airm_window_s = 10.0
+            airm = AIRMParams(
+                activated_belief=activated_belief,
+                threshold_belief=threshold_belief,
+                window_steps=airm_window_steps,
+                window_s=airm_window_s,
+            )
+            kwargs: dict[str, object] = {}
+            if method in ("BOIR", "BOIR-AIRM"):
+                kwargs["params"] = boir or BOIRParams()
+            if method == "BOIR-AIRM":
+                kwargs["airm"] = airm
+            if method == "RBII-1":
+                kwargs["rate_per_m"] = rbii1_rate_per_m
+            if method.startswith("ECF"):
+                kwargs["heading_gain"] = ecf_heading_gain
+            self.recognizer = make_recognizer(method, **kwargs)
+        else:
+            self.recognizer = method
+        self._goal_xy = np.array([[g.x, g.y] for g in self.goals], dtype=np.float64)
+        self.reset()
+
+    @property
+    def goal_names(self) -> tuple[str, ...]:
+        """Goal names, in index order."""
+        return tuple(g.name for g in self.goals)
+
+    @property
+    def method(self) -> str:
+        """The recogniser's registry name."""
+        return self.recognizer.name
+
+    def reset(self) -> None:
+        """Back to the uniform prior; forget clicks and the clock."""
+        self.recognizer.reset(len(self.goals))
+        self._pending_click: int | None = None
+        self._last_t: float | None = None
+        self.last_observation: StepObservation | None = None
+        self._belief = Belief(
+            t_s=math.nan,
+            goal_names=self.goal_names,
+            probabilities=np.exp(self.recognizer.log_belief),
+        )
+
+    @property
+    def belief(self) -> Belief:
+        """The latest belief (uniform before the first update)."""
+        return self._belief
+
+    @property
+    def most_probable(self) -> str:
+        """Name of the currently most probable goal."""
+        return self._belief.most_probable
+
+    def _check_time(self, t_s: float) -> float:
+        t = float(t_s)
+        if not math.isfinite(t):
+            raise TrajectoryError(f"time t_s={t_s!r}: expected a finite number of seconds")
+        if self._last_t is not None and t < self._last_t:
+            if self.on_time_jump == "raise":
+                raise TrajectoryError(
+                    f"time t_s={t} is earlier than the last update "
+                    f"({self._last_t}); time must not go backwards"
+                )
+            _log.warning("time went back from %.3f s to %.3f s: belief reset", self._last_t, t)
+            self.reset()
+        return t
+
+    def update(self, x_m: float, y_m: float, yaw_rad: float, t_s: float) -> Belief:
+        """Observe the pose at time ``t_s`` and return the posterior over the goals."""
+        for name, value in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
+            if not math.isfinite(value):
+                raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
+        t = self._check_time(t_s)
+        observation = self._observe(x_m, y_m, yaw_rad)
+        click, self._pending_click = self._pending_click, None
+        probabilities = self.recognizer.step(observation, click=click, time_s=t)
+        updated = bool(getattr(self.recognizer, "last_step_updated", True))
+        if not updated:
+            _log.warning(
+                "t=%.3f s: every goal is unreachable from (%.2f, %.2f); belief kept", t, x_m, y_m
+            )
+        self._last_t = t
+        self.last_observation = observation
+        self._belief = Belief(
+            t_s=t, goal_names=self.goal_names, probabilities=probabilities, updated=updated
+        )
+        return self._belief
+
+    def select_goal(self, target: str | tuple[float, float]) -> int | None:
+        """The goal index a click on ``target`` selects, or None if no goal is near enough."""
+        if isinstance(target, str):
+            try:
+                return self.goal_names.index(target)
+            except ValueError:
+                raise GoalError(
+                    f"click on goal {target!r}: no such goal; expected one of "
+                    f"{', '.join(self.goal_names)}"
+                ) from None
+        x, y = float(target[0]), float(target[1])
+        if not (math.isfinite(x) and math.isfinite(y)):
+            raise TrajectoryError(
+                f"click point ({target[0]!r}, {target[1]!r}): expected finite coordinates"
+            )
+        distances = np.hypot(self._goal_xy[:, 0] - x, self._goal_xy[:, 1] - y)
+        nearest = int(np.argmin(distances))
+        if distances[nearest] > self.click_radius_m:
+            return None
+        return nearest
+
+    def click(self, target: str | tuple[float, float], t_s: float) -> str | None:
+        """Record an operator click; it takes effect at the next :meth:`update`.
+
+        ``target`` is a goal name or a map point ``(x_m, y_m)``. A point farther than
+        ``click_radius_m`` from every goal selects nothing: it is logged and ignored, and
+        None is returned. Otherwise returns the selected goal's name.
+        """
+        self._check_time(t_s)
+        goal = self.select_goal(target)
+        if goal is None:
+            _log.warning(
+                "click at %s is more than %.1f m from every goal: ignored",
+                target,
+                self.click_radius_m,
+            )
+            return None
+        self._pending_click = goal
+        return self.goal_names[goal]

@@ -1,0 +1,87 @@
+"""The log-space Bayes filter against hand-computed posteriors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from boir.bayes import filter_step, log_normalize, log_uniform, predict, run_filter, update
+from boir.errors import ParameterError
+
+
+def test_predict_orientation_with_an_asymmetric_matrix() -> None:
+    # transition[i, j] = P(goal_t = j | goal_{t-1} = i); from goal 1, half moves to goal 0.
+    with np.errstate(divide="ignore"):
+        log_t = np.log(np.array([[1.0, 0.0], [0.5, 0.5]]))
+    got = np.exp(predict(np.log([0.2, 0.8]), log_t))
+    # prior @ T = [0.2*1 + 0.8*0.5, 0.2*0 + 0.8*0.5]
+    assert got.tolist() == pytest.approx([0.6, 0.4])
+
+
+def test_predict_keeps_tiny_probabilities_exact() -> None:
+    log_prior = np.array([0.0, -800.0])  # e^-800 underflows as a float, not as a log
+    with np.errstate(divide="ignore"):
+        identity = np.log(np.eye(2))
+    got = predict(log_prior, identity)
+    assert got.tolist() == pytest.approx([0.0, -800.0])
+
+
+def test_two_goal_boir_steps_by_hand() -> None:
+    # uniform prior, sticky Δ = 0.2, likelihoods exp(-0.5) and exp(-1.8333...)
+    log_t = np.log([[0.8, 0.2], [0.2, 0.8]])
+    lik = np.array([-0.5, -(0.5 / 0.6) - 1.0])
+    l1, l2 = math.exp(lik[0]), math.exp(lik[1])
+    p1 = l1 / (l1 + l2)
+    post1, ok = filter_step(np.log([0.5, 0.5]), log_t, lik)
+    assert ok
+    assert np.exp(post1)[0] == pytest.approx(p1)
+    q1 = 0.8 * p1 + 0.2 * (1 - p1)
+    p2 = q1 * l1 / (q1 * l1 + (1 - q1) * l2)
+    post2, _ = filter_step(post1, log_t, lik)
+    assert np.exp(post2)[0] == pytest.approx(p2)
+
+
+def test_three_goal_update_with_action_by_hand() -> None:
+    log_t = np.log(np.array([[0.8, 0.1, 0.1], [0.1, 0.8, 0.1], [0.1, 0.1, 0.8]]))
+    prior = np.array([0.95, 0.025, 0.025])
+    lik = np.array([0.2, 0.5, 0.3])
+    action = np.array([0.95, 0.025, 0.025])
+    predicted = prior @ np.exp(log_t)
+    joint = predicted * lik * action
+    got, ok = filter_step(np.log(prior), log_t, np.log(lik), np.log(action))
+    assert ok
+    assert np.exp(got) == pytest.approx(joint / joint.sum())
+
+
+def test_update_and_normalize() -> None:
+    assert np.exp(update(np.log([0.5, 0.5]), np.log([0.3, 0.1]))).tolist() == pytest.approx(
+        [0.75, 0.25]
+    )
+    assert np.exp(log_normalize([0.0, math.log(3.0)])).tolist() == pytest.approx([0.25, 0.75])
+    assert np.exp(log_uniform(4)).tolist() == pytest.approx([0.25] * 4)
+
+
+def test_normalize_rejects_all_zero_weights() -> None:
+    with pytest.raises(ParameterError, match="zero weight"):
+        log_normalize([-math.inf, -math.inf])
+
+
+def test_zero_evidence_keeps_the_belief() -> None:
+    prior = np.log([0.3, 0.7])
+    got, ok = filter_step(prior, np.log([[0.8, 0.2], [0.2, 0.8]]), np.array([-np.inf, -np.inf]))
+    assert not ok
+    assert got.tolist() == prior.tolist()
+
+
+def test_run_filter_resets_and_actions() -> None:
+    log_t = np.log([[0.8, 0.2], [0.2, 0.8]])
+    lik = np.log(np.array([[0.5, 0.5], [0.5, 0.5]]))  # uninformative
+    resets: list[np.ndarray | None] = [None, np.log([0.9, 0.1])]
+    actions: list[np.ndarray | None] = [None, np.log([0.9, 0.1])]
+    out = run_filter(lik, log_t, log_resets=resets, log_actions=actions)
+    assert np.exp(out[0]).tolist() == pytest.approx([0.5, 0.5])
+    predicted = np.array([0.9 * 0.8 + 0.1 * 0.2, 0.9 * 0.2 + 0.1 * 0.8])
+    joint = predicted * np.array([0.9, 0.1])
+    assert np.exp(out[1]) == pytest.approx(joint / joint.sum())

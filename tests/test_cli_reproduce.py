@@ -1,0 +1,164 @@
+"""``boir reproduce`` end to end on small recordings: outputs, tables, errors, safety."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+
+from boir.cli.main import main
+from boir.io.results import (
+    EFFECT_SIZES_HEADER,
+    PER_TRIAL_HEADER,
+    TABLE1_HEADER,
+    TABLE2_HEADER,
+)
+
+
+def _rows(path: Path) -> list[list[str]]:
+    with path.open(newline="") as handle:
+        return list(csv.reader(handle))
+
+
+def test_writes_exactly_the_documented_files(
+    recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = recordings(n_trials=3)
+    out = tmp_path / "out"
+    assert main(["reproduce", str(root), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "effect_sizes.csv",
+        "per_trial.csv",
+        "table1.csv",
+        "table2.csv",
+    ]
+    per_trial = _rows(out / "per_trial.csv")
+    assert tuple(per_trial[0]) == PER_TRIAL_HEADER
+    methods = {(r[0], r[2]) for r in per_trial[1:]}
+    # BOIR-AIRM only where the trials have clicks (scenario 3 here)
+    assert ("3", "BOIR-AIRM") in methods
+    assert ("1", "BOIR-AIRM") not in methods
+    assert {m for _, m in methods} == {"BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric"}
+    assert tuple(_rows(out / "table1.csv")[0]) == TABLE1_HEADER
+    table2 = _rows(out / "table2.csv")
+    assert tuple(table2[0]) == TABLE2_HEADER
+    assert {r[4] for r in table2[1:]} <= {"t", "wilcoxon"}
+    assert {r[3] for r in table2[1:]} == {"accuracy", "logloss"}
+    assert tuple(_rows(out / "effect_sizes.csv")[0]) == EFFECT_SIZES_HEADER
+    printed = capsys.readouterr().out
+    assert "Table I" in printed
+    assert "Table II" in printed
+    assert "BOIR-AIRM vs BOIR" in printed
+
+
+def test_methods_option_and_paper_rounding(recordings: Callable[..., Path], tmp_path: Path) -> None:
+    root = recordings()
+    out = tmp_path / "out"
+    assert (
+        main(
+            [
+                "reproduce",
+                str(root),
+                "--out",
+                str(out),
+                "--methods",
+                "BOIR,ECF",
+                "--paper-rounding",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    rows = _rows(out / "per_trial.csv")[1:]
+    assert {r[2] for r in rows} == {"BOIR", "ECF"}
+    for row in rows:
+        assert float(row[4]) == int(float(row[4]))  # whole percent
+        assert round(float(row[5]), 2) == float(row[5])
+
+
+def test_unknown_method_is_one_line_error(
+    recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(
+        [
+            "reproduce",
+            str(recordings()),
+            "--out",
+            str(tmp_path / "o"),
+            "--methods",
+            "BOIR",
+            "Kalman",
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 1
+    assert err.count("\n") == 1
+    assert "unknown method 'Kalman'" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_missing_data_folder(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["reproduce", str(tmp_path / "none"), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("boir reproduce: error:")
+    assert "folder not found" in err
+    assert err.count("\n") == 1
+
+
+def test_bad_truth_file_names_the_field(
+    recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    truth = tmp_path / "truth.csv"
+    truth.write_text("scenario,trial,goals\n1,1,2>9\n1,2,2>1\n3,1,1>2>3\n3,2,1>2>3\n")
+    code = main(
+        ["reproduce", str(recordings()), "--out", str(tmp_path / "o"), "--truth", str(truth)]
+    )
+    assert code == 1
+    assert "names goal 9" in capsys.readouterr().err
+
+
+def test_existing_output_needs_force_and_keeps_other_files(
+    recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = recordings()
+    out = tmp_path / "out"
+    out.mkdir()
+    mine = out / "notes.txt"
+    mine.write_text("keep me")
+    assert main(["reproduce", str(root), "--out", str(out), "--quiet"]) == 1
+    assert "--force" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]
+    assert main(["reproduce", str(root), "--out", str(out), "--quiet", "--force"]) == 0
+    assert mine.read_text() == "keep me"
+    assert (out / "table1.csv").exists()
+
+
+def test_failed_run_writes_nothing(recordings: Callable[..., Path], tmp_path: Path) -> None:
+    root = recordings()
+    (root / "data3" / "path" / "path2_02.text").write_text("\n1,x\n")
+    out = tmp_path / "out"
+    assert main(["reproduce", str(root), "--out", str(out), "--quiet"]) == 1
+    assert not out.exists()
+    assert not any(p.name.startswith(".out.") for p in tmp_path.iterdir())
+
+
+def test_plots_option_writes_pngs(recordings: Callable[..., Path], tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "out"
+    assert main(["reproduce", str(recordings()), "--out", str(out), "--plots", "--quiet"]) == 0
+    for name in ("accuracy.png", "logloss.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_help_of_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:
+    from boir.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.dest == "command")
+    for name in sub.choices:  # type: ignore[union-attr]
+        with pytest.raises(SystemExit) as exit_info:
+            main([name, "--help"])
+        assert exit_info.value.code == 0
+        assert "usage: boir" in capsys.readouterr().out
