@@ -85,3 +85,30 @@ def test_run_filter_resets_and_actions() -> None:
     predicted = np.array([0.9 * 0.8 + 0.1 * 0.2, 0.9 * 0.2 + 0.1 * 0.8])
     joint = predicted * np.array([0.9, 0.1])
     assert np.exp(out[1]) == pytest.approx(joint / joint.sum())
+
+
+@pytest.mark.parametrize("delta", [0.0, 0.2, 0.5, 0.75, 0.9, 1.0])
+@pytest.mark.parametrize("n_goals", [2, 3, 5])
+def test_sticky_kernel_matches_the_general_matrix_form(delta: float, n_goals: int) -> None:
+    from boir.bayes import predict_sticky, run_sticky_filter
+    from boir.models import sticky_transition
+
+    rng = np.random.default_rng(n_goals)
+    with np.errstate(divide="ignore"):
+        log_t = np.log(sticky_transition(n_goals, switch_probability=delta))
+    lik = np.log(rng.uniform(1e-6, 1.0, (20, n_goals)))
+    lik[3, 0] = -800.0  # far below what a float holds as a probability
+    general = run_filter(lik, log_t)
+    np.testing.assert_allclose(run_sticky_filter(lik, delta), general, atol=1e-9)
+    prior = general[5]
+    np.testing.assert_allclose(
+        predict_sticky(prior.tolist(), delta), predict(prior, log_t), atol=1e-12
+    )
+
+
+def test_sticky_kernel_rejects_nan() -> None:
+    from boir.bayes import sticky_filter_step
+    from boir.errors import DataError
+
+    with pytest.raises(DataError, match="NaN"):
+        sticky_filter_step([math.log(0.5)] * 2, 0.2, [0.0, math.nan])

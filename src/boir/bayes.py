@@ -19,13 +19,26 @@ Examples
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
+
 import numpy as np
 import numpy.typing as npt
 
-from boir.errors import ParameterError
+from boir.errors import DataError, ParameterError
 from boir.trial import FloatArray
 
-__all__ = ["filter_step", "log_normalize", "log_uniform", "predict", "run_filter", "update"]
+__all__ = [
+    "filter_step",
+    "log_normalize",
+    "log_uniform",
+    "predict",
+    "predict_sticky",
+    "run_filter",
+    "run_sticky_filter",
+    "sticky_filter_step",
+    "update",
+]
 
 
 def log_uniform(n_goals: int) -> FloatArray:
@@ -161,5 +174,133 @@ def run_filter(
             belief = np.asarray(log_resets[t], dtype=np.float64)
         action = None if log_actions is None else log_actions[t]
         belief, _ = filter_step(belief, log_transition, log_likelihood[t], action)
+        out[t] = belief
+    return out
+
+
+# ---- the per-step kernel for sticky transitions -----------------------------------------
+# A streaming update must cost a few microseconds, and numpy's per-call overhead dominates for
+# a handful of goals; so the step of the sticky filter (Eq. 1 with Eq. 3) is written on plain
+# floats. It is checked against the general matrix form above by the tests.
+
+
+def _log_add(a: float, b: float) -> float:
+    """``log(exp(a) + exp(b))`` without overflow or underflow."""
+    if a < b:
+        a, b = b, a
+    if b == -math.inf:
+        return a
+    return a + math.log1p(math.exp(b - a))
+
+
+def predict_sticky(log_prior: Sequence[float], switch_probability: float) -> list[float]:
+    """The prediction of Eq. 3's sticky transition, ``O(N)`` and in log space.
+
+    With ``stay = 1 - Δ`` and ``move = Δ/(N-1)``, and the prior summing to 1,
+    ``predicted_j = move + (stay - move) · prior_j``.
+
+    Examples
+    --------
+    >>> import math
+    >>> [round(math.exp(v), 6) for v in predict_sticky([math.log(0.5), math.log(0.5)], 0.2)]
+    [0.5, 0.5]
+    >>> [round(math.exp(v), 6) for v in predict_sticky([0.0, -math.inf, -math.inf], 0.3)]
+    [0.7, 0.15, 0.15]
+    """
+    n = len(log_prior)
+    stay = 1.0 - switch_probability
+    move = switch_probability / (n - 1)
+    if move == 0.0:
+        # Δ = 0: the identity transition; prediction leaves the prior as it is.
+        return list(log_prior)
+    gain = stay - move
+    log_move = math.log(move)
+    if gain > 0.0:
+        log_gain = math.log(gain)
+        return [_log_add(log_move, log_gain + v) for v in log_prior]
+    if gain == 0.0:
+        return [log_move] * n
+    # Δ above (N-1)/N moves mass away from the current goal: sum the others explicitly.
+    out = []
+    for j in range(n):
+        others = -math.inf
+        for i, v in enumerate(log_prior):
+            if i != j:
+                others = _log_add(others, v)
+        stay_term = math.log(stay) + log_prior[j] if stay > 0.0 else -math.inf
+        out.append(_log_add(stay_term, log_move + others))
+    return out
+
+
+def sticky_filter_step(
+    log_prior: Sequence[float],
+    switch_probability: float,
+    log_likelihood: Sequence[float],
+    log_action: Sequence[float] | None = None,
+) -> tuple[list[float], bool]:
+    """One predict-update cycle of the sticky filter on plain floats.
+
+    Returns ``(log_posterior, updated)`` like :func:`filter_step`; a NaN anywhere raises
+    DataError.
+
+    Examples
+    --------
+    >>> import math
+    >>> post, ok = sticky_filter_step([math.log(0.5)] * 2, 0.2, [math.log(0.3), math.log(0.1)])
+    >>> ok, [round(math.exp(v), 3) for v in post]
+    (True, [0.75, 0.25])
+    """
+    joint = [
+        p + lik
+        for p, lik in zip(
+            predict_sticky(log_prior, switch_probability), log_likelihood, strict=True
+        )
+    ]
+    if log_action is not None:
+        joint = [v + a for v, a in zip(joint, log_action, strict=True)]
+    peak = max(joint)
+    if peak != peak or peak == math.inf:
+        raise DataError(
+            f"log-likelihood: expected values below +inf and not NaN, got "
+            f"{list(log_likelihood)} (an observation contains NaN?)"
+        )
+    if peak == -math.inf:
+        return list(log_prior), False
+    total = peak + math.log(math.fsum(math.exp(v - peak) for v in joint))
+    if total != total:
+        raise DataError(
+            f"log-likelihood: contains NaN: {list(log_likelihood)} (an observation contains NaN?)"
+        )
+    return [v - total for v in joint], True
+
+
+def run_sticky_filter(
+    log_likelihood: FloatArray,
+    switch_probability: float,
+    *,
+    log_resets: Sequence[FloatArray | None] | None = None,
+    log_actions: Sequence[FloatArray | None] | None = None,
+) -> FloatArray:
+    """:func:`run_filter` for the sticky transition of Eq. 3, on the fast per-step kernel.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> out = run_sticky_filter(np.log([[0.3, 0.1]]), 0.2)
+    >>> np.exp(out).round(3).tolist()
+    [[0.75, 0.25]]
+    """
+    n_steps, n_goals = log_likelihood.shape
+    belief = log_uniform(n_goals).tolist()
+    rows = log_likelihood.tolist()
+    out = np.empty((n_steps, n_goals), dtype=np.float64)
+    for t in range(n_steps):
+        reset = None if log_resets is None else log_resets[t]
+        if reset is not None:
+            belief = reset.tolist()
+        action = None if log_actions is None else log_actions[t]
+        belief, _ = sticky_filter_step(
+            belief, switch_probability, rows[t], None if action is None else action.tolist()
+        )
         out[t] = belief
     return out

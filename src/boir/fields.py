@@ -89,13 +89,14 @@ def _check_metric(metric: str) -> Metric:
     return cast(Metric, metric)
 
 
-def _solve_cost_length(cost: FloatArray, dist: FloatArray, reach: npt.NDArray[np.bool_],
-                       h: float, radius: float) -> FloatArray:
+def _solve_cost_length(
+    cost: FloatArray, dist: FloatArray, reach: npt.NDArray[np.bool_], h: float, radius: float
+) -> Float32Array:
     """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes."""
     phi = np.ma.MaskedArray(dist - radius, mask=~reach)
     speed = np.where(reach, 1.0 / np.where(reach, cost, 1.0), 1.0)
     seeds = reach & (dist < radius)
-    out = np.full(cost.shape, np.inf)
+    out = np.full(cost.shape, np.inf, dtype=np.float32)
     out[seeds] = dist[seeds]
     try:
         t_ma = skfmm.travel_time(phi, speed, dx=h, order=2)
@@ -134,7 +135,7 @@ def _solve_cost_length(cost: FloatArray, dist: FloatArray, reach: npt.NDArray[np
             diag += np.where(second, 1.5 * g, g)
             grad_sq += g * g
             # code: 0 no neighbour, 1 first order, 2 second order; negative: towards minus
-            code = (first.astype(np.int8) + 2 * second.astype(np.int8))
+            code = first.astype(np.int8) + 2 * second.astype(np.int8)
             code = np.where(minus, -code, code).astype(np.int8)
             w1 = np.where(second, -2.0 * g, -g)
             per_axis.append((w1, 0.5 * g, code, step))
@@ -147,39 +148,39 @@ def _solve_cost_length(cost: FloatArray, dist: FloatArray, reach: npt.NDArray[np
     diag[seeds | degenerate] = 1.0
 
     cells = np.flatnonzero(np.isfinite(flat_t))
-    order = cells[np.argsort(flat_t[cells], kind="stable")]
+    order = cells[np.argsort(flat_t[cells])]  # ties carry no weight, so any order among them
     n = order.size
     rank = np.full(size, -1, dtype=np.int64)
     rank[order] = np.arange(n, dtype=np.int64)
-    inv_diag = 1.0 / diag.ravel()[order]
-    rhs = rhs_grid.ravel()[order] * inv_diag
+    inv_diag = 1.0 / diag.ravel().take(order)
+    rhs = rhs_grid.ravel().take(order) * inv_diag
     # Rows in increasing-T order, scaled to a unit diagonal; absent neighbours dropped. (scipy
     # puts the column indices of each row in canonical order itself.)
-    cols5 = np.full((n, 5), -1, dtype=np.int64)
-    data5 = np.zeros((n, 5))
+    cols5 = np.empty((n, 5), dtype=np.int64)
+    data5 = np.empty((n, 5))
     for k, (w1, w2, code, step) in enumerate(per_axis):
-        c = code.ravel()[order]
+        c = code.ravel().take(order)
         kind = np.abs(c)
-        sign = np.where(c < 0, -step, step)
-        has1 = kind > 0
-        has2 = kind == 2
-        cols5[has1, 2 * k] = rank[order[has1] + sign[has1]]
-        data5[:, 2 * k] = w1.ravel()[order] * inv_diag
-        cols5[has2, 2 * k + 1] = rank[order[has2] + 2 * sign[has2]]
-        data5[:, 2 * k + 1] = w2.ravel()[order] * inv_diag
+        offset = np.where(c < 0, -step, step)
+        nb = order + offset
+        cols5[:, 2 * k] = np.where(kind > 0, rank.take(nb, mode="clip"), -1)
+        nb += offset
+        cols5[:, 2 * k + 1] = np.where(kind == 2, rank.take(nb, mode="clip"), -1)
+        data5[:, 2 * k] = w1.ravel().take(order) * inv_diag
+        data5[:, 2 * k + 1] = w2.ravel().take(order) * inv_diag
     cols5[:, 4] = np.arange(n)
     data5[:, 4] = 1.0
-    keep = cols5 >= 0
+    keep = (cols5 >= 0).ravel()
     indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(keep.sum(axis=1), out=indptr[1:])
-    matrix = sps.csr_matrix((data5[keep], cols5[keep], indptr), shape=(n, n))
+    np.cumsum(keep.reshape(n, 5).sum(axis=1), out=indptr[1:])
+    matrix = sps.csr_matrix((data5.ravel()[keep], cols5.ravel()[keep], indptr), shape=(n, n))
     with np.errstate(invalid="ignore"):
-        sol = spsolve_triangular(matrix, rhs, lower=True, unit_diagonal=True, overwrite_A=True,
-                                 overwrite_b=True)
-    sol = np.asarray(sol, dtype=np.float64)
-    sol[~np.isfinite(sol)] = np.inf
-    flat = out.ravel()
-    flat[order] = sol
+        sol = spsolve_triangular(
+            matrix, rhs, lower=True, unit_diagonal=True, overwrite_A=True, overwrite_b=True
+        )
+    sol = np.asarray(sol, dtype=np.float32)
+    sol[np.isnan(sol)] = np.inf
+    out.ravel()[order] = sol
     return out
 
 
@@ -242,20 +243,30 @@ def length_field(
     if not ok[gr, gc]:
         raise GoalError(f"goal ({goal_x_m}, {goal_y_m}) lies in a blocked cell ({gr}, {gc})")
     labels, _ = ndimage.label(ok)
-    return _solve_component(c, labels, int(labels[gr, gc]), goal_x_m, goal_y_m, h, origin_x_m,
-                            origin_y_m, m)
+    label = int(labels[gr, gc])
+    box = ndimage.find_objects(labels == label)[0]
+    return _solve_component(
+        c, labels, label, box, goal_x_m, goal_y_m, h, origin_x_m, origin_y_m, m
+    ).astype(np.float64)
 
 
-def _solve_component(cost: FloatArray, labels: npt.NDArray[np.int32], label: int, gx: float,
-                     gy: float, h: float, ox: float, oy: float, metric: Metric) -> FloatArray:
-    """Solve on the bounding box of the goal's 4-connected component (one cell margin)."""
+def _solve_component(
+    cost: FloatArray,
+    labels: npt.NDArray[np.int32],
+    label: int,
+    box: tuple[slice, slice],
+    gx: float,
+    gy: float,
+    h: float,
+    ox: float,
+    oy: float,
+    metric: Metric,
+) -> Float32Array:
+    """Solve on the bounding box ``box`` of the goal's 4-connected component + one cell."""
     rows, cols = cost.shape
-    comp = labels == label
-    r_idx = np.flatnonzero(comp.any(axis=1))
-    c_idx = np.flatnonzero(comp.any(axis=0))
-    r0, r1 = max(int(r_idx[0]) - 1, 0), min(int(r_idx[-1]) + 2, rows)
-    c0, c1 = max(int(c_idx[0]) - 1, 0), min(int(c_idx[-1]) + 2, cols)
-    reach = comp[r0:r1, c0:c1]
+    r0, r1 = max(box[0].start - 1, 0), min(box[0].stop + 1, rows)
+    c0, c1 = max(box[1].start - 1, 0), min(box[1].stop + 1, cols)
+    reach = labels[r0:r1, c0:c1] == label
     xs = ox + (np.arange(c0, c1) + 0.5) * h
     ys = oy + (np.arange(r0, r1) + 0.5) * h
     dist = np.hypot(xs[None, :] - gx, ys[:, None] - gy)
@@ -263,7 +274,7 @@ def _solve_component(cost: FloatArray, labels: npt.NDArray[np.int32], label: int
     if metric == "cost":
         sub = _solve_cost_length(cost[r0:r1, c0:c1], dist, reach, h, radius)
     else:
-        sub = np.full(reach.shape, np.inf)
+        sub = np.full(reach.shape, np.inf, dtype=np.float32)
         seeds = reach & (dist < radius)
         sub[seeds] = dist[seeds]
         try:
@@ -273,7 +284,7 @@ def _solve_component(cost: FloatArray, labels: npt.NDArray[np.int32], label: int
             sub[outside] = d[outside] + radius
         except ValueError:
             pass
-    out = np.full((rows, cols), np.inf)
+    out = np.full((rows, cols), np.inf, dtype=np.float32)
     out[r0:r1, c0:c1] = sub
     return out
 
@@ -352,17 +363,20 @@ class PathField:
         >>> round(float(f.path_length_m(0.55, 0.25)), 3)
         0.3
         """
-        xs, ys = np.broadcast_arrays(np.asarray(x_m, dtype=np.float64),
-                                     np.asarray(y_m, dtype=np.float64))
+        xs, ys = np.broadcast_arrays(
+            np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
+        )
         if self.metric == "euclidean":
             return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
         eff = self.effective_length_m()[..., None]
-        return _bilinear(eff, self.resolution_m, self.origin_x_m, self.origin_y_m,
-                         xs.ravel(), ys.ravel())[:, 0].reshape(xs.shape)
+        return _bilinear(
+            eff, self.resolution_m, self.origin_x_m, self.origin_y_m, xs.ravel(), ys.ravel()
+        )[:, 0].reshape(xs.shape)
 
 
-def _bilinear(stack: npt.NDArray[np.floating], h: float, ox: float, oy: float,
-              xs: FloatArray, ys: FloatArray) -> FloatArray:
+def _bilinear(
+    stack: npt.NDArray[np.floating], h: float, ox: float, oy: float, xs: FloatArray, ys: FloatArray
+) -> FloatArray:
     """Bilinear lookup in a (rows, cols, N) stack; infinite corners dropped. → (P, N)."""
     rows, cols, n = stack.shape
     u = (xs - ox) / h - 0.5
@@ -375,8 +389,12 @@ def _bilinear(stack: npt.NDArray[np.floating], h: float, ox: float, oy: float,
     j0 = j0.astype(np.int64)
     total = np.zeros((xs.size, n))
     weight = np.zeros((xs.size, n))
-    for di, dj, w in ((0, 0, (1 - fx) * (1 - fy)), (0, 1, fx * (1 - fy)),
-                      (1, 0, (1 - fx) * fy), (1, 1, fx * fy)):
+    for di, dj, w in (
+        (0, 0, (1 - fx) * (1 - fy)),
+        (0, 1, fx * (1 - fy)),
+        (1, 0, (1 - fx) * fy),
+        (1, 1, fx * fy),
+    ):
         ii = i0 + di
         jj = j0 + dj
         inside = (ii >= 0) & (ii < rows) & (jj >= 0) & (jj < cols)
@@ -426,8 +444,10 @@ class FieldSolver:
         self.grid = grid
         self.params = params if params is not None else CostmapParams()
         self.metric: Metric = _check_metric(metric)
-        for name, value in (("snap_tolerance_m", snap_tolerance_m),
-                            ("pose_tolerance_m", pose_tolerance_m)):
+        for name, value in (
+            ("snap_tolerance_m", snap_tolerance_m),
+            ("pose_tolerance_m", pose_tolerance_m),
+        ):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {value!r}")
         self.snap_tolerance_m = float(snap_tolerance_m)
@@ -439,13 +459,16 @@ class FieldSolver:
             self.cost = np.where(np.isfinite(self.cost), 1.0, np.inf)
         self.traversable = np.isfinite(self.cost)
         self._labels: npt.NDArray[np.int32] | None = None
+        self._boxes: list[tuple[slice, slice]] = []
         self._nearest: IntArray | None = None
 
     @property
     def labels(self) -> npt.NDArray[np.int32]:
         """4-connected components of the traversable cells (0 = blocked)."""
         if self._labels is None:
-            self._labels = ndimage.label(self.traversable)[0].astype(np.int32)
+            labels = ndimage.label(self.traversable)[0].astype(np.int32)
+            self._boxes = list(ndimage.find_objects(labels))
+            self._labels = labels
         return self._labels
 
     @property
@@ -456,8 +479,9 @@ class FieldSolver:
             if not self.traversable.any():
                 self._nearest = np.full(rows * cols, -1, dtype=np.int64)
             else:
-                dist, (ri, ci) = ndimage.distance_transform_edt(~self.traversable,
-                                                                return_indices=True)
+                dist, (ri, ci) = ndimage.distance_transform_edt(
+                    ~self.traversable, return_indices=True
+                )
                 near = (ri.astype(np.int64) * cols + ci).ravel()
                 near[(dist * self.grid.resolution_m).ravel() > self.pose_tolerance_m] = -1
                 self._nearest = near
@@ -476,11 +500,15 @@ class FieldSolver:
         row, col = grid.world_to_cell(goal.x, goal.y)
         if not grid.contains_cell(row, col):
             x0, x1, y0, y1 = grid.extent_m
-            raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
-                            f"{grid.source or ''} (x {x0}..{x1}, y {y0}..{y1})")
+            raise GoalError(
+                f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
+                f"{grid.source or ''} (x {x0}..{x1}, y {y0}..{y1})"
+            )
         if grid.occupancy[row, col] >= self.params.lethal_cost_threshold:
-            raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle "
-                            f"(cell {row}, {col}, occupancy {int(grid.occupancy[row, col])})")
+            raise GoalError(
+                f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle "
+                f"(cell {row}, {col}, occupancy {int(grid.occupancy[row, col])})"
+            )
         if self.traversable[row, col]:
             return goal.x, goal.y, 0.0
         h = grid.resolution_m
@@ -494,14 +522,18 @@ class FieldSolver:
         k = int(np.argmin(d))
         dk = float(d.ravel()[k])
         if not dk <= self.snap_tolerance_m:
-            raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated "
-                            f"zone of an obstacle and no traversable cell is within "
-                            f"{self.snap_tolerance_m} m")
+            raise GoalError(
+                f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated "
+                f"zone of an obstacle and no traversable cell is within "
+                f"{self.snap_tolerance_m} m"
+            )
         sr, sc = divmod(k, c1 - c0)
         sx, sy = float(xs[sc]), float(ys[sr])
-        warnings.warn(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated zone; "
-                      f"moved {dk:.3f} m to the nearest traversable cell ({sx:.3f}, {sy:.3f})",
-                      stacklevel=2)
+        warnings.warn(
+            f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated zone; "
+            f"moved {dk:.3f} m to the nearest traversable cell ({sx:.3f}, {sy:.3f})",
+            stacklevel=2,
+        )
         return sx, sy, dk
 
     def _cache_path(self, goal: Goal) -> Path | None:
@@ -526,22 +558,42 @@ class FieldSolver:
                 if loaded.shape == self.grid.shape:
                     length = loaded
                 else:
-                    log.warning("field cache %s has shape %s, expected %s; recomputing", path,
-                                loaded.shape, self.grid.shape)
+                    log.warning(
+                        "field cache %s has shape %s, expected %s; recomputing",
+                        path,
+                        loaded.shape,
+                        self.grid.shape,
+                    )
             except (OSError, ValueError, KeyError) as err:
                 log.warning("field cache %s unreadable (%s); recomputing", path, err)
         if length is None:
             g = self.grid
             if self.metric == "euclidean":
-                full = length_field(self.cost, sx, sy, resolution_m=g.resolution_m,
-                                    origin_x_m=g.origin_x_m, origin_y_m=g.origin_y_m,
-                                    metric="euclidean")
+                full = length_field(
+                    self.cost,
+                    sx,
+                    sy,
+                    resolution_m=g.resolution_m,
+                    origin_x_m=g.origin_x_m,
+                    origin_y_m=g.origin_y_m,
+                    metric="euclidean",
+                )
             else:
                 row, col = g.world_to_cell(sx, sy)
-                full = _solve_component(self.cost, self.labels, int(self.labels[row, col]), sx,
-                                        sy, g.resolution_m, g.origin_x_m, g.origin_y_m,
-                                        self.metric)
-            length = full.astype(np.float32)
+                label = int(self.labels[row, col])
+                full = _solve_component(
+                    self.cost,
+                    self.labels,
+                    label,
+                    self._boxes[label - 1],
+                    sx,
+                    sy,
+                    g.resolution_m,
+                    g.origin_x_m,
+                    g.origin_y_m,
+                    self.metric,
+                )
+            length = full.astype(np.float32, copy=False)
             if path is not None:
                 try:
                     path.parent.mkdir(parents=True, exist_ok=True)
@@ -552,10 +604,18 @@ class FieldSolver:
                     log.warning("cannot write field cache %s: %s", path, err)
         length.setflags(write=False)
         nearest = None if self.metric == "euclidean" else self.nearest_cell
-        return PathField(goal=goal, source_x_m=sx, source_y_m=sy, snap_m=snap,
-                         metric=self.metric, length_m=length, resolution_m=self.grid.resolution_m,
-                         origin_x_m=self.grid.origin_x_m, origin_y_m=self.grid.origin_y_m,
-                         nearest_cell=nearest)
+        return PathField(
+            goal=goal,
+            source_x_m=sx,
+            source_y_m=sy,
+            snap_m=snap,
+            metric=self.metric,
+            length_m=length,
+            resolution_m=self.grid.resolution_m,
+            origin_x_m=self.grid.origin_x_m,
+            origin_y_m=self.grid.origin_y_m,
+            nearest_cell=nearest,
+        )
 
 
 class GoalFields:
@@ -588,13 +648,17 @@ class GoalFields:
             raise ParameterError("GoalFields: need at least one field")
         first = fields[0]
         for f in fields[1:]:
-            if (f.shape != first.shape or f.metric != first.metric
-                    or f.resolution_m != first.resolution_m
-                    or (f.origin_x_m, f.origin_y_m) != (first.origin_x_m, first.origin_y_m)):
+            if (
+                f.shape != first.shape
+                or f.metric != first.metric
+                or f.resolution_m != first.resolution_m
+                or (f.origin_x_m, f.origin_y_m) != (first.origin_x_m, first.origin_y_m)
+            ):
                 raise ParameterError("GoalFields: fields differ in grid or metric")
         self.goals: tuple[Goal, ...] = tuple(f.goal for f in fields)
         self.sources_m: tuple[tuple[float, float], ...] = tuple(
-            (f.source_x_m, f.source_y_m) for f in fields)
+            (f.source_x_m, f.source_y_m) for f in fields
+        )
         self.snaps_m: tuple[float, ...] = tuple(f.snap_m for f in fields)
         self.metric = first.metric
         self.resolution_m = first.resolution_m
@@ -608,8 +672,7 @@ class GoalFields:
         if self.metric == "euclidean":
             self.stack: Float32Array = np.zeros((0, 0, self.n_goals), dtype=np.float32)
         else:
-            stack = np.full((self.rows + 2, self.cols + 2, self.n_goals), np.inf,
-                            dtype=np.float32)
+            stack = np.full((self.rows + 2, self.cols + 2, self.n_goals), np.inf, dtype=np.float32)
             for k, f in enumerate(fields):
                 stack[1:-1, 1:-1, k] = f.effective_length_m()
             stack.setflags(write=False)
@@ -630,8 +693,14 @@ class GoalFields:
         cache_dir: str | Path | None = None,
     ) -> GoalFields:
         """Solve the field of every goal (see :class:`FieldSolver` for the parameters)."""
-        solver = FieldSolver(grid, params, metric=metric, snap_tolerance_m=snap_tolerance_m,
-                             pose_tolerance_m=pose_tolerance_m, cache_dir=cache_dir)
+        solver = FieldSolver(
+            grid,
+            params,
+            metric=metric,
+            snap_tolerance_m=snap_tolerance_m,
+            pose_tolerance_m=pose_tolerance_m,
+            cache_dir=cache_dir,
+        )
         names = [g.name for g in goals]
         if len(set(names)) != len(names):
             raise GoalError(f"goal names are not unique: {names}")
@@ -645,8 +714,9 @@ class GoalFields:
         """
         n = self.n_goals
         if self.metric == "euclidean":
-            return [math.hypot(gx - x_m, gy - y_m) for gx, gy in zip(self._gx, self._gy,
-                                                                      strict=True)]
+            return [
+                math.hypot(gx - x_m, gy - y_m) for gx, gy in zip(self._gx, self._gy, strict=True)
+            ]
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
         j0 = math.floor(u)

@@ -118,16 +118,19 @@ class OccupancyGrid:
         except (TypeError, ValueError) as err:  # pragma: no cover - numpy rarely fails here
             raise MapError(f"{where}: occupancy is not an array: {err}") from err
         if raw.ndim != 2 or raw.shape[0] < 1 or raw.shape[1] < 1:
-            raise MapError(f"{where}: occupancy must be a non-empty 2-d array, got shape "
-                           f"{raw.shape}")
+            raise MapError(
+                f"{where}: occupancy must be a non-empty 2-d array, got shape {raw.shape}"
+            )
         if raw.dtype.kind not in "iu":
             if raw.dtype.kind == "f" and np.all(np.isfinite(raw)) and np.all(raw == np.round(raw)):
                 raw = raw.astype(np.int64)
             else:
                 raise MapError(f"{where}: occupancy must hold integers, got dtype {raw.dtype}")
         if raw.size and (raw.min() < -1 or raw.max() > 100):
-            raise MapError(f"{where}: occupancy values must be -1 (unknown) or 0..100, got "
-                           f"{int(raw.min())}..{int(raw.max())}")
+            raise MapError(
+                f"{where}: occupancy values must be -1 (unknown) or 0..100, got "
+                f"{int(raw.min())}..{int(raw.max())}"
+            )
         occ = np.array(raw, dtype=np.int8, copy=True)
         occ.setflags(write=False)
         object.__setattr__(self, "occupancy", occ)
@@ -136,11 +139,14 @@ class OccupancyGrid:
             raise MapError(f"{where}: resolution_m must be > 0, got {res}")
         object.__setattr__(self, "resolution_m", res)
         for name in ("origin_x_m", "origin_y_m", "origin_yaw_rad"):
-            object.__setattr__(self, name,
-                               _finite_number(getattr(self, name), f"{where}: {name}", MapError))
+            object.__setattr__(
+                self, name, _finite_number(getattr(self, name), f"{where}: {name}", MapError)
+            )
         if abs(math.remainder(self.origin_yaw_rad, 2 * math.pi)) > 1e-9:
-            raise MapError(f"{where}: origin yaw {self.origin_yaw_rad} rad is not supported; "
-                           "only maps with origin yaw 0 can be used")
+            raise MapError(
+                f"{where}: origin yaw {self.origin_yaw_rad} rad is not supported; "
+                "only maps with origin yaw 0 can be used"
+            )
 
     # -- construction ------------------------------------------------------------------------
     @classmethod
@@ -180,10 +186,18 @@ class OccupancyGrid:
         if isinstance(width, bool) or isinstance(height, bool) or width < 1 or height < 1:
             raise MapError(f"{where}: width and height must be positive, got {width}×{height}")
         if flat.size != width * height:
-            raise MapError(f"{where}: data has {flat.size} values, expected width × height = "
-                           f"{width} × {height} = {width * height}")
-        return cls(flat.reshape(int(height), int(width)), resolution_m, origin_x_m, origin_y_m,
-                   origin_yaw_rad, source)
+            raise MapError(
+                f"{where}: data has {flat.size} values, expected width × height = "
+                f"{width} × {height} = {width * height}"
+            )
+        return cls(
+            flat.reshape(int(height), int(width)),
+            resolution_m,
+            origin_x_m,
+            origin_y_m,
+            origin_yaw_rad,
+            source,
+        )
 
     @classmethod
     def from_occupancy_grid_msg(cls, msg: Any, source: str = "") -> OccupancyGrid:
@@ -197,9 +211,16 @@ class OccupancyGrid:
             info = msg.info
             q = info.origin.orientation
             yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-            return cls.from_flat(np.asarray(msg.data), int(info.width), int(info.height),
-                                 float(info.resolution), float(info.origin.position.x),
-                                 float(info.origin.position.y), yaw, where)
+            return cls.from_flat(
+                np.asarray(msg.data),
+                int(info.width),
+                int(info.height),
+                float(info.resolution),
+                float(info.origin.position.x),
+                float(info.origin.position.y),
+                yaw,
+                where,
+            )
         except AttributeError as err:
             raise MapError(f"{where}: not an OccupancyGrid message: {err}") from err
 
@@ -226,8 +247,12 @@ class OccupancyGrid:
     @property
     def extent_m(self) -> tuple[float, float, float, float]:
         """``(x_min, x_max, y_min, y_max)`` of the map area in metres."""
-        return (self.origin_x_m, self.origin_x_m + self.cols * self.resolution_m,
-                self.origin_y_m, self.origin_y_m + self.rows * self.resolution_m)
+        return (
+            self.origin_x_m,
+            self.origin_x_m + self.cols * self.resolution_m,
+            self.origin_y_m,
+            self.origin_y_m + self.rows * self.resolution_m,
+        )
 
     def world_to_cell(self, x_m: float, y_m: float) -> tuple[int, int]:
         """The ``(row, col)`` of the cell containing world point ``(x_m, y_m)``.
@@ -242,8 +267,10 @@ class OccupancyGrid:
         >>> g.world_to_cell(2.2, 0.1), g.world_to_cell(0.9, 0.1)
         ((0, 2), (0, -1))
         """
-        return (math.floor((y_m - self.origin_y_m) / self.resolution_m),
-                math.floor((x_m - self.origin_x_m) / self.resolution_m))
+        return (
+            math.floor((y_m - self.origin_y_m) / self.resolution_m),
+            math.floor((x_m - self.origin_x_m) / self.resolution_m),
+        )
 
     def world_to_cells(
         self, x_m: npt.ArrayLike, y_m: npt.ArrayLike
@@ -264,8 +291,10 @@ class OccupancyGrid:
         >>> [round(v, 9) for v in g.cell_center(0, 1)]
         [-0.85, 0.05]
         """
-        return (self.origin_x_m + (col + 0.5) * self.resolution_m,
-                self.origin_y_m + (row + 0.5) * self.resolution_m)
+        return (
+            self.origin_x_m + (col + 0.5) * self.resolution_m,
+            self.origin_y_m + (row + 0.5) * self.resolution_m,
+        )
 
     def contains_cell(self, row: int, col: int) -> bool:
         """Whether ``(row, col)`` is a cell of the grid."""
@@ -302,8 +331,10 @@ class OccupancyGrid:
 
     def geometry_key(self) -> bytes:
         """Bytes identifying the map content and placement (for cache keys)."""
-        header = (f"{self.rows}x{self.cols}|{self.resolution_m!r}|{self.origin_x_m!r}|"
-                  f"{self.origin_y_m!r}|").encode()
+        header = (
+            f"{self.rows}x{self.cols}|{self.resolution_m!r}|{self.origin_x_m!r}|"
+            f"{self.origin_y_m!r}|"
+        ).encode()
         return header + self.occupancy.tobytes()
 
 
@@ -351,41 +382,61 @@ class CostmapParams:
     allow_unknown: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("inscribed_radius", "inflation_radius", "cost_scaling_factor",
-                     "neutral_cost", "cost_factor"):
-            value = _finite_number(getattr(self, name), f"costmap parameter {name}",
-                                   ParameterError)
+        for name in (
+            "inscribed_radius",
+            "inflation_radius",
+            "cost_scaling_factor",
+            "neutral_cost",
+            "cost_factor",
+        ):
+            value = _finite_number(getattr(self, name), f"costmap parameter {name}", ParameterError)
             if value < 0:
                 raise ParameterError(f"costmap parameter {name}: must be >= 0, got {value}")
             object.__setattr__(self, name, value)
         if self.inflation_radius < self.inscribed_radius:
-            raise ParameterError(f"costmap parameter inflation_radius ({self.inflation_radius})"
-                                 f" must be >= inscribed_radius ({self.inscribed_radius})")
+            raise ParameterError(
+                f"costmap parameter inflation_radius ({self.inflation_radius})"
+                f" must be >= inscribed_radius ({self.inscribed_radius})"
+            )
         for name, lo, hi in (("lethal_cost_threshold", 1, 100), ("lethal_cost", 2, 255)):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
-                    or not lo <= value <= hi:
-                raise ParameterError(f"costmap parameter {name}: expected an integer in "
-                                     f"{lo}..{hi}, got {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, np.integer))
+                or not lo <= value <= hi
+            ):
+                raise ParameterError(
+                    f"costmap parameter {name}: expected an integer in {lo}..{hi}, got {value!r}"
+                )
         if not 0 < self.neutral_cost < self.lethal_cost:
-            raise ParameterError(f"costmap parameter neutral_cost: expected 0 < neutral_cost < "
-                                 f"lethal_cost ({self.lethal_cost}), got {self.neutral_cost}")
+            raise ParameterError(
+                f"costmap parameter neutral_cost: expected 0 < neutral_cost < "
+                f"lethal_cost ({self.lethal_cost}), got {self.neutral_cost}"
+            )
         if not isinstance(self.allow_unknown, bool):
-            raise ParameterError(f"costmap parameter allow_unknown: expected a bool, got "
-                                 f"{self.allow_unknown!r}")
+            raise ParameterError(
+                f"costmap parameter allow_unknown: expected a bool, got {self.allow_unknown!r}"
+            )
 
     def key(self) -> str:
         """A stable text form of the parameters (for cache keys)."""
-        return (f"ins={self.inscribed_radius!r};inf={self.inflation_radius!r};"
-                f"k={self.cost_scaling_factor!r};thr={self.lethal_cost_threshold};"
-                f"neu={self.neutral_cost!r};fac={self.cost_factor!r};"
-                f"let={self.lethal_cost};unk={self.allow_unknown}")
+        return (
+            f"ins={self.inscribed_radius!r};inf={self.inflation_radius!r};"
+            f"k={self.cost_scaling_factor!r};thr={self.lethal_cost_threshold};"
+            f"neu={self.neutral_cost!r};fac={self.cost_factor!r};"
+            f"let={self.lethal_cost};unk={self.allow_unknown}"
+        )
 
 
 #: The settings of the paper's experiment (maps/README.md): inscribed radius 0.35 m, inflation
 #: radius 1.3 m, cost_scaling_factor 9, neutral_cost 50, cost_factor 3, unknown not allowed.
-ERL_COSTMAP = CostmapParams(inscribed_radius=0.35, inflation_radius=1.3, cost_scaling_factor=9.0,
-                            neutral_cost=50.0, cost_factor=3.0)
+ERL_COSTMAP = CostmapParams(
+    inscribed_radius=0.35,
+    inflation_radius=1.3,
+    cost_scaling_factor=9.0,
+    neutral_cost=50.0,
+    cost_factor=3.0,
+)
 
 
 def inflate(grid: OccupancyGrid, params: CostmapParams | None = None) -> UInt8Array:
@@ -440,8 +491,9 @@ def inflate(grid: OccupancyGrid, params: CostmapParams | None = None) -> UInt8Ar
     return costs
 
 
-def planner_costs(costs: UInt8Array, params: CostmapParams | None = None,
-                  outline_map: bool = True) -> FloatArray:
+def planner_costs(
+    costs: UInt8Array, params: CostmapParams | None = None, outline_map: bool = True
+) -> FloatArray:
     """Cell costs as global_planner uses them; ``inf`` where the planner may not go.
 
     A costmap cost ``c < lethal_cost − 1`` (or unknown, 255, with ``allow_unknown``) costs
@@ -469,13 +521,15 @@ def planner_costs(costs: UInt8Array, params: CostmapParams | None = None,
     p = params if params is not None else CostmapParams()
     c = np.asarray(costs)
     if c.dtype != np.uint8 or c.ndim != 2:
-        raise ParameterError(f"planner_costs: expected a 2-d uint8 costmap, got {c.dtype} "
-                             f"shape {c.shape}")
+        raise ParameterError(
+            f"planner_costs: expected a 2-d uint8 costmap, got {c.dtype} shape {c.shape}"
+        )
     ok = c < p.lethal_cost - 1
     if p.allow_unknown:
         ok |= c == NO_INFORMATION
-    out = np.minimum(p.neutral_cost + p.cost_factor * c.astype(np.float64),
-                     float(p.lethal_cost - 1))
+    out = np.minimum(
+        p.neutral_cost + p.cost_factor * c.astype(np.float64), float(p.lethal_cost - 1)
+    )
     out[~ok] = np.inf
     if outline_map:
         out[0, :] = out[-1, :] = np.inf

@@ -23,6 +23,8 @@ Examples
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -49,7 +51,7 @@ def check_probability(
     v = float(value)
     low_ok = v > 0.0 if open_low else v >= 0.0
     high_ok = v < 1.0 if open_high else v <= 1.0
-    if not (np.isfinite(v) and low_ok and high_ok):
+    if not (math.isfinite(v) and low_ok and high_ok):
         lo = "(0" if open_low else "[0"
         hi = "1)" if open_high else "1]"
         raise ParameterError(f"{name}: expected a probability in {lo}, {hi}, got {value!r}")
@@ -58,7 +60,7 @@ def check_probability(
 
 def _positive(value: float, name: str) -> float:
     v = float(value)
-    if not (np.isfinite(v) and v > 0.0):
+    if not (math.isfinite(v) and v > 0.0):
         raise ParameterError(f"{name}: expected a positive finite number, got {value!r}")
     return v
 
@@ -244,7 +246,7 @@ def airm_action(
         )
     span = _positive(window, "window")
     tau = float(elapsed)
-    if not np.isfinite(tau):
+    if not math.isfinite(tau):
         raise ParameterError(f"elapsed: expected a finite number, got {elapsed!r}")
     if not 0.0 <= tau < span:
         return None

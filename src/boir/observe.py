@@ -64,8 +64,9 @@ class Observer:
         Euclidean distance.
     """
 
-    def __init__(self, goals: Sequence[Goal] | None = None,
-                 fields: GoalFields | None = None) -> None:
+    def __init__(
+        self, goals: Sequence[Goal] | None = None, fields: GoalFields | None = None
+    ) -> None:
         if goals is None:
             if fields is None:
                 raise ParameterError("Observer: give goals, fields or both")
@@ -74,18 +75,22 @@ class Observer:
         if len(self.goals) < 1:
             raise ParameterError("Observer: need at least one goal")
         if fields is not None and tuple(g.name for g in fields.goals) != tuple(
-                g.name for g in self.goals):
-            raise ParameterError("Observer: the fields are for goals "
-                                 f"{[g.name for g in fields.goals]}, not "
-                                 f"{[g.name for g in self.goals]}")
+            g.name for g in self.goals
+        ):
+            raise ParameterError(
+                "Observer: the fields are for goals "
+                f"{[g.name for g in fields.goals]}, not "
+                f"{[g.name for g in self.goals]}"
+            )
         self.fields = fields
         self.n_goals = len(self.goals)
         self._gx = [g.x for g in self.goals]
         self._gy = [g.y for g in self.goals]
         self._gxy = list(zip(self._gx, self._gy, strict=True))
 
-    def values(self, x_m: float, y_m: float,
-               yaw_rad: float) -> tuple[list[float], list[float], list[float], list[float]]:
+    def values(
+        self, x_m: float, y_m: float, yaw_rad: float
+    ) -> tuple[list[float], list[float], list[float], list[float]]:
         """``(angle_deg, path_m, euclid_m, term_deg)`` as Python lists: the fast path.
 
         Raises
@@ -115,8 +120,12 @@ class Observer:
     def step(self, x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
         """The observation at one pose (see the module notes)."""
         angles, path, dists, terms = self.values(x_m, y_m, yaw_rad)
-        return StepObservation(angle_deg=np.array(angles), path_m=np.array(path),
-                               euclid_m=np.array(dists), term_deg=np.array(terms))
+        return StepObservation(
+            angle_deg=np.array(angles),
+            path_m=np.array(path),
+            euclid_m=np.array(dists),
+            term_deg=np.array(terms),
+        )
 
     def trajectory(self, poses: npt.ArrayLike) -> Observations:
         """Observations of a whole trajectory, vectorised.
@@ -140,8 +149,9 @@ class Observer:
         bad = ~np.isfinite(arr).all(axis=1)
         if bad.any():
             step = int(np.flatnonzero(bad)[0])
-            raise TrajectoryError(f"poses: step {step} has a non-finite coordinate "
-                                  f"{arr[step].tolist()}")
+            raise TrajectoryError(
+                f"poses: step {step} has a non-finite coordinate {arr[step].tolist()}"
+            )
         if self.n_goals < 2:
             raise ParameterError("Observer.trajectory: Observations need at least 2 goals")
         x, y, yaw = arr[:, 0:1], arr[:, 1:2], arr[:, 2:3]
@@ -154,13 +164,15 @@ class Observer:
         euclid = np.hypot(dx, dy)
         rot = 180.0 - (180.0 + yaw_deg) % 360.0
         term = 180.0 - np.abs(rot - angle)
-        path: FloatArray = euclid if self.fields is None else \
-            self.fields.path_m_many(arr[:, 0], arr[:, 1])
+        path: FloatArray = (
+            euclid if self.fields is None else self.fields.path_m_many(arr[:, 0], arr[:, 1])
+        )
         return Observations(angle_deg=angle, path_m=path, euclid_m=euclid, term_deg=term)
 
 
-def observe_pose(x_m: float, y_m: float, yaw_rad: float, goals: Sequence[Goal],
-                 fields: GoalFields | None = None) -> StepObservation:
+def observe_pose(
+    x_m: float, y_m: float, yaw_rad: float, goals: Sequence[Goal], fields: GoalFields | None = None
+) -> StepObservation:
     """One-off :meth:`Observer.step` (build an :class:`Observer` for repeated use).
 
     Examples
@@ -172,7 +184,8 @@ def observe_pose(x_m: float, y_m: float, yaw_rad: float, goals: Sequence[Goal],
     return Observer(goals, fields).step(x_m, y_m, yaw_rad)
 
 
-def observe_trajectory(poses: npt.ArrayLike, goals: Sequence[Goal],
-                       fields: GoalFields | None = None) -> Observations:
+def observe_trajectory(
+    poses: npt.ArrayLike, goals: Sequence[Goal], fields: GoalFields | None = None
+) -> Observations:
     """One-off :meth:`Observer.trajectory`."""
     return Observer(goals, fields).trajectory(poses)

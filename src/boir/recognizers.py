@@ -31,7 +31,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from boir.bayes import filter_step, log_normalize, log_uniform, run_filter
+from boir.bayes import log_normalize, log_uniform, run_sticky_filter, sticky_filter_step
 from boir.errors import DataError, ParameterError
 from boir.models import (
     airm_log_action,
@@ -192,14 +192,13 @@ class Recognizer(Protocol):
 
 
 def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = False) -> None:
+    # Shapes only: NaN is caught by the filter kernel at no extra cost.
     for name in ("angle_deg", "path_m", "euclid_m") + (("term_deg",) if need_term else ()):
         arr = getattr(obs, name)
         if arr is None:
             raise DataError(f"observation.{name}: required by this recogniser but missing")
         if arr.shape != (n_goals,):
             raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
-        if np.isnan(arr).any():
-            raise DataError(f"observation.{name}: contains NaN")
 
 
 class _Recursive:
@@ -209,8 +208,7 @@ class _Recursive:
         self._switch = check_probability(switch_probability, "switch_probability")
         self._airm = airm
         self._n = 0
-        self._log_belief = np.zeros(0)
-        self._log_transition = np.zeros((0, 0))
+        self._log_belief: list[float] = []
         self._click_goal: int | None = None
         self._click_steps = 0
         self._click_time = 0.0
@@ -218,20 +216,17 @@ class _Recursive:
 
     @property
     def log_belief(self) -> FloatArray:
-        return self._log_belief.copy()
+        return np.array(self._log_belief, dtype=np.float64)
 
     @property
     def belief(self) -> FloatArray:
         """Current belief (probabilities), shape (N,)."""
-        return np.exp(self._log_belief)
+        return np.exp(self.log_belief)
 
     def reset(self, n_goals: int) -> None:
-        with np.errstate(divide="ignore"):
-            self._log_transition = np.log(
-                sticky_transition(n_goals, switch_probability=self._switch)
-            )
+        sticky_transition(n_goals, switch_probability=self._switch)  # validates n_goals
         self._n = int(n_goals)
-        self._log_belief = log_uniform(self._n)
+        self._log_belief = log_uniform(self._n).tolist()
         self._click_goal = None
         self._click_steps = 0
         self._click_time = 0.0
@@ -254,7 +249,7 @@ class _Recursive:
                 # AIRM relabels the prior at the click (section III-C, METHODS.md §2).
                 self._log_belief = airm_log_prior(
                     self._n, click, activated_belief=self._airm.activated_belief
-                )
+                ).tolist()
                 self._click_goal = click
                 self._click_steps = 0
                 self._click_time = float(time_s) if time_s is not None else 0.0
@@ -273,10 +268,13 @@ class _Recursive:
                     threshold_belief=self._airm.threshold_belief,
                 )
                 self._click_steps += 1
-        self._log_belief, self.last_step_updated = filter_step(
-            self._log_belief, self._log_transition, self._log_likelihood(observation), log_action
+        self._log_belief, self.last_step_updated = sticky_filter_step(
+            self._log_belief,
+            self._switch,
+            self._log_likelihood(observation).tolist(),
+            None if log_action is None else log_action.tolist(),
         )
-        return np.exp(self._log_belief)
+        return np.exp(np.array(self._log_belief, dtype=np.float64))
 
 
 class BOIR(_Recursive):
@@ -467,7 +465,7 @@ def airm_schedule(
     airm: AIRMParams,
     time_s: FloatArray | None = None,
 ) -> tuple[list[FloatArray | None], list[FloatArray | None]]:
-    """AIRM's per-step prior resets and action terms (log space) for :func:`bayes.run_filter`.
+    """AIRM's per-step prior resets and action terms (log space), for the filter runners.
 
     A click replaces the running belief by AIRM's prior and starts the action window; a newer
     click replaces an older one (the most recent click wins).
@@ -498,12 +496,6 @@ def airm_schedule(
     return resets, actions
 
 
-def _log_sticky(n_goals: int, switch_probability: float) -> FloatArray:
-    with np.errstate(divide="ignore"):
-        out: FloatArray = np.log(sticky_transition(n_goals, switch_probability=switch_probability))
-    return out
-
-
 def boir_log_beliefs(
     observations: Observations,
     click_goal_per_step: Sequence[int | None] | None = None,
@@ -526,12 +518,8 @@ def boir_log_beliefs(
     if airm is not None:
         clicks = click_goal_per_step or [None] * observations.n_steps
         resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
-    return run_filter(
-        log_lik,
-        _log_sticky(observations.n_goals, p.switch_probability),
-        log_resets=resets,
-        log_actions=actions,
-    )
+    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
+    return run_sticky_filter(log_lik, p.switch_probability, log_resets=resets, log_actions=actions)
 
 
 def rbii1_log_beliefs(
@@ -539,7 +527,8 @@ def rbii1_log_beliefs(
 ) -> FloatArray:
     """RBII-1 over a whole trial; log-posterior (T, N)."""
     log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
-    return run_filter(log_lik, _log_sticky(observations.n_goals, switch_probability))
+    sticky_transition(observations.n_goals, switch_probability=switch_probability)  # validates
+    return run_sticky_filter(log_lik, switch_probability)
 
 
 def _normalize_rows(log_conf: FloatArray) -> FloatArray:

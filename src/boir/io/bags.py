@@ -90,8 +90,9 @@ MAP_TYPE = "nav_msgs/msg/OccupancyGrid"
 DEFAULT_CLICK_TOPICS: tuple[str, ...] = ("/clicked_point", "/move_base_simple/goal")
 
 #: Builds an observer ``(x_m, y_m, yaw_rad) -> StepObservation`` for a map and a goal set.
-ObserverFactory = Callable[[OccupancyGrid, Sequence[Goal]], Callable[[float, float, float],
-                                                                     StepObservation]]
+ObserverFactory = Callable[
+    [OccupancyGrid, Sequence[Goal]], Callable[[float, float, float], StepObservation]
+]
 
 _NS_PER_S = 1_000_000_000
 
@@ -101,11 +102,13 @@ def require_rosbags() -> None:
     try:
         import rosbags  # noqa: F401
     except ImportError as err:
-        raise MissingExtraError("reading and writing ROS bags needs rosbags; install it with "
-                                "pip install 'boir[bag]'") from err
+        raise MissingExtraError(
+            "reading and writing ROS bags needs rosbags; install it with pip install 'boir[bag]'"
+        ) from err
 
 
 # ---- plain data ----------------------------------------------------------------------------
+
 
 def _norm_frame(frame_id: str) -> str:
     # ROS 1 tf allowed a leading slash ("/map"); tf2 and ROS 2 do not. Treat both as the same.
@@ -138,8 +141,9 @@ class FixedTransform:
         for name in ("x_m", "y_m", "yaw_rad"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value)):
-                raise ParameterError(f"transform {self.frame_id}: {name} must be a finite "
-                                     f"number, got {value!r}")
+                raise ParameterError(
+                    f"transform {self.frame_id}: {name} must be a finite number, got {value!r}"
+                )
 
     @classmethod
     def parse(cls, text: str) -> FixedTransform:
@@ -147,8 +151,9 @@ class FixedTransform:
         frame, sep, rest = text.partition(":")
         parts = rest.split(",")
         if not sep or len(parts) != 3:
-            raise ParameterError(f"transform {text!r}: expected FRAME:X,Y,YAW, e.g. "
-                                 "odom:1.5,-2.0,0.0")
+            raise ParameterError(
+                f"transform {text!r}: expected FRAME:X,Y,YAW, e.g. odom:1.5,-2.0,0.0"
+            )
         try:
             x, y, yaw = (float(p) for p in parts)
         except ValueError:
@@ -215,13 +220,18 @@ class BagRecording:
 
 @dataclass(frozen=True)
 class BagTrial:
-    """A trial made from a bag, with the record time of each step (for writing beliefs back)."""
+    """A trial made from a bag, with the record time of each step (for writing beliefs back).
+
+    ``grid`` is the map of the last step.
+    """
 
     trial: Trial
     stamps_ns: IntArray
+    grid: OccupancyGrid
 
 
 # ---- reading ---------------------------------------------------------------------------------
+
 
 def _storage_of(path: Path) -> tuple[int, str]:
     if path.is_file() and path.suffix == ".bag":
@@ -236,8 +246,10 @@ def _storage_of(path: Path) -> tuple[int, str]:
         return 2, storage
     if not path.exists():
         raise BagError(f"{path}: no such bag")
-    raise BagError(f"{path}: not a ROS bag (expected a ROS 1 .bag file or a ROS 2 bag folder "
-                   "with metadata.yaml)")
+    raise BagError(
+        f"{path}: not a ROS bag (expected a ROS 1 .bag file or a ROS 2 bag folder "
+        "with metadata.yaml)"
+    )
 
 
 @contextmanager
@@ -265,8 +277,12 @@ def _yaw(q: Any) -> float:
 
 def _pose_of(msg: Any, msgtype: str) -> tuple[str, float, float, float]:
     pose = msg.pose if msgtype == "geometry_msgs/msg/PoseStamped" else msg.pose.pose
-    return (str(msg.header.frame_id), float(pose.position.x), float(pose.position.y),
-            _yaw(pose.orientation))
+    return (
+        str(msg.header.frame_id),
+        float(pose.position.x),
+        float(pose.position.y),
+        _yaw(pose.orientation),
+    )
 
 
 def _point_of(msg: Any, msgtype: str) -> tuple[str, float, float]:
@@ -288,21 +304,28 @@ class _FrameCheck:
             return None
         if not frame:
             if topic not in self._warned:
-                _log.warning("%s: messages have an empty frame_id; taking them to be in the "
-                             "map frame %r", topic, self.map_frame)
+                _log.warning(
+                    "%s: messages have an empty frame_id; taking them to be in the map frame %r",
+                    topic,
+                    self.map_frame,
+                )
                 self._warned.add(topic)
             return None
         if frame in self.transforms:
             return self.transforms[frame]
-        raise BagError(f"topic {topic}: messages are in frame {frame!r}, not in the map frame "
-                       f"{self.map_frame!r}; give a fixed transform for {frame!r} "
-                       f"(--transform {frame}:X,Y,YAW) or the right --map-frame")
+        raise BagError(
+            f"topic {topic}: messages are in frame {frame!r}, not in the map frame "
+            f"{self.map_frame!r}; give a fixed transform for {frame!r} "
+            f"(--transform {frame}:X,Y,YAW) or the right --map-frame"
+        )
 
 
 def _check_type(topic: str, found: str, allowed: Sequence[str], role: str) -> None:
     if found not in allowed:
-        raise BagError(f"topic {topic}: message type {found} cannot be read as {role}; "
-                       f"expected one of {', '.join(allowed)}")
+        raise BagError(
+            f"topic {topic}: message type {found} cannot be read as {role}; "
+            f"expected one of {', '.join(allowed)}"
+        )
 
 
 def read_bag(
@@ -350,12 +373,13 @@ def read_bag(
     with _open_reader(bag) as reader:
         topics = {c.topic: c.msgtype for c in reader.connections}
         if not reader.connections or reader.message_count == 0:
-            raise BagError(f"{bag}: the bag is empty (no messages); expected poses on "
-                           f"{pose_topic}")
+            raise BagError(f"{bag}: the bag is empty (no messages); expected poses on {pose_topic}")
         listing = ", ".join(sorted(topics)) or "none"
         if pose_topic not in topics:
-            raise BagError(f"{bag}: no topic {pose_topic} for the robot pose; the bag has "
-                           f"{listing} (choose one with --pose-topic)")
+            raise BagError(
+                f"{bag}: no topic {pose_topic} for the robot pose; the bag has "
+                f"{listing} (choose one with --pose-topic)"
+            )
         for c in reader.connections:
             if c.topic == pose_topic:
                 _check_type(pose_topic, c.msgtype, POSE_TYPES, "a robot pose")
@@ -364,10 +388,15 @@ def read_bag(
             elif c.topic in click_topics:
                 _check_type(c.topic, c.msgtype, CLICK_TYPES, "a click")
         if map_topic is not None and map_topic not in topics:
-            raise BagError(f"{bag}: the map topic {map_topic} never arrives (the bag has "
-                           f"{listing}); record it, or give a map file with --map")
-        wanted = [c for c in reader.connections
-                  if c.topic == pose_topic or c.topic == map_topic or c.topic in click_topics]
+            raise BagError(
+                f"{bag}: the map topic {map_topic} never arrives (the bag has "
+                f"{listing}); record it, or give a map file with --map"
+            )
+        wanted = [
+            c
+            for c in reader.connections
+            if c.topic == pose_topic or c.topic == map_topic or c.topic in click_topics
+        ]
         stamps: list[int] = []
         poses: list[tuple[float, float, float]] = []
         maps: list[BagMap] = []
@@ -377,8 +406,10 @@ def read_bag(
             try:
                 msg = reader.deserialize(raw, conn.msgtype)
             except Exception as err:  # rosbags raises several types on corrupt data
-                raise BagError(f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
-                               f"at {stamp_ns} ns ({err})") from err
+                raise BagError(
+                    f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
+                    f"at {stamp_ns} ns ({err})"
+                ) from err
             if conn.topic == pose_topic:
                 frame, x, y, yaw = _pose_of(msg, conn.msgtype)
                 if not all(math.isfinite(v) for v in (x, y, yaw)):
@@ -392,39 +423,50 @@ def read_bag(
             elif conn.topic == map_topic:
                 frame = str(msg.header.frame_id)
                 if frames.transform(conn.topic, frame) is not None:
-                    raise BagError(f"topic {conn.topic}: the map is in frame {frame!r}; boir "
-                                   f"needs maps in the map frame {frames.map_frame!r}")
+                    raise BagError(
+                        f"topic {conn.topic}: the map is in frame {frame!r}; boir "
+                        f"needs maps in the map frame {frames.map_frame!r}"
+                    )
                 grid = OccupancyGrid.from_occupancy_grid_msg(
-                    msg, source=f"{bag}:{conn.topic}@{stamp_ns}")
+                    msg, source=f"{bag}:{conn.topic}@{stamp_ns}"
+                )
                 maps.append(BagMap(int(stamp_ns), grid))
             else:
                 frame, x, y = _point_of(msg, conn.msgtype)
                 if not (math.isfinite(x) and math.isfinite(y)):
-                    _log.warning("%s: click at %d ns has a non-finite point; ignored",
-                                 conn.topic, stamp_ns)
+                    _log.warning(
+                        "%s: click at %d ns has a non-finite point; ignored", conn.topic, stamp_ns
+                    )
                     continue
                 tf = frames.transform(conn.topic, frame)
                 if tf is not None:
                     x, y, _ = tf.apply(x, y, 0.0)
                 clicks.append(BagClick(int(stamp_ns), x, y, conn.topic))
     if bad_poses:
-        _log.warning("%s: dropped %d pose messages with non-finite values", pose_topic,
-                     bad_poses)
+        _log.warning("%s: dropped %d pose messages with non-finite values", pose_topic, bad_poses)
     if not poses:
         raise BagError(f"{bag}: topic {pose_topic} holds no usable pose messages")
     if map_topic is not None and not maps:
-        raise BagError(f"{bag}: the map topic {map_topic} never arrives (no messages); record "
-                       "it, or give a map file with --map")
+        raise BagError(
+            f"{bag}: the map topic {map_topic} never arrives (no messages); record "
+            "it, or give a map file with --map"
+        )
     order = np.argsort(np.asarray(stamps, dtype=np.int64), kind="stable")
     return BagRecording(
-        source=str(bag), ros_version=version, storage=storage, pose_topic=pose_topic,
+        source=str(bag),
+        ros_version=version,
+        storage=storage,
+        pose_topic=pose_topic,
         pose_stamps_ns=np.asarray(stamps, dtype=np.int64)[order],
         poses=np.asarray(poses, dtype=np.float64)[order],
-        maps=tuple(maps), clicks=tuple(clicks))
+        maps=tuple(maps),
+        clicks=tuple(clicks),
+    )
 
 
-def sample_poses(recording: BagRecording, rate_hz: float | None = None
-                 ) -> tuple[IntArray, FloatArray]:
+def sample_poses(
+    recording: BagRecording, rate_hz: float | None = None
+) -> tuple[IntArray, FloatArray]:
     """Step times (ns) and poses: one step per pose message, or at a fixed rate.
 
     At a fixed rate, steps fall at ``t0 + k / rate_hz`` from the first pose to the last and each
@@ -467,35 +509,42 @@ def make_observer_factory(costmap: str = "ros", metric: str = "cost") -> Observe
     metric : str
         Path metric (``"cost"``, ``"geodesic"``, ``"euclidean"``; see :mod:`boir.fields`).
     """
+    from boir.fields import GoalFields
     from boir.grid import ERL_COSTMAP, CostmapParams
-    from boir.observe import observer_for_map
+    from boir.observe import Observer
 
     if costmap not in ("ros", "erl"):
         raise ParameterError(f"costmap {costmap!r}: expected 'ros' or 'erl'")
     params = ERL_COSTMAP if costmap == "erl" else CostmapParams()
 
-    def factory(grid: OccupancyGrid, goals: Sequence[Goal]
-                ) -> Callable[[float, float, float], StepObservation]:
-        return observer_for_map(grid, goals, params=params, metric=metric)
+    def factory(
+        grid: OccupancyGrid, goals: Sequence[Goal]
+    ) -> Callable[[float, float, float], StepObservation]:
+        fields = GoalFields.build(grid, goals, params, metric=metric)
+        return Observer(goals, fields).step
 
     return factory
 
 
-def _truth(truth: Sequence[str] | None, goals: Sequence[Goal], clicks: Sequence[Click],
-           last_pose: npt.NDArray[np.float64], where: str) -> tuple[tuple[int, ...],
-                                                                    tuple[int, ...]]:
+def _truth(
+    truth: Sequence[str] | None,
+    goals: Sequence[Goal],
+    clicks: Sequence[Click],
+    last_pose: npt.NDArray[np.float64],
+    where: str,
+) -> tuple[tuple[int, ...], tuple[int, ...]]:
     names = [g.name for g in goals]
     if not truth:
         # Without a stated truth, the goal the robot ended nearest to is the goal it drove to.
-        final = int(np.argmin([math.hypot(g.x - last_pose[0], g.y - last_pose[1])
-                               for g in goals]))
+        final = int(np.argmin([math.hypot(g.x - last_pose[0], g.y - last_pose[1]) for g in goals]))
         return (final,), ()
     try:
         sequence = tuple(names.index(n) for n in truth)
     except ValueError:
         bad = next(n for n in truth if n not in names)
-        raise TruthError(f"{where}: truth names goal {bad!r}; the goals are "
-                         f"{', '.join(names)}") from None
+        raise TruthError(
+            f"{where}: truth names goal {bad!r}; the goals are {', '.join(names)}"
+        ) from None
     # The true goal changes where the operator clicks the next goal of the sequence (as in the
     # recordings, where later clicks coincide with the changes).
     changes: list[int] = []
@@ -506,9 +555,11 @@ def _truth(truth: Sequence[str] | None, goals: Sequence[Goal], clicks: Sequence[
                 changes.append(click.step)
                 k += 1
     if k < len(sequence):
-        raise TruthError(f"{where}: truth {'>'.join(truth)} has {len(sequence) - 1} changes but "
-                         f"only {k - 1} clicks select the next goal in order; the change steps "
-                         "come from the clicks")
+        raise TruthError(
+            f"{where}: truth {'>'.join(truth)} has {len(sequence) - 1} changes but "
+            f"only {k - 1} clicks select the next goal in order; the change steps "
+            "come from the clicks"
+        )
     return sequence, tuple(changes)
 
 
@@ -549,7 +600,8 @@ def bag_to_trial(
     Returns
     -------
     BagTrial
-        The trial (times from its first step, poses kept) and the record time of each step.
+        The trial (times from its first step, poses kept), the record time of each step and
+        the last step's map.
 
     Raises
     ------
@@ -569,12 +621,16 @@ def bag_to_trial(
         which = np.zeros(stamps.shape[0], dtype=np.int64)
     keep = which >= 0
     if not keep.all():
-        _log.warning("%s: %d poses before the first map message dropped", recording.source,
-                     int((~keep).sum()))
+        _log.warning(
+            "%s: %d poses before the first map message dropped",
+            recording.source,
+            int((~keep).sum()),
+        )
     stamps, poses, which = stamps[keep], poses[keep], which[keep]
     if stamps.size == 0:
-        raise BagError(f"{recording.source}: no pose on {recording.pose_topic} arrives after "
-                       "the first map")
+        raise BagError(
+            f"{recording.source}: no pose on {recording.pose_topic} arrives after the first map"
+        )
     observers: dict[bytes, Callable[[float, float, float], StepObservation]] = {}
     rows: list[StepObservation] = []
     for (x, y, yaw), k in zip(poses, which, strict=True):
@@ -588,32 +644,48 @@ def bag_to_trial(
         angle_deg=np.stack([r.angle_deg for r in rows]),
         path_m=np.stack([r.path_m for r in rows]),
         euclid_m=np.stack([r.euclid_m for r in rows]),
-        term_deg=None if any(t is None for t in terms) else np.stack(
-            [t for t in terms if t is not None]))
+        term_deg=None
+        if any(t is None for t in terms)
+        else np.stack([t for t in terms if t is not None]),
+    )
     clicks: list[Click] = []
     for c in recording.clicks:
         step = int(np.searchsorted(stamps, c.stamp_ns, side="left"))
         if step >= stamps.size:
-            _log.warning("%s: click at %d ns comes after the last step; ignored", c.topic,
-                         c.stamp_ns)
+            _log.warning(
+                "%s: click at %d ns comes after the last step; ignored", c.topic, c.stamp_ns
+            )
             continue
         goal = _nearest_goal(goals, c.x_m, c.y_m, click_radius_m)
         if goal is None:
-            _log.warning("%s: click at (%.2f, %.2f) is more than %.1f m from every goal; "
-                         "ignored", c.topic, c.x_m, c.y_m, click_radius_m)
+            _log.warning(
+                "%s: click at (%.2f, %.2f) is more than %.1f m from every goal; ignored",
+                c.topic,
+                c.x_m,
+                c.y_m,
+                click_radius_m,
+            )
             continue
         clicks.append(Click(step=step, goal=goal))
     clicks.sort(key=lambda c: c.step)
     sequence, changes = _truth(truth, goals, clicks, poses[-1], recording.source)
     built = Trial(
-        scenario=scenario, trial=trial, goal_names=tuple(g.name for g in goals),
+        scenario=scenario,
+        trial=trial,
+        goal_names=tuple(g.name for g in goals),
         time_s=(stamps - stamps[0]).astype(np.float64) / _NS_PER_S,
-        observations=observations, truth_sequence=sequence, change_steps=changes,
-        clicks=tuple(clicks), poses=poses, source=recording.source)
-    return BagTrial(trial=built, stamps_ns=stamps)
+        observations=observations,
+        truth_sequence=sequence,
+        change_steps=changes,
+        clicks=tuple(clicks),
+        poses=poses,
+        source=recording.source,
+    )
+    return BagTrial(trial=built, stamps_ns=stamps, grid=maps[int(which[-1])].grid)
 
 
 # ---- writing -------------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class RecordedBeliefs:
@@ -678,13 +750,16 @@ def write_belief_bag(
         raise OutputError(f"{dst}: exists; pass --force to replace it")
     names = tuple(goal_names)
     if any("," in n for n in names):
-        raise BagError(f"goal names {names}: a name contains ',', which the belief layout label "
-                       "uses as separator")
+        raise BagError(
+            f"goal names {names}: a name contains ',', which the belief layout label "
+            "uses as separator"
+        )
     stamps = np.asarray(stamps_ns, dtype=np.int64)
     probs = np.asarray(probabilities, dtype=np.float64)
     if probs.shape != (stamps.shape[0], len(names)):
-        raise ParameterError(f"probabilities: shape {probs.shape}, expected "
-                             f"({stamps.shape[0]}, {len(names)})")
+        raise ParameterError(
+            f"probabilities: shape {probs.shape}, expected ({stamps.shape[0]}, {len(names)})"
+        )
     version, storage = _storage_of(src)
     store = get_typestore(Stores.ROS1_NOETIC if version == 1 else Stores.ROS2_HUMBLE)
     array_t = store.types["std_msgs/msg/Float32MultiArray"]
@@ -703,8 +778,10 @@ def write_belief_bag(
     try:
         with _open_reader(src) as reader:
             if {belief_topic, goal_topic} & {c.topic for c in reader.connections}:
-                raise BagError(f"{src}: already has a topic {belief_topic} or {goal_topic}; "
-                               "choose other output topics")
+                raise BagError(
+                    f"{src}: already has a topic {belief_topic} or {goal_topic}; "
+                    "choose other output topics"
+                )
             writer: Any
             if version == 1:
                 writer = Writer1(staged)
@@ -716,37 +793,49 @@ def write_belief_bag(
                 for c in reader.connections:
                     if version == 1:
                         conns[c.id] = writer.add_connection(
-                            c.topic, c.msgtype, msgdef=c.msgdef.data, md5sum=c.digest,
-                            callerid=c.ext.callerid, latching=c.ext.latching)
+                            c.topic,
+                            c.msgtype,
+                            msgdef=c.msgdef.data,
+                            md5sum=c.digest,
+                            callerid=c.ext.callerid,
+                            latching=c.ext.latching,
+                        )
                     else:
                         have_def = bool(c.msgdef.data) and bool(c.digest)
                         conns[c.id] = writer.add_connection(
-                            c.topic, c.msgtype,
+                            c.topic,
+                            c.msgtype,
                             msgdef=c.msgdef.data if have_def else None,
                             rihs01=c.digest if have_def else None,
                             typestore=None if have_def else store,
                             serialization_format=c.ext.serialization_format,
-                            offered_qos_profiles=c.ext.offered_qos_profiles)
-                belief_conn = writer.add_connection(belief_topic,
-                                                    "std_msgs/msg/Float32MultiArray",
-                                                    typestore=store)
-                goal_conn = writer.add_connection(goal_topic, "std_msgs/msg/String",
-                                                  typestore=store)
+                            offered_qos_profiles=c.ext.offered_qos_profiles,
+                        )
+                belief_conn = writer.add_connection(
+                    belief_topic, "std_msgs/msg/Float32MultiArray", typestore=store
+                )
+                goal_conn = writer.add_connection(
+                    goal_topic, "std_msgs/msg/String", typestore=store
+                )
                 pending = iter(range(stamps.shape[0]))
                 nxt = next(pending, None)
 
                 def flush(until_ns: int | None) -> int | None:
                     k = nxt
                     while k is not None and (until_ns is None or stamps[k] <= until_ns):
-                        layout = layout_t(dim=[dim_t(label=label, size=len(names),
-                                                     stride=len(names))], data_offset=0)
+                        layout = layout_t(
+                            dim=[dim_t(label=label, size=len(names), stride=len(names))],
+                            data_offset=0,
+                        )
                         msg = array_t(layout=layout, data=probs[k].astype(np.float32))
                         t = int(stamps[k])
-                        writer.write(belief_conn, t,
-                                     serialize(msg, "std_msgs/msg/Float32MultiArray"))
+                        writer.write(
+                            belief_conn, t, serialize(msg, "std_msgs/msg/Float32MultiArray")
+                        )
                         best = names[int(np.argmax(probs[k]))]
-                        writer.write(goal_conn, t,
-                                     serialize(string_t(data=best), "std_msgs/msg/String"))
+                        writer.write(
+                            goal_conn, t, serialize(string_t(data=best), "std_msgs/msg/String")
+                        )
                         k = next(pending, None)
                     return k
 
@@ -763,8 +852,12 @@ def write_belief_bag(
     return dst
 
 
-def read_beliefs(path: str | Path, *, belief_topic: str = "/boir/belief",
-                 goal_topic: str = "/boir/most_probable_goal") -> RecordedBeliefs:
+def read_beliefs(
+    path: str | Path,
+    *,
+    belief_topic: str = "/boir/belief",
+    goal_topic: str = "/boir/most_probable_goal",
+) -> RecordedBeliefs:
     """Read the beliefs a bag holds (as :func:`write_belief_bag` or a boir node wrote them).
 
     Raises
@@ -777,8 +870,7 @@ def read_beliefs(path: str | Path, *, belief_topic: str = "/boir/belief",
         conns = [c for c in reader.connections if c.topic == belief_topic]
         if not conns:
             raise BagError(f"{bag}: no topic {belief_topic}")
-        _check_type(belief_topic, conns[0].msgtype, ("std_msgs/msg/Float32MultiArray",),
-                    "a belief")
+        _check_type(belief_topic, conns[0].msgtype, ("std_msgs/msg/Float32MultiArray",), "a belief")
         goal_conns = [c for c in reader.connections if c.topic == goal_topic]
         stamps: list[int] = []
         rows: list[FloatArray] = []
@@ -790,12 +882,15 @@ def read_beliefs(path: str | Path, *, belief_topic: str = "/boir/belief",
                 best.append(str(msg.data))
                 continue
             if not msg.layout.dim:
-                raise BagError(f"topic {belief_topic}: a message has no layout dimension with "
-                               "the goal names")
+                raise BagError(
+                    f"topic {belief_topic}: a message has no layout dimension with the goal names"
+                )
             names = tuple(str(msg.layout.dim[0].label).split(","))
             stamps.append(int(stamp_ns))
             rows.append(np.asarray(msg.data, dtype=np.float64))
-    return RecordedBeliefs(stamps_ns=np.asarray(stamps, dtype=np.int64), goal_names=names,
-                           probabilities=np.asarray(rows, dtype=np.float64).reshape(
-                               len(rows), len(names)),
-                           most_probable=tuple(best))
+    return RecordedBeliefs(
+        stamps_ns=np.asarray(stamps, dtype=np.int64),
+        goal_names=names,
+        probabilities=np.asarray(rows, dtype=np.float64).reshape(len(rows), len(names)),
+        most_probable=tuple(best),
+    )

@@ -70,12 +70,15 @@ class GoalSet:
             if not isinstance(goal, Goal):
                 raise GoalError(f"{where}: goal {k}: expected a Goal, got {goal!r}")
             if goal.name in seen:
-                raise GoalError(f"{where}: goal {k} ({goal.name!r}): name already used by goal "
-                                f"{seen[goal.name]}")
+                raise GoalError(
+                    f"{where}: goal {k} ({goal.name!r}): name already used by goal "
+                    f"{seen[goal.name]}"
+                )
             seen[goal.name] = k
         if not isinstance(self.frame_id, str) or not self.frame_id:
-            raise GoalError(f"{where}: frame_id: expected a non-empty string, got "
-                            f"{self.frame_id!r}")
+            raise GoalError(
+                f"{where}: frame_id: expected a non-empty string, got {self.frame_id!r}"
+            )
 
     def __len__(self) -> int:
         return len(self.goals)
@@ -96,8 +99,10 @@ class GoalSet:
         for k, goal in enumerate(self.goals):
             if goal.name == name:
                 return k
-        raise GoalError(f"{self.source or 'goal set'}: no goal named {name!r}; goals are "
-                        f"{', '.join(self.names)}")
+        raise GoalError(
+            f"{self.source or 'goal set'}: no goal named {name!r}; goals are "
+            f"{', '.join(self.names)}"
+        )
 
 
 def _goal_from(item: Any, k: int, where: Path) -> Goal:
@@ -108,23 +113,30 @@ def _goal_from(item: Any, k: int, where: Path) -> Goal:
     if isinstance(name, (int, float)) and not isinstance(name, bool):
         name = str(name)
     if not isinstance(name, str) or not name:
-        raise GoalError(f"{where}: {label}: field 'name': expected a non-empty string, got "
-                        f"{name!r}")
+        raise GoalError(
+            f"{where}: {label}: field 'name': expected a non-empty string, got {name!r}"
+        )
     label = f"goal {k} ({name!r})"
     values: list[float] = []
     for axis in ("x", "y"):
         if axis not in item:
             raise GoalError(f"{where}: {label}: missing field {axis!r}")
         value = item[axis]
-        if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                or not math.isfinite(value):
-            raise GoalError(f"{where}: {label}: field {axis!r}: expected a finite number, got "
-                            f"{value!r}")
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+        ):
+            raise GoalError(
+                f"{where}: {label}: field {axis!r}: expected a finite number, got {value!r}"
+            )
         values.append(float(value))
     unknown = set(item) - {"name", "x", "y"}
     if unknown:
-        raise GoalError(f"{where}: {label}: unknown field(s) {', '.join(sorted(map(str, unknown)))}"
-                        "; expected name, x, y")
+        raise GoalError(
+            f"{where}: {label}: unknown field(s) {', '.join(sorted(map(str, unknown)))}"
+            "; expected name, x, y"
+        )
     try:
         return Goal(name, values[0], values[1])
     except DataError as err:  # pragma: no cover - checked above
@@ -159,8 +171,9 @@ def read_goals(path: str | Path) -> GoalSet:
         raise GoalError(f"{p}: field 'frame_id': expected a non-empty string, got {frame_id!r}")
     items = doc.get("goals")
     if not isinstance(items, list):
-        raise GoalError(f"{p}: field 'goals': expected a list of {{name, x, y}}, got "
-                        f"{type(items).__name__}")
+        raise GoalError(
+            f"{p}: field 'goals': expected a list of {{name, x, y}}, got {type(items).__name__}"
+        )
     goals = tuple(_goal_from(item, k, p) for k, item in enumerate(items))
     return GoalSet(goals, frame_id=frame_id, source=str(p))
 
@@ -168,8 +181,10 @@ def read_goals(path: str | Path) -> GoalSet:
 def write_goals(goals: GoalSet, path: str | Path) -> Path:
     """Write ``goals`` in the format :func:`read_goals` reads; returns the path."""
     p = Path(path)
-    doc = {"frame_id": goals.frame_id,
-           "goals": [{"name": g.name, "x": g.x, "y": g.y} for g in goals]}
+    doc = {
+        "frame_id": goals.frame_id,
+        "goals": [{"name": g.name, "x": g.x, "y": g.y} for g in goals],
+    }
     text = yaml.safe_dump(doc, default_flow_style=None, sort_keys=False, width=200)
     try:
         p.write_text(text, encoding="utf-8")

@@ -63,8 +63,7 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
         raise MapError(f"{p}: cannot read map image: {err.strerror or err}") from err
     magic = raw[:2]
     if magic not in (b"P5", b"P2"):
-        raise MapError(f"{p}: not a PGM image (magic number {magic!r}, expected b'P5' or "
-                       "b'P2')")
+        raise MapError(f"{p}: not a PGM image (magic number {magic!r}, expected b'P5' or b'P2')")
     pos = 2
     header: list[int] = []
     for name in ("width", "height", "maxval"):
@@ -74,23 +73,25 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
         try:
             header.append(int(m.group(1)))
         except ValueError as err:
-            raise MapError(f"{p}: PGM header field {name}: expected an integer, got "
-                           f"{m.group(1)[:20]!r}") from err
+            raise MapError(
+                f"{p}: PGM header field {name}: expected an integer, got {m.group(1)[:20]!r}"
+            ) from err
         pos = m.end()
     width, height, maxval = header
     if width < 1 or height < 1:
-        raise MapError(f"{p}: PGM header: width and height must be positive, got "
-                       f"{width}×{height}")
+        raise MapError(f"{p}: PGM header: width and height must be positive, got {width}×{height}")
     if not 1 <= maxval <= 65535:
         raise MapError(f"{p}: PGM header field maxval: expected 1..65535, got {maxval}")
     count = width * height
     if magic == b"P5":
-        data = raw[pos + 1:]  # exactly one whitespace byte after maxval
+        data = raw[pos + 1 :]  # exactly one whitespace byte after maxval
         dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
         expected = count * dtype.itemsize
         if len(data) != expected:
-            raise MapError(f"{p}: PGM size mismatch: header says {width}×{height} pixels "
-                           f"({expected} bytes), the file holds {len(data)} bytes of pixels")
+            raise MapError(
+                f"{p}: PGM size mismatch: header says {width}×{height} pixels "
+                f"({expected} bytes), the file holds {len(data)} bytes of pixels"
+            )
         pixels = np.frombuffer(data, dtype=dtype).astype(np.int64)
     else:
         body = re.sub(rb"#[^\n]*", b" ", raw[pos:])
@@ -99,15 +100,18 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
         except ValueError as err:
             raise MapError(f"{p}: P2 PGM pixels: expected integers") from err
         if pixels.size != count:
-            raise MapError(f"{p}: PGM size mismatch: header says {width}×{height} = {count} "
-                           f"pixels, the file holds {pixels.size}")
+            raise MapError(
+                f"{p}: PGM size mismatch: header says {width}×{height} = {count} "
+                f"pixels, the file holds {pixels.size}"
+            )
     if pixels.size and pixels.max() > maxval:
         raise MapError(f"{p}: PGM pixel value {int(pixels.max())} exceeds maxval {maxval}")
     return pixels.reshape(height, width), maxval
 
 
-def _field(doc: dict[str, Any], key: str, where: Path, default: Any = None,
-           required: bool = False) -> Any:
+def _field(
+    doc: dict[str, Any], key: str, where: Path, default: Any = None, required: bool = False
+) -> Any:
     if key not in doc or doc[key] is None:
         if required:
             raise MapError(f"{where}: missing field {key!r}")
@@ -169,16 +173,19 @@ def read_map(path: str | Path) -> OccupancyGrid:
     occ_th = _number(_field(doc, "occupied_thresh", p, default=0.65), "occupied_thresh", p)
     free_th = _number(_field(doc, "free_thresh", p, default=0.196), "free_thresh", p)
     if not 0.0 <= free_th <= occ_th <= 1.0:
-        raise MapError(f"{p}: fields 'free_thresh' ({free_th}) and 'occupied_thresh' "
-                       f"({occ_th}): expected 0 <= free_thresh <= occupied_thresh <= 1")
+        raise MapError(
+            f"{p}: fields 'free_thresh' ({free_th}) and 'occupied_thresh' "
+            f"({occ_th}): expected 0 <= free_thresh <= occupied_thresh <= 1"
+        )
     mode = _field(doc, "mode", p, default="trinary")
     if mode not in _MODES:
         raise MapError(f"{p}: field 'mode': expected one of {', '.join(_MODES)}, got {mode!r}")
     image_path = Path(image) if Path(image).is_absolute() else p.parent / image
     pixels, maxval = read_pgm(image_path)
     # map_server works on 8-bit values; scale 16-bit images to 0..255.
-    value = pixels.astype(np.float64) * (255.0 / maxval) if maxval != 255 else \
-        pixels.astype(np.float64)
+    value = (
+        pixels.astype(np.float64) * (255.0 / maxval) if maxval != 255 else pixels.astype(np.float64)
+    )
     if negate:
         value = 255.0 - value
     if mode == "raw":
@@ -186,8 +193,10 @@ def read_map(path: str | Path) -> OccupancyGrid:
         cells[cells == 255] = -1
         bad = (cells < -1) | (cells > 100)
         if bad.any():
-            raise MapError(f"{image_path}: raw mode: pixel value {int(cells[bad][0])} is not a "
-                           "cell value (0..100, or 255 for unknown)")
+            raise MapError(
+                f"{image_path}: raw mode: pixel value {int(cells[bad][0])} is not a "
+                "cell value (0..100, or 255 for unknown)"
+            )
     else:
         occ = (255.0 - value) / 255.0
         cells = np.full(value.shape, -1, dtype=np.int64)
@@ -215,8 +224,13 @@ def write_pgm(path: str | Path, pixels: npt.ArrayLike, comment: str = "") -> Non
         raise MapError(f"{path}: cannot write map image: {err.strerror or err}") from err
 
 
-def write_map(grid: OccupancyGrid, path: str | Path, image: str | None = None,
-              occupied_threshold: int = 65, free_threshold: int = 25) -> Path:
+def write_map(
+    grid: OccupancyGrid,
+    path: str | Path,
+    image: str | None = None,
+    occupied_threshold: int = 65,
+    free_threshold: int = 25,
+) -> Path:
     """Write ``grid`` as map_server YAML + trinary PGM, like map_saver.
 
     Cells ``>= occupied_threshold`` are written black (0, occupied), known cells

@@ -115,6 +115,7 @@ class PythonLog:
 
 # ---- messages as plain data ----------------------------------------------------------------
 
+
 @dataclass(frozen=True)
 class PoseIn:
     """A robot pose: ``geometry_msgs/PoseWithCovarianceStamped``, ``PoseStamped`` or Odometry."""
@@ -187,6 +188,7 @@ class BeliefOut:
 
 # ---- configuration -------------------------------------------------------------------------
 
+
 def _norm_frame(frame_id: str) -> str:
     return frame_id.lstrip("/")  # ROS 1 tf allowed "/map"
 
@@ -209,8 +211,7 @@ def _goals_from(value: object) -> tuple[Goal, ...]:
             else:
                 raise GoalError(f"goals[{k}]: expected {{name, x, y}}, got {item!r}")
         return tuple(out)
-    raise GoalError(f"goals: expected a goal YAML file or a list of {{name, x, y}}, got "
-                    f"{value!r}")
+    raise GoalError(f"goals: expected a goal YAML file or a list of {{name, x, y}}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -280,18 +281,21 @@ class NodeConfig:
         if len(self.goals) < 2:
             raise GoalError(f"goals: expected at least 2 goals, got {len(self.goals)}")
         if self.method not in METHOD_NAMES:
-            raise ParameterError(f"method {self.method!r}: expected one of "
-                                 f"{', '.join(METHOD_NAMES)}")
+            raise ParameterError(
+                f"method {self.method!r}: expected one of {', '.join(METHOD_NAMES)}"
+            )
         if self.pose_type not in POSE_TYPES:
-            raise ParameterError(f"pose_type {self.pose_type!r}: expected one of "
-                                 f"{', '.join(POSE_TYPES)}")
+            raise ParameterError(
+                f"pose_type {self.pose_type!r}: expected one of {', '.join(POSE_TYPES)}"
+            )
         if self.costmap not in ("ros", "erl"):
             raise ParameterError(f"costmap {self.costmap!r}: expected 'ros' or 'erl'")
         if not (math.isfinite(self.rate_hz) and self.rate_hz >= 0):
             raise ParameterError(f"rate_hz: expected a number >= 0, got {self.rate_hz!r}")
         if any("," in g.name for g in self.goals):
-            raise GoalError("goal names must not contain ',' (it separates them in the belief "
-                            "layout label)")
+            raise GoalError(
+                "goal names must not contain ',' (it separates them in the belief layout label)"
+            )
         self.boir_params()  # validate now, not at the first pose
 
     @classmethod
@@ -307,13 +311,15 @@ class NodeConfig:
         (Goal(name='b', x=3.0, y=4.0), 4.0)
         """
         if "goals" not in params:
-            raise ParameterError("parameter goals: required (a goal YAML file or a list of "
-                                 "{name, x, y})")
+            raise ParameterError(
+                "parameter goals: required (a goal YAML file or a list of {name, x, y})"
+            )
         known = {f for f in cls.__dataclass_fields__ if f != "extra"}
         unknown = sorted(set(params) - known)
         if unknown:
-            raise ParameterError(f"unknown parameters {', '.join(unknown)}; known: "
-                                 f"{', '.join(sorted(known))}")
+            raise ParameterError(
+                f"unknown parameters {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+            )
         kwargs: dict[str, Any] = {}
         for name, value in params.items():
             default = cls.__dataclass_fields__[name].default
@@ -323,26 +329,37 @@ class NodeConfig:
                 try:
                     kwargs[name] = float(value)
                 except (TypeError, ValueError):
-                    raise ParameterError(f"parameter {name}: expected a number, got "
-                                         f"{value!r}") from None
+                    raise ParameterError(
+                        f"parameter {name}: expected a number, got {value!r}"
+                    ) from None
             else:
                 kwargs[name] = str(value)
         return cls(**kwargs)
 
     def boir_params(self) -> BOIRParams:
         """BOIR's parameters."""
-        return BOIRParams(weight_angle=self.weight_angle, weight_path=self.weight_path,
-                          path_max_m=self.path_max_m,
-                          switch_probability=self.switch_probability)
+        return BOIRParams(
+            weight_angle=self.weight_angle,
+            weight_path=self.weight_path,
+            path_max_m=self.path_max_m,
+            switch_probability=self.switch_probability,
+        )
 
     def make_stream(self, observe: Observe) -> StreamingRecognizer:
         """The streaming recogniser these parameters describe."""
         return StreamingRecognizer(
-            observe, self.goals, method=self.method, boir=self.boir_params(),
-            airm_window_s=self.airm_window_s, activated_belief=self.activated_belief,
-            threshold_belief=self.threshold_belief, click_radius_m=self.click_radius_m,
-            on_time_jump="reset", rbii1_rate_per_m=self.rbii1_rate_per_m,
-            ecf_heading_gain=self.ecf_heading_gain)
+            observe,
+            self.goals,
+            method=self.method,
+            boir=self.boir_params(),
+            airm_window_s=self.airm_window_s,
+            activated_belief=self.activated_belief,
+            threshold_belief=self.threshold_belief,
+            click_radius_m=self.click_radius_m,
+            on_time_jump="reset",
+            rbii1_rate_per_m=self.rbii1_rate_per_m,
+            ecf_heading_gain=self.ecf_heading_gain,
+        )
 
 
 def default_observer_factory(config: NodeConfig) -> ObserverFactory:
@@ -353,6 +370,7 @@ def default_observer_factory(config: NodeConfig) -> ObserverFactory:
 
 
 # ---- markers -------------------------------------------------------------------------------
+
 
 def goal_markers(goals: Sequence[Goal], probabilities: Sequence[float]) -> tuple[MarkerOut, ...]:
     """A sphere per goal, 0.4 m to 1.6 m across by probability and grey→green, plus a label.
@@ -368,16 +386,36 @@ def goal_markers(goals: Sequence[Goal], probabilities: Sequence[float]) -> tuple
     for k, (goal, p) in enumerate(zip(goals, probabilities, strict=True)):
         p = min(max(float(p), 0.0), 1.0)
         grey = 0.6 * (1.0 - p)
-        spheres.append(MarkerOut(marker_id=k, kind="sphere", goal_name=goal.name, x_m=goal.x,
-                                 y_m=goal.y, z_m=0.0, scale_m=0.4 + 1.2 * p,
-                                 rgba=(grey, grey + 0.4 * p + 0.0, grey, 0.5 + 0.5 * p)))
-        labels.append(MarkerOut(marker_id=n + k, kind="text", goal_name=goal.name, x_m=goal.x,
-                                y_m=goal.y, z_m=1.0, scale_m=0.5, rgba=(1.0, 1.0, 1.0, 1.0),
-                                text=f"{goal.name} {100.0 * p:.0f}%"))
+        spheres.append(
+            MarkerOut(
+                marker_id=k,
+                kind="sphere",
+                goal_name=goal.name,
+                x_m=goal.x,
+                y_m=goal.y,
+                z_m=0.0,
+                scale_m=0.4 + 1.2 * p,
+                rgba=(grey, grey + 0.4 * p + 0.0, grey, 0.5 + 0.5 * p),
+            )
+        )
+        labels.append(
+            MarkerOut(
+                marker_id=n + k,
+                kind="text",
+                goal_name=goal.name,
+                x_m=goal.x,
+                y_m=goal.y,
+                z_m=1.0,
+                scale_m=0.5,
+                rgba=(1.0, 1.0, 1.0, 1.0),
+                text=f"{goal.name} {100.0 * p:.0f}%",
+            )
+        )
     return tuple(spheres + labels)
 
 
 # ---- the core ------------------------------------------------------------------------------
+
 
 class NodeCore:
     """The node's state and decisions, thread-safe, with no ROS dependency.
@@ -398,8 +436,14 @@ class NodeCore:
     they log and return None.
     """
 
-    def __init__(self, config: NodeConfig, *, observer_factory: ObserverFactory | None = None,
-                 log: LogSink | None = None, synchronous: bool = False) -> None:
+    def __init__(
+        self,
+        config: NodeConfig,
+        *,
+        observer_factory: ObserverFactory | None = None,
+        log: LogSink | None = None,
+        synchronous: bool = False,
+    ) -> None:
         self.config = config
         self.log: LogSink = log or PythonLog()
         self._factory = observer_factory or default_observer_factory(config)
@@ -435,8 +479,9 @@ class NodeCore:
     def on_map(self, msg: MapIn) -> None:
         """Accept a map; its fields are computed on the worker thread (never here)."""
         if _norm_frame(msg.frame_id) not in (self._map_frame, ""):
-            self.log.warning(f"map in frame {msg.frame_id!r}, not the map frame "
-                             f"{self._map_frame!r}: dropped")
+            self.log.warning(
+                f"map in frame {msg.frame_id!r}, not the map frame {self._map_frame!r}: dropped"
+            )
             return
         with self._wake:
             self._map_generation += 1
@@ -448,9 +493,17 @@ class NodeCore:
 
     def set_grid(self, grid: OccupancyGrid) -> None:
         """Use a ready grid (e.g. from a map file), through the same path as a map message."""
-        self.on_map(MapIn(data=grid.occupancy.ravel(), width=grid.cols, height=grid.rows,
-                          resolution_m=grid.resolution_m, origin_x_m=grid.origin_x_m,
-                          origin_y_m=grid.origin_y_m, frame_id=self._map_frame))
+        self.on_map(
+            MapIn(
+                data=grid.occupancy.ravel(),
+                width=grid.cols,
+                height=grid.rows,
+                resolution_m=grid.resolution_m,
+                origin_x_m=grid.origin_x_m,
+                origin_y_m=grid.origin_y_m,
+                frame_id=self._map_frame,
+            )
+        )
 
     def _work(self) -> None:
         while True:
@@ -469,13 +522,21 @@ class NodeCore:
         generation, msg = job
         try:
             grid = OccupancyGrid.from_flat(
-                np.asarray(msg.data), int(msg.width), int(msg.height), float(msg.resolution_m),
-                float(msg.origin_x_m), float(msg.origin_y_m), float(msg.origin_yaw_rad),
-                source=f"map #{generation}")
+                np.asarray(msg.data),
+                int(msg.width),
+                int(msg.height),
+                float(msg.resolution_m),
+                float(msg.origin_x_m),
+                float(msg.origin_y_m),
+                float(msg.origin_yaw_rad),
+                source=f"map #{generation}",
+            )
             observer = self._factory(grid, self.config.goals)
         except Exception as err:  # a bad map must never stop the worker
-            self.log.error(f"map #{generation} ({msg.width}×{msg.height}) cannot be used: "
-                           f"{' '.join(str(err).split())}; keeping the previous map")
+            self.log.error(
+                f"map #{generation} ({msg.width}×{msg.height}) cannot be used: "
+                f"{' '.join(str(err).split())}; keeping the previous map"
+            )
             return
         with self._lock:
             if generation < self._ready_generation:
@@ -484,8 +545,10 @@ class NodeCore:
             self._ready_generation = generation
         first = not self._map_ready.is_set()
         self._map_ready.set()
-        self.log.info(f"map #{generation} ready ({grid.cols}×{grid.rows} cells at "
-                      f"{grid.resolution_m} m){'' if first else '; replaced the previous map'}")
+        self.log.info(
+            f"map #{generation} ready ({grid.cols}×{grid.rows} cells at "
+            f"{grid.resolution_m} m){'' if first else '; replaced the previous map'}"
+        )
 
     def _observe(self, x_m: float, y_m: float, yaw_rad: float) -> Any:
         observer = self._observer
@@ -498,8 +561,9 @@ class NodeCore:
             self.log.warning(f"{what}: non-finite values {(t_s, *values)}: dropped")
             return False
         if _norm_frame(frame_id) not in (self._map_frame, ""):
-            self.log.warning(f"{what} in frame {frame_id!r}, not the map frame "
-                             f"{self._map_frame!r}: dropped")
+            self.log.warning(
+                f"{what} in frame {frame_id!r}, not the map frame {self._map_frame!r}: dropped"
+            )
             return False
         return True
 
@@ -507,8 +571,9 @@ class NodeCore:
         # Called under the lock. A bag loop or simulation reset moves time backwards; the
         # belief from the old run says nothing about the new one.
         if self._last_t is not None and t_s < self._last_t:
-            self.log.warning(f"time went back from {self._last_t:.3f} s to {t_s:.3f} s: "
-                             "belief reset")
+            self.log.warning(
+                f"time went back from {self._last_t:.3f} s to {t_s:.3f} s: belief reset"
+            )
             self.stream.reset()
         self._last_t = t_s
 
@@ -543,8 +608,9 @@ class NodeCore:
             if self._observer is None:
                 self._dropped += 1
                 if self._dropped % _DROP_LOG_EVERY == 1:
-                    self.log.info(f"no map yet: pose at {t_s:.3f} s dropped "
-                                  f"({self._dropped} so far)")
+                    self.log.info(
+                        f"no map yet: pose at {t_s:.3f} s dropped ({self._dropped} so far)"
+                    )
                 return None
             self._check_clock(float(t_s))
             try:
@@ -553,9 +619,13 @@ class NodeCore:
                 self.log.warning(f"pose at {t_s:.3f} s dropped: {err}")
                 return None
             probs = tuple(float(p) for p in belief.probabilities)
-            return BeliefOut(t_s=float(t_s), goal_names=belief.goal_names, probabilities=probs,
-                             most_probable=belief.most_probable,
-                             markers=goal_markers(self.config.goals, probs))
+            return BeliefOut(
+                t_s=float(t_s),
+                goal_names=belief.goal_names,
+                probabilities=probs,
+                most_probable=belief.most_probable,
+                markers=goal_markers(self.config.goals, probs),
+            )
 
     def on_click(self, msg: ClickIn) -> str | None:
         """Take a click; returns the selected goal's name, or None (too far, bad message)."""
@@ -566,8 +636,10 @@ class NodeCore:
                 self._check_clock(float(msg.t_s))
                 goal = self.stream.click((msg.x_m, msg.y_m), float(msg.t_s))
             if goal is None:
-                self.log.warning(f"click at ({msg.x_m:.2f}, {msg.y_m:.2f}) is more than "
-                                 f"{self.config.click_radius_m} m from every goal: ignored")
+                self.log.warning(
+                    f"click at ({msg.x_m:.2f}, {msg.y_m:.2f}) is more than "
+                    f"{self.config.click_radius_m} m from every goal: ignored"
+                )
             else:
                 self.log.info(f"click selects goal {goal!r}")
             return goal
@@ -587,9 +659,13 @@ class NodeCore:
         with self._lock:
             b = self.stream.belief
             probs = tuple(float(p) for p in b.probabilities)
-            return BeliefOut(t_s=b.t_s, goal_names=b.goal_names, probabilities=probs,
-                             most_probable=b.most_probable,
-                             markers=goal_markers(self.config.goals, probs))
+            return BeliefOut(
+                t_s=b.t_s,
+                goal_names=b.goal_names,
+                probabilities=probs,
+                most_probable=b.most_probable,
+                markers=goal_markers(self.config.goals, probs),
+            )
 
     def close(self) -> None:
         """Stop the worker thread."""

@@ -88,10 +88,12 @@ class StartPose:
     def __post_init__(self) -> None:
         for name in ("x_m", "y_m", "yaw_rad"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) \
-                    or not math.isfinite(value):
-                raise ParameterError(f"start pose {name}: expected a finite number, "
-                                     f"got {value!r}")
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+            ):
+                raise ParameterError(f"start pose {name}: expected a finite number, got {value!r}")
             object.__setattr__(self, name, float(value))
 
     @property
@@ -137,17 +139,22 @@ class IntentScript:
         if not self.sequence and self.random_goals < 1:
             raise ParameterError("intent script: give a goal sequence or random_goals >= 1")
         if self.sequence and self.random_goals:
-            raise ParameterError("intent script: give either a goal sequence or random_goals, "
-                                 "not both")
+            raise ParameterError(
+                "intent script: give either a goal sequence or random_goals, not both"
+            )
         for first, second in zip(self.sequence, self.sequence[1:], strict=False):
             if first == second:
-                raise ParameterError(f"intent script: goal {first!r} follows itself in the "
-                                     f"sequence {'>'.join(self.sequence)}")
+                raise ParameterError(
+                    f"intent script: goal {first!r} follows itself in the "
+                    f"sequence {'>'.join(self.sequence)}"
+                )
         if self.switch_at_progress is not None:
             lo, hi = self.switch_at_progress
             if not 0.0 < lo <= hi < 1.0:
-                raise ParameterError(f"intent script switch_at_progress: expected 0 < lo <= hi "
-                                     f"< 1, got {self.switch_at_progress!r}")
+                raise ParameterError(
+                    f"intent script switch_at_progress: expected 0 < lo <= hi "
+                    f"< 1, got {self.switch_at_progress!r}"
+                )
             if len(self.sequence) < 2 and self.random_goals < 2:
                 raise ParameterError("intent script: switch_at_progress needs at least two goals")
 
@@ -155,14 +162,18 @@ class IntentScript:
         """Raise GoalError if the script names a goal that is not in ``goal_names``."""
         for name in self.sequence:
             if name not in goal_names:
-                raise GoalError(f"intent script names goal {name!r}, but the goals are "
-                                f"{', '.join(goal_names)}")
+                raise GoalError(
+                    f"intent script names goal {name!r}, but the goals are {', '.join(goal_names)}"
+                )
         if self.random_goals > len(goal_names):
-            raise GoalError(f"intent script draws {self.random_goals} goals, but there are only "
-                            f"{len(goal_names)}")
+            raise GoalError(
+                f"intent script draws {self.random_goals} goals, but there are only "
+                f"{len(goal_names)}"
+            )
 
-    def draw(self, goal_names: Sequence[str],
-             rng: np.random.Generator) -> tuple[tuple[int, ...], float | None]:
+    def draw(
+        self, goal_names: Sequence[str], rng: np.random.Generator
+    ) -> tuple[tuple[int, ...], float | None]:
         """The goal indices of one trial and its switch progress (None: switch on reaching)."""
         self.check(goal_names)
         if self.sequence:
@@ -206,8 +217,9 @@ class Arena:
     def __post_init__(self) -> None:
         object.__setattr__(self, "goals", tuple(self.goals))
         if len(self.goals) < 2:
-            raise GoalError(f"scenario {self.name}: expected at least 2 goals, "
-                            f"got {len(self.goals)}")
+            raise GoalError(
+                f"scenario {self.name}: expected at least 2 goals, got {len(self.goals)}"
+            )
         names = [g.name for g in self.goals]
         if len(set(names)) != len(names):
             raise GoalError(f"scenario {self.name}: goal names are not unique: {names}")
@@ -225,15 +237,18 @@ class Arena:
 def _check_goal_on_map(grid: OccupancyGrid, goal: Goal) -> None:
     if not grid.contains(goal.x, goal.y):
         x0, x1, y0, y1 = grid.extent_m
-        raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
-                        f"{grid.source or ''} (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
+        raise GoalError(
+            f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
+            f"{grid.source or ''} (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})"
+        )
     row, col = grid.world_to_cell(goal.x, goal.y)
     if grid.occupied[row, col]:
         raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle")
 
 
-def check_start(grid: OccupancyGrid, start: StartPose,
-                costmap: CostmapParams | None = None) -> None:
+def check_start(
+    grid: OccupancyGrid, start: StartPose, costmap: CostmapParams | None = None
+) -> None:
     """Raise ParameterError unless the robot can stand at ``start``.
 
     The start must be on the map, outside obstacles and outside the inscribed radius of every
@@ -250,17 +265,21 @@ def check_start(grid: OccupancyGrid, start: StartPose,
     """
     if not grid.contains(start.x_m, start.y_m):
         x0, x1, y0, y1 = grid.extent_m
-        raise ParameterError(f"start pose ({start.x_m:g}, {start.y_m:g}) is off the map "
-                             f"(x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
+        raise ParameterError(
+            f"start pose ({start.x_m:g}, {start.y_m:g}) is off the map "
+            f"(x {x0:g}..{x1:g}, y {y0:g}..{y1:g})"
+        )
     row, col = grid.world_to_cell(start.x_m, start.y_m)
     if grid.occupied[row, col] or grid.unknown[row, col]:
         kind = "an obstacle" if grid.occupied[row, col] else "an unknown cell"
         raise ParameterError(f"start pose ({start.x_m:g}, {start.y_m:g}) lies in {kind}")
     params = costmap if costmap is not None else CostmapParams()
     if not np.isfinite(planner_costs(inflate(grid, params), params)[row, col]):
-        raise ParameterError(f"start pose ({start.x_m:g}, {start.y_m:g}) is within the robot's "
-                             f"inscribed radius ({params.inscribed_radius:g} m) of an obstacle "
-                             "or the map border")
+        raise ParameterError(
+            f"start pose ({start.x_m:g}, {start.y_m:g}) is within the robot's "
+            f"inscribed radius ({params.inscribed_radius:g} m) of an obstacle "
+            "or the map border"
+        )
 
 
 class _Canvas:
@@ -269,7 +288,8 @@ class _Canvas:
     def __init__(self, width_m: float, height_m: float, resolution_m: float = RESOLUTION_M):
         self.h = resolution_m
         self.occ: npt.NDArray[np.int8] = np.zeros(
-            (round(height_m / resolution_m), round(width_m / resolution_m)), dtype=np.int8)
+            (round(height_m / resolution_m), round(width_m / resolution_m)), dtype=np.int8
+        )
         self.wall(0.0, 0.0, width_m, _WALL_M)
         self.wall(0.0, height_m - _WALL_M, width_m, height_m)
         self.wall(0.0, 0.0, _WALL_M, height_m)
@@ -291,9 +311,14 @@ def _scenario1() -> Arena:
     c.wall(1.0, 4.0, 2.2, 5.2)
     c.wall(13.6, 3.0, 14.8, 4.2)
     goals = (Goal("a", 4.0, 11.0), Goal("b", 8.5, 11.2), Goal("c", 13.0, 10.9))
-    return Arena("1", "open area: heads for b, changes to a midway", c.grid("scenario 1"), goals,
-                 StartPose(8.3, 2.5, math.pi / 2),
-                 IntentScript(sequence=("b", "a"), switch_at_progress=(0.35, 0.65)))
+    return Arena(
+        "1",
+        "open area: heads for b, changes to a midway",
+        c.grid("scenario 1"),
+        goals,
+        StartPose(8.3, 2.5, math.pi / 2),
+        IntentScript(sequence=("b", "a"), switch_at_progress=(0.35, 0.65)),
+    )
 
 
 def _scenario2() -> Arena:
@@ -307,9 +332,14 @@ def _scenario2() -> Arena:
     # The short way round on the west is blocked, so the route to c is the L east then north.
     c.wall(0.0, 5.8, 3.5, 6.1)
     goals = (Goal("a", 1.8, 10.3), Goal("b", 6.6, 5.4), Goal("c", 10.3, 10.3))
-    return Arena("2", "goals behind obstacles: c throughout, b Euclidean-nearest",
-                 c.grid("scenario 2"), goals, StartPose(1.5, 1.5, 0.0),
-                 IntentScript(sequence=("c",)))
+    return Arena(
+        "2",
+        "goals behind obstacles: c throughout, b Euclidean-nearest",
+        c.grid("scenario 2"),
+        goals,
+        StartPose(1.5, 1.5, 0.0),
+        IntentScript(sequence=("c",)),
+    )
 
 
 def _scenario3() -> Arena:
@@ -322,9 +352,14 @@ def _scenario3() -> Arena:
     c.wall(8.0, 5.0, 8.3, 12.0)
     c.wall(16.0, 5.0, 16.3, 12.0)
     goals = (Goal("a", 3.5, 9.5), Goal("b", 12.5, 9.5), Goal("c", 20.5, 9.5))
-    return Arena("3", "three sub-areas visited a > b > c", c.grid("scenario 3"), goals,
-                 StartPose(8.15, 2.0, math.atan2(7.5, 4.35)),
-                 IntentScript(sequence=("a", "b", "c"), clicks=True))
+    return Arena(
+        "3",
+        "three sub-areas visited a > b > c",
+        c.grid("scenario 3"),
+        goals,
+        StartPose(8.15, 2.0, math.atan2(7.5, 4.35)),
+        IntentScript(sequence=("a", "b", "c"), clicks=True),
+    )
 
 
 def _scenario4() -> Arena:
@@ -336,10 +371,21 @@ def _scenario4() -> Arena:
     c.wall(23.0, 12.0, 24.5, 13.5)
     c.wall(19.0, 5.0, 19.3, 11.0)  # partial wall between b and c
     c.wall(6.5, 11.0, 9.5, 11.3)
-    goals = (Goal("a", 8.5, 8.4), Goal("b", 16.0, 9.0), Goal("c", 24.5, 8.0),
-             Goal("d", 21.5, 3.0), Goal("e", 13.0, 13.0))
-    return Arena("4", "five dispersed goals, two drawn per trial", c.grid("scenario 4"), goals,
-                 StartPose(1.5, 8.0, 0.0), IntentScript(random_goals=2, clicks=True))
+    goals = (
+        Goal("a", 8.5, 8.4),
+        Goal("b", 16.0, 9.0),
+        Goal("c", 24.5, 8.0),
+        Goal("d", 21.5, 3.0),
+        Goal("e", 13.0, 13.0),
+    )
+    return Arena(
+        "4",
+        "five dispersed goals, two drawn per trial",
+        c.grid("scenario 4"),
+        goals,
+        StartPose(1.5, 8.0, 0.0),
+        IntentScript(random_goals=2, clicks=True),
+    )
 
 
 _BUILDERS = {"1": _scenario1, "2": _scenario2, "3": _scenario3, "4": _scenario4}
@@ -356,11 +402,12 @@ def normalize_arena_name(name: str) -> str:
     text = str(name).strip().lower().replace(" ", "")
     for prefix in ("scenario", "s"):
         if text.startswith(prefix):
-            text = text[len(prefix):]
+            text = text[len(prefix) :]
             break
     if text not in _BUILDERS:
-        raise ParameterError(f"unknown scenario {name!r}; expected one of "
-                             f"{', '.join(ARENA_NAMES)} (or S1 .. S4)")
+        raise ParameterError(
+            f"unknown scenario {name!r}; expected one of {', '.join(ARENA_NAMES)} (or S1 .. S4)"
+        )
     return text
 
 
@@ -385,11 +432,6 @@ def builtin_arenas() -> list[Arena]:
     return [builtin_arena(name) for name in ARENA_NAMES]
 
 
-def _goals_yaml(goals: Sequence[Goal]) -> dict[str, Any]:
-    return {"frame_id": "map",
-            "goals": [{"name": g.name, "x": float(g.x), "y": float(g.y)} for g in goals]}
-
-
 def export_arena(arena: Arena, folder: str | Path, stem: str | None = None) -> dict[str, Path]:
     """Write the arena as map_server YAML + PGM, a goals YAML and a start/script YAML.
 
@@ -409,6 +451,7 @@ def export_arena(arena: Arena, folder: str | Path, stem: str | None = None) -> d
     >>> sorted(p.name for p in paths.values())
     ['scenario1.yaml', 'scenario1_goals.yaml', 'scenario1_start.yaml']
     """
+    from boir.io.goals import GoalSet, write_goals
     from boir.io.mapfile import write_map
 
     out = Path(folder)
@@ -435,8 +478,7 @@ def export_arena(arena: Arena, folder: str | Path, stem: str | None = None) -> d
         start_doc["switch_at_progress"] = list(script.switch_at_progress)
     start_doc["clicks"] = script.clicks
     try:
-        goals_path.write_text(yaml.safe_dump(_goals_yaml(arena.goals), sort_keys=False),
-                              encoding="utf-8")
+        write_goals(GoalSet(arena.goals), goals_path)
         start_path.write_text(yaml.safe_dump(start_doc, sort_keys=False), encoding="utf-8")
     except OSError as err:
         raise MapError(f"{out}: cannot write the arena files ({err})") from err
@@ -490,5 +532,12 @@ def arena_from_files(
     from boir.io.mapfile import read_map
 
     grid = read_map(map_path)
-    return Arena(name, f"user map {Path(map_path).name}", grid, tuple(goals), start, script,
-                 costmap if costmap is not None else ERL_COSTMAP)
+    return Arena(
+        name,
+        f"user map {Path(map_path).name}",
+        grid,
+        tuple(goals),
+        start,
+        script,
+        costmap if costmap is not None else ERL_COSTMAP,
+    )

@@ -36,8 +36,9 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from boir.errors import ParameterError, TrajectoryError
+from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.fields import FieldSolver, GoalFields, PathField
+from boir.observe import Observer
 from boir.sim.arenas import Arena, check_start
 from boir.trial import Click, FloatArray, Observations, Trial
 
@@ -144,40 +145,62 @@ class OperatorParams:
     max_duration_s: float = 900.0
 
     def __post_init__(self) -> None:
-        positive = ("period_s", "control_period_s", "speed_mps", "speed_tau_s",
-                    "max_turn_rate_radps", "heading_gain_per_s", "heading_noise_tau_s",
-                    "goal_radius_m", "click_radius_m", "max_duration_s")
+        positive = (
+            "period_s",
+            "control_period_s",
+            "speed_mps",
+            "speed_tau_s",
+            "max_turn_rate_radps",
+            "heading_gain_per_s",
+            "heading_noise_tau_s",
+            "goal_radius_m",
+            "click_radius_m",
+            "max_duration_s",
+        )
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, tuple):
-                if (len(value) != 2 or not all(_is_number(v) for v in value)
-                        or not 0 <= value[0] <= value[1]):
-                    raise ParameterError(f"operator parameter {f.name}: expected a range "
-                                         f"(lo, hi) with 0 <= lo <= hi, got {value!r}")
+                if (
+                    len(value) != 2
+                    or not all(_is_number(v) for v in value)
+                    or not 0 <= value[0] <= value[1]
+                ):
+                    raise ParameterError(
+                        f"operator parameter {f.name}: expected a range "
+                        f"(lo, hi) with 0 <= lo <= hi, got {value!r}"
+                    )
                 continue
             if not _is_number(value):
-                raise ParameterError(f"operator parameter {f.name}: expected a finite number, "
-                                     f"got {value!r}")
+                raise ParameterError(
+                    f"operator parameter {f.name}: expected a finite number, got {value!r}"
+                )
             if f.name in positive and value <= 0:
-                raise ParameterError(f"operator parameter {f.name}: expected a number > 0, "
-                                     f"got {value!r}")
+                raise ParameterError(
+                    f"operator parameter {f.name}: expected a number > 0, got {value!r}"
+                )
             if value < 0:
-                raise ParameterError(f"operator parameter {f.name}: expected a number >= 0, "
-                                     f"got {value!r}")
+                raise ParameterError(
+                    f"operator parameter {f.name}: expected a number >= 0, got {value!r}"
+                )
         if self.click_probability > 1:
-            raise ParameterError(f"operator parameter click_probability: expected 0..1, got "
-                                 f"{self.click_probability!r}")
+            raise ParameterError(
+                f"operator parameter click_probability: expected 0..1, got "
+                f"{self.click_probability!r}"
+            )
         if self.period_jitter_s >= self.period_s / 2:
-            raise ParameterError(f"operator parameter period_jitter_s: must be below half the "
-                                 f"period ({self.period_s / 2} s), got {self.period_jitter_s}")
+            raise ParameterError(
+                f"operator parameter period_jitter_s: must be below half the "
+                f"period ({self.period_s / 2} s), got {self.period_jitter_s}"
+            )
         if not 0 < self.turn_in_place_deg <= 180:
-            raise ParameterError(f"operator parameter turn_in_place_deg: expected 0 < value "
-                                 f"<= 180, got {self.turn_in_place_deg!r}")
+            raise ParameterError(
+                f"operator parameter turn_in_place_deg: expected 0 < value "
+                f"<= 180, got {self.turn_in_place_deg!r}"
+            )
 
 
 def _is_number(value: object) -> bool:
-    return (not isinstance(value, bool) and isinstance(value, (int, float))
-            and math.isfinite(value))
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
 
 
 class SimulatedEvent(NamedTuple):
@@ -195,8 +218,9 @@ class SimulatedEvent(NamedTuple):
     y_m: float
 
 
-def _descent_directions(length: npt.NDArray[np.floating], resolution_m: float
-                        ) -> tuple[FloatArray, FloatArray]:
+def _descent_directions(
+    length: npt.NDArray[np.floating], resolution_m: float
+) -> tuple[FloatArray, FloatArray]:
     """Unit vectors of steepest descent of a path-length field, per cell.
 
     Each cell looks at a ring of points ``_RING_RADIUS_M`` away and points at the smallest
@@ -216,7 +240,9 @@ def _descent_directions(length: npt.NDArray[np.floating], resolution_m: float
         angle = 2.0 * math.pi * k / _RING_DIRECTIONS
         dc = round(radius_cells * math.cos(angle))
         dr = round(radius_cells * math.sin(angle))
-        shifted = padded[padded_by + dr:padded_by + dr + rows, padded_by + dc:padded_by + dc + cols]
+        shifted = padded[
+            padded_by + dr : padded_by + dr + rows, padded_by + dc : padded_by + dc + cols
+        ]
         better = shifted < best
         best = np.where(better, shifted, best)
         norm = math.hypot(dc, dr)
@@ -272,6 +298,7 @@ class Simulator:
         solver = FieldSolver(arena.grid, arena.costmap)
         self.path_fields: tuple[PathField, ...] = tuple(solver.solve(g) for g in arena.goals)
         self.goal_fields = GoalFields(self.path_fields)
+        self._observer = Observer(arena.goals, self.goal_fields)
         self.free = solver.traversable
         grid = arena.grid
         self._h = grid.resolution_m
@@ -281,11 +308,11 @@ class Simulator:
         start_lengths = self.goal_fields.path_m(arena.start.x_m, arena.start.y_m)
         for goal, length in zip(arena.goals, start_lengths, strict=True):
             if not math.isfinite(length):
-                from boir.errors import GoalError
-
-                raise GoalError(f"scenario {arena.name}: goal {goal.name!r} at ({goal.x:g}, "
-                                f"{goal.y:g}) cannot be reached from the start pose "
-                                f"({arena.start.x_m:g}, {arena.start.y_m:g})")
+                raise GoalError(
+                    f"scenario {arena.name}: goal {goal.name!r} at ({goal.x:g}, "
+                    f"{goal.y:g}) cannot be reached from the start pose "
+                    f"({arena.start.x_m:g}, {arena.start.y_m:g})"
+                )
 
     # -- geometry helpers --------------------------------------------------------------------
     def _cell(self, x: float, y: float) -> tuple[int, int]:
@@ -319,8 +346,9 @@ class Simulator:
         result, _ = self.run_with_events(rng, trial)
         return result
 
-    def run_with_events(self, rng: np.random.Generator,
-                        trial: int = 1) -> tuple[Trial, list[SimulatedEvent]]:
+    def run_with_events(
+        self, rng: np.random.Generator, trial: int = 1
+    ) -> tuple[Trial, list[SimulatedEvent]]:
         """As :meth:`run`, plus the events (changes, clicks with their map points, arrivals)."""
         p = self.params
         arena = self.arena
@@ -359,16 +387,19 @@ class Simulator:
             py = ty + rng.normal(0.0, p.click_noise_m)
             d = [math.hypot(g.x - px, g.y - py) for g in arena.goals]
             nearest = int(np.argmin(d))
-            pending_clicks.append((t_click, px, py, nearest if d[nearest] <= p.click_radius_m
-                                   else -1))
+            pending_clicks.append(
+                (t_click, px, py, nearest if d[nearest] <= p.click_radius_m else -1)
+            )
 
         plan_click(0.0, goal)
         finished = False
         while not finished:
             if state.t > p.max_duration_s:
-                raise TrajectoryError(f"scenario {arena.name} trial {trial}: the simulated "
-                                      f"operator did not reach goal "
-                                      f"{arena.goals[goal].name!r} within {p.max_duration_s} s")
+                raise TrajectoryError(
+                    f"scenario {arena.name} trial {trial}: the simulated "
+                    f"operator did not reach goal "
+                    f"{arena.goals[goal].name!r} within {p.max_duration_s} s"
+                )
             # -- a sample is due: record the pose, and the clicks that take effect now.
             if state.t >= next_sample - 1e-9:
                 step = len(poses)
@@ -377,20 +408,27 @@ class Simulator:
                 steps_in_stage += 1
                 for click in [c for c in pending_clicks if c[0] <= state.t + 1e-9]:
                     pending_clicks.remove(click)
-                    events.append(SimulatedEvent(step, state.t, "click", click[3], click[1],
-                                                 click[2]))
-                next_sample = state.t + p.period_s + rng.uniform(-p.period_jitter_s,
-                                                                 p.period_jitter_s)
+                    events.append(
+                        SimulatedEvent(step, state.t, "click", click[3], click[1], click[2])
+                    )
+                next_sample = (
+                    state.t + p.period_s + rng.uniform(-p.period_jitter_s, p.period_jitter_s)
+                )
             # -- intent: reached the goal, or (scenario 1) far enough to change midway.
             if steps_in_stage >= 1:
                 dist = self._distance_to(goal, state.x, state.y)
                 reached = dist <= p.goal_radius_m
-                switch = (stage == 0 and switch_progress is not None and len(order) > 1
-                          and self.goal_fields.path_m(state.x, state.y)[goal]
-                          <= (1.0 - switch_progress) * stage_start_length)
+                switch = (
+                    stage == 0
+                    and switch_progress is not None
+                    and len(order) > 1
+                    and self.goal_fields.path_m(state.x, state.y)[goal]
+                    <= (1.0 - switch_progress) * stage_start_length
+                )
                 if reached:
-                    events.append(SimulatedEvent(len(poses) - 1, state.t, "reached", goal,
-                                                 state.x, state.y))
+                    events.append(
+                        SimulatedEvent(len(poses) - 1, state.t, "reached", goal, state.x, state.y)
+                    )
                 if (reached or switch) and stage + 1 < len(order):
                     stage += 1
                     goal = order[stage]
@@ -398,8 +436,9 @@ class Simulator:
                     # The change counts from the next sample on (the step of a change counts
                     # for the new goal).
                     change_steps.append(len(poses))
-                    events.append(SimulatedEvent(len(poses), state.t, "change", goal, state.x,
-                                                 state.y))
+                    events.append(
+                        SimulatedEvent(len(poses), state.t, "change", goal, state.x, state.y)
+                    )
                     steps_in_stage = 0
                     state.hesitate_until = 0.0
                     if reached:
@@ -419,24 +458,36 @@ class Simulator:
         pose_array = np.asarray(poses, dtype=np.float64)
         observations = self.observe(pose_array)
         clicks = tuple(Click(e.step, e.goal) for e in events if e.kind == "click" and e.goal >= 0)
-        result = Trial(scenario=arena.name, trial=trial, goal_names=arena.goal_names,
-                       time_s=time_s, observations=observations, truth_sequence=order,
-                       change_steps=tuple(change_steps), clicks=clicks, poses=pose_array,
-                       source="simulated")
+        result = Trial(
+            scenario=arena.name,
+            trial=trial,
+            goal_names=arena.goal_names,
+            time_s=time_s,
+            observations=observations,
+            truth_sequence=order,
+            change_steps=tuple(change_steps),
+            clicks=clicks,
+            poses=pose_array,
+            source="simulated",
+        )
         return result, events
 
-    def _control_step(self, state: _State, goal: int, n_goals: int, cruise_mps: float,
-                      rng: np.random.Generator) -> None:
+    def _control_step(
+        self, state: _State, goal: int, n_goals: int, cruise_mps: float, rng: np.random.Generator
+    ) -> None:
         """One control period: the operator's joystick command, then the robot moves."""
         p = self.params
         dt = p.control_period_s
         # Slowly varying operator errors (Ornstein-Uhlenbeck, exact discretisation).
         a_speed = math.exp(-dt / p.speed_tau_s)
-        state.speed_dev = (a_speed * state.speed_dev
-                           + p.speed_noise_mps * math.sqrt(1 - a_speed**2) * rng.normal())
+        state.speed_dev = (
+            a_speed * state.speed_dev + p.speed_noise_mps * math.sqrt(1 - a_speed**2) * rng.normal()
+        )
         a_head = math.exp(-dt / p.heading_noise_tau_s)
-        state.heading_dev = (a_head * state.heading_dev + math.radians(p.heading_noise_deg)
-                             * math.sqrt(1 - a_head**2) * rng.normal())
+        state.heading_dev = (
+            a_head * state.heading_dev
+            + math.radians(p.heading_noise_deg) * math.sqrt(1 - a_head**2) * rng.normal()
+        )
         # Every draw below happens at every step, used or not, so the stream of random numbers
         # does not depend on the branch taken (the same seed gives the same trials).
         u_pause, u_hesitate = rng.uniform(), rng.uniform()
@@ -448,8 +499,12 @@ class Simulator:
         if moving and u_pause < p.pause_rate_per_s * dt:
             state.pause_until = state.t + pause_len
             moving = False
-        if (moving and state.t >= state.hesitate_until and n_goals > 1
-                and u_hesitate < p.hesitation_rate_per_s * dt):
+        if (
+            moving
+            and state.t >= state.hesitate_until
+            and n_goals > 1
+            and u_hesitate < p.hesitation_rate_per_s * dt
+        ):
             state.hesitate_until = state.t + hesitate_len
             state.hesitate_goal = hesitate_pick if hesitate_pick < goal else hesitate_pick + 1
         target = state.hesitate_goal if state.t < state.hesitate_until else goal
@@ -462,8 +517,9 @@ class Simulator:
             if abs(error) > math.radians(p.turn_in_place_deg):
                 omega = math.copysign(p.max_turn_rate_radps, error)
             else:
-                omega = max(-p.max_turn_rate_radps,
-                            min(p.max_turn_rate_radps, p.heading_gain_per_s * error))
+                omega = max(
+                    -p.max_turn_rate_radps, min(p.max_turn_rate_radps, p.heading_gain_per_s * error)
+                )
                 speed = min(1.6 * cruise_mps, max(0.3 * cruise_mps, cruise_mps + state.speed_dev))
                 # Slower while the heading is off and when arriving, as drivers do.
                 speed *= max(0.2, math.cos(error))
@@ -486,36 +542,13 @@ class Simulator:
     # -- observations ------------------------------------------------------------------------
     def observe(self, poses: FloatArray) -> Observations:
         """Observations (angle, path length, distance, ECF term) of poses ``(T, 3)``."""
-        return _observe(self.goal_fields, poses)
+        return self._observer.trajectory(poses)
 
 
 def _wrap(angle_rad: float) -> float:
     """Angle wrapped to (-π, π]."""
     wrapped = math.remainder(angle_rad, 2.0 * math.pi)
     return math.pi if wrapped == -math.pi else wrapped
-
-
-def _observe(goal_fields: GoalFields, poses: FloatArray) -> Observations:
-    """Observations of a pose sequence over ``goal_fields``."""
-    try:
-        from boir.observe import observe_poses  # type: ignore[attr-defined]
-    except ImportError:
-        observe_poses = None
-    if observe_poses is not None:
-        result: Observations = observe_poses(goal_fields, poses)
-        return result
-    xs, ys, yaws = poses[:, 0], poses[:, 1], poses[:, 2]
-    gx = np.array([g.x for g in goal_fields.goals])
-    gy = np.array([g.y for g in goal_fields.goals])
-    dx = gx[None, :] - xs[:, None]
-    dy = gy[None, :] - ys[:, None]
-    bearing = np.degrees(np.arctan2(dy, dx) - yaws[:, None])
-    angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
-    rot = -np.degrees(yaws)
-    rot = (rot + 180.0) % 360.0 - 180.0
-    term = 180.0 - np.abs(rot[:, None] - angle)
-    return Observations(angle_deg=angle, path_m=goal_fields.path_m_many(xs, ys),
-                        euclid_m=np.hypot(dx, dy), term_deg=term)
 
 
 def simulate_trials(

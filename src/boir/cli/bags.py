@@ -1,0 +1,281 @@
+"""``boir bag2trial`` and ``boir recognize``: ROS bags to trials, and beliefs into a bag copy.
+
+Both read poses, maps and clicks with :mod:`boir.io.bags` (extra ``bag``). ``recognize`` is where
+bags meet recognisers: it runs one recogniser over the bag's trial, step by step exactly as
+:func:`boir.recognizers.run` does, and writes the beliefs into a copy of the bag.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from boir.errors import OutputError, ParameterError
+from boir.io.goals import read_goals
+from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.bags import (
+    DEFAULT_CLICK_TOPICS,
+    BagTrial,
+    FixedTransform,
+    bag_to_trial,
+    make_observer_factory,
+    read_bag,
+    write_belief_bag,
+)
+from boir.recognizers import (
+    METHOD_NAMES,
+    AIRMParams,
+    BOIRParams,
+    Recognizer,
+    make_recognizer,
+    run,
+)
+
+__all__ = ["add_parser", "make_bag_recognizer", "run_bag2trial", "run_recognize"]
+
+
+def _add_input_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "bag",
+        type=Path,
+        metavar="BAG",
+        help="a ROS 1 .bag file or a ROS 2 bag folder (sqlite3 or MCAP)",
+    )
+    parser.add_argument(
+        "--goals",
+        required=True,
+        type=Path,
+        metavar="GOALS.yaml",
+        help="the goal set (name, x, y in the map frame)",
+    )
+    parser.add_argument(
+        "--map",
+        type=Path,
+        metavar="MAP.yaml",
+        help="a map_server map to use instead of the bag's map topic",
+    )
+    parser.add_argument(
+        "--pose-topic",
+        default="/amcl_pose",
+        metavar="TOPIC",
+        help="robot pose: PoseWithCovarianceStamped, PoseStamped or Odometry (default /amcl_pose)",
+    )
+    parser.add_argument(
+        "--map-topic",
+        default="/map",
+        metavar="TOPIC",
+        help="nav_msgs/OccupancyGrid topic (default /map); each step uses the latest map before it",
+    )
+    parser.add_argument(
+        "--click-topics",
+        nargs="*",
+        default=list(DEFAULT_CLICK_TOPICS),
+        metavar="TOPIC",
+        help="PointStamped or PoseStamped click topics (default "
+        f"{' '.join(DEFAULT_CLICK_TOPICS)}); none to ignore clicks",
+    )
+    parser.add_argument(
+        "--rate",
+        type=float,
+        metavar="HZ",
+        help="sample poses at a fixed rate (the authors used 4 Hz); default: "
+        "one step per pose message",
+    )
+    parser.add_argument(
+        "--map-frame",
+        metavar="FRAME",
+        help="frame of goals and map (default: the goal file's frame_id)",
+    )
+    parser.add_argument(
+        "--transform",
+        action="append",
+        default=[],
+        type=FixedTransform.parse,
+        metavar="FRAME:X,Y,YAW",
+        help="fixed pose of FRAME in the map frame (m, m, rad), for poses or "
+        "clicks recorded in FRAME; may be repeated",
+    )
+    parser.add_argument(
+        "--click-radius",
+        type=float,
+        default=4.0,
+        metavar="M",
+        help="a click selects the nearest goal within this distance (4 m)",
+    )
+    parser.add_argument(
+        "--costmap",
+        choices=("ros", "erl"),
+        default="ros",
+        help="costmap of the path-length fields: costmap_2d defaults or the "
+        "paper's experiment (default ros)",
+    )
+    parser.add_argument(
+        "--metric",
+        choices=("cost", "geodesic", "euclidean"),
+        default="cost",
+        help="path-length metric (default cost)",
+    )
+    parser.add_argument("--force", action="store_true", help="replace an existing output")
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``bag2trial`` and ``recognize``."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        "bag2trial",
+        help="make a boir trial from a ROS 1 or ROS 2 bag",
+        description="Read poses, maps and clicks from a ROS bag and write a boir trial folder "
+        "(trials.csv, steps.csv, observations.csv, events.csv, manifest.json and "
+        "the map as map.yaml + map.pgm; needs boir[bag]).",
+    )
+    _add_input_options(p)
+    p.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="TRIAL",
+        help="the trial folder to write (boir's trial files; refused if it exists "
+        "and is not empty, unless --force)",
+    )
+    p.add_argument(
+        "--truth",
+        metavar="A>B",
+        help="true goal names in order, separated by '>'; changes at the clicks "
+        "selecting the next goal (default: the goal nearest the last pose)",
+    )
+    p.add_argument("--scenario", default="bag", help="scenario label (default bag)")
+    p.add_argument("--trial", type=int, default=1, help="trial number (default 1)")
+    p.set_defaults(func=run_bag2trial)
+
+    r: argparse.ArgumentParser = sub.add_parser(
+        "recognize",
+        help="run a recogniser over a ROS bag and write the belief into a copy",
+        description="Copy a ROS bag and add the belief over the goals "
+        "(std_msgs/Float32MultiArray, goal names in the layout label) and the most "
+        "probable goal (std_msgs/String) at every step (needs boir[bag]).",
+    )
+    _add_input_options(r)
+    r.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="OUT_BAG",
+        help="the bag to write, same format as BAG (refused if it exists, unless --force)",
+    )
+    r.add_argument(
+        "--method",
+        default="BOIR-AIRM",
+        choices=METHOD_NAMES,
+        help="the recogniser (default BOIR-AIRM)",
+    )
+    r.add_argument(
+        "--airm-window",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="AIRM's window in seconds (default 10)",
+    )
+    r.add_argument("--belief-topic", default="/boir/belief", metavar="TOPIC")
+    r.add_argument("--goal-topic", default="/boir/most_probable_goal", metavar="TOPIC")
+    r.set_defaults(func=run_recognize)
+
+
+def _bag_trial(args: argparse.Namespace, truth: list[str] | None = None) -> BagTrial:
+    goal_set = read_goals(args.goals)
+    goals = tuple(goal_set)
+    grid = None
+    if args.map is not None:
+        from boir.io.mapfile import read_map
+
+        grid = read_map(args.map)
+    recording = read_bag(
+        args.bag,
+        pose_topic=args.pose_topic,
+        map_topic=None if grid is not None else args.map_topic,
+        click_topics=tuple(args.click_topics),
+        map_frame=args.map_frame or goal_set.frame_id,
+        transforms=tuple(args.transform),
+    )
+    return bag_to_trial(
+        recording,
+        goals,
+        grid=grid,
+        rate_hz=args.rate,
+        click_radius_m=args.click_radius,
+        truth=truth,
+        scenario=getattr(args, "scenario", "bag"),
+        trial=getattr(args, "trial", 1),
+        observer_factory=make_observer_factory(args.costmap, args.metric),
+    )
+
+
+def run_bag2trial(args: argparse.Namespace) -> int:
+    """Run ``boir bag2trial``: a trial folder with the trial, its goals and its map."""
+    from boir.io.mapfile import write_map
+    from boir.io.trials import ScenarioInfo, save_trials
+
+    check_output_folder(args.out, force=args.force)
+    truth = [n.strip() for n in args.truth.split(">")] if args.truth else None
+    made = _bag_trial(args, truth)
+    trial = made.trial
+    goals = tuple(read_goals(args.goals))
+    with OutputFolder(args.out, force=args.force) as staging:
+        # The map goes with the trial (as map_server files), so the folder stands on its own.
+        write_map(made.grid, staging / "map.yaml")
+        info = ScenarioInfo(
+            name=trial.scenario, goals=goals, map_path="map.yaml", title=f"from {args.bag}"
+        )
+        save_trials(staging, [trial], {trial.scenario: info})
+    print(
+        f"wrote {args.out}: {trial.n_steps} steps, {trial.n_goals} goals, "
+        f"{len(trial.clicks)} clicks, {trial.time_s[-1]:.1f} s"
+    )
+    return 0
+
+
+def make_bag_recognizer(method: str, airm_window_s: float = 10.0) -> Recognizer:
+    """The recogniser ``recognize`` runs: the paper's parameters, AIRM's window in seconds.
+
+    Examples
+    --------
+    >>> make_bag_recognizer("BOIR-AIRM").name
+    'BOIR-AIRM'
+    """
+    if method == "BOIR":
+        return make_recognizer(method, params=BOIRParams())
+    if method == "BOIR-AIRM":
+        return make_recognizer(
+            method, params=BOIRParams(), airm=AIRMParams(window_steps=None, window_s=airm_window_s)
+        )
+    if method not in METHOD_NAMES:
+        raise ParameterError(
+            f"unknown method {method!r}; expected one of {', '.join(METHOD_NAMES)}"
+        )
+    return make_recognizer(method)
+
+
+def run_recognize(args: argparse.Namespace) -> int:
+    """Run ``boir recognize``."""
+    out: Path = args.out
+    if (out.exists() or out.is_symlink()) and not args.force:
+        raise OutputError(f"{out}: exists; pass --force to replace it")
+    recognizer = make_bag_recognizer(args.method, args.airm_window)
+    made = _bag_trial(args)
+    trace = run(recognizer, made.trial)
+    write_belief_bag(
+        args.bag,
+        out,
+        stamps_ns=made.stamps_ns,
+        goal_names=made.trial.goal_names,
+        probabilities=trace.belief,
+        belief_topic=args.belief_topic,
+        goal_topic=args.goal_topic,
+        force=args.force,
+    )
+    names = made.trial.goal_names
+    final = names[int(trace.estimate[-1])]
+    print(
+        f"wrote {out}: {made.trial.n_steps} beliefs on {args.belief_topic} "
+        f"({args.method}); final most probable goal {final!r}"
+    )
+    return 0

@@ -1,0 +1,85 @@
+"""``boir demo``: simulate the four built-in scenarios, compare every method, write a report.
+
+The README's first command. It needs nothing but boir: the scenarios are generated, the trials
+simulated, the recognisers run, and a report folder written — ``per_trial.csv``,
+``table1.csv``, ``table2.csv``, ``effect_sizes.csv`` (as ``boir reproduce``), the simulated
+trials in ``trials/`` (``boir evaluate boir-demo/trials`` runs them again), the figures and
+``index.html``. Without matplotlib (the ``plot`` extra) the CSV files and the page with the
+tables are still written, and the command says how to get the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from boir.cli.common import print_tables, progress_bar, write_outputs
+from boir.cli.evaluate import write_report
+from boir.cli.simulate import check_trials, simulate_arenas, write_trial_folder
+from boir.evaluation import evaluate
+from boir.io.outdir import OutputFolder, check_output_folder
+from boir.sim.arenas import builtin_arenas
+
+__all__ = ["DEMO_METHODS", "add_parser", "run"]
+
+#: The methods the demo compares.
+DEMO_METHODS = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
+
+
+def add_parser(sub: Any) -> None:
+    """Register the subcommand."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        "demo", help="simulate the four built-in scenarios, compare every method, write a report",
+        description="Simulate 20 teleoperation trials in each of the four built-in scenarios "
+                    "(modelled on the paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and "
+                    "ECF-geometric, print the Table I-style summary and write a report folder: "
+                    "CSV tables, the simulated trials, figures and index.html.")
+    parser.add_argument("--out", type=Path, default=Path("boir-demo"), metavar="DIR",
+                        help="report folder (default ./boir-demo; must be new or empty unless "
+                             "--force)")
+    parser.add_argument("--force", action="store_true",
+                        help="write into a non-empty DIR, replacing boir's own files there")
+    parser.add_argument("--trials", type=int, default=20, metavar="N",
+                        help="trials per scenario (default 20)")
+    parser.add_argument("--seed", type=int, default=0, metavar="K",
+                        help="random seed (default 0); the same seed gives the same report")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``boir demo``."""
+    started = time.perf_counter()
+    check_trials(args.trials)
+    check_output_folder(args.out, force=args.force)
+    arenas = builtin_arenas()
+    with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
+        trials = simulate_arenas(arenas, args.trials, args.seed, progress=bar.update)
+    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
+        result = evaluate(trials, DEMO_METHODS, progress=lambda _trial: bar.update(1))
+    maps = {a.name: (a.grid, a.goals) for a in arenas}
+    titles = {a.name: a.title for a in arenas}
+    with OutputFolder(args.out, force=args.force) as staging:
+        written = write_outputs(staging, result, plots=False)
+        write_trial_folder(staging / "trials", arenas, trials)
+        if not args.quiet:
+            print("writing the report ...", file=sys.stderr)
+        notes = write_report(
+            staging, trials, result, maps, titles,
+            title="boir demo: intent recognition on simulated teleoperation",
+            intro=(f"{args.trials} simulated trials in each of the four built-in scenarios "
+                   f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
+                   "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
+                   "sequence, 4 five dispersed goals with two drawn per trial. The operator "
+                   "clicks (AIRM) in scenarios 3 and 4."),
+            files=[p.name for p in written] + ["trials/manifest.json"])
+    if not args.quiet:
+        print_tables(result)
+        for note in notes:
+            print(f"\nnote: {note}")
+        elapsed = time.perf_counter() - started
+        print(f"\nwrote {args.out} in {elapsed:.1f} s; open {args.out / 'index.html'}")
+    return 0

@@ -1,0 +1,250 @@
+"""``boir simulate``: simulated teleoperation trials, written as a boir trial folder."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from boir.cli.common import progress_bar
+from boir.errors import ParameterError
+from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.trials import ScenarioInfo, save_trials
+from boir.sim.arenas import (
+    ARENA_NAMES,
+    Arena,
+    IntentScript,
+    StartPose,
+    arena_from_files,
+    builtin_arena,
+    export_arena,
+    read_start,
+)
+from boir.sim.operator import OperatorParams, Simulator, simulate_trials
+from boir.trial import Trial
+
+__all__ = ["add_parser", "arena_seed", "run", "simulate_arenas", "write_trial_folder"]
+
+
+def add_parser(sub: Any) -> None:
+    """Register the subcommand."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        "simulate",
+        help="simulate teleoperation trials in a built-in scenario or on your map",
+        description="Simulate an operator driving a robot to intended goals and write the trials "
+        "as a boir trial folder (manifest.json, trials.csv, steps.csv, "
+        "observations.csv, events.csv, and the maps). Evaluate them with "
+        "'boir evaluate DIR'.",
+    )
+    parser.add_argument(
+        "--scenario",
+        nargs="+",
+        default=None,
+        metavar="S",
+        help=f"built-in scenarios ({' '.join(ARENA_NAMES)}, or S1 .. S4, or 'all'; default all)",
+    )
+    parser.add_argument(
+        "--trials", type=int, default=20, metavar="N", help="trials per scenario (default 20)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        metavar="K",
+        help="random seed; the same seed gives the same trials (default 0)",
+    )
+    parser.add_argument(
+        "--out",
+        required=True,
+        type=Path,
+        metavar="DIR",
+        help="folder for the trial files (must be new or empty unless --force)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty DIR, replacing boir's own files there",
+    )
+    own = parser.add_argument_group("your own map (instead of --scenario)")
+    own.add_argument("--map", type=Path, metavar="MAP.yaml", help="a map_server YAML")
+    own.add_argument(
+        "--goals",
+        type=Path,
+        metavar="GOALS.yaml",
+        help="goal file (frame_id, goals: [{name, x, y}])",
+    )
+    own.add_argument(
+        "--start",
+        metavar="X,Y,YAW|START.yaml",
+        help="start pose in metres and radians, or a start file as 'boir simulate' "
+        "writes next to the maps",
+    )
+    own.add_argument(
+        "--sequence",
+        metavar="A,B,...",
+        help="goal names visited in order (default: two goals drawn per trial)",
+    )
+    own.add_argument(
+        "--random-goals",
+        type=int,
+        metavar="K",
+        help="draw K distinct goals per trial (default 2 without --sequence)",
+    )
+    own.add_argument(
+        "--clicks",
+        action="store_true",
+        help="the operator clicks (AIRM) at the start and at every change",
+    )
+    own.add_argument("--name", default="custom", help="scenario name in the files (custom)")
+    parser.add_argument(
+        "--click-probability",
+        type=float,
+        metavar="P",
+        help="probability of a click at each change (default 0.9)",
+    )
+    parser.add_argument(
+        "--period",
+        type=float,
+        metavar="SECONDS",
+        help="sampling period of the steps (default 0.6 s)",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    parser.set_defaults(func=run)
+
+
+def _parse_start(text: str) -> tuple[StartPose, dict[str, Any]]:
+    path = Path(text)
+    if path.suffix.lower() in (".yaml", ".yml") or path.exists():
+        return read_start(path)
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise ParameterError(
+            f"--start {text!r}: expected X,Y,YAW (metres, radians) or a start YAML file"
+        ) from None
+    if len(values) != 3:
+        raise ParameterError(f"--start {text!r}: expected three numbers X,Y,YAW")
+    return StartPose(*values), {}
+
+
+def _custom_arena(args: argparse.Namespace) -> Arena:
+    from boir.io.goals import read_goals
+
+    if args.map is None or args.goals is None:
+        raise ParameterError("--map and --goals go together: give both")
+    if args.start is None:
+        raise ParameterError("--start X,Y,YAW is needed with --map (where does the robot start?)")
+    goals = read_goals(args.goals)
+    start, extra = _parse_start(args.start)
+    sequence = (
+        tuple(s.strip() for s in args.sequence.split(",") if s.strip())
+        if args.sequence
+        else tuple(extra.get("sequence") or ())
+    )
+    random_goals = (
+        args.random_goals
+        if args.random_goals is not None
+        else int(extra.get("random_goals", 0 if sequence else 2))
+    )
+    if sequence and args.random_goals is not None:
+        raise ParameterError("give either --sequence or --random-goals, not both")
+    switch = extra.get("switch_at_progress")
+    script = IntentScript(
+        sequence=sequence,
+        random_goals=0 if sequence else random_goals,
+        switch_at_progress=tuple(switch) if switch else None,
+        clicks=bool(args.clicks or extra.get("clicks", False)),
+    )
+    return arena_from_files(args.map, tuple(goals), start, script, name=args.name)
+
+
+def _arenas(args: argparse.Namespace) -> list[Arena]:
+    if args.map is not None or args.goals is not None:
+        if args.scenario:
+            raise ParameterError("give either --scenario or --map/--goals, not both")
+        return [_custom_arena(args)]
+    names = args.scenario or ["all"]
+    if any(n.lower() == "all" for n in names):
+        names = list(ARENA_NAMES)
+    arenas = [builtin_arena(n) for n in names]
+    return list({a.name: a for a in arenas}.values())
+
+
+def operator_params(args: argparse.Namespace) -> OperatorParams:
+    """OperatorParams from the command-line overrides."""
+    overrides: dict[str, float] = {}
+    if getattr(args, "click_probability", None) is not None:
+        overrides["click_probability"] = args.click_probability
+    if getattr(args, "period", None) is not None:
+        overrides["period_s"] = args.period
+    return OperatorParams(**overrides)  # type: ignore[arg-type]
+
+
+def check_trials(n_trials: int) -> int:
+    """ParameterError unless ``n_trials`` >= 1."""
+    if n_trials < 1:
+        raise ParameterError(f"--trials: expected at least 1 trial, got {n_trials}")
+    return n_trials
+
+
+def arena_seed(seed: int, arena: Arena) -> np.random.Generator:
+    """The generator of one arena: the seed and the arena's number, so that simulating one
+    scenario alone gives the same trials as simulating it with the others."""
+    key = int(arena.name) if arena.name.isdigit() else 0
+    return np.random.default_rng(np.random.SeedSequence([seed, key]))
+
+
+def simulate_arenas(
+    arenas: Sequence[Arena],
+    n_trials: int,
+    seed: int,
+    params: OperatorParams | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> list[Trial]:
+    """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count)."""
+    trials: list[Trial] = []
+    for arena in arenas:
+        sim = Simulator(arena, params)
+        trials += simulate_trials(arena, n_trials, arena_seed(seed, arena), params, simulator=sim)
+        if progress is not None:
+            progress(n_trials)
+    return trials
+
+
+def write_trial_folder(
+    folder: Path, arenas: Sequence[Arena], trials: Sequence[Trial]
+) -> list[Path]:
+    """Write ``trials`` with their arenas' maps (``maps/``) into ``folder``."""
+    infos = {}
+    written: list[Path] = []
+    for arena in arenas:
+        paths = export_arena(arena, folder / "maps")
+        written += paths.values()
+        infos[arena.name] = ScenarioInfo(
+            arena.name, arena.goals, paths["map"].relative_to(folder).as_posix(), arena.title
+        )
+    written += save_trials(folder, trials, infos)
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``boir simulate``."""
+    check_trials(args.trials)
+    params = operator_params(args)
+    check_output_folder(args.out, force=args.force)
+    arenas = _arenas(args)
+    with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
+        trials = simulate_arenas(arenas, args.trials, args.seed, params, progress=bar.update)
+    with OutputFolder(args.out, force=args.force) as staging:
+        write_trial_folder(staging, arenas, trials)
+    if not args.quiet:
+        for arena in arenas:
+            mine = [t for t in trials if t.scenario == arena.name]
+            steps = sum(t.n_steps for t in mine)
+            print(f"scenario {arena.name} ({arena.title}): {len(mine)} trials, {steps} steps")
+        print(f"wrote {args.out}")
+    return 0

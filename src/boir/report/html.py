@@ -1,0 +1,238 @@
+"""``index.html``: the report page, from tables and figures; self-contained and offline.
+
+The page uses no script, no web font and no external address: styles are inline, images are
+referenced by paths relative to the page, so the folder can be zipped, mailed or opened from a
+USB stick.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> from boir.stats import Table1Row
+>>> folder = pathlib.Path(tempfile.mkdtemp())
+>>> rows = [Table1Row("1", "BOIR", 20, 85.3, 3.8, 0.22, 0.03)]
+>>> page = write_index(folder, table1=rows)
+>>> "BOIR" in page.read_text(encoding="utf-8")
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from html import escape
+from pathlib import Path
+
+from boir.errors import OutputError
+from boir.report.figures import Figure
+from boir.stats import EffectSize, Table1Row, Table2Row
+
+__all__ = ["render_index", "write_index"]
+
+_STYLE = """
+body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0 auto;
+       max-width: 1100px; padding: 1.5em; color: #222; line-height: 1.45; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { font-size: 1.25em; border-bottom: 1px solid #ccc; padding-bottom: 0.2em; margin-top: 1.8em; }
+table { border-collapse: collapse; margin: 0.8em 0; font-size: 0.92em; }
+th, td { padding: 0.25em 0.7em; border-bottom: 1px solid #e2e2e2; text-align: left; }
+th { background: #f3f3f3; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; }
+tr.best td.num { font-weight: bold; }
+figure { margin: 1em 0 1.6em 0; }
+figure img { max-width: 100%; height: auto; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #555; margin-top: 0.3em; }
+.note { background: #fff8e1; border: 1px solid #f0d98c; padding: 0.6em 0.9em; }
+.grid { display: flex; flex-wrap: wrap; gap: 1em; }
+.grid figure { flex: 1 1 480px; }
+"""
+
+
+def _num(value: float, digits: int) -> str:
+    return "inf" if math.isinf(value) else f"{value:.{digits}f}"
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]], numeric: Sequence[bool]) -> str:
+    head = "".join(f"<th>{escape(h)}</th>" for h in header)
+    body = []
+    for row in rows:
+        cells = "".join(
+            f'<td class="num">{escape(c)}</td>' if num else f"<td>{escape(c)}</td>"
+            for c, num in zip(row, numeric, strict=True)
+        )
+        body.append(f"<tr>{cells}</tr>")
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+
+
+def _table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
+    eta = {(e.scenario, e.metric): e.eta_squared for e in effects}
+    out = []
+    seen: set[str] = set()
+    for r in rows:
+        first = r.scenario not in seen
+        seen.add(r.scenario)
+        acc_eta = eta.get((r.scenario, "accuracy")) if first else None
+        ll_eta = eta.get((r.scenario, "logloss")) if first else None
+        out.append(
+            [
+                r.scenario,
+                r.method,
+                str(r.n_trials),
+                f"{_num(r.accuracy_mean, 2)} ({_num(r.accuracy_sd, 2)})",
+                f"{_num(r.logloss_mean, 3)} ({_num(r.logloss_sd, 3)})",
+                "" if acc_eta is None else f"{acc_eta:.3f}",
+                "" if ll_eta is None else f"{ll_eta:.3f}",
+            ]
+        )
+    return _table(
+        [
+            "scenario",
+            "method",
+            "trials",
+            "accuracy % mean (SD)",
+            "log-loss mean (SD)",
+            "η² accuracy",
+            "η² log-loss",
+        ],
+        out,
+        [False, False, True, True, True, True, True],
+    )
+
+
+def _p(value: float) -> str:
+    if value < 0.001:
+        return "< .001"
+    return f"{value:.3f}".lstrip("0") if value < 1 else "1"
+
+
+def _table2(rows: Sequence[Table2Row]) -> str:
+    out = []
+    for r in rows:
+        stat = (
+            f"t({r.n_pairs - 1}) = {r.statistic:.2f}" if r.test == "t" else f"Z = {r.statistic:.2f}"
+        )
+        out.append([r.scenario, f"{r.method_a} vs {r.method_b}", r.metric, stat, _p(r.p_corrected)])
+    return _table(
+        ["scenario", "comparison", "metric", "statistic", "p (Bonferroni)"],
+        out,
+        [False, False, False, True, True],
+    )
+
+
+def _figure(fig: Figure, folder: Path) -> str:
+    try:
+        src = fig.path.relative_to(folder).as_posix()
+    except ValueError:
+        src = fig.path.name
+    return (
+        f'<figure><img src="{escape(src)}" alt="{escape(fig.caption)}">'
+        f"<figcaption>{escape(fig.caption)}</figcaption></figure>"
+    )
+
+
+def render_index(
+    folder: Path,
+    *,
+    title: str = "boir report",
+    intro: str = "",
+    table1: Sequence[Table1Row] = (),
+    table2: Sequence[Table2Row] = (),
+    effect_sizes: Sequence[EffectSize] = (),
+    figures: Sequence[Figure] = (),
+    notes: Sequence[str] = (),
+    files: Sequence[str] = (),
+) -> str:
+    """The HTML text of the report page (see :func:`write_index`)."""
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{escape(title)}</title><style>{_STYLE}</style></head><body>",
+        f"<h1>{escape(title)}</h1>",
+    ]
+    if intro:
+        parts.append(f"<p>{escape(intro)}</p>")
+    for note in notes:
+        parts.append(f'<p class="note">{escape(note)}</p>')
+    summary = [f for f in figures if f.section == "summary"]
+    if table1:
+        parts.append("<h2>Table I: accuracy and log-loss per scenario and method</h2>")
+        parts.append(
+            "<p>Mean (SD) over trials. Accuracy: percentage of steps at which the most "
+            "probable goal is the true one. Log-loss: mean −log10 P(true goal); lower "
+            "is better. η²: share of the variance explained by the method.</p>"
+        )
+        parts.append(_table1(table1, effect_sizes))
+    if summary:
+        parts.append('<div class="grid">')
+        parts += [_figure(f, folder) for f in summary]
+        parts.append("</div>")
+    if table2:
+        parts.append("<h2>Table II: paired comparisons</h2>")
+        parts.append(
+            "<p>Paired t-test where both methods' per-trial values look normal "
+            "(Shapiro–Wilk), else Wilcoxon signed-rank (Z); p-values Bonferroni-"
+            "corrected.</p>"
+        )
+        parts.append(_table2(table2))
+    sections = list(dict.fromkeys(f.section for f in figures if f.section != "summary"))
+    for section in sections:
+        parts.append(f"<h2>Scenario {escape(section)}</h2>")
+        parts += [_figure(f, folder) for f in figures if f.section == section]
+    if files:
+        parts.append("<h2>Files</h2><ul>")
+        parts += [f'<li><a href="{escape(name)}">{escape(name)}</a></li>' for name in files]
+        parts.append("</ul>")
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def write_index(
+    folder: Path,
+    *,
+    title: str = "boir report",
+    intro: str = "",
+    table1: Sequence[Table1Row] = (),
+    table2: Sequence[Table2Row] = (),
+    effect_sizes: Sequence[EffectSize] = (),
+    figures: Sequence[Figure] = (),
+    notes: Sequence[str] = (),
+    files: Sequence[str] = (),
+) -> Path:
+    """Write ``index.html`` into ``folder``: the tables, then the figures by section.
+
+    Parameters
+    ----------
+    folder : Path
+        Where the page goes; figure paths are written relative to it.
+    title, intro : str
+    table1, table2, effect_sizes : sequences of rows
+        As :func:`boir.evaluation.evaluate` computes them.
+    figures : sequence of Figure
+        ``section == "summary"`` goes beside Table I, the others under a heading per section.
+    notes : sequence of str
+        Highlighted remarks (for example that figures need ``boir[plot]``).
+    files : sequence of str
+        Other files of the folder to link (relative names).
+
+    Returns
+    -------
+    Path
+        The page.
+    """
+    page = folder / "index.html"
+    text = render_index(
+        folder,
+        title=title,
+        intro=intro,
+        table1=table1,
+        table2=table2,
+        effect_sizes=effect_sizes,
+        figures=figures,
+        notes=notes,
+        files=files,
+    )
+    try:
+        page.write_text(text, encoding="utf-8")
+    except OSError as err:
+        raise OutputError(f"{page}: cannot write the report page ({err})") from err
+    return page
