@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -71,8 +71,7 @@ class Msg:
 
 
 def _header(store: Any, ros1: bool, t_ns: int, frame: str) -> Any:
-    stamp = store.types["builtin_interfaces/msg/Time"](sec=t_ns // 10**9,
-                                                       nanosec=t_ns % 10**9)
+    stamp = store.types["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
     header_t = store.types["std_msgs/msg/Header"]
     if ros1:
         return header_t(seq=0, stamp=stamp, frame_id=frame)
@@ -83,26 +82,35 @@ def _pose(store: Any, x: float, y: float, yaw: float) -> Any:
     t = store.types
     return t["geometry_msgs/msg/Pose"](
         position=t["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
-        orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2),
-                                                      w=math.cos(yaw / 2)))
+        orientation=t["geometry_msgs/msg/Quaternion"](
+            x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)
+        ),
+    )
 
 
-def amcl_msg(t_ns: int, x: float, y: float, yaw: float, frame: str = "map",
-             topic: str = "/amcl_pose") -> Msg:
+def amcl_msg(
+    t_ns: int, x: float, y: float, yaw: float, frame: str = "map", topic: str = "/amcl_pose"
+) -> Msg:
     def build(store: Any, ros1: bool) -> Any:
         t = store.types
-        cov = t["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(store, x, y, yaw),
-                                                        covariance=np.zeros(36))
+        cov = t["geometry_msgs/msg/PoseWithCovariance"](
+            pose=_pose(store, x, y, yaw), covariance=np.zeros(36)
+        )
         return t["geometry_msgs/msg/PoseWithCovarianceStamped"](
-            header=_header(store, ros1, t_ns, frame), pose=cov)
+            header=_header(store, ros1, t_ns, frame), pose=cov
+        )
+
     return Msg(topic, "geometry_msgs/msg/PoseWithCovarianceStamped", t_ns, build)
 
 
-def pose_stamped_msg(t_ns: int, x: float, y: float, yaw: float, topic: str,
-                     frame: str = "map") -> Msg:
+def pose_stamped_msg(
+    t_ns: int, x: float, y: float, yaw: float, topic: str, frame: str = "map"
+) -> Msg:
     def build(store: Any, ros1: bool) -> Any:
         return store.types["geometry_msgs/msg/PoseStamped"](
-            header=_header(store, ros1, t_ns, frame), pose=_pose(store, x, y, yaw))
+            header=_header(store, ros1, t_ns, frame), pose=_pose(store, x, y, yaw)
+        )
+
     return Msg(topic, "geometry_msgs/msg/PoseStamped", t_ns, build)
 
 
@@ -112,13 +120,19 @@ def odom_msg(t_ns: int, x: float, y: float, yaw: float, frame: str = "odom") -> 
         twist = t["geometry_msgs/msg/TwistWithCovariance"](
             twist=t["geometry_msgs/msg/Twist"](
                 linear=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
-                angular=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0)),
-            covariance=np.zeros(36))
+                angular=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
+            ),
+            covariance=np.zeros(36),
+        )
         return t["nav_msgs/msg/Odometry"](
-            header=_header(store, ros1, t_ns, frame), child_frame_id="base_link",
-            pose=t["geometry_msgs/msg/PoseWithCovariance"](pose=_pose(store, x, y, yaw),
-                                                           covariance=np.zeros(36)),
-            twist=twist)
+            header=_header(store, ros1, t_ns, frame),
+            child_frame_id="base_link",
+            pose=t["geometry_msgs/msg/PoseWithCovariance"](
+                pose=_pose(store, x, y, yaw), covariance=np.zeros(36)
+            ),
+            twist=twist,
+        )
+
     return Msg("/odom", "nav_msgs/msg/Odometry", t_ns, build)
 
 
@@ -127,7 +141,9 @@ def point_msg(t_ns: int, x: float, y: float, frame: str = "map") -> Msg:
         t = store.types
         return t["geometry_msgs/msg/PointStamped"](
             header=_header(store, ros1, t_ns, frame),
-            point=t["geometry_msgs/msg/Point"](x=x, y=y, z=0.0))
+            point=t["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
+        )
+
     return Msg("/clicked_point", "geometry_msgs/msg/PointStamped", t_ns, build)
 
 
@@ -136,29 +152,44 @@ def map_msg(t_ns: int, grid: OccupancyGrid, frame: str = "map", topic: str = "/m
         t = store.types
         stamp = t["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
         info = t["nav_msgs/msg/MapMetaData"](
-            map_load_time=stamp, resolution=grid.resolution_m, width=grid.cols,
-            height=grid.rows, origin=_pose(store, grid.origin_x_m, grid.origin_y_m, 0.0))
-        return t["nav_msgs/msg/OccupancyGrid"](header=_header(store, ros1, t_ns, frame),
-                                               info=info,
-                                               data=np.asarray(grid.to_flat(), dtype=np.int8))
+            map_load_time=stamp,
+            resolution=grid.resolution_m,
+            width=grid.cols,
+            height=grid.rows,
+            origin=_pose(store, grid.origin_x_m, grid.origin_y_m, 0.0),
+        )
+        return t["nav_msgs/msg/OccupancyGrid"](
+            header=_header(store, ros1, t_ns, frame),
+            info=info,
+            data=np.asarray(grid.to_flat(), dtype=np.int8),
+        )
+
     return Msg(topic, "nav_msgs/msg/OccupancyGrid", t_ns, build)
 
 
 def string_msg(t_ns: int, text: str, topic: str) -> Msg:
     def build(store: Any, ros1: bool) -> Any:
         return store.types["std_msgs/msg/String"](data=text)
+
     return Msg(topic, "std_msgs/msg/String", t_ns, build)
 
 
-def write_bag(path: Path, kind: str, messages: list[Msg], topics: list[tuple[str, str]] = ()
-              ) -> Path:
+def write_bag(
+    path: Path, kind: str, messages: list[Msg], topics: Sequence[tuple[str, str]] = ()
+) -> Path:
     """Write ``messages`` (plus empty ``topics``) as a ROS 1, ROS 2 sqlite3 or MCAP bag."""
     ros1 = kind == "ros1"
     store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
     target = path.with_suffix(".bag") if ros1 else path
-    writer: Any = Writer1(target) if ros1 else Writer2(
-        target, version=9,
-        storage_plugin=StoragePlugin.MCAP if kind == "mcap" else StoragePlugin.SQLITE3)
+    writer: Any = (
+        Writer1(target)
+        if ros1
+        else Writer2(
+            target,
+            version=9,
+            storage_plugin=StoragePlugin.MCAP if kind == "mcap" else StoragePlugin.SQLITE3,
+        )
+    )
     with writer:
         conns: dict[str, Any] = {}
         for topic, msgtype in [*((m.topic, m.msgtype) for m in messages), *topics]:
@@ -166,8 +197,11 @@ def write_bag(path: Path, kind: str, messages: list[Msg], topics: list[tuple[str
                 conns[topic] = writer.add_connection(topic, msgtype, typestore=store)
         for m in sorted(messages, key=lambda m: m.t_ns):
             msg = m.build(store, ros1)
-            data = (store.serialize_ros1(msg, m.msgtype) if ros1
-                    else store.serialize_cdr(msg, m.msgtype))
+            data = (
+                store.serialize_ros1(msg, m.msgtype)
+                if ros1
+                else store.serialize_cdr(msg, m.msgtype)
+            )
             writer.write(conns[m.topic], m.t_ns, data)
     return target
 
@@ -179,8 +213,11 @@ def standard_messages(grid: OccupancyGrid | None = None) -> list[Msg]:
     out = [map_msg(T0_NS - 1_000_000, grid)]
     out += [amcl_msg(T0_NS + k * PERIOD_NS, *poses[k]) for k in range(N_POSES)]
     out.append(point_msg(T0_NS + 18 * PERIOD_NS + 50_000_000, 8.0, 5.5))  # near b
-    out.append(pose_stamped_msg(T0_NS + 25 * PERIOD_NS + 10_000_000, 1.8, 6.2, 0.0,
-                                "/move_base_simple/goal"))  # near c
+    out.append(
+        pose_stamped_msg(
+            T0_NS + 25 * PERIOD_NS + 10_000_000, 1.8, 6.2, 0.0, "/move_base_simple/goal"
+        )
+    )  # near c
     out.append(string_msg(T0_NS + 3 * PERIOD_NS, "unrelated", "/chatter"))
     return out
 
@@ -198,6 +235,7 @@ def expected_observer(grid: OccupancyGrid) -> Observer:
 
 
 # ---- round trips ---------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_read_bag_and_trial_match_the_in_memory_data(tmp_path: Path, kind: str) -> None:
@@ -223,8 +261,9 @@ def test_read_bag_and_trial_match_the_in_memory_data(tmp_path: Path, kind: str) 
 
 
 @pytest.mark.parametrize("kind", KINDS)
-def test_recognize_writes_the_in_memory_beliefs(tmp_path: Path, kind: str,
-                                                goals_file: Path) -> None:
+def test_recognize_writes_the_in_memory_beliefs(
+    tmp_path: Path, kind: str, goals_file: Path
+) -> None:
     bag = write_bag(tmp_path / "run", kind, standard_messages())
     out = tmp_path / ("out.bag" if kind == "ros1" else "out")
     assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
@@ -242,16 +281,33 @@ def test_recognize_writes_the_in_memory_beliefs(tmp_path: Path, kind: str,
     # Every input message is copied, with its type and time.
     with AnyReader([bag]) as src, AnyReader([out]) as dst:
         original = [(c.topic, t, bytes(raw)) for c, t, raw in src.messages()]
-        copied = [(c.topic, t, bytes(raw)) for c, t, raw in dst.messages()
-                  if not c.topic.startswith("/boir/")]
+        copied = [
+            (c.topic, t, bytes(raw))
+            for c, t, raw in dst.messages()
+            if not c.topic.startswith("/boir/")
+        ]
         types = {c.topic: c.msgtype for c in dst.connections}
     assert copied == original
     assert types["/boir/belief"] == "std_msgs/msg/Float32MultiArray"
     assert types["/boir/most_probable_goal"] == "std_msgs/msg/String"
     # Never overwrite without --force.
     assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 1
-    assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out),
-                 "--method", "BOIR", "--force"]) == 0
+    assert (
+        main(
+            [
+                "recognize",
+                str(bag),
+                "--goals",
+                str(goals_file),
+                "--out",
+                str(out),
+                "--method",
+                "BOIR",
+                "--force",
+            ]
+        )
+        == 0
+    )
     assert read_beliefs(out).probabilities.shape == (N_POSES, 3)
 
 
@@ -259,8 +315,21 @@ def test_recognize_writes_the_in_memory_beliefs(tmp_path: Path, kind: str,
 def test_bag2trial_writes_a_trial_file(tmp_path: Path, kind: str, goals_file: Path) -> None:
     bag = write_bag(tmp_path / "run", kind, standard_messages())
     out = tmp_path / "run.trial"
-    assert main(["bag2trial", str(bag), "--goals", str(goals_file), "--out", str(out),
-                 "--truth", "a>b>c"]) == 0
+    assert (
+        main(
+            [
+                "bag2trial",
+                str(bag),
+                "--goals",
+                str(goals_file),
+                "--out",
+                str(out),
+                "--truth",
+                "a>b>c",
+            ]
+        )
+        == 0
+    )
     loaded = load_trials(out)
     [written] = loaded.trials
     assert loaded.scenarios["bag"].goals == GOALS
@@ -270,10 +339,12 @@ def test_bag2trial_writes_a_trial_file(tmp_path: Path, kind: str, goals_file: Pa
     expected = bag_to_trial(read_bag(bag), GOALS, truth=["a", "b", "c"]).trial
     assert written.truth_sequence == (0, 1, 2)
     assert written.change_steps == (19, 26)
-    np.testing.assert_allclose(written.observations.path_m, expected.observations.path_m,
-                               rtol=1e-6)
-    np.testing.assert_allclose(run(make_bag_recognizer("BOIR"), written).belief,
-                               run(make_bag_recognizer("BOIR"), expected).belief, atol=1e-6)
+    np.testing.assert_allclose(written.observations.path_m, expected.observations.path_m, rtol=1e-6)
+    np.testing.assert_allclose(
+        run(make_bag_recognizer("BOIR"), written).belief,
+        run(make_bag_recognizer("BOIR"), expected).belief,
+        atol=1e-6,
+    )
     assert main(["bag2trial", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 1
 
 
@@ -283,23 +354,43 @@ def test_fixed_rate_sampling_and_map_file(tmp_path: Path, goals_file: Path) -> N
     map_yaml = tmp_path / "map.yaml"
     write_map(tiny_grid(), map_yaml)
     rec = read_bag(bag, map_topic=None)
-    stamps, poses = sample_poses(rec, rate_hz=4.0)
+    stamps, _ = sample_poses(rec, rate_hz=4.0)
     assert stamps[1] - stamps[0] == 250_000_000
     assert len(stamps) == 1 + int(5.8 * 4)  # 5.8 s of poses
     made = bag_to_trial(rec, GOALS, grid=tiny_grid(), rate_hz=4.0)
     np.testing.assert_allclose(made.trial.time_s, np.arange(len(stamps)) * 0.25)
     out = tmp_path / "out.bag"
-    assert main(["recognize", str(bag), "--goals", str(goals_file), "--map", str(map_yaml),
-                 "--rate", "4", "--out", str(out), "--method", "RBII-1"]) == 0
+    assert (
+        main(
+            [
+                "recognize",
+                str(bag),
+                "--goals",
+                str(goals_file),
+                "--map",
+                str(map_yaml),
+                "--rate",
+                "4",
+                "--out",
+                str(out),
+                "--method",
+                "RBII-1",
+            ]
+        )
+        == 0
+    )
     got = read_beliefs(out)
     np.testing.assert_array_equal(got.stamps_ns, made.stamps_ns)
-    np.testing.assert_allclose(got.probabilities,
-                               run(make_bag_recognizer("RBII-1"), made.trial).belief, atol=1e-6)
+    np.testing.assert_allclose(
+        got.probabilities, run(make_bag_recognizer("RBII-1"), made.trial).belief, atol=1e-6
+    )
 
 
 def test_latest_map_before_each_step_is_used(tmp_path: Path) -> None:
-    grid2 = OccupancyGrid(np.where(np.arange(40)[None, :] == 30, 100, tiny_grid().occupancy)
-                          .astype(np.int8), resolution_m=0.25)  # a wall at x = 7.5 m
+    grid2 = OccupancyGrid(
+        np.where(np.arange(40)[None, :] == 30, 100, tiny_grid().occupancy).astype(np.int8),
+        resolution_m=0.25,
+    )  # a wall at x = 7.5 m
     messages = standard_messages()
     messages.append(map_msg(T0_NS + 10 * PERIOD_NS - 1, grid2))
     bag = write_bag(tmp_path / "run", "mcap", messages)
@@ -334,44 +425,74 @@ def test_other_pose_types_and_fixed_transforms(tmp_path: Path) -> None:
     np.testing.assert_allclose(np.cos(rec.poses[:, 2] - poses[:, 2]), 1.0, atol=1e-12)
     # PoseStamped poses, with ROS 1's leading-slash frame.
     messages = [map_msg(T0_NS - 1, tiny_grid())]
-    messages += [pose_stamped_msg(T0_NS + k * PERIOD_NS, *poses[k], topic="/robot_pose",
-                                  frame="/map") for k in range(N_POSES)]
+    messages += [
+        pose_stamped_msg(
+            T0_NS + k * PERIOD_NS,
+            poses[k, 0],
+            poses[k, 1],
+            poses[k, 2],
+            topic="/robot_pose",
+            frame="/map",
+        )
+        for k in range(N_POSES)
+    ]
     bag = write_bag(tmp_path / "ps", "sqlite3", messages)
-    np.testing.assert_allclose(read_bag(bag, pose_topic="/robot_pose").poses, poses,
-                               atol=1e-12)
+    np.testing.assert_allclose(read_bag(bag, pose_topic="/robot_pose").poses, poses, atol=1e-12)
 
 
 # ---- bad input -----------------------------------------------------------------------------
 
-def test_bag_without_the_pose_topic(tmp_path: Path, goals_file: Path,
-                                    capsys: pytest.CaptureFixture[str]) -> None:
+
+def test_bag_without_the_pose_topic(
+    tmp_path: Path, goals_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     bag = write_bag(tmp_path / "run", "ros1", standard_messages())
     with pytest.raises(BagError, match=r"no topic /robot_pose.*/amcl_pose"):
         read_bag(bag, pose_topic="/robot_pose")
-    code = main(["bag2trial", str(bag), "--goals", str(goals_file), "--out",
-                 str(tmp_path / "t"), "--pose-topic", "/robot_pose"])
+    code = main(
+        [
+            "bag2trial",
+            str(bag),
+            "--goals",
+            str(goals_file),
+            "--out",
+            str(tmp_path / "t"),
+            "--pose-topic",
+            "/robot_pose",
+        ]
+    )
     assert code == 1
     assert "/robot_pose" in capsys.readouterr().err
 
 
 def test_unknown_message_type_on_the_pose_topic(tmp_path: Path) -> None:
-    bag = write_bag(tmp_path / "run", "mcap",
-                    [map_msg(T0_NS, tiny_grid()), string_msg(T0_NS + 1, "x", "/amcl_pose")])
+    bag = write_bag(
+        tmp_path / "run",
+        "mcap",
+        [map_msg(T0_NS, tiny_grid()), string_msg(T0_NS + 1, "x", "/amcl_pose")],
+    )
     with pytest.raises(BagError, match=r"topic /amcl_pose: message type std_msgs/msg/String"):
         read_bag(bag)
 
 
 def test_unknown_message_type_on_the_map_topic(tmp_path: Path) -> None:
-    bag = write_bag(tmp_path / "run", "ros1",
-                    [amcl_msg(T0_NS, 1.0, 1.0, 0.0), string_msg(T0_NS + 1, "x", "/map")])
+    bag = write_bag(
+        tmp_path / "run",
+        "ros1",
+        [amcl_msg(T0_NS, 1.0, 1.0, 0.0), string_msg(T0_NS + 1, "x", "/map")],
+    )
     with pytest.raises(BagError, match=r"topic /map: message type std_msgs/msg/String"):
         read_bag(bag)
 
 
 @pytest.mark.parametrize("kind", KINDS)
 def test_empty_bag(tmp_path: Path, kind: str) -> None:
-    bag = write_bag(tmp_path / "empty", kind, [],
-                    topics=[("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")])
+    bag = write_bag(
+        tmp_path / "empty",
+        kind,
+        [],
+        topics=[("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped")],
+    )
     with pytest.raises(BagError, match=r"empty.*/amcl_pose"):
         read_bag(bag)
 
@@ -381,8 +502,9 @@ def test_map_topic_that_never_arrives(tmp_path: Path) -> None:
     bag = write_bag(tmp_path / "nomap", "sqlite3", poses)
     with pytest.raises(BagError, match=r"map topic /map never arrives"):
         read_bag(bag)
-    bag2 = write_bag(tmp_path / "nomap2", "ros1", poses,
-                     topics=[("/map", "nav_msgs/msg/OccupancyGrid")])
+    bag2 = write_bag(
+        tmp_path / "nomap2", "ros1", poses, topics=[("/map", "nav_msgs/msg/OccupancyGrid")]
+    )
     with pytest.raises(BagError, match=r"map topic /map never arrives"):
         read_bag(bag2)
     # ... but a map file makes it usable.
@@ -398,7 +520,7 @@ def test_poses_in_another_frame(tmp_path: Path) -> None:
 
 
 def test_clicks_in_another_frame(tmp_path: Path) -> None:
-    messages = standard_messages() + [point_msg(T0_NS + 2, 1.0, 1.0, frame="base_link")]
+    messages = [*standard_messages(), point_msg(T0_NS + 2, 1.0, 1.0, frame="base_link")]
     bag = write_bag(tmp_path / "frame", "mcap", messages)
     with pytest.raises(BagError, match=r"topic /clicked_point.*frame 'base_link'"):
         read_bag(bag)
@@ -420,16 +542,23 @@ def test_write_belief_bag_refuses_to_overwrite(tmp_path: Path) -> None:
     out = tmp_path / "taken.bag"
     out.write_text("mine")
     with pytest.raises(OutputError, match="exists"):
-        write_belief_bag(bag, out, stamps_ns=[T0_NS], goal_names=["a", "b"],
-                         probabilities=[[0.5, 0.5]])
+        write_belief_bag(
+            bag, out, stamps_ns=[T0_NS], goal_names=["a", "b"], probabilities=[[0.5, 0.5]]
+        )
     assert out.read_text() == "mine"
     folder = tmp_path / "folder"
     folder.mkdir()
     (folder / "keep.txt").write_text("mine")
     bag2 = write_bag(tmp_path / "run2", "sqlite3", standard_messages())
     with pytest.raises(OutputError, match="not a ROS 2 bag"):
-        write_belief_bag(bag2, folder, stamps_ns=[T0_NS], goal_names=["a", "b"],
-                         probabilities=[[0.5, 0.5]], force=True)
+        write_belief_bag(
+            bag2,
+            folder,
+            stamps_ns=[T0_NS],
+            goal_names=["a", "b"],
+            probabilities=[[0.5, 0.5]],
+            force=True,
+        )
     assert (folder / "keep.txt").read_text() == "mine"
 
 
@@ -438,6 +567,7 @@ def test_import_boir_io_bags_does_not_import_rosbags() -> None:
     import sys
 
     code = "import sys, boir.io.bags, boir.ros.core; print('rosbags' in sys.modules)"
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            check=True)
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
     assert result.stdout.strip() == "False"

@@ -68,23 +68,24 @@ def straight_line(grid: OccupancyGrid, goals: Sequence[Goal]) -> Observe:
 
 
 def a_map(width: int = 10, height: int = 8, frame: str = "map") -> MapIn:
-    return MapIn(data=[0] * (width * height), width=width, height=height, resolution_m=1.0,
-                 frame_id=frame)
+    return MapIn(
+        data=[0] * (width * height), width=width, height=height, resolution_m=1.0, frame_id=frame
+    )
 
 
 def config(**kw: object) -> NodeConfig:
     return NodeConfig(goals=GOALS, **kw)  # type: ignore[arg-type]
 
 
-def drive(core: NodeCore, t0: float = 0.0, n: int = 10, towards: Goal = GOALS[0]
-          ) -> BeliefOut | None:
+def drive(
+    core: NodeCore, t0: float = 0.0, n: int = 10, towards: Goal = GOALS[0]
+) -> BeliefOut | None:
     out = None
     for k in range(n):
         x = 1.0 + (towards.x - 1.0) * k / (2 * n)
         y = 1.0 + (towards.y - 1.0) * k / (2 * n)
         yaw = math.atan2(towards.y - y, towards.x - x)
-        out = core.on_pose(PoseIn(t_s=t0 + 0.25 * k, x_m=x, y_m=y, yaw_rad=yaw,
-                                  frame_id="map"))
+        out = core.on_pose(PoseIn(t_s=t0 + 0.25 * k, x_m=x, y_m=y, yaw_rad=yaw, frame_id="map"))
     return out
 
 
@@ -185,8 +186,9 @@ def test_a_new_map_replaces_the_old_one_safely() -> None:
 
 def test_a_jump_back_in_time_resets_the_belief() -> None:
     log = Recorder()
-    core = NodeCore(config(method="BOIR"), observer_factory=straight_line, log=log,
-                    synchronous=True)
+    core = NodeCore(
+        config(method="BOIR"), observer_factory=straight_line, log=log, synchronous=True
+    )
     core.on_map(a_map())
     drive(core, t0=100.0, n=12)
     looped = core.on_pose(PoseIn(t_s=1.0, x_m=1.0, y_m=1.0, yaw_rad=0.0))
@@ -218,7 +220,7 @@ def test_malformed_and_wrong_frame_messages_are_dropped() -> None:
     assert core.on_pose(PoseIn(0.1, math.nan, 1.0, 0.0)) is None
     assert core.on_pose(PoseIn(math.inf, 1.0, 1.0, 0.0)) is None
     assert core.on_pose(PoseIn(0.2, 1.0, 1.0, 0.0, frame_id="odom")) is None
-    assert core.on_pose(PoseIn(0.2, "x", 1.0, 0.0)) is None  # type: ignore[arg-type]
+    assert core.on_pose(PoseIn(0.2, "x", 1.0, 0.0)) is None  # a str where a float belongs
     assert core.on_click(ClickIn(0.3, 8.0, 1.0, frame_id="base_link")) is None
     assert core.on_click(ClickIn(0.3, math.nan, 1.0)) is None
     # A map the fields cannot use (broken factory) keeps the old one.
@@ -228,8 +230,14 @@ def test_malformed_and_wrong_frame_messages_are_dropped() -> None:
     broken.on_map(a_map(width=12))
     assert broken.on_pose(PoseIn(0.0, 1.0, 1.0, 0.0)) is not None
     text = log.text()
-    for fragment in ("frame 'odom'", "cannot be used", "non-finite", "frame 'base_link'",
-                     "goal a in a wall", "keeping the previous map"):
+    for fragment in (
+        "frame 'odom'",
+        "cannot be used",
+        "non-finite",
+        "frame 'base_link'",
+        "goal a in a wall",
+        "keeping the previous map",
+    ):
         assert fragment in text
     # The belief is untouched by what was dropped.
     assert core.belief.probabilities == good.probabilities
@@ -275,12 +283,20 @@ def test_markers_are_sized_and_coloured_by_probability() -> None:
 
 def test_config_from_ros_parameters(tmp_path: Path) -> None:
     path = write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
-    c = NodeConfig.from_params({"goals": str(path), "method": "RBII-1", "rate_hz": 4,
-                                "pose_type": "Odometry", "pose_topic": "/odom"})
+    c = NodeConfig.from_params(
+        {
+            "goals": str(path),
+            "method": "RBII-1",
+            "rate_hz": 4,
+            "pose_type": "Odometry",
+            "pose_topic": "/odom",
+        }
+    )
     assert c.goals == GOALS
     assert (c.method, c.rate_hz, c.pose_type) == ("RBII-1", 4.0, "Odometry")
-    listed = NodeConfig.from_params({"goals": [{"name": "x", "x": 0, "y": 0},
-                                               {"name": "y", "x": 1, "y": 1}]})
+    listed = NodeConfig.from_params(
+        {"goals": [{"name": "x", "x": 0, "y": 0}, {"name": "y", "x": 1, "y": 1}]}
+    )
     assert [g.name for g in listed.goals] == ["x", "y"]
     with pytest.raises(ParameterError, match="unknown parameters colour"):
         NodeConfig.from_params({"goals": str(path), "colour": "red"})

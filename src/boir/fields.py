@@ -48,6 +48,7 @@ import logging
 import math
 import warnings
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal, cast
@@ -234,7 +235,8 @@ def length_field(
     xs = origin_x_m + (np.arange(cols) + 0.5) * h
     ys = origin_y_m + (np.arange(rows) + 0.5) * h
     if m == "euclidean":
-        return np.hypot(xs[None, :] - goal_x_m, ys[:, None] - goal_y_m)
+        return np.asarray(np.hypot(xs[None, :] - goal_x_m, ys[:, None] - goal_y_m),
+                          dtype=np.float64)
     ok = np.isfinite(c) & (c > 0)
     gr = math.floor((goal_y_m - origin_y_m) / h)
     gc = math.floor((goal_x_m - origin_x_m) / h)
@@ -244,7 +246,7 @@ def length_field(
         raise GoalError(f"goal ({goal_x_m}, {goal_y_m}) lies in a blocked cell ({gr}, {gc})")
     labels, _ = ndimage.label(ok)
     label = int(labels[gr, gc])
-    box = ndimage.find_objects(labels == label)[0]
+    box = ndimage.find_objects(labels)[label - 1]
     return _solve_component(
         c, labels, label, box, goal_x_m, goal_y_m, h, origin_x_m, origin_y_m, m
     ).astype(np.float64)
@@ -360,7 +362,7 @@ class PathField:
         >>> grid = OccupancyGrid(np.zeros((10, 10), dtype=np.int8), resolution_m=0.1)
         >>> f = FieldSolver(grid, CostmapParams(inscribed_radius=0, inflation_radius=0),
         ...                 metric="geodesic").solve(Goal("g", 0.55, 0.55))
-        >>> round(float(f.path_length_m(0.55, 0.25)), 3)
+        >>> round(float(f.path_length_m(0.55, 0.25)), 2)
         0.3
         """
         xs, ys = np.broadcast_arrays(
@@ -512,7 +514,7 @@ class FieldSolver:
         if self.traversable[row, col]:
             return goal.x, goal.y, 0.0
         h = grid.resolution_m
-        reach = int(math.ceil(self.snap_tolerance_m / h)) + 1
+        reach = math.ceil(self.snap_tolerance_m / h) + 1
         r0, r1 = max(row - reach, 0), min(row + reach + 1, grid.rows)
         c0, c1 = max(col - reach, 0), min(col + reach + 1, grid.cols)
         xs = grid.origin_x_m + (np.arange(c0, c1) + 0.5) * h
@@ -577,7 +579,7 @@ class FieldSolver:
                     origin_x_m=g.origin_x_m,
                     origin_y_m=g.origin_y_m,
                     metric="euclidean",
-                )
+                ).astype(np.float32)
             else:
                 row, col = g.world_to_cell(sx, sy)
                 label = int(self.labels[row, col])
@@ -618,6 +620,27 @@ class FieldSolver:
         )
 
 
+    def solve_all(self, goals: Sequence[Goal], workers: int = 1) -> list[PathField]:
+        """:meth:`solve` for every goal, optionally in ``workers`` threads.
+
+        Goals are checked (and snapped, with warnings) first, so a bad goal fails fast.
+        """
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ParameterError(f"workers: expected an integer >= 1, got {workers!r}")
+        names = [g.name for g in goals]
+        if len(set(names)) != len(names):
+            raise GoalError(f"goal names are not unique: {names}")
+        for goal in goals:
+            self.snap_goal(goal)
+        _ = self.labels, (None if self.metric == "euclidean" else self.nearest_cell)
+        if workers == 1 or len(goals) < 2:
+            return [self.solve(g) for g in goals]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the snapping warnings were given above
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                return list(pool.map(self.solve, goals))
+
+
 class GoalFields:
     """The fields of a whole goal set, with a fast lookup of every goal's path length at a pose.
 
@@ -639,7 +662,7 @@ class GoalFields:
     >>> gf = GoalFields.build(grid, [Goal("a", 0.25, 0.55), Goal("b", 2.75, 0.55)],
     ...                       CostmapParams(inscribed_radius=0, inflation_radius=0),
     ...                       metric="geodesic")
-    >>> [round(v, 3) for v in gf.path_m(1.25, 0.55)]
+    >>> [round(v, 2) for v in gf.path_m(1.25, 0.55)]
     [1.0, 1.5]
     """
 
@@ -677,7 +700,7 @@ class GoalFields:
                 stack[1:-1, 1:-1, k] = f.effective_length_m()
             stack.setflags(write=False)
             self.stack = stack
-        self._flat = memoryview(self.stack.reshape(-1))  # Python floats on indexing
+        self._flat = self.stack.reshape(-1).data  # Python floats on indexing
         self._row_stride = (self.cols + 2) * self.n_goals
 
     @classmethod

@@ -38,11 +38,14 @@ import logging
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
+from boir.fields import GoalFields
+from boir.grid import CostmapParams, OccupancyGrid
+from boir.observe import Observer
 from boir.recognizers import (
     METHOD_NAMES,
     AIRMParams,
@@ -173,6 +176,39 @@ class StreamingRecognizer:
             self.recognizer = method
         self._goal_xy = np.array([[g.x, g.y] for g in self.goals], dtype=np.float64)
         self.reset()
+
+    @classmethod
+    def from_map(
+        cls,
+        grid: OccupancyGrid,
+        goals: Sequence[Goal],
+        *,
+        costmap: CostmapParams | None = None,
+        metric: str = "cost",
+        cache_dir: str | None = None,
+        **options: Any,
+    ) -> StreamingRecognizer:
+        """Build from an occupancy map: solve one path-length field per goal, once.
+
+        Parameters
+        ----------
+        grid : OccupancyGrid
+            The map (see :func:`boir.io.mapfile.read_map` for map_server files).
+        goals : sequence of Goal
+            In the map frame; a goal inside the inflated zone is snapped to the nearest
+            traversable cell (with a warning), one in an obstacle is a GoalError.
+        costmap : CostmapParams, optional
+            Inflation and planner costs, with ROS's names (ROS's defaults otherwise).
+        metric : {"cost", "geodesic", "euclidean"}
+            Which path length the fields hold (the planner's cost-aware length by default).
+        cache_dir : str, optional
+            Keep solved fields on disk, keyed by map, goal and parameters.
+        **options
+            Passed to the constructor (``method``, ``airm_window_s``, ``click_radius_m`` ...).
+        """
+        fields = GoalFields.build(grid, goals, costmap, metric=metric, cache_dir=cache_dir)
+        observer = Observer(goals, fields)
+        return cls(observer.step, goals, **options)
 
     @property
     def goal_names(self) -> tuple[str, ...]:

@@ -12,8 +12,6 @@ from pathlib import Path
 from typing import Any
 
 from boir.errors import OutputError, ParameterError
-from boir.io.goals import read_goals
-from boir.io.outdir import OutputFolder, check_output_folder
 from boir.io.bags import (
     DEFAULT_CLICK_TOPICS,
     BagTrial,
@@ -23,6 +21,8 @@ from boir.io.bags import (
     read_bag,
     write_belief_bag,
 )
+from boir.io.goals import read_goals
+from boir.io.outdir import OutputFolder, check_output_folder
 from boir.recognizers import (
     METHOD_NAMES,
     AIRMParams,

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import print_tables, progress_bar, write_outputs
+from boir.cli.common import format_table1, progress_bar, write_outputs
 from boir.cli.evaluate import write_report
 from boir.cli.simulate import check_trials, simulate_arenas, write_trial_folder
 from boir.evaluation import evaluate
@@ -77,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
                    "clicks (AIRM) in scenarios 3 and 4."),
             files=[p.name for p in written] + ["trials/manifest.json"])
     if not args.quiet:
-        print_tables(result)
+        print(format_table1(result.table1, result.effect_sizes))
+        print("(Table II, the paired comparisons, is in table2.csv and index.html)")
         for note in notes:
             print(f"\nnote: {note}")
         elapsed = time.perf_counter() - started

@@ -8,13 +8,13 @@ import sys
 from collections.abc import Sequence
 
 from boir import __version__
-from boir.cli import bags, reproduce
+from boir.cli import bags, demo, evaluate, reproduce, simulate
 from boir.errors import BoirError
 
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``boir --help`` lists them.
-_SUBCOMMANDS = [reproduce, bags]
+_SUBCOMMANDS = [demo, reproduce, simulate, evaluate, bags]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -487,7 +487,7 @@ def sample_poses(
     if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
         raise ParameterError(f"rate: expected a positive number of Hz, got {rate_hz!r}")
     period_ns = _NS_PER_S / float(rate_hz)
-    n = int(math.floor((int(stamps[-1]) - int(stamps[0])) / period_ns + 1e-9)) + 1
+    n = math.floor((int(stamps[-1]) - int(stamps[0])) / period_ns + 1e-9) + 1
     times = int(stamps[0]) + np.round(np.arange(n) * period_ns).astype(np.int64)
     index = np.searchsorted(stamps, times, side="right") - 1
     return times, poses[index]
@@ -550,10 +550,14 @@ def _truth(
     changes: list[int] = []
     k = 1
     for click in clicks:
-        if k < len(sequence) and click.goal == sequence[k] and click.step > 0:
-            if not changes or click.step > changes[-1]:
-                changes.append(click.step)
-                k += 1
+        if (
+            k < len(sequence)
+            and click.goal == sequence[k]
+            and click.step > 0
+            and (not changes or click.step > changes[-1])
+        ):
+            changes.append(click.step)
+            k += 1
     if k < len(sequence):
         raise TruthError(
             f"{where}: truth {'>'.join(truth)} has {len(sequence) - 1} changes but "

@@ -206,7 +206,7 @@ def read_map(path: str | Path) -> OccupancyGrid:
                 cells = np.trunc(1 + 98 * (occ - free_th) / span).astype(np.int64)
         cells[occ > occ_th] = 100
         cells[occ < free_th] = 0
-    return OccupancyGrid(cells[::-1], resolution, ox, oy, 0.0, source=str(p))
+    return OccupancyGrid(cells[::-1].astype(np.int8), resolution, ox, oy, 0.0, source=str(p))
 
 
 def write_pgm(path: str | Path, pixels: npt.ArrayLike, comment: str = "") -> None:

@@ -385,7 +385,8 @@ def goal_markers(goals: Sequence[Goal], probabilities: Sequence[float]) -> tuple
     n = len(goals)
     for k, (goal, p) in enumerate(zip(goals, probabilities, strict=True)):
         p = min(max(float(p), 0.0), 1.0)
-        grey = 0.6 * (1.0 - p)
+        # From grey (0.6, 0.6, 0.6) at p = 0 to green (0.1, 0.9, 0.1) at p = 1.
+        rb = 0.6 - 0.5 * p
         spheres.append(
             MarkerOut(
                 marker_id=k,
@@ -395,7 +396,7 @@ def goal_markers(goals: Sequence[Goal], probabilities: Sequence[float]) -> tuple
                 y_m=goal.y,
                 z_m=0.0,
                 scale_m=0.4 + 1.2 * p,
-                rgba=(grey, grey + 0.4 * p + 0.0, grey, 0.5 + 0.5 * p),
+                rgba=(rb, 0.6 + 0.3 * p, rb, 0.5 + 0.5 * p),
             )
         )
         labels.append(

@@ -1,0 +1,185 @@
+"""The streaming recogniser: poses and clicks in, beliefs out; on a small map and without."""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import pytest
+
+from boir.errors import GoalError, ParameterError, TrajectoryError
+from boir.grid import OccupancyGrid
+from boir.recognizers import BOIR, boir_log_beliefs
+from boir.stream import StreamingRecognizer
+from boir.trial import Goal, Observations, StepObservation
+
+GOALS = (Goal("a", 10.0, 0.0), Goal("b", 0.0, 10.0), Goal("c", -10.0, 0.0))
+
+
+def straight_line(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
+    """Observations on an empty plane (path = Euclidean distance)."""
+    dx = np.array([g.x - x_m for g in GOALS])
+    dy = np.array([g.y - y_m for g in GOALS])
+    bearing = np.degrees(np.arctan2(dy, dx) - yaw_rad)
+    angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
+    dist = np.hypot(dx, dy)
+    return StepObservation(angle_deg=angle, path_m=dist, euclid_m=dist, term_deg=180.0 - angle)
+
+
+def drive(
+    stream: StreamingRecognizer,
+    towards: Goal,
+    steps: int,
+    t0: float = 0.0,
+    start: tuple[float, float] = (0.0, 0.0),
+) -> float:
+    x, y = start
+    yaw = math.atan2(towards.y - y, towards.x - x)
+    t = t0
+    for k in range(steps):
+        frac = k / steps
+        stream.update(x + frac * (towards.x - x) * 0.8, y + frac * (towards.y - y) * 0.8, yaw, t)
+        t += 0.5
+    return t
+
+
+def test_converges_to_the_driven_goal() -> None:
+    stream = StreamingRecognizer(straight_line, GOALS, method="BOIR")
+    drive(stream, GOALS[1], 12)
+    assert stream.most_probable == "b"
+    assert stream.belief.probabilities.sum() == pytest.approx(1.0)
+    assert stream.belief.as_dict()["b"] > 0.8
+
+
+def test_stream_matches_the_batch_function() -> None:
+    stream = StreamingRecognizer(straight_line, GOALS, method="BOIR")
+    poses = [(0.5 * k, 0.2 * k, 0.1 * k) for k in range(15)]
+    got = [stream.update(x, y, yaw, 0.6 * k).probabilities for k, (x, y, yaw) in enumerate(poses)]
+    steps = [straight_line(*p) for p in poses]
+    obs = Observations(
+        angle_deg=np.stack([s.angle_deg for s in steps]),
+        path_m=np.stack([s.path_m for s in steps]),
+        euclid_m=np.stack([s.euclid_m for s in steps]),
+    )
+    np.testing.assert_allclose(np.log(np.array(got)), boir_log_beliefs(obs), atol=1e-12)
+
+
+def test_click_on_a_name_and_on_a_point() -> None:
+    stream = StreamingRecognizer(straight_line, GOALS)  # BOIR-AIRM, window 10 s
+    t = drive(stream, GOALS[0], 6)
+    assert stream.most_probable == "a"
+    assert stream.click((0.5, 9.0), t) == "b"  # 1.1 m from b: selects b
+    stream.update(2.0, 0.0, 0.0, t)
+    assert stream.most_probable == "b"
+    assert stream.click("c", t + 0.5) == "c"
+    assert stream.update(2.0, 0.0, 0.0, t + 0.5).most_probable == "c"
+
+
+def test_click_far_from_every_goal_is_logged_and_ignored(caplog: pytest.LogCaptureFixture) -> None:
+    stream = StreamingRecognizer(straight_line, GOALS, click_radius_m=4.0)
+    with caplog.at_level(logging.WARNING):
+        assert stream.click((30.0, 30.0), 0.0) is None
+    assert "more than 4.0 m from every goal" in caplog.text
+    with pytest.raises(GoalError, match="no such goal"):
+        stream.click("z", 0.0)
+
+
+def test_airm_window_in_seconds_and_in_steps() -> None:
+    seconds = StreamingRecognizer(straight_line, GOALS, airm_window_s=2.0)
+    steps = StreamingRecognizer(straight_line, GOALS, airm_window_steps=4)
+    for stream in (seconds, steps):
+        stream.click("c", 0.0)
+        for k in range(10):
+            stream.update(0.0, 0.0, 0.0, 0.5 * k)
+    # both windows cover 4 updates of 0.5 s: the same beliefs
+    np.testing.assert_allclose(seconds.belief.probabilities, steps.belief.probabilities)
+    with pytest.raises(ParameterError, match="exactly one"):
+        StreamingRecognizer(straight_line, GOALS, airm_window_s=2.0, airm_window_steps=4)
+
+
+def test_time_going_backwards() -> None:
+    stream = StreamingRecognizer(straight_line, GOALS)
+    stream.update(0.0, 0.0, 0.0, 5.0)
+    with pytest.raises(TrajectoryError, match="earlier than the last update"):
+        stream.update(0.0, 0.0, 0.0, 4.0)
+    resetting = StreamingRecognizer(straight_line, GOALS, on_time_jump="reset")
+    drive(resetting, GOALS[0], 5, t0=10.0)
+    resetting.update(0.0, 0.0, math.pi / 2, 1.0)  # after a reset, one step from uniform
+    fresh = StreamingRecognizer(straight_line, GOALS)
+    np.testing.assert_allclose(
+        resetting.belief.probabilities, fresh.update(0.0, 0.0, math.pi / 2, 1.0).probabilities
+    )
+
+
+@pytest.mark.parametrize("pose", [(math.nan, 0.0, 0.0), (0.0, math.inf, 0.0), (0.0, 0.0, math.nan)])
+def test_non_finite_poses(pose: tuple[float, float, float]) -> None:
+    stream = StreamingRecognizer(straight_line, GOALS)
+    with pytest.raises(TrajectoryError, match="expected a finite number"):
+        stream.update(*pose, 0.0)
+    with pytest.raises(TrajectoryError, match="t_s"):
+        stream.update(0.0, 0.0, 0.0, math.nan)
+
+
+def test_bad_construction() -> None:
+    with pytest.raises(GoalError, match="at least 2"):
+        StreamingRecognizer(straight_line, GOALS[:1])
+    with pytest.raises(GoalError, match="unique"):
+        StreamingRecognizer(straight_line, (GOALS[0], GOALS[0]))
+    with pytest.raises(ParameterError, match="unknown method"):
+        StreamingRecognizer(straight_line, GOALS, method="nope")
+    with pytest.raises(ParameterError, match="click_radius_m"):
+        StreamingRecognizer(straight_line, GOALS, click_radius_m=0.0)
+
+
+@pytest.mark.parametrize("method", ["BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric"])
+def test_every_recogniser_streams(method: str) -> None:
+    stream = StreamingRecognizer(straight_line, GOALS, method=method)
+    stream.click("a", 0.0)
+    belief = stream.update(1.0, 0.0, 0.0, 0.0)
+    assert belief.probabilities.sum() == pytest.approx(1.0)
+    assert stream.method == method
+
+
+def test_a_ready_recogniser_can_be_passed_in() -> None:
+    stream = StreamingRecognizer(straight_line, GOALS, method=BOIR())
+    assert stream.update(1.0, 0.0, 0.0, 0.0).most_probable == "a"
+
+
+MAP = """
+##########
+#........#
+#..####..#
+#..#..#..#
+#..####..#
+#........#
+##########
+"""
+
+
+def _grid(art: str, resolution_m: float) -> OccupancyGrid:
+    rows = list(art.strip().splitlines())
+    occ = np.array([[100 if c == "#" else 0 for c in row] for row in reversed(rows)])
+    return OccupancyGrid(occ, resolution_m=resolution_m)
+
+
+def test_from_map_uses_path_lengths_and_keeps_belief_when_all_unreachable(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    from boir.grid import CostmapParams
+
+    grid = _grid(MAP, 1.0)
+    free = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)
+    goals = (Goal("left", 1.5, 1.5), Goal("right", 8.5, 1.5))
+    stream = StreamingRecognizer.from_map(grid, goals, costmap=free, method="BOIR")
+    belief = stream.update(1.5, 4.5, -math.pi / 2, 0.0)
+    assert belief.most_probable == "left"
+    obs = stream.last_observation
+    assert obs is not None
+    assert obs.path_m[1] >= obs.euclid_m[1]
+    # Inside the walled box (x 4..6 m, y 3..4 m) nothing is reachable: the belief is kept.
+    with caplog.at_level(logging.WARNING):
+        kept = stream.update(4.5, 3.5, 0.0, 1.0)
+    assert not kept.updated
+    np.testing.assert_allclose(kept.probabilities, belief.probabilities)
+    assert "unreachable" in caplog.text
