@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from boir.cli.bags import make_bag_recognizer
 from boir.cli.main import main
-from boir.errors import BagError, OutputError
+from boir.errors import BagError, MissingExtraError, OutputError
 from boir.fields import GoalFields
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.io.bags import (
@@ -564,10 +565,18 @@ def test_write_belief_bag_refuses_to_overwrite(tmp_path: Path) -> None:
 
 def test_import_boir_io_bags_does_not_import_rosbags() -> None:
     import subprocess
-    import sys
 
     code = "import sys, boir.io.bags, boir.ros.core; print('rosbags' in sys.modules)"
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )
     assert result.stdout.strip() == "False"
+
+
+def test_missing_rosbags_says_how_to_install(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    bag = write_bag(tmp_path / "run", "ros1", standard_messages())
+    monkeypatch.setitem(sys.modules, "rosbags", None)  # import rosbags now fails
+    with pytest.raises(MissingExtraError, match=r"pip install 'boir\[bag\]'"):
+        read_bag(bag)

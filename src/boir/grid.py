@@ -79,7 +79,7 @@ def _finite_number(value: object, name: str, error: type[Exception]) -> float:
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OccupancyGrid:
     """An immutable occupancy grid in the ``nav_msgs/OccupancyGrid`` convention.
 
@@ -147,6 +147,20 @@ class OccupancyGrid:
                 f"{where}: origin yaw {self.origin_yaw_rad} rad is not supported; "
                 "only maps with origin yaw 0 can be used"
             )
+
+    def __eq__(self, other: object) -> bool:
+        """Equal content and placement (``source`` is ignored)."""
+        if not isinstance(other, OccupancyGrid):
+            return NotImplemented
+        return (
+            self.resolution_m == other.resolution_m
+            and self.origin_x_m == other.origin_x_m
+            and self.origin_y_m == other.origin_y_m
+            and self.origin_yaw_rad == other.origin_yaw_rad
+            and np.array_equal(self.occupancy, other.occupancy)
+        )
+
+    __hash__ = None  # type: ignore[assignment]
 
     # -- construction ------------------------------------------------------------------------
     @classmethod

@@ -28,12 +28,14 @@ __all__ = [
 ]
 
 
-def progress_bar(total: int, description: str, *, quiet: bool = False) -> tqdm[Any]:
+def progress_bar(
+    total: int, description: str, *, quiet: bool = False, unit: str = "trial"
+) -> tqdm[Any]:
     """A progress bar on stderr (none with ``quiet``)."""
     return tqdm(
         total=total,
         desc=description,
-        unit="trial",
+        unit=unit,
         file=sys.stderr,
         disable=quiet,
         leave=False,

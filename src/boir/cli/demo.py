@@ -32,20 +32,35 @@ DEMO_METHODS = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser: argparse.ArgumentParser = sub.add_parser(
-        "demo", help="simulate the four built-in scenarios, compare every method, write a report",
+        "demo",
+        help="simulate the four built-in scenarios, compare every method, write a report",
         description="Simulate 20 teleoperation trials in each of the four built-in scenarios "
-                    "(modelled on the paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and "
-                    "ECF-geometric, print the Table I-style summary and write a report folder: "
-                    "CSV tables, the simulated trials, figures and index.html.")
-    parser.add_argument("--out", type=Path, default=Path("boir-demo"), metavar="DIR",
-                        help="report folder (default ./boir-demo; must be new or empty unless "
-                             "--force)")
-    parser.add_argument("--force", action="store_true",
-                        help="write into a non-empty DIR, replacing boir's own files there")
-    parser.add_argument("--trials", type=int, default=20, metavar="N",
-                        help="trials per scenario (default 20)")
-    parser.add_argument("--seed", type=int, default=0, metavar="K",
-                        help="random seed (default 0); the same seed gives the same report")
+        "(modelled on the paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and "
+        "ECF-geometric, print the Table I-style summary and write a report folder: "
+        "CSV tables, the simulated trials, figures and index.html.",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("boir-demo"),
+        metavar="DIR",
+        help="report folder (default ./boir-demo; must be new or empty unless --force)",
+    )
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty DIR, replacing boir's own files there",
+    )
+    parser.add_argument(
+        "--trials", type=int, default=20, metavar="N", help="trials per scenario (default 20)"
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        metavar="K",
+        help="random seed (default 0); the same seed gives the same report",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
     parser.set_defaults(func=run)
 
@@ -68,14 +83,21 @@ def run(args: argparse.Namespace) -> int:
         if not args.quiet:
             print("writing the report ...", file=sys.stderr)
         notes = write_report(
-            staging, trials, result, maps, titles,
+            staging,
+            trials,
+            result,
+            maps,
+            titles,
             title="boir demo: intent recognition on simulated teleoperation",
-            intro=(f"{args.trials} simulated trials in each of the four built-in scenarios "
-                   f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
-                   "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
-                   "sequence, 4 five dispersed goals with two drawn per trial. The operator "
-                   "clicks (AIRM) in scenarios 3 and 4."),
-            files=[p.name for p in written] + ["trials/manifest.json"])
+            intro=(
+                f"{args.trials} simulated trials in each of the four built-in scenarios "
+                f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
+                "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
+                "sequence, 4 five dispersed goals with two drawn per trial. The operator "
+                "clicks (AIRM) in scenarios 3 and 4."
+            ),
+            files=[p.name for p in written] + ["trials/manifest.json"],
+        )
     if not args.quiet:
         print(format_table1(result.table1, result.effect_sizes))
         print("(Table II, the paired comparisons, is in table2.csv and index.html)")

@@ -5,16 +5,29 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+import warnings
 from collections.abc import Sequence
 
 from boir import __version__
-from boir.cli import bags, demo, evaluate, reproduce, simulate
+from boir.cli import bags, demo, evaluate, replay, reproduce, simulate
 from boir.errors import BoirError
 
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``boir --help`` lists them.
-_SUBCOMMANDS = [demo, reproduce, simulate, evaluate, bags]
+_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, bags]
+
+
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: object = None,
+    line: str | None = None,
+) -> None:
+    """Warnings from the library, as one line on stderr without source locations."""
+    logging.getLogger("boir").warning("%s", " ".join(str(message).split()))
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -36,7 +49,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")
-    logging.captureWarnings(True)
+    warnings.showwarning = _show_warning
     try:
         code: int = args.func(args)
     except BoirError as err:

@@ -43,6 +43,7 @@ __all__ = [
     "TruthTable",
     "discover",
     "parse_truth_sequence",
+    "read_events",
     "read_recordings",
     "read_trial",
     "read_truth_csv",
@@ -242,6 +243,23 @@ def _event_steps(path: Path, axis: IntArray, axis_file: Path) -> list[int]:
     if steps != sorted(steps):
         raise RecordingError(f"{path}: event times are not in increasing order")
     return steps
+
+
+def read_events(data_dir: Path | str, scenario: str, trial: int) -> tuple[list[int], list[int]]:
+    """The change steps and click steps of one recorded trial (``([], [])`` if it has none).
+
+    Steps index the rows of ``path1``, whose time column is the step axis.
+    """
+    dirs = _scenario_dirs(Path(data_dir))
+    if scenario not in dirs:
+        raise RecordingError(f"{data_dir}: no folder data{scenario}")
+    folder = dirs[scenario]
+    tag = f"{trial:02d}"
+    axis_file = folder / "path" / f"path1_{tag}.text"
+    axis, _ = read_value_file(axis_file)
+    changes = _event_steps(folder / "change" / f"change_{tag}.text", axis, axis_file)
+    clicks = _event_steps(folder / "click" / f"click_{tag}.text", axis, axis_file)
+    return changes, clicks
 
 
 def read_trial(scenario_dir: Path, scenario: str, trial: int, truth: tuple[int, ...]) -> Trial:

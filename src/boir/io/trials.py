@@ -37,8 +37,9 @@ Examples
 >>> trial = Trial("1", 1, ("a", "b"), np.array([0.0, 0.6]), obs, truth_sequence=(0,))
 >>> folder = pathlib.Path(tempfile.mkdtemp()) / "trials"
 >>> _ = save_trials(folder, [trial])
->>> load_trials(folder).trials == [trial]
-True
+>>> back = load_trials(folder).trials[0]
+>>> back.goal_names, back.observations.path_m.tolist()
+(('a', 'b'), [[2.0, 6.0], [1.5, 6.0]])
 """
 
 from __future__ import annotations

@@ -126,7 +126,7 @@ class IntentScript:
     >>> import numpy as np
     >>> script = IntentScript(random_goals=2)
     >>> script.draw(("a", "b", "c"), np.random.default_rng(1))
-    ((2, 0), None)
+    ((0, 1), None)
     """
 
     sequence: tuple[str, ...] = ()

@@ -450,7 +450,10 @@ class Simulator:
                         sample_times.append(state.t)
                         poses.append((state.x, state.y, _wrap(state.yaw)))
                     break
-            self._control_step(state, goal, n_goals, cruise_mps, rng)
+            # Integrate exactly up to the next sample time, so samples are not quantised to
+            # the control period.
+            dt = min(p.control_period_s, max(next_sample - state.t, 1e-6))
+            self._control_step(state, goal, n_goals, cruise_mps, dt, rng)
 
         # A change planned for "the next sample" that never came cannot happen: the trial ends
         # at the final goal, after every change, so every change step is a recorded step.
@@ -473,11 +476,16 @@ class Simulator:
         return result, events
 
     def _control_step(
-        self, state: _State, goal: int, n_goals: int, cruise_mps: float, rng: np.random.Generator
+        self,
+        state: _State,
+        goal: int,
+        n_goals: int,
+        cruise_mps: float,
+        dt: float,
+        rng: np.random.Generator,
     ) -> None:
-        """One control period: the operator's joystick command, then the robot moves."""
+        """``dt`` seconds of driving: the operator's joystick command, then the robot moves."""
         p = self.params
-        dt = p.control_period_s
         # Slowly varying operator errors (Ornstein-Uhlenbeck, exact discretisation).
         a_speed = math.exp(-dt / p.speed_tau_s)
         state.speed_dev = (

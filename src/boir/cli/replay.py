@@ -1,0 +1,237 @@
+"""``boir replay``: the experiment again, from robot poses and the map instead of recordings."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from pathlib import Path
+from typing import Any
+
+from boir.cli.common import (
+    add_evaluation_options,
+    parse_methods,
+    print_tables,
+    progress_bar,
+    write_outputs,
+)
+from boir.errors import GoalError, ParameterError, TruthError
+from boir.evaluation import evaluate
+from boir.fields import GoalFields
+from boir.grid import ERL_COSTMAP, CostmapParams
+from boir.io.erl import PUBLISHED_TRUTH, TruthTable, read_events, read_truth_csv
+from boir.io.goals import GoalSet, read_goals
+from boir.io.mapfile import read_map
+from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.trajectories import TrajectoryTable, read_trajectory_csv
+from boir.observe import Observer
+from boir.trial import Click, Trial
+
+__all__ = ["add_parser", "goal_files", "run"]
+
+OBSERVATIONS_HEADER = ("scenario", "trial", "step", "goal", "angle_deg", "path_m", "euclid_m")
+COSTMAPS = {"erl": ERL_COSTMAP, "ros": CostmapParams()}
+
+
+def add_parser(sub: Any) -> None:
+    """Register the subcommand."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        "replay",
+        help="recompute observations from robot poses on the map and evaluate them",
+        description="Compute angle, path length and distance to every goal from each recorded "
+        "pose (path lengths from cost-aware fast-marching fields on the map, like ROS's "
+        "global_planner), write observations.csv, and evaluate the methods on them as "
+        "'boir reproduce' does (per_trial.csv, table1.csv, table2.csv, effect_sizes.csv).",
+    )
+    parser.add_argument(
+        "trajectories",
+        nargs="+",
+        type=Path,
+        metavar="TRAJ_CSV",
+        help="pose tables with columns scenario,trial,step,t,x,y,yaw",
+    )
+    parser.add_argument(
+        "--map", required=True, type=Path, metavar="MAP.yaml", help="map_server map (YAML + PGM)"
+    )
+    parser.add_argument(
+        "--goals",
+        required=True,
+        action="append",
+        metavar="GOALS",
+        help="goal YAML: one file for every scenario, S=FILE (repeat per scenario), or a "
+        "folder holding scenario{S}.yaml",
+    )
+    parser.add_argument(
+        "--truth",
+        type=Path,
+        metavar="CSV",
+        help="ground truth (scenario,trial,goals); default: the published table",
+    )
+    parser.add_argument(
+        "--recordings",
+        type=Path,
+        metavar="DATA_DIR",
+        help="the authors' data_collection folder, for the change and click steps (default: "
+        "data_collection beside the trajectories' folder, if there)",
+    )
+    parser.add_argument(
+        "--costmap",
+        choices=sorted(COSTMAPS),
+        default="erl",
+        help="costmap settings: the experiment's (erl, default) or ROS's defaults",
+    )
+    parser.add_argument(
+        "--metric",
+        choices=("cost", "geodesic", "euclidean"),
+        default="cost",
+        help="path length: cost-aware planner path (default), unit-cost geodesic, or straight line",
+    )
+    parser.add_argument(
+        "--cache-dir",
+        type=Path,
+        metavar="DIR",
+        help="keep solved path-length fields here between runs",
+    )
+    add_evaluation_options(parser)
+    parser.set_defaults(func=run)
+
+
+def goal_files(values: list[str], scenarios: list[str]) -> dict[str, Path]:
+    """Map each scenario to its goal file from the ``--goals`` values."""
+    out: dict[str, Path] = {}
+    single: Path | None = None
+    for value in values:
+        if "=" in value:
+            scenario, _, name = value.partition("=")
+            out[str(int(scenario)) if scenario.strip().isdigit() else scenario.strip()] = Path(name)
+        elif Path(value).is_dir():
+            for scenario in scenarios:
+                out.setdefault(scenario, Path(value) / f"scenario{scenario}.yaml")
+        else:
+            single = Path(value)
+    for scenario in scenarios:
+        if scenario not in out:
+            if single is None:
+                raise GoalError(
+                    f"--goals: no goal file for scenario {scenario} (give "
+                    f"{scenario}=FILE, a folder with scenario{scenario}.yaml, or "
+                    "one file for all)"
+                )
+            out[scenario] = single
+    return out
+
+
+def _trial(
+    table: TrajectoryTable,
+    goals: GoalSet,
+    observer: Observer,
+    truth: TruthTable,
+    recordings: Path | None,
+) -> Trial:
+    key = (table.scenario, table.trial)
+    sequence = truth.get(key)
+    if sequence is None:
+        raise TruthError(f"no ground truth for scenario {key[0]} trial {key[1]}; give --truth")
+    bad = [g for g in sequence if g > len(goals)]
+    if bad:
+        raise TruthError(
+            f"scenario {key[0]} trial {key[1]}: truth names goal {bad[0]}, but "
+            f"{goals.source or 'the goal file'} has goals 1..{len(goals)}"
+        )
+    changes: list[int] = []
+    clicks: list[int] = []
+    if recordings is not None:
+        changes, clicks = read_events(recordings, table.scenario, table.trial)
+    elif len(sequence) > 1:
+        raise ParameterError(
+            f"scenario {key[0]} trial {key[1]} changes goal; give "
+            "--recordings DATA_DIR for the change steps"
+        )
+    n_steps = len(table.time_s)
+    if any(s >= n_steps for s in changes + clicks):
+        raise TruthError(
+            f"scenario {key[0]} trial {key[1]}: events at steps {changes + clicks} "
+            f"but the trajectory has {n_steps} steps"
+        )
+    if len(sequence) < len(changes) + 1:
+        raise TruthError(
+            f"scenario {key[0]} trial {key[1]}: {len(sequence)} truth goals for "
+            f"{len(changes)} changes"
+        )
+    return Trial(
+        scenario=table.scenario,
+        trial=table.trial,
+        goal_names=goals.names,
+        time_s=table.time_s,
+        observations=observer.trajectory(table.poses),
+        truth_sequence=tuple(g - 1 for g in sequence),
+        change_steps=tuple(changes),
+        clicks=tuple(Click(s, sequence[k] - 1) for k, s in enumerate(clicks[: len(sequence)])),
+        poses=table.poses,
+        source=f"replay of scenario {table.scenario}",
+    )
+
+
+def _write_observations(path: Path, trials: list[Trial]) -> None:
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(OBSERVATIONS_HEADER)
+        for trial in trials:
+            obs = trial.observations
+            for step in range(trial.n_steps):
+                for goal in range(trial.n_goals):
+                    path_m = float(obs.path_m[step, goal])
+                    writer.writerow(
+                        [
+                            trial.scenario,
+                            trial.trial,
+                            step,
+                            goal + 1,
+                            repr(float(obs.angle_deg[step, goal])),
+                            "inf" if math.isinf(path_m) else repr(path_m),
+                            repr(float(obs.euclid_m[step, goal])),
+                        ]
+                    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``boir replay``."""
+    methods = parse_methods(args.methods)
+    check_output_folder(args.out, force=args.force)
+    truth: TruthTable = PUBLISHED_TRUTH if args.truth is None else read_truth_csv(args.truth)
+    tables = [t for path in args.trajectories for t in read_trajectory_csv(path)]
+    scenarios = list(dict.fromkeys(t.scenario for t in tables))
+    files = goal_files(args.goals, scenarios)
+    recordings = args.recordings
+    if recordings is None:
+        beside = args.trajectories[0].resolve().parent.parent / "data_collection"
+        recordings = beside if beside.is_dir() else None
+    grid = read_map(args.map)
+    costmap = COSTMAPS[args.costmap]
+    trials: list[Trial] = []
+    for scenario in scenarios:
+        goals = read_goals(files[scenario])
+        with progress_bar(
+            len(goals), f"fields, scenario {scenario}", quiet=args.quiet, unit="goal"
+        ) as bar:
+            fields = GoalFields.build(
+                grid, goals.goals, costmap, metric=args.metric, cache_dir=args.cache_dir
+            )
+            bar.update(len(goals))
+        observer = Observer(goals.goals, fields)
+        for table in (t for t in tables if t.scenario == scenario):
+            trials.append(_trial(table, goals, observer, truth, recordings))
+    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
+        result = evaluate(
+            trials,
+            methods,
+            paper_rounding=args.paper_rounding,
+            progress=lambda _trial: bar.update(1),
+        )
+    with OutputFolder(args.out, force=args.force) as staging:
+        _write_observations(staging / "observations.csv", trials)
+        write_outputs(staging, result, plots=args.plots)
+    if not args.quiet:
+        print_tables(result)
+        print(f"\nwrote {args.out}")
+    return 0

@@ -1,0 +1,121 @@
+"""Pose tables: ``scenario,trial,step,t,x,y,yaw`` CSV files, one row per recorded step.
+
+This is the format of the reconstructed poses of the BOIR experiment
+(``../shared/erl/trajectories/scenario{S}.csv``): ``step`` counts from 0 within a trial, ``t``
+is seconds since the trial's first step, ``x``, ``y`` are metres in the map frame and ``yaw``
+is radians, counter-clockwise from the map's x axis. Extra columns are ignored.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "poses.csv"
+>>> _ = path.write_text("scenario,trial,step,t,x,y,yaw\\n1,1,0,0.0,1.0,2.0,0.5\\n"
+...                     "1,1,1,0.6,1.2,2.0,0.5\\n")
+>>> (table,) = read_trajectory_csv(path)
+>>> table.scenario, table.trial, table.poses.shape
+('1', 1, (2, 3))
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from boir.errors import TrajectoryError
+from boir.trial import FloatArray
+
+__all__ = ["TRAJECTORY_COLUMNS", "TrajectoryTable", "read_trajectory_csv"]
+
+TRAJECTORY_COLUMNS = ("scenario", "trial", "step", "t", "x", "y", "yaw")
+
+
+@dataclass(frozen=True)
+class TrajectoryTable:
+    """The poses of one trial.
+
+    Attributes
+    ----------
+    scenario : str
+    trial : int
+    time_s : ndarray, shape (T,)
+        Seconds since the trial's first step, non-decreasing.
+    poses : ndarray, shape (T, 3)
+        ``x_m, y_m, yaw_rad`` per step.
+    """
+
+    scenario: str
+    trial: int
+    time_s: FloatArray
+    poses: FloatArray
+
+
+def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
+    """Read a pose table; one :class:`TrajectoryTable` per (scenario, trial), in file order.
+
+    Raises TrajectoryError naming the file, line and column for a missing file or column, a
+    non-numeric or non-finite value, steps out of order, or time going backwards.
+    """
+    path = Path(path)
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            reader = csv.DictReader(handle)
+            missing = [c for c in TRAJECTORY_COLUMNS if c not in (reader.fieldnames or [])]
+            if missing:
+                raise TrajectoryError(
+                    f"{path}: missing column {missing[0]!r} (expected "
+                    f"{','.join(TRAJECTORY_COLUMNS)})"
+                )
+            rows = list(reader)
+    except FileNotFoundError as err:
+        raise TrajectoryError(f"{path}: file not found") from err
+    except (OSError, UnicodeDecodeError, csv.Error) as err:
+        raise TrajectoryError(f"{path}: cannot read ({err})") from err
+    if not rows:
+        raise TrajectoryError(f"{path}: no rows")
+    groups: dict[tuple[str, int], list[tuple[int, list[float]]]] = {}
+    for line, row in enumerate(rows, start=2):
+        try:
+            key = (str(int(row["scenario"])), int(row["trial"]))
+            step = int(row["step"])
+        except (TypeError, ValueError) as err:
+            raise TrajectoryError(
+                f"{path}, line {line}: scenario, trial and step must be integers, got "
+                f"{row.get('scenario')!r}, {row.get('trial')!r}, {row.get('step')!r}"
+            ) from err
+        values = []
+        for column in ("t", "x", "y", "yaw"):
+            text = row.get(column)
+            try:
+                value = float(text or "")
+            except ValueError as err:
+                raise TrajectoryError(
+                    f"{path}, line {line}, column {column}: expected a number, got {text!r}"
+                ) from err
+            if not math.isfinite(value):
+                raise TrajectoryError(
+                    f"{path}, line {line}, column {column}: {text!r} is not a finite number"
+                )
+            values.append(value)
+        groups.setdefault(key, []).append((step, values))
+    out = []
+    for (scenario, trial), items in groups.items():
+        steps = [s for s, _ in items]
+        if steps != list(range(len(steps))):
+            raise TrajectoryError(
+                f"{path}: scenario {scenario} trial {trial}: steps must run 0, 1, 2, ... in "
+                f"order, got {steps[:5]}..."
+            )
+        data = np.array([v for _, v in items], dtype=np.float64)
+        time_s = data[:, 0]
+        back = np.flatnonzero(np.diff(time_s) < 0)
+        if back.size:
+            raise TrajectoryError(
+                f"{path}: scenario {scenario} trial {trial}: time goes backwards at step "
+                f"{int(back[0]) + 1} ({time_s[back[0]]} s -> {time_s[back[0] + 1]} s)"
+            )
+        out.append(TrajectoryTable(scenario, trial, time_s, data[:, 1:4].copy()))
+    return out

@@ -1,0 +1,362 @@
+"""Tests of boir.fields on small maps drawn as ASCII art, against brute-force oracles."""
+
+from __future__ import annotations
+
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import minimize_scalar
+from scipy.sparse.csgraph import dijkstra
+
+from boir import fields as fields_module
+from boir.errors import GoalError, ParameterError
+from boir.fields import FieldSolver, GoalFields, length_field
+from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+from boir.trial import Goal
+
+RES = 0.1
+NO_INFLATION = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)
+
+
+def ascii_grid(art: str, resolution_m: float = RES) -> OccupancyGrid:
+    """``#`` obstacle, ``.`` free, ``?`` unknown; the first text line is the top of the map."""
+    lines = [line.strip() for line in art.strip().splitlines()]
+    table = {"#": 100, ".": 0, "?": -1}
+    occ = np.array([[table[ch] for ch in line] for line in lines], dtype=np.int8)
+    return OccupancyGrid(occ[::-1], resolution_m)
+
+
+def centre(grid: OccupancyGrid, row_from_top: int, col: int) -> tuple[float, float]:
+    """World centre of a cell addressed as in the ASCII art (row counted from the top)."""
+    return grid.cell_center(grid.rows - 1 - row_from_top, col)
+
+
+OPEN = "\n".join(["#" * 60] + ["#" + "." * 58 + "#"] * 38 + ["#" * 60])
+
+CORRIDOR = """
+##############################
+#............................#
+#............................#
+#............................#
+#............................#
+#............................#
+##############################
+"""
+
+# An L-shaped corridor 6 cells wide: from the bottom-left leg up the right leg.
+L_SHAPE = """
+##############################
+########################......
+########################......
+########################......
+########################......
+########################......
+########################......
+########################......
+........................######
+........................######
+........................######
+........................######
+........................######
+........................######
+##############################
+"""
+
+ROOMS = """
+########################################
+#.................#....................#
+#.................#....................#
+#.................#.......####.........#
+#........##########.......####.........#
+#.........................####.........#
+#......................................#
+#...............#########..............#
+#...............#.......#..............#
+#...............#.......#..............#
+#...............#########..............#
+#......................................#
+########################################
+"""
+
+
+def test_corridor_geodesic_is_exact() -> None:
+    grid = ascii_grid(CORRIDOR)
+    gx, gy = centre(grid, 3, 2)
+    f = FieldSolver(grid, NO_INFLATION, metric="geodesic").solve(Goal("g", gx, gy))
+    for col in (5, 10, 20, 27):
+        x, y = centre(grid, 3, col)
+        assert float(f.path_length_m(x, y)) == pytest.approx(x - gx, abs=0.05 * RES)
+    assert float(f.path_length_m(gx, gy)) == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("metric", ["geodesic", "cost"])
+def test_open_map_equals_euclidean(metric: str) -> None:
+    grid = ascii_grid(OPEN)
+    goal = Goal("g", 2.03, 1.96)
+    f = FieldSolver(grid, NO_INFLATION, metric=metric).solve(goal)
+    rows, cols = np.indices(grid.shape)
+    xs = grid.origin_x_m + (cols + 0.5) * RES
+    ys = grid.origin_y_m + (rows + 0.5) * RES
+    euclid = np.hypot(xs - goal.x, ys - goal.y)
+    free = np.isfinite(f.length_m)
+    assert free.sum() == 58 * 38 - 4 * 58 - 4 * 38 + 4  # the outline is lethal for the planner
+    err = f.length_m[free] - euclid[free]
+    assert np.abs(err).max() < 0.25 * RES  # FMM discretisation error
+    assert float(f.path_length_m(goal.x, goal.y)) == pytest.approx(0.0, abs=1e-3)
+
+
+@pytest.mark.parametrize("metric", ["geodesic", "cost"])
+def test_l_shaped_corridor(metric: str) -> None:
+    grid = ascii_grid(L_SHAPE)
+    start = centre(grid, 11, 2)  # bottom leg, left end
+    goal_xy = centre(grid, 4, 27)  # right leg, upper part
+    f = FieldSolver(grid, NO_INFLATION, metric=metric).solve(Goal("g", *goal_xy))
+    # The shortest path hugs the inner corner, the corner of the obstacle block: top-right
+    # corner of the cell at row 8 from the top, col 23... i.e. x = 24 cells, y = 6 rows up.
+    corner = (grid.origin_x_m + 24 * RES, grid.origin_y_m + 7 * RES)
+    exact = math.dist(start, corner) + math.dist(corner, goal_xy)
+    got = float(f.path_length_m(*start))
+    # masked cells start at the neighbouring cell centres: at most about half a cell per corner
+    assert got == pytest.approx(exact, abs=0.7 * RES)
+    assert got >= math.dist(start, goal_xy)
+
+
+def _visibility_oracle(grid: OccupancyGrid, blocked: np.ndarray, a: tuple[float, float],
+                       b: tuple[float, float]) -> float:
+    """Exact shortest path among square obstacles: Dijkstra on the visibility graph of the
+    obstacle cell corners (brute force)."""
+    h = grid.resolution_m
+    pts = {a, b}
+    for r, c in zip(*np.nonzero(blocked), strict=True):
+        for dr in (0, 1):
+            for dc in (0, 1):
+                pts.add((grid.origin_x_m + (c + dc) * h, grid.origin_y_m + (r + dr) * h))
+    points = [a, b, *sorted(pts - {a, b})]
+
+    def visible(p: tuple[float, float], q: tuple[float, float]) -> bool:
+        n = max(2, int(math.dist(p, q) / (h / 20)))
+        t = np.linspace(0.0, 1.0, n)
+        x = p[0] + t * (q[0] - p[0])
+        y = p[1] + t * (q[1] - p[1])
+        # a point strictly inside an obstacle cell blocks the segment
+        u = (x - grid.origin_x_m) / h
+        v = (y - grid.origin_y_m) / h
+        inner = (np.abs(u - np.round(u)) > 1e-6) & (np.abs(v - np.round(v)) > 1e-6)
+        cols = np.clip(np.floor(u).astype(int), 0, grid.cols - 1)
+        rows = np.clip(np.floor(v).astype(int), 0, grid.rows - 1)
+        return not (blocked[rows, cols] & inner).any()
+
+    m = len(points)
+    weights = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1, m):
+            if visible(points[i], points[j]):
+                weights[i, j] = weights[j, i] = math.dist(points[i], points[j])
+    dist = dijkstra(weights, directed=False, indices=0)
+    return float(dist[1])
+
+
+def test_geodesic_against_visibility_graph_oracle() -> None:
+    grid = ascii_grid(ROOMS)
+    goal_xy = centre(grid, 2, 2)
+    solver = FieldSolver(grid, NO_INFLATION, metric="geodesic")
+    f = solver.solve(Goal("g", *goal_xy))
+    inner = grid.occupied.copy()
+    inner[0, :] = inner[-1, :] = inner[:, 0] = inner[:, -1] = False  # outer walls never help
+    for row, col in [(2, 30), (9, 20), (11, 37), (6, 12), (1, 25)]:
+        start = centre(grid, row, col)
+        exact = _visibility_oracle(grid, inner, start, goal_xy)
+        got = float(f.path_length_m(*start))
+        # the planner keeps half a cell from obstacle corners: about h per corner turned
+        assert got == pytest.approx(exact, abs=1.5 * RES, rel=0.02), (row, col)
+        assert got >= math.dist(start, goal_xy) - 0.05 * RES
+
+
+def test_cost_metric_against_refraction_oracle() -> None:
+    # Two media: cost 1 left of x = 3 m, cost 3 right of it. The cost-optimal path bends at the
+    # interface (Snell's law); its geometric length is the oracle.
+    rows, cols, h = 60, 80, 0.1
+    cost = np.ones((rows, cols))
+    cost[:, 30:] = 3.0
+    goal = (1.05, 1.05)
+    L = length_field(cost, *goal, resolution_m=h, metric="cost")
+    geo = length_field(cost, *goal, resolution_m=h, metric="geodesic")
+    for start in [(6.55, 4.85), (7.45, 2.05), (4.05, 5.55)]:
+        x_if = 3.0
+
+        def travel(y: float, start: tuple[float, float] = start) -> float:
+            return math.dist(goal, (x_if, y)) * 1.0 + math.dist((x_if, y), start) * 3.0
+
+        y_best = float(minimize_scalar(travel, bounds=(0.0, 6.0), method="bounded").x)
+        exact = math.dist(goal, (x_if, y_best)) + math.dist((x_if, y_best), start)
+        r = int(start[1] / h)
+        c = int(start[0] / h)
+        assert float(L[r, c]) == pytest.approx(exact, rel=0.01)
+        assert float(L[r, c]) > float(geo[r, c]) + 0.01  # longer than the straight line
+    assert length_field(cost, *goal, resolution_m=h, metric="euclidean")[0, 0] == \
+        pytest.approx(math.hypot(1.0, 1.0))
+
+
+def test_never_below_euclidean_and_zero_at_goal() -> None:
+    grid = ascii_grid(ROOMS)
+    goal = Goal("g", *centre(grid, 6, 20))
+    params = CostmapParams(inscribed_radius=0.1, inflation_radius=0.4, cost_scaling_factor=5.0)
+    for metric in ("cost", "geodesic"):
+        f = FieldSolver(grid, params, metric=metric).solve(goal)
+        rows, cols = np.indices(grid.shape)
+        euclid = np.hypot(grid.origin_x_m + (cols + 0.5) * RES - goal.x,
+                          grid.origin_y_m + (rows + 0.5) * RES - goal.y)
+        finite = np.isfinite(f.length_m)
+        assert finite.sum() > 100
+        assert (f.length_m[finite] >= euclid[finite] - 0.1 * RES).all()
+        assert float(f.path_length_m(goal.x, goal.y)) == pytest.approx(0.0, abs=1e-6)
+    cost_f = FieldSolver(grid, params, metric="cost").solve(goal)
+    geo_f = FieldSolver(grid, params, metric="geodesic").solve(goal)
+    finite = np.isfinite(cost_f.length_m)
+    # the cost-optimal path is never shorter than the shortest path
+    assert (cost_f.length_m[finite] >= geo_f.length_m[finite] - 0.1 * RES).all()
+
+
+def test_infinite_behind_walls() -> None:
+    grid = ascii_grid(ROOMS)
+    solver = FieldSolver(grid, NO_INFLATION, metric="cost")
+    outside = solver.solve(Goal("out", *centre(grid, 2, 5)))
+    inside_xy = centre(grid, 8, 20)  # the sealed room
+    assert math.isinf(float(outside.path_length_m(*inside_xy)))
+    inside = solver.solve(Goal("in", *inside_xy))
+    assert math.isinf(float(inside.path_length_m(*centre(grid, 2, 5))))
+    assert float(inside.path_length_m(*centre(grid, 9, 22))) == pytest.approx(
+        math.dist(inside_xy, centre(grid, 9, 22)), abs=0.3 * RES)
+    gf = GoalFields([outside, inside])
+    assert gf.path_m(*centre(grid, 2, 5))[1] == math.inf
+
+
+def test_goal_rules() -> None:
+    grid = ascii_grid(ROOMS)
+    params = CostmapParams(inscribed_radius=0.15, inflation_radius=0.5, cost_scaling_factor=5.0)
+    solver = FieldSolver(grid, params)
+    with pytest.raises(GoalError, match="off the map"):
+        solver.solve(Goal("far", 100.0, 0.5))
+    with pytest.raises(GoalError, match="obstacle"):
+        solver.solve(Goal("wall", *centre(grid, 0, 5)))
+    # 0.1 m from the wall (inside the inscribed radius): snapped, with a warning
+    near = Goal("near", centre(grid, 1, 5)[0], centre(grid, 1, 5)[1] - 0.03)
+    with pytest.warns(UserWarning, match="'near'.*moved"):
+        f = solver.solve(near)
+    assert 0 < f.snap_m <= 0.5
+    assert (f.source_x_m, f.source_y_m) != (near.x, near.y)
+    assert float(f.path_length_m(f.source_x_m, f.source_y_m)) == pytest.approx(0.0, abs=1e-6)
+    strict = FieldSolver(grid, params, snap_tolerance_m=0.01)
+    with pytest.raises(GoalError, match="inflated"):
+        strict.solve(near)
+
+
+def test_pose_in_inflated_zone_uses_nearest_traversable_cell() -> None:
+    big_block = "\n".join(
+        ["#" * 70]
+        + ["#" + "." * 68 + "#"] * 5
+        + ["#" + "." * 20 + "#" * 30 + "." * 18 + "#"] * 30
+        + ["#" + "." * 68 + "#"] * 5
+        + ["#" * 70]
+    )
+    grid = ascii_grid(big_block)
+    params = CostmapParams(inscribed_radius=0.25, inflation_radius=0.3)
+    gf = GoalFields.build(grid, [Goal("a", *centre(grid, 3, 3)), Goal("b", *centre(grid, 38, 66))],
+                          params)
+    # inside the inscribed zone, 0.15 m from the block: nearest traversable cell is used
+    x, y = centre(grid, 20, 19)
+    values = gf.path_m(x, y)
+    assert all(math.isfinite(v) for v in values)
+    # deep inside the 3 m wide block: more than 1 m from any traversable cell
+    assert gf.path_m(*centre(grid, 20, 36)) == [math.inf, math.inf]
+    # off the map
+    assert gf.path_m(-5.0, -5.0) == [math.inf, math.inf]
+    many = gf.path_m_many([x, -5.0], [y, -5.0])
+    assert many[0].tolist() == pytest.approx(values)
+    assert np.isinf(many[1]).all()
+
+
+def test_fast_lookup_matches_vectorised_and_single_field() -> None:
+    grid = ascii_grid(ROOMS)
+    goals = [Goal("a", *centre(grid, 2, 2)), Goal("b", *centre(grid, 11, 37)),
+             Goal("c", *centre(grid, 5, 14))]
+    solver = FieldSolver(grid, ERL_COSTMAP.__class__(inscribed_radius=0.1,
+                                                     inflation_radius=0.3))
+    fields = [solver.solve(g) for g in goals]
+    gf = GoalFields(fields)
+    rng = np.random.default_rng(3)
+    xs = rng.uniform(-0.1, grid.cols * RES + 0.1, 300)
+    ys = rng.uniform(-0.1, grid.rows * RES + 0.1, 300)
+    many = gf.path_m_many(xs, ys)
+    for k in range(300):
+        one = gf.path_m(float(xs[k]), float(ys[k]))
+        assert one == pytest.approx(many[k].tolist(), rel=1e-5, abs=1e-6)
+    for j, f in enumerate(fields):
+        np.testing.assert_allclose(f.path_length_m(xs, ys), many[:, j], rtol=1e-5, atol=1e-6)
+
+
+def test_euclidean_metric() -> None:
+    grid = ascii_grid(ROOMS)
+    gf = GoalFields.build(grid, [Goal("a", 0.5, 0.5), Goal("b", 3.0, 1.0)], metric="euclidean")
+    assert gf.path_m(1.0, 1.0) == pytest.approx([math.hypot(0.5, 0.5), 2.0])
+    assert gf.path_m_many([1.0], [1.0])[0].tolist() == pytest.approx([math.hypot(0.5, 0.5), 2.0])
+
+
+def test_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    grid = ascii_grid(ROOMS)
+    goal = Goal("g", *centre(grid, 2, 2))
+    first = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
+    files = list(tmp_path.glob("field-*.npz"))
+    assert len(files) == 1
+
+    def fail(*args: object, **kwargs: object) -> None:
+        raise AssertionError("should have come from the cache")
+
+    monkeypatch.setattr(fields_module, "_solve_component", fail)
+    again = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
+    np.testing.assert_array_equal(first.length_m, again.length_m)
+    monkeypatch.undo()
+    FieldSolver(grid, ERL_COSTMAP.__class__(), cache_dir=tmp_path).solve(goal)
+    FieldSolver(grid, NO_INFLATION, metric="geodesic", cache_dir=tmp_path).solve(goal)
+    assert len(list(tmp_path.glob("field-*.npz"))) == 3
+    # a corrupt cache file is recomputed, not trusted
+    files[0].write_bytes(b"garbage")
+    third = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
+    np.testing.assert_array_equal(first.length_m, third.length_m)
+    # no cache unless asked
+    nothing = tmp_path / "none"
+    FieldSolver(grid, NO_INFLATION).solve(goal)
+    assert not nothing.exists()
+
+
+def test_parameter_errors() -> None:
+    grid = ascii_grid(ROOMS)
+    with pytest.raises(ParameterError, match="metric"):
+        FieldSolver(grid, metric="manhattan")
+    with pytest.raises(ParameterError, match="snap_tolerance_m"):
+        FieldSolver(grid, snap_tolerance_m=-1.0)
+    with pytest.raises(ParameterError, match="workers"):
+        FieldSolver(grid, NO_INFLATION).solve_all([Goal("a", 0.5, 0.5)], workers=0)
+    with pytest.raises(GoalError, match="unique"):
+        GoalFields.build(grid, [Goal("a", 0.5, 0.5), Goal("a", 1.5, 0.5)], NO_INFLATION)
+    with pytest.raises(ParameterError):
+        GoalFields([])
+    with pytest.raises(GoalError):
+        length_field(np.ones((3, 3)), 5.0, 5.0, resolution_m=1.0)
+    blocked = np.ones((3, 3))
+    blocked[1, 1] = np.inf
+    with pytest.raises(GoalError, match="blocked"):
+        length_field(blocked, 1.5, 1.5, resolution_m=1.0)
+
+
+def test_threads_give_the_same_fields() -> None:
+    grid = ascii_grid(ROOMS)
+    goals = [Goal("a", *centre(grid, 2, 2)), Goal("b", *centre(grid, 11, 37))]
+    serial = GoalFields.build(grid, goals, NO_INFLATION)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        threaded = GoalFields.build(grid, goals, NO_INFLATION, workers=2)
+    np.testing.assert_array_equal(serial.stack, threaded.stack)
