@@ -1,0 +1,249 @@
+"""``boir replay`` and the pose-table reader: small maps made here, and the shared experiment."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from boir.cli.main import main
+from boir.cli.replay import goal_files
+from boir.errors import GoalError, TrajectoryError
+from boir.grid import OccupancyGrid
+from boir.io.goals import GoalSet, write_goals
+from boir.io.mapfile import write_map
+from boir.io.trajectories import read_trajectory_csv
+from boir.trial import Goal
+from tests.conftest import SHARED
+
+HEADER = "scenario,trial,step,t,x,y,yaw\n"
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ("scenario,trial,step,t,x,y\n1,1,0,0,0,0\n", "missing column 'yaw'"),
+        (HEADER + "1,1,0,0.0,abc,0,0\n", r"line 2, column x: expected a number, got 'abc'"),
+        (HEADER + "1,1,0,0.0,0,nan,0\n", "line 2, column y: 'nan' is not a finite number"),
+        (HEADER + "1,1,0,0.0,0,0,inf\n", "column yaw"),
+        (HEADER + "1,1,1,0.0,0,0,0\n", r"steps must run 0, 1, 2"),
+        (HEADER + "1,1,0,1.0,0,0,0\n1,1,1,0.5,0,0,0\n", r"time goes backwards at step 1"),
+        (HEADER + "x,1,0,1.0,0,0,0\n", "must be integers"),
+        (HEADER, "no rows"),
+    ],
+)
+def test_pose_table_errors(tmp_path: Path, body: str, message: str) -> None:
+    path = _write(tmp_path / "poses.csv", body)
+    with pytest.raises(TrajectoryError, match=message):
+        read_trajectory_csv(path)
+
+
+def test_pose_table_missing_file(tmp_path: Path) -> None:
+    with pytest.raises(TrajectoryError, match="file not found"):
+        read_trajectory_csv(tmp_path / "none.csv")
+
+
+def test_pose_table_groups_trials(tmp_path: Path) -> None:
+    path = _write(
+        tmp_path / "p.csv", HEADER + "2,1,0,0,1,2,0.5\n2,1,1,0.6,1,2,0.5\n2,3,0,0,5,5,0\n"
+    )
+    tables = read_trajectory_csv(path)
+    assert [(t.scenario, t.trial, len(t.time_s)) for t in tables] == [("2", 1, 2), ("2", 3, 1)]
+    assert tables[0].poses.tolist() == [[1.0, 2.0, 0.5], [1.0, 2.0, 0.5]]
+
+
+def test_goal_files(tmp_path: Path) -> None:
+    (tmp_path / "scenario2.yaml").write_text("")
+    assert goal_files([str(tmp_path)], ["2"]) == {"2": tmp_path / "scenario2.yaml"}
+    assert goal_files(["1=a.yaml", "2=b.yaml"], ["1", "2"]) == {
+        "1": Path("a.yaml"),
+        "2": Path("b.yaml"),
+    }
+    assert goal_files(["all.yaml"], ["1", "3"]) == {"1": Path("all.yaml"), "3": Path("all.yaml")}
+    with pytest.raises(GoalError, match="no goal file for scenario 3"):
+        goal_files(["1=a.yaml"], ["1", "3"])
+
+
+@pytest.fixture
+def open_arena(tmp_path: Path) -> dict[str, Path]:
+    """An open 20 x 10 m room with two goals and a straight drive towards goal b."""
+    occ = np.zeros((50, 100), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = 100
+    occ[:, 0] = occ[:, -1] = 100
+    grid = OccupancyGrid(occ, resolution_m=0.2)
+    map_yaml = write_map(grid, tmp_path / "room.yaml")
+    goals = write_goals(
+        GoalSet((Goal("a", 3.0, 5.0), Goal("b", 17.0, 5.0))), tmp_path / "goals.yaml"
+    )
+    rows = [f"5,1,{k},{0.5 * k},{10.0 + 0.5 * k},5.0,0.0\n" for k in range(10)]
+    traj = _write(tmp_path / "poses.csv", HEADER + "".join(rows))
+    truth = _write(tmp_path / "truth.csv", "scenario,trial,goals\n5,1,2\n")
+    return {"map": map_yaml, "goals": goals, "traj": traj, "truth": truth, "root": tmp_path}
+
+
+def test_replay_on_an_open_room(open_arena: dict[str, Path]) -> None:
+    out = open_arena["root"] / "out"
+    code = main(
+        [
+            "replay",
+            str(open_arena["traj"]),
+            "--map",
+            str(open_arena["map"]),
+            "--goals",
+            str(open_arena["goals"]),
+            "--truth",
+            str(open_arena["truth"]),
+            "--costmap",
+            "ros",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
+    assert code == 0
+    with (out / "observations.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == ["scenario", "trial", "step", "goal", "angle_deg", "path_m", "euclid_m"]
+    assert len(rows) == 20
+    first_a, first_b = rows[0], rows[1]
+    # robot at (10, 5) heading +x: goal a is behind (180 deg, 7 m), goal b ahead (0 deg, 7 m)
+    assert float(first_a["angle_deg"]) == pytest.approx(180.0)
+    assert float(first_b["angle_deg"]) == pytest.approx(0.0, abs=1e-9)
+    assert float(first_a["euclid_m"]) == pytest.approx(7.0)
+    # in an open room the planner's path is the straight line, within the grid's resolution
+    assert float(first_b["path_m"]) == pytest.approx(7.0, abs=0.3)
+    with (out / "per_trial.csv").open(newline="") as handle:
+        scores = {r["method"]: r for r in csv.DictReader(handle)}
+    assert float(scores["BOIR"]["accuracy"]) == 100.0
+    assert "BOIR-AIRM" not in scores  # no clicks
+    assert (out / "table1.csv").exists()
+
+
+def test_replay_needs_events_for_goal_changes(
+    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    _write(open_arena["truth"], "scenario,trial,goals\n5,1,2>1\n")
+    code = main(
+        [
+            "replay",
+            str(open_arena["traj"]),
+            "--map",
+            str(open_arena["map"]),
+            "--goals",
+            str(open_arena["goals"]),
+            "--truth",
+            str(open_arena["truth"]),
+            "--out",
+            str(open_arena["root"] / "out"),
+        ]
+    )
+    assert code == 1
+    assert "--recordings" in capsys.readouterr().err
+
+
+def test_replay_truth_naming_a_missing_goal(
+    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    _write(open_arena["truth"], "scenario,trial,goals\n5,1,3\n")
+    code = main(
+        [
+            "replay",
+            str(open_arena["traj"]),
+            "--map",
+            str(open_arena["map"]),
+            "--goals",
+            str(open_arena["goals"]),
+            "--truth",
+            str(open_arena["truth"]),
+            "--out",
+            str(open_arena["root"] / "out"),
+        ]
+    )
+    assert code == 1
+    assert "names goal 3" in capsys.readouterr().err
+
+
+def test_replay_goal_off_the_map(
+    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    write_goals(GoalSet((Goal("a", 3.0, 5.0), Goal("b", 70.0, 5.0))), open_arena["goals"])
+    code = main(
+        [
+            "replay",
+            str(open_arena["traj"]),
+            "--map",
+            str(open_arena["map"]),
+            "--goals",
+            str(open_arena["goals"]),
+            "--truth",
+            str(open_arena["truth"]),
+            "--out",
+            str(open_arena["root"] / "out"),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 1
+    assert err.count("\n") == 1 and "'b'" in err
+
+
+# ---- the real experiment ------------------------------------------------------------------
+
+ERL = SHARED / "erl"
+
+
+@pytest.mark.shared
+@pytest.mark.slow
+@pytest.mark.skipif(not (ERL / "trajectories").is_dir(), reason="../shared is not present")
+def test_replayed_boir_accuracy_matches_recorded(tmp_path: Path) -> None:
+    """BOIR from replayed observations is within 3 points of BOIR on the recordings."""
+    replayed, recorded = tmp_path / "replayed", tmp_path / "recorded"
+    trajectories = sorted(str(p) for p in (ERL / "trajectories").glob("scenario*.csv"))
+    assert (
+        main(
+            [
+                "replay",
+                *trajectories,
+                "--map",
+                str(SHARED / "maps" / "erl_test6.yaml"),
+                "--goals",
+                str(ERL / "goals"),
+                "--out",
+                str(replayed),
+                "--quiet",
+                "--methods",
+                "BOIR",
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "reproduce",
+                str(ERL / "data_collection"),
+                "--out",
+                str(recorded),
+                "--quiet",
+                "--methods",
+                "BOIR",
+            ]
+        )
+        == 0
+    )
+
+    def table(folder: Path) -> dict[str, float]:
+        with (folder / "table1.csv").open(newline="") as handle:
+            return {r["scenario"]: float(r["accuracy_mean"]) for r in csv.DictReader(handle)}
+
+    ours, theirs = table(replayed), table(recorded)
+    assert sorted(ours) == ["1", "2", "3", "4"]
+    for scenario, value in theirs.items():
+        assert math.isclose(ours[scenario], value, abs_tol=3.0), (scenario, ours[scenario], value)
