@@ -43,13 +43,16 @@ def test_builtin_arenas_are_small_and_valid() -> None:
     for arena in arenas:
         x0, x1, y0, y1 = arena.grid.extent_m
         assert arena.grid.resolution_m == 0.05
-        assert (x1 - x0) <= 30 and (y1 - y0) <= 20
+        assert (x1 - x0) <= 30
+        assert (y1 - y0) <= 20
         assert len(arena.goals) == (5 if arena.name == "4" else 3)
         assert arena.script.clicks == (arena.name in ("3", "4"))
 
 
-@pytest.mark.parametrize(("text", "name"), [("1", "1"), ("S2", "2"), ("s3", "3"),
-                                            ("scenario4", "4"), ("Scenario 1", "1")])
+@pytest.mark.parametrize(
+    ("text", "name"),
+    [("1", "1"), ("S2", "2"), ("s3", "3"), ("scenario4", "4"), ("Scenario 1", "1")],
+)
 def test_names_are_normalised(text: str, name: str) -> None:
     assert normalize_arena_name(text) == name
     assert builtin_arena(text).name == name
@@ -74,8 +77,10 @@ def test_scenario3_faces_b_while_a_is_as_far() -> None:
     path, _ = _start_lengths(arena)
     assert abs(path[0] - path[1]) < 0.5  # a and b about equally far by path
     s = arena.start
-    bearing = [abs(math.remainder(math.atan2(g.y - s.y_m, g.x - s.x_m) - s.yaw_rad, math.tau))
-               for g in arena.goals]
+    bearing = [
+        abs(math.remainder(math.atan2(g.y - s.y_m, g.x - s.x_m) - s.yaw_rad, math.tau))
+        for g in arena.goals
+    ]
     assert bearing[1] < math.radians(5) < bearing[0]
     assert arena.script.sequence == ("a", "b", "c")
 
@@ -83,8 +88,10 @@ def test_scenario3_faces_b_while_a_is_as_far() -> None:
 def test_scenario1_goals_in_a_row_ahead() -> None:
     arena = builtin_arena("1")
     ys = [g.y for g in arena.goals]
-    assert max(ys) - min(ys) < 0.5 and min(ys) > arena.start.y_m + 5
-    assert arena.script.sequence == ("b", "a") and arena.script.switch_at_progress is not None
+    assert max(ys) - min(ys) < 0.5
+    assert min(ys) > arena.start.y_m + 5
+    assert arena.script.sequence == ("b", "a")
+    assert arena.script.switch_at_progress is not None
 
 
 def test_export_round_trips(tmp_path: Path) -> None:
@@ -96,7 +103,8 @@ def test_export_round_trips(tmp_path: Path) -> None:
     assert tuple(read_goals(paths["goals"])) == arena.goals
     start, extra = read_start(paths["start"])
     assert start == arena.start
-    assert extra["random_goals"] == 2 and extra["clicks"] is True
+    assert extra["random_goals"] == 2
+    assert extra["clicks"] is True
     again = arena_from_files(paths["map"], arena.goals, start, arena.script)
     assert again.goal_names == arena.goal_names
 
@@ -109,14 +117,26 @@ def _open_grid() -> OccupancyGrid:
 
 def test_goal_off_the_map() -> None:
     with pytest.raises(GoalError, match="off the map"):
-        Arena("x", "", _open_grid(), (Goal("a", 0.5, 0.5), Goal("b", 9.0, 1.0)),
-              StartPose(3.0, 3.0, 0.0), IntentScript(sequence=("a",)))
+        Arena(
+            "x",
+            "",
+            _open_grid(),
+            (Goal("a", 0.5, 0.5), Goal("b", 9.0, 1.0)),
+            StartPose(3.0, 3.0, 0.0),
+            IntentScript(sequence=("a",)),
+        )
 
 
 def test_goal_in_an_obstacle() -> None:
     with pytest.raises(GoalError, match="in an obstacle"):
-        Arena("x", "", _open_grid(), (Goal("a", 1.5, 1.5), Goal("b", 3.0, 0.5)),
-              StartPose(3.0, 3.0, 0.0), IntentScript(sequence=("a",)))
+        Arena(
+            "x",
+            "",
+            _open_grid(),
+            (Goal("a", 1.5, 1.5), Goal("b", 3.0, 0.5)),
+            StartPose(3.0, 3.0, 0.0),
+            IntentScript(sequence=("a",)),
+        )
 
 
 def test_start_in_an_obstacle() -> None:
@@ -128,14 +148,26 @@ def test_start_in_an_obstacle() -> None:
 
 def test_script_naming_unknown_goal() -> None:
     with pytest.raises(GoalError, match="names goal 'z'"):
-        Arena("x", "", _open_grid(), (Goal("a", 0.5, 0.5), Goal("b", 3.0, 0.5)),
-              StartPose(3.0, 3.0, 0.0), IntentScript(sequence=("z",)),
-              CostmapParams(0.1, 0.1))
+        Arena(
+            "x",
+            "",
+            _open_grid(),
+            (Goal("a", 0.5, 0.5), Goal("b", 3.0, 0.5)),
+            StartPose(3.0, 3.0, 0.0),
+            IntentScript(sequence=("z",)),
+            CostmapParams(0.1, 0.1),
+        )
 
 
-@pytest.mark.parametrize("kwargs", [{}, {"sequence": ("a", "a")},
-                                    {"sequence": ("a",), "random_goals": 2},
-                                    {"sequence": ("a", "b"), "switch_at_progress": (0.8, 0.2)}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {},
+        {"sequence": ("a", "a")},
+        {"sequence": ("a",), "random_goals": 2},
+        {"sequence": ("a", "b"), "switch_at_progress": (0.8, 0.2)},
+    ],
+)
 def test_bad_scripts(kwargs: dict[str, object]) -> None:
     with pytest.raises(ParameterError):
         IntentScript(**kwargs)  # type: ignore[arg-type]
@@ -145,4 +177,5 @@ def test_random_script_draws_distinct_goals() -> None:
     rng = np.random.default_rng(5)
     for _ in range(20):
         order, progress = IntentScript(random_goals=2).draw(("a", "b", "c", "d"), rng)
-        assert len(set(order)) == 2 and progress is None
+        assert len(set(order)) == 2
+        assert progress is None

@@ -30,25 +30,65 @@ def _one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str], pattern
 
 def test_simulate_then_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "sim"
-    assert main(["simulate", "--scenario", "S1", "3", "--trials", "2", "--seed", "4",
-                 "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--scenario",
+                "S1",
+                "3",
+                "--trials",
+                "2",
+                "--seed",
+                "4",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     trial_set = load_trials(out)
-    assert [(t.scenario, t.trial) for t in trial_set.trials] == [("1", 1), ("1", 2), ("3", 1),
-                                                                 ("3", 2)]
+    assert [(t.scenario, t.trial) for t in trial_set.trials] == [
+        ("1", 1),
+        ("1", 2),
+        ("3", 1),
+        ("3", 2),
+    ]
     assert trial_set.map_grid("3") is not None
     assert (out / "maps" / "scenario3_goals.yaml").exists()
     # The same seed gives the same files; scenario 3 alone gives the same trials.
     again = tmp_path / "again"
-    assert main(["simulate", "--scenario", "3", "--trials", "2", "--seed", "4", "--out",
-                 str(again), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--scenario",
+                "3",
+                "--trials",
+                "2",
+                "--seed",
+                "4",
+                "--out",
+                str(again),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     alone = load_trials(again).trials
-    assert np.array_equal(alone[1].poses, trial_set.trials[3].poses)
+    first, second = alone[1].poses, trial_set.trials[3].poses
+    assert first is not None
+    assert second is not None
+    assert np.array_equal(first, second)
 
     report = tmp_path / "report"
     assert main(["evaluate", str(out), "--out", str(report), "--report"]) == 0
     printed = capsys.readouterr().out
-    assert "Table I" in printed and "Table II" in printed and "BOIR-AIRM" in printed
-    for name in CSV_FILES + ("index.html", "map_3.png", "belief_1.png", "accuracy.png"):
+    assert "Table I" in printed
+    assert "Table II" in printed
+    assert "BOIR-AIRM" in printed
+    for name in (*CSV_FILES, "index.html", "map_3.png", "belief_1.png", "accuracy.png"):
         assert (report / name).exists(), name
     with (report / "table1.csv").open() as handle:
         rows = list(csv.DictReader(handle))
@@ -60,20 +100,57 @@ def test_simulate_on_a_users_map(tmp_path: Path) -> None:
     occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
     occ[20:40, 35:45] = 100
     map_path = write_map(OccupancyGrid(occ, resolution_m=0.1), tmp_path / "mine.yaml")
-    goals = write_goals(GoalSet((Goal("door", 1.0, 1.0), Goal("desk", 7.0, 5.0),
-                                 Goal("shelf", 7.0, 1.0))), tmp_path / "goals.yaml")
+    goals = write_goals(
+        GoalSet((Goal("door", 1.0, 1.0), Goal("desk", 7.0, 5.0), Goal("shelf", 7.0, 1.0))),
+        tmp_path / "goals.yaml",
+    )
     out = tmp_path / "out"
-    assert main(["simulate", "--map", str(map_path), "--goals", str(goals), "--start",
-                 "1.0,4.5,0.0", "--sequence", "desk,door", "--clicks", "--trials", "2",
-                 "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--map",
+                str(map_path),
+                "--goals",
+                str(goals),
+                "--start",
+                "1.0,4.5,0.0",
+                "--sequence",
+                "desk,door",
+                "--clicks",
+                "--trials",
+                "2",
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     trials = load_trials(out).trials
     assert all(t.scenario == "custom" and t.truth_sequence == (1, 0) for t in trials)
     assert all(t.clicks for t in trials)
     # The exported start file runs the same setup again.
     again = tmp_path / "again"
-    assert main(["simulate", "--map", str(out / "maps" / "scenariocustom.yaml"), "--goals",
-                 str(goals), "--start", str(out / "maps" / "scenariocustom_start.yaml"),
-                 "--trials", "1", "--out", str(again), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--map",
+                str(out / "maps" / "scenariocustom.yaml"),
+                "--goals",
+                str(goals),
+                "--start",
+                str(out / "maps" / "scenariocustom_start.yaml"),
+                "--trials",
+                "1",
+                "--out",
+                str(again),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     assert load_trials(again).trials[0].truth_sequence == (1, 0)
 
 
@@ -81,35 +158,76 @@ def _user_map(tmp_path: Path) -> tuple[Path, Path]:
     occ = np.zeros((40, 40), dtype=np.int8)
     occ[10:30, 10:30] = 100
     map_path = write_map(OccupancyGrid(occ, resolution_m=0.1), tmp_path / "m.yaml")
-    goals = write_goals(GoalSet((Goal("a", 0.5, 0.5), Goal("b", 12.0, 3.0))),
-                        tmp_path / "g.yaml")
+    goals = write_goals(GoalSet((Goal("a", 0.5, 0.5), Goal("b", 12.0, 3.0))), tmp_path / "g.yaml")
     return map_path, goals
 
 
-def test_bad_input_gives_one_line_errors(tmp_path: Path,
-                                         capsys: pytest.CaptureFixture[str]) -> None:
+def test_bad_input_gives_one_line_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = str(tmp_path / "x")
     _one_line_error(capsys, ["simulate", "--scenario", "9", "--out", out], "unknown scenario")
     _one_line_error(capsys, ["simulate", "--trials", "0", "--out", out], "at least 1 trial")
     _one_line_error(capsys, ["demo", "--trials", "0", "--out", out], "at least 1 trial")
     map_path, goals = _user_map(tmp_path)
-    _one_line_error(capsys, ["simulate", "--map", str(map_path), "--goals", str(goals),
-                             "--start", "0.5,3.5,0", "--out", out], "goal 'b' at (12.0, 3.0) "
-                                                                    "is off the map")
-    ok_goals = write_goals(GoalSet((Goal("a", 0.5, 0.5), Goal("b", 3.5, 0.5))),
-                           tmp_path / "ok.yaml")
-    _one_line_error(capsys, ["simulate", "--map", str(map_path), "--goals", str(ok_goals),
-                             "--start", "2.0,2.0,0", "--out", out], "lies in an obstacle")
-    _one_line_error(capsys, ["simulate", "--map", str(map_path), "--goals", str(ok_goals),
-                             "--start", "two,2,0", "--out", out], "expected X,Y,YAW")
+    _one_line_error(
+        capsys,
+        [
+            "simulate",
+            "--map",
+            str(map_path),
+            "--goals",
+            str(goals),
+            "--start",
+            "0.5,3.5,0",
+            "--out",
+            out,
+        ],
+        "goal 'b' at (12.0, 3.0) is off the map",
+    )
+    ok_goals = write_goals(
+        GoalSet((Goal("a", 0.5, 0.5), Goal("b", 3.5, 0.5))), tmp_path / "ok.yaml"
+    )
+    _one_line_error(
+        capsys,
+        [
+            "simulate",
+            "--map",
+            str(map_path),
+            "--goals",
+            str(ok_goals),
+            "--start",
+            "2.0,2.0,0",
+            "--out",
+            out,
+        ],
+        "lies in an obstacle",
+    )
+    _one_line_error(
+        capsys,
+        [
+            "simulate",
+            "--map",
+            str(map_path),
+            "--goals",
+            str(ok_goals),
+            "--start",
+            "two,2,0",
+            "--out",
+            out,
+        ],
+        "expected X,Y,YAW",
+    )
     _one_line_error(capsys, ["simulate", "--map", str(map_path), "--out", out], "go together")
-    _one_line_error(capsys, ["evaluate", str(tmp_path / "none"), "--out", out],
-                    "not a trial folder")
+    _one_line_error(
+        capsys, ["evaluate", str(tmp_path / "none"), "--out", out], "not a trial folder"
+    )
     assert not Path(out).exists()
 
 
-def test_demo_refuses_a_non_empty_folder(tmp_path: Path,
-                                         capsys: pytest.CaptureFixture[str]) -> None:
+def test_demo_refuses_a_non_empty_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     (tmp_path / "keep.txt").write_text("mine")
     _one_line_error(capsys, ["demo", "--out", str(tmp_path)], "--force")
     assert [p.name for p in tmp_path.iterdir()] == ["keep.txt"]
@@ -119,9 +237,17 @@ def test_demo_small(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--trials", "3"]) == 0
     printed = capsys.readouterr().out
-    assert "Table I" in printed and "ECF-geometric" in printed
-    for name in CSV_FILES + ("index.html", "accuracy.png", "logloss.png", "map_4.png",
-                             "belief_4.png", "trials/manifest.json"):
+    assert "Table I" in printed
+    assert "ECF-geometric" in printed
+    for name in (
+        *CSV_FILES,
+        "index.html",
+        "accuracy.png",
+        "logloss.png",
+        "map_4.png",
+        "belief_4.png",
+        "trials/manifest.json",
+    ):
         assert (out / name).exists(), name
     # The demo's trials evaluate again with boir evaluate.
     assert main(["evaluate", str(out / "trials"), "--out", str(tmp_path / "re"), "--quiet"]) == 0
@@ -133,8 +259,8 @@ def test_demo_small(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_demo_without_matplotlib_still_writes_tables(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str],
-        monkeypatch: pytest.MonkeyPatch) -> None:
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
     import boir.report.figures as figures
     from boir.errors import MissingExtraError
 
@@ -146,7 +272,8 @@ def test_demo_without_matplotlib_still_writes_tables(
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--trials", "2"]) == 0
     assert "boir[plot]" in capsys.readouterr().out
-    assert (out / "table1.csv").exists() and not (out / "map_1.png").exists()
+    assert (out / "table1.csv").exists()
+    assert not (out / "map_1.png").exists()
     assert "boir[plot]" in (out / "index.html").read_text()
 
 

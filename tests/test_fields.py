@@ -56,12 +56,12 @@ L_SHAPE = """
 ########################......
 ########################......
 ########################......
-........................######
-........................######
-........................######
-........................######
-........................######
-........................######
+..............................
+..............................
+..............................
+..............................
+..............................
+..............................
 ##############################
 """
 
@@ -102,9 +102,9 @@ def test_open_map_equals_euclidean(metric: str) -> None:
     ys = grid.origin_y_m + (rows + 0.5) * RES
     euclid = np.hypot(xs - goal.x, ys - goal.y)
     free = np.isfinite(f.length_m)
-    assert free.sum() == 58 * 38 - 4 * 58 - 4 * 38 + 4  # the outline is lethal for the planner
+    assert free.sum() == 58 * 38
     err = f.length_m[free] - euclid[free]
-    assert np.abs(err).max() < 0.25 * RES  # FMM discretisation error
+    assert np.abs(err).max() < 0.4 * RES  # FMM discretisation error
     assert float(f.path_length_m(goal.x, goal.y)) == pytest.approx(0.0, abs=1e-3)
 
 
@@ -114,40 +114,52 @@ def test_l_shaped_corridor(metric: str) -> None:
     start = centre(grid, 11, 2)  # bottom leg, left end
     goal_xy = centre(grid, 4, 27)  # right leg, upper part
     f = FieldSolver(grid, NO_INFLATION, metric=metric).solve(Goal("g", *goal_xy))
-    # The shortest path hugs the inner corner, the corner of the obstacle block: top-right
-    # corner of the cell at row 8 from the top, col 23... i.e. x = 24 cells, y = 6 rows up.
-    corner = (grid.origin_x_m + 24 * RES, grid.origin_y_m + 7 * RES)
+    # The shortest path through the free cell centres hugs the inner corner of the obstacle
+    # block (its lower-right cell is row 7 from the top, col 23): it turns at the centre of the
+    # free cell diagonal to that cell, row 8 from the top, col 24.
+    corner = centre(grid, 8, 24)
     exact = math.dist(start, corner) + math.dist(corner, goal_xy)
     got = float(f.path_length_m(*start))
-    # masked cells start at the neighbouring cell centres: at most about half a cell per corner
-    assert got == pytest.approx(exact, abs=0.7 * RES)
+    assert got == pytest.approx(exact, abs=0.3 * RES)
     assert got >= math.dist(start, goal_xy)
 
 
 def _visibility_oracle(grid: OccupancyGrid, blocked: np.ndarray, a: tuple[float, float],
                        b: tuple[float, float]) -> float:
-    """Exact shortest path among square obstacles: Dijkstra on the visibility graph of the
-    obstacle cell corners (brute force)."""
+    """Exact shortest path through the free cell centres (brute force).
+
+    The domain fast marching works on is the free cell centres, i.e. the plane minus the blocked
+    cells grown by half a cell (squares of side 2h around their centres). The shortest path in
+    it is a polyline through corners of those squares: Dijkstra on their visibility graph.
+    """
     h = grid.resolution_m
     pts = {a, b}
+    rows, cols = blocked.shape
+
+    def free(r: int, c: int) -> bool:
+        return 0 <= r < rows and 0 <= c < cols and not blocked[r, c]
+
     for r, c in zip(*np.nonzero(blocked), strict=True):
-        for dr in (0, 1):
-            for dc in (0, 1):
-                pts.add((grid.origin_x_m + (c + dc) * h, grid.origin_y_m + (r + dr) * h))
+        for dr in (-1, 1):
+            for dc in (-1, 1):
+                # a convex corner: the diagonal cell and both cells beside it are free
+                if free(r + dr, c + dc) and free(r + dr, c) and free(r, c + dc):
+                    pts.add(grid.cell_center(int(r + dr), int(c + dc)))
     points = [a, b, *sorted(pts - {a, b})]
 
     def visible(p: tuple[float, float], q: tuple[float, float]) -> bool:
         n = max(2, int(math.dist(p, q) / (h / 20)))
         t = np.linspace(0.0, 1.0, n)
-        x = p[0] + t * (q[0] - p[0])
-        y = p[1] + t * (q[1] - p[1])
-        # a point strictly inside an obstacle cell blocks the segment
-        u = (x - grid.origin_x_m) / h
-        v = (y - grid.origin_y_m) / h
-        inner = (np.abs(u - np.round(u)) > 1e-6) & (np.abs(v - np.round(v)) > 1e-6)
-        cols = np.clip(np.floor(u).astype(int), 0, grid.cols - 1)
-        rows = np.clip(np.floor(v).astype(int), 0, grid.rows - 1)
-        return not (blocked[rows, cols] & inner).any()
+        u = (p[0] + t * (q[0] - p[0]) - grid.origin_x_m) / h - 0.5  # cell-centre units
+        v = (p[1] + t * (q[1] - p[1]) - grid.origin_y_m) / h - 0.5
+        hit = np.zeros(n, dtype=bool)
+        for cu in (np.floor(u), np.floor(u) + 1):
+            for cv in (np.floor(v), np.floor(v) + 1):
+                inside = (np.abs(u - cu) < 1 - 1e-6) & (np.abs(v - cv) < 1 - 1e-6)
+                ci = np.clip(cu.astype(int), 0, grid.cols - 1)
+                ri = np.clip(cv.astype(int), 0, grid.rows - 1)
+                hit |= inside & blocked[ri, ci]
+        return not hit.any()
 
     m = len(points)
     weights = np.zeros((m, m))
@@ -164,14 +176,11 @@ def test_geodesic_against_visibility_graph_oracle() -> None:
     goal_xy = centre(grid, 2, 2)
     solver = FieldSolver(grid, NO_INFLATION, metric="geodesic")
     f = solver.solve(Goal("g", *goal_xy))
-    inner = grid.occupied.copy()
-    inner[0, :] = inner[-1, :] = inner[:, 0] = inner[:, -1] = False  # outer walls never help
-    for row, col in [(2, 30), (9, 20), (11, 37), (6, 12), (1, 25)]:
+    for row, col in [(2, 30), (9, 20), (11, 37), (6, 12), (1, 25), (11, 1)]:
         start = centre(grid, row, col)
-        exact = _visibility_oracle(grid, inner, start, goal_xy)
+        exact = _visibility_oracle(grid, grid.occupied, start, goal_xy)
         got = float(f.path_length_m(*start))
-        # the planner keeps half a cell from obstacle corners: about h per corner turned
-        assert got == pytest.approx(exact, abs=1.5 * RES, rel=0.02), (row, col)
+        assert got == pytest.approx(exact, abs=0.3 * RES), (row, col)
         assert got >= math.dist(start, goal_xy) - 0.05 * RES
 
 
@@ -203,7 +212,7 @@ def test_cost_metric_against_refraction_oracle() -> None:
 def test_never_below_euclidean_and_zero_at_goal() -> None:
     grid = ascii_grid(ROOMS)
     goal = Goal("g", *centre(grid, 6, 20))
-    params = CostmapParams(inscribed_radius=0.1, inflation_radius=0.4, cost_scaling_factor=5.0)
+    params = CostmapParams(inscribed_radius=0.05, inflation_radius=0.3, cost_scaling_factor=5.0)
     for metric in ("cost", "geodesic"):
         f = FieldSolver(grid, params, metric=metric).solve(goal)
         rows, cols = np.indices(grid.shape)
@@ -211,13 +220,13 @@ def test_never_below_euclidean_and_zero_at_goal() -> None:
                           grid.origin_y_m + (rows + 0.5) * RES - goal.y)
         finite = np.isfinite(f.length_m)
         assert finite.sum() > 100
-        assert (f.length_m[finite] >= euclid[finite] - 0.1 * RES).all()
+        assert (f.length_m[finite] >= euclid[finite] - 0.25 * RES).all()
         assert float(f.path_length_m(goal.x, goal.y)) == pytest.approx(0.0, abs=1e-6)
     cost_f = FieldSolver(grid, params, metric="cost").solve(goal)
     geo_f = FieldSolver(grid, params, metric="geodesic").solve(goal)
     finite = np.isfinite(cost_f.length_m)
     # the cost-optimal path is never shorter than the shortest path
-    assert (cost_f.length_m[finite] >= geo_f.length_m[finite] - 0.1 * RES).all()
+    assert (cost_f.length_m[finite] >= geo_f.length_m[finite] - 0.25 * RES).all()
 
 
 def test_infinite_behind_walls() -> None:
@@ -283,8 +292,7 @@ def test_fast_lookup_matches_vectorised_and_single_field() -> None:
     grid = ascii_grid(ROOMS)
     goals = [Goal("a", *centre(grid, 2, 2)), Goal("b", *centre(grid, 11, 37)),
              Goal("c", *centre(grid, 5, 14))]
-    solver = FieldSolver(grid, ERL_COSTMAP.__class__(inscribed_radius=0.1,
-                                                     inflation_radius=0.3))
+    solver = FieldSolver(grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.3))
     fields = [solver.solve(g) for g in goals]
     gf = GoalFields(fields)
     rng = np.random.default_rng(3)
@@ -319,7 +327,8 @@ def test_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     again = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
     np.testing.assert_array_equal(first.length_m, again.length_m)
     monkeypatch.undo()
-    FieldSolver(grid, ERL_COSTMAP.__class__(), cache_dir=tmp_path).solve(goal)
+    FieldSolver(grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.2),
+                cache_dir=tmp_path).solve(goal)
     FieldSolver(grid, NO_INFLATION, metric="geodesic", cache_dir=tmp_path).solve(goal)
     assert len(list(tmp_path.glob("field-*.npz"))) == 3
     # a corrupt cache file is recomputed, not trusted

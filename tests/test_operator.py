@@ -16,24 +16,30 @@ from boir.evaluation import evaluate
 from boir.fields import FieldSolver
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.sim.arenas import Arena, IntentScript, StartPose, builtin_arena, builtin_arenas
-from boir.sim.operator import OperatorParams, Simulator, simulate_trials
+from boir.sim.operator import OperatorParams, SimulatedEvent, Simulator, simulate_trials
 from boir.trial import Goal, Trial
 
-TINY_COSTMAP = CostmapParams(inscribed_radius=0.12, inflation_radius=0.3,
-                             cost_scaling_factor=10.0)
+TINY_COSTMAP = CostmapParams(inscribed_radius=0.12, inflation_radius=0.3, cost_scaling_factor=10.0)
 TINY_OPERATOR = OperatorParams(goal_radius_m=0.25, max_duration_s=300.0)
 
 
 def _same(a: Trial, b: Trial) -> bool:
-    assert a.poses is not None and b.poses is not None
-    return (np.array_equal(a.poses, b.poses) and np.array_equal(a.time_s, b.time_s)
-            and np.array_equal(a.observations.path_m, b.observations.path_m)
-            and np.array_equal(a.observations.angle_deg, b.observations.angle_deg)
-            and a.truth_sequence == b.truth_sequence and a.change_steps == b.change_steps
-            and a.clicks == b.clicks)
+    assert a.poses is not None
+    assert b.poses is not None
+    return (
+        np.array_equal(a.poses, b.poses)
+        and np.array_equal(a.time_s, b.time_s)
+        and np.array_equal(a.observations.path_m, b.observations.path_m)
+        and np.array_equal(a.observations.angle_deg, b.observations.angle_deg)
+        and a.truth_sequence == b.truth_sequence
+        and a.change_steps == b.change_steps
+        and a.clicks == b.clicks
+    )
 
 
-def _check_trial(sim: Simulator, trial: Trial, events: list, radius_m: float) -> None:
+def _check_trial(
+    sim: Simulator, trial: Trial, events: list[SimulatedEvent], radius_m: float
+) -> None:
     assert trial.poses is not None
     for x, y, yaw in trial.poses:
         assert sim.is_free(float(x), float(y)), f"pose ({x}, {y}) outside free space"
@@ -58,7 +64,8 @@ def test_builtin_trials_stay_free_and_reach_goals(name: str) -> None:
     sim = Simulator(builtin_arena(name))
     trial, events = sim.run_with_events(np.random.default_rng(11), trial=1)
     _check_trial(sim, trial, events, sim.params.goal_radius_m)
-    assert trial.scenario == name and trial.source == "simulated"
+    assert trial.scenario == name
+    assert trial.source == "simulated"
     assert trial.observations.term_deg is not None
     # Sampling period as configured (jitter aside; the last sample is taken on arrival).
     assert np.median(np.diff(trial.time_s)) == pytest.approx(0.6, abs=0.05)
@@ -66,41 +73,57 @@ def test_builtin_trials_stay_free_and_reach_goals(name: str) -> None:
 
 def test_same_seed_same_trials_bit_for_bit() -> None:
     arena = builtin_arena("4")
-    a = simulate_trials(arena, 3, np.random.default_rng(42))
-    b = simulate_trials(arena, 3, np.random.default_rng(42))
+    sim = Simulator(arena)  # the fields once; the trials depend only on the generator
+    a = simulate_trials(arena, 3, np.random.default_rng(42), simulator=sim)
+    b = simulate_trials(arena, 3, np.random.default_rng(42), simulator=Simulator(arena))
     assert all(_same(x, y) for x, y in zip(a, b, strict=True))
-    c = simulate_trials(arena, 1, np.random.default_rng(43))
-    assert c[0].n_steps != a[0].n_steps or not np.array_equal(c[0].poses, a[0].poses)
+    c = simulate_trials(arena, 1, np.random.default_rng(43), simulator=sim)[0]
+    assert c.poses is not None
+    assert a[0].poses is not None
+    assert c.n_steps != a[0].n_steps or not np.array_equal(c.poses, a[0].poses)
     # Trial k does not depend on how many trials were asked for.
-    assert _same(simulate_trials(arena, 1, np.random.default_rng(42))[0], a[0])
+    assert _same(simulate_trials(arena, 1, np.random.default_rng(42), simulator=sim)[0], a[0])
 
 
 def test_clicks_and_changes() -> None:
     arena = builtin_arena("3")
-    trials = simulate_trials(arena, 6, np.random.default_rng(0),
-                             OperatorParams(click_probability=1.0, click_noise_m=0.0))
+    trials = simulate_trials(
+        arena, 6, np.random.default_rng(0), OperatorParams(click_probability=1.0, click_noise_m=0.0)
+    )
     for t in trials:
-        assert t.truth_sequence == (0, 1, 2) and len(t.change_steps) == 2
+        assert t.truth_sequence == (0, 1, 2)
+        assert len(t.change_steps) == 2
         assert [c.goal for c in t.clicks] == [0, 1, 2]
         assert t.clicks[0].step == 0
         for click, change in zip(t.clicks[1:], t.change_steps, strict=True):
             assert change <= click.step <= change + 3  # a little late, never early
-    none = simulate_trials(arena, 2, np.random.default_rng(0),
-                           OperatorParams(click_probability=0.0))
+    none = simulate_trials(
+        arena, 2, np.random.default_rng(0), OperatorParams(click_probability=0.0)
+    )
     assert all(not t.clicks for t in none)
-    assert all(not t.clicks for t in simulate_trials(builtin_arena("1"), 2,
-                                                     np.random.default_rng(0)))
+    assert all(
+        not t.clicks for t in simulate_trials(builtin_arena("1"), 2, np.random.default_rng(0))
+    )
 
 
 def test_scenario1_changes_midway() -> None:
     for t in simulate_trials(builtin_arena("1"), 5, np.random.default_rng(2)):
-        assert t.truth_sequence == (1, 0) and len(t.change_steps) == 1
+        assert t.truth_sequence == (1, 0)
+        assert len(t.change_steps) == 1
         assert 0.2 * t.n_steps < t.change_steps[0] < 0.8 * t.n_steps
 
 
-@pytest.mark.parametrize("kwargs", [{"period_s": 0.0}, {"speed_mps": -1.0},
-                                    {"click_probability": 1.5}, {"pause_s": (2.0, 1.0)},
-                                    {"period_jitter_s": 0.4}, {"turn_in_place_deg": 0.0}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"period_s": 0.0},
+        {"speed_mps": -1.0},
+        {"click_probability": 1.5},
+        {"pause_s": (2.0, 1.0)},
+        {"period_jitter_s": 0.4},
+        {"turn_in_place_deg": 0.0},
+    ],
+)
 def test_bad_operator_params(kwargs: dict[str, object]) -> None:
     with pytest.raises(ParameterError, match="operator parameter"):
         OperatorParams(**kwargs)  # type: ignore[arg-type]
@@ -115,8 +138,15 @@ def test_unreachable_goal_is_a_goal_error() -> None:
     occ = np.zeros((30, 60), dtype=np.int8)
     occ[:, 28:32] = 100  # a wall cuts the map in two
     grid = OccupancyGrid(occ, resolution_m=0.1)
-    arena = Arena("x", "", grid, (Goal("a", 1.0, 1.5), Goal("b", 5.0, 1.5)),
-                  StartPose(1.5, 1.0, 0.0), IntentScript(sequence=("b",)), TINY_COSTMAP)
+    arena = Arena(
+        "x",
+        "",
+        grid,
+        (Goal("a", 1.0, 1.5), Goal("b", 5.0, 1.5)),
+        StartPose(1.5, 1.0, 0.0),
+        IntentScript(sequence=("b",)),
+        TINY_COSTMAP,
+    )
     with pytest.raises(GoalError, match="cannot be reached"):
         Simulator(arena)
 
@@ -129,7 +159,7 @@ def tiny_arenas(draw: st.DrawFn) -> tuple[Arena, int]:
     for _ in range(draw(st.integers(0, 3))):
         r = draw(st.integers(0, rows - 4))
         c = draw(st.integers(0, cols - 4))
-        occ[r:r + draw(st.integers(2, 8)), c:c + draw(st.integers(2, 8))] = 100
+        occ[r : r + draw(st.integers(2, 8)), c : c + draw(st.integers(2, 8))] = 100
     grid = OccupancyGrid(occ, resolution_m=0.1)
     free = FieldSolver(grid, TINY_COSTMAP).traversable
     # Keep away from the inflated border so small start noise stays free.
@@ -145,22 +175,27 @@ def tiny_arenas(draw: st.DrawFn) -> tuple[Arena, int]:
     picks = cells[rng.choice(len(cells), size=n_goals + 1, replace=False)]
     points = [grid.cell_center(int(r), int(c)) for r, c in picks]
     for i, p in enumerate(points):
-        for q in points[i + 1:]:
+        for q in points[i + 1 :]:
             assume(math.dist(p, q) > 0.8)
     goals = tuple(Goal("abc"[k], points[k + 1][0], points[k + 1][1]) for k in range(n_goals))
     start = StartPose(points[0][0], points[0][1], float(rng.uniform(-math.pi, math.pi)))
-    arena = Arena("t", "tiny", grid, goals, start, IntentScript(random_goals=2, clicks=True),
-                  TINY_COSTMAP)
+    arena = Arena(
+        "t", "tiny", grid, goals, start, IntentScript(random_goals=2, clicks=True), TINY_COSTMAP
+    )
     return arena, seed
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.filter_too_much,
-                                                                 HealthCheck.too_slow])
+@settings(
+    max_examples=12,
+    deadline=None,
+    suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow],
+)
 @given(tiny_arenas())
 def test_random_maps_free_space_goals_reproducible(case: tuple[Arena, int]) -> None:
     arena, seed = case
-    sim = Simulator(arena, OperatorParams(goal_radius_m=0.25, max_duration_s=300.0,
-                                          start_noise_m=0.0))
+    sim = Simulator(
+        arena, OperatorParams(goal_radius_m=0.25, max_duration_s=300.0, start_noise_m=0.0)
+    )
     trial, events = sim.run_with_events(np.random.default_rng(seed))
     _check_trial(sim, trial, events, 0.25)
     again, _ = sim.run_with_events(np.random.default_rng(seed))
@@ -179,4 +214,5 @@ def test_paper_findings_arise_from_the_geometry() -> None:
         assert ll[(s, "BOIR")] < ll[(s, "RBII-1")], s
     for s in ("3", "4"):
         assert ll[(s, "BOIR-AIRM")] < ll[(s, "BOIR")], s
-    assert ("1", "BOIR-AIRM") not in ll and ("2", "BOIR-AIRM") not in ll
+    assert ("1", "BOIR-AIRM") not in ll
+    assert ("2", "BOIR-AIRM") not in ll

@@ -191,7 +191,8 @@ def test_replay_goal_off_the_map(
     )
     err = capsys.readouterr().err
     assert code == 1
-    assert err.count("\n") == 1 and "'b'" in err
+    assert err.count("\n") == 1
+    assert "'b'" in err
 
 
 # ---- the real experiment ------------------------------------------------------------------

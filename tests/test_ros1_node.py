@@ -170,6 +170,74 @@ def test_node_converges_to_the_driven_goal_and_follows_the_click(
     assert result["n_markers"] == 6
 
 
+def test_map_file_fixed_rate_and_bad_parameters(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    import numpy as np
+
+    from boir.grid import OccupancyGrid
+    from boir.io.mapfile import write_map
+
+    occ = np.zeros((32, 40), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    map_yaml = write_map(OccupancyGrid(occ, resolution_m=0.25), tmp_path / "map.yaml")
+    goals_yaml = json.dumps(GOALS)
+    # A misspelt parameter stops the node at start-up, saying which.
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "boir.ros.ros1",
+            f"_goals:={goals_yaml}",
+            "_colour:=red",
+            "__name:=boir_bad",
+        ],
+        env=ros_env,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert bad.returncode == 1
+    assert "unknown parameters colour" in bad.stdout + bad.stderr
+    node_log = (tmp_path / "node.log").open("w")
+    started.append(
+        subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "boir.ros.ros1",
+                f"_goals:={goals_yaml}",
+                f"_map_file:={map_yaml}",
+                "_rate_hz:=4.0",
+                "_method:=BOIR",
+            ],
+            env=ros_env,
+            stdout=node_log,
+            stderr=subprocess.STDOUT,
+        )
+    )
+    driver = subprocess.Popen(
+        [sys.executable, __file__, "driver-rate"],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    started.append(driver)
+    try:
+        out, err = driver.communicate(timeout=40)
+    except subprocess.TimeoutExpired:
+        _stop(driver)
+        out, err = driver.communicate()
+    node_log.close()
+    context = f"driver stderr:\n{err}\nnode log:\n{(tmp_path / 'node.log').read_text()}"
+    assert driver.returncode == 0, context
+    result = json.loads(out.strip().splitlines()[-1])
+    # 2 s of poses at 20 Hz give about 8 beliefs at 4 Hz, not 40.
+    assert 4 <= result["n_beliefs"] <= 14, context
+    assert result["best"] == "a", context
+
+
 # ---- the driver (runs in its own process) ---------------------------------------------------
 
 
@@ -285,6 +353,42 @@ def _driver() -> int:
     return 0
 
 
-if __name__ == "__main__" and sys.argv[1:] == ["driver"]:
+def _driver_rate() -> int:
+    import rospy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from std_msgs.msg import Float32MultiArray
+
+    rospy.init_node("boir_test_driver_rate", disable_signals=True)
+    beliefs: list[list[float]] = []
+    rospy.Subscriber("/boir/belief", Float32MultiArray, lambda m: beliefs.append(list(m.data)))
+    pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
+    end = time.monotonic() + 20.0
+    while pose_pub.get_num_connections() == 0 or not beliefs:
+        if time.monotonic() > end:
+            sys.stderr.write("no belief from the node (map file not read?)\n")
+            return 2
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id = "map"
+        msg.header.stamp = rospy.Time.now()
+        msg.pose.pose.position.x, msg.pose.pose.position.y = 1.5, 1.5
+        msg.pose.pose.orientation.w = 1.0
+        pose_pub.publish(msg)
+        time.sleep(0.05)
+    beliefs.clear()
+    for k in range(40):  # 2 s at 20 Hz, heading for a
+        msg = PoseWithCovarianceStamped()
+        msg.header.frame_id = "map"
+        msg.header.stamp = rospy.Time.now()
+        msg.pose.pose.position.x, msg.pose.pose.position.y = 1.5 + 0.1 * k, 1.5
+        msg.pose.pose.orientation.w = 1.0
+        pose_pub.publish(msg)
+        time.sleep(0.05)
+    p = beliefs[-1] if beliefs else [0.0]
+    print(json.dumps({"n_beliefs": len(beliefs), "best": "abc"[p.index(max(p))]}))
+    rospy.signal_shutdown("done")
+    return 0
+
+
+if __name__ == "__main__" and sys.argv[1:] in (["driver"], ["driver-rate"]):
     with contextlib.suppress(KeyboardInterrupt):
-        sys.exit(_driver())
+        sys.exit(_driver() if sys.argv[1] == "driver" else _driver_rate())

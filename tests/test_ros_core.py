@@ -298,6 +298,8 @@ def test_config_from_ros_parameters(tmp_path: Path) -> None:
         {"goals": [{"name": "x", "x": 0, "y": 0}, {"name": "y", "x": 1, "y": 1}]}
     )
     assert [g.name for g in listed.goals] == ["x", "y"]
+    inline = NodeConfig.from_params({"goals": "[{name: x, x: 0, y: 0}, {name: y, x: 1, y: 1}]"})
+    assert inline.goals == listed.goals
     with pytest.raises(ParameterError, match="unknown parameters colour"):
         NodeConfig.from_params({"goals": str(path), "colour": "red"})
     with pytest.raises(ParameterError, match="required"):

@@ -82,9 +82,9 @@ def predict(log_prior: FloatArray, log_transition: FloatArray) -> FloatArray:
     Examples
     --------
     >>> import numpy as np
-    >>> t = np.log([[1.0, 0.0], [0.5, 0.5]])  # from goal 1, half the mass moves to goal 0
-    >>> np.exp(predict(np.log([0.0, 1.0]), t)).tolist()
-    [0.5, 0.5]
+    >>> t = np.log([[0.9, 0.1], [0.5, 0.5]])  # from goal 1, half the mass moves to goal 0
+    >>> np.exp(predict(np.log([0.2, 0.8]), t)).round(6).tolist()
+    [0.58, 0.42]
     """
     joint = log_prior[:, None] + log_transition
     peak = np.max(joint, axis=0)

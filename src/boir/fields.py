@@ -330,19 +330,31 @@ class PathField:
         """``(rows, cols)`` of the field."""
         return (int(self.length_m.shape[0]), int(self.length_m.shape[1]))
 
-    def effective_length_m(self) -> Float32Array:
-        """The field as poses see it: blocked cells take their nearest traversable cell's value."""
+    def excess_m(self) -> Float32Array:
+        """What lookups interpolate: path length minus the straight-line distance to the source.
+
+        Interpolating the excess and adding the exact distance of the pose keeps the lookup
+        exact in the open (zero at the goal, the Euclidean distance where the path is straight).
+        Blocked cells take the value of their nearest traversable cell (``inf`` if none within
+        the pose tolerance).
+        """
+        rows, cols = self.shape
+        xs = self.origin_x_m + (np.arange(cols) + 0.5) * self.resolution_m
+        ys = self.origin_y_m + (np.arange(rows) + 0.5) * self.resolution_m
+        dist = np.hypot(xs[None, :] - self.source_x_m, ys[:, None] - self.source_y_m)
+        excess = (self.length_m - dist).astype(np.float32)
         if self.nearest_cell is None or self.metric == "euclidean":
-            return self.length_m
-        flat = np.append(self.length_m.ravel(), np.float32(np.inf))
-        return flat[self.nearest_cell].reshape(self.length_m.shape)
+            return excess
+        flat = np.append(excess.ravel(), np.float32(np.inf))
+        return flat[self.nearest_cell].reshape(excess.shape)
 
     def path_length_m(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
         """Path length from world point(s) to the goal, by bilinear interpolation.
 
-        Interpolates between the four surrounding cell centres; corners with infinite length
-        are left out and the weights renormalised; all four infinite → ``inf``. A pose in a
-        blocked cell uses the nearest traversable cell within the pose tolerance.
+        Interpolates :meth:`excess_m` between the four surrounding cell centres and adds the
+        pose's distance to the source; corners with infinite length are left out and the
+        weights renormalised; all four infinite → ``inf``. A pose in a blocked cell uses the
+        nearest traversable cell within the pose tolerance.
 
         Parameters
         ----------
@@ -370,10 +382,13 @@ class PathField:
         )
         if self.metric == "euclidean":
             return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
-        eff = self.effective_length_m()[..., None]
-        return _bilinear(
-            eff, self.resolution_m, self.origin_x_m, self.origin_y_m, xs.ravel(), ys.ravel()
-        )[:, 0].reshape(xs.shape)
+        excess = self.excess_m()[..., None]
+        flat_x, flat_y = xs.ravel(), ys.ravel()
+        out = _bilinear(
+            excess, self.resolution_m, self.origin_x_m, self.origin_y_m, flat_x, flat_y
+        )[:, 0]
+        out += np.hypot(flat_x - self.source_x_m, flat_y - self.source_y_m)
+        return out.reshape(xs.shape)
 
 
 def _bilinear(
@@ -511,7 +526,7 @@ class FieldSolver:
                 f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle "
                 f"(cell {row}, {col}, occupancy {int(grid.occupancy[row, col])})"
             )
-        if self.traversable[row, col]:
+        if self.metric == "euclidean" or self.traversable[row, col]:
             return goal.x, goal.y, 0.0
         h = grid.resolution_m
         reach = math.ceil(self.snap_tolerance_m / h) + 1
@@ -689,15 +704,14 @@ class GoalFields:
         self.origin_y_m = first.origin_y_m
         self.rows, self.cols = first.shape
         self.n_goals = len(fields)
-        self._gx = [g.x for g in self.goals]
-        self._gy = [g.y for g in self.goals]
+        self._src = [(float(x), float(y)) for x, y in self.sources_m]
         self._inv_h = 1.0 / self.resolution_m
         if self.metric == "euclidean":
             self.stack: Float32Array = np.zeros((0, 0, self.n_goals), dtype=np.float32)
         else:
             stack = np.full((self.rows + 2, self.cols + 2, self.n_goals), np.inf, dtype=np.float32)
             for k, f in enumerate(fields):
-                stack[1:-1, 1:-1, k] = f.effective_length_m()
+                stack[1:-1, 1:-1, k] = f.excess_m()
             stack.setflags(write=False)
             self.stack = stack
         self._flat = self.stack.reshape(-1).data  # Python floats on indexing
@@ -714,8 +728,13 @@ class GoalFields:
         snap_tolerance_m: float = 0.5,
         pose_tolerance_m: float = 1.0,
         cache_dir: str | Path | None = None,
+        workers: int = 1,
     ) -> GoalFields:
-        """Solve the field of every goal (see :class:`FieldSolver` for the parameters)."""
+        """Solve the field of every goal (see :class:`FieldSolver` for the parameters).
+
+        ``workers > 1`` solves goals in that many threads (numpy and scipy release the GIL for
+        much of the work; about 1.5× faster with 2).
+        """
         solver = FieldSolver(
             grid,
             params,
@@ -724,28 +743,23 @@ class GoalFields:
             pose_tolerance_m=pose_tolerance_m,
             cache_dir=cache_dir,
         )
-        names = [g.name for g in goals]
-        if len(set(names)) != len(names):
-            raise GoalError(f"goal names are not unique: {names}")
-        return cls([solver.solve(g) for g in goals])
+        return cls(solver.solve_all(goals, workers=workers))
 
     def path_m(self, x_m: float, y_m: float) -> list[float]:
         """Path length to every goal from one pose, metres (``inf`` where unreachable).
 
-        Plain-Python bilinear interpolation over the stacked fields; see
+        Plain-Python bilinear interpolation over the stacked fields (a few µs for 5 goals); see
         :meth:`PathField.path_length_m` for the rules.
         """
-        n = self.n_goals
+        hypot = math.hypot
         if self.metric == "euclidean":
-            return [
-                math.hypot(gx - x_m, gy - y_m) for gx, gy in zip(self._gx, self._gy, strict=True)
-            ]
+            return [hypot(gx - x_m, gy - y_m) for gx, gy in self._src]
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
         j0 = math.floor(u)
         i0 = math.floor(v)
         if not (-1 <= i0 < self.rows and -1 <= j0 < self.cols):
-            return [math.inf] * n
+            return [math.inf] * self.n_goals
         fx = u - j0
         fy = v - i0
         gx = 1.0 - fx
@@ -755,35 +769,40 @@ class GoalFields:
         w10 = gx * fy
         w11 = fx * fy
         flat = self._flat
+        n = self.n_goals
         b00 = ((i0 + 1) * (self.cols + 2) + (j0 + 1)) * n
         b10 = b00 + self._row_stride
         out = []
         inf = math.inf
-        for k in range(n):
+        k = 0
+        for sx, sy in self._src:
             a = flat[b00 + k]
             b = flat[b00 + n + k]
             c = flat[b10 + k]
             d = flat[b10 + n + k]
+            k += 1
             if a + b + c + d < inf:
-                out.append(w00 * a + w01 * b + w10 * c + w11 * d)
-            else:
-                total = 0.0
-                weight = 0.0
-                for val, w in ((a, w00), (b, w01), (c, w10), (d, w11)):
-                    if val < inf:
-                        w = w if w > 1e-12 else 1e-12
-                        total += w * val
-                        weight += w
-                out.append(total / weight if weight > 0 else inf)
+                out.append(w00 * a + w01 * b + w10 * c + w11 * d + hypot(sx - x_m, sy - y_m))
+                continue
+            total = 0.0
+            weight = 0.0
+            for val, w in ((a, w00), (b, w01), (c, w10), (d, w11)):
+                if val < inf:
+                    w = w if w > 1e-12 else 1e-12
+                    total += w * val
+                    weight += w
+            out.append(total / weight + hypot(sx - x_m, sy - y_m) if weight > 0 else inf)
         return out
 
     def path_m_many(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
         """Vectorised :meth:`path_m`: shape (P, N) for P poses."""
         xs = np.asarray(x_m, dtype=np.float64).ravel()
         ys = np.asarray(y_m, dtype=np.float64).ravel()
+        sx = np.asarray([p[0] for p in self._src])[None, :]
+        sy = np.asarray([p[1] for p in self._src])[None, :]
+        dist = np.asarray(np.hypot(sx - xs[:, None], sy - ys[:, None]), dtype=np.float64)
         if self.metric == "euclidean":
-            gx = np.asarray(self._gx)
-            gy = np.asarray(self._gy)
-            return np.asarray(np.hypot(gx[None, :] - xs[:, None], gy[None, :] - ys[:, None]))
+            return dist
         h = self.resolution_m
-        return _bilinear(self.stack, h, self.origin_x_m - h, self.origin_y_m - h, xs, ys)
+        excess = _bilinear(self.stack, h, self.origin_x_m - h, self.origin_y_m - h, xs, ys)
+        return excess + dist

@@ -24,6 +24,8 @@ Examples
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -36,8 +38,10 @@ __all__ = [
     "airm_log_action",
     "airm_log_prior",
     "boir_log_likelihood",
+    "boir_log_likelihood_values",
     "check_probability",
     "distance_log_likelihood",
+    "distance_log_likelihood_values",
     "ecf_geometric_log_confidence",
     "ecf_log_confidence",
     "sticky_transition",
@@ -107,8 +111,39 @@ def boir_log_likelihood(
     p_max = _positive(path_max_m, "path_max_m")
     angle = np.asarray(angle_deg, dtype=np.float64)
     path = np.asarray(path_m, dtype=np.float64)
-    out: FloatArray = -(angle / a_max) / w_a - (path / p_max) / w_p
+    out: FloatArray = _boir_term(angle, path, a_max, w_a, p_max, w_p)
     return out
+
+
+def _boir_term(angle: Any, path: Any, a_max: float, w_a: float, p_max: float, w_p: float) -> Any:
+    # The one expression of BOIR's observation model, for arrays and plain floats alike.
+    return -(angle / a_max) / w_a - (path / p_max) / w_p
+
+
+def boir_log_likelihood_values(
+    angle_deg: Sequence[float],
+    path_m: Sequence[float],
+    *,
+    weight_angle: float,
+    weight_path: float,
+    angle_max_deg: float,
+    path_max_m: float,
+) -> list[float]:
+    """:func:`boir_log_likelihood` on plain floats, for per-step loops.
+
+    The parameters are not validated here (build a :class:`boir.recognizers.BOIRParams`, which
+    validates them once); the numbers are those of :func:`boir_log_likelihood`.
+
+    Examples
+    --------
+    >>> boir_log_likelihood_values([0.0], [5.0], weight_angle=0.6, weight_path=0.4,
+    ...                            angle_max_deg=180.0, path_max_m=25.0)
+    [-0.5]
+    """
+    return [
+        _boir_term(a, p, angle_max_deg, weight_angle, path_max_m, weight_path)
+        for a, p in zip(angle_deg, path_m, strict=True)
+    ]
 
 
 def distance_log_likelihood(euclid_m: npt.ArrayLike, *, rate_per_m: float) -> FloatArray:
@@ -123,8 +158,24 @@ def distance_log_likelihood(euclid_m: npt.ArrayLike, *, rate_per_m: float) -> Fl
     [-5.5, -11.0]
     """
     k = _positive(rate_per_m, "rate_per_m")
-    out: FloatArray = -k * np.asarray(euclid_m, dtype=np.float64)
+    out: FloatArray = _distance_term(np.asarray(euclid_m, dtype=np.float64), k)
     return out
+
+
+def _distance_term(distance: Any, rate: float) -> Any:
+    # The one expression of RBII-1's observation model, for arrays and plain floats alike.
+    return -rate * distance
+
+
+def distance_log_likelihood_values(euclid_m: Sequence[float], *, rate_per_m: float) -> list[float]:
+    """:func:`distance_log_likelihood` on plain floats (parameters not validated here).
+
+    Examples
+    --------
+    >>> distance_log_likelihood_values([1.0, 2.0], rate_per_m=5.5)
+    [-5.5, -11.0]
+    """
+    return [_distance_term(d, rate_per_m) for d in euclid_m]
 
 
 def ecf_log_confidence(

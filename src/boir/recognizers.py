@@ -37,8 +37,10 @@ from boir.models import (
     airm_log_action,
     airm_log_prior,
     boir_log_likelihood,
+    boir_log_likelihood_values,
     check_probability,
     distance_log_likelihood,
+    distance_log_likelihood_values,
     ecf_geometric_log_confidence,
     ecf_log_confidence,
     sticky_transition,
@@ -192,12 +194,21 @@ class Recognizer(Protocol):
 
 
 def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = False) -> None:
-    # Shapes only: NaN is caught by the filter kernel at no extra cost.
+    # Shapes only, and cheaply (this runs at every streaming step): NaN is caught by the filter
+    # kernel at no extra cost.
+    shape = (n_goals,)
+    if (
+        obs.angle_deg.shape == shape
+        and obs.path_m.shape == shape
+        and obs.euclid_m.shape == shape
+        and (not need_term or (obs.term_deg is not None and obs.term_deg.shape == shape))
+    ):
+        return
     for name in ("angle_deg", "path_m", "euclid_m") + (("term_deg",) if need_term else ()):
         arr = getattr(obs, name)
         if arr is None:
             raise DataError(f"observation.{name}: required by this recogniser but missing")
-        if arr.shape != (n_goals,):
+        if arr.shape != shape:
             raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
 
 
@@ -232,7 +243,9 @@ class _Recursive:
         self._click_time = 0.0
         self.last_step_updated = True
 
-    def _log_likelihood(self, obs: StepObservation) -> FloatArray:
+    def _log_likelihood(
+        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
+    ) -> list[float]:
         raise NotImplementedError
 
     def step(
@@ -241,6 +254,29 @@ class _Recursive:
         if self._n == 0:
             self.reset(observation.n_goals)
         _check_observation(observation, self._n)
+        log_belief = self.step_values(
+            observation.angle_deg.tolist(),
+            observation.path_m.tolist(),
+            observation.euclid_m.tolist(),
+            click=click,
+            time_s=time_s,
+        )
+        return np.exp(np.array(log_belief, dtype=np.float64))
+
+    def step_values(
+        self,
+        angle_deg: list[float],
+        path_m: list[float],
+        euclid_m: list[float],
+        term_deg: list[float] | None = None,
+        *,
+        click: int | None = None,
+        time_s: float | None = None,
+    ) -> list[float]:
+        """:meth:`step` on plain lists of floats (the streaming fast path); returns the
+        log-posterior as a list. The lists must hold one value per goal."""
+        if self._n == 0:
+            self.reset(len(angle_deg))
         log_action = None
         if self._airm is not None:
             if self._airm.in_seconds and time_s is None:
@@ -268,13 +304,18 @@ class _Recursive:
                     threshold_belief=self._airm.threshold_belief,
                 )
                 self._click_steps += 1
+        likelihood = self._log_likelihood(angle_deg, path_m, euclid_m)
+        if len(likelihood) != self._n:
+            raise DataError(
+                f"observation: expected {self._n} values per goal, got {len(likelihood)}"
+            )
         self._log_belief, self.last_step_updated = sticky_filter_step(
             self._log_belief,
             self._switch,
-            self._log_likelihood(observation).tolist(),
+            likelihood,
             None if log_action is None else log_action.tolist(),
         )
-        return np.exp(np.array(self._log_belief, dtype=np.float64))
+        return self._log_belief
 
 
 class BOIR(_Recursive):
@@ -296,11 +337,13 @@ class BOIR(_Recursive):
     def name(self) -> str:
         return "BOIR" if self._airm is None else "BOIR-AIRM"
 
-    def _log_likelihood(self, obs: StepObservation) -> FloatArray:
+    def _log_likelihood(
+        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
+    ) -> list[float]:
         p = self.params
-        return boir_log_likelihood(
-            obs.angle_deg,
-            obs.path_m,
+        return boir_log_likelihood_values(
+            angle_deg,
+            path_m,
             weight_angle=p.weight_angle,
             weight_path=p.weight_path,
             angle_max_deg=p.angle_max_deg,
@@ -330,8 +373,10 @@ class RBII1(_Recursive):
     def name(self) -> str:
         return "RBII-1"
 
-    def _log_likelihood(self, obs: StepObservation) -> FloatArray:
-        return distance_log_likelihood(obs.euclid_m, rate_per_m=self.rate_per_m)
+    def _log_likelihood(
+        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
+    ) -> list[float]:
+        return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
 
 
 class _Memoryless:
@@ -370,6 +415,27 @@ class _Memoryless:
         _check_observation(observation, self._n, self._need_term)
         self._log_belief = log_normalize(self._log_confidence(observation))
         return np.exp(self._log_belief)
+
+    def step_values(
+        self,
+        angle_deg: list[float],
+        path_m: list[float],
+        euclid_m: list[float],
+        term_deg: list[float] | None = None,
+        *,
+        click: int | None = None,
+        time_s: float | None = None,
+    ) -> list[float]:
+        """:meth:`step` on plain lists of floats; returns the log-belief as a list."""
+        observation = StepObservation(
+            angle_deg=np.array(angle_deg, dtype=np.float64),
+            path_m=np.array(path_m, dtype=np.float64),
+            euclid_m=np.array(euclid_m, dtype=np.float64),
+            term_deg=None if term_deg is None else np.array(term_deg, dtype=np.float64),
+        )
+        self.step(observation, click=click, time_s=time_s)
+        out: list[float] = self._log_belief.tolist()
+        return out
 
 
 class ECF(_Memoryless):

@@ -55,12 +55,16 @@ from boir.recognizers import (
 )
 from boir.trial import FloatArray, Goal, StepObservation
 
-__all__ = ["Belief", "Observe", "StreamingRecognizer"]
+__all__ = ["Belief", "Observe", "ObserveValues", "StreamingRecognizer"]
 
 _log = logging.getLogger(__name__)
 
 #: A pose observer: ``(x_m, y_m, yaw_rad) -> StepObservation``.
 Observe = Callable[[float, float, float], StepObservation]
+#: The same as plain lists: ``(x_m, y_m, yaw_rad) -> (angle_deg, path_m, euclid_m, term_deg)``.
+ObserveValues = Callable[
+    [float, float, float], tuple[list[float], list[float], list[float], list[float]]
+]
 
 
 @dataclass(frozen=True)
@@ -116,6 +120,10 @@ class StreamingRecognizer:
         What a time earlier than the last update does.
     rbii1_rate_per_m, ecf_heading_gain : float
         Parameters of the baselines built by name.
+    observe_values : callable, optional
+        The same observation as plain lists ``(angle_deg, path_m, euclid_m, term_deg)``
+        (:meth:`boir.observe.Observer.values`): the fast path, used when the recogniser has
+        ``step_values`` (every built-in one does).
     """
 
     def __init__(
@@ -133,6 +141,7 @@ class StreamingRecognizer:
         on_time_jump: Literal["raise", "reset"] = "raise",
         rbii1_rate_per_m: float = 5.5,
         ecf_heading_gain: float = 10.0,
+        observe_values: ObserveValues | None = None,
     ) -> None:
         self.goals = tuple(goals)
         if len(self.goals) < 2:
@@ -147,6 +156,8 @@ class StreamingRecognizer:
         if on_time_jump not in ("raise", "reset"):
             raise ParameterError(f"on_time_jump: expected 'raise' or 'reset', got {on_time_jump!r}")
         self._observe = observe
+        # The fast path: an observer that hands out plain lists (boir.observe.Observer does).
+        self._values = observe_values
         self.click_radius_m = float(click_radius_m)
         self.on_time_jump = on_time_jump
         if isinstance(method, str):
@@ -174,6 +185,11 @@ class StreamingRecognizer:
             self.recognizer = make_recognizer(method, **kwargs)
         else:
             self.recognizer = method
+        step_values = getattr(self.recognizer, "step_values", None)
+        self._fast_step: Callable[..., list[float]] | None = (
+            step_values if callable(step_values) else None
+        )
+        self._names = tuple(g.name for g in self.goals)
         self._goal_xy = np.array([[g.x, g.y] for g in self.goals], dtype=np.float64)
         self.reset()
 
@@ -208,12 +224,12 @@ class StreamingRecognizer:
         """
         fields = GoalFields.build(grid, goals, costmap, metric=metric, cache_dir=cache_dir)
         observer = Observer(goals, fields)
-        return cls(observer.step, goals, **options)
+        return cls(observer.step, goals, observe_values=observer.values, **options)
 
     @property
     def goal_names(self) -> tuple[str, ...]:
         """Goal names, in index order."""
-        return tuple(g.name for g in self.goals)
+        return self._names
 
     @property
     def method(self) -> str:
@@ -225,12 +241,26 @@ class StreamingRecognizer:
         self.recognizer.reset(len(self.goals))
         self._pending_click: int | None = None
         self._last_t: float | None = None
-        self.last_observation: StepObservation | None = None
+        self._last_values: tuple[list[float], ...] | None = None
+        self._last_observation: StepObservation | None = None
         self._belief = Belief(
             t_s=math.nan,
             goal_names=self.goal_names,
             probabilities=np.exp(self.recognizer.log_belief),
         )
+
+    @property
+    def last_observation(self) -> StepObservation | None:
+        """What the latest update observed (None before the first)."""
+        if self._last_observation is None and self._last_values is not None:
+            angle, path, euclid, term = self._last_values
+            self._last_observation = StepObservation(
+                angle_deg=np.array(angle),
+                path_m=np.array(path),
+                euclid_m=np.array(euclid),
+                term_deg=np.array(term),
+            )
+        return self._last_observation
 
     @property
     def belief(self) -> Belief:
@@ -262,16 +292,27 @@ class StreamingRecognizer:
             if not math.isfinite(value):
                 raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
         t = self._check_time(t_s)
-        observation = self._observe(x_m, y_m, yaw_rad)
         click, self._pending_click = self._pending_click, None
-        probabilities = self.recognizer.step(observation, click=click, time_s=t)
+        fast = self._fast_step
+        if fast is not None and self._values is not None:
+            # Plain lists from the observer straight into the filter kernel: no arrays in
+            # between (this keeps an update in the tens of microseconds).
+            values = self._values(x_m, y_m, yaw_rad)
+            log_belief = fast(*values, click=click, time_s=t)
+            probabilities = np.exp(np.array(log_belief, dtype=np.float64))
+            self._last_values = values
+            self._last_observation = None
+        else:
+            observation = self._observe(x_m, y_m, yaw_rad)
+            probabilities = self.recognizer.step(observation, click=click, time_s=t)
+            self._last_values = None
+            self._last_observation = observation
         updated = bool(getattr(self.recognizer, "last_step_updated", True))
         if not updated:
             _log.warning(
                 "t=%.3f s: every goal is unreachable from (%.2f, %.2f); belief kept", t, x_m, y_m
             )
         self._last_t = t
-        self.last_observation = observation
         self._belief = Belief(
             t_s=t, goal_names=self.goal_names, probabilities=probabilities, updated=updated
         )

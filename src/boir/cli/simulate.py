@@ -203,7 +203,7 @@ def simulate_arenas(
     n_trials: int,
     seed: int,
     params: OperatorParams | None = None,
-    progress: Callable[[int], None] | None = None,
+    progress: Callable[[int], object] | None = None,
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count)."""
     trials: list[Trial] = []

@@ -777,7 +777,12 @@ def write_belief_bag(
             return bytes(store.serialize_ros1(msg, msgtype))
         return bytes(store.serialize_cdr(msg, msgtype))
 
-    staging_dir = Path(tempfile.mkdtemp(prefix=f".{dst.name}.", dir=dst.resolve().parent))
+    try:
+        parent = dst.resolve().parent
+        parent.mkdir(parents=True, exist_ok=True)
+        staging_dir = Path(tempfile.mkdtemp(prefix=f".{dst.name}.", dir=parent))
+    except OSError as err:
+        raise OutputError(f"{dst}: cannot create the output ({err})") from err
     staged = staging_dir / (dst.name or "out")
     try:
         with _open_reader(src) as reader:

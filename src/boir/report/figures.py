@@ -243,12 +243,16 @@ def belief_figure(
             method, loc="left", fontsize="medium", color=METHOD_COLOURS.get(method, "black")
         )
     axes[-1, 0].set_xlabel("time (s)")
+    # Above the first panel, right of its title: the legend must not hide the curves.
     axes[0, 0].legend(
         fontsize="small",
-        ncols=trial.n_goals,
+        ncols=trial.n_goals + 1,
         loc="lower right",
-        title="goal",
+        bbox_to_anchor=(1.0, 1.1),
+        frameon=False,
+        title="goal:",
         title_fontsize="small",
+        alignment="left",
     )
     fig.suptitle(
         title
@@ -319,7 +323,7 @@ def write_figures(
                 goals,
                 mine,
                 traces,
-                title=f"{label}: trajectories coloured by BOIR's estimate",
+                title=f"scenario {scenario}: trajectories coloured by BOIR's estimate",
             )
             figures.append(
                 Figure(
@@ -339,7 +343,8 @@ def write_figures(
             folder / f"belief_{scenario}.png",
             chosen,
             mine_traces,
-            title=f"{label}, trial {chosen.trial}",
+            title=f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
+            "dashed = intent change, ▼ = click",
         )
         figures.append(
             Figure(

@@ -166,6 +166,10 @@ def render_index(
         parts.append('<div class="grid">')
         parts += [_figure(f, folder) for f in summary]
         parts.append("</div>")
+    sections = list(dict.fromkeys(f.section for f in figures if f.section != "summary"))
+    for section in sections:
+        parts.append(f"<h2>Scenario {escape(section)}</h2>")
+        parts += [_figure(f, folder) for f in figures if f.section == section]
     if table2:
         parts.append("<h2>Table II: paired comparisons</h2>")
         parts.append(
@@ -174,10 +178,6 @@ def render_index(
             "corrected.</p>"
         )
         parts.append(_table2(table2))
-    sections = list(dict.fromkeys(f.section for f in figures if f.section != "summary"))
-    for section in sections:
-        parts.append(f"<h2>Scenario {escape(section)}</h2>")
-        parts += [_figure(f, folder) for f in figures if f.section == section]
     if files:
         parts.append("<h2>Files</h2><ul>")
         parts += [f'<li><a href="{escape(name)}">{escape(name)}</a></li>' for name in files]

@@ -49,6 +49,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+import yaml
 
 from boir.errors import BoirError, GoalError, ParameterError
 from boir.grid import OccupancyGrid
@@ -194,6 +195,12 @@ def _norm_frame(frame_id: str) -> str:
 
 
 def _goals_from(value: object) -> tuple[Goal, ...]:
+    if isinstance(value, str) and value.lstrip().startswith("["):
+        # An inline YAML list, as ROS 2 parameters (no lists of mappings) must pass it.
+        try:
+            value = yaml.safe_load(value)
+        except yaml.YAMLError as err:
+            raise GoalError(f"goals: not a valid YAML list: {err}") from err
     if isinstance(value, (str, Path)):
         from boir.io.goals import read_goals
 
@@ -221,8 +228,9 @@ class NodeConfig:
     Attributes
     ----------
     goals : tuple of Goal
-        The goal set in the map frame (:meth:`from_params` also takes a goal YAML file or a
-        list of ``{name, x, y}``).
+        The goal set in the map frame. Also accepted: a goal YAML file
+        (:func:`boir.io.goals.read_goals`), a list of ``{name, x, y}`` mappings, or that list as
+        an inline YAML string (``"[{name: a, x: 1, y: 2}, ...]"``, for ROS 2 parameters).
     method : str
         Recogniser registry name (``"BOIR-AIRM"``).
     airm_window_s, activated_belief, threshold_belief : float

@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -411,7 +411,7 @@ def normalize_arena_name(name: str) -> str:
     return text
 
 
-@lru_cache(maxsize=None)
+@cache
 def _cached(name: str) -> Arena:
     return _BUILDERS[name]()
 

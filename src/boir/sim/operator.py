@@ -234,7 +234,7 @@ def _descent_directions(
     ux = np.zeros((rows, cols))
     uy = np.zeros((rows, cols))
     radius_cells = _RING_RADIUS_M / resolution_m
-    padded_by = int(math.ceil(radius_cells)) + 1
+    padded_by = math.ceil(radius_cells) + 1
     padded = np.pad(values, padded_by, constant_values=np.inf)
     for k in range(_RING_DIRECTIONS):
         angle = 2.0 * math.pi * k / _RING_DIRECTIONS
