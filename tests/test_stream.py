@@ -183,3 +183,28 @@ def test_from_map_uses_path_lengths_and_keeps_belief_when_all_unreachable(
     assert not kept.updated
     np.testing.assert_allclose(kept.probabilities, belief.probabilities)
     assert "unreachable" in caplog.text
+
+
+@pytest.mark.parametrize("method", ["BOIR-AIRM", "RBII-1", "ECF"])
+def test_fast_path_and_array_path_agree(method: str) -> None:
+    from boir.fields import GoalFields
+    from boir.grid import CostmapParams
+    from boir.observe import Observer
+
+    grid = _grid(MAP, 1.0)
+    free = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)
+    goals = (Goal("left", 1.5, 1.5), Goal("right", 8.5, 1.5), Goal("top", 5.0, 5.5))
+    observer = Observer(goals, GoalFields.build(grid, goals, free))
+    fast = StreamingRecognizer(observer.step, goals, method=method, observe_values=observer.values)
+    slow = StreamingRecognizer(observer.step, goals, method=method)
+    fast.click("top", 0.0)
+    slow.click("top", 0.0)
+    for k in range(12):
+        pose = (1.5 + 0.5 * k, 1.5 + 0.3 * k, 0.2 * k, 0.5 * k)
+        np.testing.assert_allclose(
+            fast.update(*pose).probabilities, slow.update(*pose).probabilities, atol=1e-12
+        )
+    fast_obs, slow_obs = fast.last_observation, slow.last_observation
+    assert fast_obs is not None
+    assert slow_obs is not None
+    np.testing.assert_allclose(fast_obs.path_m, slow_obs.path_m)
