@@ -39,7 +39,11 @@ from boir.errors import (
     TruthError,
 )
 from boir.evaluation import Evaluation, MethodConfig, evaluate
+from boir.fields import GoalFields, PathField
+from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
 from boir.io.erl import PUBLISHED_TRUTH, read_recordings, read_truth_csv
+from boir.io.goals import GoalSet, read_goals, write_goals
+from boir.io.mapfile import read_map, write_map
 from boir.metrics import TrialScore, accuracy, log_loss
 from boir.models import (
     airm_action,
@@ -50,6 +54,7 @@ from boir.models import (
     ecf_log_confidence,
     sticky_transition,
 )
+from boir.observe import Observer
 from boir.recognizers import (
     BOIR,
     ECF,
@@ -77,6 +82,7 @@ __version__ = "0.1.0"
 __all__ = [
     "BOIR",
     "ECF",
+    "ERL_COSTMAP",
     "METHOD_NAMES",
     "PAPER_AIRM",
     "PUBLISHED_TRUTH",
@@ -88,17 +94,23 @@ __all__ = [
     "Belief",
     "BoirError",
     "Click",
+    "CostmapParams",
     "DataError",
     "ECFGeometric",
     "Evaluation",
     "Goal",
     "GoalError",
+    "GoalFields",
+    "GoalSet",
     "MapError",
     "MethodConfig",
     "MissingExtraError",
     "Observations",
+    "Observer",
+    "OccupancyGrid",
     "OutputError",
     "ParameterError",
+    "PathField",
     "Recognizer",
     "RecordingError",
     "StepObservation",
@@ -130,10 +142,14 @@ __all__ = [
     "paired_comparisons",
     "predict",
     "rbii1_log_beliefs",
+    "read_goals",
+    "read_map",
     "read_recordings",
     "read_truth_csv",
     "run",
     "run_filter",
     "sticky_transition",
     "update",
+    "write_goals",
+    "write_map",
 ]

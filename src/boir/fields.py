@@ -117,7 +117,7 @@ def _solve_cost_length(
     # order (cache friendly) and gathered into increasing-T order afterwards.
     diag = np.zeros(t.shape)
     grad_sq = np.zeros(t.shape)
-    per_axis: list[tuple[FloatArray, FloatArray, npt.NDArray[np.int8], int]] = []
+    per_axis: list[tuple[FloatArray, npt.NDArray[np.int8], int]] = []
     axes = (
         (tp[2:-2, 1:-3], tp[2:-2, 3:-1], tp[2:-2, :-4], tp[2:-2, 4:], 1),
         (tp[1:-3, 2:-2], tp[3:-1, 2:-2], tp[:-4, 2:-2], tp[4:, 2:-2], cols),
@@ -138,8 +138,9 @@ def _solve_cost_length(
             # code: 0 no neighbour, 1 first order, 2 second order; negative: towards minus
             code = first.astype(np.int8) + 2 * second.astype(np.int8)
             code = np.where(minus, -code, code).astype(np.int8)
-            w1 = np.where(second, -2.0 * g, -g)
-            per_axis.append((w1, 0.5 * g, code, step))
+            per_axis.append((g, code, step))
+            del minus, t1, t2, g2, second, g1, first
+    del tp
     rhs_grid = h * np.sqrt(grad_sq)
     rhs_grid[seeds] = dist[seeds]
     degenerate = (diag <= 0) & not_seed & np.isfinite(t)
@@ -151,30 +152,40 @@ def _solve_cost_length(
     cells = np.flatnonzero(np.isfinite(flat_t))
     order = cells[np.argsort(flat_t[cells])]  # ties carry no weight, so any order among them
     n = order.size
-    rank = np.full(size, -1, dtype=np.int64)
-    rank[order] = np.arange(n, dtype=np.int64)
+    index = np.int32 if n < 2**31 - 1 else np.int64  # SuperLU wants C int indices
+    rank = np.full(size, -1, dtype=index)
+    rank[order] = np.arange(n, dtype=index)
     inv_diag = 1.0 / diag.ravel().take(order)
     rhs = rhs_grid.ravel().take(order) * inv_diag
     # Rows in increasing-T order, scaled to a unit diagonal; absent neighbours dropped. (scipy
     # puts the column indices of each row in canonical order itself.)
-    cols5 = np.empty((n, 5), dtype=np.int64)
+    cols5 = np.empty((n, 5), dtype=index)
     data5 = np.empty((n, 5))
-    for k, (w1, w2, code, step) in enumerate(per_axis):
+    while per_axis:
+        g, code, step = per_axis.pop()
+        k = len(per_axis)
         c = code.ravel().take(order)
-        kind = np.abs(c)
+        del code
+        second = c * c == 4
         offset = np.where(c < 0, -step, step)
         nb = order + offset
-        cols5[:, 2 * k] = np.where(kind > 0, rank.take(nb, mode="clip"), -1)
+        cols5[:, 2 * k] = np.where(c != 0, rank.take(nb, mode="clip"), -1)
         nb += offset
-        cols5[:, 2 * k + 1] = np.where(kind == 2, rank.take(nb, mode="clip"), -1)
-        data5[:, 2 * k] = w1.ravel().take(order) * inv_diag
-        data5[:, 2 * k + 1] = w2.ravel().take(order) * inv_diag
-    cols5[:, 4] = np.arange(n)
+        cols5[:, 2 * k + 1] = np.where(second, rank.take(nb, mode="clip"), -1)
+        del nb, offset
+        w = g.ravel().take(order) * inv_diag
+        del g
+        data5[:, 2 * k] = np.where(second, -2.0 * w, -w)
+        data5[:, 2 * k + 1] = np.where(second, 0.5 * w, 0.0)
+        del w, second, c
+    del rank
+    cols5[:, 4] = np.arange(n, dtype=index)
     data5[:, 4] = 1.0
     keep = (cols5 >= 0).ravel()
-    indptr = np.zeros(n + 1, dtype=np.int64)
+    indptr = np.zeros(n + 1, dtype=index)
     np.cumsum(keep.reshape(n, 5).sum(axis=1), out=indptr[1:])
     matrix = sps.csr_matrix((data5.ravel()[keep], cols5.ravel()[keep], indptr), shape=(n, n))
+    del data5, cols5, keep
     with np.errstate(invalid="ignore"):
         sol = spsolve_triangular(
             matrix, rhs, lower=True, unit_diagonal=True, overwrite_A=True, overwrite_b=True

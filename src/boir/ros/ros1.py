@@ -248,6 +248,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         node = Ros1Node(rospy, config)
     except BoirError as err:
         rospy.logfatal(f"boir: {' '.join(str(err).split())}")
+        rospy.signal_shutdown("bad parameters")
         return 1
     rospy.loginfo(
         f"boir: {config.method} over goals {', '.join(g.name for g in config.goals)}; "
