@@ -1,0 +1,237 @@
+"""Geometry benchmark: field precomputation, per-pose observation, and the original approach.
+
+On a synthetic map of about 2000 × 2000 cells (0.025 m, random boxes inside a walled arena) with
+5 goals, measure
+
+- the path-length field precomputation per goal (:class:`boir.fields.FieldSolver`);
+- the median latency of one per-pose observation of all goals
+  (:meth:`boir.observe.Observer.values` — the fast path — and :meth:`~boir.observe.Observer.step`);
+- the same quantity computed as the authors' ROS node did: a fresh planner run per goal per step
+  (scipy's Dijkstra on the 4-connected grid graph with global_planner cell costs, and a fresh
+  scikit-fmm run), and the ratio;
+- peak memory (tracemalloc for the precomputation, and the process's peak RSS).
+
+A benchmark prints numbers; it asserts nothing. To add a measurement (the streaming ``update()``
+latency, say), write a function taking the :class:`Setup` and returning a list of
+``(label, value, unit)`` rows, and append it to ``MEASUREMENTS``.
+
+Run: ``python benchmarks/bench_geometry.py [--size 2000] [--goals 5] [--baseline-steps 1]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import resource
+import statistics
+import time
+import tracemalloc
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sps
+import skfmm
+from scipy.sparse.csgraph import dijkstra
+
+from boir.fields import FieldSolver, GoalFields
+from boir.grid import ERL_COSTMAP, OccupancyGrid
+from boir.observe import Observer
+from boir.trial import Goal
+
+Row = tuple[str, float, str]
+
+
+@dataclass
+class Setup:
+    """Everything the measurements share."""
+
+    grid: OccupancyGrid
+    goals: list[Goal]
+    solver: FieldSolver
+    fields: GoalFields
+    observer: Observer
+    poses: npt.NDArray[np.float64]
+    args: argparse.Namespace
+    results: dict[str, float] = field(default_factory=dict)
+
+
+def synthetic_grid(size: int, resolution_m: float, seed: int) -> OccupancyGrid:
+    """A walled square arena with random boxes (rooms-and-clutter), row 0 at the bottom."""
+    rng = np.random.default_rng(seed)
+    occ = np.zeros((size, size), dtype=np.int8)
+    wall = max(2, size // 400)
+    occ[:wall, :] = occ[-wall:, :] = occ[:, :wall] = occ[:, -wall:] = 100
+    for _ in range(size // 20):
+        h, w = rng.integers(size // 100, size // 12, size=2)
+        r, c = rng.integers(0, size - max(h, w), size=2)
+        occ[r:r + h, c:c + w] = 100
+    return OccupancyGrid(occ, resolution_m, origin_x_m=-size * resolution_m / 2,
+                         origin_y_m=-size * resolution_m / 2)
+
+
+def free_points(solver: FieldSolver, count: int, rng: np.random.Generator,
+                margin_m: float = 0.3) -> npt.NDArray[np.float64]:
+    """Random world points in the largest traversable component, away from obstacles."""
+    labels = solver.labels
+    biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
+    ok = labels == biggest
+    from scipy import ndimage
+
+    ok &= ndimage.distance_transform_edt(ok) * solver.grid.resolution_m > margin_m
+    rows, cols = np.nonzero(ok)
+    pick = rng.choice(rows.size, size=count, replace=rows.size < count)
+    g = solver.grid
+    x = g.origin_x_m + (cols[pick] + rng.uniform(0, 1, count)) * g.resolution_m
+    y = g.origin_y_m + (rows[pick] + rng.uniform(0, 1, count)) * g.resolution_m
+    return np.column_stack([x, y])
+
+
+def median_latency_us(fn: Callable[[float, float, float], object],
+                      poses: npt.NDArray[np.float64]) -> float:
+    """Median wall time of one call, µs (each call timed on its own)."""
+    clock = time.perf_counter_ns
+    times = []
+    for x, y, yaw in poses.tolist():
+        t0 = clock()
+        fn(x, y, yaw)
+        times.append(clock() - t0)
+    return statistics.median(times) / 1000.0
+
+
+def measure_observe(s: Setup) -> list[Row]:
+    values_us = median_latency_us(s.observer.values, s.poses)
+    step_us = median_latency_us(s.observer.step, s.poses)
+    path_us = median_latency_us(lambda x, y, _yaw: s.fields.path_m(x, y), s.poses)
+    s.results["observe_us"] = values_us
+    return [
+        (f"path lengths of all {len(s.goals)} goals, GoalFields.path_m (median)", path_us, "µs"),
+        ("observation, Observer.values (median; the fast path)", values_us, "µs"),
+        ("observation, Observer.step → StepObservation (median)", step_us, "µs"),
+    ]
+
+
+def _grid_graph(cost: npt.NDArray[np.float64], h: float) -> sps.csr_matrix:
+    """4-connected grid graph; edge weight h · mean of the two cell costs (global_planner)."""
+    rows, cols = cost.shape
+    idx = np.arange(rows * cols).reshape(rows, cols)
+    src, dst, wts = [], [], []
+    for a, b, ca, cb in ((idx[:, :-1], idx[:, 1:], cost[:, :-1], cost[:, 1:]),
+                         (idx[:-1, :], idx[1:, :], cost[:-1, :], cost[1:, :])):
+        ok = np.isfinite(ca) & np.isfinite(cb)
+        w = 0.5 * h * (ca[ok] + cb[ok])
+        src += [a[ok], b[ok]]
+        dst += [b[ok], a[ok]]
+        wts += [w, w]
+    return sps.csr_matrix((np.concatenate(wts), (np.concatenate(src), np.concatenate(dst))),
+                          shape=(rows * cols, rows * cols))
+
+
+def measure_original(s: Setup) -> list[Row]:
+    """A fresh planner run per goal per step, as the authors' node called ROS's planner."""
+    g = s.grid
+    steps = s.poses[: s.args.baseline_steps]
+    t0 = time.perf_counter()
+    graph = _grid_graph(s.solver.cost, g.resolution_m)
+    graph_s = time.perf_counter() - t0
+    dij = []
+    fmm = []
+    for x, y, _yaw in steps.tolist():
+        robot = g.world_to_cell(x, y)
+        source = robot[0] * g.cols + robot[1]
+        t0 = time.perf_counter()
+        for goal in s.goals:
+            gr, gc = g.world_to_cell(goal.x, goal.y)
+            # one single-source search per goal, stopped at nothing (like a full plan)
+            dist = dijkstra(graph, directed=True, indices=source)
+            _ = dist[gr * g.cols + gc]
+        dij.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for goal in s.goals:
+            phi = np.ones(g.shape)
+            phi[robot] = -1.0
+            phi = np.ma.MaskedArray(phi, mask=~s.solver.traversable)
+            speed = np.where(s.solver.traversable, 1.0 / np.where(s.solver.traversable,
+                                                                 s.solver.cost, 1.0), 1.0)
+            t = skfmm.travel_time(phi, speed, dx=g.resolution_m)
+            _ = t[g.world_to_cell(goal.x, goal.y)]
+        fmm.append(time.perf_counter() - t0)
+    dij_s = statistics.median(dij)
+    fmm_s = statistics.median(fmm)
+    obs_us = s.results.get("observe_us", math.nan)
+    return [
+        ("grid graph construction (once, not counted)", graph_s, "s"),
+        (f"original: scipy Dijkstra per goal per step ({len(s.goals)} runs, median)", dij_s,
+         "s/step"),
+        (f"original: fresh skfmm run per goal per step ({len(s.goals)} runs, median)", fmm_s,
+         "s/step"),
+        ("ratio Dijkstra-per-step / Observer.values", dij_s * 1e6 / obs_us, "×"),
+        ("ratio skfmm-per-step / Observer.values", fmm_s * 1e6 / obs_us, "×"),
+    ]
+
+
+MEASUREMENTS: list[Callable[[Setup], list[Row]]] = [measure_observe, measure_original]
+
+
+def build(args: argparse.Namespace) -> tuple[Setup, list[Row]]:
+    rows: list[Row] = []
+    grid = synthetic_grid(args.size, args.resolution, args.seed)
+    rng = np.random.default_rng(args.seed + 1)
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    solver = FieldSolver(grid, ERL_COSTMAP)
+    _ = solver.labels, solver.nearest_cell
+    rows.append(("costmap, planner costs, components, nearest-cell table (once)",
+                 time.perf_counter() - t0, "s"))
+    points = free_points(solver, args.goals, rng, margin_m=1.5)
+    goals = [Goal(chr(ord("a") + k), float(x), float(y)) for k, (x, y) in enumerate(points)]
+    per_goal = []
+    fields = []
+    for goal in goals:
+        t0 = time.perf_counter()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            fields.append(solver.solve(goal))
+        per_goal.append(time.perf_counter() - t0)
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    rows.append(("field precomputation per goal (median)", statistics.median(per_goal), "s"))
+    rows.append(("field precomputation per goal (max)", max(per_goal), "s"))
+    rows.append(("peak traced memory during precomputation", peak / 2**20, "MiB"))
+    t0 = time.perf_counter()
+    goal_fields = GoalFields(fields)
+    rows.append(("stacking the fields for fast lookup", time.perf_counter() - t0, "s"))
+    rows.append(("stacked fields size", goal_fields.stack.nbytes / 2**20, "MiB"))
+    xy = free_points(solver, args.poses, rng)
+    poses = np.column_stack([xy, rng.uniform(-math.pi, math.pi, args.poses)])
+    observer = Observer(goals, goal_fields)
+    return Setup(grid, goals, solver, goal_fields, observer, poses, args), rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--size", type=int, default=2000, help="map edge in cells (2000)")
+    parser.add_argument("--resolution", type=float, default=0.025, help="m per cell (0.025)")
+    parser.add_argument("--goals", type=int, default=5, help="number of goals (5)")
+    parser.add_argument("--poses", type=int, default=20000, help="poses for latencies (20000)")
+    parser.add_argument("--baseline-steps", type=int, default=1,
+                        help="steps timed with the original approach (1; each is slow)")
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args(argv)
+    print(f"boir geometry benchmark: {args.size}×{args.size} cells at {args.resolution} m, "
+          f"{args.goals} goals, ERL costmap settings")
+    setup, rows = build(args)
+    for measurement in MEASUREMENTS:
+        rows += measurement(setup)
+    rows.append(("peak RSS of the process",
+                 resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "MiB"))
+    width = max(len(label) for label, _, _ in rows)
+    for label, value, unit in rows:
+        text = f"{value:,.3g}" if abs(value) < 1000 else f"{value:,.0f}"
+        print(f"  {label:<{width}}  {text:>12} {unit}")
+
+
+if __name__ == "__main__":
+    main()
