@@ -77,13 +77,16 @@ def run(data_dir: Path) -> None:
     print(f"{len(trials)} trials, {total} steps")
     # Check the baseline computes the same numbers before timing it.
     np.testing.assert_allclose(
-        np.log(np.array(_naive_boir(trials[0]))), boir_log_beliefs(trials[0].observations),
-        atol=1e-9)
+        np.log(np.array(_naive_boir(trials[0]))),
+        boir_log_beliefs(trials[0].observations),
+        atol=1e-9,
+    )
     baseline = _steps_per_second(trials, _naive_boir, 5)
     results = {
         "baseline (plain Python, probability space)": baseline,
         "function form (boir_log_beliefs)": _steps_per_second(
-            trials, lambda t: boir_log_beliefs(t.observations), 5),
+            trials, lambda t: boir_log_beliefs(t.observations), 5
+        ),
         "class form (BOIR.step)": _steps_per_second(trials, _class_form, 5),
     }
     print(f"{'filter core':45s} {'steps/s':>12s} {'ratio':>8s}")

@@ -6,13 +6,15 @@ On a synthetic map of about 2000 × 2000 cells (0.025 m, random boxes inside a w
 - the path-length field precomputation per goal (:class:`boir.fields.FieldSolver`);
 - the median latency of one per-pose observation of all goals
   (:meth:`boir.observe.Observer.values` — the fast path — and :meth:`~boir.observe.Observer.step`);
+- the median latency of one streaming update through the public API
+  (:meth:`boir.stream.StreamingRecognizer.update`: observation and filter step), per recogniser;
 - the same quantity computed as the authors' ROS node did: a fresh planner run per goal per step
   (scipy's Dijkstra on the 4-connected grid graph with global_planner cell costs, and a fresh
   scikit-fmm run), and the ratio;
 - peak memory (tracemalloc for the precomputation, and the process's peak RSS).
 
 A benchmark prints numbers; it asserts nothing. To add a measurement (the streaming ``update()``
-latency, say), write a function taking the :class:`Setup` and returning a list of
+latency is one), write a function taking the :class:`Setup` and returning a list of
 ``(label, value, unit)`` rows, and append it to ``MEASUREMENTS``.
 
 Run: ``python benchmarks/bench_geometry.py [--size 2000] [--goals 5] [--baseline-steps 1]``.
@@ -39,6 +41,7 @@ from scipy.sparse.csgraph import dijkstra
 from boir.fields import FieldSolver, GoalFields
 from boir.grid import ERL_COSTMAP, OccupancyGrid
 from boir.observe import Observer
+from boir.stream import StreamingRecognizer
 from boir.trial import Goal
 
 Row = tuple[str, float, str]
@@ -67,13 +70,15 @@ def synthetic_grid(size: int, resolution_m: float, seed: int) -> OccupancyGrid:
     for _ in range(size // 20):
         h, w = rng.integers(size // 100, size // 12, size=2)
         r, c = rng.integers(0, size - max(h, w), size=2)
-        occ[r:r + h, c:c + w] = 100
-    return OccupancyGrid(occ, resolution_m, origin_x_m=-size * resolution_m / 2,
-                         origin_y_m=-size * resolution_m / 2)
+        occ[r : r + h, c : c + w] = 100
+    return OccupancyGrid(
+        occ, resolution_m, origin_x_m=-size * resolution_m / 2, origin_y_m=-size * resolution_m / 2
+    )
 
 
-def free_points(solver: FieldSolver, count: int, rng: np.random.Generator,
-                margin_m: float = 0.3) -> npt.NDArray[np.float64]:
+def free_points(
+    solver: FieldSolver, count: int, rng: np.random.Generator, margin_m: float = 0.3
+) -> npt.NDArray[np.float64]:
     """Random world points in the largest traversable component, away from obstacles."""
     labels = solver.labels
     biggest = int(np.argmax(np.bincount(labels.ravel())[1:])) + 1
@@ -89,8 +94,9 @@ def free_points(solver: FieldSolver, count: int, rng: np.random.Generator,
     return np.column_stack([x, y])
 
 
-def median_latency_us(fn: Callable[[float, float, float], object],
-                      poses: npt.NDArray[np.float64]) -> float:
+def median_latency_us(
+    fn: Callable[[float, float, float], object], poses: npt.NDArray[np.float64]
+) -> float:
     """Median wall time of one call, µs (each call timed on its own)."""
     clock = time.perf_counter_ns
     times = []
@@ -118,15 +124,19 @@ def _grid_graph(cost: npt.NDArray[np.float64], h: float) -> sps.csr_matrix:
     rows, cols = cost.shape
     idx = np.arange(rows * cols).reshape(rows, cols)
     src, dst, wts = [], [], []
-    for a, b, ca, cb in ((idx[:, :-1], idx[:, 1:], cost[:, :-1], cost[:, 1:]),
-                         (idx[:-1, :], idx[1:, :], cost[:-1, :], cost[1:, :])):
+    for a, b, ca, cb in (
+        (idx[:, :-1], idx[:, 1:], cost[:, :-1], cost[:, 1:]),
+        (idx[:-1, :], idx[1:, :], cost[:-1, :], cost[1:, :]),
+    ):
         ok = np.isfinite(ca) & np.isfinite(cb)
         w = 0.5 * h * (ca[ok] + cb[ok])
         src += [a[ok], b[ok]]
         dst += [b[ok], a[ok]]
         wts += [w, w]
-    return sps.csr_matrix((np.concatenate(wts), (np.concatenate(src), np.concatenate(dst))),
-                          shape=(rows * cols, rows * cols))
+    return sps.csr_matrix(
+        (np.concatenate(wts), (np.concatenate(src), np.concatenate(dst))),
+        shape=(rows * cols, rows * cols),
+    )
 
 
 def measure_original(s: Setup) -> list[Row]:
@@ -153,26 +163,66 @@ def measure_original(s: Setup) -> list[Row]:
             phi = np.ones(g.shape)
             phi[robot] = -1.0
             phi = np.ma.MaskedArray(phi, mask=~s.solver.traversable)
-            speed = np.where(s.solver.traversable, 1.0 / np.where(s.solver.traversable,
-                                                                 s.solver.cost, 1.0), 1.0)
+            speed = np.where(
+                s.solver.traversable, 1.0 / np.where(s.solver.traversable, s.solver.cost, 1.0), 1.0
+            )
             t = skfmm.travel_time(phi, speed, dx=g.resolution_m)
             _ = t[g.world_to_cell(goal.x, goal.y)]
         fmm.append(time.perf_counter() - t0)
     dij_s = statistics.median(dij)
     fmm_s = statistics.median(fmm)
     obs_us = s.results.get("observe_us", math.nan)
+    update_us = s.results.get("update_us", math.nan)
     return [
         ("grid graph construction (once, not counted)", graph_s, "s"),
-        (f"original: scipy Dijkstra per goal per step ({len(s.goals)} runs, median)", dij_s,
-         "s/step"),
-        (f"original: fresh skfmm run per goal per step ({len(s.goals)} runs, median)", fmm_s,
-         "s/step"),
+        (
+            f"original: scipy Dijkstra per goal per step ({len(s.goals)} runs, median)",
+            dij_s,
+            "s/step",
+        ),
+        (
+            f"original: fresh skfmm run per goal per step ({len(s.goals)} runs, median)",
+            fmm_s,
+            "s/step",
+        ),
+        ("ratio Dijkstra-per-step / StreamingRecognizer.update", dij_s * 1e6 / update_us, "×"),
+        ("ratio skfmm-per-step / StreamingRecognizer.update", fmm_s * 1e6 / update_us, "×"),
         ("ratio Dijkstra-per-step / Observer.values", dij_s * 1e6 / obs_us, "×"),
-        ("ratio skfmm-per-step / Observer.values", fmm_s * 1e6 / obs_us, "×"),
     ]
 
 
-MEASUREMENTS: list[Callable[[Setup], list[Row]]] = [measure_observe, measure_original]
+def _timed_updates(stream: StreamingRecognizer) -> Callable[[float, float, float], object]:
+    """``update`` with a clock that advances 0.25 s per call (4 Hz, as the authors' node)."""
+    clock = [0.0]
+
+    def update(x: float, y: float, yaw: float) -> object:
+        clock[0] += 0.25
+        return stream.update(x, y, yaw, clock[0])
+
+    return update
+
+
+def measure_stream(s: Setup) -> list[Row]:
+    """The streaming update through the public API: pose in, belief out (all goals)."""
+    rows: list[Row] = []
+    for method in ("BOIR-AIRM", "BOIR", "RBII-1", "ECF"):
+        stream = StreamingRecognizer(
+            s.observer.step, s.goals, method=method, observe_values=s.observer.values
+        )
+        stream.click(s.goals[0].name, 0.0)
+        update = _timed_updates(stream)
+        latency = median_latency_us(update, s.poses)
+        if method == "BOIR-AIRM":
+            s.results["update_us"] = latency
+        rows.append((f"StreamingRecognizer.update, {method} (median)", latency, "µs"))
+    return rows
+
+
+MEASUREMENTS: list[Callable[[Setup], list[Row]]] = [
+    measure_observe,
+    measure_stream,
+    measure_original,
+]
 
 
 def build(args: argparse.Namespace) -> tuple[Setup, list[Row]]:
@@ -183,8 +233,13 @@ def build(args: argparse.Namespace) -> tuple[Setup, list[Row]]:
     t0 = time.perf_counter()
     solver = FieldSolver(grid, ERL_COSTMAP)
     _ = solver.labels, solver.nearest_cell
-    rows.append(("costmap, planner costs, components, nearest-cell table (once)",
-                 time.perf_counter() - t0, "s"))
+    rows.append(
+        (
+            "costmap, planner costs, components, nearest-cell table (once)",
+            time.perf_counter() - t0,
+            "s",
+        )
+    )
     points = free_points(solver, args.goals, rng, margin_m=1.5)
     goals = [Goal(chr(ord("a") + k), float(x), float(y)) for k, (x, y) in enumerate(points)]
     per_goal = []
@@ -216,17 +271,28 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--resolution", type=float, default=0.025, help="m per cell (0.025)")
     parser.add_argument("--goals", type=int, default=5, help="number of goals (5)")
     parser.add_argument("--poses", type=int, default=20000, help="poses for latencies (20000)")
-    parser.add_argument("--baseline-steps", type=int, default=1,
-                        help="steps timed with the original approach (1; each is slow)")
+    parser.add_argument(
+        "--baseline-steps",
+        type=int,
+        default=1,
+        help="steps timed with the original approach (1; each is slow)",
+    )
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args(argv)
-    print(f"boir geometry benchmark: {args.size}×{args.size} cells at {args.resolution} m, "
-          f"{args.goals} goals, ERL costmap settings")
+    print(
+        f"boir geometry benchmark: {args.size}×{args.size} cells at {args.resolution} m, "
+        f"{args.goals} goals, ERL costmap settings"
+    )
     setup, rows = build(args)
     for measurement in MEASUREMENTS:
         rows += measurement(setup)
-    rows.append(("peak RSS of the process",
-                 resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, "MiB"))
+    rows.append(
+        (
+            "peak RSS of the process",
+            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+            "MiB",
+        )
+    )
     width = max(len(label) for label, _, _ in rows)
     for label, value, unit in rows:
         text = f"{value:,.3g}" if abs(value) < 1000 else f"{value:,.0f}"

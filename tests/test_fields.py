@@ -8,13 +8,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import skfmm
+from scipy import ndimage
 from scipy.optimize import minimize_scalar
 from scipy.sparse.csgraph import dijkstra
 
 from boir import fields as fields_module
 from boir.errors import GoalError, ParameterError
 from boir.fields import FieldSolver, GoalFields, length_field
-from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+from boir.grid import CostmapParams, OccupancyGrid
 from boir.trial import Goal
 
 RES = 0.1
@@ -124,8 +126,9 @@ def test_l_shaped_corridor(metric: str) -> None:
     assert got >= math.dist(start, goal_xy)
 
 
-def _visibility_oracle(grid: OccupancyGrid, blocked: np.ndarray, a: tuple[float, float],
-                       b: tuple[float, float]) -> float:
+def _visibility_oracle(
+    grid: OccupancyGrid, blocked: np.ndarray, a: tuple[float, float], b: tuple[float, float]
+) -> float:
     """Exact shortest path through the free cell centres (brute force).
 
     The domain fast marching works on is the free cell centres, i.e. the plane minus the blocked
@@ -191,22 +194,22 @@ def test_cost_metric_against_refraction_oracle() -> None:
     cost = np.ones((rows, cols))
     cost[:, 30:] = 3.0
     goal = (1.05, 1.05)
-    L = length_field(cost, *goal, resolution_m=h, metric="cost")
+    lengths = length_field(cost, *goal, resolution_m=h, metric="cost")
     geo = length_field(cost, *goal, resolution_m=h, metric="geodesic")
     for start in [(6.55, 4.85), (7.45, 2.05), (4.05, 5.55)]:
-        x_if = 3.0
 
-        def travel(y: float, start: tuple[float, float] = start) -> float:
+        def travel(y: float, start: tuple[float, float] = start, x_if: float = 3.0) -> float:
             return math.dist(goal, (x_if, y)) * 1.0 + math.dist((x_if, y), start) * 3.0
 
         y_best = float(minimize_scalar(travel, bounds=(0.0, 6.0), method="bounded").x)
-        exact = math.dist(goal, (x_if, y_best)) + math.dist((x_if, y_best), start)
+        exact = math.dist(goal, (3.0, y_best)) + math.dist((3.0, y_best), start)
         r = int(start[1] / h)
         c = int(start[0] / h)
-        assert float(L[r, c]) == pytest.approx(exact, rel=0.01)
-        assert float(L[r, c]) > float(geo[r, c]) + 0.01  # longer than the straight line
-    assert length_field(cost, *goal, resolution_m=h, metric="euclidean")[0, 0] == \
-        pytest.approx(math.hypot(1.0, 1.0))
+        assert float(lengths[r, c]) == pytest.approx(exact, rel=0.01)
+        assert float(lengths[r, c]) > float(geo[r, c]) + 0.01  # longer than the straight line
+    assert length_field(cost, *goal, resolution_m=h, metric="euclidean")[0, 0] == pytest.approx(
+        math.hypot(1.0, 1.0)
+    )
 
 
 def test_never_below_euclidean_and_zero_at_goal() -> None:
@@ -216,8 +219,10 @@ def test_never_below_euclidean_and_zero_at_goal() -> None:
     for metric in ("cost", "geodesic"):
         f = FieldSolver(grid, params, metric=metric).solve(goal)
         rows, cols = np.indices(grid.shape)
-        euclid = np.hypot(grid.origin_x_m + (cols + 0.5) * RES - goal.x,
-                          grid.origin_y_m + (rows + 0.5) * RES - goal.y)
+        euclid = np.hypot(
+            grid.origin_x_m + (cols + 0.5) * RES - goal.x,
+            grid.origin_y_m + (rows + 0.5) * RES - goal.y,
+        )
         finite = np.isfinite(f.length_m)
         assert finite.sum() > 100
         assert (f.length_m[finite] >= euclid[finite] - 0.25 * RES).all()
@@ -238,7 +243,8 @@ def test_infinite_behind_walls() -> None:
     inside = solver.solve(Goal("in", *inside_xy))
     assert math.isinf(float(inside.path_length_m(*centre(grid, 2, 5))))
     assert float(inside.path_length_m(*centre(grid, 9, 22))) == pytest.approx(
-        math.dist(inside_xy, centre(grid, 9, 22)), abs=0.3 * RES)
+        math.dist(inside_xy, centre(grid, 9, 22)), abs=0.3 * RES
+    )
     gf = GoalFields([outside, inside])
     assert gf.path_m(*centre(grid, 2, 5))[1] == math.inf
 
@@ -273,8 +279,9 @@ def test_pose_in_inflated_zone_uses_nearest_traversable_cell() -> None:
     )
     grid = ascii_grid(big_block)
     params = CostmapParams(inscribed_radius=0.25, inflation_radius=0.3)
-    gf = GoalFields.build(grid, [Goal("a", *centre(grid, 3, 3)), Goal("b", *centre(grid, 38, 66))],
-                          params)
+    gf = GoalFields.build(
+        grid, [Goal("a", *centre(grid, 3, 3)), Goal("b", *centre(grid, 38, 66))], params
+    )
     # inside the inscribed zone, 0.15 m from the block: nearest traversable cell is used
     x, y = centre(grid, 20, 19)
     values = gf.path_m(x, y)
@@ -290,8 +297,11 @@ def test_pose_in_inflated_zone_uses_nearest_traversable_cell() -> None:
 
 def test_fast_lookup_matches_vectorised_and_single_field() -> None:
     grid = ascii_grid(ROOMS)
-    goals = [Goal("a", *centre(grid, 2, 2)), Goal("b", *centre(grid, 11, 37)),
-             Goal("c", *centre(grid, 5, 14))]
+    goals = [
+        Goal("a", *centre(grid, 2, 2)),
+        Goal("b", *centre(grid, 11, 37)),
+        Goal("c", *centre(grid, 5, 14)),
+    ]
     solver = FieldSolver(grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.3))
     fields = [solver.solve(g) for g in goals]
     gf = GoalFields(fields)
@@ -327,8 +337,9 @@ def test_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     again = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
     np.testing.assert_array_equal(first.length_m, again.length_m)
     monkeypatch.undo()
-    FieldSolver(grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.2),
-                cache_dir=tmp_path).solve(goal)
+    FieldSolver(
+        grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.2), cache_dir=tmp_path
+    ).solve(goal)
     FieldSolver(grid, NO_INFLATION, metric="geodesic", cache_dir=tmp_path).solve(goal)
     assert len(list(tmp_path.glob("field-*.npz"))) == 3
     # a corrupt cache file is recomputed, not trusted
@@ -369,3 +380,67 @@ def test_threads_give_the_same_fields() -> None:
         warnings.simplefilter("error")
         threaded = GoalFields.build(grid, goals, NO_INFLATION, workers=2)
     np.testing.assert_array_equal(serial.stack, threaded.stack)
+
+
+def _trace_descent(
+    t: np.ndarray, h: float, start: tuple[float, float], goal: tuple[float, float], step: float
+) -> float:
+    """Length of the path down −∇T (bilinear gradient, small fixed steps) until the goal."""
+    gy, gx = np.gradient(t, h)
+
+    def grad(x: float, y: float) -> tuple[float, float]:
+        u, v = x / h - 0.5, y / h - 0.5
+        j, i = math.floor(u), math.floor(v)
+        fx, fy = u - j, v - i
+        out = []
+        for arr in (gx, gy):
+            a, b = arr[i, j], arr[i, j + 1]
+            c, d = arr[i + 1, j], arr[i + 1, j + 1]
+            out.append(
+                (1 - fx) * (1 - fy) * a + fx * (1 - fy) * b + (1 - fx) * fy * c + fx * fy * d
+            )
+        return out[0], out[1]
+
+    x, y = start
+    length = 0.0
+    for _ in range(100000):
+        if math.dist((x, y), goal) < 2 * step:
+            return length + math.dist((x, y), goal)
+        dx, dy = grad(x, y)
+        norm = math.hypot(dx, dy)
+        x -= step * dx / norm
+        y -= step * dy / norm
+        length += step
+    raise AssertionError("descent did not reach the goal")
+
+
+def test_cost_length_equals_traced_gradient_descent_path() -> None:
+    # Inflated obstacles make the cost-optimal path bend away from walls; its geometric length,
+    # traced down the travel-time gradient, is what the field must hold. The ROOMS map drawn at
+    # the experiment's resolution (0.025 m: each character is 4 × 4 cells).
+    res = RES / 4
+    coarse = ascii_grid(ROOMS)
+    occ = np.kron(coarse.occupancy, np.ones((4, 4), dtype=np.int8)).astype(np.int8)
+    grid = OccupancyGrid(occ, res)
+    params = CostmapParams(inscribed_radius=0.0, inflation_radius=0.4, cost_scaling_factor=4.0)
+    solver = FieldSolver(grid, params)
+    goal_xy = centre(coarse, 2, 2)
+    f = solver.solve(Goal("g", *goal_xy))
+    cost = solver.cost
+    ok = np.isfinite(cost)
+    rows, cols = np.indices(grid.shape)
+    dist = np.hypot((cols + 0.5) * res - goal_xy[0], (rows + 0.5) * res - goal_xy[1])
+    phi = np.ma.MaskedArray(dist - 2 * res, mask=~ok)
+    t = np.ma.filled(
+        skfmm.travel_time(phi, np.where(ok, 1.0 / np.where(ok, cost, 1.0), 1.0), dx=res, order=2),
+        np.nan,
+    )
+    t = np.where(dist < 2 * res, (dist - 2 * res) * cost, t)
+    # walls: continue the potential outwards, rising steeply, so the gradient stays smooth
+    wall_dist, (ri, ci) = ndimage.distance_transform_edt(np.isnan(t), return_indices=True)
+    t = np.where(np.isnan(t), t[ri, ci] + wall_dist * res * 252.0, t)
+    for row, col in [(10, 35), (6, 12), (2, 30), (10, 5), (2, 25)]:
+        start = centre(coarse, row, col)
+        traced = _trace_descent(t, res, start, goal_xy, step=res / 20)
+        got = float(f.path_length_m(*start))
+        assert got == pytest.approx(traced, rel=0.015), (row, col)

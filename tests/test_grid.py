@@ -34,7 +34,7 @@ def test_row_zero_is_the_lowest_y_row() -> None:
 
 
 def test_masks() -> None:
-    grid = OccupancyGrid([[0, 64, 65, 100, -1]], resolution_m=0.1)
+    grid = OccupancyGrid(np.array([[0, 64, 65, 100, -1]], dtype=np.int8), resolution_m=0.1)
     assert grid.occupied.tolist() == [[False, False, True, True, False]]
     assert grid.traversable.tolist() == [[True, True, False, False, False]]
     assert grid.unknown.tolist() == [[False, False, False, False, True]]
@@ -166,7 +166,7 @@ def test_inflation_matches_costmap_2d_formula() -> None:
 
 
 def test_inflation_keeps_unknown_and_no_obstacles() -> None:
-    grid = OccupancyGrid([[-1, 0, 0, 0, 0, 0, 100]], 0.1)
+    grid = OccupancyGrid(np.array([[-1, 0, 0, 0, 0, 0, 100]], dtype=np.int8), 0.1)
     costs = inflate(grid, CostmapParams(inscribed_radius=0.15, inflation_radius=0.3))
     assert costs[0, 0] == NO_INFORMATION
     assert costs[0, 6] == LETHAL_OBSTACLE
@@ -183,7 +183,8 @@ def test_planner_costs_like_global_planner() -> None:
     unknown_ok = planner_costs(costs, CostmapParams(allow_unknown=True), outline_map=False)
     assert unknown_ok[0, 8] == 252.0
     outlined = planner_costs(np.zeros((4, 4), dtype=np.uint8))
-    assert np.isinf(outlined[0]).all() and np.isinf(outlined[:, -1]).all()
+    assert np.isinf(outlined[0]).all()
+    assert np.isinf(outlined[:, -1]).all()
     assert outlined[1:3, 1:3].tolist() == [[50.0, 50.0], [50.0, 50.0]]
     with pytest.raises(ParameterError):
         planner_costs(np.zeros((2, 2)))  # type: ignore[arg-type]

@@ -28,16 +28,16 @@ def _p5(path: Path, pixels: list[list[int]], maxval: int = 255, comment: bool = 
     path.write_bytes(header + body)
 
 
-def _yaml(path: Path, image: str = "m.pgm", extra: str = "", **fields: object) -> Path:
-    lines = {
-        "image": image,
+def _yaml(path: Path, extra: str = "", **fields: object) -> Path:
+    lines: dict[str, object] = {
+        "image": "m.pgm",
         "resolution": 0.5,
         "origin": "[-1.0, 2.0, 0.0]",
         "negate": 0,
         "occupied_thresh": 0.65,
         "free_thresh": 0.196,
     }
-    lines.update(fields)  # type: ignore[arg-type]
+    lines.update(fields)
     text = "".join(f"{k}: {v}\n" for k, v in lines.items() if v is not None) + extra
     path.write_text(text)
     return path
@@ -90,17 +90,23 @@ def test_scale_and_raw_modes(tmp_path: Path) -> None:
 
 
 def test_ascii_and_16_bit_pgm(tmp_path: Path) -> None:
-    (tmp_path / "a.pgm").write_text("P2\n# comment\n4 3\n255\n" + "\n".join(
-        " ".join(str(v) for v in row) for row in PIXELS) + "\n")
+    (tmp_path / "a.pgm").write_text(
+        "P2\n# comment\n4 3\n255\n"
+        + "\n".join(" ".join(str(v) for v in row) for row in PIXELS)
+        + "\n"
+    )
     ascii_grid = read_map(_yaml(tmp_path / "a.yaml", image="a.pgm"))
     _p5(tmp_path / "m.pgm", PIXELS)
     assert ascii_grid == read_map(_yaml(tmp_path / "m.yaml"))
     wide = [[v * 257 for v in row] for row in PIXELS]
     _p5(tmp_path / "w.pgm", wide, maxval=65535, comment=False)
-    assert read_map(_yaml(tmp_path / "w.yaml", image="w.pgm")).occupancy.tolist() == \
-        ascii_grid.occupancy.tolist()
+    assert (
+        read_map(_yaml(tmp_path / "w.yaml", image="w.pgm")).occupancy.tolist()
+        == ascii_grid.occupancy.tolist()
+    )
     pixels, maxval = read_pgm(tmp_path / "w.pgm")
-    assert maxval == 65535 and pixels[0, 1] == 254 * 257
+    assert maxval == 65535
+    assert pixels[0, 1] == 254 * 257
 
 
 def test_absolute_image_path_and_default_fields(tmp_path: Path) -> None:
@@ -114,7 +120,9 @@ def test_absolute_image_path_and_default_fields(tmp_path: Path) -> None:
 
 
 def test_write_read_round_trip(tmp_path: Path) -> None:
-    grid = OccupancyGrid([[0, 100, -1, 30], [70, 0, 0, 10]], 0.05, -3.0, 1.5)
+    grid = OccupancyGrid(
+        np.array([[0, 100, -1, 30], [70, 0, 0, 10]], dtype=np.int8), 0.05, -3.0, 1.5
+    )
     path = write_map(grid, tmp_path / "out.yaml")
     back = read_map(path)
     assert back.occupancy.tolist() == [[0, 100, -1, -1], [100, 0, 0, 0]]
@@ -139,10 +147,9 @@ def test_write_read_round_trip(tmp_path: Path) -> None:
         ({"image": "nothere.pgm"}, "", "nothere.pgm"),
     ],
 )
-def test_bad_yaml_fields(tmp_path: Path, fields: dict[str, object], extra: str,
-                         match: str) -> None:
+def test_bad_yaml_fields(tmp_path: Path, fields: dict[str, object], extra: str, match: str) -> None:
     _p5(tmp_path / "m.pgm", PIXELS)
-    path = _yaml(tmp_path / "m.yaml", extra=extra, **fields)
+    path = _yaml(tmp_path / "m.yaml", extra, **fields)
     with pytest.raises(MapError, match=match) as info:
         read_map(path)
     assert "m.yaml" in str(info.value) or "nothere" in str(info.value)

@@ -69,8 +69,9 @@ def test_angle_is_bearing_in_robot_frame(x: float, y: float, yaw: float) -> None
 
 def test_trajectory_matches_steps() -> None:
     rng = np.random.default_rng(0)
-    poses = np.column_stack([rng.uniform(-5, 5, 50), rng.uniform(-5, 5, 50),
-                             rng.uniform(-4, 4, 50)])
+    poses = np.column_stack(
+        [rng.uniform(-5, 5, 50), rng.uniform(-5, 5, 50), rng.uniform(-4, 4, 50)]
+    )
     observer = Observer(GOALS)
     traj = observer.trajectory(poses)
     assert isinstance(traj, Observations)
@@ -79,7 +80,8 @@ def test_trajectory_matches_steps() -> None:
         step = observer.step(*poses[k])
         np.testing.assert_allclose(traj.angle_deg[k], step.angle_deg, atol=1e-9)
         np.testing.assert_allclose(traj.euclid_m[k], step.euclid_m, atol=1e-12)
-        assert traj.term_deg is not None and step.term_deg is not None
+        assert traj.term_deg is not None
+        assert step.term_deg is not None
         np.testing.assert_allclose(traj.term_deg[k], step.term_deg, atol=1e-9)
     same = observe_trajectory(poses, GOALS)
     np.testing.assert_array_equal(same.path_m, traj.path_m)
@@ -91,8 +93,9 @@ def test_with_fields() -> None:
     occ[5:40, 30] = 100  # a wall from the top down to y = 0.5 m
     grid = OccupancyGrid(occ, 0.1)
     goals = [Goal("left", 1.05, 3.05), Goal("right", 5.05, 3.05)]
-    fields = GoalFields.build(grid, goals, CostmapParams(inscribed_radius=0.0,
-                                                         inflation_radius=0.0))
+    fields = GoalFields.build(
+        grid, goals, CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)
+    )
     observer = Observer(fields=fields)
     assert observer.goals == tuple(goals)
     step = observer.step(2.05, 3.05, 0.0)

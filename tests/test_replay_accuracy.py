@@ -27,8 +27,10 @@ MAP = SHARED / "maps" / "erl_test6.yaml"
 pytestmark = [
     pytest.mark.shared,
     pytest.mark.slow,
-    pytest.mark.skipif(not (MAP.exists() and (ERL / "trajectories").is_dir()),
-                       reason="../shared (map and ERL recordings) not present"),
+    pytest.mark.skipif(
+        not (MAP.exists() and (ERL / "trajectories").is_dir()),
+        reason="../shared (map and ERL recordings) not present",
+    ),
 ]
 
 
@@ -55,8 +57,9 @@ def test_path_and_angle_match_ros(solver: FieldSolver) -> None:
             assert any("'b'" in str(w.message) for w in caught)
             assert 0 < fields.snaps_m[1] < 0.05
         observer = Observer(goals.goals, fields)
-        table = np.loadtxt(ERL / "trajectories" / f"scenario{scenario}.csv", delimiter=",",
-                           skiprows=1)
+        table = np.loadtxt(
+            ERL / "trajectories" / f"scenario{scenario}.csv", delimiter=",", skiprows=1
+        )
         rel: list[np.ndarray] = []
         ang: list[np.ndarray] = []
         for trial in range(1, 11):

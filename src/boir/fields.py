@@ -8,17 +8,24 @@ the goal, then follows its gradient from the robot. boir solves the same eikonal
 goal with fast marching (scikit-fmm) and keeps, for every cell, the *geometric* length in metres
 of the cost-optimal path:
 
-1. ``T = skfmm.travel_time(φ, speed = 1 / cell cost)`` from a small circle around the goal,
-   lethal cells masked. The optimal path from a cell runs down ``−∇T``.
+1. ``T = skfmm.travel_time(φ, speed = 1 / cell cost, order=2)`` from a circle of radius two
+   cells around the goal, lethal cells masked. The optimal path from a cell runs down ``−∇T``.
+   Inside the circle ``L`` is the exact straight-line distance.
 2. The length ``L`` along that path satisfies the transport equation ``∇L · ∇T / |∇T| = 1``
-   with ``L = 0`` at the goal. Discretised upwind exactly as the fast-marching update (one-sided
-   differences towards the smaller neighbour ``T`` on each axis, weights ``a = T − T_x``,
-   ``b = T − T_y``)::
+   with ``L = 0`` at the goal. It is discretised upwind like the fast-marching update: on each
+   axis the neighbour with the smaller ``T``, with the second-order one-sided difference
+   ``D f = 1.5 f − 2 f₁ + 0.5 f₂`` where ``T`` keeps decreasing two cells out (as skfmm's
+   order 2), else the first-order ``D f = f − f₁``; with ``a = D_x T``, ``b = D_y T``::
 
-       L = (h · √(a² + b²) + a · L_x + b · L_y) / (a + b)
+       a · D_x L + b · D_y L = h · √(a² + b²)
 
    Every cell depends only on neighbours with smaller ``T``, so in increasing-``T`` order the
-   system is triangular; scipy's sparse triangular solver solves it for the whole grid at once.
+   system is lower triangular; scipy's sparse triangular solver (SuperLU) solves it for the
+   whole grid at once — no per-cell Python loop. On an open map the result equals the
+   Euclidean distance to within 0.3 cell; against the traced gradient-descent path it agrees
+   to about 1 % at 0.025 m (tests/test_fields.py).
+3. Lookups interpolate the *excess* ``L − |p − goal|`` bilinearly and add the exact distance of
+   the pose, so they are exact at the goal and wherever the path is straight.
 
 Metrics: ``"cost"`` (default, the above), ``"geodesic"`` (unit cost: ``skfmm.distance`` around
 lethal cells) and ``"euclidean"`` (straight line, obstacles ignored).
@@ -105,7 +112,8 @@ def _solve_cost_length(
         return out
     t = np.ma.filled(t_ma, np.inf).astype(np.float64)
     t[~reach] = np.inf
-    t[seeds] = -np.abs(t[seeds])  # inside the start circle: earlier than the contour
+    # inside the start circle: travel time from the goal, minus the circle's (monotone, < 0)
+    t[seeds] = (dist[seeds] - radius) * cost[seeds]
     rows, cols = t.shape
     size = rows * cols
     flat_t = t.ravel()
@@ -246,8 +254,9 @@ def length_field(
     xs = origin_x_m + (np.arange(cols) + 0.5) * h
     ys = origin_y_m + (np.arange(rows) + 0.5) * h
     if m == "euclidean":
-        return np.asarray(np.hypot(xs[None, :] - goal_x_m, ys[:, None] - goal_y_m),
-                          dtype=np.float64)
+        return np.asarray(
+            np.hypot(xs[None, :] - goal_x_m, ys[:, None] - goal_y_m), dtype=np.float64
+        )
     ok = np.isfinite(c) & (c > 0)
     gr = math.floor((goal_y_m - origin_y_m) / h)
     gc = math.floor((goal_x_m - origin_x_m) / h)
@@ -353,11 +362,11 @@ class PathField:
         xs = self.origin_x_m + (np.arange(cols) + 0.5) * self.resolution_m
         ys = self.origin_y_m + (np.arange(rows) + 0.5) * self.resolution_m
         dist = np.hypot(xs[None, :] - self.source_x_m, ys[:, None] - self.source_y_m)
-        excess = (self.length_m - dist).astype(np.float32)
+        excess: Float32Array = np.asarray(self.length_m - dist, dtype=np.float32)
         if self.nearest_cell is None or self.metric == "euclidean":
             return excess
         flat = np.append(excess.ravel(), np.float32(np.inf))
-        return flat[self.nearest_cell].reshape(excess.shape)
+        return np.asarray(flat[self.nearest_cell].reshape(excess.shape), dtype=np.float32)
 
     def path_length_m(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
         """Path length from world point(s) to the goal, by bilinear interpolation.
@@ -644,7 +653,6 @@ class FieldSolver:
             origin_y_m=self.grid.origin_y_m,
             nearest_cell=nearest,
         )
-
 
     def solve_all(self, goals: Sequence[Goal], workers: int = 1) -> list[PathField]:
         """:meth:`solve` for every goal, optionally in ``workers`` threads.
