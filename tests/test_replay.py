@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +16,6 @@ from boir.io.goals import GoalSet, write_goals
 from boir.io.mapfile import write_map
 from boir.io.trajectories import read_trajectory_csv
 from boir.trial import Goal
-from tests.conftest import SHARED
 
 HEADER = "scenario,trial,step,t,x,y,yaw\n"
 
@@ -193,58 +191,3 @@ def test_replay_goal_off_the_map(
     assert code == 1
     assert err.count("\n") == 1
     assert "'b'" in err
-
-
-# ---- the real experiment ------------------------------------------------------------------
-
-ERL = SHARED / "erl"
-
-
-@pytest.mark.shared
-@pytest.mark.slow
-@pytest.mark.skipif(not (ERL / "trajectories").is_dir(), reason="../shared is not present")
-def test_replayed_boir_accuracy_matches_recorded(tmp_path: Path) -> None:
-    """BOIR from replayed observations is within 3 points of BOIR on the recordings."""
-    replayed, recorded = tmp_path / "replayed", tmp_path / "recorded"
-    trajectories = sorted(str(p) for p in (ERL / "trajectories").glob("scenario*.csv"))
-    assert (
-        main(
-            [
-                "replay",
-                *trajectories,
-                "--map",
-                str(SHARED / "maps" / "erl_test6.yaml"),
-                "--goals",
-                str(ERL / "goals"),
-                "--out",
-                str(replayed),
-                "--quiet",
-                "--methods",
-                "BOIR",
-            ]
-        )
-        == 0
-    )
-    assert (
-        main(
-            [
-                "reproduce",
-                str(ERL / "data_collection"),
-                "--out",
-                str(recorded),
-                "--quiet",
-                "--methods",
-                "BOIR",
-            ]
-        )
-        == 0
-    )
-
-    def table(folder: Path) -> dict[str, float]:
-        with (folder / "table1.csv").open(newline="") as handle:
-            return {r["scenario"]: float(r["accuracy_mean"]) for r in csv.DictReader(handle)}
-
-    ours, theirs = table(replayed), table(recorded)
-    assert sorted(ours) == ["1", "2", "3", "4"]
-    for scenario, value in theirs.items():
-        assert math.isclose(ours[scenario], value, abs_tol=3.0), (scenario, ours[scenario], value)

@@ -1,26 +1,32 @@
 """boir's geometry against what ROS computed in the paper's experiment (needs ../shared).
 
-From the reconstructed poses of trials 01–10 of every scenario, on the rebuilt map erl_test6 with
-the experiment's costmap settings, boir's ``path_m`` must be within 2 % mean relative error of
-the recorded ``path`` values (ROS global_planner) and ``angle_deg`` within 0.5° mean absolute
-error of the recorded ``angle`` values (issue 3 acceptance).
+One ``boir replay`` of trials 01–10 of every scenario, from the reconstructed poses on the rebuilt
+map erl_test6 with the experiment's costmap settings, then (issue 3 acceptance):
+
+- ``path_m`` within 2 % mean relative error of the recorded ``path`` values (ROS global_planner)
+  and ``angle_deg`` within 0.5° mean absolute error of the recorded ``angle`` values, per
+  scenario;
+- BOIR's accuracy from the replayed observations within 3 points of BOIR's accuracy on the
+  recorded observations, per scenario.
 """
 
 from __future__ import annotations
 
+import csv
 import warnings
+from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from boir.fields import FieldSolver, GoalFields
+from boir.cli.main import main
+from boir.fields import FieldSolver
 from boir.grid import ERL_COSTMAP
 from boir.io.goals import read_goals
 from boir.io.mapfile import read_map
-from boir.observe import Observer
+from tests.conftest import SHARED
 
-SHARED = Path(__file__).resolve().parents[2] / "shared"
 ERL = SHARED / "erl"
 MAP = SHARED / "maps" / "erl_test6.yaml"
 
@@ -34,47 +40,91 @@ pytestmark = [
 ]
 
 
-def _recorded(scenario: int, kind: str, stem: str, goal: int, trial: int) -> np.ndarray:
+def _recorded(scenario: str, kind: str, stem: str, goal: int, trial: int) -> np.ndarray:
     path = ERL / "data_collection" / f"data{scenario}" / kind / f"{stem}{goal}_{trial:02d}.text"
     rows = [line.split(",") for line in path.read_text().splitlines() if line.strip()]
     return np.array([float(r[1]) for r in rows])
 
 
+def _table1(folder: Path) -> dict[str, float]:
+    with (folder / "table1.csv").open(newline="") as handle:
+        return {r["scenario"]: float(r["accuracy_mean"]) for r in csv.DictReader(handle)}
+
+
 @pytest.fixture(scope="module")
-def solver() -> FieldSolver:
-    return FieldSolver(read_map(MAP), ERL_COSTMAP)
+def replayed(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("replay") / "out"
+    trajectories = sorted(str(p) for p in (ERL / "trajectories").glob("scenario*.csv"))
+    code = main(
+        [
+            "replay",
+            *trajectories,
+            "--map",
+            str(MAP),
+            "--goals",
+            str(ERL / "goals"),
+            "--out",
+            str(out),
+            "--quiet",
+            "--methods",
+            "BOIR",
+        ]
+    )
+    assert code == 0
+    return out
 
 
-def test_path_and_angle_match_ros(solver: FieldSolver) -> None:
-    report = []
-    for scenario in (1, 2, 3, 4):
-        goals = read_goals(ERL / "goals" / f"scenario{scenario}.yaml")
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            fields = GoalFields(solver.solve_all(goals.goals, workers=2))
-        if scenario == 3:
-            # goal 3.b is 0.335 m from an obstacle, inside the inscribed radius: snapped
-            assert any("'b'" in str(w.message) for w in caught)
-            assert 0 < fields.snaps_m[1] < 0.05
-        observer = Observer(goals.goals, fields)
-        table = np.loadtxt(
-            ERL / "trajectories" / f"scenario{scenario}.csv", delimiter=",", skiprows=1
-        )
-        rel: list[np.ndarray] = []
-        ang: list[np.ndarray] = []
-        for trial in range(1, 11):
-            poses = table[table[:, 1] == trial][:, 4:7]
-            obs = observer.trajectory(poses)
-            for k in range(len(goals)):
-                path = _recorded(scenario, "path", "path", k + 1, trial)
-                angle = _recorded(scenario, "angle", "angle", k + 1, trial)
-                assert path.shape[0] == obs.n_steps
-                rel.append(np.abs(obs.path_m[:, k] - path) / path)
-                ang.append(np.abs(obs.angle_deg[:, k] - angle))
-        mean_rel = float(np.mean(np.concatenate(rel)))
-        mean_ang = float(np.mean(np.concatenate(ang)))
-        report.append(f"S{scenario}: path {100 * mean_rel:.2f}% angle {mean_ang:.3f}°")
-        assert np.isfinite(mean_rel), report
-        assert mean_rel < 0.02, report
+def test_path_and_angle_match_ros(replayed: Path) -> None:
+    rel: dict[str, list[float]] = defaultdict(list)
+    ang: dict[str, list[float]] = defaultdict(list)
+    rows: dict[tuple[str, int, int], list[tuple[float, float]]] = defaultdict(list)
+    with (replayed / "observations.csv").open(newline="") as handle:
+        for r in csv.DictReader(handle):
+            key = (r["scenario"], int(r["trial"]), int(r["goal"]))
+            rows[key].append((float(r["path_m"]), float(r["angle_deg"])))
+    assert {k[0] for k in rows} == {"1", "2", "3", "4"}
+    for (scenario, trial, goal), values in rows.items():
+        ours = np.array(values)
+        path = _recorded(scenario, "path", "path", goal, trial)
+        angle = _recorded(scenario, "angle", "angle", goal, trial)
+        assert path.shape[0] == ours.shape[0]
+        rel[scenario] += (np.abs(ours[:, 0] - path) / path).tolist()
+        ang[scenario] += np.abs(ours[:, 1] - angle).tolist()
+    report = {s: (100 * float(np.mean(rel[s])), float(np.mean(ang[s]))) for s in sorted(rel)}
+    for mean_rel_pct, mean_ang in report.values():
+        assert np.isfinite(mean_rel_pct), report
+        assert mean_rel_pct < 2.0, report
         assert mean_ang < 0.5, report
-    print("; ".join(report))
+
+
+def test_replayed_boir_accuracy_matches_recorded(replayed: Path, tmp_path: Path) -> None:
+    recorded = tmp_path / "recorded"
+    assert (
+        main(
+            [
+                "reproduce",
+                str(ERL / "data_collection"),
+                "--out",
+                str(recorded),
+                "--quiet",
+                "--methods",
+                "BOIR",
+            ]
+        )
+        == 0
+    )
+    ours, theirs = _table1(replayed), _table1(recorded)
+    assert sorted(ours) == ["1", "2", "3", "4"]
+    for scenario, value in theirs.items():
+        assert abs(ours[scenario] - value) <= 3.0, (scenario, ours[scenario], value)
+
+
+def test_goal_inside_the_inscribed_radius_is_snapped() -> None:
+    # Goal 3.b is 0.335 m from an obstacle, inside the 0.35 m inscribed radius; ROS planned to it.
+    solver = FieldSolver(read_map(MAP), ERL_COSTMAP)
+    goal_b = read_goals(ERL / "goals" / "scenario3.yaml").goals[1]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        field = solver.solve(goal_b)
+    assert any("'b'" in str(w.message) and "inflated zone" in str(w.message) for w in caught)
+    assert 0 < field.snap_m < 0.05

@@ -295,6 +295,9 @@ class _Recursive:
                     if self._airm.in_seconds and time_s is not None
                     else float(self._click_steps)
                 )
+                if elapsed >= self._airm.window:
+                    self._click_goal = None  # the window is over: no action term (Eq. 4)
+            if self._click_goal is not None:
                 log_action = airm_log_action(
                     self._n,
                     self._click_goal,
