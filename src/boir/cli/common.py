@@ -11,10 +11,11 @@ from typing import Any, TextIO
 
 from tqdm import tqdm
 
-from boir.evaluation import Evaluation, check_methods
+from boir.evaluation import Evaluation, check_methods, evaluate
 from boir.io.results import write_evaluation
 from boir.recognizers import METHOD_NAMES
 from boir.stats import EffectSize, Table1Row, Table2Row
+from boir.trial import Trial
 
 __all__ = [
     "add_evaluation_options",
@@ -22,8 +23,10 @@ __all__ = [
     "format_table1",
     "format_table2",
     "parse_methods",
+    "print_summary",
     "print_tables",
     "progress_bar",
+    "run_evaluation",
     "write_outputs",
 ]
 
@@ -166,6 +169,29 @@ def print_tables(evaluation: Evaluation, stream: TextIO | None = None) -> None:
     if evaluation.table2:
         print(file=target)
         print(format_table2(evaluation.table2), file=target)
+
+
+def run_evaluation(
+    trials: Sequence[Trial], methods: Sequence[str], args: argparse.Namespace
+) -> Evaluation:
+    """:func:`boir.evaluation.evaluate` with a progress bar and the shared options."""
+    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
+        return evaluate(
+            trials,
+            methods,
+            paper_rounding=args.paper_rounding,
+            progress=lambda _trial: bar.update(1),
+        )
+
+
+def print_summary(args: argparse.Namespace, result: Evaluation, notes: Sequence[str] = ()) -> None:
+    """The tables, any notes and where the files went (nothing with ``--quiet``)."""
+    if args.quiet:
+        return
+    print_tables(result)
+    for note in notes:
+        print(f"\nnote: {note}")
+    print(f"\nwrote {args.out}")
 
 
 def write_outputs(folder: Path, evaluation: Evaluation, *, plots: bool) -> list[Path]:

@@ -10,12 +10,12 @@ from typing import Any
 from boir.cli.common import (
     add_evaluation_options,
     parse_methods,
-    print_tables,
-    progress_bar,
+    print_summary,
+    run_evaluation,
     write_outputs,
 )
 from boir.errors import BoirError, MissingExtraError
-from boir.evaluation import Evaluation, evaluate
+from boir.evaluation import Evaluation
 from boir.grid import OccupancyGrid
 from boir.io.outdir import OutputFolder, check_output_folder
 from boir.io.trials import TrialSet, load_trials
@@ -107,13 +107,7 @@ def run(args: argparse.Namespace) -> int:
     check_output_folder(args.out, force=args.force)
     trial_set = load_trials(args.trials_dir)
     trials = trial_set.trials
-    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
-        result = evaluate(
-            trials,
-            methods,
-            paper_rounding=args.paper_rounding,
-            progress=lambda _trial: bar.update(1),
-        )
+    result = run_evaluation(trials, methods, args)
     notes: list[str] = []
     with OutputFolder(args.out, force=args.force) as staging:
         written = write_outputs(staging, result, plots=args.plots and not args.report)
@@ -133,9 +127,5 @@ def run(args: argparse.Namespace) -> int:
                 intro=f"{len(trials)} trials from {args.trials_dir}.",
                 files=[p.name for p in written],
             )
-    if not args.quiet:
-        print_tables(result)
-        for note in notes:
-            print(f"\nnote: {note}")
-        print(f"\nwrote {args.out}")
+    print_summary(args, result, notes)
     return 0

@@ -11,12 +11,12 @@ from typing import Any
 from boir.cli.common import (
     add_evaluation_options,
     parse_methods,
-    print_tables,
+    print_summary,
     progress_bar,
+    run_evaluation,
     write_outputs,
 )
 from boir.errors import GoalError, ParameterError, TruthError
-from boir.evaluation import evaluate
 from boir.fields import GoalFields
 from boir.grid import ERL_COSTMAP, CostmapParams
 from boir.io.erl import PUBLISHED_TRUTH, TruthTable, read_events, read_truth_csv
@@ -221,17 +221,9 @@ def run(args: argparse.Namespace) -> int:
         observer = Observer(goals.goals, fields)
         for table in (t for t in tables if t.scenario == scenario):
             trials.append(_trial(table, goals, observer, truth, recordings))
-    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
-        result = evaluate(
-            trials,
-            methods,
-            paper_rounding=args.paper_rounding,
-            progress=lambda _trial: bar.update(1),
-        )
+    result = run_evaluation(trials, methods, args)
     with OutputFolder(args.out, force=args.force) as staging:
         _write_observations(staging / "observations.csv", trials)
         write_outputs(staging, result, plots=args.plots)
-    if not args.quiet:
-        print_tables(result)
-        print(f"\nwrote {args.out}")
+    print_summary(args, result)
     return 0

@@ -9,11 +9,11 @@ from typing import Any
 from boir.cli.common import (
     add_evaluation_options,
     parse_methods,
-    print_tables,
+    print_summary,
     progress_bar,
+    run_evaluation,
     write_outputs,
 )
-from boir.evaluation import evaluate
 from boir.io.erl import discover, read_recordings, read_truth_csv
 from boir.io.outdir import OutputFolder, check_output_folder
 
@@ -54,16 +54,8 @@ def run(args: argparse.Namespace) -> int:
     with progress_bar(total, "reading", quiet=args.quiet) as bar:
         trials = read_recordings(args.data_dir, truth=truth)
         bar.update(total)
-    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
-        result = evaluate(
-            trials,
-            methods,
-            paper_rounding=args.paper_rounding,
-            progress=lambda _trial: bar.update(1),
-        )
+    result = run_evaluation(trials, methods, args)
     with OutputFolder(args.out, force=args.force) as staging:
         write_outputs(staging, result, plots=args.plots)
-    if not args.quiet:
-        print_tables(result)
-        print(f"\nwrote {args.out}")
+    print_summary(args, result)
     return 0
