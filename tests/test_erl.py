@@ -166,3 +166,24 @@ def test_two_goal_scenario_without_events(tmp_path: Path) -> None:
     make_trial_files(tmp_path / "data2", 1, obs)
     (trial,) = read_recordings(tmp_path / "data2", truth={("2", 1): (2,)})
     assert trial.truth_per_step.tolist() == [1, 1, 1, 1]
+
+
+def test_more_truth_goals_than_changes_is_an_error(
+    recordings: Callable[..., Path], tmp_path: Path
+) -> None:
+    root = recordings()
+    csv = tmp_path / "truth.csv"
+    csv.write_text("scenario,trial,goals\n1,1,2>1>3\n1,2,2>1\n3,1,1>2>3\n3,2,1>2>3\n")
+    with pytest.raises(
+        TruthError,
+        match=r"has 3 goals, but the recording has 1 changes in .*"
+        r"change_01\.text; expected 2 truth goals",
+    ):
+        read_recordings(root, truth=read_truth_csv(csv))
+
+
+def test_missing_change_file_is_named(recordings: Callable[..., Path]) -> None:
+    root = recordings()
+    (root / "data1" / "change" / "change_01.text").unlink()
+    with pytest.raises(TruthError, match=r"no change file \(.*change_01\.text is missing\)"):
+        read_recordings(root)

@@ -28,7 +28,9 @@ def trials(draw: st.DrawFn) -> Trial:
     n_steps = draw(st.integers(1, 25))
     seed = draw(st.integers(0, 2**32 - 1))
     rng = np.random.default_rng(seed)
-    euclid = rng.uniform(0.0, draw(st.sampled_from([1.0, 30.0, 200.0])), (n_steps, n_goals))
+    # Distances up to 1e300: the log-space filter must stay normalised at any magnitude.
+    scale = draw(st.sampled_from([1.0, 30.0, 200.0, 1e17, 1e300]))
+    euclid = rng.uniform(0.0, scale, (n_steps, n_goals))
     obs = Observations(
         angle_deg=rng.uniform(0, 180, (n_steps, n_goals)),
         path_m=euclid * rng.uniform(1, 2, (n_steps, n_goals)),

@@ -46,13 +46,21 @@ def log_uniform(n_goals: int) -> FloatArray:
     return np.full(int(n_goals), -np.log(float(n_goals)), dtype=np.float64)
 
 
-def _log_sum(values: FloatArray) -> float:
+def _shifted_log_normalize(values: FloatArray) -> FloatArray | None:
+    """``values - logsumexp(values)``, or None when every value is ``-inf``.
+
+    The peak is subtracted before the log-sum is: ``(v - peak) - log(sum(exp(v - peak)))``. With
+    ``v - logsumexp(v)`` instead, log-weights of magnitude 1e17 would lose the log-sum to
+    rounding and come out unnormalised.
+    """
     peak = float(np.max(values))
     if peak == -np.inf:
-        return -np.inf
-    if peak == np.inf or np.isnan(peak):
+        return None
+    if peak == np.inf or np.isnan(peak) or np.isnan(values).any():
         raise ParameterError(f"log-belief: expected values below +inf and not NaN, got {values}")
-    return peak + float(np.log(np.sum(np.exp(values - peak))))
+    shifted = values - peak
+    out: FloatArray = shifted - float(np.log(np.sum(np.exp(shifted))))
+    return out
 
 
 def log_normalize(log_weights: npt.ArrayLike) -> FloatArray:
@@ -66,11 +74,9 @@ def log_normalize(log_weights: npt.ArrayLike) -> FloatArray:
     >>> np.exp(log_normalize(np.log([2.0, 6.0]))).round(6).tolist()
     [0.25, 0.75]
     """
-    w = np.asarray(log_weights, dtype=np.float64)
-    total = _log_sum(w)
-    if total == -np.inf:
+    out = _shifted_log_normalize(np.asarray(log_weights, dtype=np.float64))
+    if out is None:
         raise ParameterError("log-weights: every goal has zero weight; cannot normalise")
-    out: FloatArray = w - total
     return out
 
 
@@ -130,10 +136,9 @@ def filter_step(
     joint = predict(log_prior, log_transition) + log_likelihood
     if log_action is not None:
         joint = joint + log_action
-    total = _log_sum(joint)
-    if total == -np.inf:
+    out = _shifted_log_normalize(joint)
+    if out is None:
         return log_prior, False
-    out: FloatArray = joint - total
     return out, True
 
 
@@ -266,12 +271,14 @@ def sticky_filter_step(
         )
     if peak == -math.inf:
         return list(log_prior), False
-    total = peak + math.log(math.fsum(math.exp(v - peak) for v in joint))
+    # Subtract the peak first: see _shifted_log_normalize.
+    shifted = [v - peak for v in joint]
+    total = math.log(math.fsum(math.exp(v) for v in shifted))
     if total != total:
         raise DataError(
             f"log-likelihood: contains NaN: {list(log_likelihood)} (an observation contains NaN?)"
         )
-    return [v - total for v in joint], True
+    return [v - total for v in shifted], True
 
 
 def run_sticky_filter(

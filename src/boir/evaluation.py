@@ -22,7 +22,9 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from boir.errors import ParameterError
+import numpy as np
+
+from boir.errors import DataError, ParameterError
 from boir.metrics import TrialScore, paper_rounded, score
 from boir.recognizers import (
     METHOD_NAMES,
@@ -33,7 +35,15 @@ from boir.recognizers import (
     make_recognizer,
     run,
 )
-from boir.stats import EffectSize, Table1Row, Table2Row, describe, eta_squared, paired_comparisons
+from boir.stats import (
+    PAPER_PAIRS,
+    EffectSize,
+    Table1Row,
+    Table2Row,
+    describe,
+    eta_squared,
+    paired_comparisons,
+)
 from boir.trial import Trace, Trial
 
 __all__ = [
@@ -177,14 +187,33 @@ def evaluate(
         for method in methods_for_trial(trial, chosen):
             trace = run(cfg.recognizer(method, trial.scenario), trial)
             traces[(trial.scenario, trial.trial, method)] = trace
+            zero = np.flatnonzero(np.isneginf(trace.log_belief[np.arange(trial.n_steps), truth]))
+            if zero.size:
+                # Log-loss would be infinite, and every aggregate with it: say where and why.
+                step = int(zero[0])
+                raise DataError(
+                    f"scenario {trial.scenario} trial {trial.trial}, method {method}: the true "
+                    f"goal {trial.goal_names[truth[step]]!r} has probability 0 at step {step} "
+                    f"(path length {trial.observations.path_m[step, truth[step]]} m: unreachable "
+                    "from that pose?); log-loss would be infinite"
+                )
             s = score(trace, truth, trial.scenario, trial.trial)
             scores.append(paper_rounded(s) if paper_rounding else s)
         if progress is not None:
             progress(trial)
+    # Bonferroni's family is the paper's set of comparisons in the scenario (3, or 6 where
+    # BOIR-AIRM applies), whichever methods were asked for, so p-values do not depend on it.
+    with_clicks = {t.scenario for t in trials if t.clicks}
+    family = {
+        t.scenario: sum(
+            1 for pair in PAPER_PAIRS if t.scenario in with_clicks or "BOIR-AIRM" not in pair
+        )
+        for t in trials
+    }
     return Evaluation(
         scores=scores,
         table1=describe(scores),
-        table2=paired_comparisons(scores, alpha=alpha),
+        table2=paired_comparisons(scores, alpha=alpha, comparisons=family),
         effect_sizes=eta_squared(scores),
         traces=traces,
     )

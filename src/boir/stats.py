@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -372,7 +372,12 @@ def wilcoxon_z(a: FloatArray, b: FloatArray) -> WilcoxonResult:
     return WilcoxonResult(t=t, z=z, p=p, n=n)
 
 
-def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> list[Table2Row]:
+def paired_comparisons(
+    scores: Sequence[TrialScore],
+    alpha: float = 0.05,
+    *,
+    comparisons: Mapping[str, int] | None = None,
+) -> list[Table2Row]:
     """Table II: paired comparisons of the paper's method pairs, Bonferroni-corrected.
 
     In each scenario the pairs of :data:`PAPER_PAIRS` whose two methods are both present are
@@ -382,8 +387,10 @@ def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> lis
     and also when the differences are all equal (t undefined or infinite; compared at
     :data:`TIE_SIGNIFICANT_DIGITS` significant digits), the Wilcoxon
     signed-rank test (:func:`wilcoxon_z`). All-zero differences give ``Z = 0.0``, ``p = 1.0``.
-    Bonferroni: ``p_corrected = min(1, p * c)``, c = the number of pairs evaluated in the
-    scenario (3 in the paper's S1/S2, 6 in S3/S4).
+    Bonferroni: ``p_corrected = min(1, p * c)``, with c from ``comparisons`` for the scenario
+    (the size of the family of comparisons; :func:`boir.evaluation.evaluate` passes the
+    paper's: 3, or 6 where BOIR-AIRM applies, whichever methods were run) or, by default, the
+    number of pairs evaluated in the scenario.
 
     Parameters
     ----------
@@ -391,6 +398,8 @@ def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> lis
         Rounded by the caller if wanted (:func:`boir.metrics.paper_rounded`).
     alpha : float
         Significance level of the Shapiro–Wilk normality checks, in (0, 1).
+    comparisons : mapping, optional
+        ``scenario -> c``, the Bonferroni factor; at least the number of pairs evaluated.
 
     Returns
     -------
@@ -420,6 +429,12 @@ def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> lis
     rows: list[Table2Row] = []
     for scenario, by_method in _group(scores).items():
         pairs = [(a, b) for a, b in PAPER_PAIRS if a in by_method and b in by_method]
+        family = len(pairs) if comparisons is None else comparisons.get(scenario, len(pairs))
+        if isinstance(family, bool) or not isinstance(family, int) or family < len(pairs):
+            raise ParameterError(
+                f"comparisons[{scenario!r}]: expected an integer >= {len(pairs)} (the pairs "
+                f"evaluated), got {family!r}"
+            )
         for method_a, method_b in pairs:
             _check_same_trials(scenario, {m: by_method[m] for m in (method_a, method_b)})
             for metric in METRICS:
@@ -440,7 +455,7 @@ def paired_comparisons(scores: Sequence[TrialScore], alpha: float = 0.05) -> lis
                         metric=metric,
                         test=test,
                         statistic=statistic,
-                        p_corrected=min(1.0, p * len(pairs)),
+                        p_corrected=min(1.0, p * family),
                         n_pairs=int(a.size),
                         p_uncorrected=p,
                     )

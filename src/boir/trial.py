@@ -197,7 +197,8 @@ class Trial:
     observations : Observations
         Per-step, per-goal observations.
     truth_sequence : tuple of int
-        The true goals in order (0-based); goal ``k`` holds from ``change_steps[k-1]`` on.
+        The true goals in order (0-based), one more than there are changes; goal ``k`` holds
+        from ``change_steps[k-1]`` on.
     change_steps : tuple of int
         Steps at which the true goal changes; the change step counts for the new goal.
     clicks : tuple of Click
@@ -253,7 +254,7 @@ class Trial:
                 f"{where}: truth names goal index {bad[0]}, but the trial has "
                 f"goals 0..{n_goals - 1}"
             )
-        if len(self.truth_sequence) < len(self.change_steps) + 1:
+        if len(self.truth_sequence) != len(self.change_steps) + 1:
             raise TruthError(
                 f"{where}: {len(self.truth_sequence)} truth goals for "
                 f"{len(self.change_steps)} changes; expected "

@@ -3,11 +3,15 @@
 Both read poses, maps and clicks with :mod:`boir.io.bags` (extra ``bag``). ``recognize`` is where
 bags meet recognisers: it runs one recogniser over the bag's trial, step by step exactly as
 :func:`boir.recognizers.run` does, and writes the beliefs into a copy of the bag.
+
+Numeric options and ``--transform`` are read as text and checked by :func:`check_options`, so
+a bad value ends, like every other bad input, with one line naming the option and exit code 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +21,9 @@ from boir.io.bags import (
     BagTrial,
     FixedTransform,
     bag_to_trial,
+    check_belief_bag_target,
+    check_click_radius,
+    check_rate,
     make_observer_factory,
     read_bag,
     write_belief_bag,
@@ -32,7 +39,13 @@ from boir.recognizers import (
     run,
 )
 
-__all__ = ["add_parser", "make_bag_recognizer", "run_bag2trial", "run_recognize"]
+__all__ = [
+    "add_parser",
+    "check_options",
+    "make_bag_recognizer",
+    "run_bag2trial",
+    "run_recognize",
+]
 
 
 def _add_input_options(parser: argparse.ArgumentParser) -> None:
@@ -77,10 +90,9 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--rate",
-        type=float,
         metavar="HZ",
-        help="sample poses at a fixed rate (the authors used 4 Hz); default: "
-        "one step per pose message",
+        help="sample poses at a fixed rate (the authors used 4 Hz; at most 1000 Hz and "
+        "1,000,000 steps); default: one step per pose message",
     )
     parser.add_argument(
         "--map-frame",
@@ -91,15 +103,13 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
         "--transform",
         action="append",
         default=[],
-        type=FixedTransform.parse,
         metavar="FRAME:X,Y,YAW",
         help="fixed pose of FRAME in the map frame (m, m, rad), for poses or "
         "clicks recorded in FRAME; may be repeated",
     )
     parser.add_argument(
         "--click-radius",
-        type=float,
-        default=4.0,
+        default="4.0",
         metavar="M",
         help="a click selects the nearest goal within this distance (4 m)",
     )
@@ -144,7 +154,7 @@ def add_parser(sub: Any) -> None:
         "selecting the next goal (default: the goal nearest the last pose)",
     )
     p.add_argument("--scenario", default="bag", help="scenario label (default bag)")
-    p.add_argument("--trial", type=int, default=1, help="trial number (default 1)")
+    p.add_argument("--trial", default="1", help="trial number, >= 1 (default 1)")
     p.set_defaults(func=run_bag2trial)
 
     r: argparse.ArgumentParser = sub.add_parser(
@@ -160,7 +170,8 @@ def add_parser(sub: Any) -> None:
         required=True,
         type=Path,
         metavar="OUT_BAG",
-        help="the bag to write, same format as BAG (refused if it exists, unless --force)",
+        help="the bag to write, same format as BAG: a .bag file for a ROS 1 BAG, a folder "
+        "(not named .bag, .mcap or .db3) for a ROS 2 BAG; refused if it exists, unless --force",
     )
     r.add_argument(
         "--method",
@@ -170,14 +181,55 @@ def add_parser(sub: Any) -> None:
     )
     r.add_argument(
         "--airm-window",
-        type=float,
-        default=10.0,
+        default="10.0",
         metavar="S",
         help="AIRM's window in seconds (default 10)",
     )
     r.add_argument("--belief-topic", default="/boir/belief", metavar="TOPIC")
     r.add_argument("--goal-topic", default="/boir/most_probable_goal", metavar="TOPIC")
     r.set_defaults(func=run_recognize)
+
+
+def _positive(option: str, value: object, what: str) -> float:
+    """``value`` (text or a number) as a positive, finite float, or a ParameterError."""
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"{option}: expected {what}, got {value!r}") from None
+    if not (math.isfinite(number) and number > 0):
+        raise ParameterError(f"{option}: expected {what}, got {value!r}")
+    return number
+
+
+def check_options(args: argparse.Namespace) -> None:
+    """Turn the numeric options and ``--transform`` into checked values, in place.
+
+    Raises
+    ------
+    ParameterError
+        An option's value is not a number, not positive and finite, or out of its range,
+        naming the option and the value.
+    """
+    if args.rate is not None:
+        args.rate = check_rate(_positive("--rate", args.rate, "a positive number of Hz"), "--rate")
+    args.click_radius = check_click_radius(
+        _positive("--click-radius", args.click_radius, "a positive distance"), "--click-radius"
+    )
+    args.transform = [
+        t if isinstance(t, FixedTransform) else FixedTransform.parse(t) for t in args.transform
+    ]
+    if hasattr(args, "airm_window"):
+        args.airm_window = _positive(
+            "--airm-window", args.airm_window, "a positive number of seconds"
+        )
+    if hasattr(args, "trial"):
+        try:
+            trial = int(str(args.trial))
+        except ValueError:
+            trial = 0
+        if trial < 1:
+            raise ParameterError(f"--trial: expected a whole number >= 1, got {args.trial!r}")
+        args.trial = trial
 
 
 def _bag_trial(args: argparse.Namespace, truth: list[str] | None = None) -> BagTrial:
@@ -214,6 +266,7 @@ def run_bag2trial(args: argparse.Namespace) -> int:
     from boir.io.mapfile import write_map
     from boir.io.trials import ScenarioInfo, save_trials
 
+    check_options(args)
     check_output_folder(args.out, force=args.force)
     truth = [n.strip() for n in args.truth.split(">")] if args.truth else None
     made = _bag_trial(args, truth)
@@ -257,6 +310,9 @@ def make_bag_recognizer(method: str, airm_window_s: float = 10.0) -> Recognizer:
 def run_recognize(args: argparse.Namespace) -> int:
     """Run ``boir recognize``."""
     out: Path = args.out
+    check_options(args)
+    # Before the (long) recognition: a name asking for another format than the input's.
+    check_belief_bag_target(args.bag, out)
     if (out.exists() or out.is_symlink()) and not args.force:
         raise OutputError(f"{out}: exists; pass --force to replace it")
     recognizer = make_bag_recognizer(args.method, args.airm_window)

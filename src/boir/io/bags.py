@@ -57,6 +57,8 @@ __all__ = [
     "CLICK_TYPES",
     "DEFAULT_CLICK_TOPICS",
     "MAP_TYPE",
+    "MAX_RATE_HZ",
+    "MAX_SAMPLED_STEPS",
     "POSE_TYPES",
     "BagClick",
     "BagMap",
@@ -66,6 +68,9 @@ __all__ = [
     "ObserverFactory",
     "RecordedBeliefs",
     "bag_to_trial",
+    "check_belief_bag_target",
+    "check_click_radius",
+    "check_rate",
     "make_observer_factory",
     "read_bag",
     "read_beliefs",
@@ -96,6 +101,16 @@ ObserverFactory = Callable[
 
 _NS_PER_S = 1_000_000_000
 
+#: The highest sampling rate (Hz) of ``--rate`` / ``rate_hz``, for bags and for the nodes' timers.
+#: Pose topics run at 5-100 Hz; sampling faster only repeats poses.
+MAX_RATE_HZ = 1000.0
+#: The most steps fixed-rate sampling may make from one bag (69 hours at 4 Hz). Every step holds
+#: an observation of every goal, so more would exhaust memory rather than help.
+MAX_SAMPLED_STEPS = 1_000_000
+
+# File suffixes that name a bag file (ROS 1) or a ROS 2 storage file, never a ROS 2 bag folder.
+_FILE_SUFFIXES = {".bag": "ROS 1 bag file", ".mcap": "MCAP file", ".db3": "sqlite3 file"}
+
 
 def require_rosbags() -> None:
     """Raise :class:`MissingExtraError` unless rosbags can be imported."""
@@ -105,6 +120,54 @@ def require_rosbags() -> None:
         raise MissingExtraError(
             "reading and writing ROS bags needs rosbags; install it with pip install 'boir[bag]'"
         ) from err
+
+
+def check_rate(rate_hz: float, name: str = "rate_hz (--rate)") -> float:
+    """``rate_hz`` as a float if it is a positive, finite rate of at most :data:`MAX_RATE_HZ`.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``name``, the value and the limit.
+
+    Examples
+    --------
+    >>> check_rate(4)
+    4.0
+    >>> check_rate(1e9)
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: rate_hz (--rate): expected a rate of at most 1000 Hz, got 1e+09
+    """
+    if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)):
+        raise ParameterError(f"{name}: expected a positive number of Hz, got {rate_hz!r}")
+    rate = float(rate_hz)
+    if not (math.isfinite(rate) and rate > 0):
+        raise ParameterError(f"{name}: expected a positive number of Hz, got {rate_hz!r}")
+    if rate > MAX_RATE_HZ:
+        raise ParameterError(
+            f"{name}: expected a rate of at most {MAX_RATE_HZ:g} Hz, got {rate_hz!r}"
+        )
+    return rate
+
+
+def check_click_radius(click_radius_m: float, name: str = "click_radius_m") -> float:
+    """``click_radius_m`` as a float if it is a positive, finite distance (as the stream checks).
+
+    Examples
+    --------
+    >>> check_click_radius(-1.0)
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: click_radius_m: expected a positive distance, got -1.0
+    """
+    if (
+        isinstance(click_radius_m, bool)
+        or not isinstance(click_radius_m, (int, float))
+        or not (math.isfinite(click_radius_m) and click_radius_m > 0)
+    ):
+        raise ParameterError(f"{name}: expected a positive distance, got {click_radius_m!r}")
+    return float(click_radius_m)
 
 
 # ---- plain data ----------------------------------------------------------------------------
@@ -473,6 +536,12 @@ def sample_poses(
     takes the latest pose recorded at or before it, as a node on a timer would (the authors'
     node ran at 4 Hz).
 
+    Raises
+    ------
+    ParameterError
+        ``rate_hz`` is not a positive, finite number of at most :data:`MAX_RATE_HZ` Hz, or
+        it would make more than :data:`MAX_SAMPLED_STEPS` steps.
+
     Examples
     --------
     >>> rec = BagRecording("demo", 1, "rosbag1", "/p", np.array([0, 400_000_000, 1_000_000_000]),
@@ -484,11 +553,21 @@ def sample_poses(
     stamps, poses = recording.pose_stamps_ns, recording.poses
     if rate_hz is None:
         return stamps.copy(), poses.copy()
-    if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
-        raise ParameterError(f"rate: expected a positive number of Hz, got {rate_hz!r}")
-    period_ns = _NS_PER_S / float(rate_hz)
-    n = math.floor((int(stamps[-1]) - int(stamps[0])) / period_ns + 1e-9) + 1
-    times = int(stamps[0]) + np.round(np.arange(n) * period_ns).astype(np.int64)
+    rate = check_rate(rate_hz)
+    period_ns = _NS_PER_S / rate
+    span_ns = int(stamps[-1]) - int(stamps[0])
+    n = math.floor(span_ns / period_ns + 1e-9) + 1
+    if n > MAX_SAMPLED_STEPS:
+        most = (MAX_SAMPLED_STEPS - 1) * _NS_PER_S / span_ns
+        raise ParameterError(
+            f"rate_hz (--rate) {rate_hz!r} Hz over the {span_ns / _NS_PER_S:.1f} s of poses "
+            f"on {recording.pose_topic} would make {n} steps, more than the limit of "
+            f"{MAX_SAMPLED_STEPS} steps; use a rate of at most {most:.4g} Hz, or one step "
+            "per pose message (no rate)"
+        )
+    # (A rate so low that the period overflows to inf gives one step; 0 * inf would be NaN.)
+    offsets = np.round(np.arange(n) * period_ns) if n > 1 else np.zeros(1)
+    times = int(stamps[0]) + offsets.astype(np.int64)
     index = np.searchsorted(stamps, times, side="right") - 1
     return times, poses[index]
 
@@ -590,9 +669,11 @@ def bag_to_trial(
     grid : OccupancyGrid, optional
         A map to use instead of the bag's maps.
     rate_hz : float, optional
-        Sample at a fixed rate (see :func:`sample_poses`); one step per pose message if omitted.
+        Sample at a fixed rate (see :func:`sample_poses`; at most :data:`MAX_RATE_HZ` Hz and
+        :data:`MAX_SAMPLED_STEPS` steps); one step per pose message if omitted.
     click_radius_m : float
-        A click selects the nearest goal within this distance; farther clicks are ignored.
+        A click selects the nearest goal within this distance (positive, finite); farther
+        clicks are ignored.
     truth : sequence of str, optional
         The true goal names in order. Changes happen at the clicks that select the next goal.
         Default: the goal nearest the last pose, for the whole trial.
@@ -609,10 +690,14 @@ def bag_to_trial(
 
     Raises
     ------
+    ParameterError
+        ``rate_hz`` or ``click_radius_m`` is not a positive, finite number, or the rate is too
+        high (:func:`check_rate`, :data:`MAX_SAMPLED_STEPS`).
     BagError
         No map (neither a grid nor map messages), or no step after the first map.
     """
     goals = tuple(goals)
+    click_radius_m = check_click_radius(click_radius_m)
     factory = observer_factory or make_observer_factory()
     stamps, poses = sample_poses(recording, rate_hz)
     maps = [BagMap(0, grid)] if grid is not None else list(recording.maps)
@@ -714,6 +799,45 @@ def _replace_target(staged: Path, target: Path, force: bool) -> None:
     staged.replace(target)
 
 
+def check_belief_bag_target(source: str | Path, target: str | Path) -> tuple[int, str]:
+    """Check that ``target`` is named as the bag :func:`write_belief_bag` writes from ``source``.
+
+    The copy has the input's format, so ``target`` must be a ``*.bag`` file for a ROS 1 input,
+    and, for a ROS 2 input, a folder whose name does not end in ``.bag``, ``.mcap`` or ``.db3``
+    (those name files; a ROS 2 bag is a folder holding ``metadata.yaml`` and the storage file).
+    boir does not convert between ROS 1 and ROS 2, or between sqlite3 and MCAP.
+
+    Returns
+    -------
+    (int, str)
+        The ROS version and storage of ``source`` (as :class:`BagRecording` names them).
+
+    Raises
+    ------
+    ParameterError
+        ``target``'s name asks for another format, naming the path and what is expected.
+    BagError
+        ``source`` is not a bag.
+    """
+    src, dst = Path(source), Path(target)
+    version, storage = _storage_of(src)
+    if version == 1:
+        if dst.suffix != ".bag":
+            raise ParameterError(
+                f"{dst}: the input {src} is a ROS 1 bag, so the copy is a ROS 1 bag "
+                f"file, which must be named *.bag (e.g. {dst.stem or dst.name}.bag); boir "
+                "does not convert ROS 1 bags to ROS 2"
+            )
+    elif dst.suffix.lower() in _FILE_SUFFIXES:
+        raise ParameterError(
+            f"{dst}: names a {_FILE_SUFFIXES[dst.suffix.lower()]}, but the input {src} "
+            f"is a ROS 2 bag ({storage} storage), so the copy is a ROS 2 bag folder with "
+            f"{storage} storage; give a folder name without {dst.suffix} (e.g. {dst.stem}); "
+            "boir does not convert between bag formats"
+        )
+    return version, storage
+
+
 def write_belief_bag(
     source: str | Path,
     target: str | Path,
@@ -727,7 +851,8 @@ def write_belief_bag(
 ) -> Path:
     """Copy a bag and add the belief and the most probable goal at each step.
 
-    The copy has the input's format (ROS 1 bag, or ROS 2 bag with the same storage). The belief
+    The copy has the input's format (ROS 1 bag, or ROS 2 bag with the same storage), and
+    ``target`` must be named for it (:func:`check_belief_bag_target`). The belief
     is a ``std_msgs/msg/Float32MultiArray`` with one layout dimension of size N labelled with the
     goal names joined by commas (``"a,b,c"``); the most probable goal is a
     ``std_msgs/msg/String``. Both are written at the record time of each step, so RViz, rqt_plot
@@ -738,6 +863,9 @@ def write_belief_bag(
 
     Raises
     ------
+    ParameterError
+        ``target``'s name asks for another format than the input's (a ROS 1 copy not named
+        ``*.bag``; a ROS 2 copy named ``*.bag``, ``*.mcap`` or ``*.db3``).
     OutputError
         ``target`` exists (without ``force``) or cannot be written.
     BagError
@@ -750,6 +878,7 @@ def write_belief_bag(
     from rosbags.typesys import Stores, get_typestore
 
     src, dst = Path(source), Path(target)
+    version, storage = check_belief_bag_target(src, dst)
     if (dst.exists() or dst.is_symlink()) and not force:
         raise OutputError(f"{dst}: exists; pass --force to replace it")
     names = tuple(goal_names)
@@ -764,7 +893,6 @@ def write_belief_bag(
         raise ParameterError(
             f"probabilities: shape {probs.shape}, expected ({stamps.shape[0]}, {len(names)})"
         )
-    version, storage = _storage_of(src)
     store = get_typestore(Stores.ROS1_NOETIC if version == 1 else Stores.ROS2_HUMBLE)
     array_t = store.types["std_msgs/msg/Float32MultiArray"]
     layout_t = store.types["std_msgs/msg/MultiArrayLayout"]

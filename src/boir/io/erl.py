@@ -295,12 +295,19 @@ def read_trial(scenario_dir: Path, scenario: str, trial: int, truth: tuple[int, 
             f"{where}: truth {'>'.join(map(str, truth))} names goal {bad[0]}, but "
             f"the scenario has goals 1..{n_goals}"
         )
-    changes = _event_steps(scenario_dir / "change" / f"change_{tag}.text", axis, axis_file)
-    if len(truth) < len(changes) + 1:
+    change_file = scenario_dir / "change" / f"change_{tag}.text"
+    changes = _event_steps(change_file, axis, axis_file)
+    if len(truth) != len(changes) + 1:
+        # The truth switches at the change steps, in order: one goal more than changes. A
+        # mismatch either way would score against a wrong truth, so it is an error.
+        found = (
+            f"{len(changes)} changes in {change_file}"
+            if change_file.exists()
+            else (f"no change file ({change_file} is missing)")
+        )
         raise TruthError(
-            f"{where}: truth {'>'.join(map(str, truth))} has {len(truth)} goals, "
-            f"but the recording has {len(changes)} changes; expected "
-            f"{len(changes) + 1} goals"
+            f"{where}: truth {'>'.join(map(str, truth))} has {len(truth)} goals, but the "
+            f"recording has {found}; expected {len(changes) + 1} truth goals"
         )
     click_steps = _event_steps(scenario_dir / "click" / f"click_{tag}.text", axis, axis_file)
     if len(click_steps) > len(truth):
