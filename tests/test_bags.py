@@ -22,10 +22,13 @@ from rosbags.typesys import Stores, get_typestore
 
 from boir.cli.bags import make_bag_recognizer
 from boir.cli.main import main
-from boir.errors import BagError, MissingExtraError, OutputError
+from boir.errors import BagError, MissingExtraError, OutputError, ParameterError
 from boir.fields import GoalFields
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.io.bags import (
+    MAX_RATE_HZ,
+    MAX_SAMPLED_STEPS,
+    BagRecording,
     FixedTransform,
     bag_to_trial,
     read_bag,
@@ -385,6 +388,135 @@ def test_fixed_rate_sampling_and_map_file(tmp_path: Path, goals_file: Path) -> N
     np.testing.assert_allclose(
         got.probabilities, run(make_bag_recognizer("RBII-1"), made.trial).belief, atol=1e-6
     )
+
+
+def _recording(span_s: float) -> BagRecording:
+    stamps = np.array([T0_NS, T0_NS + round(span_s * 1e9)], dtype=np.int64)
+    return BagRecording("long.bag", 1, "rosbag1", "/amcl_pose", stamps, np.zeros((2, 3)))
+
+
+@pytest.mark.parametrize("rate", [0.0, -4.0, math.nan, math.inf, -math.inf])
+def test_fixed_rate_must_be_positive_and_finite(rate: float) -> None:
+    with pytest.raises(ParameterError, match=r"rate_hz \(--rate\): expected a positive number"):
+        sample_poses(_recording(5.0), rate_hz=rate)
+
+
+def test_fixed_rate_is_bounded(tmp_path: Path, goals_file: Path) -> None:
+    # Above the rate limit: refused before anything is allocated (1e9 Hz asked for 43 GiB).
+    with pytest.raises(ParameterError, match=r"rate_hz \(--rate\).*at most 1000 Hz.*1000000000\.0"):
+        sample_poses(_recording(5.8), rate_hz=1e9)
+    # Within the rate limit but too many steps for the recording's length: refused, naming
+    # the value, the step limit and the highest usable rate.
+    span_s = 2 * MAX_SAMPLED_STEPS / MAX_RATE_HZ
+    with pytest.raises(
+        ParameterError,
+        match=rf"rate_hz \(--rate\) 1000.0 Hz over the {span_s:.1f} s.*"
+        rf"{2 * MAX_SAMPLED_STEPS + 1} steps.*limit of {MAX_SAMPLED_STEPS} steps.*at most 500 Hz",
+    ):
+        sample_poses(_recording(span_s), rate_hz=MAX_RATE_HZ)
+    with pytest.raises(ParameterError, match="at most 1000 Hz"):
+        bag_to_trial(_recording(5.0), GOALS, grid=tiny_grid(), rate_hz=1e9)
+    # The limits themselves are fine; a rate slower than the recording gives one step.
+    stamps, _ = sample_poses(_recording(1.0), rate_hz=MAX_RATE_HZ)
+    assert len(stamps) == 1001
+    assert len(sample_poses(_recording(999.999), rate_hz=MAX_RATE_HZ)[0]) == MAX_SAMPLED_STEPS
+    stamps, _ = sample_poses(_recording(5.0), rate_hz=5e-324)  # its period overflows to inf
+    assert stamps.tolist() == [T0_NS]
+
+
+@pytest.mark.parametrize("radius", [-1.0, 0.0, math.nan, math.inf])
+def test_click_radius_must_be_positive_and_finite(tmp_path: Path, radius: float) -> None:
+    rec = read_bag(write_bag(tmp_path / "run", "ros1", standard_messages()))
+    # The same check, and the same message, as boir.stream.StreamingRecognizer's.
+    with pytest.raises(ParameterError, match=r"click_radius_m: expected a positive distance"):
+        bag_to_trial(rec, GOALS, click_radius_m=radius)
+
+
+# (input kind, output name): names that ask for another format than the copy's.
+MISMATCHED_OUTPUTS = [
+    ("ros1", "out.mcap", r"ROS 1 bag file, which must be named \*\.bag"),
+    ("ros1", "out.db3", r"ROS 1 bag file, which must be named \*\.bag"),
+    ("ros1", "out", r"ROS 1 bag file, which must be named \*\.bag \(e\.g\. out\.bag\)"),
+    ("ros1", "out.BAG", r"ROS 1 bag file, which must be named \*\.bag"),
+    ("sqlite3", "out.bag", r"names a ROS 1 bag file.*ROS 2 bag folder with sqlite3 storage"),
+    ("sqlite3", "out.mcap", r"names an MCAP file.*ROS 2 bag folder with sqlite3 storage"),
+    ("sqlite3", "out.db3", r"names a sqlite3 file.*folder name without \.db3 \(e\.g\. out\)"),
+    ("mcap", "out.bag", r"names a ROS 1 bag file.*ROS 2 bag folder with mcap storage"),
+    ("mcap", "out.mcap", r"names an MCAP file.*ROS 2 bag folder with mcap storage"),
+    ("mcap", "out.db3", r"names a sqlite3 file.*ROS 2 bag folder with mcap storage"),
+]
+
+
+@pytest.mark.parametrize(("kind", "name", "message"), MISMATCHED_OUTPUTS)
+def test_output_named_for_another_format_is_refused(
+    tmp_path: Path,
+    goals_file: Path,
+    capsys: pytest.CaptureFixture[str],
+    kind: str,
+    name: str,
+    message: str,
+) -> None:
+    bag = write_bag(tmp_path / "run", kind, standard_messages())
+    out = tmp_path / name
+    with pytest.raises(ParameterError, match=rf"{out}: .*{message}"):
+        write_belief_bag(
+            bag, out, stamps_ns=[T0_NS], goal_names=["a", "b"], probabilities=[[0.5, 0.5]]
+        )
+    assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert str(out) in err[0] and "boir recognize: error:" in err[0]
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no staging
+
+
+# (command, option, value, what the one-line error says)
+BAD_OPTIONS = [
+    ("bag2trial", "--rate", "1e9", r"--rate: expected a rate of at most 1000 Hz, got 1000000000\.0"),
+    ("recognize", "--rate", "1e9", r"--rate: expected a rate of at most 1000 Hz"),
+    ("bag2trial", "--rate", "0", r"--rate: expected a positive number of Hz, got '0'"),
+    ("bag2trial", "--rate", "-4", r"--rate: expected a positive number of Hz, got '-4'"),
+    ("bag2trial", "--rate", "nan", r"--rate: expected a positive number of Hz, got 'nan'"),
+    ("recognize", "--rate", "inf", r"--rate: expected a positive number of Hz, got 'inf'"),
+    ("bag2trial", "--rate", "fast", r"--rate: expected a positive number of Hz, got 'fast'"),
+    ("bag2trial", "--click-radius", "-1", r"--click-radius: expected a positive distance"),
+    ("recognize", "--click-radius", "0", r"--click-radius: expected a positive distance"),
+    ("bag2trial", "--click-radius", "nan", r"--click-radius: expected a positive distance"),
+    ("recognize", "--click-radius", "inf", r"--click-radius: expected a positive distance"),
+    ("recognize", "--airm-window", "-1", r"--airm-window: expected a positive number of sec"),
+    ("recognize", "--airm-window", "0", r"--airm-window: expected a positive number of sec"),
+    ("recognize", "--airm-window", "inf", r"--airm-window: expected a positive number of sec"),
+    ("recognize", "--airm-window", "ten", r"--airm-window: expected a positive number of sec"),
+    ("bag2trial", "--trial", "0", r"--trial: expected a whole number >= 1, got '0'"),
+    ("bag2trial", "--trial", "-3", r"--trial: expected a whole number >= 1, got '-3'"),
+    ("bag2trial", "--trial", "1.5", r"--trial: expected a whole number >= 1, got '1\.5'"),
+    ("bag2trial", "--transform", "bad", r"transform 'bad': expected FRAME:X,Y,YAW"),
+    ("recognize", "--transform", "odom:1,x,0", r"transform 'odom:1,x,0': X, Y and YAW must be"),
+    ("bag2trial", "--transform", ":1,2,3", r"transform: the frame id must not be empty"),
+]
+
+
+@pytest.mark.parametrize(("command", "option", "value", "message"), BAD_OPTIONS)
+def test_bad_option_values_end_with_one_line(
+    tmp_path: Path,
+    goals_file: Path,
+    capsys: pytest.CaptureFixture[str],
+    command: str,
+    option: str,
+    value: str,
+    message: str,
+) -> None:
+    import re
+
+    bag = write_bag(tmp_path / "run", "ros1", standard_messages())
+    out = tmp_path / ("out.bag" if command == "recognize" else "trial")
+    argv = [command, str(bag), "--goals", str(goals_file), "--out", str(out), option, value]
+    assert main(argv) == 1  # a BoirError, not an argparse usage error (SystemExit 2)
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith(f"boir {command}: error: ")
+    assert re.search(message, err[0]), err[0]
+    assert not out.exists()
 
 
 def test_latest_map_before_each_step_is_used(tmp_path: Path) -> None:

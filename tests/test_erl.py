@@ -135,7 +135,16 @@ def test_trial_without_truth(recordings: Callable[..., Path]) -> None:
 def test_truth_csv_errors(tmp_path: Path) -> None:
     csv = tmp_path / "t.csv"
     csv.write_text("scenario,trial\n1,1\n")
+    with pytest.raises(TruthError, match="no column 'goals' in the header scenario,trial"):
+        read_truth_csv(csv)
+    csv.write_text("scenario,trial,goals\n1,1,\n")
     with pytest.raises(TruthError, match="line 2: missing field 'goals'"):
+        read_truth_csv(csv)
+    csv.write_text("")
+    with pytest.raises(TruthError, match="empty file"):
+        read_truth_csv(csv)
+    csv.write_text("scenario,trial,goals\n")
+    with pytest.raises(TruthError, match="no rows after the header"):
         read_truth_csv(csv)
     csv.write_text("scenario,trial,goals\n1,1,b>a\n")
     with pytest.raises(TruthError, match="1-based goal numbers"):
@@ -186,4 +195,37 @@ def test_missing_change_file_is_named(recordings: Callable[..., Path]) -> None:
     root = recordings()
     (root / "data1" / "change" / "change_01.text").unlink()
     with pytest.raises(TruthError, match=r"no change file \(.*change_01\.text is missing\)"):
+        read_recordings(root)
+
+
+@pytest.mark.parametrize(
+    ("folder", "name", "value", "message"),
+    [
+        (
+            "path",
+            "path2_01.text",
+            "-1.5",
+            r"path2_01\.text, row 3 \(time \d+\): path length \(m\) "
+            r"-1\.5 is outside 0\.\.inf",
+        ),
+        (
+            "angle",
+            "angle3_01.text",
+            "200.0",
+            r"angle3_01\.text, row 3 .*angle \(degrees\) "
+            r"200\.0 is outside 0\.\.180",
+        ),
+        ("euclidean", "dis1_01.text", "-0.1", r"dis1_01\.text, row 3 .*distance"),
+    ],
+)
+def test_values_out_of_range_name_file_and_row(
+    recordings: Callable[..., Path], folder: str, name: str, value: str, message: str
+) -> None:
+    root = recordings()
+    victim = root / "data1" / folder / name
+    lines = victim.read_text().splitlines()
+    stamp = lines[3].split(",")[0]
+    lines[3] = f"{stamp},{value}"
+    victim.write_text("\n".join(lines) + "\n")
+    with pytest.raises(RecordingError, match=message):
         read_recordings(root)

@@ -191,3 +191,29 @@ def test_replay_goal_off_the_map(
     assert code == 1
     assert err.count("\n") == 1
     assert "'b'" in err
+
+
+def test_replay_pose_off_the_map(
+    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    rows = [f"5,1,{k},{0.5 * k},{10.0 + 0.5 * k},5.0,0.0\n" for k in range(4)]
+    rows.append("5,1,4,2.0,1000.0,5.0,0.0\n")
+    _write(open_arena["traj"], HEADER + "".join(rows))
+    code = main(
+        [
+            "replay",
+            str(open_arena["traj"]),
+            "--map",
+            str(open_arena["map"]),
+            "--goals",
+            str(open_arena["goals"]),
+            "--truth",
+            str(open_arena["truth"]),
+            "--out",
+            str(open_arena["root"] / "out"),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "poses.csv: scenario 5 trial 1 step 4: pose (1000.0, 5.0) is outside the map" in err
+    assert not (open_arena["root"] / "out").exists()

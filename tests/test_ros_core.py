@@ -314,3 +314,27 @@ def test_config_from_ros_parameters(tmp_path: Path) -> None:
         NodeConfig.from_params({"goals": [{"name": "x", "x": 0, "y": 0}]})
     with pytest.raises(GoalError, match=r"goals\[0\]"):
         NodeConfig.from_params({"goals": [{"name": "x"}, {"name": "y", "x": 1, "y": 1}]})
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"rate_hz": 1e9}, r"rate_hz: .*at most 1000 Hz, got 1000000000\.0"),
+        ({"rate_hz": 1000.5}, r"rate_hz: .*at most 1000 Hz"),
+        ({"rate_hz": -1}, r"rate_hz: expected a number >= 0"),
+        ({"rate_hz": "inf"}, r"rate_hz: expected a number >= 0, got inf"),
+        ({"click_radius_m": -1}, r"click_radius_m: expected a positive distance, got -1\.0"),
+        ({"click_radius_m": 0}, r"click_radius_m: expected a positive distance, got 0\.0"),
+        ({"click_radius_m": "nan"}, r"click_radius_m: expected a positive distance, got nan"),
+        ({"airm_window_s": 0}, r"airm_window_s: expected a positive number of seconds"),
+        ({"airm_window_s": "inf"}, r"airm_window_s: expected a positive number of seconds"),
+    ],
+)
+def test_config_rejects_out_of_range_numbers(
+    tmp_path: Path, params: dict[str, object], message: str
+) -> None:
+    # At configuration time, naming the parameter and the value; never later in a callback.
+    path = write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
+    with pytest.raises(ParameterError, match=message):
+        NodeConfig.from_params({"goals": str(path), **params})
+    assert NodeConfig.from_params({"goals": str(path), "rate_hz": 1000}).rate_hz == 1000.0

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import logging
 import math
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from boir.cli.common import (
     add_evaluation_options,
@@ -16,9 +19,9 @@ from boir.cli.common import (
     run_evaluation,
     write_outputs,
 )
-from boir.errors import GoalError, ParameterError, TruthError
+from boir.errors import GoalError, ParameterError, TrajectoryError, TruthError
 from boir.fields import GoalFields
-from boir.grid import ERL_COSTMAP, CostmapParams
+from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
 from boir.io.erl import PUBLISHED_TRUTH, TruthTable, read_events, read_truth_csv
 from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
@@ -28,6 +31,8 @@ from boir.observe import Observer
 from boir.trial import Click, Trial
 
 __all__ = ["add_parser", "goal_files", "run"]
+
+_log = logging.getLogger(__name__)
 
 OBSERVATIONS_HEADER = ("scenario", "trial", "step", "goal", "angle_deg", "path_m", "euclid_m")
 COSTMAPS = {"erl": ERL_COSTMAP, "ros": CostmapParams()}
@@ -119,6 +124,16 @@ def goal_files(values: list[str], scenarios: list[str]) -> dict[str, Path]:
                 )
             out[scenario] = single
     return out
+
+
+def _check_on_map(table: TrajectoryTable, grid: OccupancyGrid) -> None:
+    for step, (x, y, _yaw) in enumerate(table.poses.tolist()):
+        if not grid.contains(x, y):
+            x0, x1, y0, y1 = grid.extent_m
+            raise TrajectoryError(
+                f"{table.source}: scenario {table.scenario} trial {table.trial} step {step}: pose "
+                f"({x}, {y}) is outside the map (x {x0:g}..{x1:g} m, y {y0:g}..{y1:g} m)"
+            )
 
 
 def _trial(
@@ -220,7 +235,19 @@ def run(args: argparse.Namespace) -> int:
             bar.update(len(goals))
         observer = Observer(goals.goals, fields)
         for table in (t for t in tables if t.scenario == scenario):
-            trials.append(_trial(table, goals, observer, truth, recordings))
+            _check_on_map(table, grid)
+            trial = _trial(table, goals, observer, truth, recordings)
+            blocked = np.isinf(trial.observations.path_m).all(axis=1)
+            if blocked.any():
+                _log.warning(
+                    "scenario %s trial %s: every goal is unreachable at %d step(s) (first: step "
+                    "%d); the belief is carried over there",
+                    table.scenario,
+                    table.trial,
+                    int(blocked.sum()),
+                    int(np.argmax(blocked)),
+                )
+            trials.append(trial)
     result = run_evaluation(trials, methods, args)
     with OutputFolder(args.out, force=args.force) as staging:
         _write_observations(staging / "observations.csv", trials)

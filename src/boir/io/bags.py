@@ -109,7 +109,7 @@ MAX_RATE_HZ = 1000.0
 MAX_SAMPLED_STEPS = 1_000_000
 
 # File suffixes that name a bag file (ROS 1) or a ROS 2 storage file, never a ROS 2 bag folder.
-_FILE_SUFFIXES = {".bag": "ROS 1 bag file", ".mcap": "MCAP file", ".db3": "sqlite3 file"}
+_FILE_SUFFIXES = {".bag": "a ROS 1 bag file", ".mcap": "an MCAP file", ".db3": "a sqlite3 file"}
 
 
 def require_rosbags() -> None:
@@ -137,7 +137,7 @@ def check_rate(rate_hz: float, name: str = "rate_hz (--rate)") -> float:
     >>> check_rate(1e9)
     Traceback (most recent call last):
     ...
-    boir.errors.ParameterError: rate_hz (--rate): expected a rate of at most 1000 Hz, got 1e+09
+    boir.errors.ParameterError: rate_hz (--rate): expected a rate of at most 1000 Hz, got 1000000000.0
     """
     if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)):
         raise ParameterError(f"{name}: expected a positive number of Hz, got {rate_hz!r}")
@@ -830,7 +830,7 @@ def check_belief_bag_target(source: str | Path, target: str | Path) -> tuple[int
             )
     elif dst.suffix.lower() in _FILE_SUFFIXES:
         raise ParameterError(
-            f"{dst}: names a {_FILE_SUFFIXES[dst.suffix.lower()]}, but the input {src} "
+            f"{dst}: names {_FILE_SUFFIXES[dst.suffix.lower()]}, but the input {src} "
             f"is a ROS 2 bag ({storage} storage), so the copy is a ROS 2 bag folder with "
             f"{storage} storage; give a folder name without {dst.suffix} (e.g. {dst.stem}); "
             "boir does not convert between bag formats"

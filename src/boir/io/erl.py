@@ -149,11 +149,23 @@ def read_truth_csv(path: Path) -> dict[tuple[str, int], tuple[int, ...]]:
     """Read a truth CSV with columns ``scenario,trial,goals`` (``source`` optional)."""
     try:
         with path.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.DictReader(handle))
+            reader = csv.DictReader(handle)
+            rows = list(reader)
+            header = reader.fieldnames
     except FileNotFoundError as err:
         raise TruthError(f"{path}: file not found") from err
     except (OSError, UnicodeDecodeError, csv.Error) as err:
         raise TruthError(f"{path}: cannot read ({err})") from err
+    if not header:
+        raise TruthError(f"{path}: empty file; expected a header row scenario,trial,goals")
+    missing_columns = [c for c in ("scenario", "trial", "goals") if c not in header]
+    if missing_columns:
+        raise TruthError(
+            f"{path}: no column {missing_columns[0]!r} in the header {','.join(header)} "
+            "(expected scenario,trial,goals)"
+        )
+    if not rows:
+        raise TruthError(f"{path}: no rows after the header")
     table: dict[tuple[str, int], tuple[int, ...]] = {}
     for number, row in enumerate(rows, start=2):
         missing = [c for c in ("scenario", "trial", "goals") if not row.get(c)]
@@ -262,6 +274,27 @@ def read_events(data_dir: Path | str, scenario: str, trial: int) -> tuple[list[i
     return changes, clicks
 
 
+#: Admissible value ranges per kind of file (METHODS.md §1): angles are unsigned bearings.
+_RANGES = {
+    "angle": (0.0, 180.0, "angle (degrees)"),
+    "path": (0.0, math.inf, "path length (m)"),
+    "euclidean": (0.0, math.inf, "distance (m)"),
+}
+
+
+def _check_range(path: Path, kind: str, times: IntArray, values: np.ndarray) -> None:
+    if kind not in _RANGES:
+        return
+    low, high, what = _RANGES[kind]
+    bad = np.flatnonzero((values < low - 1e-9) | (values > high + 1e-9))
+    if bad.size:
+        row = int(bad[0])
+        raise RecordingError(
+            f"{path}, row {row + 1} (time {int(times[row])}): {what} {float(values[row])!r} is "
+            f"outside {low:g}..{high:g}"
+        )
+
+
 def read_trial(scenario_dir: Path, scenario: str, trial: int, truth: tuple[int, ...]) -> Trial:
     """Read one trial of one scenario folder; ``truth`` is its 1-based goal sequence."""
     tag = f"{trial:02d}"
@@ -285,6 +318,7 @@ def read_trial(scenario_dir: Path, scenario: str, trial: int, truth: tuple[int, 
                 )
             if folder == "path" and k == 1:
                 axis = times
+            _check_range(path, folder, times, values)
             per_goal.append(values)
         columns[folder] = np.stack(per_goal, axis=1)
     axis_file = scenario_dir / "path" / f"path1_{tag}.text"

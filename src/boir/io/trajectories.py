@@ -45,12 +45,15 @@ class TrajectoryTable:
         Seconds since the trial's first step, non-decreasing.
     poses : ndarray, shape (T, 3)
         ``x_m, y_m, yaw_rad`` per step.
+    source : str
+        The file it was read from, for messages.
     """
 
     scenario: str
     trial: int
     time_s: FloatArray
     poses: FloatArray
+    source: str = ""
 
 
 def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
@@ -117,5 +120,5 @@ def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
                 f"{path}: scenario {scenario} trial {trial}: time goes backwards at step "
                 f"{int(back[0]) + 1} ({time_s[back[0]]} s -> {time_s[back[0] + 1]} s)"
             )
-        out.append(TrajectoryTable(scenario, trial, time_s, data[:, 1:4].copy()))
+        out.append(TrajectoryTable(scenario, trial, time_s, data[:, 1:4].copy(), str(path)))
     return out

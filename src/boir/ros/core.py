@@ -53,6 +53,7 @@ import yaml
 
 from boir.errors import BoirError, GoalError, ParameterError
 from boir.grid import OccupancyGrid
+from boir.io.bags import MAX_RATE_HZ, check_click_radius
 from boir.recognizers import METHOD_NAMES, BOIRParams
 from boir.stream import Observe, StreamingRecognizer
 from boir.trial import Goal
@@ -240,12 +241,12 @@ class NodeConfig:
     rbii1_rate_per_m, ecf_heading_gain : float
         Baselines' parameters.
     click_radius_m : float
-        A click selects the nearest goal within this distance (4 m).
+        A click selects the nearest goal within this distance (4 m; positive, finite).
     map_frame : str
         Frame of goals and map; poses and clicks in other frames are dropped.
     rate_hz : float
         0: update on every pose message; > 0: update on a timer at this rate with the latest
-        pose (the authors ran 4 Hz).
+        pose (the authors ran 4 Hz), at most :data:`boir.io.bags.MAX_RATE_HZ` (1000 Hz).
     costmap : {"ros", "erl"}
         Costmap settings of the path-length fields: ROS defaults or the paper's experiment.
     metric : str
@@ -300,6 +301,17 @@ class NodeConfig:
             raise ParameterError(f"costmap {self.costmap!r}: expected 'ros' or 'erl'")
         if not (math.isfinite(self.rate_hz) and self.rate_hz >= 0):
             raise ParameterError(f"rate_hz: expected a number >= 0, got {self.rate_hz!r}")
+        if self.rate_hz > MAX_RATE_HZ:
+            # A timer faster than any pose topic only repeats poses, and spins a CPU.
+            raise ParameterError(
+                f"rate_hz: expected 0 (every pose) or a rate of at most {MAX_RATE_HZ:g} Hz, "
+                f"got {self.rate_hz!r}"
+            )
+        check_click_radius(self.click_radius_m)
+        if not (math.isfinite(self.airm_window_s) and self.airm_window_s > 0):
+            raise ParameterError(
+                f"airm_window_s: expected a positive number of seconds, got {self.airm_window_s!r}"
+            )
         if any("," in g.name for g in self.goals):
             raise GoalError(
                 "goal names must not contain ',' (it separates them in the belief layout label)"

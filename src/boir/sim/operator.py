@@ -1,9 +1,15 @@
 """A simulated operator teleoperating a differential-drive robot towards intended goals.
 
-The operator steers the robot down the path-length field of the current goal (the route the
-planner finds optimal, :mod:`boir.fields`), the way people drive with a joypad: a cruise speed
-that drifts, heading noise, pauses, turning on the spot when the goal is behind, now and then a
-hesitation towards another goal. The intent changes as the arena's :class:`IntentScript` says:
+The operator follows the route the planner finds optimal (:mod:`boir.fields`): the path traced
+cell by cell down the current goal's path-length field. Like a driver looking a little ahead, the
+operator steers towards a look-ahead point on that path — the farthest one, up to
+``lookahead_m`` along it, that the robot can drive to in a straight line without touching a
+cell the planner considers lethal — so corners are rounded inside free space, never cut. The
+way people drive with a joypad is on top: a cruise speed that drifts, heading noise, pauses,
+turning on the spot when the route is behind, now and then a hesitation towards another goal.
+A bump (a motion into a lethal cell is not made) makes the operator turn on the spot towards the
+look-ahead point and drive carefully for a moment; a robot that makes no progress along the
+route for ``stuck_s`` does the same. The intent changes as the arena's :class:`IntentScript` says:
 when a goal is reached, or (scenario 1) part of the way to the first goal. With AIRM the operator
 clicks the new goal on the map — not always, a little off the goal and a little late — and the
 click selects the nearest goal within ``click_radius_m``, as the authors' node did.
@@ -13,7 +19,8 @@ Poses are sampled every ``period_s`` (0.6 s, like the recordings) and turned int
 
 Randomness comes only from the :class:`numpy.random.Generator` passed in, so a seed reproduces
 the trials bit for bit. The robot never enters a cell the planner considers lethal (an obstacle
-or within the inscribed radius of one): a motion that would is not made, and the operator turns.
+or within the inscribed radius of one), not even between two samples: every motion is checked
+cell by cell along its segment, and one that would is not made.
 
 Examples
 --------
@@ -28,13 +35,13 @@ Examples
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.fields import FieldSolver, GoalFields, PathField
@@ -44,8 +51,11 @@ from boir.trial import Click, FloatArray, Observations, Trial
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
 
-_RING_DIRECTIONS = 16  # directions examined per cell for the steepest descent
-_RING_RADIUS_M = 0.3  # less than the clearance across any wall: the ring never looks through one
+#: Neighbour offsets (row, column) examined for the descent, orthogonal ones first.
+_NEIGHBOURS = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
+_PROGRESS_M = 0.1  # getting this much closer along the route counts as progress
+_CAREFUL_TURN_DEG = 20.0  # while driving carefully, larger heading errors are turned on the spot
+_CAREFUL_SPEED = 0.6  # speed factor while driving carefully
 
 
 @dataclass(frozen=True)
@@ -78,6 +88,17 @@ class OperatorParams:
         Correlation time of that heading error.
     turn_in_place_deg : float
         Heading errors larger than this make the operator stop and turn on the spot.
+    lookahead_m : float
+        How far along the route the operator looks: the steering aims at the farthest point of
+        the route within about this distance that can be reached in a straight line through
+        free space.
+    careful_s : float
+        After a bump or when stuck, the operator drives carefully this long: no heading noise,
+        slower, heading errors above 20° turned on the spot.
+    stuck_s : float
+        Driving this long (pauses and hesitations aside) without getting 0.1 m closer to the
+        goal along the route counts as stuck: the operator turns on the spot towards the
+        route and drives carefully.
     pause_rate_per_s : float
         Rate of spontaneous pauses (looking at the camera picture).
     pause_s : (float, float)
@@ -129,6 +150,9 @@ class OperatorParams:
     heading_noise_deg: float = 10.0
     heading_noise_tau_s: float = 2.0
     turn_in_place_deg: float = 55.0
+    lookahead_m: float = 1.0
+    careful_s: float = 2.0
+    stuck_s: float = 5.0
     pause_rate_per_s: float = 0.02
     pause_s: tuple[float, float] = (0.6, 2.0)
     hesitation_rate_per_s: float = 0.01
@@ -153,6 +177,8 @@ class OperatorParams:
             "max_turn_rate_radps",
             "heading_gain_per_s",
             "heading_noise_tau_s",
+            "lookahead_m",
+            "stuck_s",
             "goal_radius_m",
             "click_radius_m",
             "max_duration_s",
@@ -218,46 +244,104 @@ class SimulatedEvent(NamedTuple):
     y_m: float
 
 
-def _descent_directions(
-    length: npt.NDArray[np.floating], resolution_m: float
-) -> tuple[FloatArray, FloatArray]:
-    """Unit vectors of steepest descent of a path-length field, per cell.
+def _allowed_steps(finite: npt.NDArray[np.bool_]) -> list[tuple[int, int, npt.NDArray[np.bool_]]]:
+    """Per neighbour offset, where a step from a cell to that neighbour stays in ``finite``.
 
-    Each cell looks at a ring of points ``_RING_RADIUS_M`` away and points at the smallest
-    value, which is the optimal route's direction; where two routes tie (behind an obstacle),
-    this picks one instead of averaging them into the obstacle, as a central-difference
-    gradient would. A light blur smooths the 16-direction quantisation.
+    A diagonal step also needs both cells beside it, so a route never cuts an obstacle's corner.
+    """
+    rows, cols = finite.shape
+    pad = np.pad(finite, 1, constant_values=False)
+    steps = []
+    for dr, dc in _NEIGHBOURS:
+        ok = finite & pad[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
+        if dr and dc:
+            ok = ok & pad[1 + dr : 1 + dr + rows, 1 : 1 + cols]
+            ok = ok & pad[1 : 1 + rows, 1 + dc : 1 + dc + cols]
+        steps.append((dr, dc, ok))
+    return steps
+
+
+def _roots(pointer: IntArray) -> IntArray:
+    """Where following ``pointer`` from each cell ends (pointer doubling)."""
+    root = pointer
+    while True:
+        nxt = root[root]
+        if np.array_equal(nxt, root):
+            return root
+        root = nxt
+
+
+def _descent_pointers(length: npt.NDArray[np.floating], resolution_m: float) -> IntArray:
+    """For each cell, the flat index of the next cell on the route down a path-length field.
+
+    The next cell is the 8-neighbour of steepest descent (a diagonal step only between two
+    free cells). The goal's cells point at themselves, and so do blocked cells. The numerical
+    field can have a few tiny spurious dips (a cell whose neighbours are all longer, near an
+    obstacle's corner); the cells draining into one are re-pointed, breadth first, towards the
+    neighbours that do lead to the goal, so that every route ends at the goal.
     """
     rows, cols = length.shape
     values = np.asarray(length, dtype=np.float64)
-    best = np.full((rows, cols), np.inf)
-    ux = np.zeros((rows, cols))
-    uy = np.zeros((rows, cols))
-    radius_cells = _RING_RADIUS_M / resolution_m
-    padded_by = math.ceil(radius_cells) + 1
-    padded = np.pad(values, padded_by, constant_values=np.inf)
-    for k in range(_RING_DIRECTIONS):
-        angle = 2.0 * math.pi * k / _RING_DIRECTIONS
-        dc = round(radius_cells * math.cos(angle))
-        dr = round(radius_cells * math.sin(angle))
-        shifted = padded[
-            padded_by + dr : padded_by + dr + rows, padded_by + dc : padded_by + dc + cols
-        ]
-        better = shifted < best
-        best = np.where(better, shifted, best)
-        norm = math.hypot(dc, dr)
-        ux = np.where(better, dc / norm, ux)
-        uy = np.where(better, dr / norm, uy)
-    downhill = np.isfinite(values) & (best < values)
-    ux[~downhill] = 0.0
-    uy[~downhill] = 0.0
-    sx = ndimage.gaussian_filter(ux, 1.5, mode="nearest")
-    sy = ndimage.gaussian_filter(uy, 1.5, mode="nearest")
-    norm = np.hypot(sx, sy)
-    smooth = norm > 0.5  # where neighbouring directions agree, use the smoothed one
-    ux = np.where(smooth, sx / np.where(smooth, norm, 1.0), ux)
-    uy = np.where(smooth, sy / np.where(smooth, norm, 1.0), uy)
-    return ux, uy
+    finite = np.isfinite(values)
+    padded = np.pad(np.where(finite, values, np.inf), 1, constant_values=np.inf)
+    index = np.arange(rows * cols, dtype=np.int64).reshape(rows, cols)
+    pointer = index.copy()
+    best = np.zeros((rows, cols))
+    steps = _allowed_steps(finite)
+    safe = np.where(finite, values, 0.0)
+    for dr, dc, ok in steps:
+        neighbour = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
+        slope = np.where(ok, safe - np.where(ok, neighbour, 0.0), 0.0) / math.hypot(dr, dc)
+        better = ok & (slope > best)
+        best = np.where(better, slope, best)
+        pointer = np.where(better, index + dr * cols + dc, pointer)
+    flat = pointer.ravel()
+    flat_values = values.ravel()
+    sinks = flat == index.ravel()
+    goal_cells = sinks & finite.ravel() & (flat_values <= 1.5 * resolution_m)
+    leads_home = goal_cells[_roots(flat)]
+    stranded = finite.ravel() & ~leads_home
+    if not stranded.any():
+        return flat
+    # Breadth first from the cells that lead home into the stranded ones.
+    moves = [(dr, dc, ok.ravel()) for dr, dc, ok in steps]
+    queue: deque[int] = deque()
+    for cell in np.flatnonzero(stranded).tolist():
+        r, c = divmod(cell, cols)
+        best_next, best_value = -1, math.inf
+        for dr, dc, ok in moves:
+            if ok[cell]:
+                nxt = (r + dr) * cols + c + dc
+                if leads_home[nxt] and flat_values[nxt] < best_value:
+                    best_next, best_value = nxt, float(flat_values[nxt])
+        if best_next >= 0:
+            flat[cell] = best_next
+            queue.append(cell)
+    for cell in queue:
+        leads_home[cell] = True
+    while queue:
+        cell = queue.popleft()
+        r, c = divmod(cell, cols)
+        for dr, dc, ok in moves:
+            # ok is symmetric: a step is allowed one way iff it is allowed back.
+            nxt = (r + dr) * cols + c + dc
+            if ok[cell] and not leads_home[nxt]:
+                flat[nxt] = cell
+                leads_home[nxt] = True
+                queue.append(nxt)
+    return flat
+
+
+def _power(pointer: IntArray, k: int) -> IntArray:
+    """``pointer`` followed ``k`` times, for every cell."""
+    result = np.arange(pointer.size, dtype=np.int64)
+    base = pointer
+    while k:
+        if k & 1:
+            result = base[result]
+        base = base[base]
+        k >>= 1
+    return result
 
 
 class _State:
@@ -273,6 +357,9 @@ class _State:
         self.pause_until = 0.0
         self.hesitate_until = 0.0
         self.hesitate_goal = -1
+        self.careful_until = 0.0  # driving carefully (after a bump or when stuck) until then
+        self.best_length_m = math.inf  # shortest route length to the goal so far in this stage
+        self.progress_t = 0.0  # when the route length last dropped by _PROGRESS_M
 
 
 class Simulator:
@@ -304,7 +391,16 @@ class Simulator:
         self._h = grid.resolution_m
         self._x0 = grid.origin_x_m
         self._y0 = grid.origin_y_m
-        self._directions = [_descent_directions(f.length_m, self._h) for f in self.path_fields]
+        self._rows, self._cols = grid.shape
+        self._free_rows: list[list[bool]] = self.free.tolist()
+        self._lengths = [f.length_m for f in self.path_fields]
+        # Per goal, per look-ahead k (farthest first): the cell k cells down the route.
+        k_max = max(1, round(self.params.lookahead_m / self._h))
+        ks = sorted({max(1, k_max >> i) for i in range(k_max.bit_length())}, reverse=True)
+        self._lookahead: list[list[npt.NDArray[np.int32]]] = []
+        for f in self.path_fields:
+            pointer = _descent_pointers(f.length_m, self._h)
+            self._lookahead.append([_power(pointer, k).astype(np.int32) for k in ks])
         start_lengths = self.goal_fields.path_m(arena.start.x_m, arena.start.y_m)
         for goal, length in zip(arena.goals, start_lengths, strict=True):
             if not math.isfinite(length):
@@ -324,17 +420,86 @@ class Simulator:
         rows, cols = self.free.shape
         return 0 <= row < rows and 0 <= col < cols and bool(self.free[row, col])
 
-    def _direction(self, goal: int, x: float, y: float) -> float:
-        """Heading (rad) of the optimal route to ``goal`` from ``(x, y)``."""
+    def _clear(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """Whether the segment from ``(x0, y0)`` to ``(x1, y1)`` crosses free cells only.
+
+        Walks every cell the segment touches (Amanatides & Woo); through a cell corner both
+        cells beside it must be free.
+        """
+        inv = 1.0 / self._h
+        u0 = (x0 - self._x0) * inv
+        v0 = (y0 - self._y0) * inv
+        u1 = (x1 - self._x0) * inv
+        v1 = (y1 - self._y0) * inv
+        col, row = math.floor(u0), math.floor(v0)
+        end_col, end_row = math.floor(u1), math.floor(v1)
+        rows, cols, free = self._rows, self._cols, self._free_rows
+        if not (0 <= row < rows and 0 <= col < cols and free[row][col]):
+            return False
+        if not (0 <= end_row < rows and 0 <= end_col < cols and free[end_row][end_col]):
+            return False
+        du, dv = u1 - u0, v1 - v0
+        step_c = 1 if du > 0 else -1
+        step_r = 1 if dv > 0 else -1
+        inf = math.inf
+        next_c = ((col + 1 - u0) if du > 0 else (u0 - col)) / abs(du) if du else inf
+        next_r = ((row + 1 - v0) if dv > 0 else (v0 - row)) / abs(dv) if dv else inf
+        delta_c = 1.0 / abs(du) if du else inf
+        delta_r = 1.0 / abs(dv) if dv else inf
+        for _ in range(abs(end_col - col) + abs(end_row - row)):
+            if col == end_col and row == end_row:
+                break
+            if abs(next_c - next_r) < 1e-12:
+                if not (free[row][col + step_c] and free[row + step_r][col]):
+                    return False
+                col += step_c
+                row += step_r
+                next_c += delta_c
+                next_r += delta_r
+            elif next_c < next_r:
+                col += step_c
+                next_c += delta_c
+            else:
+                row += step_r
+                next_r += delta_r
+            if not (0 <= row < rows and 0 <= col < cols and free[row][col]):
+                return False
+        return True
+
+    def _aim(self, goal: int, x: float, y: float) -> tuple[float, float]:
+        """The look-ahead point: where the operator steers to follow the route to ``goal``.
+
+        The goal itself when it is within the look-ahead distance and in sight; otherwise the
+        farthest of the route's cells ``k`` cells ahead (k = look-ahead, half of it, …, 1)
+        that the robot can drive to in a straight line through free space.
+        """
         gx, gy = self.goal_fields.sources_m[goal]
-        if math.hypot(gx - x, gy - y) < 2.0 * _RING_RADIUS_M:
-            return math.atan2(gy - y, gx - x)
+        if math.hypot(gx - x, gy - y) <= self.params.lookahead_m and self._clear(x, y, gx, gy):
+            return gx, gy
         row, col = self._cell(x, y)
-        ux, uy = self._directions[goal]
-        vx, vy = float(ux[row, col]), float(uy[row, col])
-        if vx == 0.0 and vy == 0.0:
-            return math.atan2(gy - y, gx - x)
-        return math.atan2(vy, vx)
+        if not (0 <= row < self._rows and 0 <= col < self._cols):
+            return gx, gy
+        cell = row * self._cols + col
+        h, cols = self._h, self._cols
+        for table in self._lookahead[goal]:
+            ahead = int(table[cell])
+            if ahead == cell:
+                break  # the goal's own cell (or a blocked one): head for the goal
+            r, c = divmod(ahead, cols)
+            tx = self._x0 + (c + 0.5) * h
+            ty = self._y0 + (r + 0.5) * h
+            if self._clear(x, y, tx, ty):
+                return tx, ty
+        return gx, gy
+
+    def _direction(self, goal: int, x: float, y: float) -> float:
+        """Heading (rad) towards the look-ahead point of the route to ``goal``."""
+        tx, ty = self._aim(goal, x, y)
+        return math.atan2(ty - y, tx - x)
+
+    def _route_length(self, goal: int, x: float, y: float) -> float:
+        row, col = self._cell(x, y)
+        return float(self._lengths[goal][row, col])
 
     def _distance_to(self, goal: int, x: float, y: float) -> float:
         gx, gy = self.goal_fields.sources_m[goal]
