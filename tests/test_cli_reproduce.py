@@ -162,3 +162,14 @@ def test_help_of_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:
             main([name, "--help"])
         assert exit_info.value.code == 0
         assert "usage: boir" in capsys.readouterr().out
+
+
+def test_usage_errors_are_one_line_and_exit_1(capsys: pytest.CaptureFixture[str]) -> None:
+    for argv in (["reproduce"], ["nope"], ["reproduce", "x", "--out", "y", "--bogus"]):
+        with pytest.raises(SystemExit) as exit_info:
+            main(argv)
+        assert exit_info.value.code == 1
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1
+        assert "error:" in err
+        assert "--help" in err

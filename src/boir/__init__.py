@@ -7,7 +7,8 @@ operator clicks — together with the baselines the paper compares against (RBII
 paper's evaluation, map geometry and a streaming recogniser.
 
 The public API is what this module exports; optional features (plots, bags, ROS) live in
-their own modules and extras, so ``import boir`` loads only numpy and scipy.
+their own modules and extras, so ``import boir`` loads no matplotlib, rosbags or ROS — only
+boir's own dependencies (numpy, scipy, scikit-fmm, PyYAML).
 
 Examples
 --------

@@ -7,6 +7,7 @@ import logging
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import NoReturn
 
 from boir import __version__
 from boir.cli import bags, demo, evaluate, replay, reproduce, simulate
@@ -30,9 +31,16 @@ def _show_warning(
     logging.getLogger("boir").warning("%s", " ".join(str(message).split()))
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors, like every other error, as one line on stderr and exit code 1."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(1, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``boir`` with every subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="boir",
         description="Bayesian Operator Intent Recognition: which goal is the operator of a "
         "teleoperated robot driving towards?",

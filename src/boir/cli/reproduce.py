@@ -52,8 +52,7 @@ def run(args: argparse.Namespace) -> int:
     truth = None if args.truth is None else read_truth_csv(args.truth)
     total = sum(len(t) for t in discover(args.data_dir).values())
     with progress_bar(total, "reading", quiet=args.quiet) as bar:
-        trials = read_recordings(args.data_dir, truth=truth)
-        bar.update(total)
+        trials = read_recordings(args.data_dir, truth=truth, progress=lambda _t: bar.update(1))
     result = run_evaluation(trials, methods, args)
     with OutputFolder(args.out, force=args.force) as staging:
         write_outputs(staging, result, plots=args.plots)

@@ -30,7 +30,7 @@ from __future__ import annotations
 import csv
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -378,6 +378,7 @@ def read_recordings(
     scenarios: Iterable[str] | None = None,
     trials: Iterable[int] | None = None,
     truth: TruthTable | None = None,
+    progress: Callable[[Trial], object] | None = None,
 ) -> list[Trial]:
     """Read every (or the chosen) trial under ``data_dir`` into :class:`~boir.trial.Trial`.
 
@@ -389,6 +390,8 @@ def read_recordings(
         Subsets to read; default all found.
     truth : mapping, optional
         ``(scenario, trial) -> 1-based goal sequence``; default :data:`PUBLISHED_TRUTH`.
+    progress : callable, optional
+        Called with each trial once it is read (for progress bars).
     """
     table = PUBLISHED_TRUTH if truth is None else truth
     dirs = _scenario_dirs(Path(data_dir))
@@ -415,6 +418,8 @@ def read_recordings(
                     "a truth CSV (columns scenario,trial,goals)"
                 )
             out.append(read_trial(folder, scenario, trial, sequence))
+            if progress is not None:
+                progress(out[-1])
     if not out:
         raise RecordingError(f"{data_dir}: no trials matched the chosen scenarios and trials")
     return out

@@ -181,7 +181,10 @@ def read_map(path: str | Path) -> OccupancyGrid:
     if mode not in _MODES:
         raise MapError(f"{p}: field 'mode': expected one of {', '.join(_MODES)}, got {mode!r}")
     image_path = Path(image) if Path(image).is_absolute() else p.parent / image
-    pixels, maxval = read_pgm(image_path)
+    try:
+        pixels, maxval = read_pgm(image_path)
+    except MapError as err:
+        raise MapError(f"{p}: field 'image' ({image!r}): {err}") from err
     # map_server works on 8-bit values; scale 16-bit images to 0..255.
     value = (
         pixels.astype(np.float64) * (255.0 / maxval) if maxval != 255 else pixels.astype(np.float64)

@@ -47,7 +47,7 @@ from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.fields import FieldSolver, GoalFields, PathField
 from boir.observe import Observer
 from boir.sim.arenas import Arena, check_start
-from boir.trial import Click, FloatArray, Observations, Trial
+from boir.trial import Click, FloatArray, IntArray, Observations, Trial
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
 
@@ -606,6 +606,8 @@ class Simulator:
                     )
                     steps_in_stage = 0
                     state.hesitate_until = 0.0
+                    state.best_length_m = math.inf
+                    state.progress_t = state.t
                     if reached:
                         state.pause_until = state.t + float(rng.uniform(*p.dwell_s))
                     plan_click(state.t + float(rng.uniform(*p.click_delay_s)), goal)
@@ -682,33 +684,55 @@ class Simulator:
             state.hesitate_goal = hesitate_pick if hesitate_pick < goal else hesitate_pick + 1
         target = state.hesitate_goal if state.t < state.hesitate_until else goal
 
+        # Stuck: driving towards the goal without getting closer along the route. Pauses and
+        # hesitations do not count.
+        if moving and target == goal:
+            length = self._route_length(goal, state.x, state.y)
+            if length <= state.best_length_m - _PROGRESS_M:
+                state.best_length_m = length
+                state.progress_t = state.t
+            elif state.t - state.progress_t > p.stuck_s:
+                state.best_length_m = length
+                state.progress_t = state.t
+                state.careful_until = state.t + p.careful_s
+        else:
+            state.progress_t = state.t
+        careful = state.t < state.careful_until
+
         v = 0.0
         omega = 0.0
+        route = 0.0
         if moving:
-            desired = self._direction(target, state.x, state.y) + state.heading_dev
+            route = self._direction(target, state.x, state.y)
+            desired = route if careful else route + state.heading_dev
             error = _wrap(desired - state.yaw)
-            if abs(error) > math.radians(p.turn_in_place_deg):
+            turn_on_spot = math.radians(_CAREFUL_TURN_DEG if careful else p.turn_in_place_deg)
+            if abs(error) > turn_on_spot:
                 omega = math.copysign(p.max_turn_rate_radps, error)
             else:
                 omega = max(
                     -p.max_turn_rate_radps, min(p.max_turn_rate_radps, p.heading_gain_per_s * error)
                 )
                 speed = min(1.6 * cruise_mps, max(0.3 * cruise_mps, cruise_mps + state.speed_dev))
-                # Slower while the heading is off and when arriving, as drivers do.
+                # Slower while the heading is off, when driving carefully and when arriving, as
+                # drivers do.
                 speed *= max(0.2, math.cos(error))
+                if careful:
+                    speed *= _CAREFUL_SPEED
                 speed = min(speed, 0.3 + 0.6 * self._distance_to(goal, state.x, state.y))
                 v = speed
-        # Integrate the unicycle; refuse a translation into a lethal cell (the robot bumps and
-        # the operator keeps turning).
+        # Integrate the unicycle; a translation that would touch a lethal cell anywhere along
+        # its segment is not made: the robot bumps, and the operator turns on the spot to face
+        # the look-ahead point (in sight by construction) and drives on carefully.
         yaw_mid = state.yaw + 0.5 * omega * dt
         nx = state.x + v * dt * math.cos(yaw_mid)
         ny = state.y + v * dt * math.sin(yaw_mid)
-        if v > 0.0 and self.is_free(nx, ny):
+        if v > 0.0 and self._clear(state.x, state.y, nx, ny):
             state.x, state.y = nx, ny
         elif v > 0.0:
-            # Blocked: turn towards the route instead of pushing into the wall.
-            route = self._direction(target, state.x, state.y)
-            omega = math.copysign(p.max_turn_rate_radps, _wrap(route - state.yaw) or 1.0)
+            turn = _wrap(route - state.yaw)
+            omega = max(-p.max_turn_rate_radps, min(p.max_turn_rate_radps, turn / dt))
+            state.careful_until = max(state.careful_until, state.t + p.careful_s)
         state.yaw = _wrap(state.yaw + omega * dt)
         state.t += dt
 
