@@ -465,14 +465,20 @@ def test_output_named_for_another_format_is_refused(
     assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    assert str(out) in err[0] and "boir recognize: error:" in err[0]
+    assert str(out) in err[0]
+    assert err[0].startswith("boir recognize: error:")
     assert not out.exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no staging
 
 
 # (command, option, value, what the one-line error says)
 BAD_OPTIONS = [
-    ("bag2trial", "--rate", "1e9", r"--rate: expected a rate of at most 1000 Hz, got 1000000000\.0"),
+    (
+        "bag2trial",
+        "--rate",
+        "1e9",
+        r"--rate: expected a rate of at most 1000 Hz, got 1000000000\.0",
+    ),
     ("recognize", "--rate", "1e9", r"--rate: expected a rate of at most 1000 Hz"),
     ("bag2trial", "--rate", "0", r"--rate: expected a positive number of Hz, got '0'"),
     ("bag2trial", "--rate", "-4", r"--rate: expected a positive number of Hz, got '-4'"),

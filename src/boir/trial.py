@@ -143,6 +143,11 @@ class Observations:
             raise DataError("observations: angle_deg and euclid_m must be finite")
         if (self.path_m < 0).any() or (self.euclid_m < 0).any():
             raise DataError("observations: path_m and euclid_m must be >= 0")
+        if (self.angle_deg < 0).any() or (self.angle_deg > 180.0 + 1e-9).any():
+            raise DataError(
+                "observations: angle_deg must be an unsigned bearing in 0..180 degrees, got "
+                f"{float(self.angle_deg.min())}..{float(self.angle_deg.max())}"
+            )
 
     @property
     def n_steps(self) -> int:

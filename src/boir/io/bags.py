@@ -134,10 +134,10 @@ def check_rate(rate_hz: float, name: str = "rate_hz (--rate)") -> float:
     --------
     >>> check_rate(4)
     4.0
-    >>> check_rate(1e9)
+    >>> check_rate(2000)
     Traceback (most recent call last):
     ...
-    boir.errors.ParameterError: rate_hz (--rate): expected a rate of at most 1000 Hz, got 1000000000.0
+    boir.errors.ParameterError: rate_hz (--rate): expected a rate of at most 1000 Hz, got 2000
     """
     if isinstance(rate_hz, bool) or not isinstance(rate_hz, (int, float)):
         raise ParameterError(f"{name}: expected a positive number of Hz, got {rate_hz!r}")
