@@ -3,17 +3,21 @@
 from __future__ import annotations
 
 import csv
-import time
+import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from boir.cli.main import main
-from boir.grid import OccupancyGrid
+from boir.cli.simulate import arena_seed, simulate_arenas
+from boir.errors import ParameterError
+from boir.fields import GoalFields
+from boir.grid import ERL_COSTMAP, OccupancyGrid
 from boir.io.goals import GoalSet, write_goals
 from boir.io.mapfile import write_map
 from boir.io.trials import load_trials
+from boir.sim.arenas import builtin_arena
 from boir.trial import Goal
 
 CSV_FILES = ("per_trial.csv", "table1.csv", "table2.csv", "effect_sizes.csv")
@@ -278,11 +282,65 @@ def test_demo_without_matplotlib_still_writes_tables(
 
 
 @pytest.mark.slow
-def test_full_demo_is_fast(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    started = time.perf_counter()
+def test_full_demo_writes_every_trial(tmp_path: Path) -> None:
+    # How fast it is, is measured in benchmarks/bench_demo.py, not asserted here.
     assert main(["demo", "--out", str(tmp_path / "demo"), "--quiet"]) == 0
-    elapsed = time.perf_counter() - started
-    assert elapsed < 60, f"boir demo took {elapsed:.1f} s"
     with (tmp_path / "demo" / "per_trial.csv").open() as handle:
         rows = list(csv.DictReader(handle))
     assert len({(r["scenario"], r["trial"]) for r in rows}) == 80
+
+
+@pytest.mark.parametrize("seed", ["-1", "-123456789"])
+def test_negative_seed_is_a_one_line_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], seed: str
+) -> None:
+    out = str(tmp_path / "x")
+    _one_line_error(
+        capsys, ["simulate", "--seed", seed, "--trials", "1", "--out", out], f"seed {seed}"
+    )
+    _one_line_error(capsys, ["demo", "--seed", seed, "--out", out], f"seed {seed}")
+    assert not Path(out).exists()
+
+
+@pytest.mark.parametrize("seed", [-1, 1.5, True, "3"])
+def test_seed_is_checked_where_the_generator_is_built(seed: object) -> None:
+    arena = builtin_arena("1")
+    with pytest.raises(ParameterError, match="seed"):
+        arena_seed(seed, arena)  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match="seed"):
+        simulate_arenas([arena], 1, seed)  # type: ignore[arg-type]
+
+
+def test_simulate_through_a_narrow_passage(tmp_path: Path) -> None:
+    """A 4 × 3 m map at 0.1 m cells, a wall leaving a 0.9 m gap: the goal beyond it is reached."""
+    occ = np.zeros((30, 40), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    occ[:20, 20:22] = 100  # gap y 2.0 .. 2.9
+    grid = OccupancyGrid(occ, resolution_m=0.1)
+    map_path = write_map(grid, tmp_path / "small.yaml")
+    goals = (Goal("a", 0.8, 0.8), Goal("b", 3.0, 1.5))
+    goals_path = write_goals(GoalSet(goals), tmp_path / "g.yaml")
+    assert GoalFields.build(grid, goals, ERL_COSTMAP).path_m(1.0, 2.0)[1] < 4.0
+    out = tmp_path / "x"
+    argv = [
+        "simulate",
+        "--map",
+        str(map_path),
+        "--goals",
+        str(goals_path),
+        "--start",
+        "1.0,2.0,0",
+        "--sequence",
+        "a,b",
+        "--trials",
+        "5",
+        "--out",
+        str(out),
+        "--quiet",
+    ]
+    assert main(argv) == 0
+    trials = load_trials(out).trials
+    assert len(trials) == 5
+    for trial in trials:
+        assert trial.poses is not None
+        assert math.hypot(trial.poses[-1, 0] - 3.0, trial.poses[-1, 1] - 1.5) <= 0.6

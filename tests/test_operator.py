@@ -14,9 +14,16 @@ from scipy import ndimage
 from boir.errors import GoalError, ParameterError
 from boir.evaluation import evaluate
 from boir.fields import FieldSolver
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
 from boir.sim.arenas import Arena, IntentScript, StartPose, builtin_arena, builtin_arenas
-from boir.sim.operator import OperatorParams, SimulatedEvent, Simulator, simulate_trials
+from boir.sim.operator import (
+    OperatorParams,
+    SimulatedEvent,
+    Simulator,
+    _descent_pointers,
+    _roots,
+    simulate_trials,
+)
 from boir.trial import Goal, Trial
 
 TINY_COSTMAP = CostmapParams(inscribed_radius=0.12, inflation_radius=0.3, cost_scaling_factor=10.0)
@@ -151,23 +158,112 @@ def test_unreachable_goal_is_a_goal_error() -> None:
         Simulator(arena)
 
 
+def _narrow_passage(gap_m: float, resolution_m: float = 0.1) -> Arena:
+    """4 × 3 m, a wall from the bottom leaving a ``gap_m`` gap at the top; a left, b right."""
+    scale = round(0.1 / resolution_m)
+    occ = np.zeros((30 * scale, 40 * scale), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    wall_top = round((3.0 - 0.1 - gap_m) / resolution_m)
+    occ[:wall_top, 20 * scale : 22 * scale] = 100
+    return Arena(
+        "narrow",
+        "",
+        OccupancyGrid(occ, resolution_m=resolution_m),
+        (Goal("a", 0.8, 0.8), Goal("b", 3.2, 1.0)),
+        StartPose(1.0, 2.0, 0.0),
+        IntentScript(sequence=("a", "b")),
+        ERL_COSTMAP,  # the inscribed radius leaves a corridor of a few cells through the gap
+    )
+
+
+@pytest.mark.parametrize(("gap_m", "resolution_m"), [(0.8, 0.1), (0.9, 0.1), (0.9, 0.05)])
+def test_narrow_passage_goals_are_reached(gap_m: float, resolution_m: float) -> None:
+    sim = Simulator(_narrow_passage(gap_m, resolution_m))
+    for seed in range(8):
+        trial, events = sim.run_with_events(np.random.default_rng(seed))
+        _check_trial(sim, trial, events, sim.params.goal_radius_m)
+        # Not by luck after minutes of bumping: about the time the route takes.
+        route_m = sum(sim.goal_fields.path_m(1.0, 2.0))
+        assert trial.time_s[-1] < 4.0 * route_m / sim.params.speed_mps + 10.0
+
+
+def test_sloppy_operator_recovers_in_a_narrow_passage() -> None:
+    """Heading errors that keep bumping the robot into the walls, and no turning on the spot
+    of its own: the operator recovers (turns towards the route, drives carefully)."""
+    sloppy = OperatorParams(heading_noise_deg=60.0, turn_in_place_deg=180.0, max_duration_s=300.0)
+    sim = Simulator(_narrow_passage(0.9), sloppy)
+    for seed in range(4):
+        trial, events = sim.run_with_events(np.random.default_rng(seed))
+        _check_trial(sim, trial, events, sloppy.goal_radius_m)
+
+
+@pytest.mark.parametrize("name", ["1", "2", "3", "4"])
+def test_every_route_leads_to_its_goal(name: str) -> None:
+    """The route traced down a path-length field ends at the goal from every reachable cell,
+    even where the numerical field has a spurious dip (scenario 1, goal c, by a crate)."""
+    sim = Simulator(builtin_arena(name))
+    for field in sim.path_fields:
+        pointer = _descent_pointers(field.length_m, field.resolution_m)
+        finite = np.isfinite(field.length_m).ravel()
+        ends = _roots(pointer)[finite]
+        rows = ends // field.shape[1]
+        cols = ends % field.shape[1]
+        x = field.origin_x_m + (cols + 0.5) * field.resolution_m
+        y = field.origin_y_m + (rows + 0.5) * field.resolution_m
+        assert np.all(np.hypot(x - field.source_x_m, y - field.source_y_m) < field.resolution_m)
+
+
+def test_segment_check_never_cuts_a_corner() -> None:
+    occ = np.zeros((12, 12), dtype=np.int8)
+    occ[6:, :6] = 100  # the quadrant x < 0.6, y >= 0.6 is blocked (and the map border is)
+    arena = Arena(
+        "c",
+        "",
+        OccupancyGrid(occ, resolution_m=0.1),
+        (Goal("a", 0.25, 0.25), Goal("b", 0.85, 0.85)),
+        StartPose(0.85, 0.25, 0.0),
+        IntentScript(sequence=("a",)),
+        CostmapParams(inscribed_radius=0.0, inflation_radius=0.0),
+    )
+    sim = Simulator(arena)
+    assert sim._clear(0.15, 0.25, 1.05, 0.25)
+    assert sim._clear(0.25, 0.15, 0.35, 0.25)  # diagonal through a corner, both sides free
+    assert not sim._clear(0.55, 0.55, 0.65, 0.65)  # through the blocked quadrant's corner
+    assert not sim._clear(0.35, 0.55, 0.85, 1.05)  # grazes the blocked quadrant
+    assert not sim._clear(0.15, 0.35, 0.15, 0.85)  # into it
+    assert not sim._clear(1.05, 0.25, 1.25, 0.25)  # off the free space
+
+
 @st.composite
 def tiny_arenas(draw: st.DrawFn) -> tuple[Arena, int]:
-    """Random 4 × 3 m maps with a few boxes, a start and 2-3 goals in one free region."""
+    """Random 4 × 3 m maps with a few boxes and maybe a wall with a narrow gap, a start and 2-3
+    goals in one free region."""
     rows, cols = 30, 40
     occ = np.zeros((rows, cols), dtype=np.int8)
     for _ in range(draw(st.integers(0, 3))):
         r = draw(st.integers(0, rows - 4))
         c = draw(st.integers(0, cols - 4))
         occ[r : r + draw(st.integers(2, 8)), c : c + draw(st.integers(2, 8))] = 100
+    if draw(st.booleans()):
+        # A wall across the map, 0.2 m thick, with one gap of 0.5 .. 1.1 m: a narrow passage.
+        gap = draw(st.integers(5, 11))
+        if draw(st.booleans()):
+            c = draw(st.integers(8, cols - 10))
+            g = draw(st.integers(0, rows - gap))
+            occ[:, c : c + 2] = 100
+            occ[g : g + gap, c : c + 2] = 0
+        else:
+            r = draw(st.integers(8, rows - 10))
+            g = draw(st.integers(0, cols - gap))
+            occ[r : r + 2, :] = 100
+            occ[r : r + 2, g : g + gap] = 0
     grid = OccupancyGrid(occ, resolution_m=0.1)
-    free = FieldSolver(grid, TINY_COSTMAP).traversable
-    # Keep away from the inflated border so small start noise stays free.
-    free = ndimage.binary_erosion(free, iterations=2)
-    labels, n = ndimage.label(free)
+    traversable = FieldSolver(grid, TINY_COSTMAP).traversable
+    labels, n = ndimage.label(traversable)
     assume(n >= 1)
-    biggest = 1 + int(np.argmax(ndimage.sum(free, labels, range(1, n + 1))))
-    cells = np.argwhere(labels == biggest)
+    biggest = 1 + int(np.argmax(ndimage.sum(traversable, labels, range(1, n + 1))))
+    # Start and goals keep away from the inflated walls so small start noise stays free.
+    cells = np.argwhere((labels == biggest) & ndimage.binary_erosion(traversable, iterations=2))
     assume(len(cells) >= 40)
     seed = draw(st.integers(0, 2**31 - 1))
     rng = np.random.default_rng(seed)
@@ -186,8 +282,9 @@ def tiny_arenas(draw: st.DrawFn) -> tuple[Arena, int]:
 
 
 @settings(
-    max_examples=12,
+    max_examples=40,
     deadline=None,
+    derandomize=True,  # the same varied maps on every run, so CI is deterministic
     suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow],
 )
 @given(tiny_arenas())

@@ -18,7 +18,7 @@ from typing import Any
 
 from boir.cli.common import format_table1, progress_bar, write_outputs
 from boir.cli.evaluate import write_report
-from boir.cli.simulate import check_trials, simulate_arenas, write_trial_folder
+from boir.cli.simulate import check_seed, check_trials, simulate_arenas, write_trial_folder
 from boir.evaluation import evaluate
 from boir.io.outdir import OutputFolder, check_output_folder
 from boir.sim.arenas import builtin_arenas
@@ -69,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``boir demo``."""
     started = time.perf_counter()
     check_trials(args.trials)
+    check_seed(args.seed)
     check_output_folder(args.out, force=args.force)
     arenas = builtin_arenas()
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:

@@ -26,7 +26,14 @@ from boir.sim.arenas import (
 from boir.sim.operator import OperatorParams, Simulator, simulate_trials
 from boir.trial import Trial
 
-__all__ = ["add_parser", "arena_seed", "run", "simulate_arenas", "write_trial_folder"]
+__all__ = [
+    "add_parser",
+    "arena_seed",
+    "check_seed",
+    "run",
+    "simulate_arenas",
+    "write_trial_folder",
+]
 
 
 def add_parser(sub: Any) -> None:
@@ -191,9 +198,33 @@ def check_trials(n_trials: int) -> int:
     return n_trials
 
 
+def check_seed(seed: object) -> int:
+    """The seed, or ParameterError unless it is an integer >= 0 (as numpy's seeds must be).
+
+    Examples
+    --------
+    >>> check_seed(7)
+    7
+    >>> check_seed(-1)
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: seed -1: expected an integer >= 0
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ParameterError(f"seed {seed!r}: expected an integer >= 0")
+    return int(seed)
+
+
 def arena_seed(seed: int, arena: Arena) -> np.random.Generator:
     """The generator of one arena: the seed and the arena's number, so that simulating one
-    scenario alone gives the same trials as simulating it with the others."""
+    scenario alone gives the same trials as simulating it with the others.
+
+    Raises
+    ------
+    ParameterError
+        The seed is not an integer >= 0.
+    """
+    seed = check_seed(seed)
     key = int(arena.name) if arena.name.isdigit() else 0
     return np.random.default_rng(np.random.SeedSequence([seed, key]))
 
@@ -205,7 +236,14 @@ def simulate_arenas(
     params: OperatorParams | None = None,
     progress: Callable[[int], object] | None = None,
 ) -> list[Trial]:
-    """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count)."""
+    """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
+
+    Raises
+    ------
+    ParameterError
+        The seed is not an integer >= 0, or ``n_trials`` < 1.
+    """
+    check_seed(seed)
     trials: list[Trial] = []
     for arena in arenas:
         sim = Simulator(arena, params)
@@ -234,6 +272,7 @@ def write_trial_folder(
 def run(args: argparse.Namespace) -> int:
     """Run ``boir simulate``."""
     check_trials(args.trials)
+    check_seed(args.seed)
     params = operator_params(args)
     check_output_folder(args.out, force=args.force)
     arenas = _arenas(args)
