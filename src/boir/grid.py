@@ -52,6 +52,7 @@ __all__ = [
     "UInt8Array",
     "inflate",
     "planner_costs",
+    "yaw_from_quaternion",
 ]
 
 Int8Array = npt.NDArray[np.int8]
@@ -77,6 +78,19 @@ def _finite_number(value: object, name: str, error: type[Exception]) -> float:
     if not math.isfinite(out):
         raise error(f"{name}: expected a finite number, got {value!r}")
     return out
+
+
+def yaw_from_quaternion(q: Any) -> float:
+    """Yaw (rad, about z) of a ``geometry_msgs/Quaternion``-like object with ``x, y, z, w``.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> half = math.sqrt(0.5)
+    >>> round(yaw_from_quaternion(SimpleNamespace(x=0.0, y=0.0, z=half, w=half)), 6)
+    1.570796
+    """
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 @dataclass(frozen=True, eq=False)
@@ -224,7 +238,7 @@ class OccupancyGrid:
         try:
             info = msg.info
             q = info.origin.orientation
-            yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+            yaw = yaw_from_quaternion(q)
             return cls.from_flat(
                 np.asarray(msg.data),
                 int(info.width),

@@ -50,7 +50,7 @@ import numpy.typing as npt
 import yaml
 
 from boir.errors import BagError, MissingExtraError, OutputError, ParameterError, TruthError
-from boir.grid import OccupancyGrid
+from boir.grid import OccupancyGrid, yaw_from_quaternion
 from boir.trial import Click, FloatArray, Goal, IntArray, Observations, StepObservation, Trial
 
 __all__ = [
@@ -334,17 +334,13 @@ def _open_reader(path: Path) -> Iterator[Any]:
         reader.close()
 
 
-def _yaw(q: Any) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def _pose_of(msg: Any, msgtype: str) -> tuple[str, float, float, float]:
     pose = msg.pose if msgtype == "geometry_msgs/msg/PoseStamped" else msg.pose.pose
     return (
         str(msg.header.frame_id),
         float(pose.position.x),
         float(pose.position.y),
-        _yaw(pose.orientation),
+        yaw_from_quaternion(pose.orientation),
     )
 
 

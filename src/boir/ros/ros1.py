@@ -21,6 +21,7 @@ from dataclasses import fields
 from typing import Any
 
 from boir.errors import BoirError
+from boir.grid import yaw_from_quaternion
 from boir.ros.core import BeliefOut, ClickIn, MapIn, NodeConfig, NodeCore, PoseIn
 
 __all__ = ["RospyLog", "main"]
@@ -43,12 +44,6 @@ class RospyLog:
     def error(self, message: str) -> None:
         """Log at error level."""
         self._rospy.logerr(message)
-
-
-def _yaw(q: Any) -> float:
-    import math
-
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def _stamp_s(rospy: Any, header: Any) -> float:
@@ -122,7 +117,7 @@ class Ros1Node:
                 t_s=_stamp_s(self.rospy, msg.header),
                 x_m=float(pose.position.x),
                 y_m=float(pose.position.y),
-                yaw_rad=_yaw(pose.orientation),
+                yaw_rad=yaw_from_quaternion(pose.orientation),
                 frame_id=str(msg.header.frame_id),
             )
         except (AttributeError, TypeError, ValueError) as err:
@@ -143,7 +138,7 @@ class Ros1Node:
                 resolution_m=float(info.resolution),
                 origin_x_m=float(info.origin.position.x),
                 origin_y_m=float(info.origin.position.y),
-                origin_yaw_rad=_yaw(info.origin.orientation),
+                origin_yaw_rad=yaw_from_quaternion(info.origin.orientation),
                 frame_id=str(msg.header.frame_id),
                 t_s=_stamp_s(self.rospy, msg.header),
             )

@@ -14,12 +14,12 @@ string::
 
 from __future__ import annotations
 
-import math
 import sys
 from collections.abc import Sequence
 from typing import Any
 
 from boir.errors import BoirError
+from boir.grid import yaw_from_quaternion
 from boir.ros.core import BeliefOut, ClickIn, MapIn, NodeConfig, NodeCore, PoseIn
 
 __all__ = ["RclpyLog", "main"]
@@ -42,10 +42,6 @@ class RclpyLog:
     def error(self, message: str) -> None:
         """Log at error level."""
         self._logger.error(message)
-
-
-def _yaw(q: Any) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def _run(args: Sequence[str] | None) -> int:
@@ -126,7 +122,7 @@ def _run(args: Sequence[str] | None) -> int:
                 t_s=stamp_s(msg.header),
                 x_m=float(pose.position.x),
                 y_m=float(pose.position.y),
-                yaw_rad=_yaw(pose.orientation),
+                yaw_rad=yaw_from_quaternion(pose.orientation),
                 frame_id=str(msg.header.frame_id),
             )
         except (AttributeError, TypeError, ValueError) as err:
@@ -144,7 +140,7 @@ def _run(args: Sequence[str] | None) -> int:
                 resolution_m=float(info.resolution),
                 origin_x_m=float(info.origin.position.x),
                 origin_y_m=float(info.origin.position.y),
-                origin_yaw_rad=_yaw(info.origin.orientation),
+                origin_yaw_rad=yaw_from_quaternion(info.origin.orientation),
                 frame_id=str(msg.header.frame_id),
                 t_s=stamp_s(msg.header),
             )
