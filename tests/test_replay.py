@@ -87,6 +87,25 @@ def open_arena(tmp_path: Path) -> dict[str, Path]:
     return {"map": map_yaml, "goals": goals, "traj": traj, "truth": truth, "root": tmp_path}
 
 
+def _replay(arena: dict[str, Path], *extra: str) -> int:
+    """``boir replay`` on the open room's files, into ``out/`` beside them."""
+    return main(
+        [
+            "replay",
+            str(arena["traj"]),
+            "--map",
+            str(arena["map"]),
+            "--goals",
+            str(arena["goals"]),
+            "--truth",
+            str(arena["truth"]),
+            "--out",
+            str(arena["root"] / "out"),
+            *extra,
+        ]
+    )
+
+
 def test_replay_on_an_open_room(open_arena: dict[str, Path]) -> None:
     out = open_arena["root"] / "out"
     code = main(
@@ -129,20 +148,7 @@ def test_replay_needs_events_for_goal_changes(
     open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
     _write(open_arena["truth"], "scenario,trial,goals\n5,1,2>1\n")
-    code = main(
-        [
-            "replay",
-            str(open_arena["traj"]),
-            "--map",
-            str(open_arena["map"]),
-            "--goals",
-            str(open_arena["goals"]),
-            "--truth",
-            str(open_arena["truth"]),
-            "--out",
-            str(open_arena["root"] / "out"),
-        ]
-    )
+    code = _replay(open_arena)
     assert code == 1
     assert "--recordings" in capsys.readouterr().err
 
@@ -151,20 +157,7 @@ def test_replay_truth_naming_a_missing_goal(
     open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
     _write(open_arena["truth"], "scenario,trial,goals\n5,1,3\n")
-    code = main(
-        [
-            "replay",
-            str(open_arena["traj"]),
-            "--map",
-            str(open_arena["map"]),
-            "--goals",
-            str(open_arena["goals"]),
-            "--truth",
-            str(open_arena["truth"]),
-            "--out",
-            str(open_arena["root"] / "out"),
-        ]
-    )
+    code = _replay(open_arena)
     assert code == 1
     assert "names goal 3" in capsys.readouterr().err
 
@@ -173,20 +166,7 @@ def test_replay_goal_off_the_map(
     open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:
     write_goals(GoalSet((Goal("a", 3.0, 5.0), Goal("b", 70.0, 5.0))), open_arena["goals"])
-    code = main(
-        [
-            "replay",
-            str(open_arena["traj"]),
-            "--map",
-            str(open_arena["map"]),
-            "--goals",
-            str(open_arena["goals"]),
-            "--truth",
-            str(open_arena["truth"]),
-            "--out",
-            str(open_arena["root"] / "out"),
-        ]
-    )
+    code = _replay(open_arena)
     err = capsys.readouterr().err
     assert code == 1
     assert err.count("\n") == 1
@@ -199,20 +179,7 @@ def test_replay_pose_off_the_map(
     rows = [f"5,1,{k},{0.5 * k},{10.0 + 0.5 * k},5.0,0.0\n" for k in range(4)]
     rows.append("5,1,4,2.0,1000.0,5.0,0.0\n")
     _write(open_arena["traj"], HEADER + "".join(rows))
-    code = main(
-        [
-            "replay",
-            str(open_arena["traj"]),
-            "--map",
-            str(open_arena["map"]),
-            "--goals",
-            str(open_arena["goals"]),
-            "--truth",
-            str(open_arena["truth"]),
-            "--out",
-            str(open_arena["root"] / "out"),
-        ]
-    )
+    code = _replay(open_arena)
     err = capsys.readouterr().err
     assert code == 1
     assert "poses.csv: scenario 5 trial 1 step 4: pose (1000.0, 5.0) is outside the map" in err
