@@ -173,3 +173,15 @@ def test_usage_errors_are_one_line_and_exit_1(capsys: pytest.CaptureFixture[str]
         assert err.count("\n") == 1
         assert "error:" in err
         assert "--help" in err
+
+
+def test_terminal_table_rounds_half_up_like_the_paper() -> None:
+    from boir.cli.common import format_table1
+    from boir.stats import EffectSize, Table1Row
+
+    row = Table1Row("2", "ECF", 20, 54.005, 5.42, 0.4635, 0.1236)
+    text = format_table1([row], [EffectSize("2", "accuracy", 0.9683)])
+    # 0.4635 is stored as 0.46349999...; the paper's half-up rounding gives 0.464
+    assert "54.01 (5.42)" in text
+    assert "0.464 (0.124)" in text
+    assert "0.968" in text

@@ -13,6 +13,7 @@ from tqdm import tqdm
 
 from boir.evaluation import Evaluation, check_methods, evaluate
 from boir.io.results import write_evaluation
+from boir.metrics import round_half_up
 from boir.recognizers import METHOD_NAMES
 from boir.stats import EffectSize, Table1Row, Table2Row
 from boir.trial import Trial
@@ -101,7 +102,9 @@ def format_table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
 
 
 def _num(value: float, digits: int) -> str:
-    return "inf" if math.isinf(value) else f"{value:.{digits}f}"
+    # Half up on the shortest decimal form, as the paper rounded (0.4635 shows as 0.464, where
+    # formatting the binary value would give 0.463).
+    return "inf" if math.isinf(value) else f"{round_half_up(value, digits):.{digits}f}"
 
 
 def format_table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
