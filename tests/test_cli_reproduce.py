@@ -141,7 +141,7 @@ def test_failed_run_writes_nothing(recordings: Callable[..., Path], tmp_path: Pa
     out = tmp_path / "out"
     assert main(["reproduce", str(root), "--out", str(out), "--quiet"]) == 1
     assert not out.exists()
-    assert not any(p.name.startswith(".out.") for p in tmp_path.iterdir())
+    assert not any(p.name.startswith(".boir-staging") for p in tmp_path.iterdir())
 
 
 def test_plots_option_writes_pngs(recordings: Callable[..., Path], tmp_path: Path) -> None:
@@ -185,3 +185,43 @@ def test_terminal_table_rounds_half_up_like_the_paper() -> None:
     assert "54.01 (5.42)" in text
     assert "0.464 (0.124)" in text
     assert "0.968" in text
+
+
+def test_force_with_a_clashing_destination_moves_nothing(
+    recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    (out / "table1.csv").mkdir(parents=True)  # a folder where a result file goes
+    assert main(["reproduce", str(recordings()), "--out", str(out), "--quiet", "--force"]) == 1
+    assert "table1.csv: exists and is not a file; nothing was written" in capsys.readouterr().err
+    assert sorted(p.name for p in out.iterdir()) == ["table1.csv"]
+
+
+def test_new_output_folder_has_the_usual_permissions(
+    recordings: Callable[..., Path], tmp_path: Path
+) -> None:
+    import os
+    import stat
+
+    out = tmp_path / "out"
+    assert main(["reproduce", str(recordings()), "--out", str(out), "--quiet"]) == 0
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~mask
+
+
+def test_read_only_output_folder(
+    recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import os
+
+    out = tmp_path / "ro"
+    out.mkdir()
+    out.chmod(0o555)
+    try:
+        if os.access(out, os.W_OK):
+            pytest.skip("running with permissions that ignore the mode (root)")
+        assert main(["reproduce", str(recordings()), "--out", str(out), "--quiet"]) == 1
+        assert "not writable" in capsys.readouterr().err
+    finally:
+        out.chmod(0o755)
