@@ -718,3 +718,16 @@ def test_missing_rosbags_says_how_to_install(
     monkeypatch.setitem(sys.modules, "rosbags", None)  # import rosbags now fails
     with pytest.raises(MissingExtraError, match=r"pip install 'boir\[bag\]'"):
         read_bag(bag)
+
+
+def test_recognize_checks_output_topics_and_refuses_its_input(tmp_path: Path) -> None:
+    from boir.io.bags import check_belief_bag_target, check_topic_names
+
+    with pytest.raises(ParameterError, match="is not a ROS topic name"):
+        check_topic_names(belief_topic="")
+    with pytest.raises(ParameterError, match="must differ"):
+        check_topic_names(belief_topic="/boir/belief", goal_topic="/boir/belief")
+    bag = tmp_path / "in.bag"
+    bag.write_bytes(b"")
+    with pytest.raises(ParameterError, match="is the input bag itself"):
+        check_belief_bag_target(bag, tmp_path / "." / "in.bag")

@@ -24,6 +24,7 @@ from boir.io.bags import (
     check_belief_bag_target,
     check_click_radius,
     check_rate,
+    check_topic_names,
     make_observer_factory,
     read_bag,
     write_belief_bag,
@@ -312,6 +313,7 @@ def run_recognize(args: argparse.Namespace) -> int:
     out: Path = args.out
     check_options(args)
     # Before the (long) recognition: a name asking for another format than the input's.
+    check_topic_names(belief_topic=args.belief_topic, goal_topic=args.goal_topic)
     check_belief_bag_target(args.bag, out)
     if (out.exists() or out.is_symlink()) and not args.force:
         raise OutputError(f"{out}: exists; pass --force to replace it")

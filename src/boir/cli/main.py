@@ -49,13 +49,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for module in _SUBCOMMANDS:
         module.add_parser(sub)
+    for name, subparser in sub.choices.items():
+        # So that an unknown option is reported by the subcommand it was given to.
+        subparser.set_defaults(_subparser=subparser, command=name)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``boir`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        args._subparser.error(f"unrecognized arguments: {' '.join(extras)}")
     logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")
     warnings.showwarning = _show_warning
     try:

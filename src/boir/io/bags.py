@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import logging
 import math
+import re
 import shutil
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
@@ -71,6 +72,7 @@ __all__ = [
     "check_belief_bag_target",
     "check_click_radius",
     "check_rate",
+    "check_topic_names",
     "make_observer_factory",
     "read_bag",
     "read_beliefs",
@@ -326,8 +328,9 @@ def _open_reader(path: Path) -> Iterator[Any]:
     try:
         reader = AnyReader([path], default_typestore=store)
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError) as err:
-        raise BagError(f"{path}: cannot open the bag ({err})") from err
+    except (AnyReaderError, OSError, ValueError, KeyError, IndexError, TypeError) as err:
+        # rosbags raises many kinds of error on a damaged bag; all mean the same here.
+        raise BagError(f"{path}: cannot open the bag ({type(err).__name__}: {err})") from err
     try:
         yield reader
     finally:
@@ -795,6 +798,31 @@ def _replace_target(staged: Path, target: Path, force: bool) -> None:
     staged.replace(target)
 
 
+_TOPIC = re.compile(r"^/?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
+
+
+def check_topic_names(**topics: str) -> None:
+    """Check output topic names: valid ROS names, all different (ParameterError otherwise).
+
+    Examples
+    --------
+    >>> check_topic_names(belief_topic="/boir/belief", goal_topic="/boir/most_probable_goal")
+    >>> check_topic_names(belief_topic="bad topic!")
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: belief_topic: 'bad topic!' is not a ROS topic name ...
+    """
+    for option, name in topics.items():
+        if not isinstance(name, str) or not _TOPIC.match(name):
+            raise ParameterError(
+                f"{option}: {name!r} is not a ROS topic name (letters, digits and underscores "
+                "in '/'-separated parts, each starting with a letter)"
+            )
+    names = list(topics.values())
+    if len(set(names)) != len(names):
+        raise ParameterError(f"output topics must differ, got {topics}")
+
+
 def check_belief_bag_target(source: str | Path, target: str | Path) -> tuple[int, str]:
     """Check that ``target`` is named as the bag :func:`write_belief_bag` writes from ``source``.
 
@@ -811,11 +839,16 @@ def check_belief_bag_target(source: str | Path, target: str | Path) -> tuple[int
     Raises
     ------
     ParameterError
-        ``target``'s name asks for another format, naming the path and what is expected.
+        ``target``'s name asks for another format, naming the path and what is expected, or
+        ``target`` is ``source``.
     BagError
         ``source`` is not a bag.
     """
     src, dst = Path(source), Path(target)
+    if dst.resolve() == src.resolve():
+        raise ParameterError(
+            f"{dst}: is the input bag itself; write the copy with the beliefs elsewhere"
+        )
     version, storage = _storage_of(src)
     if version == 1:
         if dst.suffix != ".bag":
