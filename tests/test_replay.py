@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -184,3 +185,31 @@ def test_replay_pose_off_the_map(
     assert code == 1
     assert "poses.csv: scenario 5 trial 1 step 4: pose (1000.0, 5.0) is outside the map" in err
     assert not (open_arena["root"] / "out").exists()
+
+
+def test_replay_goal_file_must_match_the_recordings(
+    open_arena: dict[str, Path],
+    recordings: Callable[..., Path],
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    root = recordings(n_trials=1, n_steps=12)  # scenario 1 was recorded with 3 goals
+    rows = [f"1,1,{k},{0.5 * k},{5.0 + 0.5 * k},5.0,0.0\n" for k in range(12)]
+    _write(open_arena["traj"], HEADER + "".join(rows))
+    code = main(
+        [
+            "replay",
+            str(open_arena["traj"]),
+            "--map",
+            str(open_arena["map"]),
+            "--goals",
+            str(open_arena["goals"]),
+            "--recordings",
+            str(root),
+            "--out",
+            str(open_arena["root"] / "out"),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "has 2 goals, but scenario 1 trial 1" in err
+    assert "was recorded with 3" in err

@@ -22,7 +22,13 @@ from boir.cli.common import (
 from boir.errors import GoalError, ParameterError, TrajectoryError, TruthError
 from boir.fields import GoalFields
 from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
-from boir.io.erl import PUBLISHED_TRUTH, TruthTable, read_events, read_truth_csv
+from boir.io.erl import (
+    PUBLISHED_TRUTH,
+    TruthTable,
+    read_events,
+    read_truth_csv,
+    recorded_goal_count,
+)
 from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
 from boir.io.outdir import OutputFolder, check_output_folder
@@ -156,6 +162,13 @@ def _trial(
     changes: list[int] = []
     clicks: list[int] = []
     if recordings is not None:
+        recorded = recorded_goal_count(recordings, table.scenario, table.trial)
+        if recorded != len(goals):
+            raise GoalError(
+                f"{goals.source or 'the goal file'} has {len(goals)} goals, but scenario "
+                f"{table.scenario} trial {table.trial} in {recordings} was recorded with "
+                f"{recorded}; is it the goal file of scenario {table.scenario}?"
+            )
         changes, clicks = read_events(recordings, table.scenario, table.trial)
     elif len(sequence) > 1:
         raise ParameterError(

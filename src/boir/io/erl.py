@@ -48,6 +48,7 @@ __all__ = [
     "read_trial",
     "read_truth_csv",
     "read_value_file",
+    "recorded_goal_count",
 ]
 
 #: ``(scenario, trial) -> true goal sequence`` (1-based goal numbers, as in the recordings).
@@ -255,6 +256,14 @@ def _event_steps(path: Path, axis: IntArray, axis_file: Path) -> list[int]:
     if steps != sorted(steps):
         raise RecordingError(f"{path}: event times are not in increasing order")
     return steps
+
+
+def recorded_goal_count(data_dir: Path | str, scenario: str, trial: int) -> int:
+    """How many goals a recorded trial has (its ``angle{k}_NN.text`` files)."""
+    dirs = _scenario_dirs(Path(data_dir))
+    if scenario not in dirs:
+        raise RecordingError(f"{data_dir}: no folder data{scenario}")
+    return _goal_count(dirs[scenario], f"{trial:02d}")
 
 
 def read_events(data_dir: Path | str, scenario: str, trial: int) -> tuple[list[int], list[int]]:
