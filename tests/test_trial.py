@@ -92,6 +92,8 @@ def test_unreachable_goal_is_an_infinite_path() -> None:
         ({"goal_names": ("a",)}, DataError, "1 goal names for 2 goals"),
         ({"clicks": (Click(1, 7),)}, DataError, "outside"),
         ({"poses": np.zeros((4, 2))}, DataError, r"expected \(4, 3\)"),
+        ({"scenario": ""}, DataError, "scenario name ''"),
+        ({"scenario": "a/b"}, DataError, "without '/'"),
     ],
 )
 def test_bad_trials(override: dict[str, object], error: type[Exception], message: str) -> None:

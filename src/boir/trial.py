@@ -227,6 +227,17 @@ class Trial:
 
     def __post_init__(self) -> None:
         where = f"{self.source or 'trial'} (scenario {self.scenario}, trial {self.trial})"
+        if (
+            not isinstance(self.scenario, str)
+            or not self.scenario.strip()
+            or any(c in self.scenario for c in "/\\")
+            or not self.scenario.isprintable()
+        ):
+            # Scenario names end up in file names (maps/scenario{S}.yaml) and CSV cells.
+            raise DataError(
+                f"{where}: scenario name {self.scenario!r}: expected a non-empty printable name "
+                "without '/' or '\\'"
+            )
         n_steps, n_goals = self.observations.n_steps, self.observations.n_goals
         object.__setattr__(self, "goal_names", tuple(self.goal_names))
         object.__setattr__(self, "truth_sequence", tuple(int(g) for g in self.truth_sequence))
