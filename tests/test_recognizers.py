@@ -197,3 +197,31 @@ def test_parameter_validation() -> None:
         BOIR(airm=AIRMParams(window_steps=None, window_s=5.0)).step(
             StepObservation(np.zeros(2), np.zeros(2), np.zeros(2)), click=0
         )
+
+
+@pytest.mark.parametrize("name", METHOD_NAMES)
+def test_bad_clicks_and_goal_counts_are_parameter_errors(name: str) -> None:
+    rec = make_recognizer(name)
+    obs = StepObservation(
+        np.array([5.0, 90.0]), np.array([2.0, 6.0]), np.array([2.0, 5.0]), np.array([170.0, 90.0])
+    )
+    for bad in ("a", 7, -1, True):
+        with pytest.raises(ParameterError, match=r"click: expected a goal index in 0\.\.1"):
+            rec.step(obs, click=bad)  # type: ignore[arg-type]
+    for n in (0, 1):
+        with pytest.raises(ParameterError, match="n_goals"):
+            rec.reset(n)
+    rec.reset(2)
+    assert rec.step(obs).sum() == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("name", ["ECF", "ECF-geometric"])
+def test_memoryless_recognisers_name_a_nan_field(name: str) -> None:
+    obs = StepObservation(
+        np.array([5.0, 90.0]),
+        np.array([2.0, 6.0]),
+        np.array([np.nan, 5.0]),
+        np.array([170.0, 90.0]),
+    )
+    with pytest.raises(DataError, match=r"observation\.euclid_m: contains NaN"):
+        make_recognizer(name).step(obs)

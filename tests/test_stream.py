@@ -208,3 +208,22 @@ def test_fast_path_and_array_path_agree(method: str) -> None:
     assert fast_obs is not None
     assert slow_obs is not None
     np.testing.assert_allclose(fast_obs.path_m, slow_obs.path_m)
+
+
+def test_non_numeric_poses_times_and_click_targets() -> None:
+    stream = StreamingRecognizer(straight_line, GOALS)
+    with pytest.raises(TrajectoryError, match="x_m='3'"):
+        stream.update("3", 0.0, 0.0, 0.0)  # type: ignore[arg-type]
+    with pytest.raises(TrajectoryError, match="t_s"):
+        stream.update(0.0, 0.0, 0.0, "soon")  # type: ignore[arg-type]
+    with pytest.raises(GoalError, match="expected a goal name or a map point"):
+        stream.click(3, 0.0)  # type: ignore[arg-type]
+    assert stream.update(np.float32(1.0), 0.0, 0.0, 0.0).most_probable == "a"  # type: ignore[arg-type]
+
+
+def test_from_map_needs_two_goals_and_a_grid() -> None:
+    grid = _grid(MAP, 1.0)
+    with pytest.raises(GoalError, match="at least 2 goals"):
+        StreamingRecognizer.from_map(grid, GOALS[:1])
+    with pytest.raises(ParameterError, match="OccupancyGrid"):
+        StreamingRecognizer.from_map(None, GOALS)  # type: ignore[arg-type]

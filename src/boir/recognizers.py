@@ -212,6 +212,15 @@ def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = Fal
             raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
 
 
+def _check_click(click: object, n_goals: int) -> None:
+    if (
+        isinstance(click, bool)
+        or not isinstance(click, (int, np.integer))
+        or not (0 <= click < n_goals)
+    ):
+        raise ParameterError(f"click: expected a goal index in 0..{n_goals - 1}, got {click!r}")
+
+
 class _Recursive:
     """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
 
@@ -277,6 +286,8 @@ class _Recursive:
         log-posterior as a list. The lists must hold one value per goal."""
         if self._n == 0:
             self.reset(len(angle_deg))
+        if click is not None:
+            _check_click(click, self._n)
         log_action = None
         if self._airm is not None:
             if self._airm.in_seconds and time_s is None:
@@ -404,6 +415,7 @@ class _Memoryless:
         return np.exp(self._log_belief)
 
     def reset(self, n_goals: int) -> None:
+        sticky_transition(n_goals)  # validates n_goals (an integer >= 2)
         self._n = int(n_goals)
         self._log_belief = log_uniform(self._n)
 
@@ -416,6 +428,12 @@ class _Memoryless:
         if self._n == 0:
             self.reset(observation.n_goals)
         _check_observation(observation, self._n, self._need_term)
+        if click is not None:
+            _check_click(click, self._n)
+        for name in ("euclid_m", "angle_deg", "term_deg"):
+            values = getattr(observation, name)
+            if values is not None and np.isnan(values).any():
+                raise DataError(f"observation.{name}: contains NaN")
         self._log_belief = log_normalize(self._log_confidence(observation))
         return np.exp(self._log_belief)
 

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import logging
 import math
+import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -222,6 +223,10 @@ class StreamingRecognizer:
         **options
             Passed to the constructor (``method``, ``airm_window_s``, ``click_radius_m`` ...).
         """
+        if len(goals) < 2:
+            raise GoalError(f"goals: expected at least 2 goals, got {len(goals)}")
+        if not isinstance(grid, OccupancyGrid):
+            raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
         fields = GoalFields.build(grid, goals, costmap, metric=metric, cache_dir=cache_dir)
         observer = Observer(goals, fields)
         return cls(observer.step, goals, observe_values=observer.values, **options)
@@ -273,7 +278,12 @@ class StreamingRecognizer:
         return self._belief.most_probable
 
     def _check_time(self, t_s: float) -> float:
-        t = float(t_s)
+        try:
+            t = float(t_s)
+        except (TypeError, ValueError):
+            t = math.nan
+        if isinstance(t_s, (bool, str)):
+            t = math.nan
         if not math.isfinite(t):
             raise TrajectoryError(f"time t_s={t_s!r}: expected a finite number of seconds")
         if self._last_t is not None and t < self._last_t:
@@ -288,9 +298,14 @@ class StreamingRecognizer:
 
     def update(self, x_m: float, y_m: float, yaw_rad: float, t_s: float) -> Belief:
         """Observe the pose at time ``t_s`` and return the posterior over the goals."""
-        for name, value in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
-            if not math.isfinite(value):
-                raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
+        try:
+            finite = math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(yaw_rad)
+        except TypeError:
+            finite = False
+        if not finite or isinstance(x_m, bool) or isinstance(y_m, bool):
+            for name, value in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
+                if not isinstance(value, numbers.Real) or not math.isfinite(value):
+                    raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
         t = self._check_time(t_s)
         click, self._pending_click = self._pending_click, None
         fast = self._fast_step
@@ -328,7 +343,12 @@ class StreamingRecognizer:
                     f"click on goal {target!r}: no such goal; expected one of "
                     f"{', '.join(self.goal_names)}"
                 ) from None
-        x, y = float(target[0]), float(target[1])
+        try:
+            x, y = float(target[0]), float(target[1])
+        except (TypeError, ValueError, IndexError) as err:
+            raise GoalError(
+                f"click target {target!r}: expected a goal name or a map point (x_m, y_m)"
+            ) from err
         if not (math.isfinite(x) and math.isfinite(y)):
             raise TrajectoryError(
                 f"click point ({target[0]!r}, {target[1]!r}): expected finite coordinates"

@@ -101,6 +101,17 @@ class StepObservation:
     euclid_m: FloatArray
     term_deg: FloatArray | None = None
 
+    def __post_init__(self) -> None:
+        # Accept lists and other sequences; an ndarray of float64 passes through untouched.
+        for name in ("angle_deg", "path_m", "euclid_m", "term_deg"):
+            value = getattr(self, name)
+            if value is None or (isinstance(value, np.ndarray) and value.dtype == np.float64):
+                continue
+            try:
+                object.__setattr__(self, name, np.asarray(value, dtype=np.float64))
+            except (TypeError, ValueError) as err:
+                raise DataError(f"observation.{name}: expected numbers, got {value!r}") from err
+
     @property
     def n_goals(self) -> int:
         """Number of goals N."""
