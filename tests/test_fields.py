@@ -444,3 +444,15 @@ def test_cost_length_equals_traced_gradient_descent_path() -> None:
         traced = _trace_descent(t, res, start, goal_xy, step=res / 20)
         got = float(f.path_length_m(*start))
         assert got == pytest.approx(traced, rel=0.015), (row, col)
+
+
+def test_unusable_cache_dir_is_one_clear_error(tmp_path: Path) -> None:
+    from boir.errors import ParameterError
+    from boir.fields import FieldSolver
+    from boir.grid import OccupancyGrid
+
+    grid = OccupancyGrid(np.zeros((5, 5), dtype=np.int8), resolution_m=1.0)
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("x")
+    with pytest.raises(ParameterError, match=r"cache_dir .*file\.txt: cannot create"):
+        FieldSolver(grid, cache_dir=blocker)

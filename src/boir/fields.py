@@ -53,6 +53,7 @@ from __future__ import annotations
 import hashlib
 import logging
 import math
+import os
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -490,6 +491,16 @@ class FieldSolver:
         self.snap_tolerance_m = float(snap_tolerance_m)
         self.pose_tolerance_m = float(pose_tolerance_m)
         self.cache_dir = Path(cache_dir) if cache_dir is not None else None
+        if self.cache_dir is not None:
+            # A cache that cannot be used is said once, here, not once per goal later.
+            try:
+                self.cache_dir.mkdir(parents=True, exist_ok=True)
+            except OSError as err:
+                raise ParameterError(
+                    f"cache_dir {self.cache_dir}: cannot create the folder ({err.strerror or err})"
+                ) from err
+            if not os.access(self.cache_dir, os.W_OK | os.X_OK):
+                raise ParameterError(f"cache_dir {self.cache_dir}: the folder is not writable")
         self.costmap = inflate(grid, self.params)
         self.cost = planner_costs(self.costmap, self.params)
         if self.metric == "geodesic":
