@@ -112,10 +112,12 @@ def run(args: argparse.Namespace) -> int:
     with OutputFolder(args.out, force=args.force) as staging:
         written = write_outputs(staging, result, plots=args.plots and not args.report)
         if args.report:
+            map_note = None
             try:
                 maps = trial_set_maps(trial_set)
-            except BoirError:
-                maps = {}  # a missing map only costs the map figures
+            except BoirError as err:
+                maps = {}  # a missing map only costs the map figures: say so
+                map_note = f"no map figures: {' '.join(str(err).split())}"
             titles = {n: i.title for n, i in trial_set.scenarios.items()}
             notes = write_report(
                 staging,
@@ -127,5 +129,7 @@ def run(args: argparse.Namespace) -> int:
                 intro=f"{len(trials)} trials from {args.trials_dir}.",
                 files=[p.name for p in written],
             )
+            if map_note is not None:
+                notes.append(map_note)
     print_summary(args, result, notes)
     return 0

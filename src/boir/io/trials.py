@@ -243,7 +243,7 @@ class _Rows:
 
     def __iter__(self) -> Iterator[tuple[int, dict[str, str]]]:
         try:
-            handle = self.path.open(newline="", encoding="utf-8")
+            handle = self.path.open(newline="", encoding="utf-8-sig")
         except FileNotFoundError:
             if self.required:
                 raise TrialFileError(f"{self.path}: file missing from the trial folder") from None
