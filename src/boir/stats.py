@@ -36,7 +36,6 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats as sps
 
 from boir.errors import DataError, ParameterError
 from boir.metrics import TrialScore
@@ -289,6 +288,8 @@ def shapiro_normal(values: FloatArray, alpha: float = 0.05) -> bool:
     x = np.asarray(values, dtype=np.float64)
     if x.size < 3 or float(np.ptp(x)) == 0.0:
         return False
+    from scipy import stats as sps  # scipy.stats takes most of a second to import
+
     return bool(float(sps.shapiro(x).pvalue) > alpha)
 
 
@@ -329,6 +330,8 @@ def paired_t(a: FloatArray, b: FloatArray) -> tuple[float, float]:
     x, y = _paired(a, b, "paired t-test")
     if x.size < 2 or _all_equal(x - y):
         raise DataError("paired t-test: needs at least 2 pairs whose differences are not all equal")
+    from scipy import stats as sps
+
     res = sps.ttest_rel(x, y)
     return float(res.statistic), float(res.pvalue)
 
@@ -353,6 +356,8 @@ def wilcoxon_z(a: FloatArray, b: FloatArray) -> WilcoxonResult:
     >>> r.t, round(r.z, 2), r.n  # (0 - 105) / sqrt(717.5)
     (0.0, -3.92, 20)
     """
+    from scipy import stats as sps
+
     x, y = _paired(a, b, "wilcoxon")
     d = x - y
     d = d[d != 0.0]
