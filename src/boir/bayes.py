@@ -31,6 +31,7 @@ from boir.trial import FloatArray
 __all__ = [
     "filter_step",
     "log_normalize",
+    "log_normalize_values",
     "log_uniform",
     "predict",
     "predict_sticky",
@@ -235,6 +236,29 @@ def predict_sticky(log_prior: Sequence[float], switch_probability: float) -> lis
         stay_term = math.log(stay) + log_prior[j] if stay > 0.0 else -math.inf
         out.append(_log_add(stay_term, log_move + others))
     return out
+
+
+def log_normalize_values(log_weights: Sequence[float]) -> list[float]:
+    """:func:`log_normalize` on plain floats (the streaming fast path).
+
+    Examples
+    --------
+    >>> import math
+    >>> [round(math.exp(v), 6) for v in log_normalize_values([0.0, math.log(3.0)])]
+    [0.25, 0.75]
+    """
+    peak = max(log_weights)
+    if peak != peak or peak == math.inf:
+        raise DataError(
+            f"log-weights: expected values below +inf and not NaN, got {list(log_weights)}"
+        )
+    if peak == -math.inf:
+        raise ParameterError("log-weights: every goal has zero weight; cannot normalise")
+    shifted = [v - peak for v in log_weights]
+    total = math.log(math.fsum(math.exp(v) for v in shifted))
+    if total != total:
+        raise DataError(f"log-weights: contains NaN: {list(log_weights)}")
+    return [v - total for v in shifted]
 
 
 def sticky_filter_step(

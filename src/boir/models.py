@@ -43,7 +43,9 @@ __all__ = [
     "distance_log_likelihood",
     "distance_log_likelihood_values",
     "ecf_geometric_log_confidence",
+    "ecf_geometric_log_confidence_values",
     "ecf_log_confidence",
+    "ecf_log_confidence_values",
     "sticky_transition",
 ]
 
@@ -195,8 +197,26 @@ def ecf_log_confidence(
     k = _positive(heading_gain, "heading_gain")
     d = np.asarray(euclid_m, dtype=np.float64)
     term = np.asarray(term_deg, dtype=np.float64)
-    out: FloatArray = -d + k * term / 180.0 - k
+    out: FloatArray = _ecf_term(d, term, k)
     return out
+
+
+def _ecf_term(distance: Any, term: Any, gain: float) -> Any:
+    # The one expression of ECF's confidence, for arrays and plain floats alike.
+    return -distance + gain * term / 180.0 - gain
+
+
+def ecf_log_confidence_values(
+    euclid_m: Sequence[float], term_deg: Sequence[float], *, heading_gain: float
+) -> list[float]:
+    """:func:`ecf_log_confidence` on plain floats (parameters not validated here).
+
+    Examples
+    --------
+    >>> ecf_log_confidence_values([2.0], [180.0], heading_gain=10.0)
+    [-2.0]
+    """
+    return [_ecf_term(d, t, heading_gain) for d, t in zip(euclid_m, term_deg, strict=True)]
 
 
 def ecf_geometric_log_confidence(
@@ -212,8 +232,28 @@ def ecf_geometric_log_confidence(
     k = _positive(heading_gain, "heading_gain")
     d = np.asarray(euclid_m, dtype=np.float64)
     angle = np.asarray(angle_deg, dtype=np.float64)
-    out: FloatArray = -d - k * angle / 180.0
+    out: FloatArray = _ecf_geometric_term(d, angle, k)
     return out
+
+
+def _ecf_geometric_term(distance: Any, angle: Any, gain: float) -> Any:
+    # The one expression of ECF-geometric's confidence, for arrays and plain floats alike.
+    return -distance - gain * angle / 180.0
+
+
+def ecf_geometric_log_confidence_values(
+    euclid_m: Sequence[float], angle_deg: Sequence[float], *, heading_gain: float
+) -> list[float]:
+    """:func:`ecf_geometric_log_confidence` on plain floats (parameters not validated here).
+
+    Examples
+    --------
+    >>> ecf_geometric_log_confidence_values([1.0], [90.0], heading_gain=10.0)
+    [-6.0]
+    """
+    return [
+        _ecf_geometric_term(d, a, heading_gain) for d, a in zip(euclid_m, angle_deg, strict=True)
+    ]
 
 
 def sticky_transition(n_goals: int, *, switch_probability: float = 0.2) -> FloatArray:

@@ -31,7 +31,13 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from boir.bayes import log_normalize, log_uniform, run_sticky_filter, sticky_filter_step
+from boir.bayes import (
+    log_normalize,
+    log_normalize_values,
+    log_uniform,
+    run_sticky_filter,
+    sticky_filter_step,
+)
 from boir.errors import DataError, ParameterError
 from boir.models import (
     airm_log_action,
@@ -42,7 +48,9 @@ from boir.models import (
     distance_log_likelihood,
     distance_log_likelihood_values,
     ecf_geometric_log_confidence,
+    ecf_geometric_log_confidence_values,
     ecf_log_confidence,
+    ecf_log_confidence_values,
     sticky_transition,
 )
 from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
@@ -419,7 +427,9 @@ class _Memoryless:
         self._n = int(n_goals)
         self._log_belief = log_uniform(self._n)
 
-    def _log_confidence(self, obs: StepObservation) -> FloatArray:
+    def _log_confidence(
+        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
+    ) -> list[float]:
         raise NotImplementedError
 
     def step(
@@ -428,14 +438,15 @@ class _Memoryless:
         if self._n == 0:
             self.reset(observation.n_goals)
         _check_observation(observation, self._n, self._need_term)
-        if click is not None:
-            _check_click(click, self._n)
-        for name in ("euclid_m", "angle_deg", "term_deg"):
-            values = getattr(observation, name)
-            if values is not None and np.isnan(values).any():
-                raise DataError(f"observation.{name}: contains NaN")
-        self._log_belief = log_normalize(self._log_confidence(observation))
-        return np.exp(self._log_belief)
+        log_belief = self.step_values(
+            observation.angle_deg.tolist(),
+            observation.path_m.tolist(),
+            observation.euclid_m.tolist(),
+            None if observation.term_deg is None else observation.term_deg.tolist(),
+            click=click,
+            time_s=time_s,
+        )
+        return np.exp(np.array(log_belief, dtype=np.float64))
 
     def step_values(
         self,
@@ -448,15 +459,28 @@ class _Memoryless:
         time_s: float | None = None,
     ) -> list[float]:
         """:meth:`step` on plain lists of floats; returns the log-belief as a list."""
-        observation = StepObservation(
-            angle_deg=np.array(angle_deg, dtype=np.float64),
-            path_m=np.array(path_m, dtype=np.float64),
-            euclid_m=np.array(euclid_m, dtype=np.float64),
-            term_deg=None if term_deg is None else np.array(term_deg, dtype=np.float64),
-        )
-        self.step(observation, click=click, time_s=time_s)
-        out: list[float] = self._log_belief.tolist()
-        return out
+        if self._n == 0:
+            self.reset(len(angle_deg))
+        if click is not None:
+            _check_click(click, self._n)
+        if self._need_term and term_deg is None:
+            raise DataError("observation.term_deg: required by this recogniser but missing")
+        confidence = self._log_confidence(angle_deg, euclid_m, term_deg)
+        if len(confidence) != self._n:
+            raise DataError(
+                f"observation: expected {self._n} values per goal, got {len(confidence)}"
+            )
+        if any(c != c for c in confidence):
+            for name, values in (
+                ("euclid_m", euclid_m),
+                ("angle_deg", angle_deg),
+                ("term_deg", term_deg or []),
+            ):
+                if any(v != v for v in values):
+                    raise DataError(f"observation.{name}: contains NaN")
+        log_belief = log_normalize_values(confidence)
+        self._log_belief = np.array(log_belief, dtype=np.float64)
+        return log_belief
 
 
 class ECF(_Memoryless):
@@ -472,9 +496,11 @@ class ECF(_Memoryless):
     def name(self) -> str:
         return "ECF"
 
-    def _log_confidence(self, obs: StepObservation) -> FloatArray:
-        assert obs.term_deg is not None
-        return ecf_log_confidence(obs.euclid_m, obs.term_deg, heading_gain=self.heading_gain)
+    def _log_confidence(
+        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
+    ) -> list[float]:
+        assert term_deg is not None
+        return ecf_log_confidence_values(euclid_m, term_deg, heading_gain=self.heading_gain)
 
 
 class ECFGeometric(_Memoryless):
@@ -484,9 +510,11 @@ class ECFGeometric(_Memoryless):
     def name(self) -> str:
         return "ECF-geometric"
 
-    def _log_confidence(self, obs: StepObservation) -> FloatArray:
-        return ecf_geometric_log_confidence(
-            obs.euclid_m, obs.angle_deg, heading_gain=self.heading_gain
+    def _log_confidence(
+        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
+    ) -> list[float]:
+        return ecf_geometric_log_confidence_values(
+            euclid_m, angle_deg, heading_gain=self.heading_gain
         )
 
 
