@@ -229,7 +229,57 @@ def _check_click(click: object, n_goals: int) -> None:
         raise ParameterError(f"click: expected a goal index in 0..{n_goals - 1}, got {click!r}")
 
 
-class _Recursive:
+class _ListStepper:
+    """What every built-in recogniser shares: the belief kept as a list of log-probabilities,
+    and :meth:`step` as the array form of :meth:`step_values` (the plain-float kernel)."""
+
+    _need_term = False
+    _n = 0
+    _log_belief: list[float]
+    last_step_updated = True
+
+    @property
+    def log_belief(self) -> FloatArray:
+        return np.array(self._log_belief, dtype=np.float64)
+
+    @property
+    def belief(self) -> FloatArray:
+        """Current belief (probabilities), shape (N,)."""
+        return np.exp(self.log_belief)
+
+    def reset(self, n_goals: int) -> None:
+        raise NotImplementedError
+
+    def step_values(
+        self,
+        angle_deg: list[float],
+        path_m: list[float],
+        euclid_m: list[float],
+        term_deg: list[float] | None = None,
+        *,
+        click: int | None = None,
+        time_s: float | None = None,
+    ) -> list[float]:
+        raise NotImplementedError
+
+    def step(
+        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
+    ) -> FloatArray:
+        if self._n == 0:
+            self.reset(observation.n_goals)
+        _check_observation(observation, self._n, self._need_term)
+        log_belief = self.step_values(
+            observation.angle_deg.tolist(),
+            observation.path_m.tolist(),
+            observation.euclid_m.tolist(),
+            None if observation.term_deg is None else observation.term_deg.tolist(),
+            click=click,
+            time_s=time_s,
+        )
+        return np.exp(np.array(log_belief, dtype=np.float64))
+
+
+class _Recursive(_ListStepper):
     """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
 
     def __init__(self, switch_probability: float, airm: AIRMParams | None) -> None:
@@ -241,15 +291,6 @@ class _Recursive:
         self._click_steps = 0
         self._click_time = 0.0
         self.last_step_updated = True
-
-    @property
-    def log_belief(self) -> FloatArray:
-        return np.array(self._log_belief, dtype=np.float64)
-
-    @property
-    def belief(self) -> FloatArray:
-        """Current belief (probabilities), shape (N,)."""
-        return np.exp(self.log_belief)
 
     def reset(self, n_goals: int) -> None:
         sticky_transition(n_goals, switch_probability=self._switch)  # validates n_goals
@@ -264,21 +305,6 @@ class _Recursive:
         self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
     ) -> list[float]:
         raise NotImplementedError
-
-    def step(
-        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
-    ) -> FloatArray:
-        if self._n == 0:
-            self.reset(observation.n_goals)
-        _check_observation(observation, self._n)
-        log_belief = self.step_values(
-            observation.angle_deg.tolist(),
-            observation.path_m.tolist(),
-            observation.euclid_m.tolist(),
-            click=click,
-            time_s=time_s,
-        )
-        return np.exp(np.array(log_belief, dtype=np.float64))
 
     def step_values(
         self,
@@ -401,52 +427,25 @@ class RBII1(_Recursive):
         return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
 
 
-class _Memoryless:
+class _Memoryless(_ListStepper):
     """Shared state of ECF-style recognisers: a confidence normalised over goals each step."""
-
-    _need_term = False
 
     def __init__(self, heading_gain: float = 10.0) -> None:
         ecf_log_confidence(0.0, 0.0, heading_gain=heading_gain)
         self.heading_gain = float(heading_gain)
         self._n = 0
-        self._log_belief = np.zeros(0)
+        self._log_belief = []
         self.last_step_updated = True
-
-    @property
-    def log_belief(self) -> FloatArray:
-        return self._log_belief.copy()
-
-    @property
-    def belief(self) -> FloatArray:
-        """Current belief (probabilities), shape (N,)."""
-        return np.exp(self._log_belief)
 
     def reset(self, n_goals: int) -> None:
         sticky_transition(n_goals)  # validates n_goals (an integer >= 2)
         self._n = int(n_goals)
-        self._log_belief = log_uniform(self._n)
+        self._log_belief = log_uniform(self._n).tolist()
 
     def _log_confidence(
         self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
     ) -> list[float]:
         raise NotImplementedError
-
-    def step(
-        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
-    ) -> FloatArray:
-        if self._n == 0:
-            self.reset(observation.n_goals)
-        _check_observation(observation, self._n, self._need_term)
-        log_belief = self.step_values(
-            observation.angle_deg.tolist(),
-            observation.path_m.tolist(),
-            observation.euclid_m.tolist(),
-            None if observation.term_deg is None else observation.term_deg.tolist(),
-            click=click,
-            time_s=time_s,
-        )
-        return np.exp(np.array(log_belief, dtype=np.float64))
 
     def step_values(
         self,
@@ -478,9 +477,8 @@ class _Memoryless:
             ):
                 if any(v != v for v in values):
                     raise DataError(f"observation.{name}: contains NaN")
-        log_belief = log_normalize_values(confidence)
-        self._log_belief = np.array(log_belief, dtype=np.float64)
-        return log_belief
+        self._log_belief = log_normalize_values(confidence)
+        return self._log_belief
 
 
 class ECF(_Memoryless):
