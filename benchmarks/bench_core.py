@@ -5,7 +5,10 @@ steps per second of BOIR's filter in its function form (whole trial) and class f
 at a time, as a streaming user calls it); and the same for a baseline measured here, a plain
 Python loop in probability space like the authors' scripts — with the ratios against it.
 
-Run: ``python benchmarks/bench_core.py [DATA_DIR]``. It asserts nothing.
+Run: ``python benchmarks/bench_core.py [DATA_DIR]``. Without DATA_DIR it looks for
+``shared/erl/data_collection`` beside the checkout (``../shared``) or beside any folder above
+it, so it also finds them from a git worktree. It asserts nothing; it exits 1 if there are no
+recordings to measure.
 """
 
 from __future__ import annotations
@@ -24,7 +27,15 @@ from boir.io.erl import read_recordings
 from boir.recognizers import BOIR, boir_log_beliefs
 from boir.trial import Trial
 
-DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "erl" / "data_collection"
+RECORDINGS = Path("shared") / "erl" / "data_collection"
+
+
+def find_recordings(start: Path) -> Path | None:
+    """``shared/erl/data_collection`` in the first folder above ``start`` that has it."""
+    for folder in start.resolve().parents:
+        if (folder / RECORDINGS).is_dir():
+            return folder / RECORDINGS
+    return None
 
 
 def _naive_boir(trial: Trial) -> list[list[float]]:
@@ -63,10 +74,11 @@ def _steps_per_second(trials: list[Trial], work: Callable[[Trial], object], repe
     return steps / (time.perf_counter() - start)
 
 
-def run(data_dir: Path) -> None:
+def run(data_dir: Path) -> int:
+    """Measure and print; returns the exit code."""
     if not data_dir.is_dir():
-        print(f"no recordings at {data_dir}; pass DATA_DIR")
-        return
+        print(f"bench_core: no recordings at {data_dir}; pass DATA_DIR", file=sys.stderr)
+        return 1
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         code = main(["reproduce", str(data_dir), "--out", str(Path(tmp) / "out"), "--quiet"])
@@ -92,7 +104,17 @@ def run(data_dir: Path) -> None:
     print(f"{'filter core':45s} {'steps/s':>12s} {'ratio':>8s}")
     for name, rate in results.items():
         print(f"{name:45s} {rate:12.0f} {rate / baseline:8.2f}")
+    return 0
 
 
 if __name__ == "__main__":
-    run(Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_DATA)
+    if len(sys.argv) > 1:
+        sys.exit(run(Path(sys.argv[1])))
+    found = find_recordings(Path(__file__))
+    if found is None:
+        print(
+            f"bench_core: no {RECORDINGS} beside the checkout or above it; pass DATA_DIR",
+            file=sys.stderr,
+        )
+        sys.exit(1)
+    sys.exit(run(found))

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import csv
+import logging
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -195,6 +197,29 @@ def test_force_with_a_clashing_destination_moves_nothing(
     assert main(["reproduce", str(recordings()), "--out", str(out), "--quiet", "--force"]) == 1
     assert "table1.csv: exists and is not a file; nothing was written" in capsys.readouterr().err
     assert sorted(p.name for p in out.iterdir()) == ["table1.csv"]
+
+
+def test_warnings_are_one_log_line_while_a_command_runs_and_restored_after(
+    recordings: Callable[..., Path],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    from boir.io.erl import discover
+
+    def discover_with_a_warning(folder: Path) -> object:
+        warnings.warn("a library warning\n  over two lines", UserWarning, stacklevel=1)
+        return discover(folder)
+
+    monkeypatch.setattr("boir.cli.reproduce.discover", discover_with_a_warning)
+    with warnings.catch_warnings(), caplog.at_level(logging.WARNING, logger="boir"):
+        warnings.simplefilter("always")
+        before = warnings.showwarning
+        assert main(["reproduce", str(recordings()), "--out", str(tmp_path / "o"), "--quiet"]) == 0
+        # The caller's warning display is back once the command has returned ...
+        assert warnings.showwarning is before
+    # ... and while it ran, the warning was one log record, whitespace folded, no source line.
+    assert [r.getMessage() for r in caplog.records] == ["a library warning over two lines"]
 
 
 def test_new_output_folder_has_the_usual_permissions(

@@ -9,6 +9,7 @@ import pytest
 from boir.errors import DataError, ParameterError
 from boir.evaluation import MethodConfig, check_methods, evaluate, methods_for_trial
 from boir.metrics import TrialScore
+from boir.params import RBII1Params
 from boir.recognizers import RBII1
 from boir.stats import paired_comparisons
 from boir.trial import Click, Observations, Trial
@@ -50,13 +51,23 @@ def test_boir_airm_runs_only_with_clicks_and_ecf_needs_term() -> None:
 
 
 def test_rbii1_uses_the_paper_rate_per_scenario() -> None:
-    cfg = MethodConfig()
+    # The authors' per-scenario rates are the paper config's (reproduce, replay) ...
+    cfg = MethodConfig.paper()
     rec = cfg.recognizer("RBII-1", "3")
     assert isinstance(rec, RBII1)
     assert rec.rate_per_m == 10.0
     assert cfg.rbii1_rate("4") == 9.0
     assert cfg.rbii1_rate("S-custom") == 5.5
-    assert MethodConfig(rbii1_rate_per_m=2.0).rbii1_rate("3") == 2.0
+    assert MethodConfig({"RBII-1": RBII1Params(rate_per_m=2.0)}).rbii1_rate("3") == 2.0
+
+
+def test_a_scenario_name_alone_does_not_pick_the_paper_rate() -> None:
+    # ... never the default's: a simulated scenario called "3" gets the one default rate.
+    cfg = MethodConfig()
+    assert [cfg.rbii1_rate(s) for s in ("1", "2", "3", "4", "x")] == [5.5] * 5
+    rec = cfg.recognizer("RBII-1", "3")
+    assert isinstance(rec, RBII1)
+    assert rec.rate_per_m == 5.5
 
 
 def test_check_methods() -> None:

@@ -17,6 +17,7 @@ from boir import fields as fields_module
 from boir.errors import GoalError, ParameterError
 from boir.fields import FieldSolver, GoalFields, length_field
 from boir.grid import CostmapParams, OccupancyGrid
+from boir.io.fieldcache import FieldCache
 from boir.trial import Goal
 
 RES = 0.1
@@ -326,7 +327,7 @@ def test_euclidean_metric() -> None:
 def test_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     grid = ascii_grid(ROOMS)
     goal = Goal("g", *centre(grid, 2, 2))
-    first = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
+    first = FieldSolver(grid, NO_INFLATION, cache=FieldCache(tmp_path)).solve(goal)
     files = list(tmp_path.glob("field-*.npz"))
     assert len(files) == 1
 
@@ -334,17 +335,17 @@ def test_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
         raise AssertionError("should have come from the cache")
 
     monkeypatch.setattr(fields_module, "_solve_component", fail)
-    again = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
+    again = FieldSolver(grid, NO_INFLATION, cache=FieldCache(tmp_path)).solve(goal)
     np.testing.assert_array_equal(first.length_m, again.length_m)
     monkeypatch.undo()
     FieldSolver(
-        grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.2), cache_dir=tmp_path
+        grid, CostmapParams(inscribed_radius=0.05, inflation_radius=0.2), cache=FieldCache(tmp_path)
     ).solve(goal)
-    FieldSolver(grid, NO_INFLATION, metric="geodesic", cache_dir=tmp_path).solve(goal)
+    FieldSolver(grid, NO_INFLATION, metric="geodesic", cache=FieldCache(tmp_path)).solve(goal)
     assert len(list(tmp_path.glob("field-*.npz"))) == 3
     # a corrupt cache file is recomputed, not trusted
     files[0].write_bytes(b"garbage")
-    third = FieldSolver(grid, NO_INFLATION, cache_dir=tmp_path).solve(goal)
+    third = FieldSolver(grid, NO_INFLATION, cache=FieldCache(tmp_path)).solve(goal)
     np.testing.assert_array_equal(first.length_m, third.length_m)
     # no cache unless asked
     nothing = tmp_path / "none"
@@ -455,4 +456,4 @@ def test_unusable_cache_dir_is_one_clear_error(tmp_path: Path) -> None:
     blocker = tmp_path / "file.txt"
     blocker.write_text("x")
     with pytest.raises(ParameterError, match=r"cache_dir .*file\.txt: cannot create"):
-        FieldSolver(grid, cache_dir=blocker)
+        FieldSolver(grid, cache=FieldCache(blocker))

@@ -98,3 +98,26 @@ def test_goal_set_validation() -> None:
         GoalSet((Goal("a", 0.0, 0.0),))
     with pytest.raises(GoalError, match="frame_id"):
         GoalSet((Goal("a", 0.0, 0.0), Goal("b", 0.0, 1.0)), frame_id="")
+
+
+def test_one_parser_for_goal_files_and_goal_parameters(tmp_path: Path) -> None:
+    from boir.io.goals import goals_from, goals_from_items
+
+    path = tmp_path / "goals.yaml"
+    path.write_text(SCENARIO1, encoding="utf-8")
+    from_file = read_goals(path).goals
+    items = [{"name": g.name, "x": g.x, "y": g.y} for g in from_file]
+    assert goals_from(str(path)) == goals_from(path) == from_file
+    assert goals_from(items) == goals_from_items(items, "goals") == from_file
+    inline = "[" + ", ".join(f"{{name: {g.name}, x: {g.x!r}, y: {g.y!r}}}" for g in from_file) + "]"
+    assert goals_from(inline) == from_file
+    assert goals_from([from_file[0], items[1]]) == from_file[:2]  # Goal objects pass through
+    # the same rules, and messages naming the item the way the caller names it
+    with pytest.raises(GoalError, match=r"parameter goals: goals\[1\] \('b'\): field 'x': "):
+        goals_from([items[0], {"name": "b", "x": "1.0", "y": 2.0}], "parameter goals")
+    with pytest.raises(GoalError, match=r"goals: goal 0 \('a'\): unknown field\(s\) z"):
+        goals_from_items([{"name": "a", "x": 1, "y": 2, "z": 3}], "goals")
+    with pytest.raises(GoalError, match="goals: not valid YAML"):
+        goals_from("[{name: a")
+    with pytest.raises(GoalError, match="expected a goal YAML file or a list"):
+        goals_from(3.5)

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import math
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 from hypothesis import given
@@ -78,35 +75,6 @@ def test_point_round_trip(fx: float, fy: float) -> None:
     cx, cy = grid.cell_center(row, col)
     assert abs(cx - x) <= 0.025 + 1e-9
     assert abs(cy - y) <= 0.025 + 1e-9
-
-
-def test_from_message_like_object() -> None:
-    yaw = 0.0
-    msg = SimpleNamespace(
-        info=SimpleNamespace(
-            width=2,
-            height=1,
-            resolution=0.5,
-            origin=SimpleNamespace(
-                position=SimpleNamespace(x=1.0, y=2.0),
-                orientation=SimpleNamespace(x=0.0, y=0.0, z=math.sin(yaw / 2), w=1.0),
-            ),
-        ),
-        data=[0, 100],
-    )
-    grid = OccupancyGrid.from_occupancy_grid_msg(msg)
-    assert grid.occupancy.tolist() == [[0, 100]]
-    assert (grid.origin_x_m, grid.origin_y_m, grid.resolution_m) == (1.0, 2.0, 0.5)
-    rotated = SimpleNamespace(**vars(msg))
-    rotated.info = SimpleNamespace(**vars(msg.info))
-    rotated.info.origin = SimpleNamespace(
-        position=msg.info.origin.position,
-        orientation=SimpleNamespace(x=0.0, y=0.0, z=math.sin(0.3), w=math.cos(0.3)),
-    )
-    with pytest.raises(MapError, match="yaw"):
-        OccupancyGrid.from_occupancy_grid_msg(rotated)
-    with pytest.raises(MapError, match="not an OccupancyGrid"):
-        OccupancyGrid.from_occupancy_grid_msg(object())
 
 
 @pytest.mark.parametrize(
@@ -217,3 +185,13 @@ def test_erl_preset() -> None:
 def test_bad_costmap_params(kwargs: dict[str, object]) -> None:
     with pytest.raises(ParameterError):
         CostmapParams(**kwargs)  # type: ignore[arg-type]
+
+
+def test_costmap_names_are_one_table() -> None:
+    from boir.grid import COSTMAPS, costmap_named
+
+    assert costmap_named("erl") is ERL_COSTMAP
+    assert costmap_named("ros") == CostmapParams()
+    assert sorted(COSTMAPS) == ["erl", "ros"]
+    with pytest.raises(ParameterError, match=r"--costmap 'fast': expected one of erl, ros"):
+        costmap_named("fast", "--costmap")

@@ -130,3 +130,28 @@ def test_bad_trajectory_shapes_and_setup() -> None:
         Observer()
     with pytest.raises(ParameterError, match="at least 2"):
         Observer([Goal("a", 0.0, 0.0)]).trajectory([[1.0, 1.0, 0.0]])
+
+
+def test_nearest_goal_within_radius_hand_values() -> None:
+    from boir.observe import nearest_goal
+
+    goals = [Goal("a", 0.0, 0.0), Goal("b", 10.0, 0.0), Goal("c", 0.0, 3.0)]
+    # distances from (0, 1): a 1, b √101, c 2
+    assert nearest_goal(goals, 0.0, 1.0, 4.0) == 0
+    assert nearest_goal(goals, 0.0, 1.0, 0.99) is None
+    assert nearest_goal(goals, 0.0, 1.0, 1.0) == 0  # the radius itself is within
+    assert nearest_goal(goals, 7.0, 0.0, 4.0) == 1  # b at 3 m
+    assert nearest_goal(goals, 0.0, 1.5, 4.0) == 0  # a tie (1.5 m each) goes to the lower index
+    assert nearest_goal([], 0.0, 0.0, 4.0) is None
+
+
+def test_every_click_rule_is_the_same_function() -> None:
+    # The stream, bag_to_trial and the simulator select a clicked goal with nearest_goal.
+    import inspect
+
+    import boir.io.bags.trial as bag_trial
+    import boir.sim.operator as operator
+    import boir.stream as stream
+
+    for module in (stream, bag_trial, operator):
+        assert "nearest_goal(" in inspect.getsource(module), module.__name__

@@ -20,10 +20,9 @@ from boir.sim.operator import (
     OperatorParams,
     SimulatedEvent,
     Simulator,
-    _descent_pointers,
-    _roots,
     simulate_trials,
 )
+from boir.sim.routes import descent_pointers, roots
 from boir.trial import Goal, Trial
 
 TINY_COSTMAP = CostmapParams(inscribed_radius=0.12, inflation_radius=0.3, cost_scaling_factor=10.0)
@@ -203,9 +202,9 @@ def test_every_route_leads_to_its_goal(name: str) -> None:
     even where the numerical field has a spurious dip (scenario 1, goal c, by a crate)."""
     sim = Simulator(builtin_arena(name))
     for field in sim.path_fields:
-        pointer = _descent_pointers(field.length_m, field.resolution_m)
+        pointer = descent_pointers(field.length_m, field.resolution_m)
         finite = np.isfinite(field.length_m).ravel()
-        ends = _roots(pointer)[finite]
+        ends = roots(pointer)[finite]
         rows = ends // field.shape[1]
         cols = ends % field.shape[1]
         x = field.origin_x_m + (cols + 0.5) * field.resolution_m
@@ -226,12 +225,12 @@ def test_segment_check_never_cuts_a_corner() -> None:
         CostmapParams(inscribed_radius=0.0, inflation_radius=0.0),
     )
     sim = Simulator(arena)
-    assert sim._clear(0.15, 0.25, 1.05, 0.25)
-    assert sim._clear(0.25, 0.15, 0.35, 0.25)  # diagonal through a corner, both sides free
-    assert not sim._clear(0.55, 0.55, 0.65, 0.65)  # through the blocked quadrant's corner
-    assert not sim._clear(0.35, 0.55, 0.85, 1.05)  # grazes the blocked quadrant
-    assert not sim._clear(0.15, 0.35, 0.15, 0.85)  # into it
-    assert not sim._clear(1.05, 0.25, 1.25, 0.25)  # off the free space
+    assert sim.routes.clear(0.15, 0.25, 1.05, 0.25)
+    assert sim.routes.clear(0.25, 0.15, 0.35, 0.25)  # diagonal through a corner, both sides free
+    assert not sim.routes.clear(0.55, 0.55, 0.65, 0.65)  # through the blocked quadrant's corner
+    assert not sim.routes.clear(0.35, 0.55, 0.85, 1.05)  # grazes the blocked quadrant
+    assert not sim.routes.clear(0.15, 0.35, 0.15, 0.85)  # into it
+    assert not sim.routes.clear(1.05, 0.25, 1.25, 0.25)  # off the free space
 
 
 @st.composite

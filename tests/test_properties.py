@@ -7,13 +7,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from boir.bayes import predict
+from boir.methods import make_recognizer
 from boir.models import airm_action
 from boir.recognizers import (
     PAPER_AIRM,
     boir_log_beliefs,
     ecf_geometric_log_beliefs,
     ecf_log_beliefs,
-    make_recognizer,
     rbii1_log_beliefs,
     run,
 )
@@ -122,7 +122,7 @@ def test_airm_has_no_effect_outside_its_window(n: int, window: int, elapsed: flo
 @given(trials())
 def test_airm_matches_boir_before_the_first_click_and_after_its_window(trial: Trial) -> None:
     plain = boir_log_beliefs(trial.observations)
-    airm = run(make_recognizer("BOIR-AIRM"), trial).log_belief
+    airm = run(make_recognizer("BOIR-AIRM", airm=PAPER_AIRM), trial).log_belief
     first = trial.clicks[0].step if trial.clicks else trial.n_steps
     np.testing.assert_allclose(airm[:first], plain[:first], atol=1e-12)
     if trial.clicks:

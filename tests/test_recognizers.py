@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from boir.errors import DataError, ParameterError
+from boir.methods import make_recognizer, method_names
 from boir.recognizers import (
     BOIR,
     ECF,
-    METHOD_NAMES,
     PAPER_AIRM,
     RBII1,
     AIRMParams,
@@ -21,7 +21,6 @@ from boir.recognizers import (
     boir_log_beliefs,
     ecf_geometric_log_beliefs,
     ecf_log_beliefs,
-    make_recognizer,
     rbii1_log_beliefs,
     run,
 )
@@ -57,7 +56,9 @@ def test_class_form_and_function_form_agree(n_goals: int) -> None:
         "ECF-geometric": ecf_geometric_log_beliefs(obs),
     }
     for name, expected in pairs.items():
-        trace = run(make_recognizer(name), trial)
+        # The paper's AIRM (10 steps) on both sides; the registry's default window is 10 s.
+        rec = make_recognizer(name, airm=PAPER_AIRM) if name == "BOIR-AIRM" else None
+        trace = run(rec or make_recognizer(name), trial)
         assert trace.method == name
         np.testing.assert_allclose(trace.log_belief, expected, rtol=1e-12, atol=1e-12)
 
@@ -141,7 +142,7 @@ def test_rbii1_by_hand() -> None:
 
 
 def test_every_registered_recogniser_follows_the_protocol() -> None:
-    for name in METHOD_NAMES:
+    for name in method_names():
         rec = make_recognizer(name)
         assert isinstance(rec, Recognizer)
         assert rec.name == name
@@ -160,11 +161,10 @@ def test_step_rejects_wrong_shapes_and_nan() -> None:
     bad = StepObservation(angle_deg=np.zeros(2), path_m=np.zeros(2), euclid_m=np.zeros(2))
     with pytest.raises(DataError, match=r"shape \(3,\)"):
         rec.step(bad)
-    nan = StepObservation(
-        angle_deg=np.array([0.0, np.nan, 1.0]), path_m=np.zeros(3), euclid_m=np.zeros(3)
-    )
-    with pytest.raises(DataError, match="NaN"):
-        rec.step(nan)
+    with pytest.raises(DataError, match="NaN"):  # refused when built, before any step
+        StepObservation(
+            angle_deg=np.array([0.0, np.nan, 1.0]), path_m=np.zeros(3), euclid_m=np.zeros(3)
+        )
 
 
 def test_all_goals_unreachable_keeps_belief() -> None:
@@ -199,7 +199,7 @@ def test_parameter_validation() -> None:
         )
 
 
-@pytest.mark.parametrize("name", METHOD_NAMES)
+@pytest.mark.parametrize("name", method_names())
 def test_bad_clicks_and_goal_counts_are_parameter_errors(name: str) -> None:
     rec = make_recognizer(name)
     obs = StepObservation(
@@ -217,11 +217,13 @@ def test_bad_clicks_and_goal_counts_are_parameter_errors(name: str) -> None:
 
 @pytest.mark.parametrize("name", ["ECF", "ECF-geometric"])
 def test_memoryless_recognisers_name_a_nan_field(name: str) -> None:
-    obs = StepObservation(
-        np.array([5.0, 90.0]),
-        np.array([2.0, 6.0]),
-        np.array([np.nan, 5.0]),
-        np.array([170.0, 90.0]),
-    )
+    make_recognizer(name)
+    # Refused when the observation is built, before any recogniser sees it (StepObservation
+    # validates like Observations; tests/test_validation_parity.py holds every path to it).
     with pytest.raises(DataError, match=r"observation\.euclid_m: contains NaN"):
-        make_recognizer(name).step(obs)
+        StepObservation(
+            np.array([5.0, 90.0]),
+            np.array([2.0, 6.0]),
+            np.array([np.nan, 5.0]),
+            np.array([170.0, 90.0]),
+        )

@@ -145,6 +145,21 @@ def test_replay_on_an_open_room(open_arena: dict[str, Path]) -> None:
     assert (out / "table1.csv").exists()
 
 
+def test_replay_in_two_threads_writes_the_same_files(
+    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    one, two = open_arena["root"] / "one", open_arena["root"] / "two"
+    assert _replay(open_arena, "--quiet", "--out", str(one)) == 0
+    assert _replay(open_arena, "--quiet", "--out", str(two), "--workers", "2") == 0
+    names = sorted(p.name for p in one.iterdir())
+    assert names == sorted(p.name for p in two.iterdir())
+    assert "observations.csv" in names
+    for name in names:
+        assert (one / name).read_bytes() == (two / name).read_bytes(), name
+    assert _replay(open_arena, "--out", str(open_arena["root"] / "bad"), "--workers", "0") == 1
+    assert "--workers: expected an integer >= 1, got 0" in capsys.readouterr().err
+
+
 def test_replay_needs_events_for_goal_changes(
     open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -23,6 +23,7 @@ import pytest
 from boir.cli.main import main
 from boir.fields import FieldSolver
 from boir.grid import ERL_COSTMAP
+from boir.io.fieldcache import FieldCache
 from boir.io.goals import read_goals
 from boir.io.mapfile import read_map
 from tests.conftest import SHARED
@@ -52,7 +53,15 @@ def _table1(folder: Path) -> dict[str, float]:
 
 
 @pytest.fixture(scope="module")
-def replayed(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def field_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One field cache for the module: each goal's field is solved once (about 4 s each on the
+    full map) and shared by the replay and the snapping test; fresh every run, so a change to
+    the solver is always tested."""
+    return tmp_path_factory.mktemp("fields")
+
+
+@pytest.fixture(scope="module")
+def replayed(tmp_path_factory: pytest.TempPathFactory, field_cache: Path) -> Path:
     out = tmp_path_factory.mktemp("replay") / "out"
     trajectories = sorted(str(p) for p in (ERL / "trajectories").glob("scenario*.csv"))
     code = main(
@@ -68,6 +77,10 @@ def replayed(tmp_path_factory: pytest.TempPathFactory) -> Path:
             "--quiet",
             "--methods",
             "BOIR",
+            "--cache-dir",
+            str(field_cache),
+            "--workers",
+            "2",
         ]
     )
     assert code == 0
@@ -119,9 +132,10 @@ def test_replayed_boir_accuracy_matches_recorded(replayed: Path, tmp_path: Path)
         assert abs(ours[scenario] - value) <= 3.0, (scenario, ours[scenario], value)
 
 
-def test_goal_inside_the_inscribed_radius_is_snapped() -> None:
+def test_goal_inside_the_inscribed_radius_is_snapped(replayed: Path, field_cache: Path) -> None:
     # Goal 3.b is 0.335 m from an obstacle, inside the 0.35 m inscribed radius; ROS planned to it.
-    solver = FieldSolver(read_map(MAP), ERL_COSTMAP)
+    # After the replay its field is in the cache; the goal is still checked and snapped.
+    solver = FieldSolver(read_map(MAP), ERL_COSTMAP, cache=FieldCache(field_cache))
     goal_b = read_goals(ERL / "goals" / "scenario3.yaml").goals[1]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+import html
 import re
 import sys
 from pathlib import Path
@@ -11,10 +13,12 @@ import pytest
 
 from boir.errors import MissingExtraError
 from boir.evaluation import Evaluation, evaluate
+from boir.metrics import TrialScore
 from boir.report.figures import Figure, representative_trial, write_figures
 from boir.report.html import render_index, write_index
 from boir.sim.arenas import builtin_arena
 from boir.sim.operator import simulate_trials
+from boir.stats import EffectSize, Table1Row, Table2Row
 from boir.trial import Trial
 
 
@@ -78,6 +82,19 @@ def test_representative_trial_is_the_median(evaluated: tuple[list[Trial], Evalua
     mine = [t for t in trials if t.scenario == "3"]
     chosen = representative_trial(mine, result.scores)
     assert chosen in mine
+    # Five trials whose log-losses are known; each method ranks them its own way.
+    base = mine[0]
+    five = [dataclasses.replace(base, trial=k) for k in range(1, 6)]
+    boir_ll = {1: 0.9, 2: 0.1, 3: 0.5, 4: 0.7, 5: 0.3}  # sorted: 2, 5, [3], 4, 1
+    scores = [TrialScore("3", k, "BOIR", 10, 50.0, ll) for k, ll in boir_ll.items()]
+    ecf_ll = {1: 0.1, 2: 0.2, 3: 0.9, 4: 0.8, 5: 0.3}  # sorted: 1, 2, [5], 4, 3
+    scores += [TrialScore("3", k, "ECF", 10, 50.0, ll) for k, ll in ecf_ll.items()]
+    assert representative_trial(five, scores).trial == 3
+    assert representative_trial(five, scores, method="ECF").trial == 5
+    # With an even count, the lower of the two middle trials: 2, [5], 3, 4.
+    assert representative_trial(five[1:], scores).trial == 5
+    # The trials' order does not matter, only their log-loss.
+    assert representative_trial(five[::-1], scores).trial == 3
 
 
 def test_page_without_figures_shows_notes(
@@ -98,3 +115,17 @@ def test_missing_matplotlib_is_a_missing_extra_error(
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(MissingExtraError, match=r"boir\[plot\]"):
         write_figures(tmp_path, trials, result.traces, result.table1, result.scores, {})
+
+
+def test_terminal_and_page_show_the_same_numbers(tmp_path: Path) -> None:
+    from boir.cli.common import format_table1, format_table2
+
+    row = Table1Row("2", "ECF", 20, 54.005, 5.42, 0.4635, 0.1236)
+    effects = [EffectSize("2", "accuracy", 0.9683)]
+    pair = Table2Row("2", "BOIR", "ECF", "logloss", "wilcoxon", -3.924, 0.0004, 20)
+    page = render_index(tmp_path, table1=[row], table2=[pair], effect_sizes=effects)
+    text = format_table1([row], effects) + "\n" + format_table2([pair])
+    # 0.4635 is stored as 0.46349999...: both round it half up, as the paper did.
+    for cell in ("54.01 (5.42)", "0.464 (0.124)", "0.968", "Z = -3.92", "< .001"):
+        assert cell in text
+        assert f'<td class="num">{html.escape(cell)}</td>' in page

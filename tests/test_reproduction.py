@@ -1,4 +1,7 @@
-"""Table I on the shared recordings (trials 01-10) against METHODS.md §4 (skips without them)."""
+"""Table I on the shared recordings (trials 01-10) against ../shared/spec/METHODS.md §4.
+
+Skips without them.
+"""
 
 from __future__ import annotations
 
@@ -17,7 +20,7 @@ pytestmark = [
     pytest.mark.skipif(not DATA.is_dir(), reason="../shared/erl is not present"),
 ]
 
-# METHODS.md §4: trials 01-10, unrounded, accuracy mean / log-loss mean.
+# ../shared/spec/METHODS.md §4: trials 01-10, unrounded, accuracy mean / log-loss mean.
 EXPECTED = {
     ("1", "BOIR"): (82.835, 0.23834),
     ("1", "RBII-1"): (57.914, 1.78359),

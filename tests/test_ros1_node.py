@@ -86,18 +86,19 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         procs.append(
             subprocess.Popen([master, "--core", "-p", str(port)], env=env, stdout=log, stderr=log)
         )
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + 15.0
-        while True:
-            try:
-                proxy.getPid("/boir_test")
-                break
-            except OSError:
-                if time.monotonic() > deadline or procs[0].poll() is not None:
-                    pytest.fail(
-                        f"rosmaster did not start: {(tmp_path / 'rosmaster.log').read_text()}"
-                    )
-                time.sleep(0.1)
+        # Closed once the master answers: its socket would otherwise be left to the collector.
+        with xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]) as proxy:
+            deadline = time.monotonic() + 15.0
+            while True:
+                try:
+                    proxy.getPid("/boir_test")
+                    break
+                except OSError:
+                    if time.monotonic() > deadline or procs[0].poll() is not None:
+                        pytest.fail(
+                            f"rosmaster did not start: {(tmp_path / 'rosmaster.log').read_text()}"
+                        )
+                    time.sleep(0.1)
         yield env
     finally:
         for proc in reversed(procs):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 from collections.abc import Sequence
 
@@ -13,7 +12,6 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-import boir.stats
 from boir.errors import DataError, ParameterError
 from boir.metrics import TrialScore, paper_rounded
 from boir.stats import (
@@ -47,12 +45,6 @@ def scores_for(
         for trial, acc, ll in zip(numbers, values, losses, strict=True):
             out.append(TrialScore(scenario, trial, method, 100, float(acc), float(ll)))
     return out
-
-
-def test_doctests_pass() -> None:
-    result = doctest.testmod(boir.stats)
-    assert result.attempted > 0
-    assert result.failed == 0
 
 
 def test_constants() -> None:

@@ -6,9 +6,20 @@ angle and path-length observation model, a sticky transition and the AIRM action
 operator clicks — together with the baselines the paper compares against (RBII-1, ECF), the
 paper's evaluation, map geometry and a streaming recogniser.
 
-The public API is what this module exports; optional features (plots, bags, ROS) live in
-their own modules and extras, so ``import boir`` loads no matplotlib, rosbags or ROS — only
-boir's own dependencies (numpy, scipy, scikit-fmm, PyYAML).
+Which entry point for what:
+
+* one step at a time, observations in hand: ``make_recognizer(name, params)`` then
+  ``.step(StepObservation(...))``;
+* a whole trial's arrays: the function forms (``boir_log_beliefs`` ...) or
+  ``get_method(name).log_beliefs(trial, params)``;
+* a live pose stream on a map: :class:`StreamingRecognizer` (``.from_map``);
+* an evaluation (Table I, II, η²): :func:`evaluate` on trials from :func:`load_trials`,
+  :func:`read_recordings` or :func:`simulate_trials`, with a :class:`MethodConfig`.
+
+Methods and their parameters are the registry's (:mod:`boir.methods`, :mod:`boir.params`).
+Optional features (plots, bags, ROS) live in their own modules and extras, so ``import boir``
+loads no matplotlib, rosbags or ROS — only boir's own dependencies (numpy, scipy,
+scikit-fmm, PyYAML).
 
 Examples
 --------
@@ -24,7 +35,6 @@ Examples
 
 from __future__ import annotations
 
-from boir.bayes import filter_step, log_normalize, predict, run_filter, update
 from boir.errors import (
     BagError,
     BoirError,
@@ -40,41 +50,37 @@ from boir.errors import (
     TruthError,
 )
 from boir.evaluation import Evaluation, MethodConfig, evaluate
-from boir.fields import GoalFields, PathField
+from boir.fields import GoalFields
 from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
-from boir.io.erl import PUBLISHED_TRUTH, read_recordings, read_truth_csv
+from boir.io.erl import read_recordings
 from boir.io.goals import GoalSet, read_goals, write_goals
 from boir.io.mapfile import read_map, write_map
-from boir.metrics import TrialScore, accuracy, log_loss
-from boir.models import (
-    airm_action,
-    airm_log_prior,
-    boir_log_likelihood,
-    distance_log_likelihood,
-    ecf_geometric_log_confidence,
-    ecf_log_confidence,
-    sticky_transition,
-)
+from boir.io.trials import load_trials, save_trials
+from boir.methods import Method, get_method, make_recognizer, method_names, register
+from boir.metrics import TrialScore
 from boir.observe import Observer
+from boir.params import (
+    DEFAULT_AIRM_WINDOW_S,
+    AIRMParams,
+    BOIRAIRMParams,
+    BOIRParams,
+    ECFParams,
+    MethodParams,
+    RBII1Params,
+)
 from boir.recognizers import (
     BOIR,
     ECF,
-    METHOD_NAMES,
-    PAPER_AIRM,
     RBII1,
-    RBII1_PAPER_RATE_PER_M,
-    AIRMParams,
-    BOIRParams,
     ECFGeometric,
     Recognizer,
     boir_log_beliefs,
     ecf_geometric_log_beliefs,
     ecf_log_beliefs,
-    make_recognizer,
     rbii1_log_beliefs,
     run,
 )
-from boir.stats import describe, eta_squared, paired_comparisons
+from boir.sim import simulate_trials
 from boir.stream import Belief, StreamingRecognizer
 from boir.trial import Click, Goal, Observations, StepObservation, Trace, Trial
 
@@ -82,14 +88,12 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BOIR",
+    "DEFAULT_AIRM_WINDOW_S",
     "ECF",
     "ERL_COSTMAP",
-    "METHOD_NAMES",
-    "PAPER_AIRM",
-    "PUBLISHED_TRUTH",
     "RBII1",
-    "RBII1_PAPER_RATE_PER_M",
     "AIRMParams",
+    "BOIRAIRMParams",
     "BOIRParams",
     "BagError",
     "Belief",
@@ -98,20 +102,23 @@ __all__ = [
     "CostmapParams",
     "DataError",
     "ECFGeometric",
+    "ECFParams",
     "Evaluation",
     "Goal",
     "GoalError",
     "GoalFields",
     "GoalSet",
     "MapError",
+    "Method",
     "MethodConfig",
+    "MethodParams",
     "MissingExtraError",
     "Observations",
     "Observer",
     "OccupancyGrid",
     "OutputError",
     "ParameterError",
-    "PathField",
+    "RBII1Params",
     "Recognizer",
     "RecordingError",
     "StepObservation",
@@ -123,34 +130,22 @@ __all__ = [
     "TrialScore",
     "TruthError",
     "__version__",
-    "accuracy",
-    "airm_action",
-    "airm_log_prior",
     "boir_log_beliefs",
-    "boir_log_likelihood",
-    "describe",
-    "distance_log_likelihood",
     "ecf_geometric_log_beliefs",
-    "ecf_geometric_log_confidence",
     "ecf_log_beliefs",
-    "ecf_log_confidence",
-    "eta_squared",
     "evaluate",
-    "filter_step",
-    "log_loss",
-    "log_normalize",
+    "get_method",
+    "load_trials",
     "make_recognizer",
-    "paired_comparisons",
-    "predict",
+    "method_names",
     "rbii1_log_beliefs",
     "read_goals",
     "read_map",
     "read_recordings",
-    "read_truth_csv",
+    "register",
     "run",
-    "run_filter",
-    "sticky_transition",
-    "update",
+    "save_trials",
+    "simulate_trials",
     "write_goals",
     "write_map",
 ]

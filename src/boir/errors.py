@@ -33,6 +33,8 @@ True
 
 from __future__ import annotations
 
+import reprlib
+
 __all__ = [
     "BagError",
     "BoirError",
@@ -46,7 +48,43 @@ __all__ = [
     "TrajectoryError",
     "TrialFileError",
     "TruthError",
+    "short_repr",
 ]
+
+#: The most characters of a user's value an error message quotes (:func:`short_repr`).
+SHORT_REPR_LIMIT = 60
+
+# Bounded at every level, so that quoting a value costs little however large it is (a YAML
+# alias bomb expands to billions of nodes when printed in full).
+_REPR = reprlib.Repr()
+_REPR.maxlevel = 3
+_REPR.maxtuple = _REPR.maxlist = _REPR.maxarray = _REPR.maxdict = 4
+_REPR.maxset = _REPR.maxfrozenset = _REPR.maxdeque = 4
+_REPR.maxstring = _REPR.maxlong = _REPR.maxother = SHORT_REPR_LIMIT
+
+
+def short_repr(value: object, limit: int = SHORT_REPR_LIMIT) -> str:
+    """A ``repr`` of ``value`` for error messages: at most ``limit`` characters, cheap to build.
+
+    Containers show their first few items (``...`` for the rest), long strings and numbers are
+    cut in the middle, and the result is cut to ``limit`` characters with a trailing ``...``.
+
+    Examples
+    --------
+    >>> short_repr("abc")
+    "'abc'"
+    >>> short_repr(list(range(100)))
+    '[0, 1, 2, 3, ...]'
+    >>> len(short_repr("x" * 1000, limit=20))
+    20
+    """
+    try:
+        text = _REPR.repr(value)
+    except Exception:  # e.g. an int too long to print; any user repr may raise
+        text = f"<{type(value).__name__}>"
+    if len(text) > limit:
+        text = text[: max(limit - 3, 0)] + "..."
+    return text
 
 
 class BoirError(Exception):

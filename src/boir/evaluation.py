@@ -3,7 +3,8 @@
 This is the paper's evaluation as one pure function: trials in, tables out, no files and no
 printing (the CLI and the report are adapters on top). Which recognisers run where follows the
 paper: BOIR-AIRM only in scenarios whose trials carry clicks (S3, S4 of the recordings), and
-RBII-1 with the authors' distance rate for the scenario.
+each method with the parameters of a :class:`MethodConfig` (registry defaults, or the
+authors' settings for their recordings with :meth:`MethodConfig.paper`).
 
 Examples
 --------
@@ -19,24 +20,24 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from boir.errors import DataError, ParameterError
-from boir.metrics import TrialScore, paper_rounded, score
-from boir.recognizers import (
-    METHOD_NAMES,
-    RBII1_PAPER_RATE_PER_M,
-    AIRMParams,
-    BOIRParams,
-    Recognizer,
-    make_recognizer,
-    run,
-)
-from boir.stats import (
+from boir.methods import (
     PAPER_PAIRS,
+    RBII1_PAPER_RATE_PER_M,
+    check_methods,
+    get_method,
+    method_names,
+)
+from boir.metrics import TrialScore, paper_rounded, score
+from boir.params import PAPER_AIRM_WINDOW_STEPS, BOIRAIRMParams, MethodParams, RBII1Params
+from boir.recognizers import Recognizer
+from boir.stats import (
     EffectSize,
     Table1Row,
     Table2Row,
@@ -47,7 +48,6 @@ from boir.stats import (
 from boir.trial import Trace, Trial
 
 __all__ = [
-    "DEFAULT_RBII1_RATE_PER_M",
     "Evaluation",
     "MethodConfig",
     "check_methods",
@@ -55,55 +55,111 @@ __all__ = [
     "methods_for_trial",
 ]
 
-#: RBII-1's rate (1/m) for a scenario the paper does not name.
-DEFAULT_RBII1_RATE_PER_M = 5.5
+ParamsLike = MethodParams | Mapping[str, object]
+
+
+def _params_map(data: Mapping[str, ParamsLike], where: str) -> dict[str, MethodParams]:
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"{where}: expected a mapping of method name to parameters")
+    return {str(name): get_method(str(name)).params(value) for name, value in data.items()}
 
 
 @dataclass(frozen=True)
 class MethodConfig:
-    """Parameters for the recognisers of an evaluation (paper defaults).
+    """Which parameters each method runs with: method name -> parameter object.
+
+    A method not named takes its registry defaults (:mod:`boir.params`); ``per_scenario``
+    overrides them in the scenarios it names. Values may be parameter objects or their dict
+    form (the form of a parameter file); both are checked when the config is built.
 
     Attributes
     ----------
-    boir : BOIRParams
-        BOIR's observation and transition parameters (shared by BOIR and BOIR-AIRM).
-    airm : AIRMParams
-        The action model of BOIR-AIRM.
-    rbii1_rate_per_m : mapping or float
-        RBII-1's k per scenario (the paper's by default) or one value for every scenario.
-    rbii1_switch_probability : float
-        Δ of RBII-1's transition.
-    ecf_heading_gain : float
-        k of ECF and ECF-geometric.
+    params : mapping
+        ``{method name: params}`` for every scenario.
+    per_scenario : mapping
+        ``{scenario: {method name: params}}``, taking precedence in that scenario.
+
+    Examples
+    --------
+    >>> MethodConfig().params_for("RBII-1", "3").rate_per_m
+    5.5
+    >>> MethodConfig.paper().params_for("RBII-1", "3").rate_per_m
+    10.0
+    >>> MethodConfig({"RBII-1": {"rate_per_m": 2.0}}).params_for("RBII-1", "3").rate_per_m
+    2.0
     """
 
-    boir: BOIRParams = field(default_factory=BOIRParams)
-    airm: AIRMParams = field(default_factory=AIRMParams)
-    rbii1_rate_per_m: Mapping[str, float] | float = field(
-        default_factory=lambda: dict(RBII1_PAPER_RATE_PER_M)
-    )
-    rbii1_switch_probability: float = 0.2
-    ecf_heading_gain: float = 10.0
+    params: Mapping[str, ParamsLike] = field(default_factory=dict)
+    per_scenario: Mapping[str, Mapping[str, ParamsLike]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", _params_map(self.params, "params"))
+        if not isinstance(self.per_scenario, Mapping):
+            raise ParameterError("per_scenario: expected a mapping of scenario to parameters")
+        object.__setattr__(
+            self,
+            "per_scenario",
+            {str(s): _params_map(m, f"per_scenario[{s!r}]") for s, m in self.per_scenario.items()},
+        )
+
+    @classmethod
+    def paper(cls) -> MethodConfig:
+        """The authors' evaluation of their recordings: AIRM's window of 10 steps and RBII-1's
+        rate per scenario (:data:`boir.methods.RBII1_PAPER_RATE_PER_M`).
+
+        For ``boir reproduce`` and ``boir replay`` on the authors' recordings only: scenario
+        names of other trials mean nothing to it.
+        """
+        return cls(
+            params={"BOIR-AIRM": BOIRAIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)},
+            per_scenario={
+                s: {"RBII-1": RBII1Params(rate_per_m=rate)}
+                for s, rate in RBII1_PAPER_RATE_PER_M.items()
+            },
+        )
+
+    def params_for(self, method: str, scenario: str | None = None) -> MethodParams:
+        """The parameters ``method`` runs with in ``scenario``."""
+        spec = get_method(method)
+        if scenario is not None:
+            override = self.per_scenario.get(scenario, {})
+            if method in override:
+                return override[method]  # type: ignore[return-value]
+        value = self.params.get(method)
+        return spec.params(value)
 
     def rbii1_rate(self, scenario: str) -> float:
         """RBII-1's k for ``scenario``."""
-        if isinstance(self.rbii1_rate_per_m, Mapping):
-            return float(self.rbii1_rate_per_m.get(scenario, DEFAULT_RBII1_RATE_PER_M))
-        return float(self.rbii1_rate_per_m)
+        p = self.params_for("RBII-1", scenario)
+        assert isinstance(p, RBII1Params)
+        return p.rate_per_m
 
-    def recognizer(self, method: str, scenario: str) -> Recognizer:
-        """A fresh recogniser of ``method`` configured for ``scenario``."""
-        if method == "BOIR":
-            return make_recognizer(method, params=self.boir)
-        if method == "BOIR-AIRM":
-            return make_recognizer(method, params=self.boir, airm=self.airm)
-        if method == "RBII-1":
-            return make_recognizer(
-                method,
-                rate_per_m=self.rbii1_rate(scenario),
-                switch_probability=self.rbii1_switch_probability,
+    def recognizer(self, method: str, scenario: str | None = None) -> Recognizer:
+        """A fresh recogniser (class form) of ``method`` configured for ``scenario``."""
+        return get_method(method).recognizer(self.params_for(method, scenario))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The plain form of a parameter file: ``{"methods": {...}, "scenarios": {...}}``."""
+        return {
+            "methods": {m: p.to_dict() for m, p in self.params.items()},  # type: ignore[union-attr]
+            "scenarios": {
+                s: {m: p.to_dict() for m, p in by.items()}  # type: ignore[union-attr]
+                for s, by in self.per_scenario.items()
+            },
+        }
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> MethodConfig:
+        """Inverse of :meth:`to_dict` (both keys optional; unknown keys are refused)."""
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"method config: expected a mapping, got {type(data).__name__}")
+        unknown = [str(k) for k in data if k not in ("methods", "scenarios")]
+        if unknown:
+            raise ParameterError(
+                f"method config: unknown key {', '.join(map(repr, unknown))}; "
+                "expected 'methods' and/or 'scenarios'"
             )
-        return make_recognizer(method, heading_gain=self.ecf_heading_gain)
+        return cls(params=data.get("methods") or {}, per_scenario=data.get("scenarios") or {})
 
 
 @dataclass(frozen=True)
@@ -127,34 +183,14 @@ class Evaluation:
     traces: dict[tuple[str, int, str], Trace]
 
 
-def check_methods(methods: Iterable[str]) -> tuple[str, ...]:
-    """Validate method names (ParameterError names the unknown one); keep the given order."""
-    chosen = tuple(dict.fromkeys(methods))
-    for name in chosen:
-        if name not in METHOD_NAMES:
-            raise ParameterError(
-                f"unknown method {name!r}; expected one of {', '.join(METHOD_NAMES)}"
-            )
-    if not chosen:
-        raise ParameterError("methods: expected at least one method")
-    return chosen
-
-
 def methods_for_trial(trial: Trial, methods: Sequence[str]) -> list[str]:
     """The methods that apply to ``trial``: BOIR-AIRM needs clicks, ECF needs ``term``."""
-    out = []
-    for name in methods:
-        if name == "BOIR-AIRM" and not trial.clicks:
-            continue
-        if name == "ECF" and trial.observations.term_deg is None:
-            continue
-        out.append(name)
-    return out
+    return [name for name in methods if get_method(name).applies_to(trial)]
 
 
 def evaluate(
     trials: Sequence[Trial],
-    methods: Sequence[str] = METHOD_NAMES,
+    methods: Sequence[str] | None = None,
     *,
     config: MethodConfig | None = None,
     paper_rounding: bool = False,
@@ -166,26 +202,33 @@ def evaluate(
     Parameters
     ----------
     trials : sequence of Trial
-    methods : sequence of str
-        Registry names; BOIR-AIRM is skipped for trials without clicks.
+    methods : sequence of str, optional
+        Registry names (default every registered method); a method is skipped on trials
+        without the data it needs (BOIR-AIRM without clicks, ECF without ``term``).
     config : MethodConfig, optional
-        Recogniser parameters (the paper's by default).
+        Parameters per method (the registry defaults otherwise; :meth:`MethodConfig.paper`
+        for the authors' recordings).
     paper_rounding : bool
         Round each trial's accuracy to a whole percent and log-loss to 2 decimals (half up)
-        before every aggregate, as the paper did (METHODS.md §3).
+        before every aggregate, as the paper did (docs/methods.md §8).
     alpha : float
         Significance level of the Shapiro–Wilk normality check.
     progress : callable, optional
         Called with each trial once it is done (for progress bars).
     """
-    chosen = check_methods(methods)
+    chosen = check_methods(method_names() if methods is None else methods)
     cfg = config or MethodConfig()
     scores: list[TrialScore] = []
     traces: dict[tuple[str, int, str], Trace] = {}
     for trial in trials:
         truth = trial.truth_per_step
         for method in methods_for_trial(trial, chosen):
-            trace = run(cfg.recognizer(method, trial.scenario), trial)
+            # The function form: the whole trial's arrays at once (same values as the
+            # class form's step loop, which a test checks).
+            log_belief = get_method(method).log_beliefs(
+                trial, cfg.params_for(method, trial.scenario)
+            )
+            trace = Trace(method=method, log_belief=log_belief)
             traces[(trial.scenario, trial.trial, method)] = trace
             zero = np.flatnonzero(np.isneginf(trace.log_belief[np.arange(trial.n_steps), truth]))
             if zero.size:

@@ -1,7 +1,7 @@
 """Path-length fields: per goal, once, the length of the planner's path from every cell.
 
 The paper's key observation is the length ``l`` of the path the ROS ``global_planner`` plans from
-the robot to each goal (Eq. 5; METHODS.md §1). The authors called the planner once per goal per
+the robot to each goal (docs/methods.md §7). The authors called the planner once per goal per
 step. The default ``global_planner`` (``use_dijkstra: true``, ``use_grid_path: false``) computes a
 potential — an eikonal solution over the cell costs ``neutral_cost + cost_factor · cost`` — from
 the goal, then follows its gradient from the robot. boir solves the same eikonal problem once per
@@ -53,13 +53,11 @@ from __future__ import annotations
 import hashlib
 import logging
 import math
-import os
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
-from pathlib import Path
-from typing import Literal, cast
+from typing import Literal, Protocol, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -75,6 +73,7 @@ from boir.trial import Goal
 __all__ = [
     "METRICS",
     "FieldSolver",
+    "FieldStore",
     "GoalFields",
     "Metric",
     "PathField",
@@ -448,6 +447,21 @@ def _bilinear(
     return np.asarray(out, dtype=np.float64)
 
 
+class FieldStore(Protocol):
+    """Keeps solved fields between runs (:class:`boir.io.fieldcache.FieldCache` on disk).
+
+    ``load`` returns the field stored under ``key`` if it has ``shape``, else None (a store
+    that cannot read an entry treats it as absent); ``save`` stores one and never raises for
+    a store that cannot be written (a cache is an optimisation).
+    """
+
+    def load(self, key: str, shape: tuple[int, int]) -> Float32Array | None:
+        """The field stored under ``key`` with ``shape``, or None."""
+
+    def save(self, key: str, length_m: Float32Array) -> None:
+        """Store ``length_m`` under ``key``."""
+
+
 class FieldSolver:
     """Builds :class:`PathField` objects for goals on one map with one set of parameters.
 
@@ -465,8 +479,9 @@ class FieldSolver:
         How far a goal in the inflated zone may be moved to a traversable cell (0.5 m).
     pose_tolerance_m : float
         How far a pose in the inflated zone may look for a traversable cell (1 m).
-    cache_dir : str or Path, optional
-        Folder for ``.npz`` field caches keyed by map, parameters and goal; none if omitted.
+    cache : FieldStore, optional
+        Where solved fields are kept between runs, keyed by :meth:`cache_key` (map, parameters
+        and goal) — e.g. :class:`boir.io.fieldcache.FieldCache` for a folder; none if omitted.
     """
 
     def __init__(
@@ -477,7 +492,7 @@ class FieldSolver:
         metric: str = "cost",
         snap_tolerance_m: float = 0.5,
         pose_tolerance_m: float = 1.0,
-        cache_dir: str | Path | None = None,
+        cache: FieldStore | None = None,
     ) -> None:
         self.grid = grid
         self.params = params if params is not None else CostmapParams()
@@ -490,17 +505,7 @@ class FieldSolver:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {value!r}")
         self.snap_tolerance_m = float(snap_tolerance_m)
         self.pose_tolerance_m = float(pose_tolerance_m)
-        self.cache_dir = Path(cache_dir) if cache_dir is not None else None
-        if self.cache_dir is not None:
-            # A cache that cannot be used is said once, here, not once per goal later.
-            try:
-                self.cache_dir.mkdir(parents=True, exist_ok=True)
-            except OSError as err:
-                raise ParameterError(
-                    f"cache_dir {self.cache_dir}: cannot create the folder ({err.strerror or err})"
-                ) from err
-            if not os.access(self.cache_dir, os.W_OK | os.X_OK):
-                raise ParameterError(f"cache_dir {self.cache_dir}: the folder is not writable")
+        self.cache = cache
         self.costmap = inflate(grid, self.params)
         self.cost = planner_costs(self.costmap, self.params)
         if self.metric == "geodesic":
@@ -584,36 +589,20 @@ class FieldSolver:
         )
         return sx, sy, dk
 
-    def _cache_path(self, goal: Goal) -> Path | None:
-        if self.cache_dir is None:
-            return None
+    def cache_key(self, goal: Goal) -> str:
+        """A key naming ``goal``'s field on this map with these parameters (32 hex digits)."""
         digest = hashlib.sha256()
         digest.update(_CACHE_VERSION.encode())
         digest.update(self.grid.geometry_key())
         digest.update(self.params.key().encode())
         digest.update(f"|{self.metric}|{self.snap_tolerance_m!r}|{goal.x!r}|{goal.y!r}".encode())
-        return self.cache_dir / f"field-{digest.hexdigest()[:32]}.npz"
+        return digest.hexdigest()[:32]
 
     def solve(self, goal: Goal) -> PathField:
         """The :class:`PathField` of one goal (from the cache if one is set and holds it)."""
         sx, sy, snap = self.snap_goal(goal)
-        path = self._cache_path(goal)
-        length: Float32Array | None = None
-        if path is not None and path.exists():
-            try:
-                with np.load(path) as data:
-                    loaded = np.asarray(data["length_m"], dtype=np.float32)
-                if loaded.shape == self.grid.shape:
-                    length = loaded
-                else:
-                    log.warning(
-                        "field cache %s has shape %s, expected %s; recomputing",
-                        path,
-                        loaded.shape,
-                        self.grid.shape,
-                    )
-            except (OSError, ValueError, KeyError) as err:
-                log.warning("field cache %s unreadable (%s); recomputing", path, err)
+        key = self.cache_key(goal) if self.cache is not None else ""
+        length = self.cache.load(key, self.grid.shape) if self.cache is not None else None
         if length is None:
             g = self.grid
             if self.metric == "euclidean":
@@ -642,14 +631,8 @@ class FieldSolver:
                     self.metric,
                 )
             length = full.astype(np.float32, copy=False)
-            if path is not None:
-                try:
-                    path.parent.mkdir(parents=True, exist_ok=True)
-                    tmp = path.with_name(path.stem + ".tmp.npz")
-                    np.savez(tmp, length_m=length)
-                    tmp.replace(path)
-                except OSError as err:
-                    log.warning("cannot write field cache %s: %s", path, err)
+            if self.cache is not None:
+                self.cache.save(key, length)
         length.setflags(write=False)
         nearest = None if self.metric == "euclidean" else self.nearest_cell
         return PathField(
@@ -757,7 +740,7 @@ class GoalFields:
         metric: str = "cost",
         snap_tolerance_m: float = 0.5,
         pose_tolerance_m: float = 1.0,
-        cache_dir: str | Path | None = None,
+        cache: FieldStore | None = None,
         workers: int = 1,
     ) -> GoalFields:
         """Solve the field of every goal (see :class:`FieldSolver` for the parameters).
@@ -771,7 +754,7 @@ class GoalFields:
             metric=metric,
             snap_tolerance_m=snap_tolerance_m,
             pose_tolerance_m=pose_tolerance_m,
-            cache_dir=cache_dir,
+            cache=cache,
         )
         return cls(solver.solve_all(goals, workers=workers))
 

@@ -14,7 +14,7 @@ Conventions follow ``nav_msgs/OccupancyGrid``:
 
 The costmap follows ROS ``costmap_2d`` (static layer + inflation layer) and the planner costs
 follow ``global_planner`` (``neutral_cost + cost_factor · cost``, capped below ``lethal_cost``),
-the setup the paper's authors used to compute path lengths (METHODS.md §1, maps/README.md).
+the setup the paper's authors used to compute path lengths (docs/methods.md §7).
 
 Examples
 --------
@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +39,7 @@ from scipy import ndimage
 from boir.errors import MapError, ParameterError
 
 __all__ = [
+    "COSTMAPS",
     "ERL_COSTMAP",
     "FREE_SPACE",
     "INSCRIBED_INFLATED_OBSTACLE",
@@ -50,9 +50,9 @@ __all__ = [
     "Int8Array",
     "OccupancyGrid",
     "UInt8Array",
+    "costmap_named",
     "inflate",
     "planner_costs",
-    "yaw_from_quaternion",
 ]
 
 Int8Array = npt.NDArray[np.int8]
@@ -78,19 +78,6 @@ def _finite_number(value: object, name: str, error: type[Exception]) -> float:
     if not math.isfinite(out):
         raise error(f"{name}: expected a finite number, got {value!r}")
     return out
-
-
-def yaw_from_quaternion(q: Any) -> float:
-    """Yaw (rad, about z) of a ``geometry_msgs/Quaternion``-like object with ``x, y, z, w``.
-
-    Examples
-    --------
-    >>> from types import SimpleNamespace
-    >>> half = math.sqrt(0.5)
-    >>> round(yaw_from_quaternion(SimpleNamespace(x=0.0, y=0.0, z=half, w=half)), 6)
-    1.570796
-    """
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 @dataclass(frozen=True, eq=False)
@@ -226,31 +213,6 @@ class OccupancyGrid:
             origin_yaw_rad,
             source,
         )
-
-    @classmethod
-    def from_occupancy_grid_msg(cls, msg: Any, source: str = "") -> OccupancyGrid:
-        """Build from a ``nav_msgs/OccupancyGrid``-like object (duck-typed; ROS not needed).
-
-        The object needs ``info.width``, ``info.height``, ``info.resolution``,
-        ``info.origin.position.{x,y}``, ``info.origin.orientation.{x,y,z,w}`` and ``data``.
-        """
-        where = source or "OccupancyGrid message"
-        try:
-            info = msg.info
-            q = info.origin.orientation
-            yaw = yaw_from_quaternion(q)
-            return cls.from_flat(
-                np.asarray(msg.data),
-                int(info.width),
-                int(info.height),
-                float(info.resolution),
-                float(info.origin.position.x),
-                float(info.origin.position.y),
-                yaw,
-                where,
-            )
-        except AttributeError as err:
-            raise MapError(f"{where}: not an OccupancyGrid message: {err}") from err
 
     def to_flat(self) -> list[int]:
         """The occupancy as ``nav_msgs/OccupancyGrid.data`` (row-major from the lower left)."""
@@ -456,7 +418,7 @@ class CostmapParams:
         )
 
 
-#: The settings of the paper's experiment (maps/README.md): inscribed radius 0.35 m, inflation
+#: The settings of the paper's experiment (docs/methods.md §7): inscribed radius 0.35 m, inflation
 #: radius 1.3 m, cost_scaling_factor 9, neutral_cost 50, cost_factor 3, unknown not allowed.
 ERL_COSTMAP = CostmapParams(
     inscribed_radius=0.35,
@@ -465,6 +427,32 @@ ERL_COSTMAP = CostmapParams(
     neutral_cost=50.0,
     cost_factor=3.0,
 )
+
+#: Costmap settings by the names the CLI (``--costmap``) and the nodes (``costmap``) take:
+#: ``"ros"`` for costmap_2d's defaults, ``"erl"`` for the paper's experiment.
+COSTMAPS: dict[str, CostmapParams] = {"erl": ERL_COSTMAP, "ros": CostmapParams()}
+
+
+def costmap_named(name: str, option: str = "costmap") -> CostmapParams:
+    """The costmap settings called ``name`` in :data:`COSTMAPS`.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``option`` and the known names.
+
+    Examples
+    --------
+    >>> costmap_named("erl") == ERL_COSTMAP
+    True
+    >>> costmap_named("fast")
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: costmap 'fast': expected one of erl, ros
+    """
+    if name not in COSTMAPS:
+        raise ParameterError(f"{option} {name!r}: expected one of {', '.join(sorted(COSTMAPS))}")
+    return COSTMAPS[name]
 
 
 def inflate(grid: OccupancyGrid, params: CostmapParams | None = None) -> UInt8Array:

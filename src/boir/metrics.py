@@ -1,7 +1,7 @@
 """Per-trial metrics: accuracy, log-loss and the paper's rounding.
 
-The definitions follow METHODS.md §3. The accuracy of a trial is the percentage of its steps whose
-estimate equals the true goal. The log-loss of a trial is the mean over its steps of
+The definitions follow docs/methods.md §5. The accuracy of a trial is the percentage of its
+steps whose estimate equals the true goal. The log-loss of a trial is the mean over its steps of
 ``-log10 P(true goal)``. It is computed from the natural-log belief, never clipped, and never
 exponentiated first: RBII-1's ``P(true)`` falls to 1e-73 and below.
 
@@ -31,7 +31,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.special import logsumexp
 
 from boir.errors import DataError, ParameterError, TruthError
 from boir.trial import FloatArray, IntArray, Trace
@@ -40,7 +39,7 @@ __all__ = [
     "NORMALISATION_TOLERANCE",
     "TrialScore",
     "accuracy",
-    "log_loss",
+    "logloss",
     "paper_round_accuracy",
     "paper_round_logloss",
     "paper_rounded",
@@ -50,9 +49,23 @@ __all__ = [
 ]
 
 NORMALISATION_TOLERANCE = 1e-6
-"""How far ``logsumexp`` of a belief row may be from 0 before :func:`log_loss` rejects it."""
+"""How far ``logsumexp`` of a belief row may be from 0 before :func:`logloss` rejects it."""
 
 _LN10 = math.log(10.0)
+
+
+def _row_logsumexp(log_values: FloatArray) -> FloatArray:
+    """``log(sum(exp(row)))`` of each row, shifted by the row's maximum (no overflow).
+
+    A row of only ``-inf`` gives ``-inf``; a row with ``+inf`` or NaN gives NaN or ``+inf``,
+    which the caller's normalisation check rejects.
+    """
+    peak = np.max(log_values, axis=1, keepdims=True)
+    shift = np.where(np.isfinite(peak), peak, 0.0)
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        total = np.log(np.sum(np.exp(log_values - shift), axis=1))
+    out: FloatArray = total + shift[:, 0]
+    return out
 
 
 def _goal_indices(values: npt.ArrayLike, name: str) -> IntArray:
@@ -102,7 +115,7 @@ def accuracy(estimate: npt.ArrayLike, truth: npt.ArrayLike) -> float:
     return 100.0 * float(np.count_nonzero(est == tru)) / float(est.shape[0])
 
 
-def log_loss(log_belief: npt.ArrayLike, truth: npt.ArrayLike) -> float:
+def logloss(log_belief: npt.ArrayLike, truth: npt.ArrayLike) -> float:
     """Mean over steps of ``-log10 P(true goal)``, from natural-log beliefs, unclipped.
 
     Each step contributes ``-log_belief[t, truth[t]] / ln 10``; nothing is exponentiated, so
@@ -135,9 +148,9 @@ def log_loss(log_belief: npt.ArrayLike, truth: npt.ArrayLike) -> float:
     Examples
     --------
     >>> import numpy as np
-    >>> round(log_loss(np.log([[0.1, 0.9], [0.5, 0.5]]), [1, 0]), 6)  # (0.045757 + 0.301030) / 2
+    >>> round(logloss(np.log([[0.1, 0.9], [0.5, 0.5]]), [1, 0]), 6)  # (0.045757 + 0.301030) / 2
     0.173394
-    >>> round(log_loss([[-1000.0 * np.log(10), 0.0]], [0]), 9)  # P(true) = 1e-1000
+    >>> round(logloss([[-1000.0 * np.log(10), 0.0]], [0]), 9)  # P(true) = 1e-1000
     1000.0
     """
     try:
@@ -163,7 +176,7 @@ def log_loss(log_belief: npt.ArrayLike, truth: npt.ArrayLike) -> float:
             f"truth names goal index {int(tru[step])} at step {step}, but the "
             f"belief has goals 0..{n_goals - 1}"
         )
-    row_lse: FloatArray = np.asarray(logsumexp(lb, axis=1), dtype=np.float64)
+    row_lse = _row_logsumexp(lb)
     off = ~(np.abs(row_lse) <= NORMALISATION_TOLERANCE)
     if off.any():
         step = int(np.argmax(off))
@@ -340,7 +353,7 @@ def score_trial(
     Raises
     ------
     DataError
-        As :func:`accuracy` and :func:`log_loss`.
+        As :func:`accuracy` and :func:`logloss`.
 
     Examples
     --------
@@ -349,7 +362,7 @@ def score_trial(
     >>> s.n_steps, s.accuracy, round(s.logloss, 4)
     (2, 50.0, 0.3099)
     """
-    loss = log_loss(log_belief, truth)  # validates shapes and values first
+    loss = logloss(log_belief, truth)  # validates shapes and values first
     lb = np.asarray(log_belief, dtype=np.float64)
     estimate = np.argmax(lb, axis=1).astype(np.int64)
     return TrialScore(
@@ -395,7 +408,7 @@ def paper_rounded(score: TrialScore) -> TrialScore:
     """The score with accuracy rounded to a whole percent and log-loss to 2 decimals.
 
     Both round half up (:func:`round_half_up`), as the paper did for each trial before every
-    aggregate (METHODS.md §3). Apply it to every score before :mod:`boir.stats`.
+    aggregate (docs/methods.md §8). Apply it to every score before :mod:`boir.stats`.
 
     Examples
     --------

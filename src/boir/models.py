@@ -3,7 +3,7 @@
 Equation numbers refer to Panagopoulos et al., "A Bayesian-Based Approach to Human Operator
 Intent Recognition in Remote Mobile Robot Navigation", IEEE SMC 2021 (Eq. 1 the posterior,
 Eq. 3 the transition, Eq. 4 AIRM, Eq. 5 its rate). Details the paper leaves out follow
-``spec/METHODS.md`` §2 of the project (how Table I was really computed).
+docs/methods.md §4 (how Table I was really computed).
 
 Every function works in natural-log space and on arrays of any leading shape whose last axis is
 the goal axis, so a whole trial ``(T, N)`` is as easy as one step ``(N,)``.
@@ -83,7 +83,7 @@ def boir_log_likelihood(
     """Log of BOIR's observation model (Eq. 1, first term; section III-A).
 
     ``L_i = exp(-(angle_i / angle_max) / w_angle) * exp(-(path_i / path_max) / w_path)``.
-    The paper's "min-max normalisation" is division by fixed maxima (METHODS.md §2). An
+    The paper's "min-max normalisation" is division by fixed maxima (docs/methods.md §4.1). An
     infinite path (unreachable goal) gives ``-inf``: zero likelihood.
 
     Parameters
@@ -133,7 +133,7 @@ def boir_log_likelihood_values(
 ) -> list[float]:
     """:func:`boir_log_likelihood` on plain floats, for per-step loops.
 
-    The parameters are not validated here (build a :class:`boir.recognizers.BOIRParams`, which
+    The parameters are not validated here (build a :class:`boir.params.BOIRParams`, which
     validates them once); the numbers are those of :func:`boir_log_likelihood`.
 
     Examples
@@ -186,7 +186,7 @@ def ecf_log_confidence(
     """Log of ECF's unnormalised confidence, as the authors computed it.
 
     ``C_i = exp(-d_i) * exp(k * term_i / 180 - k)`` with the recorded ``term``
-    (METHODS.md §2: ``term = 180 - |rot - angle|``, which equals the heading error only where
+    (docs/methods.md §1: ``term = 180 - |rot - angle|``, which equals the heading error only where
     ``rot <= min angle``).
 
     Examples

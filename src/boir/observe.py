@@ -1,7 +1,7 @@
 """From a robot pose to what every recogniser sees: the one place that computes observations.
 
 For a pose ``(x, y, yaw)`` in the map frame (metres, radians, yaw counter-clockwise from the map's
-x axis) and each goal ``i`` (METHODS.md §1):
+x axis) and each goal ``i`` (docs/methods.md §1):
 
 - ``angle_deg`` = |bearing of the goal in the robot frame| in degrees, 0..180 (the recordings'
   ``angle``: ``|atan2(y, x)|`` of the goal expressed in ``base_link``);
@@ -26,16 +26,24 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
 
 from boir.errors import ParameterError, TrajectoryError
 from boir.fields import GoalFields
+from boir.grid import OccupancyGrid, costmap_named
 from boir.trial import FloatArray, Goal, Observations, StepObservation
 
-__all__ = ["Observer", "observe_pose", "observe_trajectory", "wrap_deg"]
+__all__ = [
+    "Observer",
+    "make_observer_factory",
+    "nearest_goal",
+    "observe_pose",
+    "observe_trajectory",
+    "wrap_deg",
+]
 
 _DEG = 180.0 / math.pi
 
@@ -49,6 +57,25 @@ def wrap_deg(angle_deg: float) -> float:
     (-170.0, 180.0, 180.0)
     """
     return 180.0 - (180.0 - angle_deg) % 360.0
+
+
+def nearest_goal(goals: Sequence[Goal], x_m: float, y_m: float, radius_m: float) -> int | None:
+    """Index of the goal nearest ``(x_m, y_m)`` if it is within ``radius_m``, else None.
+
+    This is how a click on the map selects a goal, everywhere in boir (the stream, bags, the
+    nodes and the simulator), as the authors' node did. Ties go to the lower index.
+
+    Examples
+    --------
+    >>> goals = [Goal("a", 0.0, 0.0), Goal("b", 10.0, 0.0)]
+    >>> nearest_goal(goals, 7.0, 0.0, 4.0), nearest_goal(goals, 5.0, 0.0, 4.0)
+    (1, None)
+    """
+    if not goals:
+        return None
+    distances = [math.hypot(g.x - x_m, g.y - y_m) for g in goals]
+    nearest = min(range(len(distances)), key=distances.__getitem__)
+    return nearest if distances[nearest] <= radius_m else None
 
 
 class Observer:
@@ -189,3 +216,29 @@ def observe_trajectory(
 ) -> Observations:
     """One-off :meth:`Observer.trajectory`."""
     return Observer(goals, fields).trajectory(poses)
+
+
+def make_observer_factory(
+    costmap: str = "ros", metric: str = "cost"
+) -> Callable[[OccupancyGrid, Sequence[Goal]], Callable[[float, float, float], StepObservation]]:
+    """``(grid, goals) -> observe``: the observer boir uses on real maps (bags and nodes).
+
+    ``observe(x_m, y_m, yaw_rad)`` gives the :class:`~boir.trial.StepObservation` of a pose,
+    with path lengths from the path-length fields of every goal on ``grid``.
+
+    Parameters
+    ----------
+    costmap : {"ros", "erl"}
+        ``costmap_2d`` defaults, or the paper's experiment (:data:`boir.grid.COSTMAPS`).
+    metric : str
+        Path metric (``"cost"``, ``"geodesic"``, ``"euclidean"``; see :mod:`boir.fields`).
+    """
+    params = costmap_named(costmap)
+
+    def factory(
+        grid: OccupancyGrid, goals: Sequence[Goal]
+    ) -> Callable[[float, float, float], StepObservation]:
+        fields = GoalFields.build(grid, goals, params, metric=metric)
+        return Observer(goals, fields).step
+
+    return factory

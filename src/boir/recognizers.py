@@ -7,8 +7,8 @@ Each recogniser comes twice, and the two forms agree (a test runs them side by s
 * a function over a whole trial's arrays (``boir_log_beliefs`` ...) returning the
   log-posterior of every step, for batch evaluation.
 
-Registry names are the ones the paper's tables use: ``BOIR``, ``BOIR-AIRM``, ``RBII-1``,
-``ECF`` and ``ECF-geometric`` (METHODS.md §2).
+Which recognisers exist, under which names and with which parameters, is the registry's
+business (:mod:`boir.methods`); the parameter objects are in :mod:`boir.params`.
 
 Examples
 --------
@@ -25,14 +25,12 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from boir.bayes import (
-    log_normalize,
     log_normalize_values,
     log_uniform,
     run_sticky_filter,
@@ -53,15 +51,14 @@ from boir.models import (
     ecf_log_confidence_values,
     sticky_transition,
 )
+from boir.params import PAPER_AIRM_WINDOW_STEPS, AIRMParams, BOIRParams
 from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
 
 __all__ = [
     "BOIR",
     "ECF",
-    "METHOD_NAMES",
     "PAPER_AIRM",
     "RBII1",
-    "RBII1_PAPER_RATE_PER_M",
     "AIRMParams",
     "BOIRParams",
     "ECFGeometric",
@@ -70,110 +67,12 @@ __all__ = [
     "boir_log_beliefs",
     "ecf_geometric_log_beliefs",
     "ecf_log_beliefs",
-    "make_recognizer",
     "rbii1_log_beliefs",
     "run",
 ]
 
-#: RBII-1's distance rate k (1/m) per scenario of the paper, as the authors ran it (METHODS.md §2).
-RBII1_PAPER_RATE_PER_M: Mapping[str, float] = {"1": 5.5, "2": 5.5, "3": 10.0, "4": 9.0}
-
-
-@dataclass(frozen=True)
-class BOIRParams:
-    """Parameters of BOIR's observation and transition models (paper, section IV-C).
-
-    Attributes
-    ----------
-    weight_angle, weight_path : float
-        Scaling parameters w_phi and w_l of the exponential decays (0.6, 0.4).
-    angle_max_deg, path_max_m : float
-        Normalisation maxima: 180 degrees and 25 metres.
-    switch_probability : float
-        Δ of Eq. 3: the probability that the operator changes goal between two steps (0.2).
-    """
-
-    weight_angle: float = 0.6
-    weight_path: float = 0.4
-    angle_max_deg: float = 180.0
-    path_max_m: float = 25.0
-    switch_probability: float = 0.2
-
-    def __post_init__(self) -> None:
-        check_probability(self.switch_probability, "switch_probability")
-        boir_log_likelihood(
-            0.0,
-            0.0,
-            weight_angle=self.weight_angle,
-            weight_path=self.weight_path,
-            angle_max_deg=self.angle_max_deg,
-            path_max_m=self.path_max_m,
-        )  # validates the other fields
-
-
-@dataclass(frozen=True)
-class AIRMParams:
-    """Parameters of the action model AIRM (Eq. 4, 5).
-
-    Attributes
-    ----------
-    activated_belief : float
-        λ: the probability given to the clicked goal when the click arrives (0.95).
-    threshold_belief : float
-        tB: the value λ decays to, linearly, by the end of the window (0.35).
-    window_steps : int or None
-        T counted in steps, as the paper's evaluation did (10). Exactly one of
-        ``window_steps`` and ``window_s`` is set.
-    window_s : float or None
-        T in seconds, as the paper's text says (10 s); for streaming use.
-    """
-
-    activated_belief: float = 0.95
-    threshold_belief: float = 0.35
-    window_steps: int | None = 10
-    window_s: float | None = None
-
-    def __post_init__(self) -> None:
-        if (self.window_steps is None) == (self.window_s is None):
-            raise ParameterError(
-                "AIRM window: set exactly one of window_steps and window_s, "
-                f"got window_steps={self.window_steps!r}, "
-                f"window_s={self.window_s!r}"
-            )
-        if self.window_steps is not None and (
-            isinstance(self.window_steps, bool)
-            or int(self.window_steps) != self.window_steps
-            or self.window_steps < 1
-        ):
-            raise ParameterError(
-                f"window_steps: expected an integer >= 1, got {self.window_steps!r}"
-            )
-        if self.window_s is not None and not (np.isfinite(self.window_s) and self.window_s > 0):
-            raise ParameterError(
-                f"window_s: expected a positive number of seconds, got {self.window_s!r}"
-            )
-        airm_log_action(
-            2,
-            0,
-            0.0,
-            window=1.0,
-            activated_belief=self.activated_belief,
-            threshold_belief=self.threshold_belief,
-        )  # validates λ and tB
-
-    @property
-    def window(self) -> float:
-        """T in its own unit (steps or seconds)."""
-        return float(self.window_steps if self.window_steps is not None else self.window_s or 0)
-
-    @property
-    def in_seconds(self) -> bool:
-        """Whether the window counts seconds (else steps)."""
-        return self.window_s is not None
-
-
-#: The paper's AIRM, window counted in steps as in its evaluation.
-PAPER_AIRM = AIRMParams()
+#: The paper's AIRM, window counted in steps as in its evaluation of the authors' recordings.
+PAPER_AIRM = AIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)
 
 
 @runtime_checkable
@@ -324,10 +223,15 @@ class _Recursive(_ListStepper):
             _check_click(click, self._n)
         log_action = None
         if self._airm is not None:
-            if self._airm.in_seconds and time_s is None:
+            if (
+                self._airm.in_seconds
+                and time_s is None
+                and (click is not None or self._click_goal is not None)
+            ):
+                # Only a click and its window need the clock; AIRM without them is BOIR.
                 raise ParameterError("time_s: required when the AIRM window is in seconds")
             if click is not None:
-                # AIRM relabels the prior at the click (section III-C, METHODS.md §2).
+                # AIRM relabels the prior at the click (section III-C, docs/methods.md §4.2).
                 self._log_belief = airm_log_prior(
                     self._n, click, activated_belief=self._airm.activated_belief
                 ).tolist()
@@ -407,7 +311,8 @@ class RBII1(_Recursive):
     Parameters
     ----------
     rate_per_m : float
-        k, per metre; the paper's values per scenario are in ``RBII1_PAPER_RATE_PER_M``.
+        k, per metre; the paper's values per scenario are in
+        :data:`boir.methods.RBII1_PAPER_RATE_PER_M`.
     switch_probability : float
         Δ of the sticky transition (0.2).
     """
@@ -484,7 +389,7 @@ class _Memoryless(_ListStepper):
 class ECF(_Memoryless):
     """Exponential confidence function (after Carlson & Demiris), as the authors computed it.
 
-    ``P_i ∝ exp(-d_i) · exp(k·term_i/180 - k)`` with the authors' ``term`` (METHODS.md §2);
+    ``P_i ∝ exp(-d_i) · exp(k·term_i/180 - k)`` with the authors' ``term`` (docs/methods.md §4.4);
     memoryless, normalised over goals at each step.
     """
 
@@ -514,48 +419,6 @@ class ECFGeometric(_Memoryless):
         return ecf_geometric_log_confidence_values(
             euclid_m, angle_deg, heading_gain=self.heading_gain
         )
-
-
-_FACTORIES: dict[str, Callable[..., Recognizer]] = {
-    "BOIR": lambda **kw: BOIR(kw.pop("params", None), **kw),
-    "BOIR-AIRM": lambda **kw: BOIR(
-        kw.pop("params", None), kw.pop("airm", None) or PAPER_AIRM, **kw
-    ),
-    "RBII-1": RBII1,
-    "ECF": ECF,
-    "ECF-geometric": ECFGeometric,
-}
-
-#: The registry names, in the order the paper's tables list them.
-METHOD_NAMES: tuple[str, ...] = tuple(_FACTORIES)
-
-
-def make_recognizer(name: str, **params: object) -> Recognizer:
-    """Build a recogniser by registry name.
-
-    Keyword arguments go to its class (``params=``/``airm=`` for BOIR, ``rate_per_m=`` for
-    RBII-1, ``heading_gain=`` for ECF ...).
-
-    Examples
-    --------
-    >>> make_recognizer("RBII-1", rate_per_m=10.0).name
-    'RBII-1'
-    >>> make_recognizer("Kalman")
-    Traceback (most recent call last):
-    ...
-    boir.errors.ParameterError: unknown method 'Kalman'; expected one of BOIR, BOIR-AIRM, \
-RBII-1, ECF, ECF-geometric
-    """
-    try:
-        factory = _FACTORIES[name]
-    except KeyError:
-        raise ParameterError(
-            f"unknown method {name!r}; expected one of {', '.join(METHOD_NAMES)}"
-        ) from None
-    try:
-        return factory(**params)
-    except TypeError as err:
-        raise ParameterError(f"method {name}: {err}") from err
 
 
 def run(recognizer: Recognizer, trial: Trial) -> Trace:
@@ -645,7 +508,10 @@ def rbii1_log_beliefs(
 
 
 def _normalize_rows(log_conf: FloatArray) -> FloatArray:
-    return np.stack([log_normalize(row) for row in log_conf]) if len(log_conf) else log_conf
+    # The plain-float normaliser of the class form, row by row: both forms give the same bits.
+    if not len(log_conf):
+        return log_conf
+    return np.array([log_normalize_values(row) for row in log_conf.tolist()], dtype=np.float64)
 
 
 def ecf_log_beliefs(observations: Observations, *, heading_gain: float = 10.0) -> FloatArray:

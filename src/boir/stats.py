@@ -1,4 +1,4 @@
-"""Aggregate statistics of trial scores: Table I, Table II and η² (METHODS.md §3).
+"""Aggregate statistics of trial scores: Table I, Table II and η² (docs/methods.md §6).
 
 All functions take :class:`boir.metrics.TrialScore` values as given. For the paper's numbers
 (``--paper-rounding``) the caller first rounds every score with
@@ -38,6 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from boir.errors import DataError, ParameterError
+from boir.methods import PAPER_PAIRS, method_names
+from boir.methods import methods as registered_methods
 from boir.metrics import TrialScore
 from boir.trial import FloatArray
 
@@ -59,21 +61,12 @@ __all__ = [
     "wilcoxon_z",
 ]
 
-METHOD_ORDER: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
-"""Order of methods in every output; methods not listed follow, alphabetically."""
+METHOD_ORDER: tuple[str, ...] = method_names()
+"""Order of the built-in methods in every output (the registry's, :mod:`boir.methods`);
+methods registered later follow in registration order, unregistered names alphabetically."""
 
-PAPER_METHODS: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF")
+PAPER_METHODS: tuple[str, ...] = tuple(m.name for m in registered_methods() if m.in_paper)
 """The methods of the paper's Table I; η² is computed over those present in a scenario."""
-
-PAPER_PAIRS: tuple[tuple[str, str], ...] = (
-    ("BOIR", "RBII-1"),
-    ("BOIR", "ECF"),
-    ("ECF", "RBII-1"),
-    ("BOIR-AIRM", "BOIR"),
-    ("BOIR-AIRM", "RBII-1"),
-    ("BOIR-AIRM", "ECF"),
-)
-"""The paper's Table II pairs ``(method_a, method_b)``, in its order; statistics are of a − b."""
 
 METRICS: tuple[str, ...] = ("accuracy", "logloss")
 """The metrics compared, as :class:`boir.metrics.TrialScore` attribute names."""
@@ -178,9 +171,10 @@ def _natural_key(text: str) -> tuple[tuple[int, int, str], ...]:
 
 
 def _method_key(method: str) -> tuple[int, str, str]:
-    if method in METHOD_ORDER:
-        return (METHOD_ORDER.index(method), "", "")
-    return (len(METHOD_ORDER), method.casefold(), method)
+    order = method_names()
+    if method in order:
+        return (order.index(method), "", "")
+    return (len(order), method.casefold(), method)
 
 
 _Grouped = dict[str, dict[str, dict[int, TrialScore]]]

@@ -9,7 +9,8 @@ built on the map's path-length fields) with any recogniser of :mod:`boir.recogni
 * ``click(target, t_s)`` records an explicit statement of intent — a goal name, or a map point
   that selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node) — which
   takes effect at the next update (AIRM's window starts there);
-* AIRM's window counts seconds by default (10 s, as the paper states).
+* any registered method (:mod:`boir.methods`) with its parameter object (:mod:`boir.params`);
+  AIRM's window counts seconds by default (10 s, as the paper states, and as in ``evaluate``).
 
 Time must not go backwards: by default that raises :class:`~boir.errors.TrajectoryError`;
 with ``on_time_jump="reset"`` (what a ROS node wants when a bag loops or a simulation resets)
@@ -37,24 +38,20 @@ from __future__ import annotations
 import logging
 import math
 import numbers
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.fields import GoalFields
+from boir.fields import FieldStore, GoalFields
 from boir.grid import CostmapParams, OccupancyGrid
-from boir.observe import Observer
-from boir.recognizers import (
-    METHOD_NAMES,
-    AIRMParams,
-    BOIRParams,
-    Recognizer,
-    make_recognizer,
-)
-from boir.trial import FloatArray, Goal, StepObservation
+from boir.methods import get_method, make_recognizer
+from boir.observe import Observer, nearest_goal
+from boir.params import BOIRParams, MethodParams
+from boir.recognizers import Recognizer
+from boir.trial import FloatArray, Goal, StepObservation, check_step_values
 
 __all__ = ["Belief", "Observe", "ObserveValues", "StreamingRecognizer"]
 
@@ -100,6 +97,39 @@ class Belief:
         return {n: float(p) for n, p in zip(self.goal_names, self.probabilities, strict=True)}
 
 
+def _legacy_params(
+    method: str,
+    params: MethodParams | Mapping[str, object] | None,
+    *,
+    boir: BOIRParams | None,
+    **fields: float | None,
+) -> MethodParams:
+    """The method's parameter object: ``params`` with single fields overridden by keywords.
+
+    The keyword names are the constructor's (``airm_window_s``, ``rbii1_rate_per_m`` ...); one
+    that does not belong to the method is ignored, as it always was.
+    """
+    names = {
+        "airm_window_s": "window_s",
+        "airm_window_steps": "window_steps",
+        "activated_belief": "activated_belief",
+        "threshold_belief": "threshold_belief",
+        "rbii1_rate_per_m": "rate_per_m",
+        "ecf_heading_gain": "heading_gain",
+    }
+    spec = get_method(method)
+    known = {p.name for p in spec.params_type.spec()}
+    base = spec.params(params).to_dict()
+    given: dict[str, float | int | None] = {names[k]: v for k, v in fields.items() if v is not None}
+    if boir is not None:
+        given = {**boir.to_dict(), **given}
+    given = {k: v for k, v in given.items() if k in known}
+    if "window_s" in given or "window_steps" in given:
+        # A window given in one unit replaces the default in the other.
+        base["window_s"] = base["window_steps"] = None
+    return spec.params({**base, **given})
+
+
 class StreamingRecognizer:
     """Intent recognition from a live pose stream.
 
@@ -110,11 +140,18 @@ class StreamingRecognizer:
     goals : sequence of Goal
         The goal set, N >= 2, unique names.
     method : str or Recognizer
-        A registry name (default ``"BOIR-AIRM"``) or a ready recogniser.
+        A registry name (:func:`boir.methods.method_names`; default ``"BOIR-AIRM"``) or a
+        ready recogniser.
+    params : parameter object or mapping, optional
+        The method's parameters (:mod:`boir.params`; its registry defaults otherwise). The
+        keyword arguments below override single fields of it.
     boir : BOIRParams, optional
         Parameters for BOIR / BOIR-AIRM built by name.
     airm_window_s, airm_window_steps : float or int, optional
-        AIRM's window T, in seconds (default 10 s) or in steps (give exactly one).
+        AIRM's window T, in seconds (default 10 s, as everywhere) or in steps (give at most
+        one).
+    activated_belief, threshold_belief : float, optional
+        AIRM's λ and tB.
     click_radius_m : float
         A clicked map point selects the nearest goal within this distance (4 m).
     on_time_jump : {"raise", "reset"}
@@ -133,15 +170,16 @@ class StreamingRecognizer:
         goals: Sequence[Goal],
         *,
         method: str | Recognizer = "BOIR-AIRM",
+        params: MethodParams | Mapping[str, object] | None = None,
         boir: BOIRParams | None = None,
         airm_window_s: float | None = None,
         airm_window_steps: int | None = None,
-        activated_belief: float = 0.95,
-        threshold_belief: float = 0.35,
+        activated_belief: float | None = None,
+        threshold_belief: float | None = None,
         click_radius_m: float = 4.0,
         on_time_jump: Literal["raise", "reset"] = "raise",
-        rbii1_rate_per_m: float = 5.5,
-        ecf_heading_gain: float = 10.0,
+        rbii1_rate_per_m: float | None = None,
+        ecf_heading_gain: float | None = None,
         observe_values: ObserveValues | None = None,
     ) -> None:
         self.goals = tuple(goals)
@@ -162,36 +200,29 @@ class StreamingRecognizer:
         self.click_radius_m = float(click_radius_m)
         self.on_time_jump = on_time_jump
         if isinstance(method, str):
-            if method not in METHOD_NAMES:
-                raise ParameterError(
-                    f"unknown method {method!r}; expected one of {', '.join(METHOD_NAMES)}"
-                )
-            if airm_window_s is None and airm_window_steps is None:
-                airm_window_s = 10.0
-            airm = AIRMParams(
-                activated_belief=activated_belief,
-                threshold_belief=threshold_belief,
-                window_steps=airm_window_steps,
-                window_s=airm_window_s,
+            self.recognizer = make_recognizer(
+                method,
+                _legacy_params(
+                    method,
+                    params,
+                    boir=boir,
+                    airm_window_s=airm_window_s,
+                    airm_window_steps=airm_window_steps,
+                    activated_belief=activated_belief,
+                    threshold_belief=threshold_belief,
+                    rbii1_rate_per_m=rbii1_rate_per_m,
+                    ecf_heading_gain=ecf_heading_gain,
+                ),
             )
-            kwargs: dict[str, object] = {}
-            if method in ("BOIR", "BOIR-AIRM"):
-                kwargs["params"] = boir or BOIRParams()
-            if method == "BOIR-AIRM":
-                kwargs["airm"] = airm
-            if method == "RBII-1":
-                kwargs["rate_per_m"] = rbii1_rate_per_m
-            if method.startswith("ECF"):
-                kwargs["heading_gain"] = ecf_heading_gain
-            self.recognizer = make_recognizer(method, **kwargs)
         else:
+            if params is not None:
+                raise ParameterError("params: only for a method given by name")
             self.recognizer = method
         step_values = getattr(self.recognizer, "step_values", None)
         self._fast_step: Callable[..., list[float]] | None = (
             step_values if callable(step_values) else None
         )
         self._names = tuple(g.name for g in self.goals)
-        self._goal_xy = np.array([[g.x, g.y] for g in self.goals], dtype=np.float64)
         self.reset()
 
     @classmethod
@@ -202,7 +233,7 @@ class StreamingRecognizer:
         *,
         costmap: CostmapParams | None = None,
         metric: str = "cost",
-        cache_dir: str | None = None,
+        cache: FieldStore | None = None,
         **options: Any,
     ) -> StreamingRecognizer:
         """Build from an occupancy map: solve one path-length field per goal, once.
@@ -218,8 +249,9 @@ class StreamingRecognizer:
             Inflation and planner costs, with ROS's names (ROS's defaults otherwise).
         metric : {"cost", "geodesic", "euclidean"}
             Which path length the fields hold (the planner's cost-aware length by default).
-        cache_dir : str, optional
-            Keep solved fields on disk, keyed by map, goal and parameters.
+        cache : FieldStore, optional
+            Keep solved fields between runs, keyed by map, goal and parameters
+            (:class:`boir.io.fieldcache.FieldCache` for a folder).
         **options
             Passed to the constructor (``method``, ``airm_window_s``, ``click_radius_m`` ...).
         """
@@ -227,7 +259,7 @@ class StreamingRecognizer:
             raise GoalError(f"goals: expected at least 2 goals, got {len(goals)}")
         if not isinstance(grid, OccupancyGrid):
             raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
-        fields = GoalFields.build(grid, goals, costmap, metric=metric, cache_dir=cache_dir)
+        fields = GoalFields.build(grid, goals, costmap, metric=metric, cache=cache)
         observer = Observer(goals, fields)
         return cls(observer.step, goals, observe_values=observer.values, **options)
 
@@ -313,6 +345,7 @@ class StreamingRecognizer:
             # Plain lists from the observer straight into the filter kernel: no arrays in
             # between (this keeps an update in the tens of microseconds).
             values = self._values(x_m, y_m, yaw_rad)
+            check_step_values(*values)  # StepObservation's rules and messages, on plain floats
             log_belief = fast(*values, click=click, time_s=t)
             probabilities = np.exp(np.array(log_belief, dtype=np.float64))
             self._last_values = values
@@ -353,11 +386,7 @@ class StreamingRecognizer:
             raise TrajectoryError(
                 f"click point ({target[0]!r}, {target[1]!r}): expected finite coordinates"
             )
-        distances = np.hypot(self._goal_xy[:, 0] - x, self._goal_xy[:, 1] - y)
-        nearest = int(np.argmin(distances))
-        if distances[nearest] > self.click_radius_m:
-            return None
-        return nearest
+        return nearest_goal(self.goals, x, y, self.click_radius_m)
 
     def click(self, target: str | tuple[float, float], t_s: float) -> str | None:
         """Record an operator click; it takes effect at the next :meth:`update`.

@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +37,7 @@ __all__ = [
     "StepObservation",
     "Trace",
     "Trial",
+    "check_step_values",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -51,6 +53,75 @@ def _frozen_float(array: npt.ArrayLike, name: str, ndim: int) -> FloatArray:
         raise DataError(f"{name}: expected a {ndim}-d array, got shape {out.shape}")
     out.setflags(write=False)
     return out
+
+
+# One wording for every observation error, whether a single step (streaming) or a whole trial
+# (batch) is checked: a test holds both paths to the same class and message.
+def _nan_message(name: str) -> str:
+    return f"observation.{name}: contains NaN"
+
+
+_NOT_FINITE = "observation: angle_deg and euclid_m must be finite"
+_NEGATIVE = "observation: path_m and euclid_m must be >= 0"
+_ANGLE_MAX_DEG = 180.0 + 1e-9  # an unsigned bearing; the tolerance absorbs rounding at 180
+
+
+def _angle_message(low: float, high: float) -> str:
+    return (
+        f"observation: angle_deg must be an unsigned bearing in 0..180 degrees, got {low}..{high}"
+    )
+
+
+def check_step_values(
+    angle_deg: list[float],
+    path_m: list[float],
+    euclid_m: list[float],
+    term_deg: list[float] | None = None,
+) -> None:
+    """Check one step's observation given as plain lists (the streaming fast path).
+
+    The rules and messages of :class:`Observations`: no NaN, angles in [0, 180], finite
+    Euclidean distances, path and Euclidean lengths >= 0 (a path may be ``inf``: unreachable).
+    Raises DataError. Plain-float comparisons only, so it costs about a microsecond.
+
+    Examples
+    --------
+    >>> check_step_values([400.0, 5.0], [1.0, 2.0], [1.0, 2.0])
+    Traceback (most recent call last):
+    ...
+    boir.errors.DataError: observation: angle_deg must be an unsigned bearing in 0..180 \
+degrees, got 5.0..400.0
+    """
+    # A sum is NaN when any term is (min and max may skip a NaN), so four sums and five
+    # extrema decide the common, valid case; only a failure searches for the culprit.
+    a_lo, a_hi = min(angle_deg), max(angle_deg)
+    p_lo = min(path_m)
+    e_lo, e_hi = min(euclid_m), max(euclid_m)
+    sums = (sum(angle_deg), sum(path_m), sum(euclid_m), 0.0 if term_deg is None else sum(term_deg))
+    if (
+        a_lo >= 0.0
+        and a_hi <= _ANGLE_MAX_DEG
+        and p_lo >= 0.0
+        and e_lo >= 0.0
+        and e_hi < math.inf
+        and sums[0] == sums[0]
+        and sums[1] == sums[1]
+        and sums[2] == sums[2]
+        and sums[3] == sums[3]
+    ):
+        return
+    fields = {"angle_deg": angle_deg, "path_m": path_m, "euclid_m": euclid_m}
+    if term_deg is not None:
+        fields["term_deg"] = term_deg
+    for name, values in fields.items():
+        if any(v != v for v in values):
+            raise DataError(_nan_message(name))
+    if any(math.isinf(v) for v in (*angle_deg, *euclid_m)):
+        raise DataError(_NOT_FINITE)
+    if p_lo < 0 or e_lo < 0:
+        raise DataError(_NEGATIVE)
+    if a_lo < 0 or a_hi > _ANGLE_MAX_DEG:
+        raise DataError(_angle_message(a_lo, a_hi))
 
 
 @dataclass(frozen=True)
@@ -93,7 +164,7 @@ class StepObservation:
     euclid_m : ndarray, shape (N,)
         Straight-line distance to each goal, metres.
     term_deg : ndarray, shape (N,), optional
-        The authors' ECF heading term ``180 - |rot - angle|`` in degrees (METHODS.md §1).
+        The authors' ECF heading term ``180 - |rot - angle|`` in degrees (docs/methods.md §1).
     """
 
     angle_deg: FloatArray
@@ -111,6 +182,22 @@ class StepObservation:
                 object.__setattr__(self, name, np.asarray(value, dtype=np.float64))
             except (TypeError, ValueError) as err:
                 raise DataError(f"observation.{name}: expected numbers, got {value!r}") from err
+        shape = self.angle_deg.shape
+        if len(shape) != 1 or shape[0] < 1:
+            raise DataError(f"observation.angle_deg: expected a 1-d array, got shape {shape}")
+        for name in ("path_m", "euclid_m", "term_deg"):
+            arr = getattr(self, name)
+            if arr is not None and arr.shape != shape:
+                raise DataError(
+                    f"observation.{name}: shape {arr.shape} differs from angle_deg's {shape}"
+                )
+        # Validated like Observations, with its messages; plain floats keep this cheap.
+        check_step_values(
+            self.angle_deg.tolist(),
+            self.path_m.tolist(),
+            self.euclid_m.tolist(),
+            None if self.term_deg is None else self.term_deg.tolist(),
+        )
 
     @property
     def n_goals(self) -> int:
@@ -146,18 +233,17 @@ class Observations:
                     f"observations.{name}: shape {arr.shape} differs from angle_deg's {shape}"
                 )
             if np.isnan(arr).any():
-                raise DataError(f"observations.{name}: contains NaN")
+                raise DataError(_nan_message(name))
         assert shape is not None
         if shape[1] < 2:
             raise DataError(f"observations: expected at least 2 goals, got {shape[1]}")
         if np.isinf(self.angle_deg).any() or np.isinf(self.euclid_m).any():
-            raise DataError("observations: angle_deg and euclid_m must be finite")
+            raise DataError(_NOT_FINITE)
         if (self.path_m < 0).any() or (self.euclid_m < 0).any():
-            raise DataError("observations: path_m and euclid_m must be >= 0")
-        if (self.angle_deg < 0).any() or (self.angle_deg > 180.0 + 1e-9).any():
+            raise DataError(_NEGATIVE)
+        if (self.angle_deg < 0).any() or (self.angle_deg > _ANGLE_MAX_DEG).any():
             raise DataError(
-                "observations: angle_deg must be an unsigned bearing in 0..180 degrees, got "
-                f"{float(self.angle_deg.min())}..{float(self.angle_deg.max())}"
+                _angle_message(float(self.angle_deg.min()), float(self.angle_deg.max()))
             )
 
     @property

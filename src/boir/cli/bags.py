@@ -15,7 +15,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from boir.cli.common import add_subcommand
 from boir.errors import OutputError, ParameterError
+from boir.grid import COSTMAPS
 from boir.io.bags import (
     DEFAULT_CLICK_TOPICS,
     BagTrial,
@@ -31,14 +33,9 @@ from boir.io.bags import (
 )
 from boir.io.goals import read_goals
 from boir.io.outdir import OutputFolder, check_output_folder
-from boir.recognizers import (
-    METHOD_NAMES,
-    AIRMParams,
-    BOIRParams,
-    Recognizer,
-    make_recognizer,
-    run,
-)
+from boir.methods import get_method, method_names
+from boir.params import DEFAULT_AIRM_WINDOW_S
+from boir.recognizers import Recognizer, run
 
 __all__ = [
     "add_parser",
@@ -116,7 +113,7 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--costmap",
-        choices=("ros", "erl"),
+        choices=sorted(COSTMAPS),
         default="ros",
         help="costmap of the path-length fields: costmap_2d defaults or the "
         "paper's experiment (default ros)",
@@ -130,15 +127,14 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace an existing output")
 
 
+_BAG2TRIAL_SUMMARY = "make a boir trial from a ROS 1 or ROS 2 bag"
+
+_RECOGNIZE_SUMMARY = "run a recogniser over a ROS bag and write the belief into a copy"
+
+
 def add_parser(sub: Any) -> None:
     """Register ``bag2trial`` and ``recognize``."""
-    p: argparse.ArgumentParser = sub.add_parser(
-        "bag2trial",
-        help="make a boir trial from a ROS 1 or ROS 2 bag",
-        description="Read poses, maps and clicks from a ROS bag and write a boir trial folder "
-        "(trials.csv, steps.csv, observations.csv, events.csv, manifest.json and "
-        "the map as map.yaml + map.pgm; needs boir[bag]).",
-    )
+    p = add_subcommand(sub, "bag2trial", run_bag2trial, _BAG2TRIAL_SUMMARY)
     _add_input_options(p)
     p.add_argument(
         "--out",
@@ -156,15 +152,8 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("--scenario", default="bag", help="scenario label (default bag)")
     p.add_argument("--trial", default="1", help="trial number, >= 1 (default 1)")
-    p.set_defaults(func=run_bag2trial)
 
-    r: argparse.ArgumentParser = sub.add_parser(
-        "recognize",
-        help="run a recogniser over a ROS bag and write the belief into a copy",
-        description="Copy a ROS bag and add the belief over the goals "
-        "(std_msgs/Float32MultiArray, goal names in the layout label) and the most "
-        "probable goal (std_msgs/String) at every step (needs boir[bag]).",
-    )
+    r = add_subcommand(sub, "recognize", run_recognize, _RECOGNIZE_SUMMARY)
     _add_input_options(r)
     r.add_argument(
         "--out",
@@ -177,18 +166,17 @@ def add_parser(sub: Any) -> None:
     r.add_argument(
         "--method",
         default="BOIR-AIRM",
-        choices=METHOD_NAMES,
+        choices=method_names(),
         help="the recogniser (default BOIR-AIRM)",
     )
     r.add_argument(
         "--airm-window",
-        default="10.0",
+        default=str(DEFAULT_AIRM_WINDOW_S),
         metavar="S",
-        help="AIRM's window in seconds (default 10)",
+        help=f"AIRM's window in seconds (default {DEFAULT_AIRM_WINDOW_S:g}, as boir evaluate)",
     )
     r.add_argument("--belief-topic", default="/boir/belief", metavar="TOPIC")
     r.add_argument("--goal-topic", default="/boir/most_probable_goal", metavar="TOPIC")
-    r.set_defaults(func=run_recognize)
 
 
 def _positive(option: str, value: object, what: str) -> float:
@@ -263,7 +251,12 @@ def _bag_trial(args: argparse.Namespace, truth: list[str] | None = None) -> BagT
 
 
 def run_bag2trial(args: argparse.Namespace) -> int:
-    """Run ``boir bag2trial``: a trial folder with the trial, its goals and its map."""
+    """Run ``boir bag2trial``: a trial folder with the trial, its goals and its map.
+
+    Read poses, maps and clicks from a ROS bag and write a boir trial folder (trials.csv,
+    steps.csv, observations.csv, events.csv, manifest.json and the map as map.yaml + map.pgm;
+    needs boir[bag]).
+    """
     from boir.io.mapfile import write_map
     from boir.io.trials import ScenarioInfo, save_trials
 
@@ -287,29 +280,28 @@ def run_bag2trial(args: argparse.Namespace) -> int:
     return 0
 
 
-def make_bag_recognizer(method: str, airm_window_s: float = 10.0) -> Recognizer:
-    """The recogniser ``recognize`` runs: the paper's parameters, AIRM's window in seconds.
+def make_bag_recognizer(method: str, airm_window_s: float = DEFAULT_AIRM_WINDOW_S) -> Recognizer:
+    """The recogniser ``recognize`` runs: the registry defaults, AIRM's window in seconds.
 
     Examples
     --------
     >>> make_bag_recognizer("BOIR-AIRM").name
     'BOIR-AIRM'
     """
-    if method == "BOIR":
-        return make_recognizer(method, params=BOIRParams())
-    if method == "BOIR-AIRM":
-        return make_recognizer(
-            method, params=BOIRParams(), airm=AIRMParams(window_steps=None, window_s=airm_window_s)
-        )
-    if method not in METHOD_NAMES:
-        raise ParameterError(
-            f"unknown method {method!r}; expected one of {', '.join(METHOD_NAMES)}"
-        )
-    return make_recognizer(method)
+    spec = get_method(method)
+    params = spec.params()
+    if "window_s" in params.to_dict():
+        params = spec.params({**params.to_dict(), "window_steps": None, "window_s": airm_window_s})
+    return spec.recognizer(params)
 
 
 def run_recognize(args: argparse.Namespace) -> int:
-    """Run ``boir recognize``."""
+    """Run ``boir recognize``.
+
+    Copy a ROS bag and add the belief over the goals (std_msgs/Float32MultiArray, goal names in
+    the layout label) and the most probable goal (std_msgs/String) at every step (needs
+    boir[bag]).
+    """
     out: Path = args.out
     check_options(args)
     # Before the (long) recognition: a name asking for another format than the input's.

@@ -3,23 +3,25 @@
 from __future__ import annotations
 
 import argparse
-import math
+import inspect
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
 from tqdm import tqdm
 
-from boir.evaluation import Evaluation, check_methods, evaluate
+from boir.errors import DataError, ParameterError
+from boir.evaluation import Evaluation, MethodConfig, evaluate
 from boir.io.results import write_evaluation
-from boir.metrics import round_half_up
-from boir.recognizers import METHOD_NAMES
+from boir.methods import check_methods, method_names
+from boir.report.tables import table1_cells, table2_cells
 from boir.stats import EffectSize, Table1Row, Table2Row
 from boir.trial import Trial
 
 __all__ = [
     "add_evaluation_options",
+    "add_subcommand",
     "format_table",
     "format_table1",
     "format_table2",
@@ -27,6 +29,7 @@ __all__ = [
     "print_summary",
     "print_tables",
     "progress_bar",
+    "read_params_file",
     "run_evaluation",
     "write_outputs",
 ]
@@ -50,9 +53,27 @@ def progress_bar(
 def parse_methods(values: Sequence[str] | None) -> tuple[str, ...]:
     """Method names from ``--methods`` (space- or comma-separated); all methods by default."""
     if not values:
-        return METHOD_NAMES
+        return method_names()
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
     return check_methods(names)
+
+
+def add_subcommand(
+    sub: Any, name: str, run: Callable[[argparse.Namespace], int], summary: str
+) -> argparse.ArgumentParser:
+    """Register subcommand ``name`` on ``sub`` (what ``add_subparsers()`` returned).
+
+    ``summary`` is its line in ``boir --help``; ``run(args)`` runs it and returns the exit code,
+    and the paragraphs of ``run``'s docstring after its first line are the description its own
+    ``--help`` shows, so the command is documented in one place. Returns the subcommand's
+    parser, for its options.
+    """
+    description = inspect.cleandoc(run.__doc__ or "").partition("\n\n")[2]
+    parser: argparse.ArgumentParser = sub.add_parser(
+        name, help=summary, description=description or None
+    )
+    parser.set_defaults(func=run)
+    return parser
 
 
 def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
@@ -73,7 +94,15 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         "--methods",
         nargs="+",
         metavar="METHOD",
-        help=f"methods to run (default all: {' '.join(METHOD_NAMES)})",
+        help=f"methods to run (default all: {' '.join(method_names())})",
+    )
+    parser.add_argument(
+        "--params",
+        type=Path,
+        metavar="YAML",
+        help="parameters per method, and optionally per scenario, replacing the defaults: "
+        "{methods: {NAME: {FIELD: VALUE}}, scenarios: {SCENARIO: {NAME: {...}}}} "
+        "(fields and ranges: 'boir methods')",
     )
     parser.add_argument(
         "--paper-rounding",
@@ -101,67 +130,18 @@ def format_table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
     return "\n".join(lines)
 
 
-def _num(value: float, digits: int) -> str:
-    # Half up on the shortest decimal form, as the paper rounded (0.4635 shows as 0.464, where
-    # formatting the binary value would give 0.463).
-    return "inf" if math.isinf(value) else f"{round_half_up(value, digits):.{digits}f}"
-
-
 def format_table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
     """Table I as text: mean (SD) per scenario and method, η² per scenario."""
-    eta = {(e.scenario, e.metric): e.eta_squared for e in effects}
-    out = []
-    for row in rows:
-        acc_eta = eta.get((row.scenario, "accuracy"))
-        ll_eta = eta.get((row.scenario, "logloss"))
-        out.append(
-            [
-                row.scenario,
-                row.method,
-                str(row.n_trials),
-                f"{_num(row.accuracy_mean, 2)} ({_num(row.accuracy_sd, 2)})",
-                f"{_num(row.logloss_mean, 3)} ({_num(row.logloss_sd, 3)})",
-                "" if acc_eta is None else f"{acc_eta:.3f}",
-                "" if ll_eta is None else f"{ll_eta:.3f}",
-            ]
-        )
-    # η² belongs to the scenario: show it once, on its first row.
-    seen: set[str] = set()
-    for line in out:
-        if line[0] in seen:
-            line[5] = line[6] = ""
-        seen.add(line[0])
     return "Table I: accuracy (%) and log-loss, mean (SD) over trials\n" + format_table(
-        ["scenario", "method", "trials", "accuracy", "log-loss", "η² acc", "η² log-loss"], out
+        ["scenario", "method", "trials", "accuracy", "log-loss", "η² acc", "η² log-loss"],
+        table1_cells(rows, effects),
     )
-
-
-def _p(value: float) -> str:
-    if value < 0.001:
-        return "< .001"
-    return f"{value:.3f}".lstrip("0") if value < 1 else "1"
 
 
 def format_table2(rows: Sequence[Table2Row]) -> str:
     """Table II as text: the paired comparisons with Bonferroni-corrected p-values."""
-    out = []
-    for row in rows:
-        stat = (
-            f"t({row.n_pairs - 1}) = {row.statistic:.2f}"
-            if row.test == "t"
-            else f"Z = {row.statistic:.2f}"
-        )
-        out.append(
-            [
-                row.scenario,
-                f"{row.method_a} vs {row.method_b}",
-                row.metric,
-                stat,
-                _p(row.p_corrected),
-            ]
-        )
     return "Table II: paired comparisons, Bonferroni-corrected\n" + format_table(
-        ["scenario", "comparison", "metric", "statistic", "p"], out
+        ["scenario", "comparison", "metric", "statistic", "p"], table2_cells(rows)
     )
 
 
@@ -174,14 +154,39 @@ def print_tables(evaluation: Evaluation, stream: TextIO | None = None) -> None:
         print(format_table2(evaluation.table2), file=target)
 
 
+def read_params_file(path: Path) -> MethodConfig:
+    """A parameter file (YAML, the form of :meth:`MethodConfig.to_dict`) as a MethodConfig.
+
+    Raises DataError for a file that is not YAML, ParameterError (naming the file) for a
+    value that is not a valid parameter.
+    """
+    from boir.io.yamlfile import load_yaml_file
+
+    data = load_yaml_file(path, error=DataError, what="parameter file")
+    try:
+        return MethodConfig.from_dict(data if data is not None else {})
+    except ParameterError as err:
+        raise ParameterError(f"{path}: {err}") from err
+
+
 def run_evaluation(
-    trials: Sequence[Trial], methods: Sequence[str], args: argparse.Namespace
+    trials: Sequence[Trial],
+    methods: Sequence[str],
+    args: argparse.Namespace,
+    config: MethodConfig | None = None,
 ) -> Evaluation:
-    """:func:`boir.evaluation.evaluate` with a progress bar and the shared options."""
+    """:func:`boir.evaluation.evaluate` with a progress bar and the shared options.
+
+    ``config`` is the parameters per method (registry defaults; :meth:`MethodConfig.paper` for
+    the authors' recordings); a ``--params`` file replaces it.
+    """
+    if getattr(args, "params", None) is not None:
+        config = read_params_file(args.params)
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
         return evaluate(
             trials,
             methods,
+            config=config,
             paper_rounding=args.paper_rounding,
             progress=lambda _trial: bar.update(1),
         )

@@ -16,29 +16,33 @@ import time
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import format_table1, progress_bar, write_outputs
+from boir.cli.common import add_subcommand, format_table1, progress_bar, write_outputs
 from boir.cli.evaluate import write_report
-from boir.cli.simulate import check_seed, check_trials, simulate_arenas, write_trial_folder
+from boir.cli.simulate import (
+    add_trial_options,
+    check_seed,
+    check_trials,
+    simulate_arenas,
+    write_trial_folder,
+)
 from boir.evaluation import evaluate
 from boir.io.outdir import OutputFolder, check_output_folder
+from boir.methods import method_names
 from boir.sim.arenas import builtin_arenas
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
-#: The methods the demo compares.
-DEMO_METHODS = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
+#: The methods the demo compares: the built-in ones, in the registry's order.
+DEMO_METHODS = method_names()
+
+
+_SUMMARY = "simulate the four built-in scenarios, compare every method, write a report"
+_TITLE = "boir demo: intent recognition on simulated teleoperation"
 
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "demo",
-        help="simulate the four built-in scenarios, compare every method, write a report",
-        description="Simulate 20 teleoperation trials in each of the four built-in scenarios "
-        "(modelled on the paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and "
-        "ECF-geometric, print the Table I-style summary and write a report folder: "
-        "CSV tables, the simulated trials, figures and index.html.",
-    )
+    parser = add_subcommand(sub, "demo", run, _SUMMARY)
     parser.add_argument(
         "--out",
         type=Path,
@@ -51,22 +55,19 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="write into a non-empty DIR, replacing boir's own files there",
     )
-    parser.add_argument(
-        "--trials", type=int, default=20, metavar="N", help="trials per scenario (default 20)"
-    )
-    parser.add_argument(
-        "--seed",
-        type=int,
-        default=0,
-        metavar="K",
-        help="random seed (default 0); the same seed gives the same report",
+    add_trial_options(
+        parser, seed_help="random seed (default 0); the same seed gives the same report"
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir demo``."""
+    """Run ``boir demo``.
+
+    Simulate 20 teleoperation trials in each of the four built-in scenarios (modelled on the
+    paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric, print the Table I-style
+    summary and write a report folder: CSV tables, the simulated trials, figures and index.html.
+    """
     started = time.perf_counter()
     check_trials(args.trials)
     check_seed(args.seed)
@@ -83,21 +84,16 @@ def run(args: argparse.Namespace) -> int:
         write_trial_folder(staging / "trials", arenas, trials)
         if not args.quiet:
             print("writing the report ...", file=sys.stderr)
+        intro = (
+            f"{args.trials} simulated trials in each of the four built-in scenarios "
+            f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
+            "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
+            "sequence, 4 five dispersed goals with two drawn per trial. The operator "
+            "clicks (AIRM) in scenarios 3 and 4."
+        )
+        files = [p.name for p in written] + ["trials/manifest.json"]
         notes = write_report(
-            staging,
-            trials,
-            result,
-            maps,
-            titles,
-            title="boir demo: intent recognition on simulated teleoperation",
-            intro=(
-                f"{args.trials} simulated trials in each of the four built-in scenarios "
-                f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
-                "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
-                "sequence, 4 five dispersed goals with two drawn per trial. The operator "
-                "clicks (AIRM) in scenarios 3 and 4."
-            ),
-            files=[p.name for p in written] + ["trials/manifest.json"],
+            staging, trials, result, maps, titles, title=_TITLE, intro=intro, files=files
         )
     if not args.quiet:
         print(format_table1(result.table1, result.effect_sizes))

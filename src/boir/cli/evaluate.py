@@ -9,6 +9,7 @@ from typing import Any
 
 from boir.cli.common import (
     add_evaluation_options,
+    add_subcommand,
     parse_methods,
     print_summary,
     run_evaluation,
@@ -30,16 +31,12 @@ PLOT_EXTRA_NOTE = (
 )
 
 
+_SUMMARY = "evaluate the recognisers on a boir trial folder"
+
+
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "evaluate",
-        help="evaluate the recognisers on a boir trial folder",
-        description="Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the trials of a boir "
-        "trial folder (as 'boir simulate' writes), print Table I and Table II and "
-        "write per_trial.csv, table1.csv, table2.csv and effect_sizes.csv — the "
-        "outputs of 'boir reproduce'.",
-    )
+    parser = add_subcommand(sub, "evaluate", run, _SUMMARY)
     parser.add_argument("trials_dir", type=Path, metavar="DIR", help="a boir trial folder")
     add_evaluation_options(parser)
     parser.add_argument(
@@ -47,7 +44,6 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="also write the figures and index.html (figures need boir[plot])",
     )
-    parser.set_defaults(func=run)
 
 
 def trial_set_maps(trial_set: TrialSet) -> dict[str, tuple[OccupancyGrid, Sequence[Goal]]]:
@@ -102,7 +98,12 @@ def write_report(
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir evaluate``."""
+    """Run ``boir evaluate``.
+
+    Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the trials of a boir trial folder (as
+    'boir simulate' writes), print Table I and Table II and write per_trial.csv, table1.csv,
+    table2.csv and effect_sizes.csv — the outputs of 'boir reproduce'.
+    """
     methods = parse_methods(args.methods)
     check_output_folder(args.out, force=args.force)
     trial_set = load_trials(args.trials_dir)

@@ -10,13 +10,13 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from boir import __version__
-from boir.cli import bags, demo, evaluate, replay, reproduce, simulate
+from boir.cli import bags, demo, evaluate, methods, replay, reproduce, simulate
 from boir.errors import BoirError
 
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``boir --help`` lists them.
-_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, bags]
+_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, bags, methods]
 
 
 def _show_warning(
@@ -62,16 +62,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     if extras:
         args._subparser.error(f"unrecognized arguments: {' '.join(extras)}")
     logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")
-    warnings.showwarning = _show_warning
-    try:
-        code: int = args.func(args)
-    except BoirError as err:
-        message = " ".join(str(err).split())
-        print(f"boir {args.command}: error: {message}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"boir {args.command}: interrupted", file=sys.stderr)
-        return 130
+    # The command line, not the library, decides how warnings look; restored on return, so a
+    # program that calls main() keeps its own warning settings.
+    with warnings.catch_warnings():
+        warnings.showwarning = _show_warning
+        try:
+            code: int = args.func(args)
+        except BoirError as err:
+            message = " ".join(str(err).split())
+            print(f"boir {args.command}: error: {message}", file=sys.stderr)
+            return 1
+        except KeyboardInterrupt:
+            print(f"boir {args.command}: interrupted", file=sys.stderr)
+            return 130
     return code
 
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from boir.cli.common import (
     add_evaluation_options,
+    add_subcommand,
     parse_methods,
     print_summary,
     progress_bar,
@@ -20,8 +21,9 @@ from boir.cli.common import (
     write_outputs,
 )
 from boir.errors import GoalError, ParameterError, TrajectoryError, TruthError
+from boir.evaluation import MethodConfig
 from boir.fields import GoalFields
-from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+from boir.grid import COSTMAPS, OccupancyGrid
 from boir.io.erl import (
     PUBLISHED_TRUTH,
     TruthTable,
@@ -29,6 +31,7 @@ from boir.io.erl import (
     read_truth_csv,
     recorded_goal_count,
 )
+from boir.io.fieldcache import FieldCache
 from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
 from boir.io.outdir import OutputFolder, check_output_folder
@@ -41,19 +44,14 @@ __all__ = ["add_parser", "goal_files", "run"]
 _log = logging.getLogger(__name__)
 
 OBSERVATIONS_HEADER = ("scenario", "trial", "step", "goal", "angle_deg", "path_m", "euclid_m")
-COSTMAPS = {"erl": ERL_COSTMAP, "ros": CostmapParams()}
+
+
+_SUMMARY = "recompute observations from robot poses on the map and evaluate them"
 
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "replay",
-        help="recompute observations from robot poses on the map and evaluate them",
-        description="Compute angle, path length and distance to every goal from each recorded "
-        "pose (path lengths from cost-aware fast-marching fields on the map, like ROS's "
-        "global_planner), write observations.csv, and evaluate the methods on them as "
-        "'boir reproduce' does (per_trial.csv, table1.csv, table2.csv, effect_sizes.csv).",
-    )
+    parser = add_subcommand(sub, "replay", run, _SUMMARY)
     parser.add_argument(
         "trajectories",
         nargs="+",
@@ -103,8 +101,14 @@ def add_parser(sub: Any) -> None:
         metavar="DIR",
         help="keep solved path-length fields here between runs",
     )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="solve the goals' path-length fields in N threads (default 1)",
+    )
     add_evaluation_options(parser)
-    parser.set_defaults(func=run)
 
 
 def goal_files(values: list[str], scenarios: list[str]) -> dict[str, Path]:
@@ -223,8 +227,16 @@ def _write_observations(path: Path, trials: list[Trial]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir replay``."""
+    """Run ``boir replay``.
+
+    Compute angle, path length and distance to every goal from each recorded pose (path lengths
+    from cost-aware fast-marching fields on the map, like ROS's global_planner), write
+    observations.csv, and evaluate the methods on them as 'boir reproduce' does (per_trial.csv,
+    table1.csv, table2.csv, effect_sizes.csv).
+    """
     methods = parse_methods(args.methods)
+    if args.workers < 1:
+        raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
     check_output_folder(args.out, force=args.force)
     truth: TruthTable = PUBLISHED_TRUTH if args.truth is None else read_truth_csv(args.truth)
     tables = [t for path in args.trajectories for t in read_trajectory_csv(path)]
@@ -236,6 +248,7 @@ def run(args: argparse.Namespace) -> int:
         recordings = beside if beside.is_dir() else None
     grid = read_map(args.map)
     costmap = COSTMAPS[args.costmap]
+    cache = FieldCache(args.cache_dir) if args.cache_dir is not None else None
     trials: list[Trial] = []
     for scenario in scenarios:
         goals = read_goals(files[scenario])
@@ -243,7 +256,7 @@ def run(args: argparse.Namespace) -> int:
             len(goals), f"fields, scenario {scenario}", quiet=args.quiet, unit="goal"
         ) as bar:
             fields = GoalFields.build(
-                grid, goals.goals, costmap, metric=args.metric, cache_dir=args.cache_dir
+                grid, goals.goals, costmap, metric=args.metric, cache=cache, workers=args.workers
             )
             bar.update(len(goals))
         observer = Observer(goals.goals, fields)
@@ -261,7 +274,8 @@ def run(args: argparse.Namespace) -> int:
                     int(np.argmax(blocked)),
                 )
             trials.append(trial)
-    result = run_evaluation(trials, methods, args)
+    # The authors' trajectories: their settings (AIRM over 10 steps, RBII-1 per scenario).
+    result = run_evaluation(trials, methods, args, MethodConfig.paper())
     with OutputFolder(args.out, force=args.force) as staging:
         _write_observations(staging / "observations.csv", trials)
         write_outputs(staging, result, plots=args.plots)

@@ -8,27 +8,26 @@ from typing import Any
 
 from boir.cli.common import (
     add_evaluation_options,
+    add_subcommand,
     parse_methods,
     print_summary,
     progress_bar,
     run_evaluation,
     write_outputs,
 )
+from boir.evaluation import MethodConfig
 from boir.io.erl import discover, read_recordings, read_truth_csv
 from boir.io.outdir import OutputFolder, check_output_folder
 
 __all__ = ["add_parser", "run"]
 
 
+_SUMMARY = "reproduce the paper's Table I and II from the published recordings"
+
+
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "reproduce",
-        help="reproduce the paper's Table I and II from the published recordings",
-        description="Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the authors' "
-        "recordings (data_collection layout), print Table I and Table II and write "
-        "per_trial.csv, table1.csv, table2.csv and effect_sizes.csv.",
-    )
+    parser = add_subcommand(sub, "reproduce", run, _SUMMARY)
     parser.add_argument(
         "data_dir",
         type=Path,
@@ -42,18 +41,23 @@ def add_parser(sub: Any) -> None:
         help="ground truth (scenario,trial,goals); default: the published table",
     )
     add_evaluation_options(parser)
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir reproduce``."""
+    """Run ``boir reproduce``.
+
+    Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the authors' recordings
+    (data_collection layout), print Table I and Table II and write per_trial.csv, table1.csv,
+    table2.csv and effect_sizes.csv.
+    """
     methods = parse_methods(args.methods)
     check_output_folder(args.out, force=args.force)
     truth = None if args.truth is None else read_truth_csv(args.truth)
     total = sum(len(t) for t in discover(args.data_dir).values())
     with progress_bar(total, "reading", quiet=args.quiet) as bar:
         trials = read_recordings(args.data_dir, truth=truth, progress=lambda _t: bar.update(1))
-    result = run_evaluation(trials, methods, args)
+    # The authors' recordings: their settings (AIRM over 10 steps, RBII-1 per scenario).
+    result = run_evaluation(trials, methods, args, MethodConfig.paper())
     with OutputFolder(args.out, force=args.force) as staging:
         write_outputs(staging, result, plots=args.plots)
     print_summary(args, result)

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from boir.cli.common import progress_bar
+from boir.cli.common import add_subcommand, progress_bar
 from boir.errors import ParameterError
 from boir.io.outdir import OutputFolder, check_output_folder
 from boir.io.trials import ScenarioInfo, save_trials
@@ -28,6 +28,7 @@ from boir.trial import Trial
 
 __all__ = [
     "add_parser",
+    "add_trial_options",
     "arena_seed",
     "check_seed",
     "run",
@@ -36,16 +37,21 @@ __all__ = [
 ]
 
 
+_SUMMARY = "simulate teleoperation trials in a built-in scenario or on your map"
+
+
+def add_trial_options(parser: argparse.ArgumentParser, *, seed_help: str) -> None:
+    """``--trials N`` (per scenario, default 20) and ``--seed K`` (default 0), as ``boir
+    simulate`` and ``boir demo`` take them."""
+    parser.add_argument(
+        "--trials", type=int, default=20, metavar="N", help="trials per scenario (default 20)"
+    )
+    parser.add_argument("--seed", type=int, default=0, metavar="K", help=seed_help)
+
+
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "simulate",
-        help="simulate teleoperation trials in a built-in scenario or on your map",
-        description="Simulate an operator driving a robot to intended goals and write the trials "
-        "as a boir trial folder (manifest.json, trials.csv, steps.csv, "
-        "observations.csv, events.csv, and the maps). Evaluate them with "
-        "'boir evaluate DIR'.",
-    )
+    parser = add_subcommand(sub, "simulate", run, _SUMMARY)
     parser.add_argument(
         "--scenario",
         nargs="+",
@@ -53,15 +59,8 @@ def add_parser(sub: Any) -> None:
         metavar="S",
         help=f"built-in scenarios ({' '.join(ARENA_NAMES)}, or S1 .. S4, or 'all'; default all)",
     )
-    parser.add_argument(
-        "--trials", type=int, default=20, metavar="N", help="trials per scenario (default 20)"
-    )
-    parser.add_argument(
-        "--seed",
-        type=int,
-        default=0,
-        metavar="K",
-        help="random seed; the same seed gives the same trials (default 0)",
+    add_trial_options(
+        parser, seed_help="random seed; the same seed gives the same trials (default 0)"
     )
     parser.add_argument(
         "--out",
@@ -119,7 +118,6 @@ def add_parser(sub: Any) -> None:
         help="sampling period of the steps (default 0.6 s)",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
-    parser.set_defaults(func=run)
 
 
 def _parse_start(text: str) -> tuple[StartPose, dict[str, Any]]:
@@ -270,7 +268,12 @@ def write_trial_folder(
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir simulate``."""
+    """Run ``boir simulate``.
+
+    Simulate an operator driving a robot to intended goals and write the trials as a boir trial
+    folder (manifest.json, trials.csv, steps.csv, observations.csv, events.csv, and the maps).
+    Evaluate them with 'boir evaluate DIR'.
+    """
     check_trials(args.trials)
     check_seed(args.seed)
     params = operator_params(args)

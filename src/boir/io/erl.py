@@ -1,6 +1,6 @@
 """Reader of the published BOIR recordings, in the authors' ``data_collection`` layout.
 
-The layout (METHODS.md §1)::
+The layout (docs/methods.md §2)::
 
     data_collection/
       data{S}/                       one folder per scenario S
@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import csv
+import io
 import math
 import re
 from collections.abc import Callable, Iterable, Mapping
@@ -35,7 +36,8 @@ from pathlib import Path
 
 import numpy as np
 
-from boir.errors import RecordingError, TruthError
+from boir.errors import RecordingError, TruthError, short_repr
+from boir.io.files import read_regular_text
 from boir.trial import Click, IntArray, Observations, Trial
 
 __all__ = [
@@ -88,7 +90,7 @@ def _published() -> dict[tuple[str, int], tuple[int, ...]]:
     return table
 
 
-#: Ground truth of the 80 published trials (METHODS.md §1; S4 trials 16–19 inferred).
+#: Ground truth of the 80 published trials (docs/methods.md §2; S4 trials 16–19 inferred).
 PUBLISHED_TRUTH: TruthTable = _published()
 
 _KINDS = (("angle", "angle"), ("path", "path"), ("euclidean", "dis"), ("term", "term"))
@@ -101,12 +103,7 @@ def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
     Raises RecordingError naming the file and line for a missing file, a malformed row or a
     non-finite value, and for a file without rows.
     """
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError as err:
-        raise RecordingError(f"{path}: file not found") from err
-    except (OSError, UnicodeDecodeError) as err:
-        raise RecordingError(f"{path}: cannot read ({err})") from err
+    text = read_regular_text(path, error=RecordingError, what="recording file")
     times: list[int] = []
     values: list[float] = []
     for number, line in enumerate(text.splitlines(), start=1):
@@ -120,11 +117,12 @@ def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
         except ValueError as err:
             raise RecordingError(
                 f"{path}, line {number}: expected 'ROS_time_ns,value' with "
-                f"numbers, got {line.strip()!r}"
+                f"numbers, got {short_repr(line.strip())}"
             ) from err
         if not math.isfinite(value):
             raise RecordingError(
-                f"{path}, line {number}: value {parts[1].strip()!r} is not a finite number"
+                f"{path}, line {number}: value {short_repr(parts[1].strip())} "
+                "is not a finite number"
             )
         times.append(stamp)
         values.append(value)
@@ -139,23 +137,22 @@ def parse_truth_sequence(text: str, *, where: str) -> tuple[int, ...]:
         goals = tuple(int(part) for part in text.strip().split(">"))
     except ValueError as err:
         raise TruthError(
-            f"{where}: goals {text!r}: expected 1-based goal numbers separated by '>', like 2>1"
+            f"{where}: goals {short_repr(text)}: expected 1-based goal numbers "
+            "separated by '>', like 2>1"
         ) from err
     if any(g < 1 for g in goals):
-        raise TruthError(f"{where}: goals {text!r}: goal numbers start at 1")
+        raise TruthError(f"{where}: goals {short_repr(text)}: goal numbers start at 1")
     return goals
 
 
 def read_truth_csv(path: Path) -> dict[tuple[str, int], tuple[int, ...]]:
     """Read a truth CSV with columns ``scenario,trial,goals`` (``source`` optional)."""
+    text = read_regular_text(path, error=TruthError, what="truth file")
     try:
-        with path.open(newline="", encoding="utf-8") as handle:
-            reader = csv.DictReader(handle)
-            rows = list(reader)
-            header = reader.fieldnames
-    except FileNotFoundError as err:
-        raise TruthError(f"{path}: file not found") from err
-    except (OSError, UnicodeDecodeError, csv.Error) as err:
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        rows = list(reader)
+        header = reader.fieldnames
+    except csv.Error as err:
         raise TruthError(f"{path}: cannot read ({err})") from err
     if not header:
         raise TruthError(f"{path}: empty file; expected a header row scenario,trial,goals")
@@ -180,7 +177,7 @@ def read_truth_csv(path: Path) -> dict[tuple[str, int], tuple[int, ...]]:
         except ValueError as err:
             raise TruthError(
                 f"{path}, line {number}: scenario and trial must be integers, got "
-                f"{row['scenario']!r}, {row['trial']!r}"
+                f"{short_repr(row['scenario'])}, {short_repr(row['trial'])}"
             ) from err
         if key in table:
             raise TruthError(
@@ -283,7 +280,7 @@ def read_events(data_dir: Path | str, scenario: str, trial: int) -> tuple[list[i
     return changes, clicks
 
 
-#: Admissible value ranges per kind of file (METHODS.md §1): angles are unsigned bearings.
+#: Admissible value ranges per kind of file (docs/methods.md §1): angles are unsigned bearings.
 _RANGES = {
     "angle": (0.0, 180.0, "angle (degrees)"),
     "path": (0.0, math.inf, "path length (m)"),

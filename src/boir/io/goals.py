@@ -23,17 +23,18 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from boir.errors import DataError, GoalError
+from boir.errors import DataError, GoalError, short_repr
+from boir.io.yamlfile import load_yaml_file, parse_yaml
 from boir.trial import Goal
 
-__all__ = ["GoalSet", "read_goals", "write_goals"]
+__all__ = ["GoalSet", "goals_from", "goals_from_items", "read_goals", "write_goals"]
 
 
 @dataclass(frozen=True)
@@ -68,16 +69,16 @@ class GoalSet:
         seen: dict[str, int] = {}
         for k, goal in enumerate(goals):
             if not isinstance(goal, Goal):
-                raise GoalError(f"{where}: goal {k}: expected a Goal, got {goal!r}")
+                raise GoalError(f"{where}: goal {k}: expected a Goal, got {short_repr(goal)}")
             if goal.name in seen:
                 raise GoalError(
-                    f"{where}: goal {k} ({goal.name!r}): name already used by goal "
+                    f"{where}: goal {k} ({short_repr(goal.name)}): name already used by goal "
                     f"{seen[goal.name]}"
                 )
             seen[goal.name] = k
         if not isinstance(self.frame_id, str) or not self.frame_id:
             raise GoalError(
-                f"{where}: frame_id: expected a non-empty string, got {self.frame_id!r}"
+                f"{where}: frame_id: expected a non-empty string, got {short_repr(self.frame_id)}"
             )
 
     def __len__(self) -> int:
@@ -100,23 +101,27 @@ class GoalSet:
             if goal.name == name:
                 return k
         raise GoalError(
-            f"{self.source or 'goal set'}: no goal named {name!r}; goals are "
+            f"{self.source or 'goal set'}: no goal named {short_repr(name)}; goals are "
             f"{', '.join(self.names)}"
         )
 
 
-def _goal_from(item: Any, k: int, where: Path) -> Goal:
-    label = f"goal {k}"
-    if not isinstance(item, dict):
-        raise GoalError(f"{where}: {label}: expected a mapping with name, x, y, got {item!r}")
+def _goal_from(item: Any, k: int, where: str | Path, label_format: str = "goal {k}") -> Goal:
+    if isinstance(item, Goal):
+        return item
+    label = label_format.format(k=k)
+    if not isinstance(item, Mapping):
+        raise GoalError(
+            f"{where}: {label}: expected a mapping with name, x, y, got {short_repr(item)}"
+        )
     name = item.get("name")
     if isinstance(name, (int, float)) and not isinstance(name, bool):
         name = str(name)
     if not isinstance(name, str) or not name:
         raise GoalError(
-            f"{where}: {label}: field 'name': expected a non-empty string, got {name!r}"
+            f"{where}: {label}: field 'name': expected a non-empty string, got {short_repr(name)}"
         )
-    label = f"goal {k} ({name!r})"
+    label = f"{label} ({short_repr(name)})"
     values: list[float] = []
     for axis in ("x", "y"):
         if axis not in item:
@@ -128,7 +133,8 @@ def _goal_from(item: Any, k: int, where: Path) -> Goal:
             or not math.isfinite(value)
         ):
             raise GoalError(
-                f"{where}: {label}: field {axis!r}: expected a finite number, got {value!r}"
+                f"{where}: {label}: field {axis!r}: expected a finite number, "
+                f"got {short_repr(value)}"
             )
         values.append(float(value))
     unknown = set(item) - {"name", "x", "y"}
@@ -154,21 +160,14 @@ def read_goals(path: str | Path) -> GoalSet:
         file, the goal's index and name, and the field.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise GoalError(f"{p}: cannot read goal file: {err.strerror or err}") from err
-    except UnicodeDecodeError as err:
-        raise GoalError(f"{p}: goal file is not UTF-8 text") from err
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise GoalError(f"{p}: not valid YAML: {err}") from err
+    doc = load_yaml_file(p, error=GoalError, what="goal file")
     if not isinstance(doc, dict):
         raise GoalError(f"{p}: expected a mapping with fields frame_id and goals")
     frame_id = doc.get("frame_id", "map")
     if not isinstance(frame_id, str) or not frame_id:
-        raise GoalError(f"{p}: field 'frame_id': expected a non-empty string, got {frame_id!r}")
+        raise GoalError(
+            f"{p}: field 'frame_id': expected a non-empty string, got {short_repr(frame_id)}"
+        )
     items = doc.get("goals")
     if not isinstance(items, list):
         raise GoalError(
@@ -176,6 +175,49 @@ def read_goals(path: str | Path) -> GoalSet:
         )
     goals = tuple(_goal_from(item, k, p) for k, item in enumerate(items))
     return GoalSet(goals, frame_id=frame_id, source=str(p))
+
+
+def goals_from_items(
+    items: Sequence[object], where: str, *, label_format: str = "goal {k}"
+) -> tuple[Goal, ...]:
+    """Goals from a list of ``{name, x, y}`` mappings (or :class:`~boir.trial.Goal` objects).
+
+    The same rules as a goal file's ``goals`` list (:func:`read_goals`); ``label_format``
+    names an item in messages (``"goals[{k}]"`` for a ROS parameter).
+
+    Examples
+    --------
+    >>> goals_from_items([{"name": "a", "x": 1, "y": 2}], "goals")
+    (Goal(name='a', x=1.0, y=2.0),)
+    >>> goals_from_items([{"name": "a"}], "parameter goals", label_format="goals[{k}]")
+    Traceback (most recent call last):
+    ...
+    boir.errors.GoalError: parameter goals: goals[0] ('a'): missing field 'x'
+    """
+    return tuple(_goal_from(item, k, where, label_format) for k, item in enumerate(items))
+
+
+def goals_from(value: object, where: str = "goals") -> tuple[Goal, ...]:
+    """Goals from a goal file path, an inline YAML list (text) or a list of ``{name, x, y}``.
+
+    This is how a node's ``goals`` parameter is read: ROS 1 passes a list of mappings or a
+    file name, ROS 2 (whose parameters hold no lists of mappings) a file name or the list
+    written inline as YAML text.
+
+    Raises
+    ------
+    GoalError
+        Naming ``where`` and the goal at fault.
+    """
+    if isinstance(value, str) and value.lstrip().startswith("["):
+        value = parse_yaml(value, where=where, error=GoalError)
+    if isinstance(value, (str, Path)):
+        return read_goals(Path(value)).goals
+    if isinstance(value, Sequence):
+        return goals_from_items(value, where, label_format=where.rpartition(" ")[2] + "[{k}]")
+    raise GoalError(
+        f"{where}: expected a goal YAML file or a list of {{name, x, y}}, got {short_repr(value)}"
+    )
 
 
 def write_goals(goals: GoalSet, path: str | Path) -> Path:

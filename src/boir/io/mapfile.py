@@ -33,8 +33,10 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
-from boir.errors import MapError
+from boir.errors import MapError, short_repr
 from boir.grid import OccupancyGrid
+from boir.io.files import MAX_INPUT_FILE_BYTES, read_regular_file
+from boir.io.yamlfile import load_yaml_file
 
 __all__ = ["read_map", "read_pgm", "write_map", "write_pgm"]
 
@@ -54,13 +56,12 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
     Raises
     ------
     MapError
-        Missing file, unknown magic number, bad header, or too few / too many pixels.
+        Missing file, not a regular file or larger than
+        :data:`boir.io.files.MAX_INPUT_FILE_BYTES`, unknown magic number, bad header, or too
+        few / too many pixels, or a pixel value beyond ``maxval``.
     """
     p = Path(path)
-    try:
-        raw = p.read_bytes()
-    except OSError as err:
-        raise MapError(f"{p}: cannot read map image: {err.strerror or err}") from err
+    raw = read_regular_file(p, error=MapError, what="map image", max_bytes=MAX_INPUT_FILE_BYTES)
     magic = raw[:2]
     if magic not in (b"P5", b"P2"):
         raise MapError(f"{p}: not a PGM image (magic number {magic!r}, expected b'P5' or b'P2')")
@@ -97,8 +98,9 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
         body = re.sub(rb"#[^\n]*", b" ", raw[pos:])
         try:
             pixels = np.array(body.split(), dtype=np.int64)
-        except ValueError as err:
-            raise MapError(f"{p}: P2 PGM pixels: expected integers") from err
+        except (ValueError, OverflowError) as err:
+            # OverflowError: a value beyond int64, which no maxval (<= 65535) allows.
+            raise MapError(f"{p}: P2 PGM pixels: expected integers 0..{maxval}") from err
         if pixels.size != count:
             raise MapError(
                 f"{p}: PGM size mismatch: header says {width}×{height} = {count} "
@@ -121,7 +123,7 @@ def _field(
 
 def _number(value: Any, key: str, where: Path) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise MapError(f"{where}: field {key!r}: expected a finite number, got {value!r}")
+        raise MapError(f"{where}: field {key!r}: expected a finite number, got {short_repr(value)}")
     return float(value)
 
 
@@ -140,27 +142,20 @@ def read_map(path: str | Path) -> OccupancyGrid:
         missing or malformed field, bad thresholds, unknown mode, bad PGM, rotated origin.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as err:
-        raise MapError(f"{p}: cannot read map file: {err.strerror or err}") from err
-    except UnicodeDecodeError as err:
-        raise MapError(f"{p}: map file is not UTF-8 text") from err
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        raise MapError(f"{p}: not valid YAML: {err}") from err
+    doc = load_yaml_file(p, error=MapError, what="map file")
     if not isinstance(doc, dict):
         raise MapError(f"{p}: expected a YAML mapping with fields image, resolution, origin")
     image = _field(doc, "image", p, required=True)
     if not isinstance(image, str) or not image:
-        raise MapError(f"{p}: field 'image': expected a file name, got {image!r}")
+        raise MapError(f"{p}: field 'image': expected a file name, got {short_repr(image)}")
+    if "\0" in image:
+        raise MapError(f"{p}: field 'image': the file name {short_repr(image)} holds a NUL byte")
     resolution = _number(_field(doc, "resolution", p, required=True), "resolution", p)
     if resolution <= 0:
         raise MapError(f"{p}: field 'resolution': must be > 0, got {resolution}")
     origin = _field(doc, "origin", p, required=True)
     if not isinstance(origin, list) or len(origin) not in (2, 3):
-        raise MapError(f"{p}: field 'origin': expected [x, y, yaw], got {origin!r}")
+        raise MapError(f"{p}: field 'origin': expected [x, y, yaw], got {short_repr(origin)}")
     ox, oy = (_number(v, "origin", p) for v in origin[:2])
     oyaw = _number(origin[2], "origin", p) if len(origin) == 3 else 0.0
     if abs(math.remainder(oyaw, 2 * math.pi)) > 1e-9:
@@ -169,7 +164,7 @@ def read_map(path: str | Path) -> OccupancyGrid:
     if isinstance(negate, bool):
         negate = int(negate)
     if negate not in (0, 1):
-        raise MapError(f"{p}: field 'negate': expected 0 or 1, got {negate!r}")
+        raise MapError(f"{p}: field 'negate': expected 0 or 1, got {short_repr(negate)}")
     occ_th = _number(_field(doc, "occupied_thresh", p, default=0.65), "occupied_thresh", p)
     free_th = _number(_field(doc, "free_thresh", p, default=0.196), "free_thresh", p)
     if not 0.0 <= free_th <= occ_th <= 1.0:
@@ -179,12 +174,14 @@ def read_map(path: str | Path) -> OccupancyGrid:
         )
     mode = _field(doc, "mode", p, default="trinary")
     if mode not in _MODES:
-        raise MapError(f"{p}: field 'mode': expected one of {', '.join(_MODES)}, got {mode!r}")
+        raise MapError(
+            f"{p}: field 'mode': expected one of {', '.join(_MODES)}, got {short_repr(mode)}"
+        )
     image_path = Path(image) if Path(image).is_absolute() else p.parent / image
     try:
         pixels, maxval = read_pgm(image_path)
     except MapError as err:
-        raise MapError(f"{p}: field 'image' ({image!r}): {err}") from err
+        raise MapError(f"{p}: field 'image' ({short_repr(image)}): {err}") from err
     # map_server works on 8-bit values; scale 16-bit images to 0..255.
     value = (
         pixels.astype(np.float64) * (255.0 / maxval) if maxval != 255 else pixels.astype(np.float64)

@@ -19,13 +19,15 @@ Examples
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from boir.errors import TrajectoryError
+from boir.errors import TrajectoryError, short_repr
+from boir.io.files import read_regular_text
 from boir.trial import FloatArray
 
 __all__ = ["TRAJECTORY_COLUMNS", "TrajectoryTable", "read_trajectory_csv"]
@@ -63,8 +65,9 @@ def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
     non-numeric or non-finite value, steps out of order, or time going backwards.
     """
     path = Path(path)
+    content = read_regular_text(path, error=TrajectoryError, what="trajectory file")
     try:
-        with path.open(newline="", encoding="utf-8") as handle:
+        with io.StringIO(content, newline="") as handle:
             reader = csv.DictReader(handle)
             missing = [c for c in TRAJECTORY_COLUMNS if c not in (reader.fieldnames or [])]
             if missing:
@@ -73,9 +76,7 @@ def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
                     f"{','.join(TRAJECTORY_COLUMNS)})"
                 )
             rows = list(reader)
-    except FileNotFoundError as err:
-        raise TrajectoryError(f"{path}: file not found") from err
-    except (OSError, UnicodeDecodeError, csv.Error) as err:
+    except csv.Error as err:
         raise TrajectoryError(f"{path}: cannot read ({err})") from err
     if not rows:
         raise TrajectoryError(f"{path}: no rows")
@@ -87,7 +88,8 @@ def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
         except (TypeError, ValueError) as err:
             raise TrajectoryError(
                 f"{path}, line {line}: scenario, trial and step must be integers, got "
-                f"{row.get('scenario')!r}, {row.get('trial')!r}, {row.get('step')!r}"
+                f"{short_repr(row.get('scenario'))}, {short_repr(row.get('trial'))}, "
+                f"{short_repr(row.get('step'))}"
             ) from err
         values = []
         for column in ("t", "x", "y", "yaw"):
@@ -96,11 +98,13 @@ def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
                 value = float(text or "")
             except ValueError as err:
                 raise TrajectoryError(
-                    f"{path}, line {line}, column {column}: expected a number, got {text!r}"
+                    f"{path}, line {line}, column {column}: expected a number, "
+                    f"got {short_repr(text)}"
                 ) from err
             if not math.isfinite(value):
                 raise TrajectoryError(
-                    f"{path}, line {line}, column {column}: {text!r} is not a finite number"
+                    f"{path}, line {line}, column {column}: {short_repr(text)} "
+                    "is not a finite number"
                 )
             values.append(value)
         groups.setdefault(key, []).append((step, values))

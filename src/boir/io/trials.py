@@ -45,6 +45,7 @@ Examples
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from collections.abc import Iterator, Mapping, Sequence
@@ -54,8 +55,9 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from boir.errors import DataError, TrialFileError
+from boir.errors import DataError, TrialFileError, short_repr
 from boir.grid import OccupancyGrid
+from boir.io.files import read_regular_text
 from boir.trial import Click, Goal, Observations, Trial
 
 __all__ = [
@@ -242,15 +244,15 @@ class _Rows:
         self.required = required
 
     def __iter__(self) -> Iterator[tuple[int, dict[str, str]]]:
-        try:
-            handle = self.path.open(newline="", encoding="utf-8-sig")
-        except FileNotFoundError:
+        if not (self.path.exists() or self.path.is_symlink()):
             if self.required:
-                raise TrialFileError(f"{self.path}: file missing from the trial folder") from None
+                raise TrialFileError(f"{self.path}: file missing from the trial folder")
             return
-        except OSError as err:
-            raise TrialFileError(f"{self.path}: cannot read ({err.strerror or err})") from err
-        with handle:
+        # Only a regular file of bounded size is read (never /dev/zero behind a symlink).
+        text = read_regular_text(
+            self.path, error=TrialFileError, what="trial file", encoding="utf-8-sig"
+        )
+        with io.StringIO(text, newline="") as handle:
             reader = csv.reader(handle)
             try:
                 header = next(reader)
@@ -284,7 +286,7 @@ class _Rows:
 
     def fail(self, line: int, name: str, value: str, expected: str) -> TrialFileError:
         return TrialFileError(
-            f"{self.path} line {line}, field {name}: expected {expected}, got {value!r}"
+            f"{self.path} line {line}, field {name}: expected {expected}, got {short_repr(value)}"
         )
 
     def integer(self, line: int, row: Mapping[str, str], name: str, minimum: int = 0) -> int:
@@ -324,20 +326,23 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
     path = folder / "manifest.json"
     if not folder.is_dir():
         raise TrialFileError(f"{folder}: not a trial folder (no such folder)")
+    if not (path.exists() or path.is_symlink()):
+        raise TrialFileError(f"{path}: missing; {folder} is not a boir trial folder")
+    text = read_regular_text(path, error=TrialFileError, what="trial manifest")
     try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise TrialFileError(f"{path}: missing; {folder} is not a boir trial folder") from None
-    except OSError as err:
-        raise TrialFileError(f"{path}: cannot read ({err.strerror or err})") from err
-    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        doc = json.loads(text)
+    except json.JSONDecodeError as err:
         raise TrialFileError(f"{path}: not valid JSON ({err})") from err
     if not isinstance(doc, dict) or doc.get("format") != FORMAT_NAME:
         got = doc.get("format") if isinstance(doc, dict) else doc
-        raise TrialFileError(f"{path}, field format: expected {FORMAT_NAME!r}, got {got!r}")
+        raise TrialFileError(
+            f"{path}, field format: expected {FORMAT_NAME!r}, got {short_repr(got)}"
+        )
     version = doc.get("version")
     if isinstance(version, bool) or not isinstance(version, int):
-        raise TrialFileError(f"{path}, field version: expected an integer, got {version!r}")
+        raise TrialFileError(
+            f"{path}, field version: expected an integer, got {short_repr(version)}"
+        )
     if version != FORMAT_VERSION:
         newer = " (written by a newer boir; upgrade boir)" if version > FORMAT_VERSION else ""
         raise TrialFileError(
@@ -360,7 +365,9 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
                 raise TrialFileError(f"{where}.goals[{k}]: expected name, x, y ({err})") from err
         map_path = info.get("map")
         if map_path is not None and not isinstance(map_path, str):
-            raise TrialFileError(f"{where}.map: expected a path or null, got {map_path!r}")
+            raise TrialFileError(
+                f"{where}.map: expected a path or null, got {short_repr(map_path)}"
+            )
         out[str(name)] = ScenarioInfo(str(name), tuple(goals), map_path, str(info.get("title", "")))
     return out
 
@@ -446,6 +453,14 @@ def _step_of(rows: _Rows, line: int, row: Mapping[str, str], draft: _Draft) -> i
     return step
 
 
+def _goal_of(rows: _Rows, line: int, row: Mapping[str, str], draft: _Draft) -> int:
+    """The 0-based goal index of a row's 1-based ``goal`` number."""
+    goal = rows.integer(line, row, "goal", 1)
+    if goal > len(draft.goal_names):
+        raise rows.fail(line, "goal", row["goal"], f"a goal number 1..{len(draft.goal_names)}")
+    return goal - 1
+
+
 def load_trials(folder: str | Path) -> TrialSet:
     """Read a trial folder written by :func:`save_trials` (or by hand, following the format).
 
@@ -478,32 +493,22 @@ def load_trials(folder: str | Path) -> TrialSet:
     for line, row in observations:
         draft = _draft_of(observations, line, row, drafts)
         step = _step_of(observations, line, row, draft)
-        goal = observations.integer(line, row, "goal", 1)
-        if goal > len(draft.goal_names):
-            raise observations.fail(
-                line, "goal", row["goal"], f"a goal number 1..{len(draft.goal_names)}"
-            )
+        goal = _goal_of(observations, line, row, draft)
         for name in ("angle_deg", "euclid_m"):
-            draft.obs[name][step, goal - 1] = observations.number(line, row, name)
-        draft.obs["path_m"][step, goal - 1] = observations.number(
-            line, row, "path_m", allow_inf=True
-        )
+            draft.obs[name][step, goal] = observations.number(line, row, name)
+        draft.obs["path_m"][step, goal] = observations.number(line, row, "path_m", allow_inf=True)
         term = observations.number(line, row, "term_deg", allow_empty=True)
-        draft.obs["term_deg"][step, goal - 1] = term
+        draft.obs["term_deg"][step, goal] = term
 
     events = _Rows(root / "events.csv", EVENTS_HEADER)
     for line, row in events:
         draft = _draft_of(events, line, row, drafts)
         step = _step_of(events, line, row, draft)
-        goal = events.integer(line, row, "goal", 1)
-        if goal > len(draft.goal_names):
-            raise events.fail(
-                line, "goal", row["goal"], f"a goal number 1..{len(draft.goal_names)}"
-            )
+        goal = _goal_of(events, line, row, draft)
         if row["kind"] == "click":
-            draft.clicks.append(Click(step, goal - 1))
+            draft.clicks.append(Click(step, goal))
         elif row["kind"] == "change":
-            draft.changes.append((step, goal - 1))
+            draft.changes.append((step, goal))
         else:
             raise events.fail(line, "kind", row["kind"], "'change' or 'click'")
 

@@ -34,8 +34,9 @@ from typing import Any
 import numpy as np
 
 from boir.grid import OccupancyGrid
+from boir.methods import method_colour
 from boir.metrics import TrialScore
-from boir.report.plots import METHOD_COLOURS, bar_charts, pyplot
+from boir.report.plots import bar_charts, pyplot
 from boir.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
@@ -239,9 +240,7 @@ def belief_figure(
             ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
         ax.set_ylim(-0.02, 1.14)
         ax.set_ylabel("P(goal)")
-        ax.set_title(
-            method, loc="left", fontsize="medium", color=METHOD_COLOURS.get(method, "black")
-        )
+        ax.set_title(method, loc="left", fontsize="medium", color=method_colour(method, "black"))
     axes[-1, 0].set_xlabel("time (s)")
     # Above the first panel, right of its title: the legend must not hide the curves.
     axes[0, 0].legend(

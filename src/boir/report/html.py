@@ -17,16 +17,17 @@ True
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from html import escape
 from pathlib import Path
+from typing import TypedDict, Unpack
 
 from boir.errors import OutputError
 from boir.report.figures import Figure
+from boir.report.tables import table1_cells, table2_cells
 from boir.stats import EffectSize, Table1Row, Table2Row
 
-__all__ = ["render_index", "write_index"]
+__all__ = ["PageContent", "render_index", "write_index"]
 
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, sans-serif; margin: 0 auto;
@@ -47,10 +48,6 @@ figcaption { font-size: 0.9em; color: #555; margin-top: 0.3em; }
 """
 
 
-def _num(value: float, digits: int) -> str:
-    return "inf" if math.isinf(value) else f"{value:.{digits}f}"
-
-
 def _table(header: Sequence[str], rows: Sequence[Sequence[str]], numeric: Sequence[bool]) -> str:
     head = "".join(f"<th>{escape(h)}</th>" for h in header)
     body = []
@@ -64,25 +61,7 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]], numeric: Sequen
 
 
 def _table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
-    eta = {(e.scenario, e.metric): e.eta_squared for e in effects}
-    out = []
-    seen: set[str] = set()
-    for r in rows:
-        first = r.scenario not in seen
-        seen.add(r.scenario)
-        acc_eta = eta.get((r.scenario, "accuracy")) if first else None
-        ll_eta = eta.get((r.scenario, "logloss")) if first else None
-        out.append(
-            [
-                r.scenario,
-                r.method,
-                str(r.n_trials),
-                f"{_num(r.accuracy_mean, 2)} ({_num(r.accuracy_sd, 2)})",
-                f"{_num(r.logloss_mean, 3)} ({_num(r.logloss_sd, 3)})",
-                "" if acc_eta is None else f"{acc_eta:.3f}",
-                "" if ll_eta is None else f"{ll_eta:.3f}",
-            ]
-        )
+    out = table1_cells(rows, effects)
     return _table(
         [
             "scenario",
@@ -98,19 +77,8 @@ def _table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
     )
 
 
-def _p(value: float) -> str:
-    if value < 0.001:
-        return "< .001"
-    return f"{value:.3f}".lstrip("0") if value < 1 else "1"
-
-
 def _table2(rows: Sequence[Table2Row]) -> str:
-    out = []
-    for r in rows:
-        stat = (
-            f"t({r.n_pairs - 1}) = {r.statistic:.2f}" if r.test == "t" else f"Z = {r.statistic:.2f}"
-        )
-        out.append([r.scenario, f"{r.method_a} vs {r.method_b}", r.metric, stat, _p(r.p_corrected)])
+    out = table2_cells(rows)
     return _table(
         ["scenario", "comparison", "metric", "statistic", "p (Bonferroni)"],
         out,
@@ -127,6 +95,19 @@ def _figure(fig: Figure, folder: Path) -> str:
         f'<figure><img src="{escape(src)}" alt="{escape(fig.caption)}">'
         f"<figcaption>{escape(fig.caption)}</figcaption></figure>"
     )
+
+
+class PageContent(TypedDict, total=False):
+    """What a report page shows (the keyword arguments of :func:`render_index`)."""
+
+    title: str
+    intro: str
+    table1: Sequence[Table1Row]
+    table2: Sequence[Table2Row]
+    effect_sizes: Sequence[EffectSize]
+    figures: Sequence[Figure]
+    notes: Sequence[str]
+    files: Sequence[str]
 
 
 def render_index(
@@ -186,25 +167,17 @@ def render_index(
     return "\n".join(parts) + "\n"
 
 
-def write_index(
-    folder: Path,
-    *,
-    title: str = "boir report",
-    intro: str = "",
-    table1: Sequence[Table1Row] = (),
-    table2: Sequence[Table2Row] = (),
-    effect_sizes: Sequence[EffectSize] = (),
-    figures: Sequence[Figure] = (),
-    notes: Sequence[str] = (),
-    files: Sequence[str] = (),
-) -> Path:
+def write_index(folder: Path, **content: Unpack[PageContent]) -> Path:
     """Write ``index.html`` into ``folder``: the tables, then the figures by section.
 
     Parameters
     ----------
     folder : Path
         Where the page goes; figure paths are written relative to it.
+    **content
+        What the page shows (:class:`PageContent`, all optional), as for :func:`render_index`:
     title, intro : str
+        The heading (default "boir report") and a paragraph under it.
     table1, table2, effect_sizes : sequences of rows
         As :func:`boir.evaluation.evaluate` computes them.
     figures : sequence of Figure
@@ -220,17 +193,7 @@ def write_index(
         The page.
     """
     page = folder / "index.html"
-    text = render_index(
-        folder,
-        title=title,
-        intro=intro,
-        table1=table1,
-        table2=table2,
-        effect_sizes=effect_sizes,
-        figures=figures,
-        notes=notes,
-        files=files,
-    )
+    text = render_index(folder, **content)
     try:
         page.write_text(text, encoding="utf-8")
     except OSError as err:

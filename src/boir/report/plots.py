@@ -11,18 +11,10 @@ from pathlib import Path
 from typing import Any
 
 from boir.errors import MissingExtraError
+from boir.methods import method_colour, method_label
 from boir.stats import Table1Row
 
-__all__ = ["METHOD_COLOURS", "bar_charts", "pyplot"]
-
-#: One colour per method, the same in every figure.
-METHOD_COLOURS = {
-    "BOIR": "#1f77b4",
-    "BOIR-AIRM": "#2ca02c",
-    "RBII-1": "#d62728",
-    "ECF": "#ff7f0e",
-    "ECF-geometric": "#9467bd",
-}
+__all__ = ["bar_charts", "pyplot"]
 
 
 def pyplot() -> Any:
@@ -65,8 +57,8 @@ def bar_charts(table1: Sequence[Table1Row], folder: Path) -> list[Path]:
                 width=width,
                 yerr=sds,
                 capsize=3,
-                label=method,
-                color=METHOD_COLOURS.get(method),
+                label=method_label(method),
+                color=method_colour(method),
             )
         ax.set_xticks(range(len(scenarios)), [f"scenario {s}" for s in scenarios])
         ax.set_ylabel(label)

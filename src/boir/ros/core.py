@@ -45,16 +45,18 @@ import math
 import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
+from functools import partial
 from typing import Any, Protocol
 
 import numpy as np
-import yaml
 
 from boir.errors import BoirError, GoalError, ParameterError
-from boir.grid import OccupancyGrid
-from boir.io.bags import MAX_RATE_HZ, check_click_radius
-from boir.recognizers import METHOD_NAMES, BOIRParams
+from boir.grid import OccupancyGrid, costmap_named
+from boir.io.goals import goals_from
+from boir.methods import get_method
+from boir.params import DEFAULT_AIRM_WINDOW_S, BOIRParams
+from boir.ros.limits import MAX_RATE_HZ, check_click_radius
+from boir.ros.messages import POSE_TYPE_NAMES, norm_frame
 from boir.stream import Observe, StreamingRecognizer
 from boir.trial import Goal
 
@@ -62,6 +64,7 @@ __all__ = [
     "POSE_TYPES",
     "BeliefOut",
     "ClickIn",
+    "FunctionLog",
     "LogSink",
     "MapIn",
     "MarkerOut",
@@ -73,7 +76,7 @@ __all__ = [
 ]
 
 #: Pose message types a node can subscribe to (short names, as the ``pose_type`` parameter).
-POSE_TYPES: tuple[str, ...] = ("PoseWithCovarianceStamped", "PoseStamped", "Odometry")
+POSE_TYPES: tuple[str, ...] = tuple(POSE_TYPE_NAMES)
 
 #: ``(grid, goals) -> observe``: builds the pose observer of a map (runs on the worker thread).
 ObserverFactory = Callable[[OccupancyGrid, Sequence[Goal]], Observe]
@@ -96,23 +99,43 @@ class LogSink(Protocol):
         """Log at error level."""
 
 
-class PythonLog:
+class FunctionLog:
+    """A :class:`LogSink` made of three functions that each log one message.
+
+    The nodes adapt rospy (``loginfo``, ``logwarn``, ``logerr``) and rclpy loggers with it.
+    """
+
+    def __init__(
+        self,
+        info: Callable[[str], object],
+        warning: Callable[[str], object],
+        error: Callable[[str], object],
+    ) -> None:
+        self._levels = (info, warning, error)
+
+    def info(self, message: str) -> None:
+        """Log at info level."""
+        self._levels[0](message)
+
+    def warning(self, message: str) -> None:
+        """Log at warning level."""
+        self._levels[1](message)
+
+    def error(self, message: str) -> None:
+        """Log at error level."""
+        self._levels[2](message)
+
+
+class PythonLog(FunctionLog):
     """A :class:`LogSink` over a :mod:`logging` logger (the default, and for tests)."""
 
     def __init__(self, logger: logging.Logger | None = None) -> None:
         self.logger = logger or logging.getLogger("boir.ros")
-
-    def info(self, message: str) -> None:
-        """Log at info level."""
-        self.logger.info("%s", message)
-
-    def warning(self, message: str) -> None:
-        """Log at warning level."""
-        self.logger.warning("%s", message)
-
-    def error(self, message: str) -> None:
-        """Log at error level."""
-        self.logger.error("%s", message)
+        super().__init__(
+            partial(self.logger.info, "%s"),
+            partial(self.logger.warning, "%s"),
+            partial(self.logger.error, "%s"),
+        )
 
 
 # ---- messages as plain data ----------------------------------------------------------------
@@ -191,37 +214,6 @@ class BeliefOut:
 # ---- configuration -------------------------------------------------------------------------
 
 
-def _norm_frame(frame_id: str) -> str:
-    return frame_id.lstrip("/")  # ROS 1 tf allowed "/map"
-
-
-def _goals_from(value: object) -> tuple[Goal, ...]:
-    if isinstance(value, str) and value.lstrip().startswith("["):
-        # An inline YAML list, as ROS 2 parameters (no lists of mappings) must pass it.
-        try:
-            value = yaml.safe_load(value)
-        except yaml.YAMLError as err:
-            raise GoalError(f"goals: not a valid YAML list: {err}") from err
-    if isinstance(value, (str, Path)):
-        from boir.io.goals import read_goals
-
-        return tuple(read_goals(Path(value)))
-    if isinstance(value, Sequence):
-        out = []
-        for k, item in enumerate(value):
-            if isinstance(item, Goal):
-                out.append(item)
-            elif isinstance(item, Mapping) and {"name", "x", "y"} <= set(item):
-                try:
-                    out.append(Goal(str(item["name"]), float(item["x"]), float(item["y"])))
-                except (TypeError, ValueError) as err:
-                    raise GoalError(f"goals[{k}]: {err}") from err
-            else:
-                raise GoalError(f"goals[{k}]: expected {{name, x, y}}, got {item!r}")
-        return tuple(out)
-    raise GoalError(f"goals: expected a goal YAML file or a list of {{name, x, y}}, got {value!r}")
-
-
 @dataclass(frozen=True)
 class NodeConfig:
     """Parameters of a boir node (the ROS parameters of the same names).
@@ -237,7 +229,7 @@ class NodeConfig:
     airm_window_s, activated_belief, threshold_belief : float
         AIRM's window (seconds), λ and tB.
     weight_angle, weight_path, path_max_m, switch_probability : float
-        BOIR's parameters (:class:`boir.recognizers.BOIRParams`).
+        BOIR's parameters (:class:`boir.params.BOIRParams`).
     rbii1_rate_per_m, ecf_heading_gain : float
         Baselines' parameters.
     click_radius_m : float
@@ -246,7 +238,7 @@ class NodeConfig:
         Frame of goals and map; poses and clicks in other frames are dropped.
     rate_hz : float
         0: update on every pose message; > 0: update on a timer at this rate with the latest
-        pose (the authors ran 4 Hz), at most :data:`boir.io.bags.MAX_RATE_HZ` (1000 Hz).
+        pose (the authors ran 4 Hz), at most :data:`boir.ros.limits.MAX_RATE_HZ` (1000 Hz).
     costmap : {"ros", "erl"}
         Costmap settings of the path-length fields: ROS defaults or the paper's experiment.
     metric : str
@@ -260,7 +252,7 @@ class NodeConfig:
 
     goals: tuple[Goal, ...]
     method: str = "BOIR-AIRM"
-    airm_window_s: float = 10.0
+    airm_window_s: float = DEFAULT_AIRM_WINDOW_S
     activated_belief: float = 0.95
     threshold_belief: float = 0.35
     weight_angle: float = 0.6
@@ -286,19 +278,15 @@ class NodeConfig:
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "goals", _goals_from(self.goals))
+        object.__setattr__(self, "goals", goals_from(self.goals, "parameter goals"))
         if len(self.goals) < 2:
             raise GoalError(f"goals: expected at least 2 goals, got {len(self.goals)}")
-        if self.method not in METHOD_NAMES:
-            raise ParameterError(
-                f"method {self.method!r}: expected one of {', '.join(METHOD_NAMES)}"
-            )
+        get_method(self.method)  # ParameterError listing the registered methods
         if self.pose_type not in POSE_TYPES:
             raise ParameterError(
                 f"pose_type {self.pose_type!r}: expected one of {', '.join(POSE_TYPES)}"
             )
-        if self.costmap not in ("ros", "erl"):
-            raise ParameterError(f"costmap {self.costmap!r}: expected 'ros' or 'erl'")
+        costmap_named(self.costmap)  # ParameterError naming the known costmaps
         if not (math.isfinite(self.rate_hz) and self.rate_hz >= 0):
             raise ParameterError(f"rate_hz: expected a number >= 0, got {self.rate_hz!r}")
         if self.rate_hz > MAX_RATE_HZ:
@@ -384,7 +372,7 @@ class NodeConfig:
 
 def default_observer_factory(config: NodeConfig) -> ObserverFactory:
     """Path-length fields on the map with the configured costmap and metric."""
-    from boir.io.bags import make_observer_factory
+    from boir.observe import make_observer_factory
 
     return make_observer_factory(config.costmap, config.metric)
 
@@ -468,7 +456,7 @@ class NodeCore:
         self.config = config
         self.log: LogSink = log or PythonLog()
         self._factory = observer_factory or default_observer_factory(config)
-        self._map_frame = _norm_frame(config.map_frame)
+        self._map_frame = norm_frame(config.map_frame)
         self._lock = threading.RLock()  # guards the recogniser, the observer and the clock
         self._observer: Observe | None = None
         self._map_generation = 0  # maps received
@@ -499,7 +487,7 @@ class NodeCore:
 
     def on_map(self, msg: MapIn) -> None:
         """Accept a map; its fields are computed on the worker thread (never here)."""
-        if _norm_frame(msg.frame_id) not in (self._map_frame, ""):
+        if norm_frame(msg.frame_id) not in (self._map_frame, ""):
             self.log.warning(
                 f"map in frame {msg.frame_id!r}, not the map frame {self._map_frame!r}: dropped"
             )
@@ -581,7 +569,7 @@ class NodeCore:
         if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (t_s, *values)):
             self.log.warning(f"{what}: non-finite values {(t_s, *values)}: dropped")
             return False
-        if _norm_frame(frame_id) not in (self._map_frame, ""):
+        if norm_frame(frame_id) not in (self._map_frame, ""):
             self.log.warning(
                 f"{what} in frame {frame_id!r}, not the map frame {self._map_frame!r}: dropped"
             )

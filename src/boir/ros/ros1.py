@@ -21,29 +21,17 @@ from dataclasses import fields
 from typing import Any
 
 from boir.errors import BoirError
-from boir.grid import yaw_from_quaternion
-from boir.ros.core import BeliefOut, ClickIn, MapIn, NodeConfig, NodeCore, PoseIn
+from boir.ros.core import BeliefOut, ClickIn, FunctionLog, MapIn, NodeConfig, NodeCore, PoseIn
+from boir.ros.messages import map_info_of, pose_of
 
 __all__ = ["RospyLog", "main"]
 
 
-class RospyLog:
+class RospyLog(FunctionLog):
     """The core's log lines, through rospy's logger (so they reach /rosout)."""
 
     def __init__(self, rospy: Any) -> None:
-        self._rospy = rospy
-
-    def info(self, message: str) -> None:
-        """Log at info level."""
-        self._rospy.loginfo(message)
-
-    def warning(self, message: str) -> None:
-        """Log at warning level."""
-        self._rospy.logwarn(message)
-
-    def error(self, message: str) -> None:
-        """Log at error level."""
-        self._rospy.logerr(message)
+        super().__init__(rospy.loginfo, rospy.logwarn, rospy.logerr)
 
 
 def _stamp_s(rospy: Any, header: Any) -> float:
@@ -112,13 +100,13 @@ class Ros1Node:
     # -- callbacks: message → plain data → core → message ------------------------------------
     def _on_pose(self, msg: Any) -> None:
         try:
-            pose = msg.pose if self.config.pose_type == "PoseStamped" else msg.pose.pose
+            frame_id, x_m, y_m, yaw_rad = pose_of(msg, self.config.pose_type)
             data = PoseIn(
                 t_s=_stamp_s(self.rospy, msg.header),
-                x_m=float(pose.position.x),
-                y_m=float(pose.position.y),
-                yaw_rad=yaw_from_quaternion(pose.orientation),
-                frame_id=str(msg.header.frame_id),
+                x_m=x_m,
+                y_m=y_m,
+                yaw_rad=yaw_rad,
+                frame_id=frame_id,
             )
         except (AttributeError, TypeError, ValueError) as err:
             self.rospy.logwarn(f"malformed pose message dropped: {err}")
@@ -130,15 +118,9 @@ class Ros1Node:
 
     def _on_map(self, msg: Any) -> None:
         try:
-            info = msg.info
             data = MapIn(
-                data=msg.data,
-                width=int(info.width),
-                height=int(info.height),
-                resolution_m=float(info.resolution),
-                origin_x_m=float(info.origin.position.x),
-                origin_y_m=float(info.origin.position.y),
-                origin_yaw_rad=yaw_from_quaternion(info.origin.orientation),
+                msg.data,
+                *map_info_of(msg),
                 frame_id=str(msg.header.frame_id),
                 t_s=_stamp_s(self.rospy, msg.header),
             )

@@ -19,29 +19,17 @@ from collections.abc import Sequence
 from typing import Any
 
 from boir.errors import BoirError
-from boir.grid import yaw_from_quaternion
-from boir.ros.core import BeliefOut, ClickIn, MapIn, NodeConfig, NodeCore, PoseIn
+from boir.ros.core import BeliefOut, ClickIn, FunctionLog, MapIn, NodeConfig, NodeCore, PoseIn
+from boir.ros.messages import map_info_of, pose_of
 
 __all__ = ["RclpyLog", "main"]
 
 
-class RclpyLog:
+class RclpyLog(FunctionLog):
     """The core's log lines, through the node's rclpy logger."""
 
     def __init__(self, logger: Any) -> None:
-        self._logger = logger
-
-    def info(self, message: str) -> None:
-        """Log at info level."""
-        self._logger.info(message)
-
-    def warning(self, message: str) -> None:
-        """Log at warning level."""
-        self._logger.warning(message)
-
-    def error(self, message: str) -> None:
-        """Log at error level."""
-        self._logger.error(message)
+        super().__init__(logger.info, logger.warning, logger.error)
 
 
 def _run(args: Sequence[str] | None) -> int:
@@ -117,13 +105,9 @@ def _run(args: Sequence[str] | None) -> int:
 
     def on_pose(msg: Any) -> None:
         try:
-            pose = msg.pose if config.pose_type == "PoseStamped" else msg.pose.pose
+            frame_id, x_m, y_m, yaw_rad = pose_of(msg, config.pose_type)
             data = PoseIn(
-                t_s=stamp_s(msg.header),
-                x_m=float(pose.position.x),
-                y_m=float(pose.position.y),
-                yaw_rad=yaw_from_quaternion(pose.orientation),
-                frame_id=str(msg.header.frame_id),
+                t_s=stamp_s(msg.header), x_m=x_m, y_m=y_m, yaw_rad=yaw_rad, frame_id=frame_id
             )
         except (AttributeError, TypeError, ValueError) as err:
             log.warning(f"malformed pose message dropped: {err}")
@@ -132,15 +116,9 @@ def _run(args: Sequence[str] | None) -> int:
 
     def on_map(msg: Any) -> None:
         try:
-            info = msg.info
             data = MapIn(
-                data=msg.data,
-                width=int(info.width),
-                height=int(info.height),
-                resolution_m=float(info.resolution),
-                origin_x_m=float(info.origin.position.x),
-                origin_y_m=float(info.origin.position.y),
-                origin_yaw_rad=yaw_from_quaternion(info.origin.orientation),
+                msg.data,
+                *map_info_of(msg),
                 frame_id=str(msg.header.frame_id),
                 t_s=stamp_s(msg.header),
             )

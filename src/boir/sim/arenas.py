@@ -45,6 +45,7 @@ import yaml
 
 from boir.errors import GoalError, MapError, ParameterError
 from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid, inflate, planner_costs
+from boir.io.yamlfile import load_yaml_file
 from boir.trial import Goal
 
 __all__ = [
@@ -494,12 +495,7 @@ def read_start(path: str | Path) -> tuple[StartPose, dict[str, Any]]:
         The file is missing, not YAML, or lacks ``start: {x, y, yaw}``.
     """
     p = Path(path)
-    try:
-        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise ParameterError(f"{p}: cannot read the start file ({err.strerror or err})") from err
-    except yaml.YAMLError as err:
-        raise ParameterError(f"{p}: not valid YAML ({err})") from err
+    doc = load_yaml_file(p, error=ParameterError, what="start file")
     if not isinstance(doc, dict) or not isinstance(doc.get("start"), dict):
         raise ParameterError(f"{p}: expected a mapping with 'start: {{x, y, yaw}}'")
     start = doc["start"]

@@ -35,24 +35,21 @@ Examples
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from typing import NamedTuple
 
 import numpy as np
-import numpy.typing as npt
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.fields import FieldSolver, GoalFields, PathField
-from boir.observe import Observer
+from boir.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
-from boir.trial import Click, FloatArray, IntArray, Observations, Trial
+from boir.sim.routes import RouteFollower
+from boir.trial import Click, FloatArray, Observations, Trial
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
 
-#: Neighbour offsets (row, column) examined for the descent, orthogonal ones first.
-_NEIGHBOURS = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
 _PROGRESS_M = 0.1  # getting this much closer along the route counts as progress
 _CAREFUL_TURN_DEG = 20.0  # while driving carefully, larger heading errors are turned on the spot
 _CAREFUL_SPEED = 0.6  # speed factor while driving carefully
@@ -244,106 +241,6 @@ class SimulatedEvent(NamedTuple):
     y_m: float
 
 
-def _allowed_steps(finite: npt.NDArray[np.bool_]) -> list[tuple[int, int, npt.NDArray[np.bool_]]]:
-    """Per neighbour offset, where a step from a cell to that neighbour stays in ``finite``.
-
-    A diagonal step also needs both cells beside it, so a route never cuts an obstacle's corner.
-    """
-    rows, cols = finite.shape
-    pad = np.pad(finite, 1, constant_values=False)
-    steps = []
-    for dr, dc in _NEIGHBOURS:
-        ok = finite & pad[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
-        if dr and dc:
-            ok = ok & pad[1 + dr : 1 + dr + rows, 1 : 1 + cols]
-            ok = ok & pad[1 : 1 + rows, 1 + dc : 1 + dc + cols]
-        steps.append((dr, dc, ok))
-    return steps
-
-
-def _roots(pointer: IntArray) -> IntArray:
-    """Where following ``pointer`` from each cell ends (pointer doubling)."""
-    root = pointer
-    while True:
-        nxt = root[root]
-        if np.array_equal(nxt, root):
-            return root
-        root = nxt
-
-
-def _descent_pointers(length: npt.NDArray[np.floating], resolution_m: float) -> IntArray:
-    """For each cell, the flat index of the next cell on the route down a path-length field.
-
-    The next cell is the 8-neighbour of steepest descent (a diagonal step only between two
-    free cells). The goal's cells point at themselves, and so do blocked cells. The numerical
-    field can have a few tiny spurious dips (a cell whose neighbours are all longer, near an
-    obstacle's corner); the cells draining into one are re-pointed, breadth first, towards the
-    neighbours that do lead to the goal, so that every route ends at the goal.
-    """
-    rows, cols = length.shape
-    values = np.asarray(length, dtype=np.float64)
-    finite = np.isfinite(values)
-    padded = np.pad(np.where(finite, values, np.inf), 1, constant_values=np.inf)
-    index = np.arange(rows * cols, dtype=np.int64).reshape(rows, cols)
-    pointer = index.copy()
-    best = np.zeros((rows, cols))
-    steps = _allowed_steps(finite)
-    safe = np.where(finite, values, 0.0)
-    for dr, dc, ok in steps:
-        neighbour = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
-        slope = np.where(ok, safe - np.where(ok, neighbour, 0.0), 0.0) / math.hypot(dr, dc)
-        better = ok & (slope > best)
-        best = np.where(better, slope, best)
-        pointer = np.where(better, index + dr * cols + dc, pointer)
-    flat = pointer.ravel()
-    flat_values = values.ravel()
-    sinks = flat == index.ravel()
-    goal_cells = sinks & finite.ravel() & (flat_values <= 1.5 * resolution_m)
-    leads_home = goal_cells[_roots(flat)]
-    stranded = finite.ravel() & ~leads_home
-    if not stranded.any():
-        return flat
-    # Breadth first from the cells that lead home into the stranded ones.
-    moves = [(dr, dc, ok.ravel()) for dr, dc, ok in steps]
-    queue: deque[int] = deque()
-    for cell in np.flatnonzero(stranded).tolist():
-        r, c = divmod(cell, cols)
-        best_next, best_value = -1, math.inf
-        for dr, dc, ok in moves:
-            if ok[cell]:
-                nxt = (r + dr) * cols + c + dc
-                if leads_home[nxt] and flat_values[nxt] < best_value:
-                    best_next, best_value = nxt, float(flat_values[nxt])
-        if best_next >= 0:
-            flat[cell] = best_next
-            queue.append(cell)
-    for cell in queue:
-        leads_home[cell] = True
-    while queue:
-        cell = queue.popleft()
-        r, c = divmod(cell, cols)
-        for dr, dc, ok in moves:
-            # ok is symmetric: a step is allowed one way iff it is allowed back.
-            nxt = (r + dr) * cols + c + dc
-            if ok[cell] and not leads_home[nxt]:
-                flat[nxt] = cell
-                leads_home[nxt] = True
-                queue.append(nxt)
-    return flat
-
-
-def _power(pointer: IntArray, k: int) -> IntArray:
-    """``pointer`` followed ``k`` times, for every cell."""
-    result = np.arange(pointer.size, dtype=np.int64)
-    base = pointer
-    while k:
-        if k & 1:
-            result = base[result]
-        base = base[base]
-        k >>= 1
-    return result
-
-
 class _State:
     """Mutable state of one simulated drive (kept together so helper methods stay small)."""
 
@@ -387,20 +284,9 @@ class Simulator:
         self.goal_fields = GoalFields(self.path_fields)
         self._observer = Observer(arena.goals, self.goal_fields)
         self.free = solver.traversable
-        grid = arena.grid
-        self._h = grid.resolution_m
-        self._x0 = grid.origin_x_m
-        self._y0 = grid.origin_y_m
-        self._rows, self._cols = grid.shape
-        self._free_rows: list[list[bool]] = self.free.tolist()
-        self._lengths = [f.length_m for f in self.path_fields]
-        # Per goal, per look-ahead k (farthest first): the cell k cells down the route.
-        k_max = max(1, round(self.params.lookahead_m / self._h))
-        ks = sorted({max(1, k_max >> i) for i in range(k_max.bit_length())}, reverse=True)
-        self._lookahead: list[list[npt.NDArray[np.int32]]] = []
-        for f in self.path_fields:
-            pointer = _descent_pointers(f.length_m, self._h)
-            self._lookahead.append([_power(pointer, k).astype(np.int32) for k in ks])
+        self.routes = RouteFollower(
+            self.free, self.path_fields, self.goal_fields.sources_m, self.params.lookahead_m
+        )
         start_lengths = self.goal_fields.path_m(arena.start.x_m, arena.start.y_m)
         for goal, length in zip(arena.goals, start_lengths, strict=True):
             if not math.isfinite(length):
@@ -410,100 +296,9 @@ class Simulator:
                     f"({arena.start.x_m:g}, {arena.start.y_m:g})"
                 )
 
-    # -- geometry helpers --------------------------------------------------------------------
-    def _cell(self, x: float, y: float) -> tuple[int, int]:
-        return (math.floor((y - self._y0) / self._h), math.floor((x - self._x0) / self._h))
-
     def is_free(self, x_m: float, y_m: float) -> bool:
         """Whether the robot may stand at ``(x_m, y_m)`` (a planner-traversable cell)."""
-        row, col = self._cell(x_m, y_m)
-        rows, cols = self.free.shape
-        return 0 <= row < rows and 0 <= col < cols and bool(self.free[row, col])
-
-    def _clear(self, x0: float, y0: float, x1: float, y1: float) -> bool:
-        """Whether the segment from ``(x0, y0)`` to ``(x1, y1)`` crosses free cells only.
-
-        Walks every cell the segment touches (Amanatides & Woo); through a cell corner both
-        cells beside it must be free.
-        """
-        inv = 1.0 / self._h
-        u0 = (x0 - self._x0) * inv
-        v0 = (y0 - self._y0) * inv
-        u1 = (x1 - self._x0) * inv
-        v1 = (y1 - self._y0) * inv
-        col, row = math.floor(u0), math.floor(v0)
-        end_col, end_row = math.floor(u1), math.floor(v1)
-        rows, cols, free = self._rows, self._cols, self._free_rows
-        if not (0 <= row < rows and 0 <= col < cols and free[row][col]):
-            return False
-        if not (0 <= end_row < rows and 0 <= end_col < cols and free[end_row][end_col]):
-            return False
-        du, dv = u1 - u0, v1 - v0
-        step_c = 1 if du > 0 else -1
-        step_r = 1 if dv > 0 else -1
-        inf = math.inf
-        next_c = ((col + 1 - u0) if du > 0 else (u0 - col)) / abs(du) if du else inf
-        next_r = ((row + 1 - v0) if dv > 0 else (v0 - row)) / abs(dv) if dv else inf
-        delta_c = 1.0 / abs(du) if du else inf
-        delta_r = 1.0 / abs(dv) if dv else inf
-        for _ in range(abs(end_col - col) + abs(end_row - row)):
-            if col == end_col and row == end_row:
-                break
-            if abs(next_c - next_r) < 1e-12:
-                if not (free[row][col + step_c] and free[row + step_r][col]):
-                    return False
-                col += step_c
-                row += step_r
-                next_c += delta_c
-                next_r += delta_r
-            elif next_c < next_r:
-                col += step_c
-                next_c += delta_c
-            else:
-                row += step_r
-                next_r += delta_r
-            if not (0 <= row < rows and 0 <= col < cols and free[row][col]):
-                return False
-        return True
-
-    def _aim(self, goal: int, x: float, y: float) -> tuple[float, float]:
-        """The look-ahead point: where the operator steers to follow the route to ``goal``.
-
-        The goal itself when it is within the look-ahead distance and in sight; otherwise the
-        farthest of the route's cells ``k`` cells ahead (k = look-ahead, half of it, …, 1)
-        that the robot can drive to in a straight line through free space.
-        """
-        gx, gy = self.goal_fields.sources_m[goal]
-        if math.hypot(gx - x, gy - y) <= self.params.lookahead_m and self._clear(x, y, gx, gy):
-            return gx, gy
-        row, col = self._cell(x, y)
-        if not (0 <= row < self._rows and 0 <= col < self._cols):
-            return gx, gy
-        cell = row * self._cols + col
-        h, cols = self._h, self._cols
-        for table in self._lookahead[goal]:
-            ahead = int(table[cell])
-            if ahead == cell:
-                break  # the goal's own cell (or a blocked one): head for the goal
-            r, c = divmod(ahead, cols)
-            tx = self._x0 + (c + 0.5) * h
-            ty = self._y0 + (r + 0.5) * h
-            if self._clear(x, y, tx, ty):
-                return tx, ty
-        return gx, gy
-
-    def _direction(self, goal: int, x: float, y: float) -> float:
-        """Heading (rad) towards the look-ahead point of the route to ``goal``."""
-        tx, ty = self._aim(goal, x, y)
-        return math.atan2(ty - y, tx - x)
-
-    def _route_length(self, goal: int, x: float, y: float) -> float:
-        row, col = self._cell(x, y)
-        return float(self._lengths[goal][row, col])
-
-    def _distance_to(self, goal: int, x: float, y: float) -> float:
-        gx, gy = self.goal_fields.sources_m[goal]
-        return math.hypot(gx - x, gy - y)
+        return self.routes.is_free(x_m, y_m)
 
     # -- the drive ---------------------------------------------------------------------------
     def run(self, rng: np.random.Generator, trial: int = 1) -> Trial:
@@ -516,131 +311,18 @@ class Simulator:
     ) -> tuple[Trial, list[SimulatedEvent]]:
         """As :meth:`run`, plus the events (changes, clicks with their map points, arrivals)."""
         p = self.params
-        arena = self.arena
-        n_goals = len(arena.goals)
-        order, switch_progress = arena.script.draw(arena.goal_names, rng)
-        start = arena.start
-        x, y = start.x_m, start.y_m
-        for _ in range(20):  # a start nudged into a wall is drawn again
-            cx = start.x_m + rng.normal(0.0, p.start_noise_m)
-            cy = start.y_m + rng.normal(0.0, p.start_noise_m)
-            if self.is_free(cx, cy):
-                x, y = cx, cy
+        drive = _Drive(self, rng, trial)
+        while True:
+            drive.check_duration()
+            if drive.state.t >= drive.next_sample - 1e-9:
+                drive.sample()
+            if drive.steps_in_stage >= 1 and drive.update_intent():
                 break
-        yaw = start.yaw_rad + math.radians(rng.normal(0.0, p.start_noise_deg))
-        state = _State(x, y, yaw)
-        cruise_mps = max(0.2 * p.speed_mps, p.speed_mps + rng.normal(0.0, p.operator_speed_sd_mps))
-        state.pause_until = float(rng.uniform(*p.start_delay_s))
-
-        sample_times: list[float] = []
-        poses: list[tuple[float, float, float]] = []
-        events: list[SimulatedEvent] = []
-        change_steps: list[int] = []
-        pending_clicks: list[tuple[float, float, float, int]] = []  # time, x, y, goal selected
-        stage = 0
-        goal = order[0]
-        stage_start_length = self.goal_fields.path_m(x, y)[goal]
-        steps_in_stage = 0
-        next_sample = 0.0
-        uses_clicks = arena.script.clicks
-
-        def plan_click(t_click: float, target: int) -> None:
-            if not uses_clicks or rng.uniform() >= p.click_probability:
-                return
-            tx, ty = arena.goals[target].x, arena.goals[target].y
-            px = tx + rng.normal(0.0, p.click_noise_m)
-            py = ty + rng.normal(0.0, p.click_noise_m)
-            d = [math.hypot(g.x - px, g.y - py) for g in arena.goals]
-            nearest = int(np.argmin(d))
-            pending_clicks.append(
-                (t_click, px, py, nearest if d[nearest] <= p.click_radius_m else -1)
-            )
-
-        plan_click(0.0, goal)
-        finished = False
-        while not finished:
-            if state.t > p.max_duration_s:
-                raise TrajectoryError(
-                    f"scenario {arena.name} trial {trial}: the simulated "
-                    f"operator did not reach goal "
-                    f"{arena.goals[goal].name!r} within {p.max_duration_s} s"
-                )
-            # -- a sample is due: record the pose, and the clicks that take effect now.
-            if state.t >= next_sample - 1e-9:
-                step = len(poses)
-                sample_times.append(state.t)
-                poses.append((state.x, state.y, _wrap(state.yaw)))
-                steps_in_stage += 1
-                for click in [c for c in pending_clicks if c[0] <= state.t + 1e-9]:
-                    pending_clicks.remove(click)
-                    events.append(
-                        SimulatedEvent(step, state.t, "click", click[3], click[1], click[2])
-                    )
-                next_sample = (
-                    state.t + p.period_s + rng.uniform(-p.period_jitter_s, p.period_jitter_s)
-                )
-            # -- intent: reached the goal, or (scenario 1) far enough to change midway.
-            if steps_in_stage >= 1:
-                dist = self._distance_to(goal, state.x, state.y)
-                reached = dist <= p.goal_radius_m
-                switch = (
-                    stage == 0
-                    and switch_progress is not None
-                    and len(order) > 1
-                    and self.goal_fields.path_m(state.x, state.y)[goal]
-                    <= (1.0 - switch_progress) * stage_start_length
-                )
-                if reached:
-                    events.append(
-                        SimulatedEvent(len(poses) - 1, state.t, "reached", goal, state.x, state.y)
-                    )
-                if (reached or switch) and stage + 1 < len(order):
-                    stage += 1
-                    goal = order[stage]
-                    stage_start_length = self.goal_fields.path_m(state.x, state.y)[goal]
-                    # The change counts from the next sample on (the step of a change counts
-                    # for the new goal).
-                    change_steps.append(len(poses))
-                    events.append(
-                        SimulatedEvent(len(poses), state.t, "change", goal, state.x, state.y)
-                    )
-                    steps_in_stage = 0
-                    state.hesitate_until = 0.0
-                    state.best_length_m = math.inf
-                    state.progress_t = state.t
-                    if reached:
-                        state.pause_until = state.t + float(rng.uniform(*p.dwell_s))
-                    plan_click(state.t + float(rng.uniform(*p.click_delay_s)), goal)
-                elif reached:
-                    finished = True
-                    if sample_times[-1] < state.t:
-                        sample_times.append(state.t)
-                        poses.append((state.x, state.y, _wrap(state.yaw)))
-                    break
             # Integrate exactly up to the next sample time, so samples are not quantised to
             # the control period.
-            dt = min(p.control_period_s, max(next_sample - state.t, 1e-6))
-            self._control_step(state, goal, n_goals, cruise_mps, dt, rng)
-
-        # A change planned for "the next sample" that never came cannot happen: the trial ends
-        # at the final goal, after every change, so every change step is a recorded step.
-        time_s = np.asarray(sample_times) - sample_times[0]
-        pose_array = np.asarray(poses, dtype=np.float64)
-        observations = self.observe(pose_array)
-        clicks = tuple(Click(e.step, e.goal) for e in events if e.kind == "click" and e.goal >= 0)
-        result = Trial(
-            scenario=arena.name,
-            trial=trial,
-            goal_names=arena.goal_names,
-            time_s=time_s,
-            observations=observations,
-            truth_sequence=order,
-            change_steps=tuple(change_steps),
-            clicks=clicks,
-            poses=pose_array,
-            source="simulated",
-        )
-        return result, events
+            dt = min(p.control_period_s, max(drive.next_sample - drive.state.t, 1e-6))
+            self._control_step(drive.state, drive.goal, drive.n_goals, drive.cruise_mps, dt, rng)
+        return drive.result(), drive.events
 
     def _control_step(
         self,
@@ -687,7 +369,7 @@ class Simulator:
         # Stuck: driving towards the goal without getting closer along the route. Pauses and
         # hesitations do not count.
         if moving and target == goal:
-            length = self._route_length(goal, state.x, state.y)
+            length = self.routes.route_length(goal, state.x, state.y)
             if length <= state.best_length_m - _PROGRESS_M:
                 state.best_length_m = length
                 state.progress_t = state.t
@@ -703,7 +385,7 @@ class Simulator:
         omega = 0.0
         route = 0.0
         if moving:
-            route = self._direction(target, state.x, state.y)
+            route = self.routes.direction(target, state.x, state.y)
             desired = route if careful else route + state.heading_dev
             error = _wrap(desired - state.yaw)
             turn_on_spot = math.radians(_CAREFUL_TURN_DEG if careful else p.turn_in_place_deg)
@@ -719,7 +401,7 @@ class Simulator:
                 speed *= max(0.2, math.cos(error))
                 if careful:
                     speed *= _CAREFUL_SPEED
-                speed = min(speed, 0.3 + 0.6 * self._distance_to(goal, state.x, state.y))
+                speed = min(speed, 0.3 + 0.6 * self.routes.distance_to(goal, state.x, state.y))
                 v = speed
         # Integrate the unicycle; a translation that would touch a lethal cell anywhere along
         # its segment is not made: the robot bumps, and the operator turns on the spot to face
@@ -727,7 +409,7 @@ class Simulator:
         yaw_mid = state.yaw + 0.5 * omega * dt
         nx = state.x + v * dt * math.cos(yaw_mid)
         ny = state.y + v * dt * math.sin(yaw_mid)
-        if v > 0.0 and self._clear(state.x, state.y, nx, ny):
+        if v > 0.0 and self.routes.clear(state.x, state.y, nx, ny):
             state.x, state.y = nx, ny
         elif v > 0.0:
             turn = _wrap(route - state.yaw)
@@ -740,6 +422,147 @@ class Simulator:
     def observe(self, poses: FloatArray) -> Observations:
         """Observations (angle, path length, distance, ECF term) of poses ``(T, 3)``."""
         return self._observer.trajectory(poses)
+
+
+class _Drive:
+    """One simulated trial in progress: start, samples, clicks, intent changes and the result.
+
+    The random numbers are drawn in a fixed order (start, then per loop sample jitter, intent,
+    control), so a seed gives the same trial bit for bit.
+    """
+
+    def __init__(self, sim: Simulator, rng: np.random.Generator, trial: int) -> None:
+        self.sim = sim
+        self.rng = rng
+        self.trial = trial
+        self.p = p = sim.params
+        arena = self.arena = sim.arena
+        self.n_goals = len(arena.goals)
+        self.order, self.switch_progress = arena.script.draw(arena.goal_names, rng)
+        start = arena.start
+        x, y = start.x_m, start.y_m
+        for _ in range(20):  # a start nudged into a wall is drawn again
+            cx = start.x_m + rng.normal(0.0, p.start_noise_m)
+            cy = start.y_m + rng.normal(0.0, p.start_noise_m)
+            if sim.routes.is_free(cx, cy):
+                x, y = cx, cy
+                break
+        yaw = start.yaw_rad + math.radians(rng.normal(0.0, p.start_noise_deg))
+        self.state = _State(x, y, yaw)
+        self.cruise_mps = max(
+            0.2 * p.speed_mps, p.speed_mps + rng.normal(0.0, p.operator_speed_sd_mps)
+        )
+        self.state.pause_until = float(rng.uniform(*p.start_delay_s))
+        self.sample_times: list[float] = []
+        self.poses: list[tuple[float, float, float]] = []
+        self.events: list[SimulatedEvent] = []
+        self.change_steps: list[int] = []
+        self.pending_clicks: list[tuple[float, float, float, int]] = []  # t, x, y, goal selected
+        self.stage = 0
+        self.goal = self.order[0]
+        self.stage_start_length = sim.goal_fields.path_m(x, y)[self.goal]
+        self.steps_in_stage = 0
+        self.next_sample = 0.0
+        self.plan_click(0.0, self.goal)
+
+    def plan_click(self, t_click: float, target: int) -> None:
+        """With AIRM, maybe click near ``target`` at ``t_click`` (selecting the nearest goal)."""
+        p, rng, goals = self.p, self.rng, self.arena.goals
+        if not self.arena.script.clicks or rng.uniform() >= p.click_probability:
+            return
+        px = goals[target].x + rng.normal(0.0, p.click_noise_m)
+        py = goals[target].y + rng.normal(0.0, p.click_noise_m)
+        selected = nearest_goal(goals, px, py, p.click_radius_m)
+        self.pending_clicks.append((t_click, px, py, -1 if selected is None else selected))
+
+    def check_duration(self) -> None:
+        """Raise if the operator has driven longer than ``max_duration_s``."""
+        if self.state.t > self.p.max_duration_s:
+            raise TrajectoryError(
+                f"scenario {self.arena.name} trial {self.trial}: the simulated "
+                f"operator did not reach goal "
+                f"{self.arena.goals[self.goal].name!r} within {self.p.max_duration_s} s"
+            )
+
+    def _record_pose(self) -> None:
+        state = self.state
+        self.sample_times.append(state.t)
+        self.poses.append((state.x, state.y, _wrap(state.yaw)))
+
+    def sample(self) -> None:
+        """Record the pose, and the clicks that take effect now; schedule the next sample."""
+        state, p = self.state, self.p
+        step = len(self.poses)
+        self._record_pose()
+        self.steps_in_stage += 1
+        for click in [c for c in self.pending_clicks if c[0] <= state.t + 1e-9]:
+            self.pending_clicks.remove(click)
+            self.events.append(SimulatedEvent(step, state.t, "click", click[3], click[1], click[2]))
+        self.next_sample = (
+            state.t + p.period_s + self.rng.uniform(-p.period_jitter_s, p.period_jitter_s)
+        )
+
+    def update_intent(self) -> bool:
+        """Change intent when the goal is reached (or, scenario 1, midway); True when done."""
+        state, p, sim = self.state, self.p, self.sim
+        reached = sim.routes.distance_to(self.goal, state.x, state.y) <= p.goal_radius_m
+        switch = (
+            self.stage == 0
+            and self.switch_progress is not None
+            and len(self.order) > 1
+            and sim.goal_fields.path_m(state.x, state.y)[self.goal]
+            <= (1.0 - self.switch_progress) * self.stage_start_length
+        )
+        if reached:
+            self.events.append(
+                SimulatedEvent(len(self.poses) - 1, state.t, "reached", self.goal, state.x, state.y)
+            )
+        if (reached or switch) and self.stage + 1 < len(self.order):
+            self.stage += 1
+            self.goal = self.order[self.stage]
+            self.stage_start_length = sim.goal_fields.path_m(state.x, state.y)[self.goal]
+            # The change counts from the next sample on (the step of a change counts for the
+            # new goal).
+            self.change_steps.append(len(self.poses))
+            self.events.append(
+                SimulatedEvent(len(self.poses), state.t, "change", self.goal, state.x, state.y)
+            )
+            self.steps_in_stage = 0
+            state.hesitate_until = 0.0
+            state.best_length_m = math.inf
+            state.progress_t = state.t
+            if reached:
+                state.pause_until = state.t + float(self.rng.uniform(*p.dwell_s))
+            self.plan_click(state.t + float(self.rng.uniform(*p.click_delay_s)), self.goal)
+            return False
+        if reached:
+            if self.sample_times[-1] < state.t:
+                self._record_pose()
+            return True
+        return False
+
+    def result(self) -> Trial:
+        """The finished trial, with its observations."""
+        # A change planned for "the next sample" that never came cannot happen: the trial ends
+        # at the final goal, after every change, so every change step is a recorded step.
+        arena = self.arena
+        time_s = np.asarray(self.sample_times) - self.sample_times[0]
+        pose_array = np.asarray(self.poses, dtype=np.float64)
+        clicks = tuple(
+            Click(e.step, e.goal) for e in self.events if e.kind == "click" and e.goal >= 0
+        )
+        return Trial(
+            scenario=arena.name,
+            trial=self.trial,
+            goal_names=arena.goal_names,
+            time_s=time_s,
+            observations=self.sim.observe(pose_array),
+            truth_sequence=self.order,
+            change_steps=tuple(self.change_steps),
+            clicks=clicks,
+            poses=pose_array,
+            source="simulated",
+        )
 
 
 def _wrap(angle_rad: float) -> float:

@@ -1,0 +1,125 @@
+"""Read input files safely: regular files only, never more than a size limit.
+
+A path given by a user may name a FIFO, a device such as ``/dev/zero`` (directly or through a
+symlink) or a file far larger than any map, goal set or recording; reading one whole would block
+or exhaust memory. :func:`read_regular_file` refuses anything that is not a regular file and
+anything larger than its limit, before reading it.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> from boir.errors import MapError
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "a.txt"
+>>> _ = path.write_bytes(b"hello")
+>>> read_regular_file(path, error=MapError, what="map file")
+b'hello'
+>>> read_regular_file("/dev/zero", error=MapError, what="map file")
+Traceback (most recent call last):
+...
+boir.errors.MapError: /dev/zero: cannot read map file: not a regular file (a character device)
+"""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+from boir.errors import BoirError
+
+__all__ = ["MAX_INPUT_FILE_BYTES", "read_regular_file", "read_regular_text"]
+
+#: The largest input file boir reads whole by default (256 MiB): far above any map image,
+#: goal set or recording of the paper's experiment, far below what would exhaust memory.
+MAX_INPUT_FILE_BYTES = 256 * 1024 * 1024
+
+
+def _kind(mode: int) -> str:
+    for test, name in (
+        (stat.S_ISDIR, "a folder"),
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISFIFO, "a FIFO"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a plain file"
+
+
+def read_regular_file(
+    path: str | Path,
+    *,
+    error: type[BoirError],
+    what: str,
+    max_bytes: int = MAX_INPUT_FILE_BYTES,
+) -> bytes:
+    """The bytes of ``path`` if it is a regular file of at most ``max_bytes`` bytes.
+
+    Symlinks are followed, but what they point to must be a regular file too. The file is
+    opened without blocking (a FIFO would wait for a writer) and checked on the open
+    descriptor, so it cannot be swapped between the check and the read.
+
+    Parameters
+    ----------
+    path : str or Path
+    error : type of BoirError
+        The class raised (``MapError`` for maps, ``GoalError`` for goal files, ...).
+    what : str
+        What the file is, for messages (``"map file"``).
+    max_bytes : int
+        Size limit in bytes (default :data:`MAX_INPUT_FILE_BYTES`).
+
+    Raises
+    ------
+    BoirError
+        Of class ``error``: the file is missing, unreadable, not a regular file or too large,
+        naming the path and the limit.
+    """
+    p = Path(path)
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except FileNotFoundError as err:
+        raise error(f"{p}: file not found (cannot read {what})") from err
+    except (OSError, ValueError) as err:  # ValueError: a NUL byte in the path
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise error(f"{p}: cannot read {what}: {reason}") from err
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise error(f"{p}: cannot read {what}: not a regular file ({_kind(info.st_mode)})")
+        if info.st_size > max_bytes:
+            raise error(
+                f"{p}: {what} is {info.st_size} bytes, more than the limit of {max_bytes} bytes"
+            )
+        chunks: list[bytes] = []
+        size = 0
+        while True:  # read to the end, but never past the limit (the file may grow meanwhile)
+            chunk = os.read(fd, min(1 << 20, max_bytes + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+            if size > max_bytes:
+                raise error(f"{p}: {what} grew beyond the limit of {max_bytes} bytes while read")
+        return b"".join(chunks)
+    except OSError as err:
+        raise error(f"{p}: cannot read {what}: {err.strerror or err}") from err
+    finally:
+        os.close(fd)
+
+
+def read_regular_text(
+    path: str | Path,
+    *,
+    error: type[BoirError],
+    what: str,
+    max_bytes: int = MAX_INPUT_FILE_BYTES,
+    encoding: str = "utf-8",
+) -> str:
+    """:func:`read_regular_file` decoded as text (``error`` if it is not ``encoding``)."""
+    raw = read_regular_file(path, error=error, what=what, max_bytes=max_bytes)
+    try:
+        return raw.decode(encoding)
+    except UnicodeDecodeError as err:
+        raise error(f"{Path(path)}: {what} is not {encoding.upper()} text") from err

@@ -1,0 +1,361 @@
+"""The method registry: the one place that knows which recognisers exist.
+
+A :class:`Method` says everything the rest of boir needs about one recogniser: its name (as the
+paper's tables spell it), its parameter type (:mod:`boir.params`), its class form (a
+:class:`~boir.recognizers.Recognizer` for streaming), its function form (log-beliefs of a whole
+trial, for evaluation), which data it needs (clicks, the authors' ``term``), and its colour and
+label in reports. ``evaluate``, :class:`~boir.stream.StreamingRecognizer`, the CLI, the report,
+the ROS core and the statistics all ask this module; adding a method is one :func:`register`
+call plus its model code.
+
+Built in, in the order of the paper's tables: ``BOIR``, ``BOIR-AIRM``, ``RBII-1``, ``ECF``,
+``ECF-geometric``.
+
+Examples
+--------
+>>> method_names()
+('BOIR', 'BOIR-AIRM', 'RBII-1', 'ECF', 'ECF-geometric')
+>>> get_method("RBII-1").params_type().rate_per_m
+5.5
+>>> make_recognizer("RBII-1", {"rate_per_m": 10.0}).rate_per_m
+10.0
+>>> get_method("Kalman")
+Traceback (most recent call last):
+...
+boir.errors.ParameterError: unknown method 'Kalman'; expected one of BOIR, BOIR-AIRM, \
+RBII-1, ECF, ECF-geometric
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any
+
+from boir.errors import ParameterError
+from boir.params import (
+    AIRMParams,
+    BOIRAIRMParams,
+    BOIRParams,
+    ECFParams,
+    MethodParams,
+    RBII1Params,
+)
+from boir.recognizers import (
+    BOIR,
+    ECF,
+    RBII1,
+    ECFGeometric,
+    Recognizer,
+    boir_log_beliefs,
+    ecf_geometric_log_beliefs,
+    ecf_log_beliefs,
+    rbii1_log_beliefs,
+)
+from boir.trial import FloatArray, Trial
+
+__all__ = [
+    "PAPER_PAIRS",
+    "RBII1_PAPER_RATE_PER_M",
+    "Method",
+    "check_methods",
+    "get_method",
+    "make_params",
+    "make_recognizer",
+    "method_colour",
+    "method_label",
+    "method_names",
+    "methods",
+    "register",
+    "registered",
+    "unregister",
+]
+
+#: RBII-1's distance rate k (1/m) per scenario of the authors' recordings, as they ran it.
+#: Used only for those recordings (``boir reproduce``, ``boir replay``) or when a parameter
+#: file asks for it (:meth:`boir.evaluation.MethodConfig.paper`), never because of a name.
+RBII1_PAPER_RATE_PER_M: Mapping[str, float] = {"1": 5.5, "2": 5.5, "3": 10.0, "4": 9.0}
+
+#: The paper's Table II pairs ``(method_a, method_b)``, in its order; statistics are of a − b.
+PAPER_PAIRS: tuple[tuple[str, str], ...] = (
+    ("BOIR", "RBII-1"),
+    ("BOIR", "ECF"),
+    ("ECF", "RBII-1"),
+    ("BOIR-AIRM", "BOIR"),
+    ("BOIR-AIRM", "RBII-1"),
+    ("BOIR-AIRM", "ECF"),
+)
+
+
+@dataclass(frozen=True)
+class Method:
+    """One registered recogniser.
+
+    Attributes
+    ----------
+    name : str
+        Registry name, as tables and the CLI spell it.
+    params_type : type of MethodParams
+        Its parameter object; ``params_type()`` holds the defaults.
+    make : callable
+        Class form: ``make(params) -> Recognizer`` (a fresh recogniser, for streaming).
+    log_beliefs : callable
+        Function form: ``log_beliefs(trial, params) -> (T, N)`` log-posterior of every step.
+    needs_clicks : bool
+        Only meaningful on trials with operator clicks (skipped on others by ``evaluate``).
+    needs_term : bool
+        Needs the authors' ``term_deg`` observation (skipped on trials without it).
+    colour, label : str
+        How reports draw and name it.
+    in_paper : bool
+        One of the methods of the paper's Table I (η² is computed over those).
+    """
+
+    name: str
+    params_type: type[MethodParams]
+    make: Callable[[Any], Recognizer]
+    log_beliefs: Callable[[Trial, Any], FloatArray]
+    needs_clicks: bool = False
+    needs_term: bool = False
+    colour: str = "#7f7f7f"
+    label: str = ""
+    in_paper: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ParameterError(f"method name: expected a non-empty string, got {self.name!r}")
+        if not (isinstance(self.params_type, type) and issubclass(self.params_type, MethodParams)):
+            raise ParameterError(
+                f"method {self.name}: params_type must be a boir.params.MethodParams subclass"
+            )
+        if not self.label:
+            object.__setattr__(self, "label", self.name)
+
+    def params(self, value: MethodParams | Mapping[str, object] | None = None) -> MethodParams:
+        """``value`` as this method's parameter object (defaults for None, a dict is parsed)."""
+        if value is None:
+            return self.params_type()
+        if isinstance(value, self.params_type):
+            return value
+        if isinstance(value, Mapping):
+            return self.params_type.from_dict(value)
+        raise ParameterError(
+            f"method {self.name}: expected {self.params_type.__name__} or a mapping, "
+            f"got {type(value).__name__}"
+        )
+
+    def recognizer(self, params: MethodParams | Mapping[str, object] | None = None) -> Recognizer:
+        """A fresh recogniser (class form) with ``params``."""
+        return self.make(self.params(params))
+
+    def applies_to(self, trial: Trial) -> bool:
+        """Whether the trial has the data this method needs."""
+        if self.needs_clicks and not trial.clicks:
+            return False
+        return not (self.needs_term and trial.observations.term_deg is None)
+
+
+class _Registry:
+    """Name -> Method, in registration order."""
+
+    def __init__(self) -> None:
+        self._methods: dict[str, Method] = {}
+
+    def register(self, method: Method, *, replace: bool = False) -> Method:
+        if not isinstance(method, Method):
+            raise ParameterError(f"register: expected a Method, got {type(method).__name__}")
+        if method.name in self._methods and not replace:
+            raise ParameterError(f"method {method.name!r} is already registered")
+        self._methods[method.name] = method
+        return method
+
+    def unregister(self, name: str) -> None:
+        self.get(name)
+        del self._methods[name]
+
+    def get(self, name: str) -> Method:
+        try:
+            return self._methods[name]
+        except (KeyError, TypeError):
+            # The one place an unknown method name is reported.
+            raise ParameterError(
+                f"unknown method {name!r}; expected one of {', '.join(self._methods)}"
+            ) from None
+
+    def names(self) -> tuple[str, ...]:
+        return tuple(self._methods)
+
+
+_REGISTRY = _Registry()
+
+
+def register(method: Method, *, replace: bool = False) -> Method:
+    """Add ``method`` to the registry (ParameterError if its name is taken, unless ``replace``)."""
+    return _REGISTRY.register(method, replace=replace)
+
+
+def unregister(name: str) -> None:
+    """Remove a method (ParameterError if unknown)."""
+    _REGISTRY.unregister(name)
+
+
+@contextmanager
+def registered(method: Method) -> Iterator[Method]:
+    """Register ``method`` for the duration of a ``with`` block (tests, experiments)."""
+    register(method)
+    try:
+        yield method
+    finally:
+        unregister(method.name)
+
+
+def get_method(name: str) -> Method:
+    """The registered method called ``name``; ParameterError listing the known names."""
+    return _REGISTRY.get(name)
+
+
+def method_names() -> tuple[str, ...]:
+    """Registered names, in registration order (the paper's order for the built-in ones)."""
+    return _REGISTRY.names()
+
+
+def methods() -> tuple[Method, ...]:
+    """Registered methods, in registration order."""
+    return tuple(_REGISTRY.get(n) for n in _REGISTRY.names())
+
+
+def method_colour(name: str, default: str | None = None) -> str | None:
+    """The report colour of method ``name`` (``default`` for an unregistered name)."""
+    try:
+        return get_method(name).colour
+    except ParameterError:
+        return default
+
+
+def method_label(name: str) -> str:
+    """How reports name method ``name`` (the name itself for an unregistered one)."""
+    try:
+        return get_method(name).label
+    except ParameterError:
+        return name
+
+
+def check_methods(names: Iterable[str]) -> tuple[str, ...]:
+    """Validate method names (ParameterError names the unknown one); keep the given order."""
+    chosen = tuple(dict.fromkeys(names))
+    for name in chosen:
+        get_method(name)
+    if not chosen:
+        raise ParameterError("methods: expected at least one method")
+    return chosen
+
+
+def make_params(name: str, params: MethodParams | Mapping[str, object] | None = None) -> Any:
+    """The parameter object of method ``name`` (its defaults, or ``params`` checked)."""
+    return get_method(name).params(params)
+
+
+def make_recognizer(
+    name: str, params: MethodParams | Mapping[str, object] | None = None, **fields: object
+) -> Recognizer:
+    """A fresh recogniser of method ``name``.
+
+    ``params`` is the method's parameter object or its dict form; keyword arguments override
+    single fields (``make_recognizer("RBII-1", rate_per_m=10.0)``). For BOIR-AIRM,
+    ``params=BOIRParams(...)`` and ``airm=AIRMParams(...)`` may also be given separately.
+    """
+    method = get_method(name)
+    if isinstance(params, BOIRParams) and method.params_type is BOIRAIRMParams:
+        airm = fields.pop("airm", None)
+        params = BOIRAIRMParams.of(params, airm if isinstance(airm, AIRMParams) else AIRMParams())
+    elif "airm" in fields and method.params_type is BOIRAIRMParams:
+        airm = fields.pop("airm")
+        if airm is not None:
+            if not isinstance(airm, AIRMParams):
+                raise ParameterError(f"method {name}: airm: expected AIRMParams")
+            params = BOIRAIRMParams.of(BOIRParams(), airm)
+    if fields:
+        base = method.params(params).to_dict()
+        params = {**base, **fields}
+    return method.recognizer(params)
+
+
+# ---- the built-in methods ------------------------------------------------------------------
+
+
+def _boir_beliefs(trial: Trial, p: BOIRParams) -> FloatArray:
+    return boir_log_beliefs(trial.observations, params=p)
+
+
+def _boir_airm_beliefs(trial: Trial, p: BOIRAIRMParams) -> FloatArray:
+    return boir_log_beliefs(
+        trial.observations,
+        trial.click_goal_per_step,
+        params=p.boir,
+        airm=p.airm,
+        time_s=trial.time_s,
+    )
+
+
+def _rbii1_beliefs(trial: Trial, p: RBII1Params) -> FloatArray:
+    return rbii1_log_beliefs(
+        trial.observations, rate_per_m=p.rate_per_m, switch_probability=p.switch_probability
+    )
+
+
+register(
+    Method(
+        "BOIR",
+        BOIRParams,
+        make=lambda p: BOIR(p),
+        log_beliefs=_boir_beliefs,
+        colour="#1f77b4",
+        in_paper=True,
+    )
+)
+register(
+    Method(
+        "BOIR-AIRM",
+        BOIRAIRMParams,
+        make=lambda p: BOIR(p.boir, p.airm),
+        log_beliefs=_boir_airm_beliefs,
+        needs_clicks=True,
+        colour="#2ca02c",
+        in_paper=True,
+    )
+)
+register(
+    Method(
+        "RBII-1",
+        RBII1Params,
+        make=lambda p: RBII1(p.rate_per_m, p.switch_probability),
+        log_beliefs=_rbii1_beliefs,
+        colour="#d62728",
+        in_paper=True,
+    )
+)
+register(
+    Method(
+        "ECF",
+        ECFParams,
+        make=lambda p: ECF(p.heading_gain),
+        log_beliefs=lambda trial, p: ecf_log_beliefs(
+            trial.observations, heading_gain=p.heading_gain
+        ),
+        needs_term=True,
+        colour="#ff7f0e",
+        in_paper=True,
+    )
+)
+register(
+    Method(
+        "ECF-geometric",
+        ECFParams,
+        make=lambda p: ECFGeometric(p.heading_gain),
+        log_beliefs=lambda trial, p: ecf_geometric_log_beliefs(
+            trial.observations, heading_gain=p.heading_gain
+        ),
+        colour="#9467bd",
+    )
+)

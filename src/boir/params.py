@@ -1,0 +1,373 @@
+"""Parameter objects: one frozen, validated value per method, with a plain-dict form.
+
+Every method of the registry (:mod:`boir.methods`) takes exactly one parameter object. Each is a
+frozen dataclass validated when built, whose fields are described by a :class:`ParamSpec` (name,
+unit, default, allowed range, whether fitting may change it). :meth:`MethodParams.to_dict` and
+:meth:`MethodParams.from_dict` convert to and from the plain mapping a YAML or JSON parameter
+file holds; a round trip gives back an equal object.
+
+AIRM's window T always carries its unit: ``window_s`` (seconds) or ``window_steps`` (steps).
+The one default, used by every entry point, is :data:`DEFAULT_AIRM_WINDOW_S` = 10 s, as the
+paper's text states; the paper's own evaluation counted 10 *steps*
+(:data:`PAPER_AIRM_WINDOW_STEPS`), which ``boir reproduce`` keeps for the authors' recordings.
+
+Examples
+--------
+>>> p = RBII1Params(rate_per_m=10.0)
+>>> p.to_dict()
+{'rate_per_m': 10.0, 'switch_probability': 0.2}
+>>> RBII1Params.from_dict({"rate_per_m": 10.0}) == p
+True
+>>> BOIRAIRMParams().window_s
+10.0
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, ClassVar, TypeVar
+
+from boir.errors import ParameterError
+
+__all__ = [
+    "DEFAULT_AIRM_WINDOW_S",
+    "PAPER_AIRM_WINDOW_STEPS",
+    "AIRMParams",
+    "BOIRAIRMParams",
+    "BOIRParams",
+    "ECFParams",
+    "MethodParams",
+    "ParamSpec",
+    "RBII1Params",
+    "param",
+]
+
+#: AIRM's window T in seconds used by every entry point unless told otherwise (paper, III-C).
+DEFAULT_AIRM_WINDOW_S = 10.0
+#: AIRM's window T in steps, as the paper's evaluation of the authors' recordings counted it.
+PAPER_AIRM_WINDOW_STEPS = 10
+
+_P = TypeVar("_P", bound="MethodParams")
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """What one parameter is.
+
+    Attributes
+    ----------
+    name : str
+        Field name (and key in the dict form).
+    unit : str
+        ``"1"`` for a dimensionless number, else ``"deg"``, ``"m"``, ``"1/m"``, ``"s"``,
+        ``"steps"``.
+    default : float, int or None
+    low, high : float
+        Allowed closed range (``low_open``/``high_open`` make an end open).
+    fittable : bool
+        Whether a parameter fit may change it (normalisation constants are not fitted).
+    optional : bool
+        ``None`` is allowed (AIRM's window has two fields, one of which is None).
+    integer : bool
+        Only whole numbers.
+    doc : str
+        One line for people.
+    """
+
+    name: str
+    unit: str
+    default: float | int | None
+    low: float
+    high: float
+    fittable: bool
+    low_open: bool = False
+    high_open: bool = False
+    optional: bool = False
+    integer: bool = False
+    doc: str = ""
+
+    def check(self, value: object, owner: str) -> float | int | None:
+        """``value`` as this parameter's type, or a ParameterError naming it and the range."""
+        if value is None and self.optional:
+            return None
+        lo = "(" if self.low_open else "["
+        hi = ")" if self.high_open else "]"
+        what = f"{'an integer' if self.integer else 'a number'} in {lo}{self.low}, {self.high}{hi}"
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            try:
+                number = float(value)  # type: ignore[arg-type]
+            except (TypeError, ValueError):
+                number = math.nan
+            if isinstance(value, (bool, str)) or number != number:
+                raise ParameterError(f"{owner}.{self.name}: expected {what}, got {value!r}")
+        else:
+            number = float(value)
+        inside = (number > self.low if self.low_open else number >= self.low) and (
+            number < self.high if self.high_open else number <= self.high
+        )
+        if not inside or number != number or (self.integer and number != int(number)):
+            raise ParameterError(f"{owner}.{self.name}: expected {what}, got {value!r}")
+        return int(number) if self.integer else number
+
+
+def param(
+    default: float | int | None,
+    unit: str,
+    low: float,
+    high: float,
+    *,
+    fittable: bool = True,
+    doc: str = "",
+    shown_default: float | None = None,
+    **flags: bool,
+) -> Any:
+    """Declare one field of a :class:`MethodParams` dataclass with its :class:`ParamSpec`.
+
+    ``flags`` are ``low_open``, ``high_open``, ``optional`` and ``integer``;
+    ``shown_default`` is the default a spec reports when the field's own is ``None`` but
+    another rule fills it in (AIRM's ``window_s``).
+    """
+    spec: dict[str, Any] = {
+        "unit": unit,
+        "low": low,
+        "high": high,
+        "fittable": fittable,
+        "doc": doc,
+        **flags,
+    }
+    if shown_default is not None:
+        spec["default"] = shown_default
+    return field(default=default, metadata={"boir": spec})
+
+
+class MethodParams:
+    """Base of every parameter object: its :meth:`spec`, validation and dict form.
+
+    A subclass is a frozen dataclass whose fields are declared with ranges; building one checks
+    every field (ParameterError naming it) and then :meth:`_check` for rules across fields.
+    """
+
+    #: Name used in error messages (the method or component the parameters belong to).
+    owner: ClassVar[str] = "params"
+
+    @classmethod
+    def spec(cls) -> tuple[ParamSpec, ...]:
+        """The parameters, in declaration order."""
+        out = []
+        for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+            meta = f.metadata.get("boir")
+            if meta is not None:
+                out.append(ParamSpec(**{"name": f.name, "default": f.default, **meta}))
+        return tuple(out)
+
+    def __post_init__(self) -> None:
+        for s in self.spec():
+            object.__setattr__(self, s.name, s.check(getattr(self, s.name), self.owner))
+        self._check()
+
+    def _check(self) -> None:
+        """Rules across fields (none by default)."""
+
+    def to_dict(self) -> dict[str, float | int | None]:
+        """The plain mapping of a parameter file: ``{field: value}``, every field."""
+        return {s.name: getattr(self, s.name) for s in self.spec()}
+
+    @classmethod
+    def from_dict(cls: type[_P], data: Mapping[str, object]) -> _P:
+        """Build from a mapping (missing keys take their default; unknown keys are refused)."""
+        if not isinstance(data, Mapping):
+            raise ParameterError(
+                f"{cls.owner}: expected a mapping of parameters, got {type(data).__name__}"
+            )
+        known = [s.name for s in cls.spec()]
+        unknown = [str(k) for k in data if k not in known]
+        if unknown:
+            raise ParameterError(
+                f"{cls.owner}: unknown parameter {', '.join(map(repr, unknown))}; "
+                f"expected some of {', '.join(known)}"
+            )
+        return cls(**{str(k): v for k, v in data.items()})
+
+
+@dataclass(frozen=True)
+class BOIRParams(MethodParams):
+    """Parameters of BOIR's observation and transition models (paper, section IV-C).
+
+    Attributes
+    ----------
+    weight_angle, weight_path : float
+        Scaling parameters w_phi and w_l of the exponential decays (0.6, 0.4).
+    angle_max_deg, path_max_m : float
+        Normalisation maxima: 180 degrees and 25 metres.
+    switch_probability : float
+        Δ of Eq. 3: the probability that the operator changes goal between two steps (0.2).
+    """
+
+    owner: ClassVar[str] = "BOIR"
+
+    weight_angle: float = param(0.6, "1", 0.0, math.inf, low_open=True, high_open=True)
+    weight_path: float = param(0.4, "1", 0.0, math.inf, low_open=True, high_open=True)
+    angle_max_deg: float = param(
+        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    path_max_m: float = param(
+        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    switch_probability: float = param(0.2, "1", 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class AIRMParams(MethodParams):
+    """Parameters of the action model AIRM (Eq. 4, 5).
+
+    Attributes
+    ----------
+    activated_belief : float
+        λ: the probability given to the clicked goal when the click arrives (0.95).
+    threshold_belief : float
+        tB: the value λ decays to, linearly, by the end of the window (0.35).
+    window_s : float or None
+        T in seconds (default 10 s, :data:`DEFAULT_AIRM_WINDOW_S`).
+    window_steps : int or None
+        T counted in steps, as the paper's evaluation did (10). At most one of ``window_s`` and
+        ``window_steps`` is given; with neither, the window is the default 10 s.
+    """
+
+    owner: ClassVar[str] = "AIRM"
+
+    activated_belief: float = param(0.95, "1", 0.0, 1.0, low_open=True, high_open=True)
+    threshold_belief: float = param(0.35, "1", 0.0, 1.0, low_open=True, high_open=True)
+    window_steps: int | None = param(
+        None, "steps", 1, math.inf, optional=True, integer=True, high_open=True
+    )
+    window_s: float | None = param(
+        None,
+        "s",
+        0.0,
+        math.inf,
+        optional=True,
+        low_open=True,
+        high_open=True,
+        shown_default=DEFAULT_AIRM_WINDOW_S,
+    )
+
+    def __post_init__(self) -> None:
+        if self.window_steps is not None and self.window_s is not None:
+            raise ParameterError(
+                "AIRM window: set exactly one of window_steps and window_s, "
+                f"got window_steps={self.window_steps!r}, "
+                f"window_s={self.window_s!r}"
+            )
+        if self.window_steps is None and self.window_s is None:
+            object.__setattr__(self, "window_s", DEFAULT_AIRM_WINDOW_S)
+        super().__post_init__()
+
+    def _check(self) -> None:
+        if self.threshold_belief > self.activated_belief:
+            # λ decays linearly *down* to tB over the window (Eq. 5).
+            raise ParameterError(
+                f"AIRM: expected threshold_belief <= activated_belief, got "
+                f"{self.threshold_belief!r} > {self.activated_belief!r}"
+            )
+
+    @property
+    def window(self) -> float:
+        """T in its own unit (steps or seconds)."""
+        return float(self.window_steps if self.window_steps is not None else self.window_s or 0)
+
+    @property
+    def in_seconds(self) -> bool:
+        """Whether the window counts seconds (else steps)."""
+        return self.window_s is not None
+
+
+@dataclass(frozen=True)
+class BOIRAIRMParams(MethodParams):
+    """BOIR-AIRM: BOIR's parameters and AIRM's, in one flat object (see both classes).
+
+    :attr:`boir` and :attr:`airm` give the two parts.
+    """
+
+    owner: ClassVar[str] = "BOIR-AIRM"
+
+    weight_angle: float = param(0.6, "1", 0.0, math.inf, low_open=True, high_open=True)
+    weight_path: float = param(0.4, "1", 0.0, math.inf, low_open=True, high_open=True)
+    angle_max_deg: float = param(
+        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    path_max_m: float = param(
+        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    switch_probability: float = param(0.2, "1", 0.0, 1.0)
+    activated_belief: float = param(0.95, "1", 0.0, 1.0, low_open=True, high_open=True)
+    threshold_belief: float = param(0.35, "1", 0.0, 1.0, low_open=True, high_open=True)
+    window_steps: int | None = param(
+        None, "steps", 1, math.inf, optional=True, integer=True, high_open=True
+    )
+    window_s: float | None = param(
+        None,
+        "s",
+        0.0,
+        math.inf,
+        optional=True,
+        low_open=True,
+        high_open=True,
+        shown_default=DEFAULT_AIRM_WINDOW_S,
+    )
+
+    def __post_init__(self) -> None:
+        # The same window rule as AIRMParams, with the same messages.
+        airm = AIRMParams(
+            activated_belief=self.activated_belief,
+            threshold_belief=self.threshold_belief,
+            window_steps=self.window_steps,
+            window_s=self.window_s,
+        )
+        object.__setattr__(self, "window_s", airm.window_s)
+        super().__post_init__()
+
+    @classmethod
+    def of(cls, boir: BOIRParams, airm: AIRMParams) -> BOIRAIRMParams:
+        """Join a BOIR and an AIRM parameter object."""
+        return cls(**boir.to_dict(), **airm.to_dict())  # type: ignore[arg-type]
+
+    @property
+    def boir(self) -> BOIRParams:
+        """The BOIR part."""
+        return BOIRParams.from_dict({s.name: getattr(self, s.name) for s in BOIRParams.spec()})
+
+    @property
+    def airm(self) -> AIRMParams:
+        """The AIRM part."""
+        return AIRMParams.from_dict({s.name: getattr(self, s.name) for s in AIRMParams.spec()})
+
+
+@dataclass(frozen=True)
+class RBII1Params(MethodParams):
+    """RBII-1: ``L_i = exp(-k d_i)`` on the Euclidean distance, and the sticky transition.
+
+    Attributes
+    ----------
+    rate_per_m : float
+        k, per metre (5.5; the paper's values per scenario of the authors' recordings are in
+        :data:`boir.methods.RBII1_PAPER_RATE_PER_M`).
+    switch_probability : float
+        Δ of the sticky transition (0.2).
+    """
+
+    owner: ClassVar[str] = "RBII-1"
+
+    rate_per_m: float = param(5.5, "1/m", 0.0, math.inf, low_open=True, high_open=True)
+    switch_probability: float = param(0.2, "1", 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class ECFParams(MethodParams):
+    """ECF and ECF-geometric: the heading gain k (10)."""
+
+    owner: ClassVar[str] = "ECF"
+
+    heading_gain: float = param(10.0, "1", 0.0, math.inf, low_open=True, high_open=True)

@@ -1,0 +1,66 @@
+"""Tests of boir.io.fieldcache: the on-disk store of solved path-length fields."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from boir.errors import ParameterError
+from boir.fields import FieldSolver
+from boir.grid import CostmapParams, OccupancyGrid
+from boir.io.fieldcache import FieldCache
+from boir.trial import Goal
+
+NONE = CostmapParams(inscribed_radius=0, inflation_radius=0)
+
+
+def test_store_and_load_round_trip(tmp_path: Path) -> None:
+    cache = FieldCache(tmp_path / "new" / "folder")  # created
+    field = np.arange(6, dtype=np.float32).reshape(2, 3)
+    cache.save("ab12", field)
+    assert cache.path("ab12").name == "field-ab12.npz"
+    np.testing.assert_array_equal(cache.load("ab12", (2, 3)), field)
+    assert cache.load("ab12", (3, 2)) is None  # another shape is not trusted
+    assert cache.load("cd34", (2, 3)) is None  # absent
+    assert list(cache.folder.glob("*.tmp*")) == []  # nothing half-written left behind
+    with pytest.raises(ParameterError, match="expected hex digits"):
+        cache.path("../escape")
+
+
+def test_solver_keys_differ_by_goal_and_parameters() -> None:
+    grid = OccupancyGrid(np.zeros((8, 8), dtype=np.int8), resolution_m=0.25)
+    a, b = Goal("a", 0.6, 0.6), Goal("b", 1.1, 0.6)
+    solver = FieldSolver(grid, NONE)
+    keys = {
+        solver.cache_key(a),
+        solver.cache_key(b),
+        FieldSolver(grid, NONE, metric="geodesic").cache_key(a),
+        FieldSolver(grid, CostmapParams()).cache_key(a),
+    }
+    assert len(keys) == 4
+    assert solver.cache_key(a) == FieldSolver(grid, NONE).cache_key(a)  # stable across solvers
+
+
+def test_solver_uses_any_store_without_touching_files() -> None:
+    # The core talks to a FieldStore; here one in memory.
+    class Memory:
+        def __init__(self) -> None:
+            self.saved: dict[str, np.ndarray] = {}
+
+        def load(self, key: str, shape: tuple[int, int]) -> np.ndarray | None:
+            return self.saved.get(key)
+
+        def save(self, key: str, length_m: np.ndarray) -> None:
+            self.saved[key] = length_m
+
+    grid = OccupancyGrid(np.zeros((8, 8), dtype=np.int8), resolution_m=0.25)
+    store = Memory()
+    goal = Goal("a", 0.6, 0.6)
+    first = FieldSolver(grid, NONE, cache=store).solve(goal)
+    assert list(store.saved) == [FieldSolver(grid, NONE).cache_key(goal)]
+    store.saved[next(iter(store.saved))] = np.full((8, 8), 7.0, dtype=np.float32)
+    again = FieldSolver(grid, NONE, cache=store).solve(goal)
+    assert float(again.length_m[0, 0]) == 7.0  # came from the store
+    assert float(first.length_m[0, 0]) != 7.0

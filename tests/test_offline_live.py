@@ -1,0 +1,60 @@
+"""Offline equals live: ``boir recognize`` on a bag and ``bag2trial`` + ``evaluate`` agree.
+
+The same bag, the same method and the same (default) parameters give the same beliefs to 1e-9
+whichever way they are computed — the window of AIRM included (it is 10 s on both sides).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rosbags")
+
+import boir.cli.bags as cli_bags
+from boir.cli.main import main
+from boir.evaluation import evaluate
+from boir.io.goals import GoalSet, write_goals
+from boir.io.trials import load_trials
+from boir.methods import method_names
+from boir.metrics import accuracy
+from tests.test_bags import GOALS, N_POSES, standard_messages, write_bag
+
+
+@pytest.mark.parametrize("method", ["BOIR-AIRM", "BOIR", "RBII-1", "ECF", "ECF-geometric"])
+def test_recognize_and_bag2trial_evaluate_give_the_same_beliefs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, method: str
+) -> None:
+    assert method in method_names()
+    goals = write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
+    bag = write_bag(tmp_path / "run", "ros1", standard_messages())
+
+    # What recognize computes, in float64, before the bag stores it as float32.
+    live: dict[str, Any] = {}
+    real_write = cli_bags.write_belief_bag  # type: ignore[attr-defined]
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        live["probabilities"] = np.array(kwargs["probabilities"], dtype=np.float64)
+        return real_write(*args, **kwargs)
+
+    monkeypatch.setattr(cli_bags, "write_belief_bag", spy)
+    out_bag = tmp_path / "out.bag"
+    argv = ["recognize", str(bag), "--goals", str(goals), "--out", str(out_bag)]
+    assert main([*argv, "--method", method]) == 0
+
+    folder = tmp_path / "trial"
+    argv = ["bag2trial", str(bag), "--goals", str(goals), "--out", str(folder), "--truth", "a>b>c"]
+    assert main(argv) == 0
+    [trial] = load_trials(folder).trials
+    result = evaluate([trial], (method,))
+    offline = result.traces[(trial.scenario, trial.trial, method)].belief
+
+    assert live["probabilities"].shape == offline.shape == (N_POSES, len(GOALS))
+    np.testing.assert_allclose(live["probabilities"], offline, rtol=0, atol=1e-9)
+    # Hence the same score: the accuracy of the live beliefs is evaluate's.
+    [score] = result.scores
+    live_accuracy = accuracy(np.argmax(live["probabilities"], axis=1), trial.truth_per_step)
+    assert live_accuracy == pytest.approx(score.accuracy, abs=1e-12)
