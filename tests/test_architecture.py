@@ -67,6 +67,7 @@ ALLOWED: dict[str, list[str]] = {
         "boir.io",
         "boir.metrics",
         "boir.stats",
+        "boir.evaluation",  # boir.io.paramsfile reads and writes MethodConfig / Variant
     ],
     "boir.sim": [*GEOMETRY, "boir.sim"],
     "boir.report": [
@@ -78,7 +79,7 @@ ALLOWED: dict[str, list[str]] = {
         "boir.grid",
         "boir.report",
     ],
-    "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.ros"],
+    "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.evaluation", "boir.ros"],
     "boir.cli": ["boir"],
     "boir.__main__": ["boir.cli"],
     "boir": [],  # the package's __init__ is checked separately
@@ -92,6 +93,7 @@ ADAPTER_EDGES: tuple[tuple[str, str], ...] = (
     ("boir.io.bags", "boir.ros.messages"),  # the message table and duck-typed parsing
     ("boir.io.bags", "boir.ros.limits"),  # sampling rate and click radius limits
     ("boir.ros.core", "boir.io.goals"),  # the goals parameter is a goal file or list
+    ("boir.ros.core", "boir.io.paramsfile"),  # the params_file parameter
     ("boir.ros.ros1", "boir.io.mapfile"),  # the map_file parameter
     ("boir.ros.ros2", "boir.io.mapfile"),
     ("boir.sim.arenas", "boir.io.goals"),  # the packaged arenas are map + goal files

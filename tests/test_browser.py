@@ -75,7 +75,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_image_loads(report: Path, tmp_path: Path) -> None:
     page = (report / "index.html").read_text(encoding="utf-8")
     n_images = len(re.findall(r"<img ", page))
-    assert n_images == 10  # 2 bar charts + 4 maps + 4 belief plots
+    assert n_images == 11  # 3 bar charts (earliness: issue 10) + 4 maps + 4 belief plots
     check = report / "_check.html"
     check.write_text(page.replace("</body>", CHECK_SCRIPT + "</body>"), encoding="utf-8")
     try:
@@ -110,3 +110,29 @@ def test_screenshot(report: Path, tmp_path: Path) -> None:
     if keep:
         Path(keep).mkdir(parents=True, exist_ok=True)
         shutil.copy(shot, Path(keep) / shot.name)
+
+
+def test_page_shows_the_new_columns_and_intervals(report: Path, tmp_path: Path) -> None:
+    # Issue 10: earliness, switches, intervals in Table I; raw p, family, better, effect in II.
+    result = _chromium(
+        "--virtual-time-budget=5000",
+        "--dump-dom",
+        (report / "index.html").as_uri(),
+        profile=tmp_path / "profile",
+    )
+    dom = result.stdout
+    for header in (
+        "earliness mean (SD)",
+        "switches",
+        "accuracy 95% CI",
+        "log-loss 95% CI",
+        "earliness 95% CI",
+        "p (raw)",
+        "family",
+        "better",
+        "effect",
+    ):
+        assert f"<th>{header}</th>" in dom, header
+    assert re.search(r'<td class="num">\[\d+\.\d\d, \d+\.\d\d\]</td>', dom)
+    assert re.search(r'<td class="num">r_rb = -?\d\.\d\d</td>|<td class="num">d_z = ', dom)
+    assert "<td>earliness</td>" in dom

@@ -31,8 +31,10 @@ def test_writes_exactly_the_documented_files(
     out = tmp_path / "out"
     assert main(["reproduce", str(root), "--out", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == [
+        "boir-run.json",
         "effect_sizes.csv",
         "per_trial.csv",
+        "segments.csv",  # issue 10: earliness per segment
         "table1.csv",
         "table2.csv",
     ]
@@ -47,7 +49,7 @@ def test_writes_exactly_the_documented_files(
     table2 = _rows(out / "table2.csv")
     assert tuple(table2[0]) == TABLE2_HEADER
     assert {r[4] for r in table2[1:]} <= {"t", "wilcoxon"}
-    assert {r[3] for r in table2[1:]} == {"accuracy", "logloss"}
+    assert {r[3] for r in table2[1:]} == {"accuracy", "logloss", "earliness"}  # issue 10
     assert tuple(_rows(out / "effect_sizes.csv")[0]) == EFFECT_SIZES_HEADER
     printed = capsys.readouterr().out
     assert "Table I" in printed

@@ -155,6 +155,8 @@ def test_replay_in_two_threads_writes_the_same_files(
     assert names == sorted(p.name for p in two.iterdir())
     assert "observations.csv" in names
     for name in names:
+        if name == "boir-run.json":
+            continue  # the run record holds the command line and the time: it differs
         assert (one / name).read_bytes() == (two / name).read_bytes(), name
     assert _replay(open_arena, "--out", str(open_arena["root"] / "bad"), "--workers", "0") == 1
     assert "--workers: expected an integer >= 1, got 0" in capsys.readouterr().err

@@ -20,7 +20,8 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+import dataclasses
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,14 +31,16 @@ from boir.errors import DataError, ParameterError
 from boir.methods import (
     PAPER_PAIRS,
     RBII1_PAPER_RATE_PER_M,
+    Method,
     check_methods,
     get_method,
     method_names,
 )
-from boir.metrics import TrialScore, paper_rounded, score
+from boir.metrics import SegmentRow, TrialScore, paper_rounded, score, settle_segments
 from boir.params import PAPER_AIRM_WINDOW_STEPS, BOIRAIRMParams, MethodParams, RBII1Params
 from boir.recognizers import Recognizer
 from boir.stats import (
+    BOOTSTRAP_RESAMPLES,
     EffectSize,
     Table1Row,
     Table2Row,
@@ -50,6 +53,8 @@ from boir.trial import Trace, Trial
 __all__ = [
     "Evaluation",
     "MethodConfig",
+    "SegmentRow",
+    "Variant",
     "check_methods",
     "evaluate",
     "methods_for_trial",
@@ -62,6 +67,138 @@ def _params_map(data: Mapping[str, ParamsLike], where: str) -> dict[str, MethodP
     if not isinstance(data, Mapping):
         raise ParameterError(f"{where}: expected a mapping of method name to parameters")
     return {str(name): get_method(str(name)).params(value) for name, value in data.items()}
+
+
+def _plain_params(data: object, where: str) -> dict[str, object]:
+    if data is None:
+        return {}
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"{where}: expected a mapping of parameter name to value")
+    return {str(k): v for k, v in data.items()}
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A named variant of a registered method: its own name, its base, its parameters.
+
+    A variant runs the base method's model with ``params`` (the base's registry defaults for
+    fields not given) and, in a scenario named in ``per_scenario``, with those fields changed
+    too. It appears in every table, figure and comparison under ``name``, like a built-in
+    method. This is the unit of a parameter file (:mod:`boir.io.paramsfile`).
+
+    Attributes
+    ----------
+    name : str
+        New name; must not be a registered method's (set a built-in's parameters with
+        :attr:`MethodConfig.params` instead).
+    base : str
+        The registered method it runs.
+    params : mapping
+        ``{field: value}`` by the base's parameter names (``boir methods``).
+    per_scenario : mapping
+        ``{scenario: {field: value}}``, applied over ``params`` in that scenario.
+
+    Examples
+    --------
+    >>> v = Variant("BOIR-sharp", "BOIR", {"switch_probability": 0.05},
+    ...             {"3": {"weight_angle": 1.0}})
+    >>> v.params_for("1").switch_probability, v.params_for("3").weight_angle
+    (0.05, 1.0)
+    >>> v.method().name, v.method().needs_clicks
+    ('BOIR-sharp', False)
+    >>> Variant("BOIR", "BOIR")
+    Traceback (most recent call last):
+    ...
+    boir.errors.ParameterError: variant 'BOIR': the name of a registered method; choose a new \
+name (a built-in's parameters go under 'methods')
+    """
+
+    name: str
+    base: str
+    params: Mapping[str, object] = field(default_factory=dict)
+    per_scenario: Mapping[str, Mapping[str, object]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip() or "," in self.name:
+            raise ParameterError(
+                f"variant name: expected a non-empty string without commas, got {self.name!r}"
+            )
+        if ":" in self.name or " " in self.name:
+            raise ParameterError(
+                f"variant {self.name!r}: a name must not contain ':' or spaces "
+                "(--compare A:B and --methods use them as separators)"
+            )
+        if self.name in method_names():
+            raise ParameterError(
+                f"variant {self.name!r}: the name of a registered method; choose a new name "
+                "(a built-in's parameters go under 'methods')"
+            )
+        where = f"variant {self.name!r}"
+        try:
+            spec = get_method(self.base)
+        except ParameterError as err:
+            raise ParameterError(f"{where}: method: {err}") from None
+        params = _plain_params(self.params, f"{where}: params")
+        if not isinstance(self.per_scenario, Mapping):
+            raise ParameterError(f"{where}: scenarios: expected a mapping of scenario to params")
+        per = {
+            str(s): _plain_params(v, f"{where}: scenarios[{s!r}]")
+            for s, v in self.per_scenario.items()
+        }
+        # Check every combination now, so a bad value names the variant before anything runs.
+        try:
+            full = spec.params(params).to_dict()
+            object.__setattr__(self, "params", full)
+            object.__setattr__(
+                self,
+                "per_scenario",
+                {s: spec.params({**full, **v}).to_dict() for s, v in per.items()},
+            )
+        except ParameterError as err:
+            raise ParameterError(f"{where} (based on {self.base}): {err}") from None
+
+    def params_for(self, scenario: str | None = None) -> MethodParams:
+        """The parameter object the variant runs with in ``scenario``."""
+        spec = get_method(self.base)
+        if scenario is not None and scenario in self.per_scenario:
+            return spec.params(self.per_scenario[scenario])
+        return spec.params(self.params)
+
+    def method(self) -> Method:
+        """The base's registry entry under this variant's name (its label; a grey colour)."""
+        base = get_method(self.base)
+        return dataclasses.replace(
+            base, name=self.name, label=self.name, colour="#7f7f7f", in_paper=False
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The variant's entry of a parameter file (every field written)."""
+        out: dict[str, Any] = {"name": self.name, "method": self.base, "params": dict(self.params)}
+        if self.per_scenario:
+            out["scenarios"] = {s: dict(v) for s, v in self.per_scenario.items()}
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Variant:
+        """Inverse of :meth:`to_dict` (``name`` and ``method`` required)."""
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"variant: expected a mapping, got {type(data).__name__}")
+        label = repr(data.get("name", "?"))
+        unknown = [str(k) for k in data if k not in ("name", "method", "params", "scenarios")]
+        if unknown:
+            raise ParameterError(
+                f"variant {label}: unknown key {', '.join(map(repr, unknown))}; expected "
+                "name, method, params, scenarios"
+            )
+        for key in ("name", "method"):
+            if key not in data:
+                raise ParameterError(f"variant {label}: missing key {key!r}")
+        return cls(
+            name=data["name"],
+            base=data["method"],
+            params=data.get("params") or {},
+            per_scenario=data.get("scenarios") or {},
+        )
 
 
 @dataclass(frozen=True)
@@ -78,6 +215,9 @@ class MethodConfig:
         ``{method name: params}`` for every scenario.
     per_scenario : mapping
         ``{scenario: {method name: params}}``, taking precedence in that scenario.
+    variants : mapping or sequence of Variant
+        Named variants (:class:`Variant`), ``{name: Variant}``; they run under their own names
+        wherever a method name is accepted.
 
     Examples
     --------
@@ -91,9 +231,21 @@ class MethodConfig:
 
     params: Mapping[str, ParamsLike] = field(default_factory=dict)
     per_scenario: Mapping[str, Mapping[str, ParamsLike]] = field(default_factory=dict)
+    variants: Mapping[str, Variant] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", _params_map(self.params, "params"))
+        given: Iterable[object] = (
+            self.variants.values() if isinstance(self.variants, Mapping) else self.variants
+        )
+        variants: dict[str, Variant] = {}
+        for v in given:
+            if not isinstance(v, Variant):
+                raise ParameterError(f"variants: expected Variant values, got {type(v).__name__}")
+            if v.name in variants:
+                raise ParameterError(f"variants: two variants named {v.name!r}")
+            variants[v.name] = v
+        object.__setattr__(self, "variants", variants)
         if not isinstance(self.per_scenario, Mapping):
             raise ParameterError("per_scenario: expected a mapping of scenario to parameters")
         object.__setattr__(
@@ -118,8 +270,56 @@ class MethodConfig:
             },
         )
 
+    def method(self, name: str) -> Method:
+        """The registry entry of method or variant ``name`` (ParameterError if neither)."""
+        if name in self.variants:
+            return self.variants[name].method()
+        try:
+            return get_method(name)
+        except ParameterError:
+            if not self.variants:
+                raise
+            known = ", ".join([*method_names(), *self.variants])
+            raise ParameterError(f"unknown method {name!r}; expected one of {known}") from None
+
+    def method_names(self) -> tuple[str, ...]:
+        """Registered methods, then the variants, in order."""
+        return (*method_names(), *self.variants)
+
+    def check_methods(self, names: Iterable[str]) -> tuple[str, ...]:
+        """Validate method or variant names (ParameterError names the unknown one)."""
+        chosen = tuple(dict.fromkeys(names))
+        for name in chosen:
+            self.method(name)
+        if not chosen:
+            raise ParameterError("methods: expected at least one method")
+        return chosen
+
+    def with_file(self, other: MethodConfig) -> MethodConfig:
+        """This config with ``other`` (a parameter file) on top.
+
+        A method ``other`` names takes ``other``'s parameters everywhere (this config's
+        per-scenario entries for it are dropped); ``other``'s variants are added.
+        """
+        named = set(other.params) | {m for by in other.per_scenario.values() for m in by}
+        per: dict[str, dict[str, ParamsLike]] = {}
+        for source in (self.per_scenario, other.per_scenario):
+            for s, by in source.items():
+                for m, p in by.items():
+                    if source is other.per_scenario or m not in named:
+                        per.setdefault(s, {})[m] = p
+        clash = sorted(set(self.variants) & set(other.variants))
+        variants = {**{k: v for k, v in self.variants.items() if k not in clash}, **other.variants}
+        return MethodConfig(
+            params={**{m: p for m, p in self.params.items() if m not in named}, **other.params},
+            per_scenario=per,
+            variants=variants,
+        )
+
     def params_for(self, method: str, scenario: str | None = None) -> MethodParams:
-        """The parameters ``method`` runs with in ``scenario``."""
+        """The parameters ``method`` (or a variant) runs with in ``scenario``."""
+        if method in self.variants:
+            return self.variants[method].params_for(scenario)
         spec = get_method(method)
         if scenario is not None:
             override = self.per_scenario.get(scenario, {})
@@ -136,30 +336,56 @@ class MethodConfig:
 
     def recognizer(self, method: str, scenario: str | None = None) -> Recognizer:
         """A fresh recogniser (class form) of ``method`` configured for ``scenario``."""
-        return get_method(method).recognizer(self.params_for(method, scenario))
+        return self.method(method).recognizer(self.params_for(method, scenario))
 
     def to_dict(self) -> dict[str, Any]:
-        """The plain form of a parameter file: ``{"methods": {...}, "scenarios": {...}}``."""
-        return {
+        """The plain form of a parameter file (:mod:`boir.io.paramsfile`).
+
+        ``{"methods": {...}, "scenarios": {...}}``, and ``"variants": [...]`` (each
+        :meth:`Variant.to_dict`) when there are variants.
+        """
+        out: dict[str, Any] = {
             "methods": {m: p.to_dict() for m, p in self.params.items()},  # type: ignore[union-attr]
             "scenarios": {
                 s: {m: p.to_dict() for m, p in by.items()}  # type: ignore[union-attr]
                 for s, by in self.per_scenario.items()
             },
         }
+        if self.variants:
+            out["variants"] = [v.to_dict() for v in self.variants.values()]
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> MethodConfig:
         """Inverse of :meth:`to_dict` (both keys optional; unknown keys are refused)."""
         if not isinstance(data, Mapping):
             raise ParameterError(f"method config: expected a mapping, got {type(data).__name__}")
-        unknown = [str(k) for k in data if k not in ("methods", "scenarios")]
+        unknown = [str(k) for k in data if k not in ("methods", "scenarios", "variants")]
         if unknown:
             raise ParameterError(
                 f"method config: unknown key {', '.join(map(repr, unknown))}; "
-                "expected 'methods' and/or 'scenarios'"
+                "expected 'methods', 'scenarios' and/or 'variants'"
             )
-        return cls(params=data.get("methods") or {}, per_scenario=data.get("scenarios") or {})
+        listed = data.get("variants") or []
+        if (
+            isinstance(listed, Mapping)
+            or not isinstance(listed, Sequence)
+            or isinstance(listed, str)
+        ):
+            raise ParameterError(
+                "variants: expected a list of {name, method, params, scenarios} entries"
+            )
+        variants: dict[str, Variant] = {}
+        for entry in listed:
+            v = Variant.from_dict(entry)
+            if v.name in variants:
+                raise ParameterError(f"variants: two variants named {v.name!r}")
+            variants[v.name] = v
+        return cls(
+            params=data.get("methods") or {},
+            per_scenario=data.get("scenarios") or {},
+            variants=variants,
+        )
 
 
 @dataclass(frozen=True)
@@ -174,6 +400,10 @@ class Evaluation:
         Table I, Table II and η² of the paper, from ``scores``.
     traces : dict
         ``(scenario, trial, method) -> Trace``, the beliefs behind the scores.
+    segments : list of SegmentRow
+        How each method settled in each segment of each trial (``segments.csv``).
+    config : MethodConfig
+        The parameters every method ran with.
     """
 
     scores: list[TrialScore]
@@ -181,11 +411,34 @@ class Evaluation:
     table2: list[Table2Row]
     effect_sizes: list[EffectSize]
     traces: dict[tuple[str, int, str], Trace]
+    segments: list[SegmentRow] = field(default_factory=list)
+    config: MethodConfig = field(default_factory=MethodConfig)
 
 
-def methods_for_trial(trial: Trial, methods: Sequence[str]) -> list[str]:
-    """The methods that apply to ``trial``: BOIR-AIRM needs clicks, ECF needs ``term``."""
-    return [name for name in methods if get_method(name).applies_to(trial)]
+def methods_for_trial(
+    trial: Trial,
+    methods: Sequence[str],
+    config: MethodConfig | None = None,
+    *,
+    scenario_has_clicks: bool | None = None,
+) -> list[str]:
+    """The methods that apply to ``trial``: BOIR-AIRM needs clicks, ECF needs ``term``.
+
+    With ``scenario_has_clicks`` (whether any trial of the trial's scenario has clicks), a
+    click-using method runs on every trial of a scenario with clicks, a trial without clicks
+    included (its beliefs are then BOIR's), so its scores pair with the others' by trial.
+    """
+    cfg = config or MethodConfig()
+    out = []
+    for name in methods:
+        method = cfg.method(name)
+        if method.needs_clicks and scenario_has_clicks is not None:
+            has_term = not method.needs_term or trial.observations.term_deg is not None
+            if scenario_has_clicks and has_term:
+                out.append(name)
+        elif method.applies_to(trial):
+            out.append(name)
+    return out
 
 
 def evaluate(
@@ -196,6 +449,9 @@ def evaluate(
     paper_rounding: bool = False,
     alpha: float = 0.05,
     progress: Callable[[Trial], object] | None = None,
+    compare: Sequence[tuple[str, str]] | None = None,
+    ci_resamples: int | None = BOOTSTRAP_RESAMPLES,
+    seed: int = 0,
 ) -> Evaluation:
     """Run ``methods`` over ``trials`` and compute the paper's tables.
 
@@ -203,11 +459,13 @@ def evaluate(
     ----------
     trials : sequence of Trial
     methods : sequence of str, optional
-        Registry names (default every registered method); a method is skipped on trials
-        without the data it needs (BOIR-AIRM without clicks, ECF without ``term``).
+        Registry or variant names (default every registered method, then ``config``'s
+        variants); a method is skipped on trials without the data it needs (ECF without
+        ``term``); a click-using method (BOIR-AIRM) runs on every trial of a scenario in which
+        any trial has clicks, and on none of the others.
     config : MethodConfig, optional
-        Parameters per method (the registry defaults otherwise; :meth:`MethodConfig.paper`
-        for the authors' recordings).
+        Parameters per method and named variants (the registry defaults otherwise;
+        :meth:`MethodConfig.paper` for the authors' recordings).
     paper_rounding : bool
         Round each trial's accuracy to a whole percent and log-loss to 2 decimals (half up)
         before every aggregate, as the paper did (docs/methods.md §8).
@@ -215,17 +473,39 @@ def evaluate(
         Significance level of the Shapiro–Wilk normality check.
     progress : callable, optional
         Called with each trial once it is done (for progress bars).
+    compare : sequence of (str, str), optional
+        The pairs of Table II; Bonferroni's family is the number of them compared in a
+        scenario. Default: the paper's pairs, with the paper's family (3, or 6 where
+        BOIR-AIRM applies), whichever methods were run.
+    ci_resamples : int or None
+        Bootstrap resamples of Table I's intervals (None: none).
+    seed : int
+        Seed of the bootstrap.
     """
-    chosen = check_methods(method_names() if methods is None else methods)
     cfg = config or MethodConfig()
+    chosen = cfg.check_methods(cfg.method_names() if methods is None else methods)
+    if compare is not None:
+        for a, b in compare:
+            cfg.check_methods([a, b])
+            for name in (a, b):
+                if name not in chosen:
+                    raise ParameterError(
+                        f"--compare {a}:{b}: {name!r} is not among the methods run "
+                        f"({', '.join(chosen)})"
+                    )
+    with_clicks = {t.scenario for t in trials if t.clicks}
     scores: list[TrialScore] = []
     traces: dict[tuple[str, int, str], Trace] = {}
+    segments: list[SegmentRow] = []
     for trial in trials:
         truth = trial.truth_per_step
-        for method in methods_for_trial(trial, chosen):
+        applicable = methods_for_trial(
+            trial, chosen, cfg, scenario_has_clicks=trial.scenario in with_clicks
+        )
+        for method in applicable:
             # The function form: the whole trial's arrays at once (same values as the
             # class form's step loop, which a test checks).
-            log_belief = get_method(method).log_beliefs(
+            log_belief = cfg.method(method).log_beliefs(
                 trial, cfg.params_for(method, trial.scenario)
             )
             trace = Trace(method=method, log_belief=log_belief)
@@ -240,23 +520,32 @@ def evaluate(
                     f"(path length {trial.observations.path_m[step, truth[step]]} m: unreachable "
                     "from that pose?); log-loss would be infinite"
                 )
-            s = score(trace, truth, trial.scenario, trial.trial)
+            s = score(trace, truth, trial.scenario, trial.trial, trial.time_s)
             scores.append(paper_rounded(s) if paper_rounding else s)
+            segments += [
+                SegmentRow(trial.scenario, trial.trial, method, trial.goal_names[seg.goal], seg)
+                for seg in settle_segments(trace.estimate, truth, trial.time_s)
+            ]
         if progress is not None:
             progress(trial)
-    # Bonferroni's family is the paper's set of comparisons in the scenario (3, or 6 where
-    # BOIR-AIRM applies), whichever methods were asked for, so p-values do not depend on it.
-    with_clicks = {t.scenario for t in trials if t.clicks}
-    family = {
-        t.scenario: sum(
-            1 for pair in PAPER_PAIRS if t.scenario in with_clicks or "BOIR-AIRM" not in pair
-        )
-        for t in trials
-    }
+    if compare is None:
+        # Bonferroni's family is the paper's set of comparisons in the scenario (3, or 6 where
+        # BOIR-AIRM applies), whichever methods were asked for, so p-values do not depend on it.
+        family: dict[str, int] | None = {
+            t.scenario: sum(
+                1 for pair in PAPER_PAIRS if t.scenario in with_clicks or "BOIR-AIRM" not in pair
+            )
+            for t in trials
+        }
+        pairs: Sequence[tuple[str, str]] = PAPER_PAIRS
+    else:
+        family, pairs = None, compare
     return Evaluation(
         scores=scores,
-        table1=describe(scores),
-        table2=paired_comparisons(scores, alpha=alpha, comparisons=family),
+        table1=describe(scores, ci_resamples=ci_resamples, seed=seed),
+        table2=paired_comparisons(scores, alpha=alpha, comparisons=family, pairs=pairs),
         effect_sizes=eta_squared(scores),
         traces=traces,
+        segments=segments,
+        config=cfg,
     )

@@ -71,12 +71,15 @@ from boir.grid import CostmapParams, OccupancyGrid, inflate, planner_costs
 from boir.trial import Goal
 
 __all__ = [
+    "MAX_FIELD_MEMORY_BYTES",
     "METRICS",
     "FieldSolver",
     "FieldStore",
     "GoalFields",
     "Metric",
     "PathField",
+    "check_field_memory",
+    "field_memory_bytes",
     "length_field",
 ]
 
@@ -89,6 +92,65 @@ IntArray = npt.NDArray[np.int64]
 Metric = Literal["cost", "geodesic", "euclidean"]
 METRICS: tuple[str, ...] = ("cost", "geodesic", "euclidean")
 _CACHE_VERSION = "boir-field-v1"
+
+
+#: The most memory building one map's path-length fields may take by default (4 GiB). Raise it
+#: with ``max_memory_bytes`` (``--max-field-memory GIB`` on the command line) on a machine with
+#: more; a map that needs more is refused before anything is allocated.
+MAX_FIELD_MEMORY_BYTES = 4 * 1024**3
+
+# Peak memory per map cell, measured on open 1000² and 2000² maps (about 290 bytes for the
+# costmap, the planner costs and one fast-marching solve with its sparse system), with margin;
+# each further solving thread adds another solve's arrays; each goal keeps two float32 fields.
+_BYTES_PER_CELL = 320
+_BYTES_PER_CELL_PER_EXTRA_WORKER = 240
+_BYTES_PER_CELL_PER_GOAL = 12
+_GIB = 1024**3
+
+
+def field_memory_bytes(shape: tuple[int, int], n_goals: int = 1, workers: int = 1) -> int:
+    """Estimated peak memory (bytes) of building the fields of ``n_goals`` goals on a map.
+
+    Examples
+    --------
+    >>> field_memory_bytes((1000, 1000), n_goals=5) / 1e6
+    380.0
+    """
+    cells = int(shape[0]) * int(shape[1])
+    per_cell = (
+        _BYTES_PER_CELL
+        + _BYTES_PER_CELL_PER_EXTRA_WORKER * (max(1, min(workers, n_goals)) - 1)
+        + _BYTES_PER_CELL_PER_GOAL * max(1, n_goals)
+    )
+    return cells * per_cell
+
+
+def check_field_memory(
+    grid: OccupancyGrid,
+    n_goals: int = 1,
+    *,
+    workers: int = 1,
+    max_memory_bytes: int | None = None,
+) -> int:
+    """The estimate of :func:`field_memory_bytes`, or MapError if it exceeds the limit.
+
+    The message names the map, its size, the estimate, the limit and how to proceed: a coarser
+    map, a crop to the area the robot uses, or a higher limit.
+    """
+    limit = MAX_FIELD_MEMORY_BYTES if max_memory_bytes is None else max_memory_bytes
+    if isinstance(limit, bool) or not isinstance(limit, (int, float)) or not limit > 0:
+        raise ParameterError(f"max_memory_bytes: expected a number > 0, got {limit!r}")
+    need = field_memory_bytes(grid.shape, n_goals, workers)
+    if need > limit:
+        rows, cols = grid.shape
+        raise MapError(
+            f"{grid.source or 'map'}: {rows} x {cols} = {rows * cols:,} cells at "
+            f"{grid.resolution_m:g} m; its path-length fields for {n_goals} goal(s) need about "
+            f"{need / _GIB:.1f} GiB, more than the limit of {limit / _GIB:.1f} GiB; use a "
+            "coarser map (cells twice as large need a quarter), crop it to the area the "
+            "robot uses, or raise the limit (--max-field-memory GIB)"
+        )
+    return need
 
 
 def _check_metric(metric: str) -> Metric:
@@ -258,10 +320,11 @@ def length_field(
             np.hypot(xs[None, :] - goal_x_m, ys[:, None] - goal_y_m), dtype=np.float64
         )
     ok = np.isfinite(c) & (c > 0)
-    gr = math.floor((goal_y_m - origin_y_m) / h)
-    gc = math.floor((goal_x_m - origin_x_m) / h)
-    if not (0 <= gr < rows and 0 <= gc < cols):
+    fr = (goal_y_m - origin_y_m) / h
+    fc = (goal_x_m - origin_x_m) / h
+    if not (0.0 <= fr < rows and 0.0 <= fc < cols):  # as floats: never floor an infinity
         raise GoalError(f"goal ({goal_x_m}, {goal_y_m}) is off the cost grid")
+    gr, gc = math.floor(fr), math.floor(fc)
     if not ok[gr, gc]:
         raise GoalError(f"goal ({goal_x_m}, {goal_y_m}) lies in a blocked cell ({gr}, {gc})")
     labels, _ = ndimage.label(ok)
@@ -416,8 +479,13 @@ def _bilinear(
 ) -> FloatArray:
     """Bilinear lookup in a (rows, cols, N) stack; infinite corners dropped. → (P, N)."""
     rows, cols, n = stack.shape
-    u = (xs - ox) / h - 0.5
-    v = (ys - oy) / h - 0.5
+    with np.errstate(over="ignore", invalid="ignore"):
+        u = (xs - ox) / h - 0.5
+        v = (ys - oy) / h - 0.5
+    # far-off, infinite or NaN points are off the map: clipped to just outside it, so the
+    # integer casts below never overflow (issue 9)
+    u = np.where(np.isnan(u), -2.0, np.clip(u, -2.0, cols + 1.0))
+    v = np.where(np.isnan(v), -2.0, np.clip(v, -2.0, rows + 1.0))
     j0 = np.floor(u)
     i0 = np.floor(v)
     fx = u - j0
@@ -482,6 +550,10 @@ class FieldSolver:
     cache : FieldStore, optional
         Where solved fields are kept between runs, keyed by :meth:`cache_key` (map, parameters
         and goal) — e.g. :class:`boir.io.fieldcache.FieldCache` for a folder; none if omitted.
+    max_memory_bytes : int, optional
+        Refuse (MapError) a map whose fields would need more memory than this, estimated
+        before anything is allocated (:func:`check_field_memory`); default
+        :data:`MAX_FIELD_MEMORY_BYTES`.
     """
 
     def __init__(
@@ -493,7 +565,11 @@ class FieldSolver:
         snap_tolerance_m: float = 0.5,
         pose_tolerance_m: float = 1.0,
         cache: FieldStore | None = None,
+        max_memory_bytes: int | None = None,
     ) -> None:
+        # before anything of the map's size is allocated (issue 9: a 10⁸-cell map took 9 GiB)
+        check_field_memory(grid, 1, max_memory_bytes=max_memory_bytes)
+        self.max_memory_bytes = max_memory_bytes
         self.grid = grid
         self.params = params if params is not None else CostmapParams()
         self.metric: Metric = _check_metric(metric)
@@ -658,6 +734,9 @@ class FieldSolver:
         names = [g.name for g in goals]
         if len(set(names)) != len(names):
             raise GoalError(f"goal names are not unique: {names}")
+        check_field_memory(
+            self.grid, len(goals), workers=workers, max_memory_bytes=self.max_memory_bytes
+        )
         for goal in goals:
             self.snap_goal(goal)
         _ = self.labels, (None if self.metric == "euclidean" else self.nearest_cell)
@@ -742,6 +821,7 @@ class GoalFields:
         pose_tolerance_m: float = 1.0,
         cache: FieldStore | None = None,
         workers: int = 1,
+        max_memory_bytes: int | None = None,
     ) -> GoalFields:
         """Solve the field of every goal (see :class:`FieldSolver` for the parameters).
 
@@ -755,6 +835,7 @@ class GoalFields:
             snap_tolerance_m=snap_tolerance_m,
             pose_tolerance_m=pose_tolerance_m,
             cache=cache,
+            max_memory_bytes=max_memory_bytes,
         )
         return cls(solver.solve_all(goals, workers=workers))
 
@@ -769,10 +850,12 @@ class GoalFields:
             return [hypot(gx - x_m, gy - y_m) for gx, gy in self._src]
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
+        # compared as floats first: a far-off (or infinite, or NaN) point is off the map,
+        # never an OverflowError from floor (issue 9)
+        if not (-1.0 <= v < self.rows and -1.0 <= u < self.cols):
+            return [math.inf] * self.n_goals
         j0 = math.floor(u)
         i0 = math.floor(v)
-        if not (-1 <= i0 < self.rows and -1 <= j0 < self.cols):
-            return [math.inf] * self.n_goals
         fx = u - j0
         fy = v - i0
         gx = 1.0 - fx

@@ -36,7 +36,8 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from boir.errors import MapError, ParameterError
+from boir.errors import MapError, ParameterError, short_repr
+from boir.trial import MAX_COORDINATE_M
 
 __all__ = [
     "COSTMAPS",
@@ -71,13 +72,30 @@ INSCRIBED_INFLATED_OBSTACLE = 253
 FREE_SPACE = 0
 
 
-def _finite_number(value: object, name: str, error: type[Exception]) -> float:
+def _finite_number(
+    value: object, name: str, error: type[Exception], limit: float = math.inf
+) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise error(f"{name}: expected a number, got {value!r}")
-    out = float(value)
+        raise error(f"{name}: expected a number, got {short_repr(value)}")
+    try:
+        out = float(value)
+    except OverflowError:  # an int beyond the float range
+        out = math.inf
     if not math.isfinite(out):
-        raise error(f"{name}: expected a finite number, got {value!r}")
+        raise error(f"{name}: expected a finite number, got {short_repr(value)}")
+    if abs(out) > limit:
+        raise error(f"{name}: expected a number of magnitude at most {limit:g}, got {out!r}")
     return out
+
+
+# A cell index standing for "far off the map" (any point beyond it is off every grid).
+_FAR_CELL = float(2**62)
+
+
+def _floor_cell(offset_cells: float, coordinate: float) -> int:
+    if math.isnan(offset_cells):
+        raise MapError(f"point coordinate {coordinate!r}: expected a finite number")
+    return math.floor(min(max(offset_cells, -_FAR_CELL), _FAR_CELL))
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,8 +158,11 @@ class OccupancyGrid:
             raise MapError(f"{where}: resolution_m must be > 0, got {res}")
         object.__setattr__(self, "resolution_m", res)
         for name in ("origin_x_m", "origin_y_m", "origin_yaw_rad"):
+            limit = MAX_COORDINATE_M if name != "origin_yaw_rad" else 1e6
             object.__setattr__(
-                self, name, _finite_number(getattr(self, name), f"{where}: {name}", MapError)
+                self,
+                name,
+                _finite_number(getattr(self, name), f"{where}: {name}", MapError, limit),
             )
         if abs(math.remainder(self.origin_yaw_rad, 2 * math.pi)) > 1e-9:
             raise MapError(
@@ -258,8 +279,8 @@ class OccupancyGrid:
         ((0, 2), (0, -1))
         """
         return (
-            math.floor((y_m - self.origin_y_m) / self.resolution_m),
-            math.floor((x_m - self.origin_x_m) / self.resolution_m),
+            _floor_cell((y_m - self.origin_y_m) / self.resolution_m, y_m),
+            _floor_cell((x_m - self.origin_x_m) / self.resolution_m, x_m),
         )
 
     def world_to_cells(
@@ -268,8 +289,14 @@ class OccupancyGrid:
         """Vectorised :meth:`world_to_cell`: arrays of rows and columns."""
         xs = np.asarray(x_m, dtype=np.float64)
         ys = np.asarray(y_m, dtype=np.float64)
-        rows = np.floor((ys - self.origin_y_m) / self.resolution_m).astype(np.int64)
-        cols = np.floor((xs - self.origin_x_m) / self.resolution_m).astype(np.int64)
+        with np.errstate(over="ignore", invalid="ignore"):
+            fy = (ys - self.origin_y_m) / self.resolution_m
+            fx = (xs - self.origin_x_m) / self.resolution_m
+        if np.isnan(fy).any() or np.isnan(fx).any():
+            raise MapError("world_to_cells: a point is NaN; expected finite coordinates")
+        # far-off points (even infinite ones) map to far-off cells, never to an overflow
+        rows = np.floor(np.clip(fy, -_FAR_CELL, _FAR_CELL)).astype(np.int64)
+        cols = np.floor(np.clip(fx, -_FAR_CELL, _FAR_CELL)).astype(np.int64)
         return rows, cols
 
     def cell_center(self, row: int, col: int) -> tuple[float, float]:

@@ -335,27 +335,28 @@ register(
         in_paper=True,
     )
 )
-register(
-    Method(
-        "ECF",
+
+
+def _ecf_method(
+    name: str,
+    recognizer: Callable[[float], Recognizer],
+    log_beliefs: Callable[..., FloatArray],
+    *,
+    colour: str,
+    needs_term: bool = False,
+    in_paper: bool = False,
+) -> Method:
+    # ECF and ECF-geometric: one parameter (the heading gain), passed the same way to both forms.
+    return Method(
+        name,
         ECFParams,
-        make=lambda p: ECF(p.heading_gain),
-        log_beliefs=lambda trial, p: ecf_log_beliefs(
-            trial.observations, heading_gain=p.heading_gain
-        ),
-        needs_term=True,
-        colour="#ff7f0e",
-        in_paper=True,
+        make=lambda p: recognizer(p.heading_gain),
+        log_beliefs=lambda trial, p: log_beliefs(trial.observations, heading_gain=p.heading_gain),
+        needs_term=needs_term,
+        colour=colour,
+        in_paper=in_paper,
     )
-)
-register(
-    Method(
-        "ECF-geometric",
-        ECFParams,
-        make=lambda p: ECFGeometric(p.heading_gain),
-        log_beliefs=lambda trial, p: ecf_geometric_log_beliefs(
-            trial.observations, heading_gain=p.heading_gain
-        ),
-        colour="#9467bd",
-    )
-)
+
+
+register(_ecf_method("ECF", ECF, ecf_log_beliefs, needs_term=True, colour="#ff7f0e", in_paper=True))
+register(_ecf_method("ECF-geometric", ECFGeometric, ecf_geometric_log_beliefs, colour="#9467bd"))

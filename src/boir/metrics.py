@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import decimal
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,8 +38,11 @@ from boir.trial import FloatArray, IntArray, Trace
 
 __all__ = [
     "NORMALISATION_TOLERANCE",
+    "Segment",
+    "SegmentRow",
     "TrialScore",
     "accuracy",
+    "earliness",
     "logloss",
     "paper_round_accuracy",
     "paper_round_logloss",
@@ -46,6 +50,8 @@ __all__ = [
     "round_half_up",
     "score",
     "score_trial",
+    "settle_segments",
+    "switches",
 ]
 
 NORMALISATION_TOLERANCE = 1e-6
@@ -260,6 +266,146 @@ def paper_round_logloss(ll: float) -> float:
 
 
 @dataclass(frozen=True)
+class Segment:
+    """How one recogniser settled on the true goal within one segment of a trial.
+
+    A segment runs from one intent change to the next: the change step belongs to the new
+    goal and the first segment starts at step 0. The *settle step* is the first step from
+    which the most probable goal (ties to the lowest index, as accuracy) is the true goal at
+    every step to the segment's end.
+
+    Attributes
+    ----------
+    segment : int
+        1 for the trial's first segment, 2 for the next, ...
+    goal : int
+        The true goal's index.
+    start_step, end_step : int
+        First and last step of the segment (inclusive).
+    duration_s : float
+        ``t_end - t[start]``; ``t_end`` is the next segment's first step time or, for the
+        last segment, the last step's time plus the trial's median step period.
+    settle_s : float
+        ``t[settle] - t[start]``, or ``duration_s`` if the segment never settled.
+    settle_fraction : float
+        ``settle_s / duration_s`` in [0, 1]: 0 is right from the segment's first step, 1.0
+        never settled (a segment of zero duration is 0.0 if settled, else 1.0).
+    settled : bool
+        Whether the estimate is the true goal at the segment's last step.
+    """
+
+    segment: int
+    goal: int
+    start_step: int
+    end_step: int
+    duration_s: float
+    settle_s: float
+    settle_fraction: float
+    settled: bool
+
+
+@dataclass(frozen=True)
+class SegmentRow:
+    """One row of ``segments.csv``: a :class:`Segment` of one trial and method.
+
+    ``goal`` is the true goal's name.
+    """
+
+    scenario: str
+    trial: int
+    method: str
+    goal: str
+    segment: Segment
+
+
+def settle_segments(
+    estimate: npt.ArrayLike, truth: npt.ArrayLike, time_s: npt.ArrayLike
+) -> list[Segment]:
+    """The segments of a trial and when the estimate settled on each one's goal.
+
+    Parameters
+    ----------
+    estimate, truth : array_like of int, shape (T,)
+        Most probable goal and true goal per step.
+    time_s : array_like of float, shape (T,)
+        Step times (non-decreasing).
+
+    Examples
+    --------
+    Two segments over steps 0..5 at 1 s: the first settles at step 1 (1 s of 3 s), the second
+    at its start:
+
+    >>> [(s.start_step, s.end_step, s.settle_fraction, s.settled)
+    ...  for s in settle_segments([1, 0, 0, 1, 1, 1], [0, 0, 0, 1, 1, 1], range(6))]
+    [(0, 2, 0.3333333333333333, True), (3, 5, 0.0, True)]
+    """
+    est = _goal_indices(estimate, "estimate")
+    true = _goal_indices(truth, "truth")
+    t = np.asarray(time_s, dtype=np.float64)
+    if est.shape != true.shape or t.shape != true.shape or true.size == 0:
+        raise DataError(
+            f"settle_segments: estimate, truth and time_s must be 1-d of one length >= 1, "
+            f"got shapes {est.shape}, {true.shape} and {t.shape}"
+        )
+    if not np.all(np.isfinite(t)) or np.any(np.diff(t) < 0):
+        raise DataError("settle_segments: time_s must be finite and non-decreasing")
+    n = int(true.size)
+    period = float(np.median(np.diff(t))) if n > 1 else 0.0
+    starts = [0, *(int(i) + 1 for i in np.flatnonzero(true[1:] != true[:-1]))]
+    out: list[Segment] = []
+    for k, start in enumerate(starts):
+        end = starts[k + 1] - 1 if k + 1 < len(starts) else n - 1
+        t_end = float(t[end + 1]) if end + 1 < n else float(t[end]) + period
+        duration = t_end - float(t[start])
+        wrong = np.flatnonzero(est[start : end + 1] != true[start])
+        settled = bool(est[end] == true[start])
+        if settled:
+            settle = start if wrong.size == 0 else start + int(wrong[-1]) + 1
+            settle_s = float(t[settle]) - float(t[start])
+            fraction = settle_s / duration if duration > 0 else 0.0
+        else:
+            settle_s, fraction = duration, 1.0
+        out.append(
+            Segment(
+                segment=k + 1,
+                goal=int(true[start]),
+                start_step=start,
+                end_step=end,
+                duration_s=duration,
+                settle_s=settle_s,
+                settle_fraction=min(1.0, max(0.0, fraction)),
+                settled=settled,
+            )
+        )
+    return out
+
+
+def earliness(segments: Sequence[Segment]) -> float:
+    """A trial's earliness: the mean settle fraction of its segments (0 best, 1 worst).
+
+    Examples
+    --------
+    >>> earliness(settle_segments([1, 0, 0, 1, 1, 1], [0, 0, 0, 1, 1, 1], range(6)))
+    0.16666666666666666
+    """
+    if not segments:
+        raise DataError("earliness: expected at least one segment")
+    return float(np.mean([s.settle_fraction for s in segments]))
+
+
+def switches(estimate: npt.ArrayLike) -> int:
+    """How many times the most probable goal changes over a trial.
+
+    Examples
+    --------
+    >>> switches([0, 0, 1, 1, 0])
+    2
+    """
+    est = _goal_indices(estimate, "estimate")
+    return int(np.count_nonzero(est[1:] != est[:-1]))
+
+
+@dataclass(frozen=True)
 class TrialScore:
     """The metrics of one method on one trial.
 
@@ -277,6 +423,11 @@ class TrialScore:
         Accuracy in percent, in ``[0, 100]``.
     logloss : float
         Log-loss (mean ``-log10 P(true)``), ``>= 0``; not NaN, may be ``inf``.
+    earliness : float or None
+        Mean settle fraction of the trial's segments (:func:`earliness`), in [0, 1]; None when
+        the step times were not given.
+    switches : int or None
+        How many times the most probable goal changes (:func:`switches`).
 
     Raises
     ------
@@ -295,6 +446,8 @@ class TrialScore:
     n_steps: int
     accuracy: float
     logloss: float
+    earliness: float | None = None
+    switches: int | None = None
 
     def __post_init__(self) -> None:
         where = f"score of {self.method!r} (scenario {self.scenario!r}, trial {self.trial!r})"
@@ -322,6 +475,15 @@ class TrialScore:
             raise DataError(f"{where}: accuracy must be in [0, 100], got {self.accuracy}")
         if self.logloss < 0.0:
             raise DataError(f"{where}: logloss must be >= 0, got {self.logloss}")
+        if self.earliness is not None:
+            value = float(self.earliness)
+            if not 0.0 <= value <= 1.0:
+                raise DataError(f"{where}: earliness must be in [0, 1], got {self.earliness!r}")
+            object.__setattr__(self, "earliness", value)
+        if self.switches is not None:
+            if isinstance(self.switches, bool) or not isinstance(self.switches, (int, np.integer)):
+                raise DataError(f"{where}: switches must be an int, got {self.switches!r}")
+            object.__setattr__(self, "switches", int(self.switches))
 
 
 def score_trial(
@@ -330,6 +492,7 @@ def score_trial(
     method: str,
     log_belief: npt.ArrayLike,
     truth: npt.ArrayLike,
+    time_s: npt.ArrayLike | None = None,
 ) -> TrialScore:
     """Score one method's natural-log beliefs over one trial.
 
@@ -344,6 +507,8 @@ def score_trial(
         Natural-log beliefs, rows normalised.
     truth : array_like of int, shape (T,)
         The true goal index at each step.
+    time_s : array_like of float, shape (T,), optional
+        Step times; with them the score has earliness and switches.
 
     Returns
     -------
@@ -365,6 +530,9 @@ def score_trial(
     loss = logloss(log_belief, truth)  # validates shapes and values first
     lb = np.asarray(log_belief, dtype=np.float64)
     estimate = np.argmax(lb, axis=1).astype(np.int64)
+    early: float | None = None
+    if time_s is not None:
+        early = earliness(settle_segments(estimate, truth, time_s))
     return TrialScore(
         scenario=scenario,
         trial=trial,
@@ -372,10 +540,18 @@ def score_trial(
         n_steps=int(lb.shape[0]),
         accuracy=accuracy(estimate, truth),
         logloss=loss,
+        earliness=early,
+        switches=None if time_s is None else switches(estimate),
     )
 
 
-def score(trace: Trace, truth: npt.ArrayLike, scenario: str, trial: int) -> TrialScore:
+def score(
+    trace: Trace,
+    truth: npt.ArrayLike,
+    scenario: str,
+    trial: int,
+    time_s: npt.ArrayLike | None = None,
+) -> TrialScore:
     """Score a :class:`boir.trial.Trace` against the true goal per step.
 
     Parameters
@@ -388,6 +564,8 @@ def score(trace: Trace, truth: npt.ArrayLike, scenario: str, trial: int) -> Tria
         Scenario identifier.
     trial : int
         Trial number.
+    time_s : array_like of float, optional
+        Step times, for earliness and switches (:func:`settle_segments`).
 
     Returns
     -------
@@ -401,7 +579,7 @@ def score(trace: Trace, truth: npt.ArrayLike, scenario: str, trial: int) -> Tria
     >>> score(Trace("BOIR", np.log([[0.25, 0.75]])), [1], "2", 4).accuracy
     100.0
     """
-    return score_trial(scenario, trial, trace.method, trace.log_belief, truth)
+    return score_trial(scenario, trial, trace.method, trace.log_belief, truth, time_s)
 
 
 def paper_rounded(score: TrialScore) -> TrialScore:

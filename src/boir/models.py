@@ -24,7 +24,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -193,12 +193,34 @@ def ecf_log_confidence(
     --------
     >>> float(ecf_log_confidence(2.0, 180.0))
     -2.0
+    >>> ecf_log_confidence_values([2.0], [180.0], heading_gain=10.0)  # the plain-float form
+    [-2.0]
     """
+    return _confidence(_ecf_term, euclid_m, term_deg, heading_gain)
+
+
+def _confidence(
+    expression: Callable[[Any, Any, float], Any],
+    euclid_m: npt.ArrayLike,
+    heading_deg: npt.ArrayLike,
+    heading_gain: float,
+) -> FloatArray:
+    # The array form of both ECF confidences: validate the gain, then the one expression.
     k = _positive(heading_gain, "heading_gain")
     d = np.asarray(euclid_m, dtype=np.float64)
-    term = np.asarray(term_deg, dtype=np.float64)
-    out: FloatArray = _ecf_term(d, term, k)
+    heading = np.asarray(heading_deg, dtype=np.float64)
+    out: FloatArray = expression(d, heading, k)
     return out
+
+
+def _confidence_values(
+    expression: Callable[[float, float, float], float],
+    euclid_m: Sequence[float],
+    heading_deg: Sequence[float],
+    heading_gain: float,
+) -> list[float]:
+    # The plain-float form of both ECF confidences (the gain is not validated here).
+    return [expression(d, h, heading_gain) for d, h in zip(euclid_m, heading_deg, strict=True)]
 
 
 def _ecf_term(distance: Any, term: Any, gain: float) -> Any:
@@ -209,14 +231,8 @@ def _ecf_term(distance: Any, term: Any, gain: float) -> Any:
 def ecf_log_confidence_values(
     euclid_m: Sequence[float], term_deg: Sequence[float], *, heading_gain: float
 ) -> list[float]:
-    """:func:`ecf_log_confidence` on plain floats (parameters not validated here).
-
-    Examples
-    --------
-    >>> ecf_log_confidence_values([2.0], [180.0], heading_gain=10.0)
-    [-2.0]
-    """
-    return [_ecf_term(d, t, heading_gain) for d, t in zip(euclid_m, term_deg, strict=True)]
+    """:func:`ecf_log_confidence` on plain floats (parameters not validated; example there)."""
+    return _confidence_values(_ecf_term, euclid_m, term_deg, heading_gain)
 
 
 def ecf_geometric_log_confidence(
@@ -228,12 +244,10 @@ def ecf_geometric_log_confidence(
     --------
     >>> float(ecf_geometric_log_confidence(1.0, 90.0))
     -6.0
+    >>> ecf_geometric_log_confidence_values([1.0], [90.0], heading_gain=10.0)  # plain floats
+    [-6.0]
     """
-    k = _positive(heading_gain, "heading_gain")
-    d = np.asarray(euclid_m, dtype=np.float64)
-    angle = np.asarray(angle_deg, dtype=np.float64)
-    out: FloatArray = _ecf_geometric_term(d, angle, k)
-    return out
+    return _confidence(_ecf_geometric_term, euclid_m, angle_deg, heading_gain)
 
 
 def _ecf_geometric_term(distance: Any, angle: Any, gain: float) -> Any:
@@ -244,16 +258,8 @@ def _ecf_geometric_term(distance: Any, angle: Any, gain: float) -> Any:
 def ecf_geometric_log_confidence_values(
     euclid_m: Sequence[float], angle_deg: Sequence[float], *, heading_gain: float
 ) -> list[float]:
-    """:func:`ecf_geometric_log_confidence` on plain floats (parameters not validated here).
-
-    Examples
-    --------
-    >>> ecf_geometric_log_confidence_values([1.0], [90.0], heading_gain=10.0)
-    [-6.0]
-    """
-    return [
-        _ecf_geometric_term(d, a, heading_gain) for d, a in zip(euclid_m, angle_deg, strict=True)
-    ]
+    """:func:`ecf_geometric_log_confidence` on plain floats (not validated; example there)."""
+    return _confidence_values(_ecf_geometric_term, euclid_m, angle_deg, heading_gain)
 
 
 def sticky_transition(n_goals: int, *, switch_probability: float = 0.2) -> FloatArray:

@@ -219,7 +219,7 @@ def observe_trajectory(
 
 
 def make_observer_factory(
-    costmap: str = "ros", metric: str = "cost"
+    costmap: str = "ros", metric: str = "cost", max_memory_bytes: int | None = None
 ) -> Callable[[OccupancyGrid, Sequence[Goal]], Callable[[float, float, float], StepObservation]]:
     """``(grid, goals) -> observe``: the observer boir uses on real maps (bags and nodes).
 
@@ -232,13 +232,17 @@ def make_observer_factory(
         ``costmap_2d`` defaults, or the paper's experiment (:data:`boir.grid.COSTMAPS`).
     metric : str
         Path metric (``"cost"``, ``"geodesic"``, ``"euclidean"``; see :mod:`boir.fields`).
+    max_memory_bytes : int, optional
+        Memory limit of the path-length fields (:func:`boir.fields.check_field_memory`).
     """
     params = costmap_named(costmap)
 
     def factory(
         grid: OccupancyGrid, goals: Sequence[Goal]
     ) -> Callable[[float, float, float], StepObservation]:
-        fields = GoalFields.build(grid, goals, params, metric=metric)
+        fields = GoalFields.build(
+            grid, goals, params, metric=metric, max_memory_bytes=max_memory_bytes
+        )
         return Observer(goals, fields).step
 
     return factory

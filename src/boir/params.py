@@ -192,8 +192,44 @@ class MethodParams:
         return cls(**{str(k): v for k, v in data.items()})
 
 
+# The fields of BOIR and of AIRM are declared once, here; BOIRParams, AIRMParams and the
+# flat BOIRAIRMParams are built on them (without BOIR-AIRM's object being a BOIRParams).
+
+
 @dataclass(frozen=True)
-class BOIRParams(MethodParams):
+class _BOIRFields(MethodParams):
+    weight_angle: float = param(0.6, "1", 0.0, math.inf, low_open=True, high_open=True)
+    weight_path: float = param(0.4, "1", 0.0, math.inf, low_open=True, high_open=True)
+    angle_max_deg: float = param(
+        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    path_max_m: float = param(
+        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    switch_probability: float = param(0.2, "1", 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class _AIRMFields(MethodParams):
+    activated_belief: float = param(0.95, "1", 0.0, 1.0, low_open=True, high_open=True)
+    threshold_belief: float = param(0.35, "1", 0.0, 1.0, low_open=True, high_open=True)
+    window_steps: int | None = param(
+        None, "steps", 1, math.inf, optional=True, integer=True, high_open=True
+    )
+    window_s: float | None = param(
+        None,
+        "s",
+        0.0,
+        math.inf,
+        optional=True,
+        low_open=True,
+        high_open=True,
+        shown_default=DEFAULT_AIRM_WINDOW_S,
+    )
+
+
+@dataclass(frozen=True)
+class BOIRParams(_BOIRFields):
     """Parameters of BOIR's observation and transition models (paper, section IV-C).
 
     Attributes
@@ -208,19 +244,9 @@ class BOIRParams(MethodParams):
 
     owner: ClassVar[str] = "BOIR"
 
-    weight_angle: float = param(0.6, "1", 0.0, math.inf, low_open=True, high_open=True)
-    weight_path: float = param(0.4, "1", 0.0, math.inf, low_open=True, high_open=True)
-    angle_max_deg: float = param(
-        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    path_max_m: float = param(
-        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    switch_probability: float = param(0.2, "1", 0.0, 1.0)
-
 
 @dataclass(frozen=True)
-class AIRMParams(MethodParams):
+class AIRMParams(_AIRMFields):
     """Parameters of the action model AIRM (Eq. 4, 5).
 
     Attributes
@@ -237,22 +263,6 @@ class AIRMParams(MethodParams):
     """
 
     owner: ClassVar[str] = "AIRM"
-
-    activated_belief: float = param(0.95, "1", 0.0, 1.0, low_open=True, high_open=True)
-    threshold_belief: float = param(0.35, "1", 0.0, 1.0, low_open=True, high_open=True)
-    window_steps: int | None = param(
-        None, "steps", 1, math.inf, optional=True, integer=True, high_open=True
-    )
-    window_s: float | None = param(
-        None,
-        "s",
-        0.0,
-        math.inf,
-        optional=True,
-        low_open=True,
-        high_open=True,
-        shown_default=DEFAULT_AIRM_WINDOW_S,
-    )
 
     def __post_init__(self) -> None:
         if self.window_steps is not None and self.window_s is not None:
@@ -285,38 +295,13 @@ class AIRMParams(MethodParams):
 
 
 @dataclass(frozen=True)
-class BOIRAIRMParams(MethodParams):
+class BOIRAIRMParams(_AIRMFields, _BOIRFields):
     """BOIR-AIRM: BOIR's parameters and AIRM's, in one flat object (see both classes).
 
     :attr:`boir` and :attr:`airm` give the two parts.
     """
 
     owner: ClassVar[str] = "BOIR-AIRM"
-
-    weight_angle: float = param(0.6, "1", 0.0, math.inf, low_open=True, high_open=True)
-    weight_path: float = param(0.4, "1", 0.0, math.inf, low_open=True, high_open=True)
-    angle_max_deg: float = param(
-        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    path_max_m: float = param(
-        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    switch_probability: float = param(0.2, "1", 0.0, 1.0)
-    activated_belief: float = param(0.95, "1", 0.0, 1.0, low_open=True, high_open=True)
-    threshold_belief: float = param(0.35, "1", 0.0, 1.0, low_open=True, high_open=True)
-    window_steps: int | None = param(
-        None, "steps", 1, math.inf, optional=True, integer=True, high_open=True
-    )
-    window_s: float | None = param(
-        None,
-        "s",
-        0.0,
-        math.inf,
-        optional=True,
-        low_open=True,
-        high_open=True,
-        shown_default=DEFAULT_AIRM_WINDOW_S,
-    )
 
     def __post_init__(self) -> None:
         # The same window rule as AIRMParams, with the same messages.

@@ -71,6 +71,8 @@ __all__ = [
     "run",
 ]
 
+_Floats = list[float]  # one plain float per goal: the streaming fast path avoids numpy
+
 #: The paper's AIRM, window counted in steps as in its evaluation of the authors' recordings.
 PAPER_AIRM = AIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)
 
@@ -119,6 +121,12 @@ def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = Fal
             raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
 
 
+def _per_goal(values: _Floats, n_goals: int) -> _Floats:
+    if len(values) != n_goals:
+        raise DataError(f"observation: expected {n_goals} values per goal, got {len(values)}")
+    return values
+
+
 def _check_click(click: object, n_goals: int) -> None:
     if (
         isinstance(click, bool)
@@ -130,7 +138,9 @@ def _check_click(click: object, n_goals: int) -> None:
 
 class _ListStepper:
     """What every built-in recogniser shares: the belief kept as a list of log-probabilities,
-    and :meth:`step` as the array form of :meth:`step_values` (the plain-float kernel)."""
+    :meth:`step` as the array form of :meth:`step_values` (the plain-float kernel), and that
+    kernel's order: AIRM's action term (:meth:`_airm_step`), the per-goal log values
+    (:meth:`_log_values`), the new log-belief (:meth:`_next_log_belief`)."""
 
     _need_term = False
     _n = 0
@@ -159,6 +169,29 @@ class _ListStepper:
         click: int | None = None,
         time_s: float | None = None,
     ) -> list[float]:
+        """:meth:`step` on plain lists of floats (the streaming fast path); returns the
+        log-belief as a list. The lists must hold one value per goal."""
+        if self._n == 0:
+            self.reset(len(angle_deg))
+        if click is not None:
+            _check_click(click, self._n)
+        log_action = self._airm_step(click, time_s)
+        values = self._log_values(angle_deg, path_m, euclid_m, term_deg)
+        self._log_belief = self._next_log_belief(values, log_action)
+        return self._log_belief
+
+    def _airm_step(self, click: int | None, time_s: float | None) -> _Floats | None:
+        """AIRM's log action term of this step, after any prior reset (None: no action term)."""
+        return None
+
+    def _log_values(
+        self, angle_deg: _Floats, path_m: _Floats, euclid_m: _Floats, term_deg: _Floats | None
+    ) -> _Floats:
+        """The step's log-likelihood (or log-confidence), one value per goal."""
+        raise NotImplementedError
+
+    def _next_log_belief(self, values: _Floats, log_action: _Floats | None) -> _Floats:
+        """The new log-belief from the step's values and action term."""
         raise NotImplementedError
 
     def step(
@@ -205,69 +238,56 @@ class _Recursive(_ListStepper):
     ) -> list[float]:
         raise NotImplementedError
 
-    def step_values(
-        self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
-        *,
-        click: int | None = None,
-        time_s: float | None = None,
-    ) -> list[float]:
-        """:meth:`step` on plain lists of floats (the streaming fast path); returns the
-        log-posterior as a list. The lists must hold one value per goal."""
-        if self._n == 0:
-            self.reset(len(angle_deg))
+    def _airm_step(self, click: int | None, time_s: float | None) -> _Floats | None:
+        airm = self._airm
+        if airm is None:
+            return None
+        if (
+            airm.in_seconds
+            and time_s is None
+            and (click is not None or self._click_goal is not None)
+        ):
+            # Only a click and its window need the clock; AIRM without them is BOIR.
+            raise ParameterError("time_s: required when the AIRM window is in seconds")
         if click is not None:
-            _check_click(click, self._n)
-        log_action = None
-        if self._airm is not None:
-            if (
-                self._airm.in_seconds
-                and time_s is None
-                and (click is not None or self._click_goal is not None)
-            ):
-                # Only a click and its window need the clock; AIRM without them is BOIR.
-                raise ParameterError("time_s: required when the AIRM window is in seconds")
-            if click is not None:
-                # AIRM relabels the prior at the click (section III-C, docs/methods.md §4.2).
-                self._log_belief = airm_log_prior(
-                    self._n, click, activated_belief=self._airm.activated_belief
-                ).tolist()
-                self._click_goal = click
-                self._click_steps = 0
-                self._click_time = float(time_s) if time_s is not None else 0.0
-            if self._click_goal is not None:
-                elapsed = (
-                    float(time_s) - self._click_time
-                    if self._airm.in_seconds and time_s is not None
-                    else float(self._click_steps)
-                )
-                if elapsed >= self._airm.window:
-                    self._click_goal = None  # the window is over: no action term (Eq. 4)
-            if self._click_goal is not None:
-                log_action = airm_log_action(
-                    self._n,
-                    self._click_goal,
-                    elapsed,
-                    window=self._airm.window,
-                    activated_belief=self._airm.activated_belief,
-                    threshold_belief=self._airm.threshold_belief,
-                )
-                self._click_steps += 1
-        likelihood = self._log_likelihood(angle_deg, path_m, euclid_m)
-        if len(likelihood) != self._n:
-            raise DataError(
-                f"observation: expected {self._n} values per goal, got {len(likelihood)}"
-            )
-        self._log_belief, self.last_step_updated = sticky_filter_step(
-            self._log_belief,
-            self._switch,
-            likelihood,
-            None if log_action is None else log_action.tolist(),
+            # AIRM relabels the prior at the click (section III-C, docs/methods.md §4.2).
+            self._log_belief = airm_log_prior(
+                self._n, click, activated_belief=airm.activated_belief
+            ).tolist()
+            self._click_goal = click
+            self._click_steps = 0
+            self._click_time = float(time_s) if time_s is not None else 0.0
+        if self._click_goal is None:
+            return None
+        elapsed = (
+            float(time_s) - self._click_time
+            if airm.in_seconds and time_s is not None
+            else float(self._click_steps)
         )
-        return self._log_belief
+        if elapsed >= airm.window:
+            self._click_goal = None  # the window is over: no action term (Eq. 4)
+            return None
+        log_action = airm_log_action(
+            self._n,
+            self._click_goal,
+            elapsed,
+            window=airm.window,
+            activated_belief=airm.activated_belief,
+            threshold_belief=airm.threshold_belief,
+        )
+        self._click_steps += 1
+        return None if log_action is None else log_action.tolist()
+
+    def _log_values(
+        self, angle_deg: _Floats, path_m: _Floats, euclid_m: _Floats, term_deg: _Floats | None
+    ) -> _Floats:
+        return _per_goal(self._log_likelihood(angle_deg, path_m, euclid_m), self._n)
+
+    def _next_log_belief(self, values: _Floats, log_action: _Floats | None) -> _Floats:
+        log_belief, self.last_step_updated = sticky_filter_step(
+            self._log_belief, self._switch, values, log_action
+        )
+        return log_belief
 
 
 class BOIR(_Recursive):
@@ -352,28 +372,12 @@ class _Memoryless(_ListStepper):
     ) -> list[float]:
         raise NotImplementedError
 
-    def step_values(
-        self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
-        *,
-        click: int | None = None,
-        time_s: float | None = None,
-    ) -> list[float]:
-        """:meth:`step` on plain lists of floats; returns the log-belief as a list."""
-        if self._n == 0:
-            self.reset(len(angle_deg))
-        if click is not None:
-            _check_click(click, self._n)
+    def _log_values(
+        self, angle_deg: _Floats, path_m: _Floats, euclid_m: _Floats, term_deg: _Floats | None
+    ) -> _Floats:
         if self._need_term and term_deg is None:
             raise DataError("observation.term_deg: required by this recogniser but missing")
-        confidence = self._log_confidence(angle_deg, euclid_m, term_deg)
-        if len(confidence) != self._n:
-            raise DataError(
-                f"observation: expected {self._n} values per goal, got {len(confidence)}"
-            )
+        confidence = _per_goal(self._log_confidence(angle_deg, euclid_m, term_deg), self._n)
         if any(c != c for c in confidence):
             for name, values in (
                 ("euclid_m", euclid_m),
@@ -382,8 +386,10 @@ class _Memoryless(_ListStepper):
             ):
                 if any(v != v for v in values):
                     raise DataError(f"observation.{name}: contains NaN")
-        self._log_belief = log_normalize_values(confidence)
-        return self._log_belief
+        return confidence
+
+    def _next_log_belief(self, values: _Floats, log_action: _Floats | None) -> _Floats:
+        return log_normalize_values(values)
 
 
 class ECF(_Memoryless):

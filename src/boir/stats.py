@@ -30,12 +30,15 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
 from boir.methods import PAPER_PAIRS, method_names
@@ -44,6 +47,8 @@ from boir.metrics import TrialScore
 from boir.trial import FloatArray
 
 __all__ = [
+    "BOOTSTRAP_RESAMPLES",
+    "COMPARED_METRICS",
     "METHOD_ORDER",
     "METRICS",
     "PAPER_METHODS",
@@ -53,6 +58,8 @@ __all__ = [
     "Table1Row",
     "Table2Row",
     "WilcoxonResult",
+    "all_pairs",
+    "bootstrap_ci",
     "describe",
     "eta_squared",
     "paired_comparisons",
@@ -69,7 +76,16 @@ PAPER_METHODS: tuple[str, ...] = tuple(m.name for m in registered_methods() if m
 """The methods of the paper's Table I; η² is computed over those present in a scenario."""
 
 METRICS: tuple[str, ...] = ("accuracy", "logloss")
-"""The metrics compared, as :class:`boir.metrics.TrialScore` attribute names."""
+"""The paper's metrics, as :class:`boir.metrics.TrialScore` attribute names (η² is of these)."""
+
+COMPARED_METRICS: tuple[str, ...] = ("accuracy", "logloss", "earliness")
+"""The metrics of Table II; earliness only where every score of the pair has it."""
+
+#: Higher is better for these metrics; lower for the others.
+_HIGHER_IS_BETTER = frozenset({"accuracy"})
+
+BOOTSTRAP_RESAMPLES = 10_000
+"""Resamples of the bootstrap confidence intervals of Table I (:func:`bootstrap_ci`)."""
 
 TIE_SIGNIFICANT_DIGITS = 12
 """Significant digits to which paired differences are rounded when comparing them.
@@ -86,6 +102,9 @@ class Table1Row:
     """Descriptive statistics of one method in one scenario (a row of Table I).
 
     The SDs are sample SDs (``ddof=1``); with a single trial the SD is reported as ``0.0``.
+    Earliness (mean settle fraction) and switches are None when the scores lack them; the
+    ``*_ci_low``/``*_ci_high`` pairs are 95 % BCa bootstrap intervals of the means
+    (:func:`bootstrap_ci`), None when not computed.
     """
 
     scenario: str
@@ -95,6 +114,15 @@ class Table1Row:
     accuracy_sd: float
     logloss_mean: float
     logloss_sd: float
+    earliness_mean: float | None = None
+    earliness_sd: float | None = None
+    switches_mean: float | None = None
+    accuracy_ci_low: float | None = None
+    accuracy_ci_high: float | None = None
+    logloss_ci_low: float | None = None
+    logloss_ci_high: float | None = None
+    earliness_ci_low: float | None = None
+    earliness_ci_high: float | None = None
 
 
 @dataclass(frozen=True)
@@ -119,6 +147,16 @@ class Table2Row:
         Number of paired trials.
     p_uncorrected : float or None
         The two-sided p-value before the Bonferroni correction (None if not recorded).
+    family_size : int
+        The Bonferroni factor c: pairs compared in the scenario for this metric.
+    better : str
+        The method with the better mean (accuracy higher, log-loss and earliness lower);
+        ``""`` when the means are equal.
+    effect : float
+        Cohen's d_z (mean difference / SD of the differences, a − b) for a t-test; the
+        matched-pairs rank-biserial correlation ``(W+ − W−) / (W+ + W−)`` for Wilcoxon.
+    effect_kind : str
+        ``"cohen_dz"`` or ``"rank_biserial"``.
     """
 
     scenario: str
@@ -130,6 +168,15 @@ class Table2Row:
     p_corrected: float
     n_pairs: int = 0
     p_uncorrected: float | None = None
+    family_size: int = 0
+    better: str = ""
+    effect: float = 0.0
+    effect_kind: str = ""
+
+    @property
+    def p_raw(self) -> float | None:
+        """The p-value before the Bonferroni correction (``p_uncorrected``)."""
+        return self.p_uncorrected
 
 
 @dataclass(frozen=True)
@@ -226,13 +273,26 @@ def _check_same_trials(scenario: str, by_method: dict[str, dict[int, TrialScore]
             )
 
 
-def describe(scores: Sequence[TrialScore]) -> list[Table1Row]:
+def describe(
+    scores: Sequence[TrialScore],
+    *,
+    ci_resamples: int | None = None,
+    seed: int = 0,
+) -> list[Table1Row]:
     """Table I: mean and sample SD of accuracy and log-loss per scenario and method.
+
+    Also earliness (mean and SD) and switches (mean) where the scores have them, and the 95 %
+    BCa bootstrap interval of each mean (:func:`bootstrap_ci`).
 
     Parameters
     ----------
     scores : sequence of TrialScore
         One score per (scenario, method, trial); rounded by the caller if wanted.
+    ci_resamples : int or None
+        Bootstrap resamples per interval (:data:`BOOTSTRAP_RESAMPLES` in an evaluation;
+        None or 0, the default here: no intervals).
+    seed : int
+        Seed of every interval's resampling.
 
     Returns
     -------
@@ -254,15 +314,133 @@ def describe(scores: Sequence[TrialScore]) -> list[Table1Row]:
     >>> rows[0].n_trials, rows[0].accuracy_mean, round(rows[0].accuracy_sd, 4)
     (2, 85.0, 7.0711)
     """
-    rows = []
+    rows: list[Table1Row] = []
+    wanted: list[tuple[int, str, FloatArray]] = []
     for scenario, by_method in _group(scores).items():
         for method, by_trial in by_method.items():
             stats: list[float] = []
             for metric in METRICS:
                 x = _values(by_trial, metric)
                 stats += [float(np.mean(x)), float(np.std(x, ddof=1)) if x.size > 1 else 0.0]
-            rows.append(Table1Row(scenario, method, len(by_trial), *stats))
+            extra: dict[str, Any] = {}
+            early = _optional_values(by_trial, "earliness")
+            if early is not None:
+                extra["earliness_mean"] = float(np.mean(early))
+                extra["earliness_sd"] = float(np.std(early, ddof=1)) if early.size > 1 else 0.0
+            switched = _optional_values(by_trial, "switches")
+            if switched is not None:
+                extra["switches_mean"] = float(np.mean(switched))
+            if ci_resamples:
+                for metric in COMPARED_METRICS:
+                    values = _optional_values(by_trial, metric)
+                    if values is not None:
+                        wanted.append((len(rows), metric, values))
+            row = Table1Row(scenario, method, len(by_trial), *stats)
+            rows.append(dataclasses.replace(row, **extra))
+    # The intervals: one bootstrap per number of trials, over every row and metric at once.
+    for n in sorted({v.size for _, _, v in wanted}):
+        group = [(i, metric, v) for i, metric, v in wanted if v.size == n]
+        matrix = np.stack([v for _, _, v in group])
+        intervals = _bootstrap_rows(matrix, 0.95, int(ci_resamples or 0), seed)
+        for (i, metric, _), (low, high) in zip(group, intervals, strict=True):
+            bounds: dict[str, Any] = {f"{metric}_ci_low": low, f"{metric}_ci_high": high}
+            rows[i] = dataclasses.replace(rows[i], **bounds)
     return rows
+
+
+def _optional_values(by_trial: dict[int, TrialScore], metric: str) -> FloatArray | None:
+    """The values of ``metric`` (earliness, switches may be None), or None if any is missing."""
+    values = [getattr(s, metric) for s in by_trial.values()]
+    if not values or any(v is None for v in values):
+        return None
+    return np.asarray(values, dtype=np.float64)
+
+
+def bootstrap_ci(
+    values: npt.ArrayLike,
+    *,
+    confidence: float = 0.95,
+    n_resamples: int = BOOTSTRAP_RESAMPLES,
+    seed: int = 0,
+) -> tuple[float, float]:
+    """A BCa bootstrap confidence interval of the mean (:func:`scipy.stats.bootstrap`).
+
+    Seeded (``numpy.random.default_rng(seed)``), so the same values give the same interval.
+    Fewer than two values, or values all equal, give ``(mean, mean)``: nothing varies. Where
+    BCa is undefined (its acceleration needs varying jackknife means) the percentile interval
+    is used.
+
+    Examples
+    --------
+    >>> low, high = bootstrap_ci([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0], n_resamples=2000)
+    >>> bool(2.0 < low < 4.5 < high < 7.0)
+    True
+    """
+    x = np.asarray(values, dtype=np.float64)
+    if x.ndim != 1 or x.size == 0 or not np.all(np.isfinite(x)):
+        raise DataError("bootstrap_ci: expected a non-empty 1-d array of finite values")
+    (interval,) = _bootstrap_rows(x[np.newaxis, :], confidence, n_resamples, seed)
+    return interval
+
+
+#: At most this many resampled values are held at once (rows x resamples x trials).
+_BOOTSTRAP_CHUNK = 4_000_000
+
+
+def _bootstrap_rows(
+    x: FloatArray, confidence: float, n_resamples: int, seed: int
+) -> list[tuple[float, float]]:
+    """BCa intervals of the mean of each row of ``x`` (one seeded scipy call for all rows).
+
+    scipy draws one set of resample indices for every row, so a row's interval does not
+    depend on the other rows or the batch size.
+    """
+    if isinstance(n_resamples, bool) or not isinstance(n_resamples, int) or n_resamples < 1:
+        raise ParameterError(f"n_resamples: expected a positive integer, got {n_resamples!r}")
+    if not 0.0 < confidence < 1.0:
+        raise ParameterError(f"confidence: expected a number in (0, 1), got {confidence!r}")
+    means = np.mean(x, axis=1)
+    out = [(float(m), float(m)) for m in means]
+    varies = [
+        i for i in range(x.shape[0]) if x.shape[1] >= 2 and float(np.ptp(_denoise(x[i]))) > 0.0
+    ]
+    if not varies:
+        return out
+    import warnings
+
+    from scipy import stats as sps
+
+    todo = varies
+    for method in ("BCa", "percentile"):
+        if not todo:
+            break
+        data = x[todo]
+        batch = max(1, min(n_resamples, _BOOTSTRAP_CHUNK // (data.shape[0] * data.shape[1])))
+        with warnings.catch_warnings():
+            # scipy warns where BCa's acceleration is undefined; the percentile interval follows
+            warnings.simplefilter("ignore")
+            res = sps.bootstrap(
+                (data,),
+                np.mean,
+                confidence_level=confidence,
+                n_resamples=n_resamples,
+                method=method,
+                rng=np.random.default_rng(seed),
+                vectorized=True,
+                axis=-1,
+                batch=batch,
+            )
+        lows = np.atleast_1d(res.confidence_interval.low)
+        highs = np.atleast_1d(res.confidence_interval.high)
+        left = []
+        for k, i in enumerate(todo):
+            low, high = float(lows[k]), float(highs[k])
+            if math.isfinite(low) and math.isfinite(high):
+                out[i] = (low, high)
+            else:
+                left.append(i)
+        todo = left
+    return out
 
 
 def shapiro_normal(values: FloatArray, alpha: float = 0.05) -> bool:
@@ -371,16 +549,59 @@ def wilcoxon_z(a: FloatArray, b: FloatArray) -> WilcoxonResult:
     return WilcoxonResult(t=t, z=z, p=p, n=n)
 
 
+def all_pairs(methods: Sequence[str]) -> list[tuple[str, str]]:
+    """Every pair of ``methods``, each once, in the given order: ``(m_i, m_j)`` for i < j.
+
+    Examples
+    --------
+    >>> all_pairs(["BOIR", "RBII-1", "ECF"])
+    [('BOIR', 'RBII-1'), ('BOIR', 'ECF'), ('RBII-1', 'ECF')]
+    """
+    names = list(dict.fromkeys(methods))
+    return [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+
+
+def _rank_biserial(a: FloatArray, b: FloatArray) -> float:
+    """Matched-pairs rank-biserial correlation ``(W+ - W-) / (W+ + W-)`` of ``a - b``."""
+    from scipy import stats as sps
+
+    d = a - b
+    d = d[d != 0.0]
+    if d.size == 0:
+        return 0.0
+    ranks = np.asarray(sps.rankdata(_denoise(np.abs(d))), dtype=np.float64)
+    w_plus = float(np.sum(ranks[d > 0]))
+    w_minus = float(np.sum(ranks[d < 0]))
+    return (w_plus - w_minus) / (w_plus + w_minus)
+
+
+def _cohen_dz(a: FloatArray, b: FloatArray) -> float:
+    """Cohen's d_z: mean of ``a - b`` over the sample SD of ``a - b``."""
+    d = a - b
+    sd = float(np.std(d, ddof=1)) if d.size > 1 else 0.0
+    return float(np.mean(d)) / sd if sd > 0.0 else 0.0
+
+
+def _better(method_a: str, method_b: str, a: FloatArray, b: FloatArray, metric: str) -> str:
+    mean_a, mean_b = float(np.mean(a)), float(np.mean(b))
+    if float(f"{mean_a - mean_b:.{TIE_SIGNIFICANT_DIGITS}g}") == 0.0:
+        return ""
+    a_wins = mean_a > mean_b if metric in _HIGHER_IS_BETTER else mean_a < mean_b
+    return method_a if a_wins else method_b
+
+
 def paired_comparisons(
     scores: Sequence[TrialScore],
     alpha: float = 0.05,
     *,
     comparisons: Mapping[str, int] | None = None,
+    pairs: Sequence[tuple[str, str]] | None = None,
 ) -> list[Table2Row]:
-    """Table II: paired comparisons of the paper's method pairs, Bonferroni-corrected.
+    """Table II: paired comparisons of method pairs, Bonferroni-corrected.
 
-    In each scenario the pairs of :data:`PAPER_PAIRS` whose two methods are both present are
-    evaluated, in that order, each for accuracy then log-loss. The two methods' scores are
+    In each scenario the pairs (``pairs``, by default :data:`PAPER_PAIRS`) whose two methods
+    are both present are evaluated, in that order, each for accuracy, log-loss and, where
+    every score of both methods has it, earliness. The two methods' scores are
     paired by trial number. If Shapiro–Wilk (:func:`shapiro_normal`, at ``alpha``) finds each
     method's values normal, a paired t-test of a − b is used (:func:`paired_t`); otherwise,
     and also when the differences are all equal (t undefined or infinite; compared at
@@ -388,8 +609,9 @@ def paired_comparisons(
     signed-rank test (:func:`wilcoxon_z`). All-zero differences give ``Z = 0.0``, ``p = 1.0``.
     Bonferroni: ``p_corrected = min(1, p * c)``, with c from ``comparisons`` for the scenario
     (the size of the family of comparisons; :func:`boir.evaluation.evaluate` passes the
-    paper's: 3, or 6 where BOIR-AIRM applies, whichever methods were run) or, by default, the
-    number of pairs evaluated in the scenario.
+    paper's: 3, or 6 where BOIR-AIRM applies, for the paper's pairs) or, by default, the
+    number of pairs compared in the scenario for the metric. Each row also says which method
+    has the better mean and an effect size (Cohen's d_z for t, rank-biserial for Wilcoxon).
 
     Parameters
     ----------
@@ -399,6 +621,8 @@ def paired_comparisons(
         Significance level of the Shapiro–Wilk normality checks, in (0, 1).
     comparisons : mapping, optional
         ``scenario -> c``, the Bonferroni factor; at least the number of pairs evaluated.
+    pairs : sequence of (str, str), optional
+        The pairs to compare (a − b); default :data:`PAPER_PAIRS`.
 
     Returns
     -------
@@ -422,30 +646,51 @@ def paired_comparisons(
     >>> row = paired_comparisons(scores)[0]
     >>> row.method_a, row.method_b, row.metric, row.test, round(row.statistic, 2)
     ('BOIR', 'ECF', 'accuracy', 'wilcoxon', -3.92)
+    >>> row.better, row.effect, row.effect_kind, row.family_size
+    ('BOIR', 1.0, 'rank_biserial', 1)
     """
     if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0.0 < alpha < 1.0:
         raise ParameterError(f"alpha: expected a number in (0, 1), got {alpha!r}")
+    wanted = PAPER_PAIRS if pairs is None else tuple(pairs)
     rows: list[Table2Row] = []
     for scenario, by_method in _group(scores).items():
-        pairs = [(a, b) for a, b in PAPER_PAIRS if a in by_method and b in by_method]
-        family = len(pairs) if comparisons is None else comparisons.get(scenario, len(pairs))
-        if isinstance(family, bool) or not isinstance(family, int) or family < len(pairs):
+        present = [(a, b) for a, b in wanted if a in by_method and b in by_method and a != b]
+        present = list(dict.fromkeys(present))
+        family = len(present) if comparisons is None else comparisons.get(scenario, len(present))
+        if isinstance(family, bool) or not isinstance(family, int) or family < len(present):
             raise ParameterError(
-                f"comparisons[{scenario!r}]: expected an integer >= {len(pairs)} (the pairs "
+                f"comparisons[{scenario!r}]: expected an integer >= {len(present)} (the pairs "
                 f"evaluated), got {family!r}"
             )
-        for method_a, method_b in pairs:
+        # Earliness rows come only for pairs whose scores all have it; its family is theirs.
+        with_metric = {
+            metric: [
+                pair
+                for pair in present
+                if metric in METRICS
+                or all(_optional_values(by_method[m], metric) is not None for m in pair)
+            ]
+            for metric in COMPARED_METRICS
+        }
+        for method_a, method_b in present:
             _check_same_trials(scenario, {m: by_method[m] for m in (method_a, method_b)})
-            for metric in METRICS:
+            for metric in COMPARED_METRICS:
+                if (method_a, method_b) not in with_metric[metric]:
+                    continue
+                c = family if metric in METRICS else len(with_metric[metric])
+                if comparisons is not None and metric not in METRICS:
+                    c = max(c, family)
                 a = _values(by_method[method_a], metric)
                 b = _values(by_method[method_b], metric)
                 if shapiro_normal(a, alpha) and shapiro_normal(b, alpha) and not _all_equal(a - b):
                     test = "t"
                     statistic, p = paired_t(a, b)
+                    effect, kind = _cohen_dz(a, b), "cohen_dz"
                 else:
                     test = "wilcoxon"
                     w = wilcoxon_z(a, b)
                     statistic, p = w.z, w.p
+                    effect, kind = _rank_biserial(a, b), "rank_biserial"
                 rows.append(
                     Table2Row(
                         scenario=scenario,
@@ -454,9 +699,13 @@ def paired_comparisons(
                         metric=metric,
                         test=test,
                         statistic=statistic,
-                        p_corrected=min(1.0, p * family),
+                        p_corrected=min(1.0, p * c),
                         n_pairs=int(a.size),
                         p_uncorrected=p,
+                        family_size=c,
+                        better=_better(method_a, method_b, a, b, metric),
+                        effect=effect,
+                        effect_kind=kind,
                     )
                 )
     return rows

@@ -37,25 +37,35 @@ from __future__ import annotations
 
 import logging
 import math
-import numbers
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
-from boir.errors import GoalError, ParameterError, TrajectoryError
+from boir.errors import GoalError, ParameterError, TrajectoryError, short_repr
 from boir.fields import FieldStore, GoalFields
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.methods import get_method, make_recognizer
 from boir.observe import Observer, nearest_goal
 from boir.params import BOIRParams, MethodParams
 from boir.recognizers import Recognizer
-from boir.trial import FloatArray, Goal, StepObservation, check_step_values
+from boir.trial import (
+    MAX_COORDINATE_M,
+    MAX_TIME_S,
+    FloatArray,
+    Goal,
+    StepObservation,
+    check_step_values,
+    finite_real,
+)
 
 __all__ = ["Belief", "Observe", "ObserveValues", "StreamingRecognizer"]
 
 _log = logging.getLogger(__name__)
+
+# A yaw beyond this many radians is no heading but a broken value (cos/sin lose all precision).
+_MAX_YAW_RAD = 1e6
 
 #: A pose observer: ``(x_m, y_m, yaw_rad) -> StepObservation``.
 Observe = Callable[[float, float, float], StepObservation]
@@ -234,6 +244,7 @@ class StreamingRecognizer:
         costmap: CostmapParams | None = None,
         metric: str = "cost",
         cache: FieldStore | None = None,
+        max_field_memory_bytes: int | None = None,
         **options: Any,
     ) -> StreamingRecognizer:
         """Build from an occupancy map: solve one path-length field per goal, once.
@@ -252,6 +263,9 @@ class StreamingRecognizer:
         cache : FieldStore, optional
             Keep solved fields between runs, keyed by map, goal and parameters
             (:class:`boir.io.fieldcache.FieldCache` for a folder).
+        max_field_memory_bytes : int, optional
+            Refuse a map whose fields would need more memory than this (MapError), estimated
+            before anything is allocated (:func:`boir.fields.check_field_memory`).
         **options
             Passed to the constructor (``method``, ``airm_window_s``, ``click_radius_m`` ...).
         """
@@ -259,7 +273,14 @@ class StreamingRecognizer:
             raise GoalError(f"goals: expected at least 2 goals, got {len(goals)}")
         if not isinstance(grid, OccupancyGrid):
             raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
-        fields = GoalFields.build(grid, goals, costmap, metric=metric, cache=cache)
+        fields = GoalFields.build(
+            grid,
+            goals,
+            costmap,
+            metric=metric,
+            cache=cache,
+            max_memory_bytes=max_field_memory_bytes,
+        )
         observer = Observer(goals, fields)
         return cls(observer.step, goals, observe_values=observer.values, **options)
 
@@ -310,14 +331,7 @@ class StreamingRecognizer:
         return self._belief.most_probable
 
     def _check_time(self, t_s: float) -> float:
-        try:
-            t = float(t_s)
-        except (TypeError, ValueError):
-            t = math.nan
-        if isinstance(t_s, (bool, str)):
-            t = math.nan
-        if not math.isfinite(t):
-            raise TrajectoryError(f"time t_s={t_s!r}: expected a finite number of seconds")
+        t = finite_real(t_s, "time t_s", error=TrajectoryError, limit=MAX_TIME_S)
         if self._last_t is not None and t < self._last_t:
             if self.on_time_jump == "raise":
                 raise TrajectoryError(
@@ -330,14 +344,11 @@ class StreamingRecognizer:
 
     def update(self, x_m: float, y_m: float, yaw_rad: float, t_s: float) -> Belief:
         """Observe the pose at time ``t_s`` and return the posterior over the goals."""
-        try:
-            finite = math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(yaw_rad)
-        except TypeError:
-            finite = False
-        if not finite or isinstance(x_m, bool) or isinstance(y_m, bool):
-            for name, value in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
-                if not isinstance(value, numbers.Real) or not math.isfinite(value):
-                    raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
+        # Every argument a finite real number of sane magnitude (issue 9): huge ints, numpy
+        # scalars near the float limit and strings are refused here, not deep in the geometry.
+        x_m = finite_real(x_m, "pose x_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+        y_m = finite_real(y_m, "pose y_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+        yaw_rad = finite_real(yaw_rad, "pose yaw_rad", error=TrajectoryError, limit=_MAX_YAW_RAD)
         t = self._check_time(t_s)
         click, self._pending_click = self._pending_click, None
         fast = self._fast_step
@@ -373,19 +384,19 @@ class StreamingRecognizer:
                 return self.goal_names.index(target)
             except ValueError:
                 raise GoalError(
-                    f"click on goal {target!r}: no such goal; expected one of "
+                    f"click on goal {short_repr(target)}: no such goal; expected one of "
                     f"{', '.join(self.goal_names)}"
                 ) from None
         try:
-            x, y = float(target[0]), float(target[1])
-        except (TypeError, ValueError, IndexError) as err:
+            length = len(target)
+        except TypeError:
+            length = -1
+        if length != 2:
             raise GoalError(
-                f"click target {target!r}: expected a goal name or a map point (x_m, y_m)"
-            ) from err
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise TrajectoryError(
-                f"click point ({target[0]!r}, {target[1]!r}): expected finite coordinates"
+                f"click target {short_repr(target)}: expected a goal name or a map point (x_m, y_m)"
             )
+        x = finite_real(target[0], "click point x_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+        y = finite_real(target[1], "click point y_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
         return nearest_goal(self.goals, x, y, self.click_radius_m)
 
     def click(self, target: str | tuple[float, float], t_s: float) -> str | None:

@@ -21,14 +21,17 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
-from boir.errors import DataError, TruthError
+from boir.errors import BoirError, DataError, TruthError, short_repr
 
 __all__ = [
+    "MAX_COORDINATE_M",
+    "MAX_TIME_S",
     "Click",
     "FloatArray",
     "Goal",
@@ -38,17 +41,59 @@ __all__ = [
     "Trace",
     "Trial",
     "check_step_values",
+    "finite_real",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
 
+#: The largest magnitude of a world coordinate boir accepts, in metres (a million kilometres):
+#: far beyond any map, far below where arithmetic on coordinates overflows to infinity.
+MAX_COORDINATE_M = 1e9
+
+#: The largest time boir accepts, in seconds (about the year 5138 as a Unix time).
+MAX_TIME_S = 1e11
+
+
+def finite_real(
+    value: object, name: str, *, error: type[BoirError], limit: float = math.inf
+) -> float:
+    """``value`` as a float if it is a real number (not a bool) that is finite and ``|v| <= limit``.
+
+    Accepts Python and numpy ints and floats (and other :class:`numbers.Real`); a huge int,
+    a string, NaN, an infinity or a value beyond ``limit`` raises ``error`` naming ``name``.
+
+    Examples
+    --------
+    >>> finite_real(np.float32(1.5), "x_m", error=DataError)
+    1.5
+    >>> finite_real(2e9, "x_m", error=DataError, limit=MAX_COORDINATE_M)
+    Traceback (most recent call last):
+    ...
+    boir.errors.DataError: x_m=2000000000.0: expected a finite number of magnitude at most 1e+09
+    """
+    if type(value) is float and math.isfinite(value) and -limit <= value <= limit:
+        return value  # the common case, cheaply
+    bounds = "" if math.isinf(limit) else f" of magnitude at most {limit:g}"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise error(f"{name}={short_repr(value)}: expected a finite real number{bounds}")
+    try:
+        out = float(value)
+    except (OverflowError, TypeError, ValueError):
+        out = math.nan
+    if not math.isfinite(out):
+        raise error(f"{name}={short_repr(value)}: expected a finite number{bounds}")
+    if not -limit <= out <= limit:
+        raise error(f"{name}={short_repr(value)}: expected a finite number{bounds}")
+    return out
+
+
 def _frozen_float(array: npt.ArrayLike, name: str, ndim: int) -> FloatArray:
     try:
         out = np.array(array, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as err:
-        raise DataError(f"{name}: expected numbers, got {array!r}") from err
+        raise DataError(f"{name}: expected numbers, got {short_repr(array)}") from err
     if out.ndim != ndim:
         raise DataError(f"{name}: expected a {ndim}-d array, got shape {out.shape}")
     out.setflags(write=False)

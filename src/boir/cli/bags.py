@@ -15,8 +15,15 @@ import math
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import add_subcommand
+from boir.cli.common import (
+    add_field_memory_option,
+    add_subcommand,
+    field_memory_limit,
+    output_folder,
+    read_params_file,
+)
 from boir.errors import OutputError, ParameterError
+from boir.evaluation import MethodConfig
 from boir.grid import COSTMAPS
 from boir.io.bags import (
     DEFAULT_CLICK_TOPICS,
@@ -32,7 +39,7 @@ from boir.io.bags import (
     write_belief_bag,
 )
 from boir.io.goals import read_goals
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
 from boir.methods import get_method, method_names
 from boir.params import DEFAULT_AIRM_WINDOW_S
 from boir.recognizers import Recognizer, run
@@ -124,6 +131,7 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
         default="cost",
         help="path-length metric (default cost)",
     )
+    add_field_memory_option(parser)
     parser.add_argument("--force", action="store_true", help="replace an existing output")
 
 
@@ -166,8 +174,16 @@ def add_parser(sub: Any) -> None:
     r.add_argument(
         "--method",
         default="BOIR-AIRM",
-        choices=method_names(),
-        help="the recogniser (default BOIR-AIRM)",
+        metavar="METHOD",
+        help=f"the recogniser: {', '.join(method_names())} or a --params variant "
+        "(default BOIR-AIRM)",
+    )
+    r.add_argument(
+        "--params",
+        type=Path,
+        metavar="YAML",
+        help="a parameter file (variants and built-ins' parameters, as for 'boir evaluate'); "
+        "its parameters replace the defaults and --airm-window",
     )
     r.add_argument(
         "--airm-window",
@@ -246,7 +262,9 @@ def _bag_trial(args: argparse.Namespace, truth: list[str] | None = None) -> BagT
         truth=truth,
         scenario=getattr(args, "scenario", "bag"),
         trial=getattr(args, "trial", 1),
-        observer_factory=make_observer_factory(args.costmap, args.metric),
+        observer_factory=make_observer_factory(
+            args.costmap, args.metric, max_memory_bytes=field_memory_limit(args)
+        ),
     )
 
 
@@ -266,7 +284,8 @@ def run_bag2trial(args: argparse.Namespace) -> int:
     made = _bag_trial(args, truth)
     trial = made.trial
     goals = tuple(read_goals(args.goals))
-    with OutputFolder(args.out, force=args.force) as staging:
+    inputs = [p for p in (args.bag, args.goals, args.map) if p is not None]
+    with output_folder(args, inputs=inputs) as staging:
         # The map goes with the trial (as map_server files), so the folder stands on its own.
         write_map(made.grid, staging / "map.yaml")
         info = ScenarioInfo(
@@ -280,14 +299,24 @@ def run_bag2trial(args: argparse.Namespace) -> int:
     return 0
 
 
-def make_bag_recognizer(method: str, airm_window_s: float = DEFAULT_AIRM_WINDOW_S) -> Recognizer:
+def make_bag_recognizer(
+    method: str,
+    airm_window_s: float = DEFAULT_AIRM_WINDOW_S,
+    config: MethodConfig | None = None,
+) -> Recognizer:
     """The recogniser ``recognize`` runs: the registry defaults, AIRM's window in seconds.
+
+    With ``config`` (a ``--params`` file), the method or variant runs with the file's
+    parameters instead (its window included).
 
     Examples
     --------
     >>> make_bag_recognizer("BOIR-AIRM").name
     'BOIR-AIRM'
     """
+    if config is not None:
+        config.check_methods([method])
+        return config.recognizer(method)
     spec = get_method(method)
     params = spec.params()
     if "window_s" in params.to_dict():
@@ -309,7 +338,8 @@ def run_recognize(args: argparse.Namespace) -> int:
     check_belief_bag_target(args.bag, out)
     if (out.exists() or out.is_symlink()) and not args.force:
         raise OutputError(f"{out}: exists; pass --force to replace it")
-    recognizer = make_bag_recognizer(args.method, args.airm_window)
+    config = None if args.params is None else read_params_file(args.params)
+    recognizer = make_bag_recognizer(args.method, args.airm_window, config)
     made = _bag_trial(args)
     trace = run(recognizer, made.trial)
     write_belief_bag(

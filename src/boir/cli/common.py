@@ -5,26 +5,38 @@ from __future__ import annotations
 import argparse
 import inspect
 import sys
-from collections.abc import Callable, Iterable, Sequence
+import time
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TextIO
 
 from tqdm import tqdm
 
-from boir.errors import DataError, ParameterError
+from boir.errors import ParameterError
 from boir.evaluation import Evaluation, MethodConfig, evaluate
 from boir.io.results import write_evaluation
 from boir.methods import check_methods, method_names
 from boir.report.tables import table1_cells, table2_cells
-from boir.stats import EffectSize, Table1Row, Table2Row
+from boir.stats import BOOTSTRAP_RESAMPLES, EffectSize, Table1Row, Table2Row
 from boir.trial import Trial
 
+#: Formats ``--figure-format`` accepts (matplotlib writes each).
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
 __all__ = [
+    "FIGURE_FORMATS",
     "add_evaluation_options",
+    "add_figure_format_option",
     "add_subcommand",
+    "evaluation_record",
     "format_table",
     "format_table1",
     "format_table2",
+    "load_config",
+    "output_folder",
+    "parse_compare",
+    "parse_figure_formats",
     "parse_methods",
     "print_summary",
     "print_tables",
@@ -50,12 +62,72 @@ def progress_bar(
     )
 
 
-def parse_methods(values: Sequence[str] | None) -> tuple[str, ...]:
-    """Method names from ``--methods`` (space- or comma-separated); all methods by default."""
+def parse_methods(
+    values: Sequence[str] | None, config: MethodConfig | None = None
+) -> tuple[str, ...]:
+    """Method names from ``--methods`` (space- or comma-separated); all methods by default.
+
+    With ``config``, its variants (``--params``) are names too, and run by default.
+    """
     if not values:
-        return method_names()
+        return method_names() if config is None else config.method_names()
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
-    return check_methods(names)
+    return check_methods(names) if config is None else config.check_methods(names)
+
+
+def parse_compare(
+    values: Sequence[str] | None, methods: Sequence[str]
+) -> list[tuple[str, str]] | None:
+    """The pairs of ``--compare A:B ...`` (None without the option); both must be run."""
+    if not values:
+        return None
+    pairs = []
+    for value in (part for v in values for part in v.split(",") if part.strip()):
+        a, sep, b = value.strip().partition(":")
+        if not sep or not a or not b or a == b:
+            raise ParameterError(
+                f"--compare {value!r}: expected METHOD_A:METHOD_B with two different methods"
+            )
+        for name in (a, b):
+            if name not in methods:
+                raise ParameterError(
+                    f"--compare {value}: {name!r} is not among the methods run "
+                    f"({', '.join(methods)})"
+                )
+        pairs.append((a, b))
+    return list(dict.fromkeys(pairs))
+
+
+def load_config(args: argparse.Namespace, base: MethodConfig | None = None) -> MethodConfig:
+    """The parameters a command runs with: ``base`` with the ``--params`` file on top."""
+    config = base or MethodConfig()
+    if getattr(args, "params", None) is not None:
+        config = config.with_file(read_params_file(args.params))
+    return config
+
+
+def parse_figure_formats(value: str | None) -> tuple[str, ...]:
+    """``--figure-format png,pdf,svg`` as a tuple (default ``("png",)``)."""
+    if not value:
+        return ("png",)
+    formats = tuple(dict.fromkeys(f.strip().lower().lstrip(".") for f in value.split(",")))
+    bad = [f for f in formats if f not in FIGURE_FORMATS]
+    if bad or not formats:
+        raise ParameterError(
+            f"--figure-format {value!r}: expected a comma-separated list of "
+            f"{', '.join(FIGURE_FORMATS)}"
+        )
+    return formats
+
+
+def add_figure_format_option(parser: argparse.ArgumentParser) -> None:
+    """``--figure-format`` (every command that draws)."""
+    parser.add_argument(
+        "--figure-format",
+        default="png",
+        metavar="FORMATS",
+        help="formats of every figure, comma-separated: png, pdf, svg (default png)",
+    )
 
 
 def add_subcommand(
@@ -100,10 +172,41 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         "--params",
         type=Path,
         metavar="YAML",
-        help="parameters per method, and optionally per scenario, replacing the defaults: "
-        "{methods: {NAME: {FIELD: VALUE}}, scenarios: {SCENARIO: {NAME: {...}}}} "
-        "(fields and ranges: 'boir methods')",
+        help="a parameter file: named variants {variants: [{name: N, method: BASE, params: "
+        "{FIELD: VALUE}, scenarios: {SCENARIO: {...}}}]}, which --methods and --compare then "
+        "accept, and/or built-ins' parameters {methods: {NAME: {...}}, scenarios: {SCENARIO: "
+        "{NAME: {...}}}} (fields and ranges: 'boir methods')",
     )
+    parser.add_argument(
+        "--compare",
+        nargs="+",
+        metavar="A:B",
+        help="the pairs of Table II (default: the paper's pairs for reproduce and replay, "
+        "every pair of the methods run for evaluate); Bonferroni's family is the number of "
+        "pairs compared per scenario and metric",
+    )
+    parser.add_argument(
+        "--bootstrap-resamples",
+        type=int,
+        default=BOOTSTRAP_RESAMPLES,
+        metavar="N",
+        help=f"resamples of Table I's 95%% BCa bootstrap intervals (default "
+        f"{BOOTSTRAP_RESAMPLES}; 0: none)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        metavar="S",
+        help="seed of the bootstrap resampling (default 0)",
+    )
+    parser.add_argument(
+        "--error-bars",
+        choices=("ci", "sd"),
+        default="ci",
+        help="what the bar charts' error bars show: the 95%% interval (default) or the SD",
+    )
+    add_figure_format_option(parser)
     parser.add_argument(
         "--paper-rounding",
         action="store_true",
@@ -113,7 +216,7 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plots",
         action="store_true",
-        help="also write accuracy.png and logloss.png (needs boir[plot])",
+        help="also write the bar charts accuracy, logloss and earliness (needs boir[plot])",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
 
@@ -131,17 +234,28 @@ def format_table(header: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
 
 
 def format_table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
-    """Table I as text: mean (SD) per scenario and method, η² per scenario."""
-    return "Table I: accuracy (%) and log-loss, mean (SD) over trials\n" + format_table(
-        ["scenario", "method", "trials", "accuracy", "log-loss", "η² acc", "η² log-loss"],
-        table1_cells(rows, effects),
+    """Table I as text: mean (SD) per scenario and method, η² per scenario, earliness."""
+    header = ["scenario", "method", "trials", "accuracy", "log-loss", "η² acc", "η² log-loss"]
+    cells = table1_cells(rows, effects)
+    if any(r.earliness_mean is not None for r in rows):
+        header.append("earliness")
+        cells = [
+            [*c, "" if r.earliness_mean is None else f"{r.earliness_mean:.3f}"]
+            for c, r in zip(cells, rows, strict=True)
+        ]
+    return "Table I: accuracy (%), log-loss and earliness, mean (SD) over trials\n" + (
+        format_table(header, cells)
     )
 
 
 def format_table2(rows: Sequence[Table2Row]) -> str:
     """Table II as text: the paired comparisons with Bonferroni-corrected p-values."""
+    cells = [
+        [*c, r.better or "=", str(r.family_size)]
+        for c, r in zip(table2_cells(rows), rows, strict=True)
+    ]
     return "Table II: paired comparisons, Bonferroni-corrected\n" + format_table(
-        ["scenario", "comparison", "metric", "statistic", "p"], table2_cells(rows)
+        ["scenario", "comparison", "metric", "statistic", "p", "better", "family"], cells
     )
 
 
@@ -155,18 +269,14 @@ def print_tables(evaluation: Evaluation, stream: TextIO | None = None) -> None:
 
 
 def read_params_file(path: Path) -> MethodConfig:
-    """A parameter file (YAML, the form of :meth:`MethodConfig.to_dict`) as a MethodConfig.
+    """A parameter file (:mod:`boir.io.paramsfile`: variants and built-ins' parameters).
 
     Raises DataError for a file that is not YAML, ParameterError (naming the file) for a
     value that is not a valid parameter.
     """
-    from boir.io.yamlfile import load_yaml_file
+    from boir.io.paramsfile import read_params_file as read
 
-    data = load_yaml_file(path, error=DataError, what="parameter file")
-    try:
-        return MethodConfig.from_dict(data if data is not None else {})
-    except ParameterError as err:
-        raise ParameterError(f"{path}: {err}") from err
+    return read(path)
 
 
 def run_evaluation(
@@ -174,14 +284,16 @@ def run_evaluation(
     methods: Sequence[str],
     args: argparse.Namespace,
     config: MethodConfig | None = None,
+    compare: Sequence[tuple[str, str]] | None = None,
 ) -> Evaluation:
     """:func:`boir.evaluation.evaluate` with a progress bar and the shared options.
 
-    ``config`` is the parameters per method (registry defaults; :meth:`MethodConfig.paper` for
-    the authors' recordings); a ``--params`` file replaces it.
+    ``config`` is the parameters per method, as :func:`load_config` made it (``--params``
+    applied); ``compare`` the pairs of Table II (None: the paper's, with its family).
     """
-    if getattr(args, "params", None) is not None:
-        config = read_params_file(args.params)
+    resamples = getattr(args, "bootstrap_resamples", BOOTSTRAP_RESAMPLES)
+    if resamples < 0:
+        raise ParameterError(f"--bootstrap-resamples: expected >= 0, got {resamples}")
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
         return evaluate(
             trials,
@@ -189,6 +301,9 @@ def run_evaluation(
             config=config,
             paper_rounding=args.paper_rounding,
             progress=lambda _trial: bar.update(1),
+            compare=compare,
+            ci_resamples=resamples or None,
+            seed=getattr(args, "seed", 0),
         )
 
 
@@ -202,7 +317,14 @@ def print_summary(args: argparse.Namespace, result: Evaluation, notes: Sequence[
     print(f"\nwrote {args.out}")
 
 
-def write_outputs(folder: Path, evaluation: Evaluation, *, plots: bool) -> list[Path]:
+def write_outputs(
+    folder: Path,
+    evaluation: Evaluation,
+    *,
+    plots: bool,
+    formats: Sequence[str] = ("png",),
+    error_bars: str = "ci",
+) -> list[Path]:
     """Write the CSV files (and, with ``plots``, the bar charts) into ``folder``."""
     written = write_evaluation(
         folder,
@@ -210,9 +332,102 @@ def write_outputs(folder: Path, evaluation: Evaluation, *, plots: bool) -> list[
         table1=evaluation.table1,
         table2=evaluation.table2,
         effect_sizes=evaluation.effect_sizes,
+        segments=[(r.scenario, r.trial, r.method, r.goal, r.segment) for r in evaluation.segments],
     )
     if plots:
-        from boir.report.plots import bar_charts
+        from boir.report.plots import metric_charts
 
-        written += bar_charts(evaluation.table1, folder)
+        written += metric_charts(evaluation.table1, folder, formats=formats, error_bars=error_bars)
     return written
+
+
+@contextmanager
+def output_folder(
+    args: argparse.Namespace,
+    *,
+    inputs: Sequence[Path] = (),
+    config: MethodConfig | None = None,
+    methods: Sequence[str] = (),
+    seeds: Mapping[str, object] | None = None,
+    extra: Mapping[str, object] | None = None,
+) -> Iterator[Path]:
+    """:class:`~boir.io.outdir.OutputFolder` for ``args.out`` that leaves ``boir-run.json``.
+
+    The record (:func:`boir.io.runrecord.describe_run`) holds the versions, the command line,
+    start time and duration, every method's full parameters (``config``), ``seeds``, each of
+    ``inputs`` with its sha256 (a folder: every file in it) and the files written.
+    """
+    from boir.io.outdir import OutputFolder
+    from boir.io.runrecord import describe_run
+
+    started = getattr(args, "started_s", None) or time.time()
+    folder = OutputFolder(args.out, force=args.force)
+    with folder as staging:
+        yield staging
+        cfg = config or MethodConfig()
+        params: dict[str, object] = {}
+        for name in methods:
+            method = cfg.method(name)
+            base = cfg.variants[name].base if name in cfg.variants else name
+            scenarios = sorted(
+                {s for s in cfg.per_scenario if name in cfg.per_scenario[s]}
+                | (set(cfg.variants[name].per_scenario) if name in cfg.variants else set())
+            )
+            params[name] = {
+                "method": base,
+                "needs_clicks": method.needs_clicks,
+                "params": cfg.params_for(name).to_dict(),
+                "scenarios": {s: cfg.params_for(name, s).to_dict() for s in scenarios},
+            }
+        folder.record.update(
+            describe_run(
+                command=getattr(args, "argv", None) or sys.argv,
+                started_s=started,
+                methods=params,
+                config=cfg.to_dict(),
+                seeds=dict(seeds or {}),
+                inputs=inputs,
+                extra=dict(extra or {}),
+            )
+        )
+
+
+def evaluation_record(args: argparse.Namespace, methods: Sequence[str]) -> dict[str, object]:
+    """What ``boir-run.json`` says about an evaluation besides the parameters."""
+    return {
+        "methods_run": list(methods),
+        "compare": getattr(args, "compare", None),
+        "paper_rounding": bool(getattr(args, "paper_rounding", False)),
+        "bootstrap": {
+            "resamples": getattr(args, "bootstrap_resamples", BOOTSTRAP_RESAMPLES),
+            "confidence": 0.95,
+            "method": "BCa",
+        },
+    }
+
+
+def add_field_memory_option(parser: argparse.ArgumentParser | argparse._ArgumentGroup) -> None:
+    """``--max-field-memory GIB``: the memory limit of a map's path-length fields."""
+    from boir.fields import MAX_FIELD_MEMORY_BYTES
+
+    parser.add_argument(
+        "--max-field-memory",
+        type=float,
+        default=None,
+        metavar="GIB",
+        help=(
+            "refuse a map whose path-length fields would need more memory than this, in GiB "
+            f"(default {MAX_FIELD_MEMORY_BYTES / 1024**3:g}); estimated before anything is "
+            "allocated"
+        ),
+    )
+
+
+def field_memory_limit(args: argparse.Namespace) -> int | None:
+    """``--max-field-memory`` in bytes (None: the default), or ParameterError."""
+    value = getattr(args, "max_field_memory", None)
+    if value is None:
+        return None
+    if not (value > 0 and value < 1e9):  # also refuses NaN
+        raise ParameterError(f"--max-field-memory: expected a size in GiB > 0, got {value}")
+    return int(value * 1024**3)

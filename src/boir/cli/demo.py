@@ -11,12 +11,21 @@ tables are still written, and the command says how to get the figures.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import add_subcommand, format_table1, progress_bar, write_outputs
+from boir.cli.common import (
+    add_figure_format_option,
+    add_subcommand,
+    format_table1,
+    output_folder,
+    parse_figure_formats,
+    progress_bar,
+    write_outputs,
+)
 from boir.cli.evaluate import write_report
 from boir.cli.simulate import (
     add_trial_options,
@@ -26,9 +35,10 @@ from boir.cli.simulate import (
     write_trial_folder,
 )
 from boir.evaluation import evaluate
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
 from boir.methods import method_names
 from boir.sim.arenas import builtin_arenas
+from boir.sim.operator import OperatorParams
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
@@ -58,6 +68,7 @@ def add_parser(sub: Any) -> None:
     add_trial_options(
         parser, seed_help="random seed (default 0); the same seed gives the same report"
     )
+    add_figure_format_option(parser)
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
 
 
@@ -71,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     check_trials(args.trials)
     check_seed(args.seed)
+    formats = parse_figure_formats(args.figure_format)
     check_output_folder(args.out, force=args.force)
     arenas = builtin_arenas()
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
@@ -79,7 +91,16 @@ def run(args: argparse.Namespace) -> int:
         result = evaluate(trials, DEMO_METHODS, progress=lambda _trial: bar.update(1))
     maps = {a.name: (a.grid, a.goals) for a in arenas}
     titles = {a.name: a.title for a in arenas}
-    with OutputFolder(args.out, force=args.force) as staging:
+    with output_folder(
+        args,
+        config=result.config,
+        methods=DEMO_METHODS,
+        seeds={"simulation": args.seed, "bootstrap": 0},
+        extra={
+            "trials_per_scenario": args.trials,
+            "operator": dataclasses.asdict(OperatorParams()),
+        },
+    ) as staging:
         written = write_outputs(staging, result, plots=False)
         write_trial_folder(staging / "trials", arenas, trials)
         if not args.quiet:
@@ -93,7 +114,15 @@ def run(args: argparse.Namespace) -> int:
         )
         files = [p.name for p in written] + ["trials/manifest.json"]
         notes = write_report(
-            staging, trials, result, maps, titles, title=_TITLE, intro=intro, files=files
+            staging,
+            trials,
+            result,
+            maps,
+            titles,
+            title=_TITLE,
+            intro=intro,
+            files=files,
+            formats=formats,
         )
     if not args.quiet:
         print(format_table1(result.table1, result.effect_sizes))

@@ -10,16 +10,22 @@ from typing import Any
 from boir.cli.common import (
     add_evaluation_options,
     add_subcommand,
+    evaluation_record,
+    load_config,
+    output_folder,
+    parse_compare,
+    parse_figure_formats,
     parse_methods,
     print_summary,
     run_evaluation,
     write_outputs,
 )
-from boir.errors import BoirError, MissingExtraError
+from boir.errors import BoirError, DataError, MissingExtraError
 from boir.evaluation import Evaluation
 from boir.grid import OccupancyGrid
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
 from boir.io.trials import TrialSet, load_trials
+from boir.stats import all_pairs
 from boir.trial import Goal, Trial
 
 __all__ = ["PLOT_EXTRA_NOTE", "add_parser", "run", "trial_set_maps", "write_report"]
@@ -37,7 +43,13 @@ _SUMMARY = "evaluate the recognisers on a boir trial folder"
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser = add_subcommand(sub, "evaluate", run, _SUMMARY)
-    parser.add_argument("trials_dir", type=Path, metavar="DIR", help="a boir trial folder")
+    parser.add_argument(
+        "trials_dir",
+        type=Path,
+        nargs="+",
+        metavar="DIR",
+        help="boir trial folders (their scenario names must not clash)",
+    )
     add_evaluation_options(parser)
     parser.add_argument(
         "--report",
@@ -66,6 +78,8 @@ def write_report(
     title: str,
     intro: str,
     files: Sequence[str],
+    formats: Sequence[str] = ("png",),
+    error_bars: str = "ci",
 ) -> list[str]:
     """Figures and index.html into ``folder``; returns notes (empty if all went well).
 
@@ -79,7 +93,17 @@ def write_report(
         from boir.report.figures import write_figures
 
         figures = write_figures(
-            folder, trials, result.traces, result.table1, result.scores, maps, titles
+            folder,
+            trials,
+            result.traces,
+            result.table1,
+            result.scores,
+            maps,
+            titles,
+            formats=formats,
+            error_bars=error_bars,
+            segments=result.segments,
+            metrics=("accuracy", "logloss", "earliness"),
         )
     except MissingExtraError:
         notes.append(PLOT_EXTRA_NOTE)
@@ -97,38 +121,77 @@ def write_report(
     return notes
 
 
+def load_trial_sets(folders: Sequence[Path]) -> list[TrialSet]:
+    """Load each trial folder; DataError if two of them hold a scenario of the same name."""
+    sets = [load_trials(folder) for folder in folders]
+    seen: dict[str, Path] = {}
+    for trial_set in sets:
+        for scenario in dict.fromkeys(t.scenario for t in trial_set.trials):
+            if scenario in seen:
+                raise DataError(
+                    f"scenario {scenario!r} is in both {seen[scenario]} and {trial_set.folder}; "
+                    "trial folders evaluated together need distinct scenario names"
+                )
+            seen[scenario] = trial_set.folder
+    return sets
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``boir evaluate``.
 
-    Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the trials of a boir trial folder (as
-    'boir simulate' writes), print Table I and Table II and write per_trial.csv, table1.csv,
-    table2.csv and effect_sizes.csv — the outputs of 'boir reproduce'.
+    Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric (and any --params variants) on the
+    trials of one or more boir trial folders (as 'boir simulate' writes), print Table I and
+    Table II and write per_trial.csv, table1.csv, table2.csv, effect_sizes.csv and
+    segments.csv — the outputs of 'boir reproduce' — and boir-run.json. Without --compare,
+    Table II compares every pair of the methods run.
     """
-    methods = parse_methods(args.methods)
+    config = load_config(args)
+    methods = parse_methods(args.methods, config)
+    compare = parse_compare(args.compare, methods) or all_pairs(methods)
+    formats = parse_figure_formats(args.figure_format)
     check_output_folder(args.out, force=args.force)
-    trial_set = load_trials(args.trials_dir)
-    trials = trial_set.trials
-    result = run_evaluation(trials, methods, args)
+    trial_sets = load_trial_sets(args.trials_dir)
+    trials = [t for trial_set in trial_sets for t in trial_set.trials]
+    result = run_evaluation(trials, methods, args, config, compare)
     notes: list[str] = []
-    with OutputFolder(args.out, force=args.force) as staging:
-        written = write_outputs(staging, result, plots=args.plots and not args.report)
+    inputs = [*args.trials_dir, *([args.params] if args.params else [])]
+    with output_folder(
+        args,
+        inputs=inputs,
+        config=config,
+        methods=methods,
+        seeds={"bootstrap": args.seed},
+        extra={**evaluation_record(args, methods), "compare": [list(p) for p in compare]},
+    ) as staging:
+        written = write_outputs(
+            staging,
+            result,
+            plots=args.plots and not args.report,
+            formats=formats,
+            error_bars=args.error_bars,
+        )
         if args.report:
             map_note = None
+            maps: dict[str, tuple[OccupancyGrid, Sequence[Goal]]] = {}
             try:
-                maps = trial_set_maps(trial_set)
+                for trial_set in trial_sets:
+                    maps.update(trial_set_maps(trial_set))
             except BoirError as err:
                 maps = {}  # a missing map only costs the map figures: say so
                 map_note = f"no map figures: {' '.join(str(err).split())}"
-            titles = {n: i.title for n, i in trial_set.scenarios.items()}
+            titles = {n: i.title for ts in trial_sets for n, i in ts.scenarios.items()}
+            where = ", ".join(str(d) for d in args.trials_dir)
             notes = write_report(
                 staging,
                 trials,
                 result,
                 maps,
                 titles,
-                title=f"boir evaluation of {args.trials_dir}",
-                intro=f"{len(trials)} trials from {args.trials_dir}.",
+                title=f"boir evaluation of {where}",
+                intro=f"{len(trials)} trials from {where}.",
                 files=[p.name for p in written],
+                formats=formats,
+                error_bars=args.error_bars,
             )
             if map_note is not None:
                 notes.append(map_note)

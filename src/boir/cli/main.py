@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+import time
 import warnings
 from collections.abc import Sequence
 from typing import NoReturn
@@ -57,8 +58,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``boir`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
+    started_s = time.time()
     parser = build_parser()
     args, extras = parser.parse_known_args(argv)
+    # For the run record (boir-run.json): when the command started and how it was called.
+    args.started_s = started_s
+    args.argv = ["boir", *(sys.argv[1:] if argv is None else argv)]
     if extras:
         args._subparser.error(f"unrecognized arguments: {' '.join(extras)}")
     logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")

@@ -6,6 +6,7 @@ import argparse
 import csv
 import logging
 import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +14,14 @@ import numpy as np
 
 from boir.cli.common import (
     add_evaluation_options,
+    add_field_memory_option,
     add_subcommand,
+    evaluation_record,
+    field_memory_limit,
+    load_config,
+    output_folder,
+    parse_compare,
+    parse_figure_formats,
     parse_methods,
     print_summary,
     progress_bar,
@@ -31,10 +39,11 @@ from boir.io.erl import (
     read_truth_csv,
     recorded_goal_count,
 )
+from boir.io.events import Event, events_for, read_events_csv
 from boir.io.fieldcache import FieldCache
 from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
 from boir.io.trajectories import TrajectoryTable, read_trajectory_csv
 from boir.observe import Observer
 from boir.trial import Click, Trial
@@ -57,7 +66,7 @@ def add_parser(sub: Any) -> None:
         nargs="+",
         type=Path,
         metavar="TRAJ_CSV",
-        help="pose tables with columns scenario,trial,step,t,x,y,yaw",
+        help="pose tables with columns scenario,trial,step,t,x,y,yaw (also boir's own steps.csv)",
     )
     parser.add_argument(
         "--map", required=True, type=Path, metavar="MAP.yaml", help="map_server map (YAML + PGM)"
@@ -75,6 +84,14 @@ def add_parser(sub: Any) -> None:
         type=Path,
         metavar="CSV",
         help="ground truth (scenario,trial,goals); default: the published table",
+    )
+    parser.add_argument(
+        "--events",
+        type=Path,
+        metavar="CSV",
+        help="intent changes and clicks by time for your own recordings: trial,t,kind,goal"
+        "[,x,y][,scenario] with kind change (goal = the new goal's name) or click (goal name, "
+        "or the clicked point x,y); replaces --truth and --recordings",
     )
     parser.add_argument(
         "--recordings",
@@ -108,6 +125,7 @@ def add_parser(sub: Any) -> None:
         metavar="N",
         help="solve the goals' path-length fields in N threads (default 1)",
     )
+    add_field_memory_option(parser)
     add_evaluation_options(parser)
 
 
@@ -152,8 +170,31 @@ def _trial(
     observer: Observer,
     truth: TruthTable,
     recordings: Path | None,
+    events: Mapping[tuple[str | None, int], Sequence[Event]] | None = None,
+    events_source: str = "events file",
 ) -> Trial:
     key = (table.scenario, table.trial)
+    if events is not None:
+        # Your own recordings: truth, changes and clicks by time from the events CSV.
+        made = events_for(
+            events, table.scenario, table.trial, table.time_s, goals.goals, source=events_source
+        )
+        if made is None:
+            raise TruthError(
+                f"scenario {key[0]} trial {key[1]}: the events file has no rows for this trial"
+            )
+        return Trial(
+            scenario=table.scenario,
+            trial=table.trial,
+            goal_names=goals.names,
+            time_s=table.time_s,
+            observations=observer.trajectory(table.poses),
+            truth_sequence=made.truth_sequence,
+            change_steps=made.change_steps,
+            clicks=made.clicks,
+            poses=table.poses,
+            source=f"replay of scenario {table.scenario} with events",
+        )
     sequence = truth.get(key)
     if sequence is None:
         raise TruthError(f"no ground truth for scenario {key[0]} trial {key[1]}; give --truth")
@@ -234,16 +275,29 @@ def run(args: argparse.Namespace) -> int:
     observations.csv, and evaluate the methods on them as 'boir reproduce' does (per_trial.csv,
     table1.csv, table2.csv, effect_sizes.csv).
     """
-    methods = parse_methods(args.methods)
+    # The authors' trajectories: their settings (AIRM over 10 steps, RBII-1 per scenario),
+    # with a --params file on top.
+    # Your own recordings (--events) run with the registry defaults.
+    config = load_config(args, MethodConfig() if args.events else MethodConfig.paper())
+    methods = parse_methods(args.methods, config)
+    compare = parse_compare(args.compare, methods)
+    formats = parse_figure_formats(args.figure_format)
     if args.workers < 1:
         raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
     check_output_folder(args.out, force=args.force)
     truth: TruthTable = PUBLISHED_TRUTH if args.truth is None else read_truth_csv(args.truth)
-    tables = [t for path in args.trajectories for t in read_trajectory_csv(path)]
+    events = None if args.events is None else read_events_csv(args.events)
+    # A boir trial folder stands for its steps.csv, whose scenarios may have any name.
+    sources = [p / "steps.csv" if p.is_dir() else p for p in args.trajectories]
+    tables = [
+        t
+        for path in sources
+        for t in read_trajectory_csv(path, scenario_names=path.name == "steps.csv")
+    ]
     scenarios = list(dict.fromkeys(t.scenario for t in tables))
     files = goal_files(args.goals, scenarios)
     recordings = args.recordings
-    if recordings is None:
+    if recordings is None and events is None:
         beside = args.trajectories[0].resolve().parent.parent / "data_collection"
         recordings = beside if beside.is_dir() else None
     grid = read_map(args.map)
@@ -256,13 +310,19 @@ def run(args: argparse.Namespace) -> int:
             len(goals), f"fields, scenario {scenario}", quiet=args.quiet, unit="goal"
         ) as bar:
             fields = GoalFields.build(
-                grid, goals.goals, costmap, metric=args.metric, cache=cache, workers=args.workers
+                grid,
+                goals.goals,
+                costmap,
+                metric=args.metric,
+                cache=cache,
+                workers=args.workers,
+                max_memory_bytes=field_memory_limit(args),
             )
             bar.update(len(goals))
         observer = Observer(goals.goals, fields)
         for table in (t for t in tables if t.scenario == scenario):
             _check_on_map(table, grid)
-            trial = _trial(table, goals, observer, truth, recordings)
+            trial = _trial(table, goals, observer, truth, recordings, events, str(args.events))
             blocked = np.isinf(trial.observations.path_m).all(axis=1)
             if blocked.any():
                 _log.warning(
@@ -274,10 +334,20 @@ def run(args: argparse.Namespace) -> int:
                     int(np.argmax(blocked)),
                 )
             trials.append(trial)
-    # The authors' trajectories: their settings (AIRM over 10 steps, RBII-1 per scenario).
-    result = run_evaluation(trials, methods, args, MethodConfig.paper())
-    with OutputFolder(args.out, force=args.force) as staging:
+    result = run_evaluation(trials, methods, args, config, compare)
+    inputs = [*args.trajectories, args.map, *files.values()]
+    inputs += [p for p in (args.truth, args.params, args.events) if p is not None]
+    with output_folder(
+        args,
+        inputs=inputs,
+        config=config,
+        methods=methods,
+        seeds={"bootstrap": args.seed},
+        extra=evaluation_record(args, methods),
+    ) as staging:
         _write_observations(staging / "observations.csv", trials)
-        write_outputs(staging, result, plots=args.plots)
+        write_outputs(
+            staging, result, plots=args.plots, formats=formats, error_bars=args.error_bars
+        )
     print_summary(args, result)
     return 0

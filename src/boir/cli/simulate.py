@@ -3,15 +3,22 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from boir.cli.common import add_subcommand, progress_bar
-from boir.errors import ParameterError
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.cli.common import (
+    add_field_memory_option,
+    add_subcommand,
+    field_memory_limit,
+    output_folder,
+    progress_bar,
+)
+from boir.errors import BoirError, ParameterError
+from boir.io.outdir import check_output_folder
 from boir.io.trials import ScenarioInfo, save_trials
 from boir.sim.arenas import (
     ARENA_NAMES,
@@ -104,7 +111,13 @@ def add_parser(sub: Any) -> None:
         action="store_true",
         help="the operator clicks (AIRM) at the start and at every change",
     )
-    own.add_argument("--name", default="custom", help="scenario name in the files (custom)")
+    own.add_argument(
+        "--name",
+        default="custom",
+        help="scenario name in the files (custom); it does not change the random stream, so "
+        "the same --seed gives the same trajectories whatever the name",
+    )
+    add_field_memory_option(own)
     parser.add_argument(
         "--click-probability",
         type=float,
@@ -164,7 +177,14 @@ def _custom_arena(args: argparse.Namespace) -> Arena:
         switch_at_progress=tuple(switch) if switch else None,
         clicks=bool(args.clicks or extra.get("clicks", False)),
     )
-    return arena_from_files(args.map, tuple(goals), start, script, name=args.name)
+    return arena_from_files(
+        args.map,
+        tuple(goals),
+        start,
+        script,
+        name=args.name,
+        max_field_memory_bytes=field_memory_limit(args),
+    )
 
 
 def _arenas(args: argparse.Namespace) -> list[Arena]:
@@ -223,8 +243,22 @@ def arena_seed(seed: int, arena: Arena) -> np.random.Generator:
         The seed is not an integer >= 0.
     """
     seed = check_seed(seed)
-    key = int(arena.name) if arena.name.isdigit() else 0
+    # Built-in scenarios have their own streams; any other arena (a map of your own) stream 0,
+    # whatever its name: --name changes the files, never the trajectories.
+    key = _stream_key(arena)
     return np.random.default_rng(np.random.SeedSequence([seed, key]))
+
+
+def _stream_key(arena: Arena) -> int:
+    """The second entry of the arena's SeedSequence (see :func:`arena_seed`)."""
+    return int(arena.name) if arena.name.isdigit() and arena is _builtin_or_none(arena.name) else 0
+
+
+def _builtin_or_none(name: str) -> Arena | None:
+    try:
+        return builtin_arena(name)
+    except BoirError:
+        return None
 
 
 def simulate_arenas(
@@ -233,8 +267,12 @@ def simulate_arenas(
     seed: int,
     params: OperatorParams | None = None,
     progress: Callable[[int], object] | None = None,
+    max_field_memory_bytes: int | None = None,
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
+
+    ``max_field_memory_bytes`` limits the memory of each arena's path-length fields
+    (:func:`boir.fields.check_field_memory`).
 
     Raises
     ------
@@ -244,7 +282,7 @@ def simulate_arenas(
     check_seed(seed)
     trials: list[Trial] = []
     for arena in arenas:
-        sim = Simulator(arena, params)
+        sim = Simulator(arena, params, max_field_memory_bytes=max_field_memory_bytes)
         trials += simulate_trials(arena, n_trials, arena_seed(seed, arena), params, simulator=sim)
         if progress is not None:
             progress(n_trials)
@@ -280,8 +318,31 @@ def run(args: argparse.Namespace) -> int:
     check_output_folder(args.out, force=args.force)
     arenas = _arenas(args)
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
-        trials = simulate_arenas(arenas, args.trials, args.seed, params, progress=bar.update)
-    with OutputFolder(args.out, force=args.force) as staging:
+        trials = simulate_arenas(
+            arenas,
+            args.trials,
+            args.seed,
+            params,
+            progress=bar.update,
+            max_field_memory_bytes=field_memory_limit(args),
+        )
+    inputs = [p for p in (args.map, args.goals) if p is not None]
+    if args.start is not None and Path(args.start).is_file():
+        inputs.append(Path(args.start))
+    with output_folder(
+        args,
+        inputs=inputs,
+        seeds={
+            "seed": args.seed,
+            "streams": {a.name: [args.seed, _stream_key(a)] for a in arenas},
+        },
+        extra={
+            "trials_per_scenario": args.trials,
+            "scenarios": [a.name for a in arenas],
+            "operator": dataclasses.asdict(params),
+            "scripts": {a.name: dataclasses.asdict(a.script) for a in arenas},
+        },
+    ) as staging:
         write_trial_folder(staging, arenas, trials)
     if not args.quiet:
         for arena in arenas:

@@ -97,6 +97,10 @@ _KINDS = (("angle", "angle"), ("path", "path"), ("euclidean", "dis"), ("term", "
 _SCENARIO_DIR = re.compile(r"^data(\d+)$")
 
 
+#: The largest time stamp a recording may hold, in ns (int64's largest value, year 2262).
+_MAX_STAMP_NS = 2**63 - 1
+
+
 def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
     """Read one recording file: ``(times_ns, values)``.
 
@@ -123,6 +127,12 @@ def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
             raise RecordingError(
                 f"{path}, line {number}: value {short_repr(parts[1].strip())} "
                 "is not a finite number"
+            )
+        if not 0 <= stamp <= _MAX_STAMP_NS:
+            # ROS times are unsigned nanoseconds; numpy keeps them as int64
+            raise RecordingError(
+                f"{path}, line {number}: time {short_repr(parts[0].strip())} ns is outside "
+                f"0..{_MAX_STAMP_NS} (a ROS time in nanoseconds)"
             )
         times.append(stamp)
         values.append(value)

@@ -38,7 +38,12 @@ from boir.grid import OccupancyGrid
 from boir.io.files import MAX_INPUT_FILE_BYTES, read_regular_file
 from boir.io.yamlfile import load_yaml_file
 
-__all__ = ["read_map", "read_pgm", "write_map", "write_pgm"]
+__all__ = ["MAX_P2_BYTES", "read_map", "read_pgm", "write_map", "write_pgm"]
+
+#: The largest ASCII (P2) map image boir reads (32 MiB, some 16 million pixels). Parsing text
+#: takes some 40 bytes of memory per pixel; larger maps are saved as binary P5 (map_server's
+#: map_saver writes P5), which is read up to :data:`boir.io.files.MAX_INPUT_FILE_BYTES`.
+MAX_P2_BYTES = 32 * 1024 * 1024
 
 _MODES = ("trinary", "scale", "raw")
 _TOKEN = re.compile(rb"\s*(?:#[^\n]*\n\s*)*(\S+)")
@@ -56,10 +61,16 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
     Raises
     ------
     MapError
-        Missing file, not a regular file or larger than
+        The file is missing, not a regular file or larger than
         :data:`boir.io.files.MAX_INPUT_FILE_BYTES`, unknown magic number, bad header, or too
         few / too many pixels, or a pixel value beyond ``maxval``.
     """
+    pixels, maxval = _read_pgm_pixels(path)
+    return pixels.astype(np.int64), maxval
+
+
+def _read_pgm_pixels(path: str | Path) -> tuple[npt.NDArray[np.integer[Any]], int]:
+    """:func:`read_pgm`'s pixels in their own type (a view of the file's bytes for P5)."""
     p = Path(path)
     raw = read_regular_file(p, error=MapError, what="map image", max_bytes=MAX_INPUT_FILE_BYTES)
     magic = raw[:2]
@@ -93,8 +104,14 @@ def read_pgm(path: str | Path) -> tuple[npt.NDArray[np.int64], int]:
                 f"{p}: PGM size mismatch: header says {width}×{height} pixels "
                 f"({expected} bytes), the file holds {len(data)} bytes of pixels"
             )
-        pixels = np.frombuffer(data, dtype=dtype).astype(np.int64)
+        # no copy: a view of the file's bytes, in their own (8- or 16-bit) type
+        pixels: npt.NDArray[np.integer[Any]] = np.frombuffer(data, dtype=dtype)
     else:
+        if len(raw) > MAX_P2_BYTES:
+            raise MapError(
+                f"{p}: an ASCII (P2) PGM of {len(raw)} bytes, more than the limit of "
+                f"{MAX_P2_BYTES} bytes for ASCII images; save the map as binary P5"
+            )
         body = re.sub(rb"#[^\n]*", b" ", raw[pos:])
         try:
             pixels = np.array(body.split(), dtype=np.int64)
@@ -179,9 +196,32 @@ def read_map(path: str | Path) -> OccupancyGrid:
         )
     image_path = Path(image) if Path(image).is_absolute() else p.parent / image
     try:
-        pixels, maxval = read_pgm(image_path)
+        pixels, maxval = _read_pgm_pixels(image_path)
     except MapError as err:
         raise MapError(f"{p}: field 'image' ({short_repr(image)}): {err}") from err
+    # Every pixel value 0..maxval is converted once, into a table, and the image looked up in
+    # it: a few bytes per cell, however large the map (float arrays of the whole image took
+    # 30 bytes per cell; issue 9).
+    table = _cell_table(maxval, negate=bool(negate), mode=mode, occ_th=occ_th, free_th=free_th)
+    if mode == "raw":
+        bad_values = np.flatnonzero((table < -1) | (table > 100))
+        if bad_values.size:
+            bad = np.isin(pixels, bad_values)
+            if bad.any():
+                cell = int(table[int(pixels[np.nonzero(bad)][0])])
+                raise MapError(
+                    f"{image_path}: raw mode: pixel value {cell} is not a "
+                    "cell value (0..100, or 255 for unknown)"
+                )
+    cells = np.clip(table, -1, 100).astype(np.int8)[pixels[::-1]]
+    return OccupancyGrid(cells, resolution, ox, oy, 0.0, source=str(p))
+
+
+def _cell_table(
+    maxval: int, *, negate: bool, mode: str, occ_th: float, free_th: float
+) -> npt.NDArray[np.int64]:
+    """The cell value of every pixel value ``0..maxval``, by map_server's rules."""
+    pixels = np.arange(maxval + 1, dtype=np.int64)
     # map_server works on 8-bit values; scale 16-bit images to 0..255.
     value = (
         pixels.astype(np.float64) * (255.0 / maxval) if maxval != 255 else pixels.astype(np.float64)
@@ -191,22 +231,16 @@ def read_map(path: str | Path) -> OccupancyGrid:
     if mode == "raw":
         cells = np.rint(value).astype(np.int64)
         cells[cells == 255] = -1
-        bad = (cells < -1) | (cells > 100)
-        if bad.any():
-            raise MapError(
-                f"{image_path}: raw mode: pixel value {int(cells[bad][0])} is not a "
-                "cell value (0..100, or 255 for unknown)"
-            )
-    else:
-        occ = (255.0 - value) / 255.0
-        cells = np.full(value.shape, -1, dtype=np.int64)
-        if mode == "scale":
-            span = occ_th - free_th
-            if span > 0:
-                cells = np.trunc(1 + 98 * (occ - free_th) / span).astype(np.int64)
-        cells[occ > occ_th] = 100
-        cells[occ < free_th] = 0
-    return OccupancyGrid(cells[::-1].astype(np.int8), resolution, ox, oy, 0.0, source=str(p))
+        return cells
+    occ = (255.0 - value) / 255.0
+    cells = np.full(value.shape, -1, dtype=np.int64)
+    if mode == "scale":
+        span = occ_th - free_th
+        if span > 0:
+            cells = np.trunc(1 + 98 * (occ - free_th) / span).astype(np.int64)
+    cells[occ > occ_th] = 100
+    cells[occ < free_th] = 0
+    return cells
 
 
 def write_pgm(path: str | Path, pixels: npt.ArrayLike, comment: str = "") -> None:

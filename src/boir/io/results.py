@@ -1,9 +1,10 @@
 """CSV files of an evaluation: ``per_trial.csv``, ``table1.csv``, ``table2.csv``,
-``effect_sizes.csv``.
+``effect_sizes.csv``, ``segments.csv``.
 
-The header rows are fixed (they are part of boir's interface); numbers are written with
-Python's shortest round-trip representation, so nothing is lost. Missing values (an SD of a
-single trial, say) never appear: every cell holds a number.
+The header rows are fixed (they are part of boir's interface; new columns are only ever
+appended); numbers are written with Python's shortest round-trip representation, so nothing is
+lost. An SD of a single trial is 0.0, never missing; a cell is empty only where a value was not
+computed (earliness of scores made without step times, intervals with ``ci_resamples=None``).
 
 Examples
 --------
@@ -12,8 +13,8 @@ Examples
 >>> buffer = io.StringIO()
 >>> write_per_trial(buffer, [TrialScore("1", 1, "BOIR", 10, 90.0, 0.2)])
 >>> print(buffer.getvalue().strip())
-scenario,trial,method,n_steps,accuracy,logloss
-1,1,BOIR,10,90.0,0.2
+scenario,trial,method,n_steps,accuracy,logloss,earliness,switches
+1,1,BOIR,10,90.0,0.2,,
 """
 
 from __future__ import annotations
@@ -23,22 +24,33 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TextIO
 
-from boir.metrics import TrialScore
+from boir.metrics import Segment, TrialScore
 from boir.stats import EffectSize, Table1Row, Table2Row
 
 __all__ = [
     "EFFECT_SIZES_HEADER",
     "PER_TRIAL_HEADER",
+    "SEGMENTS_HEADER",
     "TABLE1_HEADER",
     "TABLE2_HEADER",
     "write_effect_sizes",
     "write_evaluation",
     "write_per_trial",
+    "write_segments",
     "write_table1",
     "write_table2",
 ]
 
-PER_TRIAL_HEADER = ("scenario", "trial", "method", "n_steps", "accuracy", "logloss")
+PER_TRIAL_HEADER = (
+    "scenario",
+    "trial",
+    "method",
+    "n_steps",
+    "accuracy",
+    "logloss",
+    "earliness",
+    "switches",
+)
 TABLE1_HEADER = (
     "scenario",
     "method",
@@ -47,8 +59,43 @@ TABLE1_HEADER = (
     "accuracy_sd",
     "logloss_mean",
     "logloss_sd",
+    "earliness_mean",
+    "earliness_sd",
+    "switches_mean",
+    "accuracy_ci_low",
+    "accuracy_ci_high",
+    "logloss_ci_low",
+    "logloss_ci_high",
+    "earliness_ci_low",
+    "earliness_ci_high",
 )
-TABLE2_HEADER = ("scenario", "method_a", "method_b", "metric", "test", "statistic", "p_corrected")
+TABLE2_HEADER = (
+    "scenario",
+    "method_a",
+    "method_b",
+    "metric",
+    "test",
+    "statistic",
+    "p_corrected",
+    "p_raw",
+    "family_size",
+    "better",
+    "effect",
+    "effect_kind",
+)
+SEGMENTS_HEADER = (
+    "scenario",
+    "trial",
+    "method",
+    "segment",
+    "goal",
+    "start_step",
+    "end_step",
+    "duration_s",
+    "settle_s",
+    "settle_fraction",
+    "settled",
+)
 EFFECT_SIZES_HEADER = ("scenario", "metric", "eta_squared")
 
 
@@ -56,7 +103,7 @@ def _write(handle: TextIO, header: Sequence[str], rows: Iterable[Sequence[object
     writer = csv.writer(handle, lineterminator="\n")
     writer.writerow(header)
     for row in rows:
-        writer.writerow([repr(v) if isinstance(v, float) else v for v in row])
+        writer.writerow(["" if v is None else repr(v) if isinstance(v, float) else v for v in row])
 
 
 def write_per_trial(handle: TextIO, scores: Iterable[TrialScore]) -> None:
@@ -64,7 +111,19 @@ def write_per_trial(handle: TextIO, scores: Iterable[TrialScore]) -> None:
     _write(
         handle,
         PER_TRIAL_HEADER,
-        ((s.scenario, s.trial, s.method, s.n_steps, s.accuracy, s.logloss) for s in scores),
+        (
+            (
+                s.scenario,
+                s.trial,
+                s.method,
+                s.n_steps,
+                s.accuracy,
+                s.logloss,
+                s.earliness,
+                s.switches,
+            )
+            for s in scores
+        ),
     )
 
 
@@ -82,6 +141,15 @@ def write_table1(handle: TextIO, rows: Iterable[Table1Row]) -> None:
                 r.accuracy_sd,
                 r.logloss_mean,
                 r.logloss_sd,
+                r.earliness_mean,
+                r.earliness_sd,
+                r.switches_mean,
+                r.accuracy_ci_low,
+                r.accuracy_ci_high,
+                r.logloss_ci_low,
+                r.logloss_ci_high,
+                r.earliness_ci_low,
+                r.earliness_ci_high,
             )
             for r in rows
         ),
@@ -94,8 +162,45 @@ def write_table2(handle: TextIO, rows: Iterable[Table2Row]) -> None:
         handle,
         TABLE2_HEADER,
         (
-            (r.scenario, r.method_a, r.method_b, r.metric, r.test, r.statistic, r.p_corrected)
+            (
+                r.scenario,
+                r.method_a,
+                r.method_b,
+                r.metric,
+                r.test,
+                r.statistic,
+                r.p_corrected,
+                r.p_raw,
+                r.family_size,
+                r.better,
+                r.effect,
+                r.effect_kind,
+            )
             for r in rows
+        ),
+    )
+
+
+def write_segments(handle: TextIO, rows: Iterable[tuple[str, int, str, str, Segment]]) -> None:
+    """Write ``segments.csv`` rows: ``(scenario, trial, method, goal name, segment)``."""
+    _write(
+        handle,
+        SEGMENTS_HEADER,
+        (
+            (
+                scenario,
+                trial,
+                method,
+                s.segment,
+                goal,
+                s.start_step,
+                s.end_step,
+                s.duration_s,
+                s.settle_s,
+                s.settle_fraction,
+                "true" if s.settled else "false",
+            )
+            for scenario, trial, method, goal, s in rows
         ),
     )
 
@@ -112,6 +217,7 @@ def write_evaluation(
     table1: Iterable[Table1Row],
     table2: Iterable[Table2Row] | None = None,
     effect_sizes: Iterable[EffectSize] | None = None,
+    segments: Iterable[tuple[str, int, str, str, Segment]] | None = None,
 ) -> list[Path]:
     """Write the evaluation's CSV files into ``folder``; returns the paths written."""
     written = []
@@ -131,4 +237,7 @@ def write_evaluation(
     if effect_sizes is not None:
         with open_csv("effect_sizes.csv") as handle:
             write_effect_sizes(handle, effect_sizes)
+    if segments is not None:
+        with open_csv("segments.csv") as handle:
+            write_segments(handle, segments)
     return written

@@ -58,8 +58,11 @@ class TrajectoryTable:
     source: str = ""
 
 
-def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
+def read_trajectory_csv(path: Path | str, *, scenario_names: bool = False) -> list[TrajectoryTable]:
     """Read a pose table; one :class:`TrajectoryTable` per (scenario, trial), in file order.
+
+    ``scenario_names`` accepts scenarios named by any text, as boir's own ``steps.csv`` has
+    them (``"custom"``); otherwise scenarios are numbers, as in the authors' tables.
 
     Raises TrajectoryError naming the file, line and column for a missing file or column, a
     non-numeric or non-finite value, steps out of order, or time going backwards.
@@ -83,7 +86,12 @@ def read_trajectory_csv(path: Path | str) -> list[TrajectoryTable]:
     groups: dict[tuple[str, int], list[tuple[int, list[float]]]] = {}
     for line, row in enumerate(rows, start=2):
         try:
-            key = (str(int(row["scenario"])), int(row["trial"]))
+            # Numbered scenarios as the authors' ("01" is "1"); boir's steps.csv may hold
+            # any name ("custom").
+            name = (row["scenario"] or "").strip()
+            if not (name.isdigit() or (scenario_names and name)):
+                raise ValueError("not a scenario number")
+            key = (str(int(name)) if name.isdigit() else name, int(row["trial"]))
             step = int(row["step"])
         except (TypeError, ValueError) as err:
             raise TrajectoryError(

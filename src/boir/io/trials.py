@@ -48,6 +48,7 @@ import csv
 import io
 import json
 import math
+from array import array
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -76,6 +77,7 @@ __all__ = [
 FORMAT_NAME = "boir-trials"
 FORMAT_VERSION = 1
 
+_OBS_NAMES = ("angle_deg", "path_m", "euclid_m", "term_deg")
 TRIALS_HEADER = ("scenario", "trial", "n_steps", "goal_names", "truth", "change_steps", "source")
 STEPS_HEADER = ("scenario", "trial", "step", "t", "x", "y", "yaw")
 OBSERVATIONS_HEADER = (
@@ -382,7 +384,12 @@ class _Draft:
     source: str
     time_s: list[float] = field(default_factory=list)
     poses: list[tuple[float, float, float]] = field(default_factory=list)
-    obs: dict[str, Any] = field(default_factory=dict)
+    # observations as read, one entry per row (compact arrays, not a dense step x goal table:
+    # its size must come from the data actually read, never from n_steps alone; issue 9)
+    obs_index: array[int] = field(default_factory=lambda: array("q"))
+    obs_values: dict[str, array[float]] = field(
+        default_factory=lambda: {name: array("d") for name in _OBS_NAMES}
+    )
     clicks: list[Click] = field(default_factory=list)
     changes: list[tuple[int, int]] = field(default_factory=list)
 
@@ -425,10 +432,6 @@ def _read_trials_csv(rows: _Rows) -> dict[tuple[str, int], _Draft]:
                 f"is listed twice (first on line {drafts[key].line})"
             )
         drafts[key] = _Draft(line, names, n_steps, truth, changes, row["source"])
-        drafts[key].obs = {
-            name: np.full((n_steps, len(names)), np.nan)
-            for name in ("angle_deg", "path_m", "euclid_m", "term_deg")
-        }
     if not drafts:
         raise TrialFileError(f"{rows.path}: no trials listed")
     return drafts
@@ -494,11 +497,12 @@ def load_trials(folder: str | Path) -> TrialSet:
         draft = _draft_of(observations, line, row, drafts)
         step = _step_of(observations, line, row, draft)
         goal = _goal_of(observations, line, row, draft)
+        values = draft.obs_values
         for name in ("angle_deg", "euclid_m"):
-            draft.obs[name][step, goal] = observations.number(line, row, name)
-        draft.obs["path_m"][step, goal] = observations.number(line, row, "path_m", allow_inf=True)
-        term = observations.number(line, row, "term_deg", allow_empty=True)
-        draft.obs["term_deg"][step, goal] = term
+            values[name].append(observations.number(line, row, name))
+        values["path_m"].append(observations.number(line, row, "path_m", allow_inf=True))
+        values["term_deg"].append(observations.number(line, row, "term_deg", allow_empty=True))
+        draft.obs_index.append(step * len(draft.goal_names) + goal)
 
     events = _Rows(root / "events.csv", EVENTS_HEADER)
     for line, row in events:
@@ -516,20 +520,38 @@ def load_trials(folder: str | Path) -> TrialSet:
     return TrialSet(folder=root, trials=trials, scenarios=scenarios)
 
 
+def _observation_arrays(root: Path, key: tuple[str, int], d: _Draft) -> dict[str, np.ndarray]:
+    """The dense ``(n_steps, n_goals)`` observation arrays of a trial whose rows are complete.
+
+    Allocated only once every (step, goal) cell has a row, so their size is bounded by the rows
+    actually read (a later row for the same cell replaces an earlier one).
+    """
+    n_goals = len(d.goal_names)
+    index = np.frombuffer(d.obs_index, dtype=np.int64) if d.obs_index else np.zeros(0, np.int64)
+    present = np.unique(index)
+    if len(present) != d.n_steps * n_goals:
+        gaps = np.flatnonzero(present != np.arange(len(present)))
+        first = int(gaps[0]) if len(gaps) else len(present)
+        raise TrialFileError(
+            f"{root / 'observations.csv'}: scenario {key[0]} trial "
+            f"{key[1]} has no angle_deg for step {first // n_goals}, goal {first % n_goals + 1}"
+        )
+    out: dict[str, np.ndarray] = {}
+    for name in _OBS_NAMES:
+        table = np.empty(d.n_steps * n_goals)
+        table[index] = np.frombuffer(d.obs_values[name], dtype=np.float64)
+        out[name] = table.reshape(d.n_steps, n_goals)
+    return out
+
+
 def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
     where = f"{root / 'trials.csv'} line {d.line} (scenario {key[0]}, trial {key[1]})"
     if len(d.time_s) != d.n_steps:
         raise TrialFileError(
             f"{where}: n_steps is {d.n_steps} but steps.csv has {len(d.time_s)} steps"
         )
-    for name in ("angle_deg", "path_m", "euclid_m"):
-        if np.isnan(d.obs[name]).any():
-            step, goal = np.argwhere(np.isnan(d.obs[name]))[0]
-            raise TrialFileError(
-                f"{root / 'observations.csv'}: scenario {key[0]} trial "
-                f"{key[1]} has no {name} for step {step}, goal {goal + 1}"
-            )
-    term = d.obs["term_deg"]
+    obs_arrays = _observation_arrays(root, key, d)
+    term = obs_arrays["term_deg"]
     term_missing = np.isnan(term)
     if term_missing.any() and not term_missing.all():
         raise TrialFileError(
@@ -560,9 +582,9 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
         pose_array = poses
     try:
         obs = Observations(
-            angle_deg=d.obs["angle_deg"],
-            path_m=d.obs["path_m"],
-            euclid_m=d.obs["euclid_m"],
+            angle_deg=obs_arrays["angle_deg"],
+            path_m=obs_arrays["path_m"],
+            euclid_m=obs_arrays["euclid_m"],
             term_deg=None if term_missing.all() else term,
         )
         return Trial(

@@ -35,13 +35,14 @@ import numpy as np
 
 from boir.grid import OccupancyGrid
 from boir.methods import method_colour
-from boir.metrics import TrialScore
-from boir.report.plots import bar_charts, pyplot
+from boir.metrics import SegmentRow, TrialScore
+from boir.report.plots import GOAL_PALETTE, bar_charts, goal_style, pyplot, save_figure
 from boir.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
 __all__ = [
     "GOAL_COLOURS",
+    "GOAL_MARKERS",
     "Figure",
     "belief_figure",
     "map_figure",
@@ -49,17 +50,11 @@ __all__ = [
     "write_figures",
 ]
 
-#: One colour per goal index (a, b, c, d, e, ...), the same in every figure.
-GOAL_COLOURS = (
-    "#1b9e77",
-    "#d95f02",
-    "#7570b3",
-    "#e7298a",
-    "#66a61e",
-    "#e6ab02",
-    "#a6761d",
-    "#666666",
-)
+#: One colour per goal index (a, b, c, d, e, ...), the same in every figure; with
+#: :data:`GOAL_MARKERS` distinct for 20 goals (:data:`boir.report.plots.GOAL_PALETTE`).
+GOAL_COLOURS = tuple(colour for colour, _marker in GOAL_PALETTE)
+#: One marker per goal index, paired with :data:`GOAL_COLOURS`.
+GOAL_MARKERS = tuple(marker for _colour, marker in GOAL_PALETTE)
 
 
 @dataclass(frozen=True)
@@ -125,6 +120,7 @@ def map_figure(
     method: str = "BOIR",
     *,
     title: str = "",
+    formats: Sequence[str] = (),
 ) -> Path:
     """The map with goals and each trial's trajectory, coloured by ``method``'s estimate.
 
@@ -143,6 +139,8 @@ def map_figure(
         ``(scenario, trial, method) -> Trace``, as :class:`boir.evaluation.Evaluation` has.
     method : str
     title : str
+    formats : sequence of str
+        Also save the figure in these formats (``"pdf"``, ``"svg"``), beside ``path``.
 
     Returns
     -------
@@ -173,7 +171,14 @@ def map_figure(
         ax.plot(xy[0, 0], xy[0, 1], "o", color="black", markersize=3, zorder=4)
     _draw_goals(ax, goals)
     handles = [
-        Line2D([0], [0], color=_goal_colour(k), lw=3, label=f"{method} says {g.name}")
+        Line2D(
+            [0],
+            [0],
+            color=_goal_colour(k),
+            marker=goal_style(k)[1],
+            lw=3,
+            label=f"{method} says {g.name}",
+        )
         for k, g in enumerate(goals)
     ]
     ax.legend(
@@ -187,12 +192,19 @@ def map_figure(
     ax.set_title(title or f"trajectories coloured by the goal {method} recognises")
     fig.tight_layout()
     fig.savefig(path)
+    save_figure(fig, path, [f for f in formats if f != path.suffix.lstrip(".")])
     plt.close(fig)
     return path
 
 
 def belief_figure(
-    path: Path, trial: Trial, traces: Mapping[str, Trace], *, title: str = ""
+    path: Path,
+    trial: Trial,
+    traces: Mapping[str, Trace],
+    *,
+    title: str = "",
+    settle_s: Mapping[str, Sequence[float | None]] | None = None,
+    formats: Sequence[str] = (),
 ) -> Path:
     """The belief over time of one trial, one panel per method.
 
@@ -206,6 +218,11 @@ def belief_figure(
     traces : mapping
         ``method -> Trace`` for this trial.
     title : str
+    settle_s : mapping, optional
+        ``method -> settle time (s) of each segment`` (None: never settled), marked in each
+        panel as a ◆ on the top band at the segment's settle time.
+    formats : sequence of str
+        Also save the figure in these formats, beside ``path``.
 
     Returns
     -------
@@ -234,8 +251,31 @@ def belief_figure(
                 ax.fill_between(
                     t, 1.03, 1.12, where=mask, color=_goal_colour(k), step="post", linewidth=0
                 )
+        n_marks = max(1, trial.n_steps // 12)
+        for k in range(trial.n_goals):
+            # A marker every few steps tells goals apart beyond their colour (20+ goals).
+            ax.plot(
+                t[::n_marks],
+                belief[::n_marks, k],
+                ls="none",
+                marker=goal_style(k)[1],
+                markersize=3.5,
+                color=_goal_colour(k),
+            )
         for step in trial.change_steps:
             ax.axvline(t[step], color="black", ls="--", lw=0.9)
+        starts = [0, *trial.change_steps]
+        for k, settle in enumerate((settle_s or {}).get(method, ())):
+            if settle is not None and k < len(starts):
+                ax.plot(
+                    t[starts[k]] + settle,
+                    1.075,
+                    marker="D",
+                    color="black",
+                    markersize=5,
+                    zorder=6,
+                    clip_on=False,
+                )
         for click in trial.clicks:
             ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
         ax.set_ylim(-0.02, 1.14)
@@ -257,9 +297,11 @@ def belief_figure(
         title
         or f"scenario {trial.scenario}, trial {trial.trial}: band = true goal, "
         "dashed = intent change, ▼ = click"
+        + (", ◆ = settled" if settle_s else "")
     )
     fig.tight_layout()
     fig.savefig(path)
+    save_figure(fig, path, [f for f in formats if f != path.suffix.lstrip(".")])
     plt.close(fig)
     return path
 
@@ -281,6 +323,11 @@ def write_figures(
     scores: Sequence[TrialScore],
     maps: Mapping[str, tuple[OccupancyGrid, Sequence[Goal]]],
     titles: Mapping[str, str] | None = None,
+    *,
+    formats: Sequence[str] = ("png",),
+    error_bars: str = "ci",
+    segments: Sequence[SegmentRow] = (),
+    metrics: Sequence[str] = ("accuracy", "logloss"),
 ) -> list[Figure]:
     """Every figure of a report: bars, and per scenario a map and a belief plot.
 
@@ -294,6 +341,15 @@ def write_figures(
         ``scenario -> (grid, goals)``; scenarios without a map get no map figure.
     titles : mapping, optional
         ``scenario -> title`` for captions.
+    formats : sequence of str
+        Formats of every figure (``png``, ``pdf``, ``svg``); the report shows the PNG (else
+        the SVG) and links the others.
+    error_bars : str
+        ``"ci"`` (95 % bootstrap intervals) or ``"sd"`` on the bar charts.
+    segments : sequence of SegmentRow
+        The evaluation's segments: belief plots mark each segment's settle time.
+    metrics : sequence of str
+        The bar charts: ``accuracy``, ``logloss`` and, if asked, ``earliness``.
 
     Returns
     -------
@@ -301,15 +357,31 @@ def write_figures(
     """
     names = dict(titles or {})
     figures: list[Figure] = []
-    bars = bar_charts(table1, folder)
+    shown = next((f for f in ("png", "svg") if f in formats), "png")
+    extra = [f for f in formats if f != shown]
+    bars = bar_charts(
+        table1, folder, formats=[shown, *extra], error_bars=error_bars, metrics=metrics
+    )
+    spread = "95 % bootstrap interval" if error_bars == "ci" else "± SD"
     captions = {
-        "accuracy": "Accuracy per scenario and method, mean ± SD over trials (the paper's Fig. 4).",
+        "accuracy": f"Accuracy per scenario and method, mean and {spread} over trials "
+        "(the paper's Fig. 4).",
         "logloss": "Log-loss (−log10 of the probability given to the true goal) per "
-        "scenario and method, mean ± SD over trials (the paper's Fig. 5); "
-        "symmetric-log axis.",
+        f"scenario and method, mean and {spread} over trials (the paper's Fig. 5); "
+        "log axis.",
+        "earliness": "Earliness per scenario and method: the mean over trials of the "
+        "fraction of each segment that passed before the method settled on the true goal "
+        f"(0 = at once, 1 = never), with {spread}.",
     }
     for path in bars:
-        figures.append(Figure(path, captions.get(path.stem, path.stem), "summary"))
+        if path.suffix == f".{shown}":
+            figures.append(Figure(path, captions.get(path.stem, path.stem), "summary"))
+    settle: dict[tuple[str, int, str], list[float | None]] = {}
+    for row in segments:
+        seg = row.segment
+        settle.setdefault((row.scenario, row.trial, row.method), []).append(
+            seg.settle_s if seg.settled else None
+        )
     scenarios = list(dict.fromkeys(t.scenario for t in trials))
     for scenario in scenarios:
         mine = [t for t in trials if t.scenario == scenario]
@@ -317,12 +389,13 @@ def write_figures(
         if scenario in maps:
             grid, goals = maps[scenario]
             path = map_figure(
-                folder / f"map_{scenario}.png",
+                folder / f"map_{scenario}.{shown}",
                 grid,
                 goals,
                 mine,
                 traces,
                 title=f"scenario {scenario}: trajectories coloured by BOIR's estimate",
+                formats=extra,
             )
             figures.append(
                 Figure(
@@ -339,11 +412,13 @@ def write_figures(
         )
         mine_traces = {m: traces[(scenario, chosen.trial, m)] for m in methods}
         path = belief_figure(
-            folder / f"belief_{scenario}.png",
+            folder / f"belief_{scenario}.{shown}",
             chosen,
             mine_traces,
             title=f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
-            "dashed = intent change, ▼ = click",
+            "dashed = intent change, ▼ = click" + (", ◆ = settled" if segments else ""),
+            settle_s={m: settle.get((scenario, chosen.trial, m), []) for m in mine_traces},
+            formats=extra,
         )
         figures.append(
             Figure(

@@ -24,7 +24,12 @@ from typing import TypedDict, Unpack
 
 from boir.errors import OutputError
 from boir.report.figures import Figure
-from boir.report.tables import table1_cells, table2_cells
+from boir.report.tables import (
+    table1_cells,
+    table1_extra_cells,
+    table2_cells,
+    table2_extra_cells,
+)
 from boir.stats import EffectSize, Table1Row, Table2Row
 
 __all__ = ["PageContent", "render_index", "write_index"]
@@ -62,28 +67,41 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]], numeric: Sequen
 
 def _table1(rows: Sequence[Table1Row], effects: Sequence[EffectSize]) -> str:
     out = table1_cells(rows, effects)
-    return _table(
-        [
-            "scenario",
-            "method",
-            "trials",
-            "accuracy % mean (SD)",
-            "log-loss mean (SD)",
-            "η² accuracy",
-            "η² log-loss",
-        ],
-        out,
-        [False, False, True, True, True, True, True],
-    )
+    header = [
+        "scenario",
+        "method",
+        "trials",
+        "accuracy % mean (SD)",
+        "log-loss mean (SD)",
+        "η² accuracy",
+        "η² log-loss",
+    ]
+    numeric = [False, False, True, True, True, True, True]
+    extra = table1_extra_cells(rows)
+    # The newer columns (earliness, switches, intervals) only where they were computed.
+    shown = [k for k in range(5) if any(cells[k] for cells in extra)]
+    names = [
+        "earliness mean (SD)",
+        "switches",
+        "accuracy 95% CI",
+        "log-loss 95% CI",
+        "earliness 95% CI",
+    ]
+    header += [names[k] for k in shown]
+    numeric += [True] * len(shown)
+    out = [[*cells, *(more[k] for k in shown)] for cells, more in zip(out, extra, strict=True)]
+    return _table(header, out, numeric)
 
 
 def _table2(rows: Sequence[Table2Row]) -> str:
     out = table2_cells(rows)
-    return _table(
-        ["scenario", "comparison", "metric", "statistic", "p (Bonferroni)"],
-        out,
-        [False, False, False, True, True],
-    )
+    header = ["scenario", "comparison", "metric", "statistic", "p (Bonferroni)"]
+    numeric = [False, False, False, True, True]
+    if any(r.family_size for r in rows):
+        header += ["p (raw)", "family", "better", "effect"]
+        numeric += [True, True, False, True]
+        out = [[*cells, *more] for cells, more in zip(out, table2_extra_cells(rows), strict=True)]
+    return _table(header, out, numeric)
 
 
 def _figure(fig: Figure, folder: Path) -> str:
@@ -140,7 +158,11 @@ def render_index(
         parts.append(
             "<p>Mean (SD) over trials. Accuracy: percentage of steps at which the most "
             "probable goal is the true one. Log-loss: mean −log10 P(true goal); lower "
-            "is better. η²: share of the variance explained by the method.</p>"
+            "is better. η²: share of the variance explained by the method. Earliness: "
+            "mean over a trial's segments of the fraction of the segment that passed "
+            "before the method settled on the true goal for good (0 at once, 1 never); "
+            "switches: changes of the most probable goal per trial. Intervals: 95 % BCa "
+            "bootstrap intervals of the means.</p>"
         )
         parts.append(_table1(table1, effect_sizes))
     if summary:
@@ -156,7 +178,10 @@ def render_index(
         parts.append(
             "<p>Paired t-test where both methods' per-trial values look normal "
             "(Shapiro–Wilk), else Wilcoxon signed-rank (Z); p-values Bonferroni-"
-            "corrected.</p>"
+            "corrected over the family of pairs compared in the scenario. Better: the "
+            "method with the better mean (accuracy higher, log-loss and earliness lower). "
+            "Effect: Cohen's d_z for t, the matched-pairs rank-biserial correlation r_rb "
+            "for Wilcoxon (of A − B).</p>"
         )
         parts.append(_table2(table2))
     if files:

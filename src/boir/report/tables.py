@@ -29,11 +29,14 @@ from boir.metrics import round_half_up
 from boir.stats import EffectSize, Table1Row, Table2Row
 
 __all__ = [
+    "format_interval",
     "format_number",
     "format_p",
     "format_statistic",
     "table1_cells",
+    "table1_extra_cells",
     "table2_cells",
+    "table2_extra_cells",
 ]
 
 
@@ -116,4 +119,72 @@ def table2_cells(rows: Sequence[Table2Row]) -> list[list[str]]:
             format_p(row.p_corrected),
         ]
         for row in rows
+    ]
+
+
+def format_interval(low: float | None, high: float | None, digits: int) -> str:
+    """A confidence interval as ``[low, high]`` (empty when not computed).
+
+    Examples
+    --------
+    >>> format_interval(0.12345, 0.2, 3), format_interval(None, None, 2)
+    ('[0.123, 0.200]', '')
+    """
+    if low is None or high is None:
+        return ""
+    return f"[{format_number(low, digits)}, {format_number(high, digits)}]"
+
+
+def table1_extra_cells(rows: Sequence[Table1Row]) -> list[list[str]]:
+    """Table I's further cells: earliness ``mean (SD)``, switches, and the 95 % intervals.
+
+    Per row: earliness, mean switches, accuracy CI, log-loss CI, earliness CI (empty cells
+    where a value was not computed).
+
+    Examples
+    --------
+    >>> from boir.stats import Table1Row
+    >>> row = Table1Row("1", "BOIR", 9, 80.0, 5.0, 0.2, 0.1, 0.25, 0.1, 1.5,
+    ...                 76.0, 83.0, 0.15, 0.26, 0.19, 0.31)
+    >>> table1_extra_cells([row])
+    [['0.250 (0.100)', '1.50', '[76.00, 83.00]', '[0.150, 0.260]', '[0.190, 0.310]']]
+    """
+    out = []
+    for r in rows:
+        early = (
+            ""
+            if r.earliness_mean is None
+            else f"{format_number(r.earliness_mean, 3)} ({format_number(r.earliness_sd or 0.0, 3)})"
+        )
+        out.append(
+            [
+                early,
+                "" if r.switches_mean is None else format_number(r.switches_mean, 2),
+                format_interval(r.accuracy_ci_low, r.accuracy_ci_high, 2),
+                format_interval(r.logloss_ci_low, r.logloss_ci_high, 3),
+                format_interval(r.earliness_ci_low, r.earliness_ci_high, 3),
+            ]
+        )
+    return out
+
+
+def table2_extra_cells(rows: Sequence[Table2Row]) -> list[list[str]]:
+    """Table II's further cells: raw p, family size, the better method and the effect size.
+
+    Examples
+    --------
+    >>> from boir.stats import Table2Row
+    >>> table2_extra_cells([Table2Row("1", "BOIR", "ECF", "accuracy", "t", 4.2, 0.003, 20,
+    ...                               0.001, 3, "BOIR", 0.94, "cohen_dz")])
+    [['.001', '3', 'BOIR', 'd_z = 0.94']]
+    """
+    kinds = {"cohen_dz": "d_z", "rank_biserial": "r_rb"}
+    return [
+        [
+            "" if r.p_raw is None else format_p(r.p_raw),
+            str(r.family_size) if r.family_size else "",
+            r.better or "=",
+            f"{kinds.get(r.effect_kind, r.effect_kind)} = {r.effect:.2f}" if r.effect_kind else "",
+        ]
+        for r in rows
     ]

@@ -51,6 +51,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from boir.errors import BoirError, GoalError, ParameterError
+from boir.evaluation import MethodConfig
 from boir.grid import OccupancyGrid, costmap_named
 from boir.io.goals import goals_from
 from boir.methods import get_method
@@ -142,23 +143,27 @@ class PythonLog(FunctionLog):
 
 
 @dataclass(frozen=True)
-class PoseIn:
-    """A robot pose: ``geometry_msgs/PoseWithCovarianceStamped``, ``PoseStamped`` or Odometry."""
+class _StampedPoint:
+    """What a pose and a click share: a time (s) and a map point (m); each adds its own fields,
+    then ``frame_id`` (``""`` means the map frame)."""
 
     t_s: float
     x_m: float
     y_m: float
+
+
+@dataclass(frozen=True)
+class PoseIn(_StampedPoint):
+    """A robot pose: ``geometry_msgs/PoseWithCovarianceStamped``, ``PoseStamped`` or Odometry."""
+
     yaw_rad: float
     frame_id: str = ""
 
 
 @dataclass(frozen=True)
-class ClickIn:
+class ClickIn(_StampedPoint):
     """An operator click: a map point (``PointStamped`` or a ``PoseStamped`` nav goal)."""
 
-    t_s: float
-    x_m: float
-    y_m: float
     frame_id: str = ""
 
 
@@ -248,6 +253,10 @@ class NodeConfig:
         map topic.
     belief_topic, goal_topic, marker_topic : str
         Outputs.
+    params_file : str
+        A parameter file (:mod:`boir.io.paramsfile`, as ``boir evaluate --params``); when set,
+        ``method`` may name one of its variants and the method runs with the file's
+        parameters, not the single-parameter fields above.
     """
 
     goals: tuple[Goal, ...]
@@ -275,13 +284,17 @@ class NodeConfig:
     belief_topic: str = "/boir/belief"
     goal_topic: str = "/boir/most_probable_goal"
     marker_topic: str = "/boir/markers"
+    params_file: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "goals", goals_from(self.goals, "parameter goals"))
         if len(self.goals) < 2:
             raise GoalError(f"goals: expected at least 2 goals, got {len(self.goals)}")
-        get_method(self.method)  # ParameterError listing the registered methods
+        if self.params_file:
+            self.method_config().check_methods([self.method])  # the file's variants too
+        else:
+            get_method(self.method)  # ParameterError listing the registered methods
         if self.pose_type not in POSE_TYPES:
             raise ParameterError(
                 f"pose_type {self.pose_type!r}: expected one of {', '.join(POSE_TYPES)}"
@@ -353,8 +366,24 @@ class NodeConfig:
             switch_probability=self.switch_probability,
         )
 
+    def method_config(self) -> MethodConfig:
+        """The parameter file's methods and variants (registry defaults without a file)."""
+        if not self.params_file:
+            return MethodConfig()
+        from boir.io.paramsfile import read_params_file
+
+        return read_params_file(self.params_file)
+
     def make_stream(self, observe: Observe) -> StreamingRecognizer:
         """The streaming recogniser these parameters describe."""
+        if self.params_file:
+            return StreamingRecognizer(
+                observe,
+                self.goals,
+                method=self.method_config().recognizer(self.method),
+                click_radius_m=self.click_radius_m,
+                on_time_jump="reset",
+            )
         return StreamingRecognizer(
             observe,
             self.goals,

@@ -306,90 +306,103 @@ class _Canvas:
         return OccupancyGrid(self.occ, resolution_m=self.h, source=source)
 
 
-def _scenario1() -> Arena:
-    c = _Canvas(16.0, 14.0)
-    # Open area; two crates well off the route only to give the map some landmarks.
-    c.wall(1.0, 4.0, 2.2, 5.2)
-    c.wall(13.6, 3.0, 14.8, 4.2)
-    goals = (Goal("a", 4.0, 11.0), Goal("b", 8.5, 11.2), Goal("c", 13.0, 10.9))
-    return Arena(
-        "1",
+@dataclass(frozen=True)
+class _Layout:
+    """A built-in scenario as data; :func:`_build` draws it into an :class:`Arena`."""
+
+    title: str
+    size_m: tuple[float, float]  # width, height
+    walls_m: tuple[tuple[float, float, float, float], ...]  # rectangles x0, y0, x1, y1
+    goals: tuple[Goal, ...]
+    start: StartPose
+    script: IntentScript
+
+
+_LAYOUTS: dict[str, _Layout] = {
+    "1": _Layout(
         "open area: heads for b, changes to a midway",
-        c.grid("scenario 1"),
-        goals,
+        (16.0, 14.0),
+        # Open area; two crates well off the route only to give the map some landmarks.
+        ((1.0, 4.0, 2.2, 5.2), (13.6, 3.0, 14.8, 4.2)),
+        (Goal("a", 4.0, 11.0), Goal("b", 8.5, 11.2), Goal("c", 13.0, 10.9)),
         StartPose(8.3, 2.5, math.pi / 2),
         IntentScript(sequence=("b", "a"), switch_at_progress=(0.35, 0.65)),
-    )
-
-
-def _scenario2() -> Arena:
-    c = _Canvas(12.0, 12.0)
-    # A walled box round b with its door at the top left, far from the start.
-    c.wall(3.5, 3.5, 8.5, 3.8)
-    c.wall(3.5, 3.5, 3.8, 8.5)
-    c.wall(8.2, 3.5, 8.5, 8.5)
-    c.wall(3.5, 8.2, 4.0, 8.5)
-    c.wall(5.8, 8.2, 8.5, 8.5)
-    # The short way round on the west is blocked, so the route to c is the L east then north.
-    c.wall(0.0, 5.8, 3.5, 6.1)
-    goals = (Goal("a", 1.8, 10.3), Goal("b", 6.6, 5.4), Goal("c", 10.3, 10.3))
-    return Arena(
-        "2",
+    ),
+    "2": _Layout(
         "goals behind obstacles: c throughout, b Euclidean-nearest",
-        c.grid("scenario 2"),
-        goals,
+        (12.0, 12.0),
+        (
+            # A walled box round b with its door at the top left, far from the start.
+            (3.5, 3.5, 8.5, 3.8),
+            (3.5, 3.5, 3.8, 8.5),
+            (8.2, 3.5, 8.5, 8.5),
+            (3.5, 8.2, 4.0, 8.5),
+            (5.8, 8.2, 8.5, 8.5),
+            # The short way round on the west is blocked, so the route to c is the L east then
+            # north.
+            (0.0, 5.8, 3.5, 6.1),
+        ),
+        (Goal("a", 1.8, 10.3), Goal("b", 6.6, 5.4), Goal("c", 10.3, 10.3)),
         StartPose(1.5, 1.5, 0.0),
         IntentScript(sequence=("c",)),
-    )
-
-
-def _scenario3() -> Arena:
-    c = _Canvas(24.0, 12.0)
-    # Hall along the bottom, three rooms above it; doors A and B are equally far from the start.
-    c.wall(0.0, 5.0, 5.5, 5.3)
-    c.wall(7.5, 5.0, 8.8, 5.3)
-    c.wall(10.8, 5.0, 16.8, 5.3)
-    c.wall(18.8, 5.0, 24.0, 5.3)
-    c.wall(8.0, 5.0, 8.3, 12.0)
-    c.wall(16.0, 5.0, 16.3, 12.0)
-    goals = (Goal("a", 3.5, 9.5), Goal("b", 12.5, 9.5), Goal("c", 20.5, 9.5))
-    return Arena(
-        "3",
+    ),
+    "3": _Layout(
         "three sub-areas visited a > b > c",
-        c.grid("scenario 3"),
-        goals,
+        (24.0, 12.0),
+        (
+            # Hall along the bottom, three rooms above it; doors A and B are equally far from
+            # the start.
+            (0.0, 5.0, 5.5, 5.3),
+            (7.5, 5.0, 8.8, 5.3),
+            (10.8, 5.0, 16.8, 5.3),
+            (18.8, 5.0, 24.0, 5.3),
+            (8.0, 5.0, 8.3, 12.0),
+            (16.0, 5.0, 16.3, 12.0),
+        ),
+        (Goal("a", 3.5, 9.5), Goal("b", 12.5, 9.5), Goal("c", 20.5, 9.5)),
         StartPose(8.15, 2.0, math.atan2(7.5, 4.35)),
         IntentScript(sequence=("a", "b", "c"), clicks=True),
-    )
-
-
-def _scenario4() -> Arena:
-    c = _Canvas(28.0, 16.0)
-    c.wall(5.0, 3.0, 6.2, 4.2)
-    c.wall(10.0, 2.5, 11.2, 3.7)
-    c.wall(11.5, 6.0, 13.0, 7.5)
-    c.wall(16.5, 12.5, 18.0, 14.0)
-    c.wall(23.0, 12.0, 24.5, 13.5)
-    c.wall(19.0, 5.0, 19.3, 11.0)  # partial wall between b and c
-    c.wall(6.5, 11.0, 9.5, 11.3)
-    goals = (
-        Goal("a", 8.5, 8.4),
-        Goal("b", 16.0, 9.0),
-        Goal("c", 24.5, 8.0),
-        Goal("d", 21.5, 3.0),
-        Goal("e", 13.0, 13.0),
-    )
-    return Arena(
-        "4",
+    ),
+    "4": _Layout(
         "five dispersed goals, two drawn per trial",
-        c.grid("scenario 4"),
-        goals,
+        (28.0, 16.0),
+        (
+            (5.0, 3.0, 6.2, 4.2),
+            (10.0, 2.5, 11.2, 3.7),
+            (11.5, 6.0, 13.0, 7.5),
+            (16.5, 12.5, 18.0, 14.0),
+            (23.0, 12.0, 24.5, 13.5),
+            (19.0, 5.0, 19.3, 11.0),  # partial wall between b and c
+            (6.5, 11.0, 9.5, 11.3),
+        ),
+        (
+            Goal("a", 8.5, 8.4),
+            Goal("b", 16.0, 9.0),
+            Goal("c", 24.5, 8.0),
+            Goal("d", 21.5, 3.0),
+            Goal("e", 13.0, 13.0),
+        ),
         StartPose(1.5, 8.0, 0.0),
         IntentScript(random_goals=2, clicks=True),
+    ),
+}
+
+
+@cache
+def _build(name: str) -> Arena:
+    # Once per name: the arenas are immutable, and drawing and checking one takes a while.
+    layout = _LAYOUTS[name]
+    canvas = _Canvas(*layout.size_m)
+    for wall in layout.walls_m:
+        canvas.wall(*wall)
+    return Arena(
+        name,
+        layout.title,
+        canvas.grid(f"scenario {name}"),
+        layout.goals,
+        layout.start,
+        layout.script,
     )
-
-
-_BUILDERS = {"1": _scenario1, "2": _scenario2, "3": _scenario3, "4": _scenario4}
 
 
 def normalize_arena_name(name: str) -> str:
@@ -405,16 +418,11 @@ def normalize_arena_name(name: str) -> str:
         if text.startswith(prefix):
             text = text[len(prefix) :]
             break
-    if text not in _BUILDERS:
+    if text not in _LAYOUTS:
         raise ParameterError(
             f"unknown scenario {name!r}; expected one of {', '.join(ARENA_NAMES)} (or S1 .. S4)"
         )
     return text
-
-
-@cache
-def _cached(name: str) -> Arena:
-    return _BUILDERS[name]()
 
 
 def builtin_arena(name: str) -> Arena:
@@ -425,7 +433,7 @@ def builtin_arena(name: str) -> Arena:
     ParameterError
         For an unknown name.
     """
-    return _cached(normalize_arena_name(name))
+    return _build(normalize_arena_name(name))
 
 
 def builtin_arenas() -> list[Arena]:
@@ -517,17 +525,25 @@ def arena_from_files(
     *,
     name: str = "custom",
     costmap: CostmapParams | None = None,
+    max_field_memory_bytes: int | None = None,
 ) -> Arena:
     """An arena on a user's map (map_server YAML) with the user's goals, start and script.
+
+    ``max_field_memory_bytes`` limits the memory of the map's path-length fields; a map that
+    would need more is refused before anything of its size is computed
+    (:func:`boir.fields.check_field_memory`).
 
     Raises
     ------
     MapError, GoalError, ParameterError
-        An unreadable map, goals off the map or in obstacles, a start pose in an obstacle.
+        An unreadable map or one too large for the memory limit, goals off the map or in
+        obstacles, a start pose in an obstacle.
     """
+    from boir.fields import check_field_memory
     from boir.io.mapfile import read_map
 
     grid = read_map(map_path)
+    check_field_memory(grid, len(goals), max_memory_bytes=max_field_memory_bytes)
     return Arena(
         name,
         f"user map {Path(map_path).name}",

@@ -42,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.fields import FieldSolver, GoalFields, PathField
+from boir.fields import FieldSolver, GoalFields, PathField, check_field_memory
 from boir.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
 from boir.sim.routes import RouteFollower
@@ -266,20 +266,32 @@ class Simulator:
     ----------
     arena : Arena
     params : OperatorParams, optional
+    max_field_memory_bytes : int, optional
+        Memory limit of the path-length fields (:func:`boir.fields.check_field_memory`).
 
     Raises
     ------
     GoalError
         A goal is off the map, in an obstacle, or cannot be reached from the start.
+    MapError
+        The map's path-length fields would need more memory than the limit.
     ParameterError
         The start pose is in an obstacle.
     """
 
-    def __init__(self, arena: Arena, params: OperatorParams | None = None) -> None:
+    def __init__(
+        self,
+        arena: Arena,
+        params: OperatorParams | None = None,
+        *,
+        max_field_memory_bytes: int | None = None,
+    ) -> None:
         self.arena = arena
         self.params = params if params is not None else OperatorParams()
+        # the memory estimate first: check_start already inflates the whole map
+        check_field_memory(arena.grid, len(arena.goals), max_memory_bytes=max_field_memory_bytes)
         check_start(arena.grid, arena.start, arena.costmap)
-        solver = FieldSolver(arena.grid, arena.costmap)
+        solver = FieldSolver(arena.grid, arena.costmap, max_memory_bytes=max_field_memory_bytes)
         self.path_fields: tuple[PathField, ...] = tuple(solver.solve(g) for g in arena.goals)
         self.goal_fields = GoalFields(self.path_fields)
         self._observer = Observer(arena.goals, self.goal_fields)

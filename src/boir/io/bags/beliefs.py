@@ -16,7 +16,14 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import BagError, OutputError, ParameterError
-from boir.io.bags.read import _check_type, _open_reader, _storage_of, require_rosbags
+from boir.io.bags.read import (
+    _check_type,
+    _messages,
+    _open_reader,
+    _reason,
+    _storage_of,
+    require_rosbags,
+)
 from boir.io.bags.records import RecordedBeliefs
 from boir.trial import FloatArray
 
@@ -246,7 +253,7 @@ def write_belief_bag(
                         k = next(pending, None)
                     return k
 
-                for conn, stamp_ns, raw in reader.messages():
+                for conn, stamp_ns, raw in _messages(src, reader, ()):
                     # Beliefs go right after the input message they answer, keeping time order.
                     writer.write(conns[conn.id], stamp_ns, raw)
                     nxt = flush(stamp_ns)
@@ -283,8 +290,14 @@ def read_beliefs(
         rows: list[FloatArray] = []
         best: list[str] = []
         names: tuple[str, ...] = ()
-        for conn, stamp_ns, raw in reader.messages(connections=conns + goal_conns):
-            msg: Any = reader.deserialize(raw, conn.msgtype)
+        for conn, stamp_ns, raw in _messages(bag, reader, conns + goal_conns):
+            try:
+                msg: Any = reader.deserialize(raw, conn.msgtype)
+            except Exception as err:  # rosbags raises several types on corrupt data
+                raise BagError(
+                    f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
+                    f"at {stamp_ns} ns ({_reason(err)})"
+                ) from err
             if conn.topic == goal_topic:
                 best.append(str(msg.data))
                 continue

@@ -8,13 +8,13 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from boir.errors import BagError, MissingExtraError
+from boir.errors import SHORT_REPR_LIMIT, BagError, BoirError, MissingExtraError, short_repr
 from boir.io.bags.records import BagClick, BagMap, BagRecording, FixedTransform
 from boir.io.yamlfile import load_yaml_file
 from boir.ros.messages import (
@@ -27,6 +27,7 @@ from boir.ros.messages import (
     point_of,
     pose_of,
 )
+from boir.trial import MAX_COORDINATE_M
 
 __all__ = ["read_bag", "require_rosbags"]
 
@@ -76,13 +77,53 @@ def _open_reader(path: Path) -> Iterator[Any]:
     try:
         reader = AnyReader([path], default_typestore=store)
         reader.open()
-    except (AnyReaderError, OSError, ValueError, KeyError, IndexError, TypeError) as err:
-        # rosbags raises many kinds of error on a damaged bag; all mean the same here.
-        raise BagError(f"{path}: cannot open the bag ({type(err).__name__}: {err})") from err
+    except BoirError:
+        raise
+    except (AnyReaderError, Exception) as err:
+        # rosbags raises many kinds of error on a damaged bag (its ReaderError, but also
+        # AssertionError, struct.error, KeyError, MemoryError for a corrupt size field, ...);
+        # all mean the same here.
+        raise BagError(f"{path}: cannot open the bag ({_reason(err)})") from err
     try:
         yield reader
     finally:
-        reader.close()
+        with suppress(Exception):  # a damaged bag may fail to close, too; nothing to keep
+            reader.close()
+
+
+def _reason(err: BaseException) -> str:
+    """``Type: message`` of a foreign error, the message cut short."""
+    text = str(err).replace("\n", " ")
+    if len(text) > 2 * SHORT_REPR_LIMIT:
+        text = text[: 2 * SHORT_REPR_LIMIT - 3] + "..."
+    return f"{type(err).__name__}: {text}"
+
+
+def _messages(bag: Path, reader: Any, wanted: Sequence[Any]) -> Iterator[tuple[Any, int, Any]]:
+    """``reader.messages(connections=wanted)``, every foreign error a BagError naming ``bag``.
+
+    Iterating reads chunks lazily, so a bag damaged past its index fails here, not on open.
+    """
+    iterator = iter(reader.messages(connections=wanted))
+    while True:
+        try:
+            item = next(iterator)
+        except StopIteration:
+            return
+        except BoirError:
+            raise
+        except Exception as err:  # ReaderError, AssertionError, MemoryError, struct.error, ...
+            raise BagError(
+                f"{bag}: the bag is damaged; cannot read its messages ({_reason(err)})"
+            ) from err
+        stamp = item[1]
+        if isinstance(stamp, bool) or not isinstance(stamp, int) or not 0 <= stamp < 2**63:
+            # a damaged sqlite3 row gives None, a damaged record anything at all
+            raise BagError(
+                f"{bag}: the bag is damaged; a message on {item[0].topic} has the time stamp "
+                f"{short_repr(stamp)} (expected nanoseconds 0..2**63-1)"
+            )
+        yield item
 
 
 class _FrameCheck:
@@ -113,6 +154,19 @@ class _FrameCheck:
             f"{self.map_frame!r}; give a fixed transform for {frame!r} "
             f"(--transform {frame}:X,Y,YAW) or the right --map-frame"
         )
+
+
+def _usable(x: float, y: float, yaw: float) -> bool:
+    """Finite, and within :data:`~boir.trial.MAX_COORDINATE_M` (a pose near 1.7e308 would
+    overflow the geometry; issue 9)."""
+    return (
+        math.isfinite(x)
+        and math.isfinite(y)
+        and math.isfinite(yaw)
+        and abs(x) <= MAX_COORDINATE_M
+        and abs(y) <= MAX_COORDINATE_M
+        and abs(yaw) <= 1e6
+    )
 
 
 def _check_type(topic: str, found: str, allowed: Sequence[str], role: str) -> None:
@@ -197,17 +251,17 @@ def read_bag(
         maps: list[BagMap] = []
         clicks: list[BagClick] = []
         bad_poses = 0
-        for conn, stamp_ns, raw in reader.messages(connections=wanted):
+        for conn, stamp_ns, raw in _messages(bag, reader, wanted):
             try:
                 msg = reader.deserialize(raw, conn.msgtype)
             except Exception as err:  # rosbags raises several types on corrupt data
                 raise BagError(
                     f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
-                    f"at {stamp_ns} ns ({err})"
+                    f"at {stamp_ns} ns ({_reason(err)})"
                 ) from err
             if conn.topic == pose_topic:
                 frame, x, y, yaw = pose_of(msg, conn.msgtype)
-                if not all(math.isfinite(v) for v in (x, y, yaw)):
+                if not _usable(x, y, yaw):
                     bad_poses += 1
                     continue
                 tf = frames.transform(conn.topic, frame)
@@ -226,9 +280,11 @@ def read_bag(
                 maps.append(BagMap(int(stamp_ns), grid))
             else:
                 frame, x, y = point_of(msg, conn.msgtype)
-                if not (math.isfinite(x) and math.isfinite(y)):
+                if not _usable(x, y, 0.0):
                     _log.warning(
-                        "%s: click at %d ns has a non-finite point; ignored", conn.topic, stamp_ns
+                        "%s: click at %d ns has a non-finite or far-off point; ignored",
+                        conn.topic,
+                        stamp_ns,
                     )
                     continue
                 tf = frames.transform(conn.topic, frame)
@@ -236,7 +292,12 @@ def read_bag(
                     x, y, _ = tf.apply(x, y, 0.0)
                 clicks.append(BagClick(int(stamp_ns), x, y, conn.topic))
     if bad_poses:
-        _log.warning("%s: dropped %d pose messages with non-finite values", pose_topic, bad_poses)
+        _log.warning(
+            "%s: dropped %d pose messages with non-finite or far-off values (beyond %g m)",
+            pose_topic,
+            bad_poses,
+            MAX_COORDINATE_M,
+        )
     if not poses:
         raise BagError(f"{bag}: topic {pose_topic} holds no usable pose messages")
     if map_topic is not None and not maps:
