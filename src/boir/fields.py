@@ -19,9 +19,11 @@ of the cost-optimal path:
 
        a · D_x L + b · D_y L = h · √(a² + b²)
 
-   Every cell depends only on neighbours with smaller ``T``, so in increasing-``T`` order the
-   system is lower triangular; scipy's sparse triangular solver (SuperLU) solves it for the
-   whole grid at once — no per-cell Python loop. On an open map the result equals the
+   Every cell depends only on neighbours with smaller ``T``, so in decreasing-``T`` order the
+   system is upper triangular; scipy's sparse triangular solver (SuperLU) solves it for the
+   whole grid at once — no per-cell Python loop. The unknown is the excess ``L − |p − goal|``
+   (small, so float32 coefficients keep lengths to a few µm; docs/performance.md gives the
+   memory per cell). On an open map the result equals the
    Euclidean distance to within 0.3 cell; against the traced gradient-descent path it agrees
    to about 1 % at 0.025 m (tests/test_fields.py).
 3. Lookups interpolate the *excess* ``L − |p − goal|`` bilinearly and add the exact distance of
@@ -54,6 +56,7 @@ import hashlib
 import logging
 import math
 import os
+import sys
 import warnings
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
@@ -90,6 +93,8 @@ IntArray = npt.NDArray[np.int64]
 Metric = Literal["cost", "geodesic", "euclidean"]
 METRICS: tuple[str, ...] = ("cost", "geodesic", "euclidean")
 _CACHE_VERSION = "boir-field-v1"
+_LITTLE = sys.byteorder == "little"
+_CELL_BLOCK = 1 << 15  # cells per block of the vectorised loops (temporaries in cache)
 
 
 def _check_metric(metric: str) -> Metric:
@@ -98,110 +103,284 @@ def _check_metric(metric: str) -> Metric:
     return cast(Metric, metric)
 
 
+def _upwind_coefficients(
+    t: FloatArray,
+    seeds: npt.NDArray[np.bool_],
+    g_x: Float32Array,
+    code_x: npt.NDArray[np.int8],
+    g_y: Float32Array,
+    code_y: npt.NDArray[np.int8],
+) -> None:
+    """Per axis (x, then y) the upwind difference ``g`` ≥ 0 of ``T`` and its stencil code.
+
+    Fills the four outputs (shape of ``t``). ``code`` is 0 (no upwind neighbour), ±1 (first
+    order, ``g = T − T₁``) or ±2 (second order, ``g = 1.5 T − 2 T₁ + 0.5 T₂``), negative when
+    the upwind neighbour is on the minus side. Works on blocks of rows copied into a small
+    ``inf``-padded buffer, so the float64 temporaries stay in cache.
+    """
+    rows, cols = t.shape
+    block = max(1, _CELL_BLOCK // max(cols, 1))
+    tp = np.full((min(block, rows) + 4, cols + 4), np.inf)
+    with np.errstate(invalid="ignore"):
+        for r0 in range(0, rows, block):
+            r1 = min(r0 + block, rows)
+            m = r1 - r0
+            lo, hi = max(r0 - 2, 0), min(r1 + 2, rows)
+            tp[: m + 4, 2:-2] = np.inf
+            tp[lo - r0 + 2 : hi - r0 + 2, 2:-2] = t[lo:hi]
+            centre = tp[2 : m + 2, 2:-2]
+            free = ~seeds[r0:r1]
+            for g_out, code_out, m1, p1, m2, p2 in (
+                (
+                    g_x,
+                    code_x,
+                    tp[2 : m + 2, 1:-3],
+                    tp[2 : m + 2, 3:-1],
+                    tp[2 : m + 2, :-4],
+                    tp[2 : m + 2, 4:],
+                ),
+                (
+                    g_y,
+                    code_y,
+                    tp[1 : m + 1, 2:-2],
+                    tp[3 : m + 3, 2:-2],
+                    tp[0:m, 2:-2],
+                    tp[4 : m + 4, 2:-2],
+                ),
+            ):
+                minus = m1 <= p1
+                t1 = np.minimum(m1, p1)
+                t2 = np.where(minus, m2, p2)
+                g1 = centre - t1
+                g2 = 1.5 * centre - 2.0 * t1 + 0.5 * t2
+                # first order where T decreases one cell out, second where it keeps decreasing
+                first = (g1 > 0) & free
+                second = (t2 < t1) & (g2 > 0) & first
+                g_out[r0:r1] = np.where(second, g2, np.where(first, g1, 0.0))
+                code = first.view(np.int8) + second.view(np.int8)
+                code_out[r0:r1] = np.where(minus, -code, code)
+
+
+def _merge_slots(
+    row_indices: npt.NDArray[np.integer],
+    row_data: Float32Array,
+    ranks: tuple[npt.NDArray[np.integer], ...],
+    values: tuple[FloatArray, ...],
+) -> None:
+    """Write rows' four off-diagonal entries, two sorted pairs, in increasing column order.
+
+    ``ranks`` = ``(a1, a2, c1, c2)`` with ``a1 < a2`` and ``c1 < c2`` per row, all distinct;
+    ``values`` the coefficients in the same order. Merging two sorted pairs: the first is
+    ``min(a1, c1)``, the last ``max(a2, c2)``, the middle two ``max(a1, c1)`` and
+    ``min(a2, c2)`` in order. For int32 ranks each (rank, float32 value) pair is packed into
+    one int64 whose order is the rank's, so min/max move both at once.
+    """
+    a1, a2, c1, c2 = ranks
+    if row_indices.dtype == np.int32:
+        keys = []
+        for rank, value in zip(ranks, values, strict=True):
+            key = rank.astype(np.int64)
+            key <<= 32
+            key |= value.astype(np.float32).view(np.uint32)
+            keys.append(key)
+        ka1, ka2, kc1, kc2 = keys
+        lo = np.maximum(ka1, kc1)
+        hi = np.minimum(ka2, kc2)
+        for column, key in (
+            (1, np.minimum(ka1, kc1)),
+            (2, np.minimum(lo, hi)),
+            (3, np.maximum(lo, hi)),
+            (4, np.maximum(ka2, kc2)),
+        ):
+            words = key.view(np.int32).reshape(-1, 2)  # little-endian: (value, rank)
+            row_indices[:, column] = words[:, 1] if _LITTLE else words[:, 0]
+            row_data[:, column] = (words[:, 0] if _LITTLE else words[:, 1]).view(np.float32)
+        return
+    da1, da2, dc1, dc2 = values
+    first = a1 < c1
+    last = a2 < c2
+    m1, dm1 = np.where(first, c1, a1), np.where(first, dc1, da1)
+    m2, dm2 = np.where(last, a2, c2), np.where(last, da2, dc2)
+    middle = m1 < m2
+    row_indices[:, 1] = np.where(first, a1, c1)
+    row_data[:, 1] = np.where(first, da1, dc1)
+    row_indices[:, 2] = np.where(middle, m1, m2)
+    row_data[:, 2] = np.where(middle, dm1, dm2)
+    row_indices[:, 3] = np.where(middle, m2, m1)
+    row_data[:, 3] = np.where(middle, dm2, dm1)
+    row_indices[:, 4] = np.where(last, c2, a2)
+    row_data[:, 4] = np.where(last, dc2, da2)
+
+
 def _solve_cost_length(
-    cost: FloatArray, dist: FloatArray, reach: npt.NDArray[np.bool_], h: float, radius: float
+    cost: FloatArray,
+    reach: npt.NDArray[np.bool_],
+    xs: FloatArray,
+    ys: FloatArray,
+    gx: float,
+    gy: float,
+    h: float,
+    radius: float,
 ) -> Float32Array:
-    """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes."""
-    phi = np.ma.MaskedArray(dist - radius, mask=~reach)
-    speed = np.where(reach, 1.0 / np.where(reach, cost, 1.0), 1.0)
-    seeds = reach & (dist < radius)
+    """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes.
+
+    ``xs``, ``ys`` are the cell-centre coordinates of the crop. Only what the next step needs
+    is alive at any time, and the fast-marching inputs' buffers are reused once they are dead
+    (docs/performance.md lists what each array costs per cell).
+    """
+    rows, cols = cost.shape
+    size = rows * cols
+    phi = np.hypot(xs[None, :] - gx, ys[:, None] - gy)  # distance to the goal, then φ
+    seeds = reach & (phi < radius)
+    seed_cells = np.flatnonzero(seeds)
+    seed_dist = phi.ravel()[seed_cells]
     out = np.full(cost.shape, np.inf, dtype=np.float32)
-    out[seeds] = dist[seeds]
+    out.ravel()[seed_cells] = seed_dist
+    phi -= radius
+    speed = np.ones(cost.shape)
+    np.divide(1.0, cost, out=speed, where=reach)
     try:
-        t_ma = skfmm.travel_time(phi, speed, dx=h, order=2)
+        t_ma = skfmm.travel_time(np.ma.MaskedArray(phi, mask=~reach), speed, dx=h, order=2)
     except ValueError:  # no zero contour: the reachable region lies inside the seed circle
         return out
-    t = np.ma.filled(t_ma, np.inf).astype(np.float64)
+    t = np.ascontiguousarray(np.ma.getdata(t_ma), dtype=np.float64)
+    t[np.ma.getmaskarray(t_ma)] = np.inf
+    del t_ma
     t[~reach] = np.inf
     # inside the start circle: travel time from the goal, minus the circle's (monotone, < 0)
-    t[seeds] = (dist[seeds] - radius) * cost[seeds]
-    rows, cols = t.shape
-    size = rows * cols
-    flat_t = t.ravel()
-    tp = np.pad(t, 2, constant_values=np.inf)
+    t.ravel()[seed_cells] = (seed_dist - radius) * cost.ravel()[seed_cells]
 
-    # Per axis: the upwind neighbour (smaller T) at distance 1, and at distance 2 beyond it for
-    # the second-order one-sided difference (1.5 f - 2 f1 + 0.5 f2) where T keeps decreasing, as
-    # in skfmm's order-2 update; else first order (f - f1). Coefficients are computed in grid
-    # order (cache friendly) and gathered into increasing-T order afterwards.
-    diag = np.zeros(t.shape)
-    grad_sq = np.zeros(t.shape)
-    per_axis: list[tuple[FloatArray, npt.NDArray[np.int8], int]] = []
-    axes = (
-        (tp[2:-2, 1:-3], tp[2:-2, 3:-1], tp[2:-2, :-4], tp[2:-2, 4:], 1),
-        (tp[1:-3, 2:-2], tp[3:-1, 2:-2], tp[:-4, 2:-2], tp[4:, 2:-2], cols),
+    # The float64 buffers of φ and the speed are dead now: the speed's 8 bytes per cell take
+    # the two float32 differences, φ's the two int8 codes and the int32 rank.
+    g_buf = speed.reshape(-1).view(np.float32)
+    g_x, g_y = g_buf[:size].reshape(rows, cols), g_buf[size:].reshape(rows, cols)
+    code_buf = phi.reshape(-1).view(np.int8)
+    code_x, code_y = (
+        code_buf[:size].reshape(rows, cols),
+        code_buf[size : 2 * size].reshape(rows, cols),
     )
-    not_seed = ~seeds
-    with np.errstate(invalid="ignore"):
-        for t_m1, t_p1, t_m2, t_p2, step in axes:
-            minus = t_m1 <= t_p1
-            t1 = np.where(minus, t_m1, t_p1)
-            t2 = np.where(minus, t_m2, t_p2)
-            g2 = 1.5 * t - 2.0 * t1 + 0.5 * t2
-            second = (t2 < t1) & (t1 < t) & (g2 > 0) & not_seed
-            g1 = t - t1
-            first = ~second & (g1 > 0) & not_seed
-            g = np.where(second, g2, np.where(first, g1, 0.0))
-            diag += np.where(second, 1.5 * g, g)
-            grad_sq += g * g
-            # code: 0 no neighbour, 1 first order, 2 second order; negative: towards minus
-            code = first.astype(np.int8) + 2 * second.astype(np.int8)
-            code = np.where(minus, -code, code).astype(np.int8)
-            per_axis.append((g, code, step))
-            del minus, t1, t2, g2, second, g1, first
-    del tp
-    rhs_grid = h * np.sqrt(grad_sq)
-    rhs_grid[seeds] = dist[seeds]
-    degenerate = (diag <= 0) & not_seed & np.isfinite(t)
-    if degenerate.any():  # a cell with no smaller neighbour (ties): no direction
-        log.debug("path-length field: %d cells without a downhill neighbour", degenerate.sum())
-        rhs_grid[degenerate] = np.inf
-    diag[seeds | degenerate] = 1.0
+    del phi, speed
+    _upwind_coefficients(t, seeds, g_x, code_x, g_y, code_y)
+    del seeds
 
-    cells = np.flatnonzero(np.isfinite(flat_t))
-    order = cells[np.argsort(flat_t[cells])]  # ties carry no weight, so any order among them
-    n = order.size
-    index = np.int32 if n < 2**31 - 1 else np.int64  # SuperLU wants C int indices
-    rank = np.full(size, -1, dtype=index)
-    rank[order] = np.arange(n, dtype=index)
-    inv_diag = 1.0 / diag.ravel().take(order)
-    rhs = rhs_grid.ravel().take(order) * inv_diag
-    # Rows in increasing-T order, scaled to a unit diagonal; absent neighbours dropped. (scipy
-    # puts the column indices of each row in canonical order itself.)
-    cols5 = np.empty((n, 5), dtype=index)
-    data5 = np.empty((n, 5))
-    while per_axis:
-        g, code, step = per_axis.pop()
-        k = len(per_axis)
-        c = code.ravel().take(order)
-        del code
-        second = c * c == 4
-        offset = np.where(c < 0, -step, step)
-        nb = order + offset
-        cols5[:, 2 * k] = np.where(c != 0, rank.take(nb, mode="clip"), -1)
-        nb += offset
-        cols5[:, 2 * k + 1] = np.where(second, rank.take(nb, mode="clip"), -1)
-        del nb, offset
-        w = g.ravel().take(order) * inv_diag
-        del g
-        data5[:, 2 * k] = np.where(second, -2.0 * w, -w)
-        data5[:, 2 * k + 1] = np.where(second, 0.5 * w, 0.0)
-        del w, second, c
-    del rank
-    cols5[:, 4] = np.arange(n, dtype=index)
-    data5[:, 4] = 1.0
-    keep = (cols5 >= 0).ravel()
-    indptr = np.zeros(n + 1, dtype=index)
-    np.cumsum(keep.reshape(n, 5).sum(axis=1), out=indptr[1:])
-    matrix = sps.csr_matrix((data5.ravel()[keep], cols5.ravel()[keep], indptr), shape=(n, n))
-    del data5, cols5, keep
+    # Rows of the system in decreasing-T order: every cell depends only on cells of smaller T,
+    # i.e. on later rows, so the matrix is upper triangular (scipy then solves it as the
+    # transpose of a lower-triangular CSC matrix, without an identity factor).
+    flat_t = t.reshape(-1)
+    n = int(np.count_nonzero(np.isfinite(flat_t)))
+    index = np.int32 if 5 * n + 8 < 2**31 else np.int64  # SuperLU wants C int indices
+    order = np.argsort(flat_t)  # ties carry no weight, so any order among them
+    cells = order[:n][::-1].astype(index)
+    del order
+    rank = code_buf[4 * size :].view(np.int32) if index is np.int32 else np.empty(size, index)
+    rank[cells] = np.arange(n, dtype=index)
+    seed_rows = rank.take(seed_cells)
+    # T is dead too: its 8 bytes per cell take the right-hand side and the distance to the
+    # goal of each row's cell (float32 each), unless nearly every cell is reachable.
+    spare = flat_t.view(np.float32)
+    if 2 * (n + 4) > spare.size:
+        spare = np.empty(2 * (n + 4), dtype=np.float32)
+    rhs, row_dist = spare[: n + 4], spare[n + 4 : 2 * n + 4]
+    del flat_t, t, spare
+
+    # The unknown is the excess E = L − D over the straight-line distance D (float64, from the
+    # coordinates): it stays small, so float32 coefficients and a float32 solve keep the
+    # lengths to well under 1 mm, where L itself in float32 would drift by more on long paths.
+    # Each row: the diagonal, then four slots (x: the upwind neighbour and the one beyond it;
+    # y: the same); a slot without a neighbour points at one of four dummy unknowns n..n+3
+    # with coefficient 0. Every row then has five distinct columns, and merging the x and y
+    # pairs (each already in increasing rank) puts them in canonical order without a sort.
+    # Built in blocks of rows so that every temporary stays in cache.
+    dx = xs - gx
+    dy = ys - gy
+    indices: npt.NDArray[np.integer] = np.empty(5 * n + 4, dtype=index)
+    data = np.empty(5 * n + 4, dtype=np.float32)
+    indices[5 * n :] = np.arange(n, n + 4, dtype=index)
+    data[5 * n :] = 1.0
+    rhs[n:] = 0.0
+    row_indices = indices[: 5 * n].reshape(n, 5)
+    row_data = data[: 5 * n].reshape(n, 5)
+    flat_gx, flat_cx = g_x.reshape(-1), code_x.reshape(-1)
+    flat_gy, flat_cy = g_y.reshape(-1), code_y.reshape(-1)
+    degenerate = 0
+    for b0 in range(0, n, _CELL_BLOCK):
+        b1 = min(b0 + _CELL_BLOCK, n)
+        here = cells[b0:b1].astype(np.intp)
+        row, col = np.divmod(here, cols)
+        dx0 = dx.take(col)
+        dy0 = dy.take(row)
+        dy0 *= dy0
+        dist0 = np.sqrt(dx0 * dx0 + dy0)
+        row_dist[b0:b1] = dist0
+        slots = []
+        for k, (g_flat, code_flat, step) in enumerate(
+            ((flat_gx, flat_cx, 1), (flat_gy, flat_cy, cols))
+        ):
+            code = code_flat.take(here).astype(np.intp)
+            g = g_flat.take(here).astype(np.float64)
+            width = np.abs(code)  # 0 none, 1 first order, 2 second order
+            far = width == 2
+            sign = np.sign(code)
+            r1 = rank.take(here + sign * step)
+            r1[width == 0] = n + 2 * k
+            r2 = rank.take(here + code * step)
+            r2[~far] = n + 2 * k + 1
+            # the distances of the two neighbours (sqrt(x² + y²), as for the row's own cell)
+            if k == 0:
+                d1 = np.sqrt(np.square(dx.take(col + sign)) + dy0)
+                d2 = np.sqrt(np.square(dx.take(col + code)) + dy0)
+            else:
+                d1 = np.sqrt(dx0 * dx0 + np.square(dy.take(row + sign)))
+                d2 = np.sqrt(dx0 * dx0 + np.square(dy.take(row + code)))
+            slots.append((r1, r2, g, width, far, d1, d2))
+        (a1, a2, ga, wa, fa, da1_m, da2_m), (c1, c2, gc, wc, fc, dc1_m, dc2_m) = slots
+        del slots
+        # a · D_x L + b · D_y L = h √(a² + b²), scaled to a unit diagonal (module notes, 2.)
+        diag = ga + gc
+        diag += 0.5 * (ga * fa + gc * fc)
+        flat = diag <= 0  # a cell with no smaller neighbour (ties): no direction
+        degenerate += int(np.count_nonzero(flat))
+        diag[flat] = 1.0
+        inv = 1.0 / diag
+        ga *= inv
+        gc *= inv
+        da1 = -wa * ga
+        da2 = 0.5 * fa * ga
+        dc1 = -wc * gc
+        dc2 = 0.5 * fc * gc
+        # the same row for E: its right-hand side loses the row applied to D
+        rhs_here = np.sqrt(ga * ga + gc * gc)  # = √(a² + b²) / diag
+        rhs_here *= h
+        rhs_here -= dist0
+        rhs_here -= da1 * da1_m + da2 * da2_m + dc1 * dc1_m + dc2 * dc2_m
+        rhs_here[flat] = np.inf
+        rhs[b0:b1] = rhs_here
+        ri = row_indices[b0:b1]
+        rd = row_data[b0:b1]
+        ri[:, 0] = np.arange(b0, b1, dtype=index)
+        rd[:, 0] = 1.0
+        _merge_slots(ri, rd, (a1, a2, c1, c2), (da1, da2, dc1, dc2))
+    del flat_gx, flat_cx, flat_gy, flat_cy, g_x, code_x, g_y, code_y, g_buf, code_buf, rank
+    rhs[seed_rows] = 0.0  # seeds: no upwind entries, a unit diagonal, L = D exactly
+    degenerate -= seed_rows.size
+    if degenerate:
+        log.debug("path-length field: %d cells without a downhill neighbour", degenerate)
+    indptr = np.empty(n + 5, dtype=index)
+    indptr[: n + 1] = np.arange(0, 5 * n + 1, 5, dtype=index)
+    indptr[n + 1 :] = 5 * n + np.arange(1, 5, dtype=index)
+    matrix = sps.csr_matrix((data, indices, indptr), shape=(n + 4, n + 4))
+    del data, indices, indptr, row_indices, row_data
     with np.errstate(invalid="ignore"):
-        sol = spsolve_triangular(
-            matrix, rhs, lower=True, unit_diagonal=True, overwrite_A=True, overwrite_b=True
+        excess = spsolve_triangular(
+            matrix, rhs, lower=False, unit_diagonal=True, overwrite_A=True, overwrite_b=True
         )
-    sol = np.asarray(sol, dtype=np.float32)
-    sol[np.isnan(sol)] = np.inf
-    out.ravel()[order] = sol
+    del matrix, rhs
+    excess = excess[:n]
+    excess += row_dist
+    flat_out = out.reshape(-1)
+    flat_out[cells] = excess
+    del excess
+    flat_out[np.isnan(flat_out)] = np.inf  # a NaN arises only downstream of a degenerate cell
     return out
 
 
@@ -292,11 +471,11 @@ def _solve_component(
     reach = labels[r0:r1, c0:c1] == label
     xs = ox + (np.arange(c0, c1) + 0.5) * h
     ys = oy + (np.arange(r0, r1) + 0.5) * h
-    dist = np.hypot(xs[None, :] - gx, ys[:, None] - gy)
     radius = 2.0 * h  # start circle: holds the goal's cell; exact Euclidean lengths inside
     if metric == "cost":
-        sub = _solve_cost_length(cost[r0:r1, c0:c1], dist, reach, h, radius)
+        sub = _solve_cost_length(cost[r0:r1, c0:c1], reach, xs, ys, gx, gy, h, radius)
     else:
+        dist = np.hypot(xs[None, :] - gx, ys[:, None] - gy)
         sub = np.full(reach.shape, np.inf, dtype=np.float32)
         seeds = reach & (dist < radius)
         sub[seeds] = dist[seeds]
