@@ -105,7 +105,6 @@ def _check_metric(metric: str) -> Metric:
 
 def _upwind_coefficients(
     t: FloatArray,
-    seeds: npt.NDArray[np.bool_],
     g_x: Float32Array,
     code_x: npt.NDArray[np.int8],
     g_y: Float32Array,
@@ -129,7 +128,6 @@ def _upwind_coefficients(
             tp[: m + 4, 2:-2] = np.inf
             tp[lo - r0 + 2 : hi - r0 + 2, 2:-2] = t[lo:hi]
             centre = tp[2 : m + 2, 2:-2]
-            free = ~seeds[r0:r1]
             for g_out, code_out, m1, p1, m2, p2 in (
                 (
                     g_x,
@@ -154,7 +152,7 @@ def _upwind_coefficients(
                 g1 = centre - t1
                 g2 = 1.5 * centre - 2.0 * t1 + 0.5 * t2
                 # first order where T decreases one cell out, second where it keeps decreasing
-                first = (g1 > 0) & free
+                first = g1 > 0
                 second = (t2 < t1) & (g2 > 0) & first
                 g_out[r0:r1] = np.where(second, g2, np.where(first, g1, 0.0))
                 code = first.view(np.int8) + second.view(np.int8)
@@ -224,34 +222,36 @@ def _solve_cost_length(
 ) -> Float32Array:
     """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes.
 
-    ``xs``, ``ys`` are the cell-centre coordinates of the crop. Only what the next step needs
-    is alive at any time, and the fast-marching inputs' buffers are reused once they are dead
-    (docs/performance.md lists what each array costs per cell).
+    ``xs``, ``ys`` are the cell-centre coordinates of the crop; ``reach`` is consumed (it
+    becomes the mask of blocked cells). Only what the next step needs is alive at any time,
+    and dead buffers take the next step's arrays (docs/performance.md: bytes per cell).
     """
     rows, cols = cost.shape
     size = rows * cols
     phi = np.hypot(xs[None, :] - gx, ys[:, None] - gy)  # distance to the goal, then φ
-    seeds = reach & (phi < radius)
-    seed_cells = np.flatnonzero(seeds)
+    seed_cells = np.flatnonzero(reach & (phi < radius))
     seed_dist = phi.ravel()[seed_cells]
-    out = np.full(cost.shape, np.inf, dtype=np.float32)
-    out.ravel()[seed_cells] = seed_dist
     phi -= radius
     speed = np.ones(cost.shape)
     np.divide(1.0, cost, out=speed, where=reach)
+    blocked = np.logical_not(reach, out=reach)
+    del reach
     try:
-        t_ma = skfmm.travel_time(np.ma.MaskedArray(phi, mask=~reach), speed, dx=h, order=2)
+        t_ma = skfmm.travel_time(np.ma.MaskedArray(phi, mask=blocked), speed, dx=h, order=2)
     except ValueError:  # no zero contour: the reachable region lies inside the seed circle
+        out = np.full(cost.shape, np.inf, dtype=np.float32)
+        out.ravel()[seed_cells] = seed_dist
         return out
     t = np.ascontiguousarray(np.ma.getdata(t_ma), dtype=np.float64)
     t[np.ma.getmaskarray(t_ma)] = np.inf
     del t_ma
-    t[~reach] = np.inf
+    t[blocked] = np.inf
+    del blocked
     # inside the start circle: travel time from the goal, minus the circle's (monotone, < 0)
     t.ravel()[seed_cells] = (seed_dist - radius) * cost.ravel()[seed_cells]
 
     # The float64 buffers of φ and the speed are dead now: the speed's 8 bytes per cell take
-    # the two float32 differences, φ's the two int8 codes and the int32 rank.
+    # the two float32 differences, φ's the two int8 codes.
     g_buf = speed.reshape(-1).view(np.float32)
     g_x, g_y = g_buf[:size].reshape(rows, cols), g_buf[size:].reshape(rows, cols)
     code_buf = phi.reshape(-1).view(np.int8)
@@ -260,8 +260,10 @@ def _solve_cost_length(
         code_buf[size : 2 * size].reshape(rows, cols),
     )
     del phi, speed
-    _upwind_coefficients(t, seeds, g_x, code_x, g_y, code_y)
-    del seeds
+    _upwind_coefficients(t, g_x, code_x, g_y, code_y)
+    for seed_free in (g_x, code_x, g_y, code_y):
+        seed_free.ravel()[seed_cells] = 0  # seeds have known lengths: no upwind entries
+    del seed_free
 
     # Rows of the system in decreasing-T order: every cell depends only on cells of smaller T,
     # i.e. on later rows, so the matrix is upper triangular (scipy then solves it as the
@@ -272,16 +274,21 @@ def _solve_cost_length(
     order = np.argsort(flat_t)  # ties carry no weight, so any order among them
     cells = order[:n][::-1].astype(index)
     del order
-    rank = code_buf[4 * size :].view(np.int32) if index is np.int32 else np.empty(size, index)
+    # The coefficients in row order (10 bytes per row), so the grids and φ's and the speed's
+    # buffers can go; T's buffer takes the rank of every cell.
+    rows_g = np.empty((2, n), dtype=np.float32)
+    rows_code = np.empty((2, n), dtype=np.int8)
+    for b0 in range(0, n, _CELL_BLOCK):
+        here = cells[b0 : b0 + _CELL_BLOCK]
+        for k, (g_grid, code_grid) in enumerate(((g_x, code_x), (g_y, code_y))):
+            rows_g[k, b0 : b0 + here.size] = g_grid.ravel().take(here.astype(np.intp))
+            rows_code[k, b0 : b0 + here.size] = code_grid.ravel().take(here.astype(np.intp))
+    del g_x, code_x, g_y, code_y, g_buf, code_buf, g_grid, code_grid  # (loop names too)
+    rank = flat_t.view(index)[:size] if index is np.int32 else np.empty(size, index)
+    del flat_t, t
     rank[cells] = np.arange(n, dtype=index)
     seed_rows = rank.take(seed_cells)
-    # T is dead too: its 8 bytes per cell take the right-hand side and the distance to the
-    # goal of each row's cell (float32 each), unless nearly every cell is reachable.
-    spare = flat_t.view(np.float32)
-    if 2 * (n + 4) > spare.size:
-        spare = np.empty(2 * (n + 4), dtype=np.float32)
-    rhs, row_dist = spare[: n + 4], spare[n + 4 : 2 * n + 4]
-    del flat_t, t, spare
+    rhs = np.empty(n + 4, dtype=np.float32)
 
     # The unknown is the excess E = L − D over the straight-line distance D (float64, from the
     # coordinates): it stays small, so float32 coefficients and a float32 solve keep the
@@ -300,8 +307,6 @@ def _solve_cost_length(
     rhs[n:] = 0.0
     row_indices = indices[: 5 * n].reshape(n, 5)
     row_data = data[: 5 * n].reshape(n, 5)
-    flat_gx, flat_cx = g_x.reshape(-1), code_x.reshape(-1)
-    flat_gy, flat_cy = g_y.reshape(-1), code_y.reshape(-1)
     degenerate = 0
     for b0 in range(0, n, _CELL_BLOCK):
         b1 = min(b0 + _CELL_BLOCK, n)
@@ -311,13 +316,10 @@ def _solve_cost_length(
         dy0 = dy.take(row)
         dy0 *= dy0
         dist0 = np.sqrt(dx0 * dx0 + dy0)
-        row_dist[b0:b1] = dist0
         slots = []
-        for k, (g_flat, code_flat, step) in enumerate(
-            ((flat_gx, flat_cx, 1), (flat_gy, flat_cy, cols))
-        ):
-            code = code_flat.take(here).astype(np.intp)
-            g = g_flat.take(here).astype(np.float64)
+        for k, step in enumerate((1, cols)):
+            code = rows_code[k, b0:b1].astype(np.intp)
+            g = rows_g[k, b0:b1].astype(np.float64)
             width = np.abs(code)  # 0 none, 1 first order, 2 second order
             far = width == 2
             sign = np.sign(code)
@@ -360,7 +362,7 @@ def _solve_cost_length(
         ri[:, 0] = np.arange(b0, b1, dtype=index)
         rd[:, 0] = 1.0
         _merge_slots(ri, rd, (a1, a2, c1, c2), (da1, da2, dc1, dc2))
-    del flat_gx, flat_cx, flat_gy, flat_cy, g_x, code_x, g_y, code_y, g_buf, code_buf, rank
+    del rows_g, rows_code, rank
     rhs[seed_rows] = 0.0  # seeds: no upwind entries, a unit diagonal, L = D exactly
     degenerate -= seed_rows.size
     if degenerate:
@@ -375,11 +377,14 @@ def _solve_cost_length(
             matrix, rhs, lower=False, unit_diagonal=True, overwrite_A=True, overwrite_b=True
         )
     del matrix, rhs
-    excess = excess[:n]
-    excess += row_dist
+    out = np.full(cost.shape, np.inf, dtype=np.float32)
     flat_out = out.reshape(-1)
-    flat_out[cells] = excess
-    del excess
+    for b0 in range(0, n, _CELL_BLOCK):  # L = E + D
+        here = cells[b0 : b0 + _CELL_BLOCK].astype(np.intp)
+        row, col = np.divmod(here, cols)
+        dist = np.sqrt(np.square(dx.take(col)) + np.square(dy.take(row)))
+        flat_out[here] = excess[b0 : b0 + here.size] + dist
+    del excess, cells
     flat_out[np.isnan(flat_out)] = np.inf  # a NaN arises only downstream of a degenerate cell
     return out
 
@@ -468,13 +473,15 @@ def _solve_component(
     rows, cols = cost.shape
     r0, r1 = max(box[0].start - 1, 0), min(box[0].stop + 1, rows)
     c0, c1 = max(box[1].start - 1, 0), min(box[1].stop + 1, cols)
-    reach = labels[r0:r1, c0:c1] == label
     xs = ox + (np.arange(c0, c1) + 0.5) * h
     ys = oy + (np.arange(r0, r1) + 0.5) * h
     radius = 2.0 * h  # start circle: holds the goal's cell; exact Euclidean lengths inside
-    if metric == "cost":
-        sub = _solve_cost_length(cost[r0:r1, c0:c1], reach, xs, ys, gx, gy, h, radius)
+    if metric == "cost":  # (the solver consumes the reach mask: no second reference here)
+        sub = _solve_cost_length(
+            cost[r0:r1, c0:c1], labels[r0:r1, c0:c1] == label, xs, ys, gx, gy, h, radius
+        )
     else:
+        reach = labels[r0:r1, c0:c1] == label
         dist = np.hypot(xs[None, :] - gx, ys[:, None] - gy)
         sub = np.full(reach.shape, np.inf, dtype=np.float32)
         seeds = reach & (dist < radius)
@@ -486,6 +493,8 @@ def _solve_component(
             sub[outside] = d[outside] + radius
         except ValueError:
             pass
+    if sub.shape == (rows, cols):  # the box is the whole map: no second copy
+        return sub
     out = np.full((rows, cols), np.inf, dtype=np.float32)
     out[r0:r1, c0:c1] = sub
     return out
