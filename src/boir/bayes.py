@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
-from boir.trial import FloatArray
+from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats
 
 __all__ = [
     "filter_step",
@@ -199,7 +199,7 @@ def _log_add(a: float, b: float) -> float:
     return a + math.log1p(math.exp(b - a))
 
 
-def predict_sticky(log_prior: Sequence[float], switch_probability: float) -> list[float]:
+def predict_sticky(log_prior: Floats, switch_probability: float) -> Floats:
     """The prediction of Eq. 3's sticky transition, ``O(N)`` and in log space.
 
     With ``stay = 1 - Δ`` and ``move = Δ/(N-1)``, and the prior summing to 1,
@@ -223,6 +223,9 @@ def predict_sticky(log_prior: Sequence[float], switch_probability: float) -> lis
     log_move = math.log(move)
     if gain > 0.0:
         log_gain = math.log(gain)
+        if n >= VECTOR_MIN_GOALS:  # numpy over the goals (the same log-add)
+            prior = np.asarray(log_prior, dtype=np.float64)
+            return _predict_sticky_array(prior, log_move, log_gain)
         return [_log_add(log_move, log_gain + v) for v in log_prior]
     if gain == 0.0:
         return [log_move] * n
@@ -238,7 +241,13 @@ def predict_sticky(log_prior: Sequence[float], switch_probability: float) -> lis
     return out
 
 
-def log_normalize_values(log_weights: Sequence[float]) -> list[float]:
+def _predict_sticky_array(prior: FloatArray, log_move: float, log_gain: float) -> FloatArray:
+    """``log(move + gain · exp(prior))`` over the goals (the case ``gain > 0``)."""
+    out: FloatArray = np.logaddexp(log_move, prior + log_gain)
+    return out
+
+
+def log_normalize_values(log_weights: Floats) -> Floats:
     """:func:`log_normalize` on plain floats (the streaming fast path).
 
     Examples
@@ -247,13 +256,19 @@ def log_normalize_values(log_weights: Sequence[float]) -> list[float]:
     >>> [round(math.exp(v), 6) for v in log_normalize_values([0.0, math.log(3.0)])]
     [0.25, 0.75]
     """
-    peak = max(log_weights)
+    if len(log_weights) >= VECTOR_MIN_GOALS:
+        weights = np.asarray(log_weights, dtype=np.float64)
+        peak = float(weights.max())
+    else:
+        peak = max(log_weights)
     if peak != peak or peak == math.inf:
         raise DataError(
             f"log-weights: expected values below +inf and not NaN, got {list(log_weights)}"
         )
     if peak == -math.inf:
         raise ParameterError("log-weights: every goal has zero weight; cannot normalise")
+    if len(log_weights) >= VECTOR_MIN_GOALS:
+        return _normalized(weights - peak, log_weights)
     shifted = [v - peak for v in log_weights]
     total = math.log(math.fsum(math.exp(v) for v in shifted))
     if total != total:
@@ -261,12 +276,21 @@ def log_normalize_values(log_weights: Sequence[float]) -> list[float]:
     return [v - total for v in shifted]
 
 
+def _normalized(shifted: FloatArray, given: Floats) -> FloatArray:
+    """``shifted − log Σ exp(shifted)`` as a list (numpy over the goals; peak already 0)."""
+    total = math.log(float(np.exp(shifted).sum()))
+    if total != total:
+        raise DataError(f"log-weights: contains NaN: {list(given)}")
+    out: FloatArray = shifted - total
+    return out
+
+
 def sticky_filter_step(
-    log_prior: Sequence[float],
+    log_prior: Floats,
     switch_probability: float,
-    log_likelihood: Sequence[float],
-    log_action: Sequence[float] | None = None,
-) -> tuple[list[float], bool]:
+    log_likelihood: Floats,
+    log_action: Floats | None = None,
+) -> tuple[Floats, bool]:
     """One predict-update cycle of the sticky filter on plain floats.
 
     Returns ``(log_posterior, updated)`` like :func:`filter_step`; a NaN anywhere raises
@@ -279,6 +303,8 @@ def sticky_filter_step(
     >>> ok, [round(math.exp(v), 3) for v in post]
     (True, [0.75, 0.25])
     """
+    if len(log_prior) >= VECTOR_MIN_GOALS:
+        return _sticky_filter_step_array(log_prior, switch_probability, log_likelihood, log_action)
     joint = [
         p + lik
         for p, lik in zip(
@@ -303,6 +329,44 @@ def sticky_filter_step(
             f"log-likelihood: contains NaN: {list(log_likelihood)} (an observation contains NaN?)"
         )
     return [v - total for v in shifted], True
+
+
+def _sticky_filter_step_array(
+    log_prior: Floats,
+    switch_probability: float,
+    log_likelihood: Floats,
+    log_action: Floats | None,
+) -> tuple[Floats, bool]:
+    """:func:`sticky_filter_step` with numpy over the goals (many goals; same arithmetic)."""
+    n = len(log_prior)
+    stay = 1.0 - switch_probability
+    move = switch_probability / (n - 1)
+    if move > 0.0 and stay - move > 0.0:  # the usual case, without leaving numpy
+        prior = np.asarray(log_prior, dtype=np.float64)
+        joint = _predict_sticky_array(prior, math.log(move), math.log(stay - move))
+    else:
+        joint = np.asarray(predict_sticky(log_prior, switch_probability), dtype=np.float64)
+    likelihood = np.asarray(log_likelihood, dtype=np.float64)
+    if likelihood.shape != joint.shape:
+        raise ValueError(f"log-likelihood: {likelihood.size} values for {joint.size} goals")
+    joint += likelihood
+    if log_action is not None:
+        joint += np.asarray(log_action, dtype=np.float64)
+    peak = float(joint.max())
+    if peak != peak or peak == math.inf:
+        raise DataError(
+            f"log-likelihood: expected values below +inf and not NaN, got "
+            f"{list(log_likelihood)} (an observation contains NaN?)"
+        )
+    if peak == -math.inf:
+        return list(log_prior), False
+    joint -= peak
+    try:
+        return _normalized(joint, log_likelihood), True
+    except DataError:
+        raise DataError(
+            f"log-likelihood: contains NaN: {list(log_likelihood)} (an observation contains NaN?)"
+        ) from None
 
 
 def run_sticky_filter(

@@ -42,7 +42,7 @@ Examples
 --------
 >>> import numpy as np
 >>> from boir.grid import OccupancyGrid, CostmapParams
->>> from boir.trial import Goal
+>>> from boir.trial import VECTOR_MIN_GOALS, Goal
 >>> grid = OccupancyGrid(np.zeros((20, 40), dtype=np.int8), resolution_m=0.1)
 >>> fields = GoalFields.build(grid, [Goal("a", 0.55, 1.05), Goal("b", 3.45, 1.05)],
 ...                           CostmapParams(inscribed_radius=0.0, inflation_radius=0.0))
@@ -73,7 +73,7 @@ from scipy.sparse.linalg import spsolve_triangular
 
 from boir.errors import GoalError, MapError, ParameterError
 from boir.grid import CostmapParams, OccupancyGrid, inflate, planner_costs
-from boir.trial import Goal
+from boir.trial import VECTOR_MIN_GOALS, Goal
 
 __all__ = [
     "METRICS",
@@ -923,6 +923,9 @@ class GoalFields:
         self.rows, self.cols = first.shape
         self.n_goals = len(fields)
         self._src = [(float(x), float(y)) for x, y in self.sources_m]
+        self._src_x = np.asarray([x for x, _ in self._src], dtype=np.float64)
+        self._src_y = np.asarray([y for _, y in self._src], dtype=np.float64)
+        self.vectorised = self.n_goals >= VECTOR_MIN_GOALS
         self._inv_h = 1.0 / self.resolution_m
         if self.metric == "euclidean":
             self.stack: Float32Array = np.zeros((0, 0, self.n_goals), dtype=np.float32)
@@ -966,7 +969,8 @@ class GoalFields:
     def path_m(self, x_m: float, y_m: float) -> list[float]:
         """Path length to every goal from one pose, metres (``inf`` where unreachable).
 
-        Plain-Python bilinear interpolation over the stacked fields (a few µs for 5 goals); see
+        Plain-Python bilinear interpolation over the stacked fields (a few µs for 5 goals), with
+        numpy over the goals from :data:`boir.trial.VECTOR_MIN_GOALS` goals on; see
         :meth:`PathField.path_length_m` for the rules.
         """
         hypot = math.hypot
@@ -988,6 +992,11 @@ class GoalFields:
         w11 = fx * fy
         flat = self._flat
         n = self.n_goals
+        if self.vectorised:
+            out_array: list[float] = self._path_m_array(
+                x_m, y_m, i0, j0, (w00, w01, w10, w11)
+            ).tolist()
+            return out_array
         b00 = ((i0 + 1) * (self.cols + 2) + (j0 + 1)) * n
         b10 = b00 + self._row_stride
         out = []
@@ -1011,6 +1020,48 @@ class GoalFields:
                     weight += w
             out.append(total / weight + hypot(sx - x_m, sy - y_m) if weight > 0 else inf)
         return out
+
+    def _path_m_array(
+        self, x_m: float, y_m: float, i0: int, j0: int, weights: tuple[float, float, float, float]
+    ) -> FloatArray:
+        """:meth:`path_m` with numpy over the goals (the same rules)."""
+        corners = self.stack[i0 + 1 : i0 + 3, j0 + 1 : j0 + 3].reshape(4, -1)
+        w = np.array(weights)
+        total = np.asarray(w @ corners, dtype=np.float64)  # w00·a + w01·b + w10·c + w11·d
+        dist = np.hypot(self._src_x - x_m, self._src_y - y_m)
+        if not math.isfinite(total.sum()):  # some corners unreachable: renormalise the rest
+            missing = ~np.isfinite(total)
+            vals = corners[:, missing].astype(np.float64)
+            floors = np.maximum(w[:, None], 1e-12)
+            finite = np.isfinite(vals)
+            weight = np.where(finite, floors, 0.0).sum(axis=0)
+            part = np.where(finite, vals, 0.0) * floors
+            with np.errstate(invalid="ignore", divide="ignore"):
+                total[missing] = np.where(weight > 0, part.sum(axis=0) / weight, np.inf)
+        total += dist
+        out: FloatArray = total
+        return out
+
+    def path_m_array(self, x_m: float, y_m: float) -> FloatArray:
+        """:meth:`path_m` as a float64 array, computed with numpy over the goals.
+
+        The form for many goals (:class:`boir.observe.Observer` uses it from
+        :data:`boir.trial.VECTOR_MIN_GOALS` goals on); the same values as :meth:`path_m`.
+        """
+        if self.metric == "euclidean":
+            out: FloatArray = np.hypot(self._src_x - x_m, self._src_y - y_m)
+            return out
+        u = (x_m - self.origin_x_m) * self._inv_h - 0.5
+        v = (y_m - self.origin_y_m) * self._inv_h - 0.5
+        j0 = math.floor(u)
+        i0 = math.floor(v)
+        if not (-1 <= i0 < self.rows and -1 <= j0 < self.cols):
+            return np.full(self.n_goals, np.inf)
+        fx = u - j0
+        fy = v - i0
+        gx = 1.0 - fx
+        gy = 1.0 - fy
+        return self._path_m_array(x_m, y_m, i0, j0, (gx * gy, fx * gy, gx * fy, fx * fy))
 
     def path_m_many(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
         """Vectorised :meth:`path_m`: shape (P, N) for P poses."""

@@ -24,14 +24,13 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from boir.errors import ParameterError
-from boir.trial import FloatArray
+from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats
 
 __all__ = [
     "airm_action",
@@ -122,15 +121,31 @@ def _boir_term(angle: Any, path: Any, a_max: float, w_a: float, p_max: float, w_
     return -(angle / a_max) / w_a - (path / p_max) / w_p
 
 
+def _per_goal(term: Any, first: Floats, second: Floats, *params: float) -> Floats:
+    """``term(first_i, second_i, *params)`` for every goal i, as a list of floats.
+
+    From :data:`boir.trial.VECTOR_MIN_GOALS` goals on, one numpy evaluation of the same
+    expression over the goals; below it a plain-float loop. Lengths must agree.
+    """
+    if len(first) >= VECTOR_MIN_GOALS:
+        a = np.asarray(first, dtype=np.float64)
+        b = np.asarray(second, dtype=np.float64)
+        if a.shape != b.shape:
+            raise ValueError(f"per-goal values: lengths {a.shape} and {b.shape} differ")
+        out: FloatArray = term(a, b, *params)
+        return out
+    return [term(x, y, *params) for x, y in zip(first, second, strict=True)]
+
+
 def boir_log_likelihood_values(
-    angle_deg: Sequence[float],
-    path_m: Sequence[float],
+    angle_deg: Floats,
+    path_m: Floats,
     *,
     weight_angle: float,
     weight_path: float,
     angle_max_deg: float,
     path_max_m: float,
-) -> list[float]:
+) -> Floats:
     """:func:`boir_log_likelihood` on plain floats, for per-step loops.
 
     The parameters are not validated here (build a :class:`boir.recognizers.BOIRParams`, which
@@ -142,10 +157,9 @@ def boir_log_likelihood_values(
     ...                            angle_max_deg=180.0, path_max_m=25.0)
     [-0.5]
     """
-    return [
-        _boir_term(a, p, angle_max_deg, weight_angle, path_max_m, weight_path)
-        for a, p in zip(angle_deg, path_m, strict=True)
-    ]
+    return _per_goal(
+        _boir_term, angle_deg, path_m, angle_max_deg, weight_angle, path_max_m, weight_path
+    )
 
 
 def distance_log_likelihood(euclid_m: npt.ArrayLike, *, rate_per_m: float) -> FloatArray:
@@ -169,7 +183,7 @@ def _distance_term(distance: Any, rate: float) -> Any:
     return -rate * distance
 
 
-def distance_log_likelihood_values(euclid_m: Sequence[float], *, rate_per_m: float) -> list[float]:
+def distance_log_likelihood_values(euclid_m: Floats, *, rate_per_m: float) -> Floats:
     """:func:`distance_log_likelihood` on plain floats (parameters not validated here).
 
     Examples
@@ -177,6 +191,9 @@ def distance_log_likelihood_values(euclid_m: Sequence[float], *, rate_per_m: flo
     >>> distance_log_likelihood_values([1.0, 2.0], rate_per_m=5.5)
     [-5.5, -11.0]
     """
+    if len(euclid_m) >= VECTOR_MIN_GOALS:
+        out: FloatArray = _distance_term(np.asarray(euclid_m, dtype=np.float64), rate_per_m)
+        return out
     return [_distance_term(d, rate_per_m) for d in euclid_m]
 
 
@@ -206,9 +223,7 @@ def _ecf_term(distance: Any, term: Any, gain: float) -> Any:
     return -distance + gain * term / 180.0 - gain
 
 
-def ecf_log_confidence_values(
-    euclid_m: Sequence[float], term_deg: Sequence[float], *, heading_gain: float
-) -> list[float]:
+def ecf_log_confidence_values(euclid_m: Floats, term_deg: Floats, *, heading_gain: float) -> Floats:
     """:func:`ecf_log_confidence` on plain floats (parameters not validated here).
 
     Examples
@@ -216,7 +231,7 @@ def ecf_log_confidence_values(
     >>> ecf_log_confidence_values([2.0], [180.0], heading_gain=10.0)
     [-2.0]
     """
-    return [_ecf_term(d, t, heading_gain) for d, t in zip(euclid_m, term_deg, strict=True)]
+    return _per_goal(_ecf_term, euclid_m, term_deg, heading_gain)
 
 
 def ecf_geometric_log_confidence(
@@ -242,8 +257,8 @@ def _ecf_geometric_term(distance: Any, angle: Any, gain: float) -> Any:
 
 
 def ecf_geometric_log_confidence_values(
-    euclid_m: Sequence[float], angle_deg: Sequence[float], *, heading_gain: float
-) -> list[float]:
+    euclid_m: Floats, angle_deg: Floats, *, heading_gain: float
+) -> Floats:
     """:func:`ecf_geometric_log_confidence` on plain floats (parameters not validated here).
 
     Examples
@@ -251,9 +266,7 @@ def ecf_geometric_log_confidence_values(
     >>> ecf_geometric_log_confidence_values([1.0], [90.0], heading_gain=10.0)
     [-6.0]
     """
-    return [
-        _ecf_geometric_term(d, a, heading_gain) for d, a in zip(euclid_m, angle_deg, strict=True)
-    ]
+    return _per_goal(_ecf_geometric_term, euclid_m, angle_deg, heading_gain)
 
 
 def sticky_transition(n_goals: int, *, switch_probability: float = 0.2) -> FloatArray:

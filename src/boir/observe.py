@@ -33,7 +33,7 @@ import numpy.typing as npt
 
 from boir.errors import ParameterError, TrajectoryError
 from boir.fields import GoalFields
-from boir.trial import FloatArray, Goal, Observations, StepObservation
+from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats, Goal, Observations, StepObservation
 
 __all__ = ["Observer", "observe_pose", "observe_trajectory", "wrap_deg"]
 
@@ -87,11 +87,18 @@ class Observer:
         self._gx = [g.x for g in self.goals]
         self._gy = [g.y for g in self.goals]
         self._gxy = list(zip(self._gx, self._gy, strict=True))
+        self._gx_array = np.asarray(self._gx, dtype=np.float64)
+        self._gy_array = np.asarray(self._gy, dtype=np.float64)
+        self.vectorised = self.n_goals >= VECTOR_MIN_GOALS
 
     def values(
         self, x_m: float, y_m: float, yaw_rad: float
-    ) -> tuple[list[float], list[float], list[float], list[float]]:
-        """``(angle_deg, path_m, euclid_m, term_deg)`` as Python lists: the fast path.
+    ) -> tuple[Floats, Floats, Floats, Floats]:
+        """``(angle_deg, path_m, euclid_m, term_deg)``: the fast path.
+
+        Below :data:`boir.trial.VECTOR_MIN_GOALS` goals, Python lists from a plain-float loop;
+        from there on float64 arrays computed with numpy over the goals (the same formulas),
+        which the recognisers' ``step_values`` kernels take as they are.
 
         Raises
         ------
@@ -102,6 +109,8 @@ class Observer:
             raise TrajectoryError(f"pose ({x_m}, {y_m}, {yaw_rad}): coordinates must be finite")
         yaw_deg = yaw_rad * _DEG
         rot = 180.0 - (180.0 + yaw_deg) % 360.0  # wrap_deg(-yaw_deg)
+        if self.vectorised:
+            return self._values_array(x_m, y_m, yaw_deg, rot)
         angles = []
         dists = []
         terms = []
@@ -116,6 +125,23 @@ class Observer:
             terms.append(180.0 - abs(rot - a))
         path = dists if self.fields is None else self.fields.path_m(x_m, y_m)
         return angles, path, dists, terms
+
+    def _values_array(
+        self, x_m: float, y_m: float, yaw_deg: float, rot: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """:meth:`values` with numpy over the goals (many goals)."""
+        dx = self._gx_array - x_m
+        dy = self._gy_array - y_m
+        angle = np.arctan2(dy, dx)
+        angle *= _DEG
+        angle += 180.0 - yaw_deg
+        np.remainder(angle, 360.0, out=angle)
+        angle -= 180.0
+        np.abs(angle, out=angle)
+        euclid = np.hypot(dx, dy)
+        term = 180.0 - np.abs(rot - angle)
+        path = euclid if self.fields is None else self.fields.path_m_array(x_m, y_m)
+        return angle, path, euclid, term
 
     def step(self, x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
         """The observation at one pose (see the module notes)."""

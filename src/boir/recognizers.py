@@ -53,7 +53,7 @@ from boir.models import (
     ecf_log_confidence_values,
     sticky_transition,
 )
-from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
+from boir.trial import FloatArray, Floats, Observations, StepObservation, Trace, Trial
 
 __all__ = [
     "BOIR",
@@ -235,7 +235,7 @@ class _ListStepper:
 
     _need_term = False
     _n = 0
-    _log_belief: list[float]
+    _log_belief: Floats
     last_step_updated = True
 
     @property
@@ -252,14 +252,14 @@ class _ListStepper:
 
     def step_values(
         self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
         *,
         click: int | None = None,
         time_s: float | None = None,
-    ) -> list[float]:
+    ) -> Floats:
         raise NotImplementedError
 
     def step(
@@ -286,7 +286,7 @@ class _Recursive(_ListStepper):
         self._switch = check_probability(switch_probability, "switch_probability")
         self._airm = airm
         self._n = 0
-        self._log_belief: list[float] = []
+        self._log_belief: Floats = []
         self._click_goal: int | None = None
         self._click_steps = 0
         self._click_time = 0.0
@@ -301,21 +301,19 @@ class _Recursive(_ListStepper):
         self._click_time = 0.0
         self.last_step_updated = True
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         raise NotImplementedError
 
     def step_values(
         self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
         *,
         click: int | None = None,
         time_s: float | None = None,
-    ) -> list[float]:
+    ) -> Floats:
         """:meth:`step` on plain lists of floats (the streaming fast path); returns the
         log-posterior as a list. The lists must hold one value per goal."""
         if self._n == 0:
@@ -385,9 +383,7 @@ class BOIR(_Recursive):
     def name(self) -> str:
         return "BOIR" if self._airm is None else "BOIR-AIRM"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         p = self.params
         return boir_log_likelihood_values(
             angle_deg,
@@ -421,9 +417,7 @@ class RBII1(_Recursive):
     def name(self) -> str:
         return "RBII-1"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
 
 
@@ -443,20 +437,20 @@ class _Memoryless(_ListStepper):
         self._log_belief = log_uniform(self._n).tolist()
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         raise NotImplementedError
 
     def step_values(
         self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
         *,
         click: int | None = None,
         time_s: float | None = None,
-    ) -> list[float]:
+    ) -> Floats:
         """:meth:`step` on plain lists of floats; returns the log-belief as a list."""
         if self._n == 0:
             self.reset(len(angle_deg))
@@ -495,8 +489,8 @@ class ECF(_Memoryless):
         return "ECF"
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         assert term_deg is not None
         return ecf_log_confidence_values(euclid_m, term_deg, heading_gain=self.heading_gain)
 
@@ -509,8 +503,8 @@ class ECFGeometric(_Memoryless):
         return "ECF-geometric"
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         return ecf_geometric_log_confidence_values(
             euclid_m, angle_deg, heading_gain=self.heading_gain
         )

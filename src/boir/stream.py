@@ -54,7 +54,7 @@ from boir.recognizers import (
     Recognizer,
     make_recognizer,
 )
-from boir.trial import FloatArray, Goal, StepObservation
+from boir.trial import FloatArray, Floats, Goal, StepObservation
 
 __all__ = ["Belief", "Observe", "ObserveValues", "StreamingRecognizer"]
 
@@ -62,10 +62,9 @@ _log = logging.getLogger(__name__)
 
 #: A pose observer: ``(x_m, y_m, yaw_rad) -> StepObservation``.
 Observe = Callable[[float, float, float], StepObservation]
-#: The same as plain lists: ``(x_m, y_m, yaw_rad) -> (angle_deg, path_m, euclid_m, term_deg)``.
-ObserveValues = Callable[
-    [float, float, float], tuple[list[float], list[float], list[float], list[float]]
-]
+#: The same as plain values: ``(x_m, y_m, yaw_rad) -> (angle_deg, path_m, euclid_m, term_deg)``,
+#: each a list of floats (or a float64 array, for many goals; see :data:`boir.trial.Floats`).
+ObserveValues = Callable[[float, float, float], tuple[Floats, Floats, Floats, Floats]]
 
 
 @dataclass(frozen=True)
@@ -187,7 +186,7 @@ class StreamingRecognizer:
         else:
             self.recognizer = method
         step_values = getattr(self.recognizer, "step_values", None)
-        self._fast_step: Callable[..., list[float]] | None = (
+        self._fast_step: Callable[..., Floats] | None = (
             step_values if callable(step_values) else None
         )
         self._names = tuple(g.name for g in self.goals)
@@ -246,7 +245,7 @@ class StreamingRecognizer:
         self.recognizer.reset(len(self.goals))
         self._pending_click: int | None = None
         self._last_t: float | None = None
-        self._last_values: tuple[list[float], ...] | None = None
+        self._last_values: tuple[Floats, ...] | None = None
         self._last_observation: StepObservation | None = None
         self._belief = Belief(
             t_s=math.nan,

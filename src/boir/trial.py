@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,8 +29,10 @@ import numpy.typing as npt
 from boir.errors import DataError, TruthError
 
 __all__ = [
+    "VECTOR_MIN_GOALS",
     "Click",
     "FloatArray",
+    "Floats",
     "Goal",
     "IntArray",
     "Observations",
@@ -40,6 +43,15 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+#: Per-goal values on the streaming fast path: a list of floats below
+#: :data:`VECTOR_MIN_GOALS` goals, a float64 array from there on.
+Floats = Sequence[float] | FloatArray
+
+#: From this many goals on, the per-step fast paths (an observation, the observation models'
+#: ``*_values`` kernels, the sticky filter step) compute with numpy over the goals; below it a
+#: plain-float loop is faster, numpy's per-call cost dominating (benchmarks/bench_geometry.py
+#: prints the streaming update at 5 and 100 goals).
+VECTOR_MIN_GOALS = 16
 
 
 def _frozen_float(array: npt.ArrayLike, name: str, ndim: int) -> FloatArray:
