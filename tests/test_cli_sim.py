@@ -271,7 +271,7 @@ def test_demo_without_matplotlib_still_writes_tables(
     def missing() -> None:
         raise MissingExtraError("plots need matplotlib: pip install 'boir[plot]'")
 
-    monkeypatch.setattr(figures, "pyplot", missing)
+    monkeypatch.setattr(figures, "figure", lambda *a, **k: missing())
     monkeypatch.setattr(figures, "bar_charts", lambda *a, **k: missing())
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--trials", "2"]) == 0

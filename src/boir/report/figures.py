@@ -1,8 +1,10 @@
 """PNG figures of simulated or recorded trials: maps with trajectories, beliefs over time.
 
 The functions take plain data — grids, goals, trials, traces, tables — never recognisers.
-matplotlib is imported lazily (:func:`boir.report.plots.pyplot`); without the ``plot`` extra a
-:class:`~boir.errors.MissingExtraError` says what to install.
+matplotlib is imported lazily (:func:`boir.report.plots.figure`, a ``matplotlib.figure.Figure``
+without pyplot, so the caller's backend is never switched); without the ``plot`` extra a
+:class:`~boir.errors.MissingExtraError` says what to install. :func:`write_figures` draws
+every figure of a report on one reused Figure.
 
 Examples
 --------
@@ -35,7 +37,7 @@ import numpy as np
 
 from boir.grid import OccupancyGrid
 from boir.metrics import TrialScore
-from boir.report.plots import METHOD_COLOURS, bar_charts, pyplot
+from boir.report.plots import METHOD_COLOURS, bar_charts, figure
 from boir.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
@@ -124,6 +126,7 @@ def map_figure(
     method: str = "BOIR",
     *,
     title: str = "",
+    reuse: Any = None,
 ) -> Path:
     """The map with goals and each trial's trajectory, coloured by ``method``'s estimate.
 
@@ -142,34 +145,52 @@ def map_figure(
         ``(scenario, trial, method) -> Trace``, as :class:`boir.evaluation.Evaluation` has.
     method : str
     title : str
+    reuse : matplotlib Figure, optional
+        Drawn on (cleared) instead of a new Figure.
 
     Returns
     -------
     Path
     """
-    plt = pyplot()
-    from matplotlib.collections import LineCollection
-    from matplotlib.lines import Line2D
-
     x0, x1, y0, y1 = grid.extent_m
     width_in = 7.5
     height_in = max(3.0, min(9.0, width_in * (y1 - y0) / max(x1 - x0, 1e-9) + 0.9))
-    fig, ax = plt.subplots(figsize=(width_in, height_in), dpi=100)
+    fig = figure(width_in, height_in, 100, reuse)
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
+    ax = fig.subplots()
     _draw_map(ax, grid)
+    # Every trajectory in one collection (one draw call); rasterised in vector output, where
+    # thousands of segments would otherwise each be a path.
+    segments: list[np.ndarray] = []
+    colours: list[str] = []
+    starts: list[np.ndarray] = []
     for trial in trials:
         if trial.poses is None:
             continue
         xy = trial.poses[:, :2]
         trace = traces.get((trial.scenario, trial.trial, method))
         if trace is None:
-            colours: list[str] = ["#888888"] * max(len(xy) - 1, 0)
+            colours += ["#888888"] * max(len(xy) - 1, 0)
         else:
-            colours = [_goal_colour(int(g)) for g in trace.estimate[:-1]]
-        segments = np.stack([xy[:-1], xy[1:]], axis=1)
+            colours += [_goal_colour(int(g)) for g in trace.estimate[:-1]]
+        segments.append(np.stack([xy[:-1], xy[1:]], axis=1))
+        starts.append(xy[0])
+    if segments:
+        all_segments: Any = np.concatenate(segments)  # (M, 2, 2); matplotlib takes arrays
         ax.add_collection(
-            LineCollection(list(segments), colors=colours, linewidths=1.6, alpha=0.8, zorder=3)
+            LineCollection(
+                all_segments,
+                colors=colours,
+                linewidths=1.6,
+                alpha=0.8,
+                zorder=3,
+                rasterized=True,
+            )
         )
-        ax.plot(xy[0, 0], xy[0, 1], "o", color="black", markersize=3, zorder=4)
+        first = np.array(starts)
+        ax.plot(first[:, 0], first[:, 1], "o", color="black", markersize=3, zorder=4)
     _draw_goals(ax, goals)
     handles = [
         Line2D([0], [0], color=_goal_colour(k), lw=3, label=f"{method} says {g.name}")
@@ -186,12 +207,17 @@ def map_figure(
     ax.set_title(title or f"trajectories coloured by the goal {method} recognises")
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return path
 
 
 def belief_figure(
-    path: Path, trial: Trial, traces: Mapping[str, Trace], *, title: str = ""
+    path: Path,
+    trial: Trial,
+    traces: Mapping[str, Trace],
+    *,
+    title: str = "",
+    colours: Mapping[str, str] | None = None,
+    reuse: Any = None,
 ) -> Path:
     """The belief over time of one trial, one panel per method.
 
@@ -205,27 +231,25 @@ def belief_figure(
     traces : mapping
         ``method -> Trace`` for this trial.
     title : str
+    colours : mapping, optional
+        Method name → colour of its panel title (:data:`boir.report.plots.METHOD_COLOURS`).
+    reuse : matplotlib Figure, optional
+        Drawn on (cleared) instead of a new Figure.
 
     Returns
     -------
     Path
     """
-    plt = pyplot()
+    method_colours = METHOD_COLOURS if colours is None else colours
     methods = list(traces)
-    fig, axes = plt.subplots(
-        len(methods),
-        1,
-        figsize=(8.0, 1.7 * len(methods) + 1.0),
-        dpi=100,
-        sharex=True,
-        squeeze=False,
-    )
+    fig = figure(8.0, 1.7 * len(methods) + 1.0, 100, reuse)
+    axes = fig.subplots(len(methods), 1, sharex=True, squeeze=False)
     t = trial.time_s
     truth = trial.truth_per_step
     for ax, method in zip(axes[:, 0], methods, strict=True):
         belief = traces[method].belief
         for k, name in enumerate(trial.goal_names):
-            ax.plot(t, belief[:, k], color=_goal_colour(k), lw=1.6, label=name)
+            ax.plot(t, belief[:, k], color=_goal_colour(k), lw=1.6, label=name, rasterized=True)
         # The true goal as a band above the plot area (y 1.03 .. 1.12).
         for k in range(trial.n_goals):
             mask = truth == k
@@ -240,7 +264,7 @@ def belief_figure(
         ax.set_ylim(-0.02, 1.14)
         ax.set_ylabel("P(goal)")
         ax.set_title(
-            method, loc="left", fontsize="medium", color=METHOD_COLOURS.get(method, "black")
+            method, loc="left", fontsize="medium", color=method_colours.get(method, "black")
         )
     axes[-1, 0].set_xlabel("time (s)")
     # Above the first panel, right of its title: the legend must not hide the curves.
@@ -261,7 +285,6 @@ def belief_figure(
     )
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return path
 
 
@@ -282,8 +305,12 @@ def write_figures(
     scores: Sequence[TrialScore],
     maps: Mapping[str, tuple[OccupancyGrid, Sequence[Goal]]],
     titles: Mapping[str, str] | None = None,
+    *,
+    colours: Mapping[str, str] | None = None,
 ) -> list[Figure]:
     """Every figure of a report: bars, and per scenario a map and a belief plot.
+
+    All are drawn on one matplotlib Figure, cleared between them.
 
     Parameters
     ----------
@@ -295,6 +322,8 @@ def write_figures(
         ``scenario -> (grid, goals)``; scenarios without a map get no map figure.
     titles : mapping, optional
         ``scenario -> title`` for captions.
+    colours : mapping, optional
+        Method name → colour (:data:`boir.report.plots.METHOD_COLOURS` by default).
 
     Returns
     -------
@@ -302,7 +331,8 @@ def write_figures(
     """
     names = dict(titles or {})
     figures: list[Figure] = []
-    bars = bar_charts(table1, folder)
+    canvas = figure(7.5, 4.0, 100)
+    bars = bar_charts(table1, folder, colours=colours, reuse=canvas)
     captions = {
         "accuracy": "Accuracy per scenario and method, mean ± SD over trials (the paper's Fig. 4).",
         "logloss": "Log-loss (−log10 of the probability given to the true goal) per "
@@ -324,6 +354,7 @@ def write_figures(
                 mine,
                 traces,
                 title=f"scenario {scenario}: trajectories coloured by BOIR's estimate",
+                reuse=canvas,
             )
             figures.append(
                 Figure(
@@ -345,6 +376,8 @@ def write_figures(
             mine_traces,
             title=f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
             "dashed = intent change, ▼ = click",
+            colours=colours,
+            reuse=canvas,
         )
         figures.append(
             Figure(
