@@ -92,3 +92,11 @@ def recordings(tmp_path: Path) -> Callable[..., Path]:
         return root
 
     return build
+
+
+@pytest.fixture(autouse=True)
+def _field_cache_in_tmp(
+    tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Commands that cache fields by default (``boir demo``) cache into a test folder."""
+    monkeypatch.setenv("BOIR_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "field-cache"))

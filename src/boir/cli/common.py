@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -20,6 +21,7 @@ from boir.trial import Trial
 
 __all__ = [
     "add_evaluation_options",
+    "default_cache_dir",
     "format_table",
     "format_table1",
     "format_table2",
@@ -28,8 +30,28 @@ __all__ = [
     "print_tables",
     "progress_bar",
     "run_evaluation",
+    "usable_cache_dir",
     "write_outputs",
 ]
+
+
+def default_cache_dir() -> Path:
+    """The user's field cache folder: ``$BOIR_CACHE_DIR``, else ``$XDG_CACHE_HOME/boir/fields``,
+    else ``~/.cache/boir/fields``."""
+    explicit = os.environ.get("BOIR_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "boir" / "fields"
+
+
+def usable_cache_dir(path: Path) -> Path | None:
+    """``path`` if it can be created and written, else None (the run then solves its fields)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return path if os.access(path, os.W_OK | os.X_OK) else None
 
 
 def progress_bar(

@@ -16,7 +16,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import format_table1, progress_bar, write_outputs
+from boir.cli.common import (
+    default_cache_dir,
+    format_table1,
+    progress_bar,
+    usable_cache_dir,
+    write_outputs,
+)
 from boir.cli.evaluate import write_report
 from boir.cli.simulate import check_seed, check_trials, simulate_arenas, write_trial_folder
 from boir.evaluation import evaluate
@@ -61,6 +67,17 @@ def add_parser(sub: Any) -> None:
         metavar="K",
         help="random seed (default 0); the same seed gives the same report",
     )
+    parser.add_argument(
+        "--cache-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="where the scenarios' path-length fields are kept between runs (default "
+        "$BOIR_CACHE_DIR, else $XDG_CACHE_HOME/boir/fields or ~/.cache/boir/fields)",
+    )
+    parser.add_argument(
+        "--no-cache", action="store_true", help="solve the fields afresh and keep nothing"
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
     parser.set_defaults(func=run)
 
@@ -72,8 +89,15 @@ def run(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     check_output_folder(args.out, force=args.force)
     arenas = builtin_arenas()
+    # The fields of the built-in arenas never change: a second demo loads them. A folder
+    # the user named must work (FieldSolver says why not); the default one is best effort.
+    cache_dir = None
+    if not args.no_cache:
+        cache_dir = args.cache_dir or usable_cache_dir(default_cache_dir())
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
-        trials = simulate_arenas(arenas, args.trials, args.seed, progress=bar.update)
+        trials = simulate_arenas(
+            arenas, args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
+        )
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
         result = evaluate(trials, DEMO_METHODS, progress=lambda _trial: bar.update(1))
     maps = {a.name: (a.grid, a.goals) for a in arenas}

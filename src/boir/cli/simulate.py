@@ -235,8 +235,11 @@ def simulate_arenas(
     seed: int,
     params: OperatorParams | None = None,
     progress: Callable[[int], object] | None = None,
+    cache_dir: Path | None = None,
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
+
+    ``cache_dir``: the field cache folder, so a second run loads the arenas' fields.
 
     Raises
     ------
@@ -246,7 +249,7 @@ def simulate_arenas(
     check_seed(seed)
     trials: list[Trial] = []
     for arena in arenas:
-        sim = Simulator(arena, params)
+        sim = Simulator(arena, params, cache_dir=cache_dir)
         trials += simulate_trials(arena, n_trials, arena_seed(seed, arena), params, simulator=sim)
         if progress is not None:
             progress(n_trials)

@@ -38,6 +38,7 @@ import math
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -369,6 +370,9 @@ class Simulator:
     ----------
     arena : Arena
     params : OperatorParams, optional
+    cache_dir : str or Path, optional
+        Field cache folder (:class:`boir.fields.FieldSolver`): a second simulator of the same
+        arena loads the fields instead of solving them.
 
     Raises
     ------
@@ -378,11 +382,17 @@ class Simulator:
         The start pose is in an obstacle.
     """
 
-    def __init__(self, arena: Arena, params: OperatorParams | None = None) -> None:
+    def __init__(
+        self,
+        arena: Arena,
+        params: OperatorParams | None = None,
+        *,
+        cache_dir: str | Path | None = None,
+    ) -> None:
         self.arena = arena
         self.params = params if params is not None else OperatorParams()
         check_start(arena.grid, arena.start, arena.costmap)
-        solver = FieldSolver(arena.grid, arena.costmap)
+        solver = FieldSolver(arena.grid, arena.costmap, cache_dir=cache_dir)
         self.path_fields: tuple[PathField, ...] = tuple(solver.solve(g) for g in arena.goals)
         self.goal_fields = GoalFields(self.path_fields)
         self._observer = Observer(arena.goals, self.goal_fields)
