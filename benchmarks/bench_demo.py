@@ -1,12 +1,16 @@
 """Benchmark of ``boir demo``, the README's main-job command, against its parts.
 
-Prints, in one run: the wall time of ``boir demo`` (in process, through
-:func:`boir.cli.main.main`, into a temporary folder), and as baselines the same run's two
-halves timed alone — the simulation of the trials (:func:`boir.cli.simulate.simulate_arenas`)
-and the evaluation of the recognisers on them (:func:`boir.evaluation.evaluate`) — with the
-ratio of the demo's time to each. What the demo spends beyond their sum is the report (CSV
-files, trial files, figures, ``index.html``). The issue's target: the demo finishes in under a
-minute on a 2-core machine.
+Prints, in one run:
+
+- the wall time of a first ``boir demo`` with an empty field cache (in process, through
+  :func:`boir.cli.main.main`, into a temporary folder and a temporary ``--cache-dir``), and of
+  a second one with the cache the first left (its baseline is the first: the issue's target is
+  at most 0.8×);
+- as baselines, the same run's two halves timed alone — the simulation of the trials
+  (:func:`boir.cli.simulate.simulate_arenas`, fields from the cache) and the evaluation of the
+  recognisers on them (:func:`boir.evaluation.evaluate`). What a demo spends beyond their sum is
+  the report (CSV files, trial files, figures, ``index.html``); its share of the second demo is
+  printed against the target of at most 35 %.
 
 Run: ``python benchmarks/bench_demo.py [--trials 20] [--seed 0] [--repeat 1]``. It asserts
 nothing.
@@ -40,38 +44,52 @@ def _best_of(repeat: int, work: Callable[[], object]) -> float:
 
 
 def run(trials: int, seed: int, repeat: int) -> None:
-    arenas = builtin_arenas()  # built (and cached) once, outside every timing
+    arenas = builtin_arenas()  # built (and cached in memory) once, outside every timing
 
-    def demo() -> None:
+    def demo(cache: Path) -> None:
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "demo"
             argv = ["demo", "--out", str(out), "--trials", str(trials), "--seed", str(seed)]
-            code = main([*argv, "--quiet"])
+            code = main([*argv, "--cache-dir", str(cache), "--quiet"])
             if code != 0:
                 raise SystemExit(f"boir demo failed (exit {code})")
 
     simulated: list[Trial] = []
+    with tempfile.TemporaryDirectory() as caches:
+        cold = []
+        for k in range(repeat):  # each first run with its own empty cache
+            cache = Path(caches) / f"cold{k}"
+            start = time.perf_counter()
+            demo(cache)
+            cold.append(time.perf_counter() - start)
+        cold_s = min(cold)
+        warm_s = _best_of(repeat, lambda: demo(Path(caches) / "cold0"))
 
-    def simulation() -> None:
-        simulated[:] = simulate_arenas(arenas, trials, seed)
+        def simulation() -> None:
+            simulated[:] = simulate_arenas(arenas, trials, seed, cache_dir=Path(caches) / "cold0")
 
-    demo_s = _best_of(repeat, demo)
-    simulation_s = _best_of(repeat, simulation)
+        simulation_s = _best_of(repeat, simulation)
     evaluation_s = _best_of(repeat, lambda: evaluate(simulated, DEMO_METHODS))
     steps = sum(t.n_steps for t in simulated)
+    report_s = warm_s - simulation_s - evaluation_s
     print(
         f"boir demo: {len(arenas)} scenarios x {trials} trials, seed {seed}, "
         f"{len(simulated)} trials, {steps} steps; {os.cpu_count()} CPUs; best of {repeat}"
     )
-    print(f"{'run':40s} {'seconds':>8s} {'demo / run':>11s}")
-    for name, seconds in (
-        ("boir demo (simulate, evaluate, report)", demo_s),
-        ("baseline: simulation alone", simulation_s),
-        ("baseline: evaluation alone", evaluation_s),
-        ("simulation + evaluation", simulation_s + evaluation_s),
+    print(f"{'run':52s} {'seconds':>8s} {'ratio':>8s}")
+    for name, seconds, ratio in (
+        ("first boir demo, empty field cache", cold_s, 1.0),
+        ("second boir demo, fields from the cache / first", warm_s, warm_s / cold_s),
+        (
+            "baseline: simulation alone (cached fields) / second",
+            simulation_s,
+            simulation_s / warm_s,
+        ),
+        ("baseline: evaluation alone / second", evaluation_s, evaluation_s / warm_s),
+        ("report (second demo − simulation − evaluation) / second", report_s, report_s / warm_s),
     ):
-        print(f"{name:40s} {seconds:8.2f} {demo_s / seconds:11.2f}")
-    print(f"report writing (the rest): {demo_s - simulation_s - evaluation_s:.2f} s")
+        print(f"{name:52s} {seconds:8.2f} {ratio:8.2f}")
+    print("targets: second / first ≤ 0.80; report share of the demo ≤ 0.35")
 
 
 def _parse() -> argparse.Namespace:

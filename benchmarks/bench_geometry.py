@@ -7,7 +7,11 @@ On a synthetic map of about 2000 × 2000 cells (0.025 m, random boxes inside a w
 - the median latency of one per-pose observation of all goals
   (:meth:`boir.observe.Observer.values` — the fast path — and :meth:`~boir.observe.Observer.step`);
 - the median latency of one streaming update through the public API
-  (:meth:`boir.stream.StreamingRecognizer.update`: observation and filter step), per recogniser;
+  (:meth:`boir.stream.StreamingRecognizer.update`: observation and filter step), per recogniser
+  (the issue's target for BOIR-AIRM: at most 15 µs at 5 goals);
+- the same update with ``--many-goals`` goals (100) on a smaller map of the same kind, with the
+  automatic choice (numpy over the goals from ``boir.trial.VECTOR_MIN_GOALS`` on) and, as the
+  baseline, the plain-float loops forced (target for BOIR-AIRM: at most 40 µs at 100 goals);
 - the same quantity computed as the authors' ROS node did: a fresh planner run per goal per step
   (scipy's Dijkstra on the 4-connected grid graph with global_planner cell costs, and a fresh
   scikit-fmm run), and the ratio;
@@ -17,19 +21,21 @@ A benchmark prints numbers; it asserts nothing. To add a measurement (the stream
 latency is one), write a function taking the :class:`Setup` and returning a list of
 ``(label, value, unit)`` rows, and append it to ``MEASUREMENTS``.
 
-Run: ``python benchmarks/bench_geometry.py [--size 2000] [--goals 5] [--baseline-steps 1]``.
+Run: ``python benchmarks/bench_geometry.py [--size 2000] [--goals 5] [--baseline-steps 1]
+[--many-goals 100]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import resource
 import statistics
 import time
 import tracemalloc
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,6 +44,8 @@ import scipy.sparse as sps
 import skfmm
 from scipy.sparse.csgraph import dijkstra
 
+from boir import bayes, models, observe
+from boir import fields as fields_module
 from boir.fields import FieldSolver, GoalFields
 from boir.grid import ERL_COSTMAP, OccupancyGrid
 from boir.observe import Observer
@@ -214,13 +222,65 @@ def measure_stream(s: Setup) -> list[Row]:
         latency = median_latency_us(update, s.poses)
         if method == "BOIR-AIRM":
             s.results["update_us"] = latency
-        rows.append((f"StreamingRecognizer.update, {method} (median)", latency, "µs"))
+        target = " (target ≤ 15)" if method == "BOIR-AIRM" else ""
+        label = f"StreamingRecognizer.update, {method}, {len(s.goals)} goals (median){target}"
+        rows.append((label, latency, "µs"))
     return rows
+
+
+@contextlib.contextmanager
+def plain_loops() -> Iterator[None]:
+    """Every per-step kernel in its plain-float form, whatever the number of goals."""
+    modules = (bayes, models, observe, fields_module)
+    saved = [getattr(m, "VECTOR_MIN_GOALS") for m in modules]  # noqa: B009
+    try:
+        for m in modules:
+            setattr(m, "VECTOR_MIN_GOALS", 10**9)  # noqa: B010
+        yield
+    finally:
+        for m, value in zip(modules, saved, strict=True):
+            setattr(m, "VECTOR_MIN_GOALS", value)  # noqa: B010
+
+
+def measure_many_goals(s: Setup) -> list[Row]:
+    """The streaming update with many goals: automatic form against the plain loops."""
+    n = s.args.many_goals
+    if n < 1:
+        return []
+    size = min(s.args.size, 400)
+    grid = synthetic_grid(size, s.args.resolution, s.args.seed)
+    solver = FieldSolver(grid, ERL_COSTMAP)
+    rng = np.random.default_rng(s.args.seed + 2)
+    points = free_points(solver, n, rng, margin_m=0.3)
+    goals = [Goal(f"g{k}", float(x), float(y)) for k, (x, y) in enumerate(points)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        path_fields = solver.solve_all(goals)
+    xy = free_points(solver, len(s.poses), rng)
+    poses = np.column_stack([xy, rng.uniform(-math.pi, math.pi, len(s.poses))])
+
+    def latency() -> float:
+        observer = Observer(goals, GoalFields(path_fields))
+        stream = StreamingRecognizer(
+            observer.step, goals, method="BOIR-AIRM", observe_values=observer.values
+        )
+        stream.click(goals[0].name, 0.0)
+        return median_latency_us(_timed_updates(stream), poses)
+
+    auto_us = latency()
+    with plain_loops():
+        loop_us = latency()
+    return [
+        (f"StreamingRecognizer.update, BOIR-AIRM, {n} goals (median; target ≤ 40)", auto_us, "µs"),
+        (f"baseline: the same with the plain-float loops, {n} goals", loop_us, "µs"),
+        (f"ratio plain loops / automatic, {n} goals", loop_us / auto_us, "×"),
+    ]
 
 
 MEASUREMENTS: list[Callable[[Setup], list[Row]]] = [
     measure_observe,
     measure_stream,
+    measure_many_goals,
     measure_original,
 ]
 
@@ -276,6 +336,9 @@ def main(argv: list[str] | None = None) -> None:
         type=int,
         default=1,
         help="steps timed with the original approach (1; each is slow)",
+    )
+    parser.add_argument(
+        "--many-goals", type=int, default=100, help="goals of the many-goals update (100; 0 skips)"
     )
     parser.add_argument("--seed", type=int, default=7)
     args = parser.parse_args(argv)

@@ -37,7 +37,7 @@ import numpy as np
 
 from boir.grid import OccupancyGrid
 from boir.metrics import TrialScore
-from boir.report.plots import METHOD_COLOURS, bar_charts, figure
+from boir.report.plots import METHOD_COLOURS, bar_charts, figure, layout, save_figure, set_margins
 from boir.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
@@ -155,11 +155,10 @@ def map_figure(
     x0, x1, y0, y1 = grid.extent_m
     width_in = 7.5
     height_in = max(3.0, min(9.0, width_in * (y1 - y0) / max(x1 - x0, 1e-9) + 0.9))
-    fig = figure(width_in, height_in, 100, reuse)
+    fig, ax = layout(reuse, "map", width_in, height_in, 100, lambda f: f.subplots())
     from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
 
-    ax = fig.subplots()
     _draw_map(ax, grid)
     # Every trajectory in one collection (one draw call); rasterised in vector output, where
     # thousands of segments would otherwise each be a path.
@@ -204,9 +203,10 @@ def map_figure(
         bbox_to_anchor=(0.5, -0.12),
         frameon=False,
     )
-    ax.set_title(title or f"trajectories coloured by the goal {method} recognises")
-    fig.tight_layout()
-    fig.savefig(path)
+    ax.set_title(title or f"trajectories coloured by the goal {method} recognises", y=1.0)
+    rows_of_legend = -(-len(goals) // 5)
+    set_margins(fig, 0.75, 0.2, 0.75 + 0.25 * rows_of_legend, 0.4)
+    save_figure(fig, path)
     return path
 
 
@@ -242,8 +242,15 @@ def belief_figure(
     """
     method_colours = METHOD_COLOURS if colours is None else colours
     methods = list(traces)
-    fig = figure(8.0, 1.7 * len(methods) + 1.0, 100, reuse)
-    axes = fig.subplots(len(methods), 1, sharex=True, squeeze=False)
+    fig, axes = layout(
+        reuse,
+        f"belief-{len(methods)}",
+        8.0,
+        1.7 * len(methods) + 1.0,
+        100,
+        lambda f: f.subplots(len(methods), 1, sharex=True, squeeze=False),
+    )
+    axes = np.asarray(axes).reshape(len(methods), 1)
     t = trial.time_s
     truth = trial.truth_per_step
     for ax, method in zip(axes[:, 0], methods, strict=True):
@@ -262,10 +269,14 @@ def belief_figure(
         for click in trial.clicks:
             ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
         ax.set_ylim(-0.02, 1.14)
+        ax.set_yticks([0.0, 0.5, 1.0])
         ax.set_ylabel("P(goal)")
-        ax.set_title(
-            method, loc="left", fontsize="medium", color=method_colours.get(method, "black")
+        ax.set_title(  # (a fixed y: matplotlib then skips measuring the axis for it)
+            method, loc="left", fontsize="medium", color=method_colours.get(method, "black"), y=1.0
         )
+    for ax in axes[:, 0]:  # the data limits of this trial only (axes may be reused)
+        ax.relim()
+        ax.autoscale_view()
     axes[-1, 0].set_xlabel("time (s)")
     # Above the first panel, right of its title: the legend must not hide the curves.
     axes[0, 0].legend(
@@ -283,8 +294,8 @@ def belief_figure(
         or f"scenario {trial.scenario}, trial {trial.trial}: band = true goal, "
         "dashed = intent change, ▼ = click"
     )
-    fig.tight_layout()
-    fig.savefig(path)
+    set_margins(fig, 0.75, 0.15, 0.55, 0.95, hspace=0.45)
+    save_figure(fig, path)
     return path
 
 
@@ -310,7 +321,8 @@ def write_figures(
 ) -> list[Figure]:
     """Every figure of a report: bars, and per scenario a map and a belief plot.
 
-    All are drawn on one matplotlib Figure, cleared between them.
+    They are drawn on one matplotlib Figure per layout (bars and maps; beliefs), whose axes
+    are kept from one scenario to the next (:func:`boir.report.plots.layout`).
 
     Parameters
     ----------
@@ -331,8 +343,10 @@ def write_figures(
     """
     names = dict(titles or {})
     figures: list[Figure] = []
-    canvas = figure(7.5, 4.0, 100)
-    bars = bar_charts(table1, folder, colours=colours, reuse=canvas)
+    # One Figure per layout, reused from scenario to scenario with its axes and their ticks.
+    map_canvas = figure(7.5, 4.0, 100)
+    belief_canvas = figure(8.0, 4.0, 100)
+    bars = bar_charts(table1, folder, colours=colours, reuse=map_canvas)
     captions = {
         "accuracy": "Accuracy per scenario and method, mean ± SD over trials (the paper's Fig. 4).",
         "logloss": "Log-loss (−log10 of the probability given to the true goal) per "
@@ -354,7 +368,7 @@ def write_figures(
                 mine,
                 traces,
                 title=f"scenario {scenario}: trajectories coloured by BOIR's estimate",
-                reuse=canvas,
+                reuse=map_canvas,
             )
             figures.append(
                 Figure(
@@ -377,7 +391,7 @@ def write_figures(
             title=f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
             "dashed = intent change, ▼ = click",
             colours=colours,
-            reuse=canvas,
+            reuse=belief_canvas,
         )
         figures.append(
             Figure(

@@ -8,14 +8,14 @@ pyplot state are left alone; one Figure can be reused for many plots (:func:`fig
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from boir.errors import MissingExtraError
 from boir.stats import Table1Row
 
-__all__ = ["METHOD_COLOURS", "bar_charts", "figure"]
+__all__ = ["METHOD_COLOURS", "bar_charts", "figure", "layout", "save_figure", "set_margins"]
 
 #: One colour per method, the same in every figure (the default of every ``colours`` argument).
 METHOD_COLOURS = {
@@ -46,6 +46,64 @@ def figure(width_in: float, height_in: float, dpi: float, reuse: Any = None) -> 
     return Figure(figsize=(width_in, height_in), dpi=dpi)
 
 
+def layout(
+    reuse: Any,
+    key: str,
+    width_in: float,
+    height_in: float,
+    dpi: float,
+    make_axes: Callable[[Any], Any],
+) -> tuple[Any, Any]:
+    """``(figure, axes)`` for a plot of layout ``key``, reusing what ``reuse`` already holds.
+
+    A figure last drawn with the same layout keeps its axes (and their ticks, the costly
+    part of a matplotlib figure): only the data artists and legends are removed. Otherwise
+    the figure is cleared (or made, :func:`figure`) and ``make_axes(fig)`` builds the axes.
+    The layout is remembered as the figure's label.
+    """
+    if reuse is not None and reuse.get_label() == key:
+        reuse.set_size_inches(width_in, height_in)
+        for ax in reuse.axes:
+            for container in list(ax.containers):
+                container.remove()
+            for artist in (*ax.lines, *ax.collections, *ax.images, *ax.patches, *ax.texts):
+                artist.remove()
+            legend = ax.get_legend()
+            if legend is not None:
+                legend.remove()
+        return reuse, reuse.axes if len(reuse.axes) != 1 else reuse.axes[0]
+    fig = figure(width_in, height_in, dpi, reuse)
+    axes = make_axes(fig)
+    fig.set_label(key)
+    return fig, axes
+
+
+def set_margins(
+    fig: Any, left_in: float, right_in: float, bottom_in: float, top_in: float, **spacing: float
+) -> None:
+    """Fixed margins in inches (``subplots_adjust``): unlike ``tight_layout``, no extra draw.
+
+    The report's layouts are known in advance (titles, labels, legends outside the axes), so
+    fixed margins place them as well, and each figure is drawn once, when it is saved.
+    """
+    width_in, height_in = fig.get_size_inches()
+    fig.subplots_adjust(
+        left=left_in / width_in,
+        right=1.0 - right_in / width_in,
+        bottom=bottom_in / height_in,
+        top=1.0 - top_in / height_in,
+        **spacing,
+    )
+
+
+def save_figure(fig: Any, path: Path) -> None:
+    """``fig.savefig(path)``; a PNG with light compression (flat plots compress well anyway)."""
+    if Path(path).suffix.lower() == ".png":
+        fig.savefig(path, pil_kwargs={"compress_level": 1})
+    else:  # a vector format asked for by name: as matplotlib writes it
+        fig.savefig(path)
+
+
 def bar_charts(
     table1: Sequence[Table1Row],
     folder: Path,
@@ -65,8 +123,9 @@ def bar_charts(
     by_key = {(r.scenario, r.method): r for r in table1}
     written = []
     for metric, label in (("accuracy", "accuracy (%)"), ("logloss", "log-loss (−log10 P)")):
-        fig = reuse = figure(7.5, 4.0, 110, reuse)
-        ax = fig.subplots()
+        fig, ax = layout(reuse, "bars", 7.5, 4.0, 110, lambda f: f.subplots())
+        reuse = fig
+        ax.set_yscale("linear")
         width = 0.8 / max(len(methods), 1)
         for m_index, method in enumerate(methods):
             xs, means, sds = [], [], []
@@ -97,9 +156,9 @@ def bar_charts(
             bbox_to_anchor=(0.5, -0.1),
             frameon=False,
         )
-        ax.set_title("mean ± SD over trials")
-        fig.tight_layout()
+        ax.set_title("mean ± SD over trials", y=1.0)
+        set_margins(fig, 0.75, 0.15, 0.8, 0.4)
         path = folder / f"{metric}.png"
-        fig.savefig(path)
+        save_figure(fig, path)
         written.append(path)
     return written
