@@ -10,7 +10,9 @@ Prints, in one run:
   (:func:`boir.cli.simulate.simulate_arenas`, fields from the cache) and the evaluation of the
   recognisers on them (:func:`boir.evaluation.evaluate`). What a demo spends beyond their sum is
   the report (CSV files, trial files, figures, ``index.html``); its share of the second demo is
-  printed against the target of at most 35 %.
+  printed against the target of at most 35 %;
+- the same first and second demo as a user runs them: two ``python -m boir demo`` processes
+  (imports included), the second's wall time against the first's.
 
 Run: ``python benchmarks/bench_demo.py [--trials 20] [--seed 0] [--repeat 1]``. It asserts
 nothing.
@@ -20,6 +22,8 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -89,6 +93,26 @@ def run(trials: int, seed: int, repeat: int) -> None:
         ("report (second demo − simulation − evaluation) / second", report_s, report_s / warm_s),
     ):
         print(f"{name:52s} {seconds:8.2f} {ratio:8.2f}")
+    with tempfile.TemporaryDirectory() as tmp:
+        cache = Path(tmp) / "cache"
+        argv = ["--trials", str(trials), "--seed", str(seed), "--cache-dir", str(cache)]
+        walls = []
+        for k in range(2):
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "boir", "demo", "--out", str(Path(tmp) / f"d{k}"), *argv],
+                check=True,
+                capture_output=True,
+                env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+            )
+            walls.append(time.perf_counter() - start)
+    print(
+        f"{'first python -m boir demo (own process, empty cache)':52s} {walls[0]:8.2f} {1.0:8.2f}"
+    )
+    print(
+        f"{'second python -m boir demo (own process) / first':52s} {walls[1]:8.2f} "
+        f"{walls[1] / walls[0]:8.2f}"
+    )
     print("targets: second / first ≤ 0.80; report share of the demo ≤ 0.35")
 
 
