@@ -242,6 +242,8 @@ def belief_figure(
     """
     method_colours = METHOD_COLOURS if colours is None else colours
     methods = list(traces)
+    from matplotlib.ticker import MaxNLocator
+
     fig, axes = layout(
         reuse,
         f"belief-{len(methods)}",
@@ -270,6 +272,9 @@ def belief_figure(
             ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
         ax.set_ylim(-0.02, 1.14)
         ax.set_yticks([0.0, 0.5, 1.0])
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=6))
+        if ax is not axes[-1, 0]:  # shared time axis: its ticks only under the last panel
+            ax.tick_params(axis="x", bottom=False)
         ax.set_ylabel("P(goal)")
         ax.set_title(  # (a fixed y: matplotlib then skips measuring the axis for it)
             method, loc="left", fontsize="medium", color=method_colours.get(method, "black"), y=1.0
