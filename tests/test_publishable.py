@@ -419,10 +419,10 @@ def test_vector_figures_parse(simulated: Path, tmp_path: Path) -> None:
 
 def test_log_loss_axis_palette_and_legend_placement(tmp_path: Path) -> None:
     pytest.importorskip("matplotlib")
-    from boir.report.plots import GOAL_PALETTE, log_loss_axis, pyplot
+    from boir.report.plots import GOAL_PALETTE, figure, log_loss_axis
 
-    plt = pyplot()
-    fig, ax = plt.subplots()
+    fig = figure(6.4, 4.8, 100)
+    ax = fig.subplots()
     ax.bar([0, 1], [0.05, 3.0])
     log_loss_axis(ax)
     fig.canvas.draw()
@@ -432,7 +432,6 @@ def test_log_loss_axis_palette_and_legend_placement(tmp_path: Path) -> None:
     labels = [t.get_text() for t in ax.get_yticklabels() if low <= t.get_position()[1] <= high]
     for text in ("0.01", "0.1", "0.2", "0.5", "1", "10", "20"):
         assert text in labels
-    plt.close(fig)
     assert len(set(GOAL_PALETTE[:20])) == 20
     assert len({colour for colour, _ in GOAL_PALETTE[:20]}) == 20
 

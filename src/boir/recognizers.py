@@ -52,7 +52,7 @@ from boir.models import (
     sticky_transition,
 )
 from boir.params import PAPER_AIRM_WINDOW_STEPS, AIRMParams, BOIRParams
-from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
+from boir.trial import FloatArray, Floats, Observations, StepObservation, Trace, Trial
 
 __all__ = [
     "BOIR",
@@ -71,7 +71,6 @@ __all__ = [
     "run",
 ]
 
-_Floats = list[float]  # one plain float per goal: the streaming fast path avoids numpy
 
 #: The paper's AIRM, window counted in steps as in its evaluation of the authors' recordings.
 PAPER_AIRM = AIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)
@@ -121,10 +120,17 @@ def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = Fal
             raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
 
 
-def _per_goal(values: _Floats, n_goals: int) -> _Floats:
+def _per_goal(values: Floats, n_goals: int) -> Floats:
     if len(values) != n_goals:
         raise DataError(f"observation: expected {n_goals} values per goal, got {len(values)}")
     return values
+
+
+def _has_nan(values: Floats) -> bool:
+    # numpy over the goals for an array (the many-goals path), a plain loop for a list
+    if isinstance(values, np.ndarray):
+        return bool(np.isnan(values).any())
+    return any(v != v for v in values)
 
 
 def _check_click(click: object, n_goals: int) -> None:
@@ -144,7 +150,7 @@ class _ListStepper:
 
     _need_term = False
     _n = 0
-    _log_belief: list[float]
+    _log_belief: Floats
     last_step_updated = True
 
     @property
@@ -161,14 +167,14 @@ class _ListStepper:
 
     def step_values(
         self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
         *,
         click: int | None = None,
         time_s: float | None = None,
-    ) -> list[float]:
+    ) -> Floats:
         """:meth:`step` on plain lists of floats (the streaming fast path); returns the
         log-belief as a list. The lists must hold one value per goal."""
         if self._n == 0:
@@ -180,17 +186,17 @@ class _ListStepper:
         self._log_belief = self._next_log_belief(values, log_action)
         return self._log_belief
 
-    def _airm_step(self, click: int | None, time_s: float | None) -> _Floats | None:
+    def _airm_step(self, click: int | None, time_s: float | None) -> Floats | None:
         """AIRM's log action term of this step, after any prior reset (None: no action term)."""
         return None
 
     def _log_values(
-        self, angle_deg: _Floats, path_m: _Floats, euclid_m: _Floats, term_deg: _Floats | None
-    ) -> _Floats:
+        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         """The step's log-likelihood (or log-confidence), one value per goal."""
         raise NotImplementedError
 
-    def _next_log_belief(self, values: _Floats, log_action: _Floats | None) -> _Floats:
+    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
         """The new log-belief from the step's values and action term."""
         raise NotImplementedError
 
@@ -218,7 +224,7 @@ class _Recursive(_ListStepper):
         self._switch = check_probability(switch_probability, "switch_probability")
         self._airm = airm
         self._n = 0
-        self._log_belief: list[float] = []
+        self._log_belief: Floats = []
         self._click_goal: int | None = None
         self._click_steps = 0
         self._click_time = 0.0
@@ -233,12 +239,10 @@ class _Recursive(_ListStepper):
         self._click_time = 0.0
         self.last_step_updated = True
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         raise NotImplementedError
 
-    def _airm_step(self, click: int | None, time_s: float | None) -> _Floats | None:
+    def _airm_step(self, click: int | None, time_s: float | None) -> Floats | None:
         airm = self._airm
         if airm is None:
             return None
@@ -279,11 +283,11 @@ class _Recursive(_ListStepper):
         return None if log_action is None else log_action.tolist()
 
     def _log_values(
-        self, angle_deg: _Floats, path_m: _Floats, euclid_m: _Floats, term_deg: _Floats | None
-    ) -> _Floats:
+        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         return _per_goal(self._log_likelihood(angle_deg, path_m, euclid_m), self._n)
 
-    def _next_log_belief(self, values: _Floats, log_action: _Floats | None) -> _Floats:
+    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
         log_belief, self.last_step_updated = sticky_filter_step(
             self._log_belief, self._switch, values, log_action
         )
@@ -309,9 +313,7 @@ class BOIR(_Recursive):
     def name(self) -> str:
         return "BOIR" if self._airm is None else "BOIR-AIRM"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         p = self.params
         return boir_log_likelihood_values(
             angle_deg,
@@ -346,9 +348,7 @@ class RBII1(_Recursive):
     def name(self) -> str:
         return "RBII-1"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
 
 
@@ -368,27 +368,27 @@ class _Memoryless(_ListStepper):
         self._log_belief = log_uniform(self._n).tolist()
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         raise NotImplementedError
 
     def _log_values(
-        self, angle_deg: _Floats, path_m: _Floats, euclid_m: _Floats, term_deg: _Floats | None
-    ) -> _Floats:
+        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         if self._need_term and term_deg is None:
             raise DataError("observation.term_deg: required by this recogniser but missing")
         confidence = _per_goal(self._log_confidence(angle_deg, euclid_m, term_deg), self._n)
-        if any(c != c for c in confidence):
+        if _has_nan(confidence):
             for name, values in (
                 ("euclid_m", euclid_m),
                 ("angle_deg", angle_deg),
-                ("term_deg", term_deg or []),
+                ("term_deg", term_deg if term_deg is not None else []),
             ):
-                if any(v != v for v in values):
+                if _has_nan(values):
                     raise DataError(f"observation.{name}: contains NaN")
         return confidence
 
-    def _next_log_belief(self, values: _Floats, log_action: _Floats | None) -> _Floats:
+    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
         return log_normalize_values(values)
 
 
@@ -406,8 +406,8 @@ class ECF(_Memoryless):
         return "ECF"
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         assert term_deg is not None
         return ecf_log_confidence_values(euclid_m, term_deg, heading_gain=self.heading_gain)
 
@@ -420,8 +420,8 @@ class ECFGeometric(_Memoryless):
         return "ECF-geometric"
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         return ecf_geometric_log_confidence_values(
             euclid_m, angle_deg, heading_gain=self.heading_gain
         )

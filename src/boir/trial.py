@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,8 +33,10 @@ from boir.errors import BoirError, DataError, TruthError, short_repr
 __all__ = [
     "MAX_COORDINATE_M",
     "MAX_TIME_S",
+    "VECTOR_MIN_GOALS",
     "Click",
     "FloatArray",
+    "Floats",
     "Goal",
     "IntArray",
     "Observations",
@@ -46,6 +49,15 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+#: Per-goal values on the streaming fast path: a list of floats below
+#: :data:`VECTOR_MIN_GOALS` goals, a float64 array from there on.
+Floats = Sequence[float] | FloatArray
+
+#: From this many goals on, the per-step fast paths (an observation, the observation models'
+#: ``*_values`` kernels, the sticky filter step) compute with numpy over the goals; below it a
+#: plain-float loop is faster, numpy's per-call cost dominating (benchmarks/bench_geometry.py
+#: prints the streaming update at 5 and 100 goals).
+VECTOR_MIN_GOALS = 16
 
 
 #: The largest magnitude of a world coordinate boir accepts, in metres (a million kilometres):
@@ -118,10 +130,10 @@ def _angle_message(low: float, high: float) -> str:
 
 
 def check_step_values(
-    angle_deg: list[float],
-    path_m: list[float],
-    euclid_m: list[float],
-    term_deg: list[float] | None = None,
+    angle_deg: Floats,
+    path_m: Floats,
+    euclid_m: Floats,
+    term_deg: Floats | None = None,
 ) -> None:
     """Check one step's observation given as plain lists (the streaming fast path).
 
@@ -138,11 +150,27 @@ def check_step_values(
 degrees, got 5.0..400.0
     """
     # A sum is NaN when any term is (min and max may skip a NaN), so four sums and five
-    # extrema decide the common, valid case; only a failure searches for the culprit.
-    a_lo, a_hi = min(angle_deg), max(angle_deg)
-    p_lo = min(path_m)
-    e_lo, e_hi = min(euclid_m), max(euclid_m)
-    sums = (sum(angle_deg), sum(path_m), sum(euclid_m), 0.0 if term_deg is None else sum(term_deg))
+    # extrema decide the common, valid case; only a failure searches for the culprit. Arrays
+    # (many goals, :data:`VECTOR_MIN_GOALS`) are reduced by numpy, not element by element.
+    if isinstance(angle_deg, np.ndarray):
+        # numpy's min and max propagate NaN, so five extrema (and a sum of the optional
+        # term) decide: no sums of the three others
+        paths, euclids = np.asarray(path_m), np.asarray(euclid_m)
+        a_lo, a_hi = float(angle_deg.min()), float(angle_deg.max())
+        p_lo = float(paths.min())
+        e_lo, e_hi = float(euclids.min()), float(euclids.max())
+        term_sum = 0.0 if term_deg is None else float(np.sum(term_deg))
+        sums = (a_lo, p_lo, e_lo, term_sum)
+    else:
+        a_lo, a_hi = min(angle_deg), max(angle_deg)
+        p_lo = min(path_m)
+        e_lo, e_hi = min(euclid_m), max(euclid_m)
+        sums = (
+            sum(angle_deg),
+            sum(path_m),
+            sum(euclid_m),
+            0.0 if term_deg is None else sum(term_deg),
+        )
     if (
         a_lo >= 0.0
         and a_hi <= _ANGLE_MAX_DEG

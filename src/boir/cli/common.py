@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -29,6 +30,7 @@ __all__ = [
     "add_evaluation_options",
     "add_figure_format_option",
     "add_subcommand",
+    "default_cache_dir",
     "evaluation_record",
     "format_table",
     "format_table1",
@@ -43,8 +45,28 @@ __all__ = [
     "progress_bar",
     "read_params_file",
     "run_evaluation",
+    "usable_cache_dir",
     "write_outputs",
 ]
+
+
+def default_cache_dir() -> Path:
+    """The user's field cache folder: ``$BOIR_CACHE_DIR``, else ``$XDG_CACHE_HOME/boir/fields``,
+    else ``~/.cache/boir/fields``."""
+    explicit = os.environ.get("BOIR_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "boir" / "fields"
+
+
+def usable_cache_dir(path: Path) -> Path | None:
+    """``path`` if it can be created and written, else None (the run then solves its fields)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    return path if os.access(path, os.W_OK | os.X_OK) else None
 
 
 def progress_bar(

@@ -18,6 +18,7 @@ from boir.cli.common import (
     progress_bar,
 )
 from boir.errors import BoirError, ParameterError
+from boir.io.fieldcache import FieldCache
 from boir.io.outdir import check_output_folder
 from boir.io.trials import ScenarioInfo, save_trials
 from boir.sim.arenas import (
@@ -268,11 +269,13 @@ def simulate_arenas(
     params: OperatorParams | None = None,
     progress: Callable[[int], object] | None = None,
     max_field_memory_bytes: int | None = None,
+    cache_dir: Path | None = None,
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
 
     ``max_field_memory_bytes`` limits the memory of each arena's path-length fields
-    (:func:`boir.fields.check_field_memory`).
+    (:func:`boir.fields.check_field_memory`). ``cache_dir``: the field cache folder
+    (:class:`boir.io.fieldcache.FieldCache`), so a second run loads the arenas' fields.
 
     Raises
     ------
@@ -281,8 +284,9 @@ def simulate_arenas(
     """
     check_seed(seed)
     trials: list[Trial] = []
+    cache = FieldCache(cache_dir) if cache_dir is not None else None
     for arena in arenas:
-        sim = Simulator(arena, params, max_field_memory_bytes=max_field_memory_bytes)
+        sim = Simulator(arena, params, max_field_memory_bytes=max_field_memory_bytes, cache=cache)
         trials += simulate_trials(arena, n_trials, arena_seed(seed, arena), params, simulator=sim)
         if progress is not None:
             progress(n_trials)

@@ -42,7 +42,7 @@ from typing import NamedTuple
 import numpy as np
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.fields import FieldSolver, GoalFields, PathField, check_field_memory
+from boir.fields import FieldSolver, FieldStore, GoalFields, PathField, check_field_memory
 from boir.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
 from boir.sim.routes import RouteFollower
@@ -268,6 +268,10 @@ class Simulator:
     params : OperatorParams, optional
     max_field_memory_bytes : int, optional
         Memory limit of the path-length fields (:func:`boir.fields.check_field_memory`).
+    cache : FieldStore, optional
+        Where solved fields are kept between runs (e.g. :class:`boir.io.fieldcache.FieldCache`
+        for a folder): a second simulator of the same arena loads the fields instead of
+        solving them.
 
     Raises
     ------
@@ -285,13 +289,16 @@ class Simulator:
         params: OperatorParams | None = None,
         *,
         max_field_memory_bytes: int | None = None,
+        cache: FieldStore | None = None,
     ) -> None:
         self.arena = arena
         self.params = params if params is not None else OperatorParams()
         # the memory estimate first: check_start already inflates the whole map
         check_field_memory(arena.grid, len(arena.goals), max_memory_bytes=max_field_memory_bytes)
         check_start(arena.grid, arena.start, arena.costmap)
-        solver = FieldSolver(arena.grid, arena.costmap, max_memory_bytes=max_field_memory_bytes)
+        solver = FieldSolver(
+            arena.grid, arena.costmap, max_memory_bytes=max_field_memory_bytes, cache=cache
+        )
         self.path_fields: tuple[PathField, ...] = tuple(solver.solve(g) for g in arena.goals)
         self.goal_fields = GoalFields(self.path_fields)
         self._observer = Observer(arena.goals, self.goal_fields)
