@@ -6,9 +6,9 @@ pose into a :class:`~boir.trial.StepObservation`; normally :class:`boir.observe.
 built on the map's path-length fields) with any recogniser of :mod:`boir.recognizers`.
 
 * ``update(x_m, y_m, yaw_rad, t_s)`` observes the pose and advances the filter one step;
-* ``click(target, t_s)`` records an explicit statement of intent — a goal name, or a map point
+* ``click(target)`` records an explicit statement of intent — a goal name, or a map point
   that selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node) — which
-  takes effect at the next update (AIRM's window starts there);
+  takes effect at the next update whatever its stamp (AIRM's window starts there);
 * AIRM's window counts seconds by default (10 s, as the paper states).
 
 Time must not go backwards: by default that raises :class:`~boir.errors.TrajectoryError`;
@@ -359,14 +359,27 @@ class StreamingRecognizer:
             return None
         return nearest
 
-    def click(self, target: str | tuple[float, float], t_s: float) -> str | None:
+    def click(self, target: str | tuple[float, float], t_s: float | None = None) -> str | None:
         """Record an operator click; it takes effect at the next :meth:`update`.
 
         ``target`` is a goal name or a map point ``(x_m, y_m)``. A point farther than
         ``click_radius_m`` from every goal selects nothing: it is logged and ignored, and
         None is returned. Otherwise returns the selected goal's name.
+
+        ``t_s``, if given, must be finite, but it does not order the click against the poses:
+        the click applies at the next update whatever its stamp. On a robot the click's stamp
+        comes from another clock (RViz's "now") than the poses' (AMCL's laser scans), often a
+        little ahead of them; ordering by it would lose the click.
         """
-        self._check_time(t_s)
+        if t_s is not None:
+            try:
+                t = float(t_s)
+            except (TypeError, ValueError):
+                t = math.nan
+            if isinstance(t_s, (bool, str)) or not math.isfinite(t):
+                raise TrajectoryError(
+                    f"click time t_s={t_s!r}: expected a finite number of seconds"
+                )
         goal = self.select_goal(target)
         if goal is None:
             _log.warning(

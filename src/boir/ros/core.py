@@ -9,13 +9,22 @@ node decides is decided here, so it is tested here, without a ROS installation:
   that. When the fields are ready they replace the old ones under a lock, so an update uses
   either the old map's fields or the new map's, never a mix. A map that cannot be used (wrong
   frame, a goal in an obstacle, malformed data) is logged and the old one stays.
-* **Poses** (:class:`PoseIn`) arriving before the first map is ready are dropped with a log line.
-  Otherwise each pose (or, with ``rate_hz``, each :meth:`NodeCore.tick`) advances the filter and
-  returns a :class:`BeliefOut`: the belief with the goal names, the most probable goal, and
-  marker descriptions (:class:`MarkerOut`) sized and coloured by probability.
+  With the default observer the fields are solved in a child process, which :meth:`NodeCore.close`
+  stops at once, so a node can exit promptly at any moment.
+* **Poses** (:class:`PoseIn`) arriving before the first map is ready get no belief (one log
+  line). Otherwise each pose (or, with ``rate_hz``, each :meth:`NodeCore.tick`) advances the
+  filter and returns a :class:`BeliefOut`: the belief with the goal names, the most probable
+  goal, and marker descriptions (:class:`MarkerOut`) sized and coloured by probability.
 * **Clicks** (:class:`ClickIn`, a map point) select the nearest goal within ``click_radius_m``
-  and take effect at the next update.
-* **Time** going backwards (a bag played in a loop, a simulation reset) resets the belief.
+  and take effect at the next update, whatever their stamp.
+* **Time**: messages are taken in the order they arrive; header stamps only measure durations
+  (AIRM's window). A stamp a little older than the last one (AMCL stamps poses with the laser
+  scan's time, RViz stamps clicks with "now") is taken as the last time. A jump back of more
+  than ``time_jump_tolerance_s`` (1 s), or ``/clock`` going back (:meth:`NodeCore.on_clock`),
+  is a genuine reset (a bag loop, a simulation restart): the belief is reset once, logged.
+* **Frames**: poses and clicks in another frame are transformed into the map frame with a
+  :data:`TransformLookup` (tf in the nodes) when one is given and knows the transform; else they
+  are dropped with a warning.
 * Malformed or wrong-frame messages are logged and dropped; no callback raises.
 
 Examples
@@ -40,10 +49,18 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import os
+import pickle
+import shutil
+import subprocess
+import sys
+import tempfile
 import threading
-from collections.abc import Callable, Mapping, Sequence
+import time
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -51,7 +68,8 @@ from typing import Any, Protocol
 import numpy as np
 import yaml
 
-from boir.errors import BoirError, GoalError, ParameterError
+from boir.errors import BoirError, GoalError, MapError, ParameterError
+from boir.fields import METRICS
 from boir.grid import OccupancyGrid
 from boir.io.bags import MAX_RATE_HZ, check_click_radius
 from boir.recognizers import METHOD_NAMES, BOIRParams
@@ -60,6 +78,7 @@ from boir.trial import Goal
 
 __all__ = [
     "POSE_TYPES",
+    "ROS2_OWN_PARAMETERS",
     "BeliefOut",
     "ClickIn",
     "LogSink",
@@ -70,6 +89,13 @@ __all__ = [
     "ObserverFactory",
     "PoseIn",
     "PythonLog",
+    "TransformLookup",
+    "UnknownParameterError",
+    "describe_parameter_sources",
+    "read_ros2_params_file",
+    "ros2_topic_name",
+    "topic_enabled",
+    "transform_pose_2d",
 ]
 
 #: Pose message types a node can subscribe to (short names, as the ``pose_type`` parameter).
@@ -78,9 +104,22 @@ POSE_TYPES: tuple[str, ...] = ("PoseWithCovarianceStamped", "PoseStamped", "Odom
 #: ``(grid, goals) -> observe``: builds the pose observer of a map (runs on the worker thread).
 ObserverFactory = Callable[[OccupancyGrid, Sequence[Goal]], Observe]
 
-# A pose stream at 10-50 Hz before the map arrives would flood the log; say it once, then
-# every this many drops.
-_DROP_LOG_EVERY = 50
+#: ``(target_frame, source_frame, t_s) -> (x_m, y_m, yaw_rad)`` of the source frame's origin in
+#: the target frame, or None when the transform is not known (tf's ``lookup_transform``).
+TransformLookup = Callable[[str, str, float], "tuple[float, float, float] | None"]
+
+#: Parameters rclpy declares on every node itself (Jazzy and Iron add
+#: ``start_type_description_service``); ``qos_overrides.*`` are rclpy's too.
+ROS2_OWN_PARAMETERS: frozenset[str] = frozenset({"use_sim_time", "start_type_description_service"})
+_ROS2_OWN_PREFIXES = ("qos_overrides.",)
+
+# Wrong-frame messages at 10-50 Hz would flood the log: say it once per frame, then every this
+# many drops.
+_DROP_LOG_EVERY = 100
+
+# The topic value that disables an optional topic (an empty value cannot be given as a ROS 1
+# command-line parameter).
+_DISABLED = "none"
 
 
 class LogSink(Protocol):
@@ -191,8 +230,128 @@ class BeliefOut:
 # ---- configuration -------------------------------------------------------------------------
 
 
+class UnknownParameterError(ParameterError):
+    """Private parameters the node does not know (a misspelling, or left from an earlier run).
+
+    ``names`` holds the unknown names, so a binding can say how to clear them.
+    """
+
+    def __init__(self, message: str, names: Sequence[str]) -> None:
+        super().__init__(message)
+        self.names = tuple(names)
+
+
 def _norm_frame(frame_id: str) -> str:
     return frame_id.lstrip("/")  # ROS 1 tf allowed "/map"
+
+
+def topic_enabled(topic: str) -> bool:
+    """Whether a topic parameter names a topic: ``""`` and ``"none"`` disable it.
+
+    Examples
+    --------
+    >>> [topic_enabled(t) for t in ("clicked_point", "none", " None ", "")]
+    [True, False, False, False]
+    """
+    return topic.strip().lower() not in ("", _DISABLED)
+
+
+def ros2_topic_name(topic: str) -> str:
+    """A ROS 1 style private name (``~belief``) in ROS 2's spelling (``~/belief``).
+
+    Examples
+    --------
+    >>> ros2_topic_name("~belief"), ros2_topic_name("~/belief"), ros2_topic_name("map")
+    ('~/belief', '~/belief', 'map')
+    """
+    if topic.startswith("~") and not topic.startswith("~/"):
+        return "~/" + topic[1:]
+    return topic
+
+
+def transform_pose_2d(
+    x_m: float, y_m: float, yaw_rad: float, frame: tuple[float, float, float]
+) -> tuple[float, float, float]:
+    """A planar pose given in a frame whose origin is ``frame = (x, y, yaw)`` in the target frame.
+
+    Examples
+    --------
+    >>> x, y, yaw = transform_pose_2d(1.0, 0.0, 0.0, (10.0, 5.0, math.pi / 2))
+    >>> round(x, 9), round(y, 9), round(yaw, 9)
+    (10.0, 6.0, 1.570796327)
+    """
+    fx, fy, fyaw = frame
+    c, s = math.cos(fyaw), math.sin(fyaw)
+    yaw = math.atan2(math.sin(yaw_rad + fyaw), math.cos(yaw_rad + fyaw))
+    return fx + c * x_m - s * y_m, fy + s * x_m + c * y_m, yaw
+
+
+def read_ros2_params_file(path: str | Path, node_name: str = "boir") -> dict[str, Any]:
+    """The parameters of one node in a ROS 2 ``--params-file`` YAML (``ros__parameters``).
+
+    Accepts the node's name with or without a leading ``/``, and the ``/**`` wildcard (whose
+    values the node's own entry overrides, as rclpy does).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> d = tempfile.mkdtemp()
+    >>> f = os.path.join(d, "p.yaml")
+    >>> _ = open(f, "w").write("boir:\\n  ros__parameters:\\n    method: BOIR\\n")
+    >>> read_ros2_params_file(f)
+    {'method': 'BOIR'}
+    """
+    where = Path(path)
+    try:
+        doc = yaml.safe_load(where.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as err:
+        raise ParameterError(f"{where}: cannot read the parameters file ({err})") from err
+    except yaml.YAMLError as err:
+        raise ParameterError(f"{where}: not valid YAML: {err}") from err
+    if not isinstance(doc, Mapping):
+        raise ParameterError(f"{where}: expected a mapping of node names to ros__parameters")
+    out: dict[str, Any] = {}
+    name = node_name.strip("/")
+    found = False
+    for key in ("/**", name, "/" + name):
+        entry = doc.get(key)
+        if entry is None:
+            continue
+        params = entry.get("ros__parameters") if isinstance(entry, Mapping) else None
+        if not isinstance(params, Mapping):
+            raise ParameterError(f"{where}: {key}: expected a ros__parameters mapping")
+        out.update(params)
+        found = True
+    if not found:
+        raise ParameterError(
+            f"{where}: no parameters for node {name!r} (expected a top-level key {name!r} "
+            "or '/**' holding ros__parameters)"
+        )
+    return out
+
+
+def describe_parameter_sources(
+    config: NodeConfig, *, command_line: Collection[str], server: Collection[str]
+) -> str:
+    """One log line saying where every parameter came from (command line, server, defaults).
+
+    Examples
+    --------
+    >>> c = NodeConfig(goals=[{"name": "a", "x": 0, "y": 0}, {"name": "b", "x": 1, "y": 0}])
+    >>> describe_parameter_sources(c, command_line=["goals"], server=[]).split(";")[0]
+    'parameters from the command line: goals'
+    """
+    given = set(command_line) | set(server)
+    defaults = [
+        f"{n}={getattr(config, n)!r}" for n in NodeConfig.parameter_names() if n not in given
+    ]
+    server_only = sorted(set(server) - set(command_line))
+    parts = [
+        f"from the command line: {', '.join(sorted(command_line)) or '(none)'}",
+        f"from the parameter server: {', '.join(server_only) or '(none)'}",
+        f"defaults: {', '.join(defaults) or '(none)'}",
+    ]
+    return "parameters " + "; ".join(parts)
 
 
 def _goals_from(value: object) -> tuple[Goal, ...]:
@@ -242,8 +401,12 @@ class NodeConfig:
         Baselines' parameters.
     click_radius_m : float
         A click selects the nearest goal within this distance (4 m; positive, finite).
+    time_jump_tolerance_s : float
+        A stamp at most this much older than the last one is taken as the last time (arrival
+        order); a jump back of more than this resets the belief (1 s; positive, finite).
     map_frame : str
-        Frame of goals and map; poses and clicks in other frames are dropped.
+        Frame of goals and map; poses and clicks in other frames are transformed with tf when
+        it knows the transform, else dropped.
     rate_hz : float
         0: update on every pose message; > 0: update on a timer at this rate with the latest
         pose (the authors ran 4 Hz), at most :data:`boir.io.bags.MAX_RATE_HZ` (1000 Hz).
@@ -252,10 +415,13 @@ class NodeConfig:
     metric : str
         Path metric of the fields (``"cost"``, ``"geodesic"``, ``"euclidean"``).
     pose_topic, pose_type, map_topic, map_file, clicked_point_topic, nav_goal_topic : str
-        Inputs; an empty click topic is not subscribed; a non-empty ``map_file`` replaces the
-        map topic.
-    belief_topic, goal_topic, marker_topic : str
-        Outputs.
+        Inputs, relative names (resolved in the node's namespace); ``none`` (or empty)
+        disables a click topic; a non-empty ``map_file`` replaces the map topic.
+    belief_topic, belief_stamped_topic, goal_topic, marker_topic : str
+        Outputs, private names (``~belief`` is ``/boir/belief`` for a node ``/boir``); ``none``
+        disables one.
+    marker_lifetime_s : float
+        How long RViz keeps a marker that is not refreshed (0: for ever).
     """
 
     goals: tuple[Goal, ...]
@@ -270,19 +436,22 @@ class NodeConfig:
     rbii1_rate_per_m: float = 5.5
     ecf_heading_gain: float = 10.0
     click_radius_m: float = 4.0
+    time_jump_tolerance_s: float = 1.0
     map_frame: str = "map"
     rate_hz: float = 0.0
     costmap: str = "ros"
     metric: str = "cost"
-    pose_topic: str = "/amcl_pose"
+    pose_topic: str = "amcl_pose"
     pose_type: str = "PoseWithCovarianceStamped"
-    map_topic: str = "/map"
+    map_topic: str = "map"
     map_file: str = ""
-    clicked_point_topic: str = "/clicked_point"
-    nav_goal_topic: str = "/move_base_simple/goal"
-    belief_topic: str = "/boir/belief"
-    goal_topic: str = "/boir/most_probable_goal"
-    marker_topic: str = "/boir/markers"
+    clicked_point_topic: str = "clicked_point"
+    nav_goal_topic: str = "move_base_simple/goal"
+    belief_topic: str = "~belief"
+    belief_stamped_topic: str = "~belief_stamped"
+    goal_topic: str = "~most_probable_goal"
+    marker_topic: str = "~markers"
+    marker_lifetime_s: float = 10.0
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -299,6 +468,24 @@ class NodeConfig:
             )
         if self.costmap not in ("ros", "erl"):
             raise ParameterError(f"costmap {self.costmap!r}: expected 'ros' or 'erl'")
+        if self.metric not in METRICS:
+            raise ParameterError(f"metric {self.metric!r}: expected one of {', '.join(METRICS)}")
+        if not topic_enabled(self.pose_topic):
+            raise ParameterError(f"pose_topic {self.pose_topic!r}: the pose topic is required")
+        if not self.map_file and not topic_enabled(self.map_topic):
+            raise ParameterError(
+                f"map_topic {self.map_topic!r}: a map topic is required unless map_file is given"
+            )
+        if not (math.isfinite(self.time_jump_tolerance_s) and self.time_jump_tolerance_s > 0):
+            raise ParameterError(
+                "time_jump_tolerance_s: expected a positive number of seconds, got "
+                f"{self.time_jump_tolerance_s!r}"
+            )
+        if not (math.isfinite(self.marker_lifetime_s) and self.marker_lifetime_s >= 0):
+            raise ParameterError(
+                "marker_lifetime_s: expected a number of seconds >= 0 (0: for ever), got "
+                f"{self.marker_lifetime_s!r}"
+            )
         if not (math.isfinite(self.rate_hz) and self.rate_hz >= 0):
             raise ParameterError(f"rate_hz: expected a number >= 0, got {self.rate_hz!r}")
         if self.rate_hz > MAX_RATE_HZ:
@@ -319,8 +506,22 @@ class NodeConfig:
         self.boir_params()  # validate now, not at the first pose
 
     @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> NodeConfig:
-        """Build from a mapping of ROS parameters; unknown names are a ParameterError.
+    def parameter_names(cls) -> tuple[str, ...]:
+        """The node's parameter names, in declaration order."""
+        return tuple(f for f in cls.__dataclass_fields__ if f != "extra")
+
+    @classmethod
+    def from_params(
+        cls,
+        params: Mapping[str, Any],
+        *,
+        defaults: Mapping[str, Any] | None = None,
+        unknown_hint: str = "",
+    ) -> NodeConfig:
+        """Build from a mapping of ROS parameters; unknown names are an UnknownParameterError.
+
+        ``defaults`` overrides some of the built-in defaults (the ROS 2 node's topics);
+        ``unknown_hint`` is appended to the message about unknown names (how to clear them).
 
         Examples
         --------
@@ -334,18 +535,22 @@ class NodeConfig:
             raise ParameterError(
                 "parameter goals: required (a goal YAML file or a list of {name, x, y})"
             )
-        known = {f for f in cls.__dataclass_fields__ if f != "extra"}
+        known = set(cls.parameter_names())
         unknown = sorted(set(params) - known)
         if unknown:
-            raise ParameterError(
+            raise UnknownParameterError(
                 f"unknown parameters {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+                + (f"; {unknown_hint}" if unknown_hint else ""),
+                unknown,
             )
         kwargs: dict[str, Any] = {}
-        for name, value in params.items():
+        for name, value in {**(defaults or {}), **params}.items():
             default = cls.__dataclass_fields__[name].default
             if name == "goals":
                 kwargs[name] = value
             elif isinstance(default, float):
+                if isinstance(value, bool):
+                    raise ParameterError(f"parameter {name}: expected a number, got {value!r}")
                 try:
                     kwargs[name] = float(value)
                 except (TypeError, ValueError):
@@ -355,6 +560,51 @@ class NodeConfig:
             else:
                 kwargs[name] = str(value)
         return cls(**kwargs)
+
+    @classmethod
+    def from_ros2_params(cls, params: Mapping[str, Any], node_name: str = "boir") -> NodeConfig:
+        """Build from a ROS 2 node's parameters: rclpy's own are skipped, ROS 2 defaults used.
+
+        rclpy declares some parameters on every node itself (:data:`ROS2_OWN_PARAMETERS`,
+        ``qos_overrides.*``); they are not boir's, so they are neither used nor refused. The
+        nav-goal topic defaults to ``goal_pose`` (RViz2's *2D Goal Pose* tool).
+
+        Examples
+        --------
+        >>> c = NodeConfig.from_ros2_params({
+        ...     "goals": "[{name: a, x: 0, y: 0}, {name: b, x: 1, y: 0}]",
+        ...     "use_sim_time": False, "start_type_description_service": True})
+        >>> c.nav_goal_topic
+        'goal_pose'
+        """
+        ours = {k: v for k, v in params.items() if not is_ros2_own_parameter(k)}
+        return cls.from_params(
+            ours,
+            defaults=ROS2_DEFAULTS,
+            unknown_hint=(
+                f"remove them from the -p arguments or the --params-file of node {node_name!r}"
+            ),
+        )
+
+    def runtime_change_rejection(self, name: str, value: object) -> str | None:
+        """Why a parameter cannot be set while the node runs, or None if the change is fine.
+
+        rclpy's own parameters may change; boir's parameters are read at start-up (the map's
+        fields, the recogniser and the subscriptions are built from them), so a change is
+        refused with the reason instead of being accepted and ignored.
+        """
+        if is_ros2_own_parameter(name):
+            return None
+        if name not in self.parameter_names():
+            return f"{name}: not a parameter of boir"
+        if getattr(self, name) == value:
+            return None
+        return f"{name}: read at start-up only; restart the node to change it"
+
+    @property
+    def enabled_click_topics(self) -> tuple[str, ...]:
+        """The click topics to subscribe to (``none`` and empty ones left out)."""
+        return tuple(t for t in (self.clicked_point_topic, self.nav_goal_topic) if topic_enabled(t))
 
     def boir_params(self) -> BOIRParams:
         """BOIR's parameters."""
@@ -376,10 +626,20 @@ class NodeConfig:
             activated_belief=self.activated_belief,
             threshold_belief=self.threshold_belief,
             click_radius_m=self.click_radius_m,
-            on_time_jump="reset",
+            # The core orders time itself (NodeCore._clock), so the stream never sees a jump.
+            on_time_jump="raise",
             rbii1_rate_per_m=self.rbii1_rate_per_m,
             ecf_heading_gain=self.ecf_heading_gain,
         )
+
+
+#: The ROS 2 node's defaults where they differ from ROS 1's.
+ROS2_DEFAULTS: Mapping[str, Any] = {"nav_goal_topic": "goal_pose"}
+
+
+def is_ros2_own_parameter(name: str) -> bool:
+    """Whether rclpy declared the parameter itself (see :data:`ROS2_OWN_PARAMETERS`)."""
+    return name in ROS2_OWN_PARAMETERS or name.startswith(_ROS2_OWN_PREFIXES)
 
 
 def default_observer_factory(config: NodeConfig) -> ObserverFactory:
@@ -435,7 +695,8 @@ def goal_markers(goals: Sequence[Goal], probabilities: Sequence[float]) -> tuple
     return tuple(spheres + labels)
 
 
-# ---- the core ------------------------------------------------------------------------------
+class _CancelledError(Exception):
+    """The core was closed while a map was being processed."""
 
 
 class NodeCore:
@@ -445,11 +706,16 @@ class NodeCore:
     ----------
     config : NodeConfig
     observer_factory : callable, optional
-        ``(grid, goals) -> observe``; default: path-length fields (:mod:`boir.observe`).
+        ``(grid, goals) -> observe``, run on the worker thread. Default: the path-length fields
+        of :mod:`boir.fields`, solved in a child process (the solve takes tens of seconds and
+        most of the memory on a large map; the child is stopped at once by :meth:`close`, and
+        the node process only loads the solved fields).
     log : LogSink, optional
         Where to log (rospy/rclpy adapters in the nodes; Python logging by default).
     synchronous : bool
-        Compute map fields in the calling thread (tests and doctests); a node leaves it False.
+        Process maps in the calling thread (tests and doctests); a node leaves it False.
+    transform : TransformLookup, optional
+        Frame lookup (tf) for poses and clicks not in the map frame; without it they are dropped.
 
     Notes
     -----
@@ -464,10 +730,12 @@ class NodeCore:
         observer_factory: ObserverFactory | None = None,
         log: LogSink | None = None,
         synchronous: bool = False,
+        transform: TransformLookup | None = None,
     ) -> None:
         self.config = config
         self.log: LogSink = log or PythonLog()
-        self._factory = observer_factory or default_observer_factory(config)
+        self._factory = observer_factory
+        self.transform = transform
         self._map_frame = _norm_frame(config.map_frame)
         self._lock = threading.RLock()  # guards the recogniser, the observer and the clock
         self._observer: Observe | None = None
@@ -475,12 +743,18 @@ class NodeCore:
         self._ready_generation = 0  # generation of the fields in use
         self.stream = config.make_stream(self._observe)
         self._latest_pose: PoseIn | None = None
-        self._dropped = 0
-        self._last_t: float | None = None
+        self._dropped = 0  # poses that got no belief because no map was ready
+        self._frame_drops: dict[tuple[str, str], int] = {}
+        self._last_t: float | None = None  # time of the last update (arrival order)
+        self._clock_t: float | None = None  # last /clock time
         self._synchronous = synchronous
         self._pending: tuple[int, MapIn] | None = None
         self._wake = threading.Condition()
         self._closed = False
+        self._child: subprocess.Popen[bytes] | None = (
+            None  # the field-solving process, while one runs
+        )
+        self._cache_dir: str | None = None
         self._map_ready = threading.Event()
         self._worker: threading.Thread | None = None
         if not synchronous:
@@ -505,6 +779,8 @@ class NodeCore:
             )
             return
         with self._wake:
+            if self._closed:
+                return
             self._map_generation += 1
             # Only the newest waiting map matters: an older one would be replaced at once.
             self._pending = (self._map_generation, msg)
@@ -535,6 +811,61 @@ class NodeCore:
                     return
             self._process_pending()
 
+    def _solve(self, grid: OccupancyGrid) -> Observe:
+        """The observer of a grid: the factory here, or the fields from a child process."""
+        if self._factory is not None:
+            return self._factory(grid, self.config.goals)
+        from boir.ros import fieldsolver
+
+        with self._wake:
+            if self._cache_dir is None:
+                self._cache_dir = tempfile.mkdtemp(prefix="boir-fields-")
+            cache = self._cache_dir
+        # Each map gets its own folder, so a replaced map's fields never linger.
+        folder = Path(tempfile.mkdtemp(dir=cache))
+        job = (grid, self.config.goals, self.config.costmap, self.config.metric)
+        try:
+            with (folder / fieldsolver.JOB_FILE).open("wb") as f:
+                pickle.dump(job, f, protocol=pickle.HIGHEST_PROTOCOL)
+            env = dict(os.environ)
+            # The child must import this very boir, wherever it came from.
+            here = str(Path(fieldsolver.__file__).resolve().parents[2])
+            env["PYTHONPATH"] = os.pathsep.join(p for p in (here, env.get("PYTHONPATH")) if p)
+            with self._wake:
+                if self._closed:
+                    raise _CancelledError
+                child = subprocess.Popen(
+                    [sys.executable, "-m", "boir.ros.fieldsolver", str(folder)],
+                    env=env,
+                    stdin=subprocess.DEVNULL,
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+                self._child = child
+            try:
+                while child.poll() is None:
+                    if self._closed:
+                        raise _CancelledError
+                    time.sleep(0.05)
+            finally:
+                with self._wake:
+                    self._child = None
+                _stop_child(child)
+            if child.returncode != 0:
+                error = folder / fieldsolver.ERROR_FILE
+                text = (
+                    error.read_text(encoding="utf-8")
+                    if error.exists()
+                    else f"the field solver exited with status {child.returncode}"
+                )
+                raise MapError(text)
+            if self._closed:
+                raise _CancelledError
+            # Solved: loading the cached fields costs a fraction of solving them.
+            return fieldsolver.build_observer(*job, folder)
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+
     def _process_pending(self) -> None:
         with self._wake:
             job, self._pending = self._pending, None
@@ -552,8 +883,16 @@ class NodeCore:
                 float(msg.origin_yaw_rad),
                 source=f"map #{generation}",
             )
-            observer = self._factory(grid, self.config.goals)
+            self.log.info(
+                f"map #{generation} received ({grid.cols}×{grid.rows} cells): computing the "
+                "path-length fields"
+            )
+            observer = self._solve(grid)
+        except _CancelledError:
+            return
         except Exception as err:  # a bad map must never stop the worker
+            if self._closed:
+                return
             self.log.error(
                 f"map #{generation} ({msg.width}×{msg.height}) cannot be used: "
                 f"{' '.join(str(err).split())}; keeping the previous map"
@@ -564,11 +903,13 @@ class NodeCore:
                 return  # a newer map won the race
             self._observer = observer
             self._ready_generation = generation
+            dropped, self._dropped = self._dropped, 0
         first = not self._map_ready.is_set()
         self._map_ready.set()
         self.log.info(
             f"map #{generation} ready ({grid.cols}×{grid.rows} cells at "
             f"{grid.resolution_m} m){'' if first else '; replaced the previous map'}"
+            + (f"; {dropped} poses arrived before it and got no belief" if dropped else "")
         )
 
     def _observe(self, x_m: float, y_m: float, yaw_rad: float) -> Any:
@@ -576,38 +917,99 @@ class NodeCore:
         assert observer is not None  # update() is only called with a map ready
         return observer(x_m, y_m, yaw_rad)
 
-    # -- poses and clicks ------------------------------------------------------------------
-    def _usable(self, what: str, t_s: float, values: Sequence[float], frame_id: str) -> bool:
-        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in (t_s, *values)):
-            self.log.warning(f"{what}: non-finite values {(t_s, *values)}: dropped")
-            return False
-        if _norm_frame(frame_id) not in (self._map_frame, ""):
-            self.log.warning(
-                f"{what} in frame {frame_id!r}, not the map frame {self._map_frame!r}: dropped"
-            )
-            return False
-        return True
+    # -- time ------------------------------------------------------------------------------
+    def _clock(self, t_s: float) -> float:
+        """The time of an update, in arrival order (called under the lock).
 
-    def _check_clock(self, t_s: float) -> None:
-        # Called under the lock. A bag loop or simulation reset moves time backwards; the
-        # belief from the old run says nothing about the new one.
-        if self._last_t is not None and t_s < self._last_t:
-            self.log.warning(
-                f"time went back from {self._last_t:.3f} s to {t_s:.3f} s: belief reset"
-            )
-            self.stream.reset()
+        Header stamps come from different clocks: AMCL stamps a pose with its laser scan's
+        time, RViz stamps a click with "now", so a stamp may be a little older than the last
+        one. Within ``time_jump_tolerance_s`` that is arrival order winning over the stamp: the
+        update is taken at the last time. A larger jump back is a new run (a bag loop, a
+        simulation restart): the old run's belief says nothing about it, so it is reset.
+        """
+        last = self._last_t
+        if last is not None and t_s < last:
+            if last - t_s > self.config.time_jump_tolerance_s:
+                self.log.warning(
+                    f"time went back from {last:.3f} s to {t_s:.3f} s (more than "
+                    f"{self.config.time_jump_tolerance_s:g} s): belief reset"
+                )
+                self.stream.reset()
+            else:
+                t_s = last
         self._last_t = t_s
+        return t_s
+
+    def on_clock(self, t_s: float) -> None:
+        """``/clock`` (simulated time): a jump back is a restart, which resets the belief once."""
+        try:
+            t = float(t_s)
+            if not math.isfinite(t):
+                return
+            with self._lock:
+                previous, self._clock_t = self._clock_t, t
+                if previous is None or t >= previous:
+                    return
+                # An update may already have seen the new time (and reset): not twice.
+                if self._last_t is not None and self._last_t > t:
+                    self.log.warning(
+                        f"/clock went back from {previous:.3f} s to {t:.3f} s: belief reset"
+                    )
+                    self.stream.reset()
+                    self._last_t = None
+        except Exception as err:
+            self.log.error(f"clock message dropped: {err}")
+
+    # -- poses and clicks ------------------------------------------------------------------
+    def _frame_drop(self, what: str, frame_id: str, reason: str) -> None:
+        key = (what, frame_id)
+        n = self._frame_drops.get(key, 0) + 1
+        self._frame_drops[key] = n
+        if n % _DROP_LOG_EVERY == 1:
+            self.log.warning(
+                f"{what} in frame {frame_id!r}, not the map frame {self._map_frame!r}: "
+                f"{reason}: dropped" + (f" ({n} so far)" if n > 1 else "")
+            )
+
+    def _in_map(
+        self, what: str, t_s: float, x_m: float, y_m: float, yaw_rad: float, frame_id: str
+    ) -> tuple[float, float, float] | None:
+        """The pose in the map frame, or None (logged) if it cannot be used."""
+        values = (t_s, x_m, y_m, yaw_rad)
+        if not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in values
+        ):
+            self.log.warning(f"{what}: non-finite values {values}: dropped")
+            return None
+        frame = _norm_frame(frame_id)
+        if frame in (self._map_frame, ""):
+            return x_m, y_m, yaw_rad
+        if self.transform is None:
+            self._frame_drop(what, frame_id, "no tf (install python3-tf2-ros)")
+            return None
+        try:
+            origin = self.transform(self._map_frame, frame, float(t_s))
+        except Exception as err:  # a lookup must never take the node down
+            origin = None
+            self.log.error(f"transform {frame!r} → {self._map_frame!r} failed: {err}")
+        if origin is None:
+            self._frame_drop(what, frame_id, "no transform to it is known")
+            return None
+        return transform_pose_2d(x_m, y_m, yaw_rad, origin)
 
     def on_pose(self, msg: PoseIn) -> BeliefOut | None:
         """Take a pose; with ``rate_hz == 0`` advance the filter and return the new belief."""
         try:
-            if not self._usable("pose", msg.t_s, (msg.x_m, msg.y_m, msg.yaw_rad), msg.frame_id):
+            pose = self._in_map("pose", msg.t_s, msg.x_m, msg.y_m, msg.yaw_rad, msg.frame_id)
+            if pose is None:
                 return None
+            in_map = PoseIn(msg.t_s, *pose, frame_id=self._map_frame)
             with self._lock:
-                self._latest_pose = msg
+                self._latest_pose = in_map
             if self.config.rate_hz > 0:
                 return None
-            return self._update(msg, msg.t_s)
+            return self._update(in_map, msg.t_s)
         except Exception as err:  # the node must survive anything a message can do
             self.log.error(f"pose dropped: {err}")
             return None
@@ -628,20 +1030,22 @@ class NodeCore:
         with self._lock:
             if self._observer is None:
                 self._dropped += 1
-                if self._dropped % _DROP_LOG_EVERY == 1:
+                if self._dropped == 1:
+                    # Once, not per pose: the map's fields can take tens of seconds.
                     self.log.info(
-                        f"no map yet: pose at {t_s:.3f} s dropped ({self._dropped} so far)"
+                        "no map yet (not received, or its fields are being computed): "
+                        "poses get no belief until one is ready"
                     )
                 return None
-            self._check_clock(float(t_s))
+            t = self._clock(float(t_s))
             try:
-                belief = self.stream.update(pose.x_m, pose.y_m, pose.yaw_rad, float(t_s))
+                belief = self.stream.update(pose.x_m, pose.y_m, pose.yaw_rad, t)
             except BoirError as err:
-                self.log.warning(f"pose at {t_s:.3f} s dropped: {err}")
+                self.log.warning(f"pose at {t:.3f} s dropped: {err}")
                 return None
             probs = tuple(float(p) for p in belief.probabilities)
             return BeliefOut(
-                t_s=float(t_s),
+                t_s=t,
                 goal_names=belief.goal_names,
                 probabilities=probs,
                 most_probable=belief.most_probable,
@@ -649,16 +1053,21 @@ class NodeCore:
             )
 
     def on_click(self, msg: ClickIn) -> str | None:
-        """Take a click; returns the selected goal's name, or None (too far, bad message)."""
+        """Take a click; returns the selected goal's name, or None (too far, bad message).
+
+        The click applies at the next update whatever its stamp: its stamp comes from another
+        clock than the poses' (RViz's "now"), so it neither moves nor resets the time.
+        """
         try:
-            if not self._usable("click", msg.t_s, (msg.x_m, msg.y_m), msg.frame_id):
+            point = self._in_map("click", msg.t_s, msg.x_m, msg.y_m, 0.0, msg.frame_id)
+            if point is None:
                 return None
+            x, y, _ = point
             with self._lock:
-                self._check_clock(float(msg.t_s))
-                goal = self.stream.click((msg.x_m, msg.y_m), float(msg.t_s))
+                goal = self.stream.click((x, y))
             if goal is None:
                 self.log.warning(
-                    f"click at ({msg.x_m:.2f}, {msg.y_m:.2f}) is more than "
+                    f"click at ({x:.2f}, {y:.2f}) is more than "
                     f"{self.config.click_radius_m} m from every goal: ignored"
                 )
             else:
@@ -688,10 +1097,30 @@ class NodeCore:
                 markers=goal_markers(self.config.goals, probs),
             )
 
-    def close(self) -> None:
-        """Stop the worker thread."""
+    def close(self, timeout_s: float = 1.0) -> None:
+        """Stop at once: the field solver's child process (by its PID), then the worker."""
         with self._wake:
             self._closed = True
+            self._pending = None
+            child = self._child
             self._wake.notify_all()
-        if self._worker is not None:
-            self._worker.join(timeout=5.0)
+        if child is not None:
+            _stop_child(child)
+        if self._worker is not None and self._worker is not threading.current_thread():
+            self._worker.join(timeout=timeout_s)
+        if self._cache_dir is not None:
+            shutil.rmtree(self._cache_dir, ignore_errors=True)
+
+
+def _stop_child(child: subprocess.Popen[bytes]) -> None:
+    """Stop one child process by its PID: SIGTERM, then SIGKILL."""
+    if child.poll() is not None:
+        return
+    for stop in (child.terminate, child.kill):
+        with contextlib.suppress(ProcessLookupError):
+            stop()
+        try:
+            child.wait(1.0)
+            return
+        except subprocess.TimeoutExpired:
+            continue
