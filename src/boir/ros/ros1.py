@@ -1,30 +1,44 @@
 """``boir-ros1``: the live intent-recognition node for ROS 1 (rospy), a thin binding over core.
 
-Subscribes to the robot pose, the map (latched ``/map``, or a map file) and operator clicks;
-publishes the belief (``std_msgs/Float32MultiArray``, goal names in the layout label), the most
-probable goal (``std_msgs/String``) and ``visualization_msgs/MarkerArray`` for RViz. Everything
-it decides is decided by :class:`boir.ros.core.NodeCore`; this file only converts messages.
+Subscribes to the robot pose, the map (latched ``map``, or a map file) and operator clicks;
+publishes the belief (``std_msgs/Float32MultiArray``, goal names in the layout label), the same
+belief stamped (``sensor_msgs/JointState``: goal names in ``name``, probabilities in
+``position``), the most probable goal (``std_msgs/String``) and
+``visualization_msgs/MarkerArray`` for RViz. Everything it decides is decided by
+:class:`boir.ros.core.NodeCore`; this file only converts messages and wires ROS.
 
 Parameters are private ROS parameters named as :class:`boir.ros.core.NodeConfig`'s fields::
 
     boir-ros1 _goals:=goals.yaml _method:=BOIR-AIRM _rate_hz:=4
 
-or, in a launch file, ``<rosparam param="goals">[{name: a, x: 1.0, y: 2.0}, ...]</rosparam>``.
-Run ``python -m boir.ros.ros1`` where the console script is not installed.
+or, in a launch file (``launch/boir.launch``), ``<rosparam command="load" file="..."/>``.
+Parameters given on the command line are deleted from the parameter server when the node
+exits, so a later start does not inherit them. Run ``python -m boir.ros.ros1`` where the
+console script is not installed.
 """
 
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Sequence
-from dataclasses import fields
 from typing import Any
 
 from boir.errors import BoirError
 from boir.grid import yaw_from_quaternion
-from boir.ros.core import BeliefOut, ClickIn, MapIn, NodeConfig, NodeCore, PoseIn
+from boir.ros.core import (
+    BeliefOut,
+    ClickIn,
+    MapIn,
+    NodeConfig,
+    NodeCore,
+    PoseIn,
+    TransformLookup,
+    describe_parameter_sources,
+    topic_enabled,
+)
 
-__all__ = ["RospyLog", "main"]
+__all__ = ["RospyLog", "command_line_params", "main"]
 
 
 class RospyLog:
@@ -54,6 +68,39 @@ def _stamp_s(rospy: Any, header: Any) -> float:
     return float(stamp.to_sec())
 
 
+def _tf_lookup(rospy: Any) -> TransformLookup | None:
+    """A tf2 lookup of frame origins, or None (with a warning) where tf2_ros is missing."""
+    try:
+        import tf2_ros
+    except ImportError:
+        rospy.logwarn(
+            "boir: tf2_ros is not installed (Debian: apt install python3-tf2-ros); poses and "
+            "clicks not in the map frame will be dropped"
+        )
+        return None
+    buffer = tf2_ros.Buffer()
+    listener = tf2_ros.TransformListener(buffer)
+
+    def lookup(target: str, source: str, t_s: float) -> tuple[float, float, float] | None:
+        _ = listener  # kept alive with the lookup
+        try:
+            try:
+                found = buffer.lookup_transform(target, source, rospy.Time.from_sec(t_s))
+            except tf2_ros.ExtrapolationException:
+                # Not buffered for exactly that stamp (a slow tf publisher): the latest one.
+                found = buffer.lookup_transform(target, source, rospy.Time(0))
+        except tf2_ros.TransformException:
+            return None
+        tr = found.transform
+        return (
+            float(tr.translation.x),
+            float(tr.translation.y),
+            yaw_from_quaternion(tr.rotation),
+        )
+
+    return lookup
+
+
 class Ros1Node:
     """The rospy wiring of one :class:`NodeCore`."""
 
@@ -69,15 +116,32 @@ class Ros1Node:
 
         self.rospy = rospy
         self.config = config
-        self.core = NodeCore(config, log=RospyLog(rospy))
+        self.core = NodeCore(config, log=RospyLog(rospy), transform=_tf_lookup(rospy))
         self._Float32MultiArray = Float32MultiArray
         self._Dim = MultiArrayDimension
         self._String = String
         self._Marker = Marker
         self._MarkerArray = MarkerArray
-        self.belief_pub = rospy.Publisher(config.belief_topic, Float32MultiArray, queue_size=10)
-        self.goal_pub = rospy.Publisher(config.goal_topic, String, queue_size=10, latch=True)
-        self.marker_pub = rospy.Publisher(config.marker_topic, MarkerArray, queue_size=2)
+        self.belief_pub = self.goal_pub = self.marker_pub = self.stamped_pub = None
+        if topic_enabled(config.belief_topic):
+            self.belief_pub = rospy.Publisher(config.belief_topic, Float32MultiArray, queue_size=10)
+        if topic_enabled(config.belief_stamped_topic):
+            try:
+                from sensor_msgs.msg import JointState
+            except ImportError:
+                rospy.logwarn(
+                    "boir: sensor_msgs is not installed (Debian: apt install "
+                    "python3-sensor-msgs); the stamped belief is not published"
+                )
+            else:
+                self._JointState = JointState
+                self.stamped_pub = rospy.Publisher(
+                    config.belief_stamped_topic, JointState, queue_size=10
+                )
+        if topic_enabled(config.goal_topic):
+            self.goal_pub = rospy.Publisher(config.goal_topic, String, queue_size=10, latch=True)
+        if topic_enabled(config.marker_topic):
+            self.marker_pub = rospy.Publisher(config.marker_topic, MarkerArray, queue_size=2)
         pose_class = {
             "PoseWithCovarianceStamped": PoseWithCovarianceStamped,
             "PoseStamped": PoseStamped,
@@ -89,25 +153,53 @@ class Ros1Node:
 
             self.core.set_grid(read_map(config.map_file))
         else:
-            # /map is latched by map_server: the subscription gets the last map at once.
+            # map is latched by map_server: the subscription gets the last map at once.
             self.subs.append(
                 rospy.Subscriber(config.map_topic, OccupancyGrid, self._on_map, queue_size=1)
             )
-        if config.clicked_point_topic:
+        if topic_enabled(config.clicked_point_topic):
             self.subs.append(
                 rospy.Subscriber(
                     config.clicked_point_topic, PointStamped, self._on_point, queue_size=10
                 )
             )
-        if config.nav_goal_topic:
+        if topic_enabled(config.nav_goal_topic):
             self.subs.append(
                 rospy.Subscriber(
                     config.nav_goal_topic, PoseStamped, self._on_nav_goal, queue_size=10
                 )
             )
+        if rospy.get_param("/use_sim_time", False):
+            # Simulated time: /clock going back (a bag loop, a simulation restart) resets once.
+            from rosgraph_msgs.msg import Clock
+
+            self.subs.append(
+                rospy.Subscriber(
+                    "/clock", Clock, lambda m: self.core.on_clock(m.clock.to_sec()), queue_size=1
+                )
+            )
         self.timer = None
         if config.rate_hz > 0:
-            self.timer = rospy.Timer(rospy.Duration(1.0 / config.rate_hz), self._on_timer)
+            self.timer = rospy.Timer(
+                rospy.Duration(1.0 / config.rate_hz), self._on_timer, reset=True
+            )
+
+    def describe(self) -> str:
+        """The topics as resolved in the node's namespace, for the start-up log line."""
+        resolve = self.rospy.resolve_name
+        c = self.config
+        clicks = [resolve(t) for t in c.enabled_click_topics] or ["none"]
+        outputs = [
+            resolve(t)
+            for t in (c.belief_topic, c.belief_stamped_topic, c.goal_topic, c.marker_topic)
+            if topic_enabled(t)
+        ]
+        return (
+            f"boir: {c.method} over goals {', '.join(g.name for g in c.goals)}; pose "
+            f"{resolve(c.pose_topic)} ({c.pose_type}), map "
+            f"{c.map_file or resolve(c.map_topic)}, clicks {', '.join(clicks)}; publishing "
+            f"{', '.join(outputs) or 'nothing'}"
+        )
 
     # -- callbacks: message → plain data → core → message ------------------------------------
     def _on_pose(self, msg: Any) -> None:
@@ -145,7 +237,7 @@ class Ros1Node:
         except (AttributeError, TypeError, ValueError) as err:
             self.rospy.logwarn(f"malformed map message dropped: {err}")
             return
-        self.core.on_map(data)  # returns at once; the fields are computed on a worker thread
+        self.core.on_map(data)  # returns at once; the fields are computed elsewhere
 
     def _click(self, msg: Any, point: Any) -> None:
         try:
@@ -170,18 +262,29 @@ class Ros1Node:
         if out is None:
             return
         n = len(out.goal_names)
-        belief = self._Float32MultiArray()
-        belief.layout.dim = [self._Dim(label=out.layout_label, size=n, stride=n)]
-        belief.layout.data_offset = 0
-        belief.data = list(out.probabilities)
-        self.belief_pub.publish(belief)
-        self.goal_pub.publish(self._String(data=out.most_probable))
-        self.marker_pub.publish(self._markers(out))
+        if self.belief_pub is not None:
+            belief = self._Float32MultiArray()
+            belief.layout.dim = [self._Dim(label=out.layout_label, size=n, stride=n)]
+            belief.layout.data_offset = 0
+            belief.data = list(out.probabilities)
+            self.belief_pub.publish(belief)
+        if self.stamped_pub is not None:
+            stamped = self._JointState()
+            stamped.header.stamp = self.rospy.Time.from_sec(out.t_s)
+            stamped.header.frame_id = self.config.map_frame
+            stamped.name = list(out.goal_names)
+            stamped.position = list(out.probabilities)
+            self.stamped_pub.publish(stamped)
+        if self.goal_pub is not None:
+            self.goal_pub.publish(self._String(data=out.most_probable))
+        if self.marker_pub is not None:
+            self.marker_pub.publish(self._markers(out))
 
     def _markers(self, out: BeliefOut) -> Any:
         rospy, marker_t = self.rospy, self._Marker
         array = self._MarkerArray()
         now = rospy.Time.now()
+        lifetime = rospy.Duration(self.config.marker_lifetime_s)
         for m in out.markers:
             marker = marker_t()
             marker.header.frame_id = self.config.map_frame
@@ -190,6 +293,7 @@ class Ros1Node:
             marker.id = m.marker_id
             marker.type = marker_t.SPHERE if m.kind == "sphere" else marker_t.TEXT_VIEW_FACING
             marker.action = marker_t.ADD
+            marker.lifetime = lifetime
             marker.pose.position.x = m.x_m
             marker.pose.position.y = m.y_m
             marker.pose.position.z = m.z_m
@@ -201,16 +305,44 @@ class Ros1Node:
         return array
 
     def close(self) -> None:
-        """Stop the timer, the subscriptions and the core's worker."""
+        """Stop the core's solver at once, delete the markers, stop the timer and topics."""
+        self.core.close()
         if self.timer is not None:
             self.timer.shutdown()
         for sub in self.subs:
             sub.unregister()
-        self.core.close()
+        if self.marker_pub is not None:
+            clear = self._MarkerArray()
+            marker = self._Marker()
+            marker.header.frame_id = self.config.map_frame
+            marker.ns = "boir"
+            marker.action = marker.DELETEALL
+            clear.markers.append(marker)
+            try:
+                self.marker_pub.publish(clear)
+                # The publisher's queue is sent by another thread: give it a moment.
+                time.sleep(0.2)
+            except Exception as err:  # shutting down anyway
+                self.rospy.logdebug(f"could not delete the markers: {err}")
+
+
+def command_line_params(argv: Sequence[str]) -> list[str]:
+    """Names of the private parameters given as ``_name:=value`` arguments (as rospy reads them).
+
+    Examples
+    --------
+    >>> command_line_params(["boir-ros1", "_goals:=g.yaml", "__name:=x", "map:=/m", "_rate_hz:=4"])
+    ['goals', 'rate_hz']
+    """
+    out = []
+    for arg in argv:
+        if arg.startswith("_") and not arg.startswith("__") and ":=" in arg:
+            out.append(arg[1:].split(":=", 1)[0])
+    return out
 
 
 def _private_params(rospy: Any) -> dict[str, Any]:
-    names = [f.name for f in fields(NodeConfig) if f.name != "extra"]
+    names = NodeConfig.parameter_names()
     out = {n: rospy.get_param("~" + n) for n in names if rospy.has_param("~" + n)}
     # Report misspelt parameters instead of silently ignoring them.
     try:
@@ -223,6 +355,16 @@ def _private_params(rospy: Any) -> dict[str, Any]:
     except Exception as err:  # the master may not list names; not fatal
         rospy.logdebug(f"cannot list parameters: {err}")
     return out
+
+
+def _delete_params(rospy: Any, names: Sequence[str]) -> None:
+    """Delete private parameters (those given on the command line) from the server."""
+    for name in names:
+        try:
+            if rospy.has_param("~" + name):
+                rospy.delete_param("~" + name)
+        except Exception as err:  # the master may be gone already
+            rospy.logdebug(f"cannot delete parameter ~{name}: {err}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -238,19 +380,37 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
     args = list(sys.argv if argv is None else ["boir-ros1", *argv])
     rospy.init_node("boir", argv=args)
+    from_cli = command_line_params(args[1:])
+    # Command-line parameters belong to this run only: delete them at exit, so that a later
+    # start does not inherit them (a typo would otherwise break every later start).
     try:
-        config = NodeConfig.from_params(_private_params(rospy))
+        params = _private_params(rospy)
+        node_name = rospy.get_name()
+        hint = "clear them with: " + " && ".join(
+            f"rosparam delete {node_name.rstrip('/')}/{n}"
+            for n in sorted(set(params))
+            if n not in NodeConfig.parameter_names()
+        )
+        config = NodeConfig.from_params(params, unknown_hint=hint)
         node = Ros1Node(rospy, config)
     except BoirError as err:
         rospy.logfatal(f"boir: {' '.join(str(err).split())}")
+        _delete_params(rospy, from_cli)
         rospy.signal_shutdown("bad parameters")
         return 1
+    rospy.loginfo(node.describe())
     rospy.loginfo(
-        f"boir: {config.method} over goals {', '.join(g.name for g in config.goals)}; "
-        f"pose {config.pose_topic} ({config.pose_type}), map "
-        f"{config.map_file or config.map_topic}; belief on {config.belief_topic}"
+        "boir: "
+        + describe_parameter_sources(
+            config, command_line=from_cli, server=[n for n in params if n not in from_cli]
+        )
     )
-    rospy.on_shutdown(node.close)
+
+    def on_shutdown() -> None:
+        node.close()
+        _delete_params(rospy, from_cli)
+
+    rospy.on_shutdown(on_shutdown)
     rospy.spin()
     return 0
 
