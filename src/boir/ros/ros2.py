@@ -1,26 +1,45 @@
 """``boir-ros2``: the live intent-recognition node for ROS 2 (rclpy), a thin binding over core.
 
 The same node as :mod:`boir.ros.ros1`, for ROS 2: all logic is in
-:class:`boir.ros.core.NodeCore` (tested without ROS); this file only converts messages and
-wires topics, QoS, timers and the logger. **It is not tested**: rclpy cannot be installed on the
-machines boir is tested on. Keep it thin.
+:class:`boir.ros.core.NodeCore` (tested without ROS, including the parameter handling this node
+uses: :meth:`boir.ros.core.NodeConfig.from_ros2_params` and
+:meth:`~boir.ros.core.NodeConfig.runtime_change_rejection`); this file only converts messages
+and wires topics, QoS, timers and the logger. **It is not run in CI**: rclpy cannot be
+installed on the machines boir is tested on. Keep it thin.
 
 Parameters are node parameters named as :class:`boir.ros.core.NodeConfig`'s fields. ROS 2
-parameters cannot hold lists of mappings, so ``goals`` is a goal YAML file or an inline YAML
-string::
+parameters cannot hold lists of mappings, so ``goals`` is a goal YAML file (or that list as a
+YAML string); a ``--params-file`` holds them best (``launch/boir.ros2.yaml``)::
 
     boir-ros2 --ros-args -p goals:=goals.yaml -p method:=BOIR-AIRM -p rate_hz:=4.0
+    boir-ros2 --ros-args --params-file launch/boir.ros2.yaml
+
+Parameters rclpy declares itself (``use_sim_time``, ``start_type_description_service``, ...) are
+left alone; setting one of boir's while the node runs is refused with the reason (they are read
+at start-up). The nav-goal topic defaults to ``goal_pose`` (RViz2's *2D Goal Pose*). SIGINT and
+SIGTERM end the node cleanly (exit status 0).
 """
 
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Sequence
 from typing import Any
 
 from boir.errors import BoirError
 from boir.grid import yaw_from_quaternion
-from boir.ros.core import BeliefOut, ClickIn, MapIn, NodeConfig, NodeCore, PoseIn
+from boir.ros.core import (
+    BeliefOut,
+    ClickIn,
+    MapIn,
+    NodeConfig,
+    NodeCore,
+    PoseIn,
+    TransformLookup,
+    ros2_topic_name,
+    topic_enabled,
+)
 
 __all__ = ["RclpyLog", "main"]
 
@@ -44,12 +63,46 @@ class RclpyLog:
         self._logger.error(message)
 
 
+def _tf_lookup(node: Any) -> TransformLookup | None:
+    try:
+        import tf2_ros
+        from rclpy.time import Time
+    except ImportError:
+        node.get_logger().warning(
+            "boir: tf2_ros is not available; poses and clicks not in the map frame are dropped"
+        )
+        return None
+    buffer = tf2_ros.Buffer()
+    listener = tf2_ros.TransformListener(buffer, node)
+
+    def lookup(target: str, source: str, t_s: float) -> tuple[float, float, float] | None:
+        _ = listener  # kept alive with the lookup
+        try:
+            try:
+                found = buffer.lookup_transform(target, source, Time(nanoseconds=int(t_s * 1e9)))
+            except tf2_ros.ExtrapolationException:
+                found = buffer.lookup_transform(target, source, Time())  # the latest
+        except tf2_ros.TransformException:
+            return None
+        tr = found.transform
+        return (
+            float(tr.translation.x),
+            float(tr.translation.y),
+            yaw_from_quaternion(tr.rotation),
+        )
+
+    return lookup
+
+
 def _run(args: Sequence[str] | None) -> int:
     import rclpy
     from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
     from nav_msgs.msg import OccupancyGrid, Odometry
+    from rcl_interfaces.msg import SetParametersResult
+    from rclpy.executors import ExternalShutdownException
     from rclpy.node import Node
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
     from std_msgs.msg import Float32MultiArray, MultiArrayDimension, String
     from visualization_msgs.msg import Marker, MarkerArray
 
@@ -62,39 +115,70 @@ def _run(args: Sequence[str] | None) -> int:
     log = node.get_logger()
     try:
         params = {p.name: p.value for p in node.get_parameters_by_prefix("").values()}
-        params.pop("use_sim_time", None)  # rclpy's own parameter
-        config = NodeConfig.from_params(params)
-        core = NodeCore(config, log=RclpyLog(log))
+        config = NodeConfig.from_ros2_params(params, node_name=node.get_fully_qualified_name())
+        core = NodeCore(config, log=RclpyLog(log), transform=_tf_lookup(node))
     except BoirError as err:
         log.fatal(f"boir: {' '.join(str(err).split())}")
         node.destroy_node()
-        rclpy.shutdown()
+        rclpy.try_shutdown()
         return 1
+
+    def on_set_parameters(changes: list[Any]) -> Any:
+        reasons = [
+            r
+            for r in (config.runtime_change_rejection(p.name, p.value) for p in changes)
+            if r is not None
+        ]
+        return SetParametersResult(successful=not reasons, reason="; ".join(reasons))
+
+    node.add_on_set_parameters_callback(on_set_parameters)
 
     def stamp_s(header: Any) -> float:
         if header.stamp.sec == 0 and header.stamp.nanosec == 0:
             return float(node.get_clock().now().nanoseconds) * 1e-9
         return float(header.stamp.sec) + float(header.stamp.nanosec) * 1e-9
 
-    belief_pub = node.create_publisher(Float32MultiArray, config.belief_topic, 10)
+    def topic(name: str) -> str:
+        return ros2_topic_name(name)
+
     # Transient local, like a latched ROS 1 topic: late subscribers get the current goal.
     latched = QoSProfile(
         depth=1,
         durability=DurabilityPolicy.TRANSIENT_LOCAL,
         reliability=ReliabilityPolicy.RELIABLE,
     )
-    goal_pub = node.create_publisher(String, config.goal_topic, latched)
-    marker_pub = node.create_publisher(MarkerArray, config.marker_topic, 2)
+    belief_pub = stamped_pub = goal_pub = marker_pub = None
+    if topic_enabled(config.belief_topic):
+        belief_pub = node.create_publisher(Float32MultiArray, topic(config.belief_topic), 10)
+    if topic_enabled(config.belief_stamped_topic):
+        stamped_pub = node.create_publisher(JointState, topic(config.belief_stamped_topic), 10)
+    if topic_enabled(config.goal_topic):
+        goal_pub = node.create_publisher(String, topic(config.goal_topic), latched)
+    if topic_enabled(config.marker_topic):
+        marker_pub = node.create_publisher(MarkerArray, topic(config.marker_topic), 2)
+    lifetime_ns = int(config.marker_lifetime_s * 1e9)
 
     def publish(out: BeliefOut | None) -> None:
         if out is None:
             return
         n = len(out.goal_names)
-        msg = Float32MultiArray()
-        msg.layout.dim = [MultiArrayDimension(label=out.layout_label, size=n, stride=n)]
-        msg.data = [float(p) for p in out.probabilities]
-        belief_pub.publish(msg)
-        goal_pub.publish(String(data=out.most_probable))
+        if belief_pub is not None:
+            msg = Float32MultiArray()
+            msg.layout.dim = [MultiArrayDimension(label=out.layout_label, size=n, stride=n)]
+            msg.data = [float(p) for p in out.probabilities]
+            belief_pub.publish(msg)
+        if stamped_pub is not None:
+            stamped = JointState()
+            sec, nanosec = divmod(round(out.t_s * 1e9), 1_000_000_000)
+            stamped.header.stamp.sec, stamped.header.stamp.nanosec = int(sec), int(nanosec)
+            stamped.header.frame_id = config.map_frame
+            stamped.name = list(out.goal_names)
+            stamped.position = [float(p) for p in out.probabilities]
+            stamped_pub.publish(stamped)
+        if goal_pub is not None:
+            goal_pub.publish(String(data=out.most_probable))
+        if marker_pub is None:
+            return
         array = MarkerArray()
         now = node.get_clock().now().to_msg()
         for m in out.markers:
@@ -105,6 +189,8 @@ def _run(args: Sequence[str] | None) -> int:
             marker.id = m.marker_id
             marker.type = Marker.SPHERE if m.kind == "sphere" else Marker.TEXT_VIEW_FACING
             marker.action = Marker.ADD
+            marker.lifetime.sec = lifetime_ns // 1_000_000_000
+            marker.lifetime.nanosec = lifetime_ns % 1_000_000_000
             marker.pose.position.x = m.x_m
             marker.pose.position.y = m.y_m
             marker.pose.position.z = m.z_m
@@ -147,7 +233,7 @@ def _run(args: Sequence[str] | None) -> int:
         except (AttributeError, TypeError, ValueError) as err:
             log.warning(f"malformed map message dropped: {err}")
             return
-        core.on_map(data)  # the fields are computed on the core's worker thread
+        core.on_map(data)  # the fields are computed elsewhere; this returns at once
 
     def on_click(msg: Any, point: Any) -> None:
         try:
@@ -168,19 +254,35 @@ def _run(args: Sequence[str] | None) -> int:
         "Odometry": Odometry,
     }[config.pose_type]
     node.create_subscription(pose_class, config.pose_topic, on_pose, 10)
-    if config.map_file:
-        from boir.io.mapfile import read_map
+    try:
+        if config.map_file:
+            from boir.io.mapfile import read_map
 
-        core.set_grid(read_map(config.map_file))
-    else:
-        node.create_subscription(OccupancyGrid, config.map_topic, on_map, latched)
-    if config.clicked_point_topic:
+            core.set_grid(read_map(config.map_file))
+        else:
+            node.create_subscription(OccupancyGrid, config.map_topic, on_map, latched)
+    except BoirError as err:
+        log.fatal(f"boir: {' '.join(str(err).split())}")
+        core.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 1
+    if topic_enabled(config.clicked_point_topic):
         node.create_subscription(
             PointStamped, config.clicked_point_topic, lambda m: on_click(m, m.point), 10
         )
-    if config.nav_goal_topic:
+    if topic_enabled(config.nav_goal_topic):
         node.create_subscription(
             PoseStamped, config.nav_goal_topic, lambda m: on_click(m, m.pose.position), 10
+        )
+    if node.get_parameter("use_sim_time").value:
+        from rosgraph_msgs.msg import Clock
+
+        node.create_subscription(
+            Clock,
+            "/clock",
+            lambda m: core.on_clock(float(m.clock.sec) + float(m.clock.nanosec) * 1e-9),
+            1,
         )
     if config.rate_hz > 0:
         node.create_timer(
@@ -189,17 +291,27 @@ def _run(args: Sequence[str] | None) -> int:
         )
     log.info(
         f"boir: {config.method} over goals {', '.join(g.name for g in config.goals)}; "
-        f"pose {config.pose_topic} ({config.pose_type}); belief on {config.belief_topic}"
+        f"pose {config.pose_topic} ({config.pose_type}), map "
+        f"{config.map_file or config.map_topic}, clicks "
+        f"{', '.join(config.enabled_click_topics) or 'none'}"
     )
     try:
         rclpy.spin(node)
-    except KeyboardInterrupt:
-        pass
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass  # SIGINT / SIGTERM: a normal end
     finally:
         core.close()
+        if marker_pub is not None and rclpy.ok():
+            clear = MarkerArray()
+            marker = Marker()
+            marker.header.frame_id = config.map_frame
+            marker.ns = "boir"
+            marker.action = Marker.DELETEALL
+            clear.markers.append(marker)
+            marker_pub.publish(clear)
+            time.sleep(0.1)
         node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+        rclpy.try_shutdown()
     return 0
 
 
