@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from boir.errors import GoalError, ParameterError
+from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.grid import OccupancyGrid
 from boir.io.goals import GoalSet, write_goals
 from boir.ros.core import (
@@ -20,7 +20,12 @@ from boir.ros.core import (
     NodeConfig,
     NodeCore,
     PoseIn,
+    UnknownParameterError,
+    describe_parameter_sources,
     goal_markers,
+    read_ros2_params_file,
+    ros2_topic_name,
+    transform_pose_2d,
 )
 from boir.stream import Observe
 from boir.trial import Goal, StepObservation
@@ -338,3 +343,333 @@ def test_config_rejects_out_of_range_numbers(
     with pytest.raises(ParameterError, match=message):
         NodeConfig.from_params({"goals": str(path), **params})
     assert NodeConfig.from_params({"goals": str(path), "rate_hz": 1000}).rate_hz == 1000.0
+
+
+# ---- issue 13: time stamps, ROS 2 parameters, topics, frames, the field solver's process ----
+
+
+def _drive_towards(
+    core: NodeCore, goal: Goal, t0: float, n: int, start: tuple[float, float] = (1.0, 1.0)
+) -> list[BeliefOut]:
+    """Poses from ``start`` towards ``goal``, 4 Hz in stamp time; the beliefs returned."""
+    outs = []
+    for k in range(n):
+        x = start[0] + (goal.x - start[0]) * k / (2 * n)
+        y = start[1] + (goal.y - start[1]) * k / (2 * n)
+        yaw = math.atan2(goal.y - y, goal.x - x)
+        out = core.on_pose(PoseIn(t0 + 0.25 * k, x, y, yaw, frame_id="map"))
+        assert out is not None
+        outs.append(out)
+    return outs
+
+
+def test_a_click_stamped_ahead_of_the_poses_applies_at_the_next_update() -> None:
+    # AMCL stamps poses with the laser scan's time, RViz stamps clicks with "now": the click's
+    # stamp is 0.1 s ahead of every later pose. The click must not reset anything.
+    log = Recorder()
+    core = NodeCore(config(), observer_factory=straight_line, log=log, synchronous=True)
+    core.on_map(a_map())
+    drive_a = _drive_towards(core, GOALS[0], t0=10.0, n=8)
+    assert drive_a[-1].most_probable == "a"
+    t_last = 10.0 + 0.25 * 7
+    assert core.on_click(ClickIn(t_s=t_last + 0.35, x_m=1.3, y_m=5.6, frame_id="map")) == "c"
+    # The next pose is stamped 0.1 s behind the click, the ones after it too.
+    after = _drive_towards(core, GOALS[2], t0=t_last + 0.25, n=12, start=(4.0, 2.0))
+    assert after[0].most_probable == "c"
+    assert all(b.most_probable == "c" for b in after)
+    assert after[0].probabilities[2] > 0.9  # AIRM's activated belief
+    assert "went back" not in log.text()
+    assert "reset" not in log.text()
+    core.close()
+
+
+def test_stamps_slightly_out_of_order_are_taken_in_arrival_order() -> None:
+    log = Recorder()
+    core = NodeCore(
+        config(method="BOIR"), observer_factory=straight_line, log=log, synchronous=True
+    )
+    core.on_map(a_map())
+    first = core.on_pose(PoseIn(5.0, 1.0, 1.0, 0.0))
+    late = core.on_pose(PoseIn(4.9, 1.5, 1.0, 0.0))  # 0.1 s older: arrival order wins
+    assert first is not None
+    assert late is not None
+    assert late.t_s == 5.0  # taken at the last time, not reset
+    assert late.probabilities != first.probabilities  # and it was used
+    assert "went back" not in log.text()
+    core.close()
+
+
+@pytest.mark.parametrize(
+    ("tolerance_s", "jump_s", "resets"), [(1.0, 0.9, 0), (1.0, 1.5, 1), (5.0, 3.0, 0)]
+)
+def test_a_genuine_time_reset_resets_the_belief_once(
+    tolerance_s: float, jump_s: float, resets: int
+) -> None:
+    log = Recorder()
+    cfg = config(method="BOIR", time_jump_tolerance_s=tolerance_s)
+    core = NodeCore(cfg, observer_factory=straight_line, log=log, synchronous=True)
+    core.on_map(a_map())
+    t_end = 100.0 + 0.25 * 11
+    _drive_towards(core, GOALS[0], t0=100.0, n=12)
+    # The loop starts again jump_s earlier and runs on: one reset at most, not one per pose.
+    for k in range(6):
+        core.on_pose(PoseIn(t_end - jump_s + 0.25 * k, 1.0, 1.0, 0.0))
+    assert log.text().count("belief reset") == resets
+    core.close()
+
+
+def test_a_clock_jump_resets_once() -> None:
+    log = Recorder()
+    core = NodeCore(
+        config(method="BOIR"), observer_factory=straight_line, log=log, synchronous=True
+    )
+    core.on_map(a_map())
+    core.on_clock(100.0)
+    _drive_towards(core, GOALS[0], t0=100.0, n=8)
+    core.on_clock(102.0)
+    core.on_clock(100.5)  # /clock went back: a bag loop under sim time (< the tolerance too)
+    looped = core.on_pose(PoseIn(100.5, 1.0, 1.0, 0.0))
+    fresh = NodeCore(config(method="BOIR"), observer_factory=straight_line, synchronous=True)
+    fresh.on_map(a_map())
+    first = fresh.on_pose(PoseIn(100.5, 1.0, 1.0, 0.0))
+    assert looped is not None
+    assert first is not None
+    np.testing.assert_allclose(looped.probabilities, first.probabilities)
+    assert log.text().count("belief reset") == 1
+    assert "/clock went back" in log.text()
+    core.close()
+    fresh.close()
+
+
+def test_at_a_fixed_rate_a_click_with_a_recorded_stamp_is_honoured() -> None:
+    # A bag played without --clock: ticks run on wall time, the click has the bag's stamp.
+    log = Recorder()
+    core = NodeCore(config(rate_hz=4.0), observer_factory=straight_line, log=log, synchronous=True)
+    core.on_map(a_map())
+    wall = 1.7e9
+    for k in range(8):
+        core.on_pose(PoseIn(1000.0 + 0.25 * k, 1.0 + 0.5 * k, 1.0, 0.0))
+        core.tick(wall + 0.25 * k)
+    assert core.on_click(ClickIn(t_s=1002.0, x_m=1.3, y_m=5.6)) == "c"
+    out = core.tick(wall + 2.25)
+    assert out is not None
+    assert out.most_probable == "c"
+    assert "reset" not in log.text()
+    core.close()
+
+
+def test_click_time_is_checked_for_finiteness_only() -> None:
+    core = NodeCore(config(), observer_factory=straight_line, synchronous=True)
+    core.on_map(a_map())
+    drive(core, t0=50.0)
+    assert core.stream.click("c", 1.0) == "c"  # long before the poses: still a click
+    with pytest.raises(TrajectoryError, match="click time"):
+        core.stream.click("c", math.nan)
+    core.close()
+
+
+def test_ros2_parameters_declared_by_rclpy_are_tolerated(tmp_path: Path) -> None:
+    path = write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
+    params = {
+        "goals": str(path),
+        "use_sim_time": False,
+        # Declared by rclpy itself on every node since Iron:
+        "start_type_description_service": True,
+        "qos_overrides./parameter_events.publisher.depth": 1000,
+    }
+    c = NodeConfig.from_ros2_params(params)
+    assert c.goals == GOALS
+    assert c.nav_goal_topic == "goal_pose"  # RViz2's 2D Goal Pose
+    assert c.clicked_point_topic == "clicked_point"
+    assert NodeConfig.from_ros2_params(
+        {**params, "nav_goal_topic": "none"}
+    ).enabled_click_topics == ("clicked_point",)
+    assert NodeConfig.from_params({"goals": str(path)}).nav_goal_topic == "move_base_simple/goal"
+    with pytest.raises(
+        UnknownParameterError, match=r"unknown parameters methd.*--params-file"
+    ) as e:
+        NodeConfig.from_ros2_params({**params, "methd": "BOIR"})
+    assert e.value.names == ("methd",)
+    # The ROS 1 node refuses rclpy's names: they are not parameters there.
+    with pytest.raises(UnknownParameterError, match="start_type_description_service"):
+        NodeConfig.from_params(params)
+
+
+def test_run_time_parameter_changes_are_refused_with_a_reason(tmp_path: Path) -> None:
+    c = config()
+    assert c.runtime_change_rejection("use_sim_time", True) is None
+    assert c.runtime_change_rejection("start_type_description_service", False) is None
+    assert c.runtime_change_rejection("method", "BOIR-AIRM") is None  # unchanged: fine
+    reason = c.runtime_change_rejection("method", "BOIR")
+    assert reason is not None
+    assert "method" in reason
+    assert "restart" in reason
+    assert "not a parameter" in str(c.runtime_change_rejection("colour", "red"))
+
+
+def test_the_example_ros2_params_file_gives_a_valid_configuration() -> None:
+    root = Path(__file__).resolve().parents[1]
+    params = read_ros2_params_file(root / "launch" / "boir.ros2.yaml")
+    c = NodeConfig.from_ros2_params(params)
+    assert [g.name for g in c.goals] == ["a", "b", "c"]
+    assert (c.method, c.rate_hz) == ("BOIR-AIRM", 4.0)
+
+
+def test_ros2_params_file_errors(tmp_path: Path) -> None:
+    bad = tmp_path / "p.yaml"
+    bad.write_text("other_node:\n  ros__parameters: {method: BOIR}\n")
+    with pytest.raises(ParameterError, match="no parameters for node 'boir'"):
+        read_ros2_params_file(bad)
+    bad.write_text("boir: {method: BOIR}\n")
+    with pytest.raises(ParameterError, match="ros__parameters"):
+        read_ros2_params_file(bad)
+    bad.write_text(
+        "/**:\n  ros__parameters: {method: ECF, rate_hz: 2.0}\n"
+        "/boir:\n  ros__parameters: {method: BOIR}\n"
+    )
+    assert read_ros2_params_file(bad) == {"method": "BOIR", "rate_hz": 2.0}
+    with pytest.raises(ParameterError, match="cannot read"):
+        read_ros2_params_file(tmp_path / "missing.yaml")
+
+
+def test_every_enumerated_parameter_is_checked_at_start_up(tmp_path: Path) -> None:
+    path = str(write_goals(GoalSet(GOALS), tmp_path / "goals.yaml"))
+    for name, value in (
+        ("metric", "manhattan"),
+        ("costmap", "gazebo"),
+        ("method", "Kalman"),
+        ("pose_type", "Twist"),
+    ):
+        with pytest.raises(ParameterError, match=f"{name} '{value}': expected"):
+            NodeConfig.from_params({"goals": path, name: value})
+    with pytest.raises(ParameterError, match="pose topic is required"):
+        NodeConfig.from_params({"goals": path, "pose_topic": "none"})
+    with pytest.raises(ParameterError, match="unless map_file"):
+        NodeConfig.from_params({"goals": path, "map_topic": "none"})
+    assert (
+        NodeConfig.from_params({"goals": path, "map_topic": "none", "map_file": "m.yaml"}).map_file
+        == "m.yaml"
+    )
+    for name, number in (("time_jump_tolerance_s", 0), ("marker_lifetime_s", -1)):
+        with pytest.raises(ParameterError, match=name):
+            NodeConfig.from_params({"goals": path, name: number})
+    with pytest.raises(ParameterError, match="rate_hz: expected a number"):
+        NodeConfig.from_params({"goals": path, "rate_hz": True})
+    c = NodeConfig.from_params(
+        {"goals": path, "clicked_point_topic": "none", "nav_goal_topic": " None "}
+    )
+    assert c.enabled_click_topics == ()
+
+
+def test_default_topics_are_relative_and_outputs_private() -> None:
+    c = config()
+    for name in ("pose_topic", "map_topic", "clicked_point_topic", "nav_goal_topic"):
+        assert not getattr(c, name).startswith("/"), name
+    for name in ("belief_topic", "belief_stamped_topic", "goal_topic", "marker_topic"):
+        assert getattr(c, name).startswith("~"), name
+    assert ros2_topic_name(c.belief_topic) == "~/belief"
+
+
+def test_unknown_parameters_and_sources_are_described(tmp_path: Path) -> None:
+    path = str(write_goals(GoalSet(GOALS), tmp_path / "goals.yaml"))
+    with pytest.raises(UnknownParameterError, match=r"methd.*rosparam delete /boir/methd"):
+        NodeConfig.from_params(
+            {"goals": path, "methd": "BOIR"},
+            unknown_hint="clear them with: rosparam delete /boir/methd",
+        )
+    c = NodeConfig.from_params({"goals": path, "method": "BOIR", "rate_hz": 4})
+    line = describe_parameter_sources(c, command_line=["goals", "method"], server=["rate_hz"])
+    assert "from the command line: goals, method" in line
+    assert "from the parameter server: rate_hz" in line
+    assert "click_radius_m=4.0" in line  # a default, with its value
+    assert "rate_hz=" not in line  # given, so not listed as a default
+
+
+def test_poses_and_clicks_in_other_frames_use_the_transform() -> None:
+    # odom's origin sits at (1, 1) in map, turned by 90°: odom (x, y) is map (1 - y, 1 + x).
+    def lookup(target: str, source: str, t_s: float) -> tuple[float, float, float] | None:
+        assert target == "map"
+        return (1.0, 1.0, math.pi / 2) if source == "odom" else None
+
+    log = Recorder()
+    core = NodeCore(
+        config(method="BOIR"),
+        observer_factory=straight_line,
+        log=log,
+        synchronous=True,
+        transform=lookup,
+    )
+    direct = NodeCore(config(method="BOIR"), observer_factory=straight_line, synchronous=True)
+    core.on_map(a_map())
+    direct.on_map(a_map())
+    via_odom = core.on_pose(PoseIn(0.0, 0.0, -3.0, -math.pi / 2, frame_id="odom"))
+    in_map = direct.on_pose(PoseIn(0.0, 4.0, 1.0, 0.0, frame_id="map"))
+    assert via_odom is not None
+    assert in_map is not None
+    np.testing.assert_allclose(via_odom.probabilities, in_map.probabilities, atol=1e-9)
+    # A click in odom near c = (1, 6) in map: odom (5, 0).
+    assert core.on_click(ClickIn(0.1, 5.0, 0.0, frame_id="odom")) == "c"
+    # A frame tf does not know: dropped with a warning, said once for a stream of them.
+    for k in range(5):
+        assert core.on_pose(PoseIn(0.2 + k, 1.0, 1.0, 0.0, frame_id="base_link")) is None
+    assert log.text().count("frame 'base_link'") == 1
+    assert "no transform" in log.text()
+    # Without tf at all the warning says how to get it.
+    no_tf = Recorder()
+    bare = NodeCore(config(), observer_factory=straight_line, log=no_tf, synchronous=True)
+    bare.on_map(a_map())
+    assert bare.on_pose(PoseIn(0.0, 1.0, 1.0, 0.0, frame_id="odom")) is None
+    assert "python3-tf2-ros" in no_tf.text()
+    for c in (core, direct, bare):
+        c.close()
+
+
+def test_transform_pose_2d_by_hand() -> None:
+    # Frame at (2, 3) turned 90°: its point (1, 0) is (2, 4); a heading of 0 becomes 90°.
+    x, y, yaw = transform_pose_2d(1.0, 0.0, 0.0, (2.0, 3.0, math.pi / 2))
+    assert (x, y, yaw) == pytest.approx((2.0, 4.0, math.pi / 2))
+    x, y, yaw = transform_pose_2d(1.0, 1.0, math.pi, (0.0, 0.0, math.pi))
+    assert (x, y) == pytest.approx((-1.0, -1.0))
+    assert abs(math.cos(yaw) - 1.0) < 1e-12  # π + π wraps to 0
+
+
+def _big_map(cells: int) -> OccupancyGrid:
+    occ = np.zeros((cells, cells), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    occ[cells // 2, : cells // 2] = 100  # a wall, so the fields are not trivial
+    return OccupancyGrid(occ, resolution_m=0.05)
+
+
+def test_the_field_solver_process_is_stopped_at_once_by_close() -> None:
+    log = Recorder()
+    goals = (Goal("a", 5.0, 5.0), Goal("b", 60.0, 60.0), Goal("c", 5.0, 60.0))
+    core = NodeCore(NodeConfig(goals=goals), log=log)
+    core.set_grid(_big_map(1400))  # several seconds of solving
+    child = None
+    for _ in range(400):
+        child = core._child
+        if child is not None:
+            break
+        threading.Event().wait(0.01)
+    assert child is not None, log.text()
+    assert child.poll() is None  # solving
+    core.close()
+    assert child.poll() is not None  # stopped by its PID, not left running
+    assert not core.map_ready
+    assert core._worker is not None
+    assert not core._worker.is_alive()
+    assert "cannot be used" not in log.text()  # a cancelled solve is not an error
+
+
+def test_the_field_solver_process_reports_a_bad_map() -> None:
+    occ = np.zeros((40, 40), dtype=np.int8)
+    occ[:, 20] = 100
+    grid = OccupancyGrid(occ, resolution_m=0.25)
+    log = Recorder()
+    inside_wall = (Goal("a", 5.1, 5.0), Goal("b", 2.0, 2.0))
+    core = NodeCore(NodeConfig(goals=inside_wall), log=log, synchronous=True)
+    core.set_grid(grid)
+    assert not core.map_ready
+    assert "cannot be used" in log.text()
+    assert "GoalError" in log.text()
+    core.close()
