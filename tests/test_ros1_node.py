@@ -199,6 +199,10 @@ def test_map_file_fixed_rate_and_bad_parameters(
     )
     assert bad.returncode == 1
     assert "unknown parameters colour" in bad.stdout + bad.stderr
+    # ... says how to clear it, and clears what came from the command line itself.
+    assert "rosparam delete /boir_bad/colour" in bad.stdout + bad.stderr
+    assert not _has_param(ros_env, "/boir_bad/colour")
+    assert not _has_param(ros_env, "/boir_bad/goals")
     node_log = (tmp_path / "node.log").open("w")
     started.append(
         subprocess.Popen(
@@ -236,6 +240,266 @@ def test_map_file_fixed_rate_and_bad_parameters(
     # 2 s of poses at 20 Hz give about 8 beliefs at 4 Hz, not 40.
     assert 4 <= result["n_beliefs"] <= 14, context
     assert result["best"] == "a", context
+
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _node_cmd(*params: str) -> list[str]:
+    return [sys.executable, "-m", "boir.ros.ros1", f"_goals:={json.dumps(GOALS)}", *params]
+
+
+def _run_driver(
+    mode: str,
+    env: dict[str, str],
+    started: list[subprocess.Popen[Any]],
+    timeout_s: float,
+    *args: str,
+) -> tuple[int, str, str]:
+    driver = subprocess.Popen(
+        [sys.executable, __file__, mode, *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    started.append(driver)
+    try:
+        out, err = driver.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        _stop(driver)
+        out, err = driver.communicate()
+    return driver.returncode, out, err
+
+
+def _wait_for_text(path: Path, text: str, timeout_s: float) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if path.exists() and text in path.read_text(errors="replace"):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _has_param(env: dict[str, str], name: str) -> bool:
+    import xmlrpc.client
+
+    reply: Any = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]).hasParam("/boir_test", name)
+    assert reply[0] == 1
+    return bool(reply[2])
+
+
+def _small_map(tmp_path: Path) -> Path:
+    import numpy as np
+
+    from boir.grid import OccupancyGrid
+    from boir.io.mapfile import write_map
+
+    occ = np.zeros((32, 40), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    return Path(write_map(OccupancyGrid(occ, resolution_m=0.25), tmp_path / "map.yaml"))
+
+
+def test_clicks_stamped_ahead_of_the_poses_are_honoured(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    # AMCL stamps poses with the laser scan's time, RViz stamps clicks with "now": here every
+    # pose is stamped 0.1 s behind the click. The click near c must win at the next update and
+    # keep winning while the robot drives towards c.
+    node_log = (tmp_path / "node.log").open("w")
+    started.append(
+        subprocess.Popen(_node_cmd(), env=ros_env, stdout=node_log, stderr=subprocess.STDOUT)
+    )
+    rc, out, err = _run_driver("driver-stamps", ros_env, started, 45)
+    node_log.close()
+    text = (tmp_path / "node.log").read_text()
+    context = f"driver stderr:\n{err}\nnode log:\n{text}"
+    assert rc == 0, context
+    result = json.loads(out.strip().splitlines()[-1])
+    assert result["before"][-1]["best"] == "a", context
+    after = result["after"]
+    assert len(after) >= 10, context
+    assert after[0]["best"] == "c", context  # the very next update ...
+    assert after[0]["p"][2] > 0.9, context  # ... with AIRM's activated belief, not a reset
+    assert all(b["best"] == "c" for b in after), context
+    assert "belief reset" not in text
+    assert "click selects goal 'c'" in text
+
+
+def test_fixed_rate_with_a_bag_played_without_clock_honours_the_click(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    # rosbag play without --clock: the poses and the click keep their recorded stamps (1000 s),
+    # the node's 4 Hz timer runs on wall time. Every click used to reset the belief.
+    rosbag = shutil.which("rosbag")
+    if rosbag is None:
+        pytest.skip("rosbag is not installed (Debian: python3-rosbag)")
+    bag = tmp_path / "drive.bag"
+    rc, _, err = _run_driver("write-bag", ros_env, started, 30, str(bag))
+    assert rc == 0, err
+    node_log = (tmp_path / "node.log").open("w")
+    started.append(
+        subprocess.Popen(
+            _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_rate_hz:=4"),
+            env=ros_env,
+            stdout=node_log,
+            stderr=subprocess.STDOUT,
+        )
+    )
+    assert _wait_for_text(tmp_path / "node.log", "map #1 ready", 30), (
+        tmp_path / "node.log"
+    ).read_text()
+    recorder = subprocess.Popen(
+        [sys.executable, __file__, "record"],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    started.append(recorder)
+    assert recorder.stdout is not None
+    assert recorder.stdout.readline().strip() == "ready"
+    play = subprocess.run(
+        [rosbag, "play", "--quiet", "-d", "1", str(bag)],
+        env=ros_env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert play.returncode == 0, play.stderr
+    out, err = recorder.communicate(timeout=20)
+    node_log.close()
+    text = (tmp_path / "node.log").read_text()
+    context = f"recorder stderr:\n{err}\nnode log:\n{text}"
+    beliefs = json.loads(out.strip().splitlines()[-1])
+    best = [b["best"] for b in beliefs]
+    assert 15 <= len(best) <= 40, context  # about 4 Hz over 6 s of poses (plus the idle tail)
+    assert best[:4] == ["a"] * 4, context  # driving towards a
+    assert "c" in best, context
+    first_c = best.index("c")
+    assert all(b == "c" for b in best[first_c:]), context
+    assert "belief reset" not in text, context
+
+
+def test_poses_in_odom_are_transformed_with_tf(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    pytest.importorskip("tf2_ros")
+    node_log = (tmp_path / "node.log").open("w")
+    started.append(
+        subprocess.Popen(
+            _node_cmd("_method:=BOIR"), env=ros_env, stdout=node_log, stderr=subprocess.STDOUT
+        )
+    )
+    rc, out, err = _run_driver("driver-tf", ros_env, started, 45)
+    node_log.close()
+    text = (tmp_path / "node.log").read_text()
+    context = f"driver stderr:\n{err}\nnode log:\n{text}"
+    assert rc == 0, context
+    result = json.loads(out.strip().splitlines()[-1])
+    # Driven along odom's -y axis, which is map's +x (towards a) with odom at (1.5, 1.5, 90°).
+    assert len(result["beliefs"]) >= 15, context
+    assert result["beliefs"][-1]["best"] == "a", context
+    assert result["beliefs"][-1]["p"][0] > 0.8, context
+    assert "dropped" not in text, context
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_during_map_processing_ends_the_node_at_once(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path, sig: int
+) -> None:
+    import numpy as np
+
+    from boir.grid import OccupancyGrid
+    from boir.io.mapfile import write_map
+
+    occ = np.zeros((1400, 1400), dtype=np.int8)  # 70 m × 70 m: seconds of field solving
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    occ[700, :700] = 100
+    map_yaml = write_map(OccupancyGrid(occ, resolution_m=0.05), tmp_path / "big.yaml")
+    log_path = tmp_path / "node.log"
+    node_log = log_path.open("w")
+    node = subprocess.Popen(
+        _node_cmd(f"_map_file:={map_yaml}"), env=ros_env, stdout=node_log, stderr=subprocess.STDOUT
+    )
+    started.append(node)
+    assert _wait_for_text(log_path, "being solved by process", 30), log_path.read_text()
+    time.sleep(0.5)
+    text = log_path.read_text()
+    solver_pid = int(text.split("being solved by process ")[1].split()[0])
+    assert "ready" not in text.split("being solved by process")[1]  # still solving
+    sent = time.monotonic()
+    node.send_signal(sig)
+    try:
+        rc = node.wait(10)
+    except subprocess.TimeoutExpired:
+        rc = None
+    took_s = time.monotonic() - sent
+    node_log.close()
+    text = log_path.read_text()
+    assert rc == 0, text
+    assert took_s < 2.0, f"{took_s:.1f} s\n{text}"
+    assert "Exception ignored" not in text
+    assert "Traceback" not in text
+    time.sleep(0.3)
+    cmdline = Path(f"/proc/{solver_pid}/cmdline")
+    assert not cmdline.exists() or b"fieldsolver" not in cmdline.read_bytes()
+    # Command-line parameters do not outlive the run.
+    assert not _has_param(ros_env, "/boir/map_file")
+    assert not _has_param(ros_env, "/boir/goals")
+
+
+def _launch_env(ros_env: dict[str, str]) -> dict[str, str]:
+    if shutil.which("roslaunch") is None:
+        pytest.skip("roslaunch is not installed (Debian: python3-roslaunch)")
+    env = dict(ros_env)
+    env["ROS_PACKAGE_PATH"] = str(REPO)
+    # The node script runs with the python3 on PATH: this interpreter's, with boir importable.
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    src = str(REPO / "src")
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (src, env.get("PYTHONPATH")) if p)
+    return env
+
+
+@pytest.mark.parametrize("namespace", ["", "robot1"], ids=["root", "ROS_NAMESPACE=robot1"])
+def test_roslaunch_starts_the_node_from_the_launch_file(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path, namespace: str
+) -> None:
+    env = _launch_env(ros_env)
+    if namespace:
+        env["ROS_NAMESPACE"] = namespace
+    goals = tmp_path / "goals.yaml"  # boir's goal file (JSON is YAML)
+    goals.write_text(json.dumps({"frame_id": "map", "goals": GOALS}))
+    log_path = tmp_path / "roslaunch.log"
+    launch_log = log_path.open("w")
+    started.append(
+        subprocess.Popen(
+            [
+                "roslaunch",
+                "boir",
+                "boir.launch",
+                f"goals:={goals}",
+                f"map:={_small_map(tmp_path)}",
+                "method:=BOIR",
+            ],
+            env=env,
+            stdout=launch_log,
+            stderr=subprocess.STDOUT,
+        )
+    )
+    driver_env = dict(ros_env)
+    rc, out, err = _run_driver("driver-ns", driver_env, started, 60, namespace or "/")
+    launch_log.close()
+    context = f"driver stderr:\n{err}\nroslaunch log:\n{log_path.read_text()}"
+    assert rc == 0, context
+    result = json.loads(out.strip().splitlines()[-1])
+    prefix = f"/{namespace}" if namespace else ""
+    for topic in ("boir/belief", "boir/belief_stamped", "boir/most_probable_goal", "boir/markers"):
+        assert f"{prefix}/{topic}" in result["topics"], context
+    assert result["best"] == "a", context
+    assert result["n_beliefs"] >= 10, context
+    assert result["stamped_names"] == ["a", "b", "c"], context
+    assert _has_param(ros_env, f"{prefix}/boir/method")  # set by roslaunch, not the node
 
 
 # ---- the driver (runs in its own process) ---------------------------------------------------
@@ -389,6 +653,243 @@ def _driver_rate() -> int:
     return 0
 
 
-if __name__ == "__main__" and sys.argv[1:] in (["driver"], ["driver-rate"]):
+def _map_msg() -> Any:
+    from nav_msgs.msg import OccupancyGrid
+
+    grid = OccupancyGrid()
+    grid.header.frame_id = "map"
+    grid.info.resolution = 0.25
+    grid.info.width, grid.info.height = 40, 32
+    grid.info.origin.orientation.w = 1.0
+    grid.data = [100 if r in (0, 31) or c in (0, 39) else 0 for r in range(32) for c in range(40)]
+    return grid
+
+
+def _pose_msg(x: float, y: float, yaw: float, stamp: Any, frame: str = "map") -> Any:
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    msg = PoseWithCovarianceStamped()
+    msg.header.frame_id = frame
+    msg.header.stamp = stamp
+    msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+    msg.pose.pose.orientation.z = math.sin(yaw / 2)
+    msg.pose.pose.orientation.w = math.cos(yaw / 2)
+    return msg
+
+
+def _wait(cond: Any, timeout_s: float) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if cond():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def _belief_recorder(topic: str = "/boir/belief") -> list[dict[str, Any]]:
+    import rospy
+    from std_msgs.msg import Float32MultiArray
+
+    beliefs: list[dict[str, Any]] = []
+
+    def on_belief(msg: Any) -> None:
+        names = msg.layout.dim[0].label.split(",")
+        p = list(msg.data)
+        beliefs.append({"names": names, "p": p, "best": names[p.index(max(p))]})
+
+    rospy.Subscriber(topic, Float32MultiArray, on_belief)
+    return beliefs
+
+
+def _until_beliefs(pose_pub: Any, beliefs: list[Any], make: Any) -> bool:
+    """Publish poses until the node answers (it drops poses before its map is ready)."""
+    if not _wait(lambda: pose_pub.get_num_connections() > 0, 20.0):
+        sys.stderr.write("node never subscribed to the pose topic\n")
+        return False
+    end = time.monotonic() + 30.0
+    while not beliefs and time.monotonic() < end:
+        pose_pub.publish(make())
+        time.sleep(0.1)
+    if not beliefs:
+        sys.stderr.write("no belief ever published (map never ready?)\n")
+    return bool(beliefs)
+
+
+def _driver_stamps() -> int:
+    import rospy
+    from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
+    from nav_msgs.msg import OccupancyGrid
+
+    rospy.init_node("boir_test_driver_stamps", disable_signals=True)
+    beliefs = _belief_recorder()
+    map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
+    pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
+    click_pub = rospy.Publisher("/clicked_point", PointStamped, queue_size=5)
+    map_pub.publish(_map_msg())
+    lag = rospy.Duration(0.1)  # AMCL: the pose is as old as its laser scan
+    if not _until_beliefs(
+        pose_pub, beliefs, lambda: _pose_msg(1.5, 1.5, 0.0, rospy.Time.now() - lag)
+    ):
+        return 3
+    # From here on, message time: pose k is stamped start + 0.1 k (10 Hz).
+    start = rospy.Time.now()
+    beliefs.clear()
+    for k in range(12):  # towards a
+        pose_pub.publish(_pose_msg(1.5 + 0.2 * k, 1.5, 0.0, start + rospy.Duration(0.1 * k)))
+        time.sleep(0.05)
+    _wait(lambda: len(beliefs) >= 12, 5.0)
+    before = list(beliefs)
+    if not _wait(lambda: click_pub.get_num_connections() > 0, 10.0):
+        sys.stderr.write("node never subscribed to /clicked_point\n")
+        return 4
+    # RViz stamps the click "now"; AMCL's next pose is stamped 0.1 s before it (its scan's
+    # time), and so on: every pose arrives after the click with an older stamp than it had.
+    click = PointStamped()
+    click.header.frame_id = "map"
+    click.header.stamp = start + rospy.Duration(0.1 * 12 + 0.1)
+    click.point.x, click.point.y = 1.8, 5.7
+    click_pub.publish(click)
+    time.sleep(0.3)  # the click reaches the node before the next pose
+    beliefs.clear()
+    x, y = 3.7, 1.5
+    for k in range(12, 24):  # now towards c
+        yaw = math.atan2(6.0 - y, 1.5 - x)
+        x, y = x + 0.15 * math.cos(yaw), y + 0.15 * math.sin(yaw)
+        pose_pub.publish(_pose_msg(x, y, yaw, start + rospy.Duration(0.1 * k)))
+        time.sleep(0.05)
+    _wait(lambda: len(beliefs) >= 12, 5.0)
+    print(json.dumps({"before": before, "after": list(beliefs)}))
+    rospy.signal_shutdown("done")
+    return 0
+
+
+def _write_bag(path: str) -> int:
+    # Debian's rosbag API: no node, no master needed.
+    import rosbag
+    import rospy
+    from geometry_msgs.msg import PointStamped
+
+    t0 = 1000.0  # recorded long ago: far behind the wall clock the node's timer runs on
+    with rosbag.Bag(path, "w") as bag:
+        x, y, yaw = 1.5, 1.5, 0.0
+        for k in range(120):  # 6 s at 20 Hz
+            t = rospy.Time.from_sec(t0 + 0.05 * k)
+            if k < 60:  # towards a
+                x = 1.5 + 0.05 * k
+            else:  # after the click, towards c
+                yaw = math.atan2(6.0 - y, 1.5 - x)
+                x, y = x + 0.04 * math.cos(yaw), y + 0.04 * math.sin(yaw)
+            bag.write("/amcl_pose", _pose_msg(x, y, yaw, t - rospy.Duration(0.1)), t)
+            if k == 60:
+                click = PointStamped()
+                click.header.frame_id = "map"
+                click.header.stamp = t
+                click.point.x, click.point.y = 1.8, 5.7
+                bag.write("/clicked_point", click, t)
+    return 0
+
+
+def _record() -> int:
+    import rospy
+
+    rospy.init_node("boir_test_recorder", disable_signals=True)
+    beliefs = _belief_recorder()
+    # Ready once the node's belief publisher is connected to us.
+    if not _wait(lambda: any(t == "/boir/belief" for t, _ in rospy.get_published_topics()), 20.0):
+        sys.stderr.write("the node never advertised /boir/belief\n")
+        return 2
+    time.sleep(0.5)
+    print("ready", flush=True)
+    # The test plays the bag now: 1 s of delay, then 6 s of poses; the node's timer goes on
+    # publishing the last pose after that. Record a fixed window from the first belief.
+    if not _wait(lambda: bool(beliefs), 30.0):
+        sys.stderr.write("no belief while the bag played\n")
+        return 3
+    time.sleep(7.2)  # 1 s delay + 6 s of bag, measured from the first belief
+    print(json.dumps(list(beliefs)))
+    rospy.signal_shutdown("done")
+    return 0
+
+
+def _driver_tf() -> int:
+    import rospy
+    import tf2_ros
+    from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+    from nav_msgs.msg import OccupancyGrid
+
+    rospy.init_node("boir_test_driver_tf", disable_signals=True)
+    beliefs = _belief_recorder()
+    map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
+    pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
+    map_pub.publish(_map_msg())
+    # odom's origin at (1.5, 1.5) in map, turned +90°: odom (0, -s) is map (1.5 + s, 1.5).
+    broadcaster = tf2_ros.StaticTransformBroadcaster()
+    tf = TransformStamped()
+    tf.header.stamp = rospy.Time.now()
+    tf.header.frame_id = "map"
+    tf.child_frame_id = "odom"
+    tf.transform.translation.x = tf.transform.translation.y = 1.5
+    tf.transform.rotation.z = math.sin(math.pi / 4)
+    tf.transform.rotation.w = math.cos(math.pi / 4)
+    broadcaster.sendTransform(tf)
+    # Heading -90° in odom is 0° in map: towards a.
+    if not _until_beliefs(
+        pose_pub, beliefs, lambda: _pose_msg(0.0, 0.0, -math.pi / 2, rospy.Time.now(), "odom")
+    ):
+        return 3
+    beliefs.clear()
+    for k in range(24):
+        pose_pub.publish(_pose_msg(0.0, -0.25 * k, -math.pi / 2, rospy.Time.now(), "odom"))
+        time.sleep(0.05)
+    _wait(lambda: len(beliefs) >= 24, 5.0)
+    print(json.dumps({"beliefs": list(beliefs)}))
+    rospy.signal_shutdown("done")
+    return 0
+
+
+def _driver_ns(namespace: str) -> int:
+    import rospy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from sensor_msgs.msg import JointState
+
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    rospy.init_node("boir_test_driver_ns", disable_signals=True)
+    beliefs = _belief_recorder(f"{ns}/boir/belief")
+    stamped: list[Any] = []
+    rospy.Subscriber(f"{ns}/boir/belief_stamped", JointState, stamped.append)
+    pose_pub = rospy.Publisher(f"{ns}/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
+    if not _until_beliefs(pose_pub, beliefs, lambda: _pose_msg(1.5, 1.5, 0.0, rospy.Time.now())):
+        return 3
+    beliefs.clear()
+    for k in range(20):
+        pose_pub.publish(_pose_msg(1.5 + 0.25 * k, 1.5, 0.0, rospy.Time.now()))
+        time.sleep(0.05)
+    _wait(lambda: len(beliefs) >= 20, 5.0)
+    topics = sorted(t for t, _ in rospy.get_published_topics())
+    print(
+        json.dumps(
+            {
+                "topics": topics,
+                "n_beliefs": len(beliefs),
+                "best": beliefs[-1]["best"] if beliefs else None,
+                "stamped_names": list(stamped[-1].name) if stamped else None,
+            }
+        )
+    )
+    rospy.signal_shutdown("done")
+    return 0
+
+
+_DRIVERS: dict[str, Any] = {
+    "driver": _driver,
+    "driver-rate": _driver_rate,
+    "driver-stamps": _driver_stamps,
+    "write-bag": _write_bag,
+    "record": _record,
+    "driver-tf": _driver_tf,
+    "driver-ns": _driver_ns,
+}
+
+if __name__ == "__main__" and len(sys.argv) > 1 and sys.argv[1] in _DRIVERS:
     with contextlib.suppress(KeyboardInterrupt):
-        sys.exit(_driver() if sys.argv[1] == "driver" else _driver_rate())
+        sys.exit(_DRIVERS[sys.argv[1]](*sys.argv[2:]))

@@ -842,6 +842,7 @@ class NodeCore:
                     stderr=subprocess.DEVNULL,
                 )
                 self._child = child
+            self.log.info(f"path-length fields being solved by process {child.pid}")
             try:
                 while child.poll() is None:
                     if self._closed:
