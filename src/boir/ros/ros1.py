@@ -379,6 +379,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return 1
     args = list(sys.argv if argv is None else ["boir-ros1", *argv])
+    import rosgraph
+
+    if not rosgraph.is_master_online():
+        sys.stderr.write(
+            f"boir-ros1: no ROS master at {rosgraph.get_master_uri()}; start one first "
+            "(roscore, or rosmaster --core)\n"
+        )
+        return 1
     rospy.init_node("boir", argv=args)
     from_cli = command_line_params(args[1:])
     # Command-line parameters belong to this run only: delete them at exit, so that a later
