@@ -449,6 +449,39 @@ def test_a_signal_during_map_processing_ends_the_node_at_once(
     assert not _has_param(ros_env, "/boir/goals")
 
 
+def test_markers_expire_and_are_deleted_when_the_node_exits(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    log_path = tmp_path / "node.log"
+    node_log = log_path.open("w")
+    node = subprocess.Popen(
+        _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_marker_lifetime_s:=2.5"),
+        env=ros_env,
+        stdout=node_log,
+        stderr=subprocess.STDOUT,
+    )
+    started.append(node)
+    watcher = subprocess.Popen(
+        [sys.executable, __file__, "watch-markers"],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    started.append(watcher)
+    assert watcher.stdout is not None
+    line = watcher.stdout.readline().strip()
+    assert line == "ready", f"{line}\n{log_path.read_text()}"
+    node.send_signal(signal.SIGINT)
+    assert node.wait(10) == 0
+    out, err = watcher.communicate(timeout=20)
+    node_log.close()
+    result = json.loads(out.strip().splitlines()[-1])
+    context = f"watcher stderr:\n{err}\nnode log:\n{log_path.read_text()}"
+    assert result["lifetimes"] == [2.5], context
+    assert result["deleteall"], context
+
+
 def _launch_env(ros_env: dict[str, str]) -> dict[str, str]:
     if shutil.which("roslaunch") is None:
         pytest.skip("roslaunch is not installed (Debian: python3-roslaunch)")
@@ -880,6 +913,29 @@ def _driver_ns(namespace: str) -> int:
     return 0
 
 
+def _watch_markers() -> int:
+    import rospy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    rospy.init_node("boir_test_marker_watcher", disable_signals=True)
+    arrays: list[Any] = []
+    rospy.Subscriber("/boir/markers", MarkerArray, arrays.append)
+    pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
+    if not _until_beliefs(pose_pub, arrays, lambda: _pose_msg(1.5, 1.5, 0.0, rospy.Time.now())):
+        return 3
+    print("ready", flush=True)  # the test stops the node now
+    deleted = _wait(
+        lambda: any(m.action == Marker.DELETEALL for a in arrays for m in a.markers), 10.0
+    )
+    lifetimes = sorted(
+        {round(m.lifetime.to_sec(), 3) for a in arrays for m in a.markers if m.action == Marker.ADD}
+    )
+    print(json.dumps({"lifetimes": lifetimes, "deleteall": deleted}))
+    rospy.signal_shutdown("done")
+    return 0
+
+
 _DRIVERS: dict[str, Any] = {
     "driver": _driver,
     "driver-rate": _driver_rate,
@@ -888,6 +944,7 @@ _DRIVERS: dict[str, Any] = {
     "record": _record,
     "driver-tf": _driver_tf,
     "driver-ns": _driver_ns,
+    "watch-markers": _watch_markers,
 }
 
 if __name__ == "__main__" and len(sys.argv) > 1 and sys.argv[1] in _DRIVERS:
