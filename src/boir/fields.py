@@ -112,6 +112,9 @@ def _solve_cost_length(
     except ValueError:  # no zero contour: the reachable region lies inside the seed circle
         return out
     t = np.ma.filled(t_ma, np.inf).astype(np.float64)
+    # Free what is done with as soon as it is: on a 2800 × 2000 map every full-size float64
+    # array is 45 MB, and the peak below decides whether a robot's computer can hold it.
+    del phi, speed, t_ma
     t[~reach] = np.inf
     # inside the start circle: travel time from the goal, minus the circle's (monotone, < 0)
     t[seeds] = (dist[seeds] - radius) * cost[seeds]
@@ -137,19 +140,25 @@ def _solve_cost_length(
             minus = t_m1 <= t_p1
             t1 = np.where(minus, t_m1, t_p1)
             t2 = np.where(minus, t_m2, t_p2)
-            g2 = 1.5 * t - 2.0 * t1 + 0.5 * t2
+            # 1.5 t - 2 t1 + 0.5 t2, in place (the same operations in the same order)
+            g2 = 1.5 * t
+            g2 -= 2.0 * t1
+            g2 += 0.5 * t2
             second = (t2 < t1) & (t1 < t) & (g2 > 0) & not_seed
+            del t2
             g1 = t - t1
+            del t1
             first = ~second & (g1 > 0) & not_seed
             g = np.where(second, g2, np.where(first, g1, 0.0))
+            del g2, g1
             diag += np.where(second, 1.5 * g, g)
             grad_sq += g * g
             # code: 0 no neighbour, 1 first order, 2 second order; negative: towards minus
             code = first.astype(np.int8) + 2 * second.astype(np.int8)
             code = np.where(minus, -code, code).astype(np.int8)
             per_axis.append((g, code, step))
-            del minus, t1, t2, g2, second, g1, first
-    del tp
+            del minus, second, first
+    del tp, axes, t_m1, t_p1, t_m2, t_p2  # the views keep the padded copy alive
     rhs_grid = h * np.sqrt(grad_sq)
     rhs_grid[seeds] = dist[seeds]
     degenerate = (diag <= 0) & not_seed & np.isfinite(t)
@@ -157,15 +166,18 @@ def _solve_cost_length(
         log.debug("path-length field: %d cells without a downhill neighbour", degenerate.sum())
         rhs_grid[degenerate] = np.inf
     diag[seeds | degenerate] = 1.0
+    del grad_sq, degenerate, not_seed
 
     cells = np.flatnonzero(np.isfinite(flat_t))
     order = cells[np.argsort(flat_t[cells])]  # ties carry no weight, so any order among them
+    del cells, flat_t, t
     n = order.size
     index = np.int32 if n < 2**31 - 1 else np.int64  # SuperLU wants C int indices
     rank = np.full(size, -1, dtype=index)
     rank[order] = np.arange(n, dtype=index)
     inv_diag = 1.0 / diag.ravel().take(order)
     rhs = rhs_grid.ravel().take(order) * inv_diag
+    del diag, rhs_grid
     # Rows in increasing-T order, scaled to a unit diagonal; absent neighbours dropped. (scipy
     # puts the column indices of each row in canonical order itself.)
     cols5 = np.empty((n, 5), dtype=index)
@@ -193,8 +205,13 @@ def _solve_cost_length(
     keep = (cols5 >= 0).ravel()
     indptr = np.zeros(n + 1, dtype=index)
     np.cumsum(keep.reshape(n, 5).sum(axis=1), out=indptr[1:])
-    matrix = sps.csr_matrix((data5.ravel()[keep], cols5.ravel()[keep], indptr), shape=(n, n))
-    del data5, cols5, keep
+    # One compacted array at a time, each source freed at once (this is the peak).
+    data = data5.ravel()[keep]
+    del data5
+    indices = cols5.ravel()[keep]
+    del cols5, keep
+    matrix = sps.csr_matrix((data, indices, indptr), shape=(n, n))
+    del data, indices
     with np.errstate(invalid="ignore"):
         sol = spsolve_triangular(
             matrix, rhs, lower=True, unit_diagonal=True, overwrite_A=True, overwrite_b=True

@@ -1,0 +1,85 @@
+"""Peak memory of the ROS node's map processing on the authors' lab map (2800 × 2000 cells).
+
+Runs :class:`boir.ros.core.NodeCore` as a node does — the path-length fields solved in the
+child process (:mod:`boir.ros.fieldsolver`), then loaded by the node — and prints the peak
+resident memory of the node process and of the solver process, with the time it took, and, as
+the baseline measured in the same run, the same map solved in one process the way the node did
+before (:meth:`boir.fields.GoalFields.build` in the node itself).
+
+Run: ``python benchmarks/bench_ros_memory.py [MAP.yaml GOALS.yaml]`` (default: the lab map and
+scenario 1's goals in ../shared). It asserts nothing; each measurement runs in a fresh process.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+DEFAULT_MAP = SHARED / "maps" / "erl_test6.yaml"
+DEFAULT_GOALS = SHARED / "erl" / "goals" / "scenario1.yaml"
+
+_MEASURE = r"""
+import json, resource, sys, time
+from pathlib import Path
+from boir.io.goals import read_goals
+from boir.io.mapfile import read_map
+mode, map_yaml, goals_yaml = sys.argv[1:]
+goals = tuple(read_goals(Path(goals_yaml)))
+grid = read_map(map_yaml)
+start = time.perf_counter()
+if mode == "node":
+    from boir.ros.core import NodeConfig, NodeCore
+    core = NodeCore(NodeConfig(goals=goals))
+    core.set_grid(grid)
+    ok = core.wait_for_map(600)
+    core.close()
+else:
+    from boir.fields import GoalFields
+    from boir.grid import CostmapParams
+    GoalFields.build(grid, goals, CostmapParams())
+    ok = True
+took = time.perf_counter() - start
+mb = lambda who: resource.getrusage(who).ru_maxrss / 1024
+print(json.dumps({"ok": ok, "s": took, "self_mb": mb(resource.RUSAGE_SELF),
+                  "children_mb": mb(resource.RUSAGE_CHILDREN)}))
+"""
+
+
+def _measure(mode: str, map_yaml: Path, goals_yaml: Path) -> dict[str, float]:
+    out = subprocess.run(
+        [sys.executable, "-c", _MEASURE, mode, str(map_yaml), str(goals_yaml)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    result: dict[str, float] = json.loads(out.strip().splitlines()[-1])
+    return result
+
+
+def main(argv: list[str]) -> int:
+    map_yaml, goals_yaml = (
+        (Path(a) for a in argv) if len(argv) == 2 else (DEFAULT_MAP, DEFAULT_GOALS)
+    )
+    if not map_yaml.exists() or not goals_yaml.exists():
+        print(f"skipped: {map_yaml} or {goals_yaml} not found")
+        return 0
+    base = _measure("in-process", map_yaml, goals_yaml)
+    node = _measure("node", map_yaml, goals_yaml)
+    print(f"map {map_yaml.name}, goals {goals_yaml.name}")
+    print(
+        f"baseline, fields solved in one process: {base['self_mb']:.0f} MB peak, {base['s']:.1f} s"
+    )
+    print(
+        f"node: node process {node['self_mb']:.0f} MB peak "
+        f"({node['self_mb'] / base['self_mb']:.2f} × baseline), solver process "
+        f"{node['children_mb']:.0f} MB peak ({node['children_mb'] / base['self_mb']:.2f} ×), "
+        f"{node['s']:.1f} s ({node['s'] / base['s']:.2f} ×); map ready: {node['ok']}"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
