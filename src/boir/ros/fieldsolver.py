@@ -13,11 +13,14 @@ Exit status 0 on success; otherwise 1, with the error as one line in ``FOLDER/er
 from __future__ import annotations
 
 import contextlib
+import importlib
+import inspect
 import pickle
 import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from boir.grid import OccupancyGrid
 from boir.stream import Observe
@@ -40,8 +43,19 @@ def build_observer(
     from boir.observe import Observer
 
     params = ERL_COSTMAP if costmap == "erl" else CostmapParams()
-    fields = GoalFields.build(grid, goals, params, metric=metric, cache_dir=cache_dir)
+    fields = GoalFields.build(grid, goals, params, metric=metric, **_cache_argument(cache_dir))
     return Observer(goals, fields).step
+
+
+def _cache_argument(cache_dir: str | Path) -> dict[str, Any]:
+    """``GoalFields.build``'s cache argument: a folder, or a store over it where it takes one."""
+    from boir.fields import GoalFields
+
+    if "cache_dir" in inspect.signature(GoalFields.build).parameters:
+        return {"cache_dir": cache_dir}
+    # The store form (boir.io.fieldcache), where the fields module takes a FieldStore.
+    fieldcache = importlib.import_module("boir.io.fieldcache")
+    return {"cache": fieldcache.FieldCache(cache_dir)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
