@@ -583,6 +583,11 @@ def test_unknown_parameters_and_sources_are_described(tmp_path: Path) -> None:
     assert "from the parameter server: rate_hz" in line
     assert "click_radius_m=4.0" in line  # a default, with its value
     assert "rate_hz=" not in line  # given, so not listed as a default
+    ros2 = describe_parameter_sources(
+        c, command_line=["goals"], command_line_label="--ros-args", server_label=None
+    )
+    assert ros2.startswith("parameters from --ros-args: goals; defaults: method=")
+    assert "parameter server" not in ros2
 
 
 def test_poses_and_clicks_in_other_frames_use_the_transform() -> None:

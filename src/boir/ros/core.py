@@ -331,9 +331,17 @@ def read_ros2_params_file(path: str | Path, node_name: str = "boir") -> dict[str
 
 
 def describe_parameter_sources(
-    config: NodeConfig, *, command_line: Collection[str], server: Collection[str]
+    config: NodeConfig,
+    *,
+    command_line: Collection[str],
+    server: Collection[str] = (),
+    command_line_label: str = "the command line",
+    server_label: str | None = "the parameter server",
 ) -> str:
     """One log line saying where every parameter came from (command line, server, defaults).
+
+    ``server_label=None`` leaves the server out (ROS 2: every value is an override given with
+    ``--ros-args``).
 
     Examples
     --------
@@ -345,12 +353,11 @@ def describe_parameter_sources(
     defaults = [
         f"{n}={getattr(config, n)!r}" for n in NodeConfig.parameter_names() if n not in given
     ]
-    server_only = sorted(set(server) - set(command_line))
-    parts = [
-        f"from the command line: {', '.join(sorted(command_line)) or '(none)'}",
-        f"from the parameter server: {', '.join(server_only) or '(none)'}",
-        f"defaults: {', '.join(defaults) or '(none)'}",
-    ]
+    parts = [f"from {command_line_label}: {', '.join(sorted(command_line)) or '(none)'}"]
+    if server_label is not None:
+        server_only = sorted(set(server) - set(command_line))
+        parts.append(f"from {server_label}: {', '.join(server_only) or '(none)'}")
+    parts.append(f"defaults: {', '.join(defaults) or '(none)'}")
     return "parameters " + "; ".join(parts)
 
 

@@ -22,7 +22,9 @@ SIGTERM end the node cleanly (exit status 0).
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -37,6 +39,7 @@ from boir.ros.core import (
     NodeCore,
     PoseIn,
     TransformLookup,
+    describe_parameter_sources,
     ros2_topic_name,
     topic_enabled,
 )
@@ -106,7 +109,24 @@ def _run(args: Sequence[str] | None) -> int:
     from std_msgs.msg import Float32MultiArray, MultiArrayDimension, String
     from visualization_msgs.msg import Marker, MarkerArray
 
-    rclpy.init(args=list(args) if args is not None else None)
+    # SIGINT and SIGTERM are ours: they end the spin below, after which the markers are
+    # deleted and the node is destroyed while the context is still up (rclpy's own handlers
+    # would shut the context down first, and SIGTERM would raise in spin).
+    stopping = threading.Event()
+    try:
+        from rclpy.signals import SignalHandlerOptions
+
+        rclpy.init(
+            args=list(args) if args is not None else None,
+            signal_handler_options=SignalHandlerOptions.NO,
+        )
+        own_signals = True
+    except (ImportError, TypeError):  # an rclpy without the option: its handlers stay
+        rclpy.init(args=list(args) if args is not None else None)
+        own_signals = False
+    if own_signals:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda *_: stopping.set())
     node = Node(
         "boir",
         allow_undeclared_parameters=True,
@@ -295,10 +315,21 @@ def _run(args: Sequence[str] | None) -> int:
         f"{config.map_file or config.map_topic}, clicks "
         f"{', '.join(config.enabled_click_topics) or 'none'}"
     )
+    given = [n for n in params if n in NodeConfig.parameter_names()]
+    log.info(
+        "boir: "
+        + describe_parameter_sources(
+            config,
+            command_line=given,
+            command_line_label="--ros-args (-p, --params-file)",
+            server_label=None,
+        )
+    )
     try:
-        rclpy.spin(node)
+        while not stopping.is_set() and rclpy.ok():
+            rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
-        pass  # SIGINT / SIGTERM: a normal end
+        pass  # SIGINT / SIGTERM through rclpy's own handlers: a normal end too
     finally:
         core.close()
         if marker_pub is not None and rclpy.ok():
