@@ -52,7 +52,6 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
-import os
 import pickle
 import shutil
 import subprocess
@@ -834,16 +833,24 @@ class NodeCore:
         try:
             with (folder / fieldsolver.JOB_FILE).open("wb") as f:
                 pickle.dump(job, f, protocol=pickle.HIGHEST_PROTOCOL)
-            env = dict(os.environ)
-            # The child must import this very boir, wherever it came from.
+            # The child must import this very boir, wherever it came from: its folder goes
+            # first on the child's path, unless it is a site folder (which must not shadow
+            # the standard library; the child finds boir there anyway).
             here = str(Path(fieldsolver.__file__).resolve().parents[2])
-            env["PYTHONPATH"] = os.pathsep.join(p for p in (here, env.get("PYTHONPATH")) if p)
+            add = (
+                f"sys.path.append({here!r})"
+                if Path(here).name.endswith("-packages")
+                else f"sys.path.insert(0, {here!r})"
+            )
+            bootstrap = (
+                f"import sys; {add}; "
+                "from boir.ros.fieldsolver import main; sys.exit(main(sys.argv[1:]))"
+            )
             with self._wake:
                 if self._closed:
                     raise _CancelledError
                 child = subprocess.Popen(
-                    [sys.executable, "-m", "boir.ros.fieldsolver", str(folder)],
-                    env=env,
+                    [sys.executable, "-c", bootstrap, str(folder)],
                     stdin=subprocess.DEVNULL,
                     stdout=subprocess.DEVNULL,
                     stderr=subprocess.DEVNULL,

@@ -7,7 +7,8 @@ the node process itself only loads the solved fields from the cache folder.
 
 ``FOLDER`` holds ``job.pickle`` (the grid, the goals, the costmap name and the metric, written
 by the node); the fields go into ``FOLDER`` as :class:`boir.fields.FieldSolver` cache files.
-Exit status 0 on success; otherwise 1, with the error as one line in ``FOLDER/error.txt``.
+The node runs :func:`main` the same way, with its own boir first on the path. Exit status 0
+on success; otherwise 1, with the error as one line in ``FOLDER/error.txt``.
 """
 
 from __future__ import annotations
