@@ -264,6 +264,58 @@ def test_read_bag_and_trial_match_the_in_memory_data(tmp_path: Path, kind: str) 
     assert trial.truth_sequence == (1,)  # nearest goal to the last pose, by default
 
 
+def belief_msg(t_ns: int, label: str, probabilities: Sequence[float]) -> Msg:
+    def build(store: Any, ros1: bool) -> Any:
+        t = store.types
+        n = len(probabilities)
+        layout = t["std_msgs/msg/MultiArrayLayout"](
+            dim=[t["std_msgs/msg/MultiArrayDimension"](label=label, size=n, stride=n)],
+            data_offset=0,
+        )
+        return t["std_msgs/msg/Float32MultiArray"](
+            layout=layout, data=np.asarray(probabilities, dtype=np.float32)
+        )
+
+    return Msg("/boir/belief", "std_msgs/msg/Float32MultiArray", t_ns, build)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_belief_labels_are_pipe_joined_and_old_comma_labels_still_read(
+    tmp_path: Path, kind: str, goals_file: Path
+) -> None:
+    # Issue 13 point 6: "a|b|c", so that rostopic echo -p keeps the label in one CSV column.
+    bag = write_bag(tmp_path / "run", kind, standard_messages())
+    out = tmp_path / ("out.bag" if kind == "ros1" else "out")
+    assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
+    with AnyReader([out]) as reader:
+        conns = [c for c in reader.connections if c.topic == "/boir/belief"]
+        messages: list[Any] = [
+            reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages(connections=conns)
+        ]
+    labels = {str(m.layout.dim[0].label) for m in messages}
+    assert labels == {"a|b|c"}
+    # A bag written by boir 0.1, whose labels joined the names with commas.
+    old = write_bag(
+        tmp_path / "old",
+        kind,
+        [belief_msg(T0_NS, "a,b,c", [0.5, 0.25, 0.25]), belief_msg(T0_NS + 1, "a,b,c", [1, 0, 0])],
+    )
+    got = read_beliefs(old)
+    assert got.goal_names == ("a", "b", "c")
+    np.testing.assert_allclose(got.probabilities, [[0.5, 0.25, 0.25], [1.0, 0.0, 0.0]])
+    # Goal names that would break the label or the CSV are refused before anything is written.
+    for bad in ("x|y", "x,y"):
+        with pytest.raises(BagError, match=f"goal {bad!r} contains"):
+            write_belief_bag(
+                bag,
+                tmp_path / ("bad.bag" if kind == "ros1" else "bad"),
+                stamps_ns=[T0_NS],
+                goal_names=[bad, "b"],
+                probabilities=[[0.5, 0.5]],
+            )
+        assert not (tmp_path / ("bad.bag" if kind == "ros1" else "bad")).exists()
+
+
 @pytest.mark.parametrize("kind", KINDS)
 def test_recognize_writes_the_in_memory_beliefs(
     tmp_path: Path, kind: str, goals_file: Path

@@ -11,6 +11,8 @@ when the test fails. Skipped where rospy or rosmaster is missing.
 from __future__ import annotations
 
 import contextlib
+import csv
+import io
 import json
 import math
 import os
@@ -86,18 +88,19 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         procs.append(
             subprocess.Popen([master, "--core", "-p", str(port)], env=env, stdout=log, stderr=log)
         )
-        proxy = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + 15.0
-        while True:
-            try:
-                proxy.getPid("/boir_test")
-                break
-            except OSError:
-                if time.monotonic() > deadline or procs[0].poll() is not None:
-                    pytest.fail(
-                        f"rosmaster did not start: {(tmp_path / 'rosmaster.log').read_text()}"
-                    )
-                time.sleep(0.1)
+        # Closed once the master answers: its socket would otherwise be left to the collector.
+        with xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]) as proxy:
+            deadline = time.monotonic() + 15.0
+            while True:
+                try:
+                    proxy.getPid("/boir_test")
+                    break
+                except OSError:
+                    if time.monotonic() > deadline or procs[0].poll() is not None:
+                        pytest.fail(
+                            f"rosmaster did not start: {(tmp_path / 'rosmaster.log').read_text()}"
+                        )
+                    time.sleep(0.1)
         yield env
     finally:
         for proc in reversed(procs):
@@ -284,7 +287,8 @@ def _wait_for_text(path: Path, text: str, timeout_s: float) -> bool:
 def _has_param(env: dict[str, str], name: str) -> bool:
     import xmlrpc.client
 
-    reply: Any = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]).hasParam("/boir_test", name)
+    with xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]) as proxy:  # closed: no stray socket
+        reply: Any = proxy.hasParam("/boir_test", name)
     assert reply[0] == 1
     return bool(reply[2])
 
@@ -482,6 +486,74 @@ def test_markers_expire_and_are_deleted_when_the_node_exits(
     assert result["deleteall"], context
 
 
+def _wait_for_subscriber(env: dict[str, str], topic: str, prefix: str, timeout_s: float) -> bool:
+    """Whether a node whose name starts with ``prefix`` subscribes to ``topic`` in time."""
+    import xmlrpc.client
+
+    end = time.monotonic() + timeout_s
+    with xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]) as proxy:
+        while time.monotonic() < end:
+            reply: Any = proxy.getSystemState("/boir_test")
+            subscribers = dict(reply[2][1])
+            if any(n.startswith(prefix) for n in subscribers.get(topic, [])):
+                return True
+            time.sleep(0.1)
+    return False
+
+
+def test_rostopic_echo_p_gives_one_csv_column_per_field(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    # Issue 13 point 6: the goal names in the belief's label must not split it into columns.
+    rostopic = shutil.which("rostopic")
+    if rostopic is None:
+        pytest.skip("rostopic is not installed (Debian: python3-rostopic)")
+    log_path = tmp_path / "node.log"
+    node_log = log_path.open("w")
+    started.append(
+        subprocess.Popen(
+            _node_cmd(f"_map_file:={_small_map(tmp_path)}"),
+            env=ros_env,
+            stdout=node_log,
+            stderr=subprocess.STDOUT,
+        )
+    )
+    echoes: dict[str, subprocess.Popen[str]] = {}
+    for topic in ("/boir/belief", "/boir/belief_stamped"):
+        echo = subprocess.Popen(
+            [rostopic, "echo", "-p", "-n", "5", topic],
+            env=ros_env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        started.append(echo)
+        echoes[topic] = echo
+        assert _wait_for_subscriber(ros_env, topic, "/rostopic", 20), topic
+    rc, _, err = _run_driver("driver-ns", ros_env, started, 60, "/")
+    node_log.close()
+    assert rc == 0, f"driver stderr:\n{err}\nnode log:\n{log_path.read_text()}"
+    tables: dict[str, list[dict[str, str]]] = {}
+    for topic, echo in echoes.items():
+        out, err = echo.communicate(timeout=20)
+        assert echo.returncode == 0, err
+        rows = list(csv.reader(io.StringIO(out)))
+        header, data = rows[0], rows[1:]
+        assert len(data) == 5, out
+        # As many cells in every row as the header names: nothing split a field in two.
+        assert all(len(row) == len(header) for row in data), out
+        tables[topic] = [dict(zip(header, row, strict=True)) for row in data]
+    for row in tables["/boir/belief"]:
+        assert row["field.layout.dim0.label"] == "a|b|c"
+        assert row["field.layout.dim0.size"] == "3"
+        assert math.isclose(sum(float(row[f"field.data{k}"]) for k in range(3)), 1.0, abs_tol=1e-5)
+    for row in tables["/boir/belief_stamped"]:
+        assert [row[f"field.name{k}"] for k in range(3)] == ["a", "b", "c"]
+        assert int(row["field.header.stamp"]) > 0
+        p = [float(row[f"field.position{k}"]) for k in range(3)]
+        assert math.isclose(sum(p), 1.0, abs_tol=1e-9)
+
+
 def _launch_env(ros_env: dict[str, str]) -> dict[str, str]:
     if shutil.which("roslaunch") is None:
         pytest.skip("roslaunch is not installed (Debian: python3-roslaunch)")
@@ -545,13 +617,15 @@ def _driver() -> int:
     from std_msgs.msg import Float32MultiArray, String
     from visualization_msgs.msg import MarkerArray
 
+    from boir.ros.messages import goal_names_from_label
+
     rospy.init_node("boir_test_driver", disable_signals=True)
     beliefs: list[dict[str, Any]] = []
     last_goal: list[str] = []
     markers: list[int] = []
 
     def on_belief(msg: Any) -> None:
-        names = msg.layout.dim[0].label.split(",")
+        names = goal_names_from_label(msg.layout.dim[0].label, msg.layout.dim[0].size)
         p = list(msg.data)
         beliefs.append({"names": names, "p": p, "best": names[p.index(max(p))]})
 
@@ -723,10 +797,12 @@ def _belief_recorder(topic: str = "/boir/belief") -> list[dict[str, Any]]:
     import rospy
     from std_msgs.msg import Float32MultiArray
 
+    from boir.ros.messages import goal_names_from_label
+
     beliefs: list[dict[str, Any]] = []
 
     def on_belief(msg: Any) -> None:
-        names = msg.layout.dim[0].label.split(",")
+        names = goal_names_from_label(msg.layout.dim[0].label, msg.layout.dim[0].size)
         p = list(msg.data)
         beliefs.append({"names": names, "p": p, "best": names[p.index(max(p))]})
 

@@ -13,6 +13,8 @@ import pytest
 from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.grid import OccupancyGrid
 from boir.io.goals import GoalSet, write_goals
+from boir.methods import get_method, registered
+from boir.params import BOIRAIRMParams, BOIRParams, ECFParams, RBII1Params
 from boir.ros.core import (
     BeliefOut,
     ClickIn,
@@ -103,7 +105,7 @@ def test_belief_follows_the_driven_goal_and_the_click() -> None:
     assert out.goal_names == ("a", "b", "c")
     assert out.most_probable == "a"
     assert math.isclose(sum(out.probabilities), 1.0)
-    assert out.layout_label == "a,b,c"
+    assert out.layout_label == "a|b|c"  # not commas: rostopic echo -p (issue 13 point 6)
     assert core.on_click(ClickIn(t_s=2.6, x_m=1.5, y_m=5.5, frame_id="map")) == "c"
     after = core.on_pose(PoseIn(t_s=2.75, x_m=4.0, y_m=1.0, yaw_rad=0.0))
     assert after is not None
@@ -540,7 +542,8 @@ def test_every_enumerated_parameter_is_checked_at_start_up(tmp_path: Path) -> No
         ("method", "Kalman"),
         ("pose_type", "Twist"),
     ):
-        with pytest.raises(ParameterError, match=f"{name} '{value}': expected"):
+        # "metric 'manhattan': expected ..."; the registry's "unknown method 'Kalman'; expected"
+        with pytest.raises(ParameterError, match=f"{name} '{value}'[:;] expected"):
             NodeConfig.from_params({"goals": path, name: value})
     with pytest.raises(ParameterError, match="pose topic is required"):
         NodeConfig.from_params({"goals": path, "pose_topic": "none"})
@@ -678,3 +681,58 @@ def test_the_field_solver_process_reports_a_bad_map() -> None:
     assert "cannot be used" in log.text()
     assert "GoalError" in log.text()
     core.close()
+
+
+# ---- the recogniser through the registry (issue 8), goal names and labels (issue 13) -------
+
+
+def test_the_node_builds_its_recogniser_through_the_registry() -> None:
+    given = {"weight_angle": 0.5, "airm_window_s": 4.0, "rbii1_rate_per_m": 9.0}
+    expected = {
+        "BOIR": BOIRParams(weight_angle=0.5),
+        "BOIR-AIRM": BOIRAIRMParams(weight_angle=0.5, window_s=4.0),
+        "RBII-1": RBII1Params(rate_per_m=9.0),
+        "ECF": ECFParams(heading_gain=7.0),
+        "ECF-geometric": ECFParams(heading_gain=7.0),
+    }
+    for method, params in expected.items():
+        c = config(method=method, ecf_heading_gain=7.0, **given)
+        assert c.method_params() == params, method
+        core = NodeCore(c, observer_factory=straight_line, synchronous=True)
+        assert core.stream.method == method
+        assert isinstance(core.stream.recognizer, type(get_method(method).recognizer(params)))
+        core.close()
+    rbii1 = config(method="RBII-1", rbii1_rate_per_m=9.0).method_params()
+    assert isinstance(rbii1, RBII1Params)
+    assert rbii1.rate_per_m == 9.0
+
+
+def test_a_registered_toy_method_runs_in_the_node() -> None:
+    from tests.test_methods import NEAREST, Nearest, NearestParams
+
+    with registered(NEAREST):
+        c = config(method="Nearest")
+        assert c.method_params() == NearestParams()  # none of the node's parameters is its
+        core = NodeCore(c, observer_factory=straight_line, synchronous=True)
+        core.on_map(a_map())
+        assert isinstance(core.stream.recognizer, Nearest)
+        out = core.on_pose(PoseIn(0.0, 7.5, 1.0, 0.0, frame_id="map"))
+        assert out is not None
+        assert out.most_probable == "a"
+        core.close()
+        # A bad value is refused even where the chosen method ignores it.
+        with pytest.raises(ParameterError, match=r"RBII-1\.rate_per_m: expected a number"):
+            config(method="Nearest", rbii1_rate_per_m=-1.0)
+    with pytest.raises(ParameterError, match="unknown method 'Nearest'; expected one of BOIR"):
+        config(method="Nearest")
+
+
+@pytest.mark.parametrize("bad", ["a|1", "a,1", "a\n1"])
+def test_goal_names_that_would_break_the_belief_label_are_refused(bad: str) -> None:
+    goals = [{"name": bad, "x": 0, "y": 0}, {"name": "b", "x": 1, "y": 0}]
+    with pytest.raises(GoalError, match=r"parameter goals: goal .* contains"):
+        NodeConfig(goals=goals)  # type: ignore[arg-type]
+    spaced_goals = [{"name": "door a", "x": 0, "y": 0}, goals[1]]
+    spaced = NodeConfig(goals=spaced_goals)  # type: ignore[arg-type]
+    assert BeliefOut(0.0, ("door a", "b"), (0.5, 0.5), "door a").layout_label == "door a|b"
+    assert spaced.goals[0].name == "door a"

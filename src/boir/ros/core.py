@@ -61,25 +61,37 @@ import threading
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-import yaml
 
 from boir.errors import BoirError, GoalError, MapError, ParameterError
 from boir.fields import METRICS
-from boir.grid import OccupancyGrid
-from boir.io.bags import MAX_RATE_HZ, check_click_radius
-from boir.recognizers import METHOD_NAMES, BOIRParams
+from boir.grid import OccupancyGrid, costmap_named
+from boir.io.goals import goals_from
+from boir.io.yamlfile import load_yaml_file
+from boir.methods import get_method, method_names
+from boir.params import DEFAULT_AIRM_WINDOW_S, MethodParams
+from boir.ros.limits import MAX_RATE_HZ, check_click_radius
+from boir.ros.messages import (
+    POSE_TYPE_NAMES,
+    belief_label,
+    check_goal_names,
+    norm_frame,
+    transform_pose_2d,
+)
 from boir.stream import Observe, StreamingRecognizer
 from boir.trial import Goal
 
 __all__ = [
+    "METHOD_PARAMETERS",
     "POSE_TYPES",
     "ROS2_OWN_PARAMETERS",
     "BeliefOut",
     "ClickIn",
+    "FunctionLog",
     "LogSink",
     "MapIn",
     "MarkerOut",
@@ -98,7 +110,7 @@ __all__ = [
 ]
 
 #: Pose message types a node can subscribe to (short names, as the ``pose_type`` parameter).
-POSE_TYPES: tuple[str, ...] = ("PoseWithCovarianceStamped", "PoseStamped", "Odometry")
+POSE_TYPES: tuple[str, ...] = tuple(POSE_TYPE_NAMES)
 
 #: ``(grid, goals) -> observe``: builds the pose observer of a map (runs on the worker thread).
 ObserverFactory = Callable[[OccupancyGrid, Sequence[Goal]], Observe]
@@ -134,23 +146,43 @@ class LogSink(Protocol):
         """Log at error level."""
 
 
-class PythonLog:
+class FunctionLog:
+    """A :class:`LogSink` made of three functions that each log one message.
+
+    The nodes adapt rospy (``loginfo``, ``logwarn``, ``logerr``) and rclpy loggers with it.
+    """
+
+    def __init__(
+        self,
+        info: Callable[[str], object],
+        warning: Callable[[str], object],
+        error: Callable[[str], object],
+    ) -> None:
+        self._levels = (info, warning, error)
+
+    def info(self, message: str) -> None:
+        """Log at info level."""
+        self._levels[0](message)
+
+    def warning(self, message: str) -> None:
+        """Log at warning level."""
+        self._levels[1](message)
+
+    def error(self, message: str) -> None:
+        """Log at error level."""
+        self._levels[2](message)
+
+
+class PythonLog(FunctionLog):
     """A :class:`LogSink` over a :mod:`logging` logger (the default, and for tests)."""
 
     def __init__(self, logger: logging.Logger | None = None) -> None:
         self.logger = logger or logging.getLogger("boir.ros")
-
-    def info(self, message: str) -> None:
-        """Log at info level."""
-        self.logger.info("%s", message)
-
-    def warning(self, message: str) -> None:
-        """Log at warning level."""
-        self.logger.warning("%s", message)
-
-    def error(self, message: str) -> None:
-        """Log at error level."""
-        self.logger.error("%s", message)
+        super().__init__(
+            partial(self.logger.info, "%s"),
+            partial(self.logger.warning, "%s"),
+            partial(self.logger.error, "%s"),
+        )
 
 
 # ---- messages as plain data ----------------------------------------------------------------
@@ -222,8 +254,12 @@ class BeliefOut:
 
     @property
     def layout_label(self) -> str:
-        """The goal names as the ``Float32MultiArray`` layout label (comma-joined)."""
-        return ",".join(self.goal_names)
+        """The goal names as the ``Float32MultiArray`` layout label (``"a|b|c"``).
+
+        Joined by :data:`boir.ros.messages.GOAL_LABEL_SEPARATOR`, not commas, so that
+        ``rostopic echo -p`` keeps the label in one CSV column.
+        """
+        return belief_label(self.goal_names)
 
 
 # ---- configuration -------------------------------------------------------------------------
@@ -238,10 +274,6 @@ class UnknownParameterError(ParameterError):
     def __init__(self, message: str, names: Sequence[str]) -> None:
         super().__init__(message)
         self.names = tuple(names)
-
-
-def _norm_frame(frame_id: str) -> str:
-    return frame_id.lstrip("/")  # ROS 1 tf allowed "/map"
 
 
 def topic_enabled(topic: str) -> bool:
@@ -268,23 +300,6 @@ def ros2_topic_name(topic: str) -> str:
     return topic
 
 
-def transform_pose_2d(
-    x_m: float, y_m: float, yaw_rad: float, frame: tuple[float, float, float]
-) -> tuple[float, float, float]:
-    """A planar pose given in a frame whose origin is ``frame = (x, y, yaw)`` in the target frame.
-
-    Examples
-    --------
-    >>> x, y, yaw = transform_pose_2d(1.0, 0.0, 0.0, (10.0, 5.0, math.pi / 2))
-    >>> round(x, 9), round(y, 9), round(yaw, 9)
-    (10.0, 6.0, 1.570796327)
-    """
-    fx, fy, fyaw = frame
-    c, s = math.cos(fyaw), math.sin(fyaw)
-    yaw = math.atan2(math.sin(yaw_rad + fyaw), math.cos(yaw_rad + fyaw))
-    return fx + c * x_m - s * y_m, fy + s * x_m + c * y_m, yaw
-
-
 def read_ros2_params_file(path: str | Path, node_name: str = "boir") -> dict[str, Any]:
     """The parameters of one node in a ROS 2 ``--params-file`` YAML (``ros__parameters``).
 
@@ -293,20 +308,15 @@ def read_ros2_params_file(path: str | Path, node_name: str = "boir") -> dict[str
 
     Examples
     --------
-    >>> import tempfile, os
-    >>> d = tempfile.mkdtemp()
-    >>> f = os.path.join(d, "p.yaml")
-    >>> _ = open(f, "w").write("boir:\\n  ros__parameters:\\n    method: BOIR\\n")
+    >>> import tempfile
+    >>> f = Path(tempfile.mkdtemp()) / "p.yaml"
+    >>> _ = f.write_text("boir:\\n  ros__parameters:\\n    method: BOIR\\n")
     >>> read_ros2_params_file(f)
     {'method': 'BOIR'}
+    >>> import shutil; shutil.rmtree(f.parent)
     """
     where = Path(path)
-    try:
-        doc = yaml.safe_load(where.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as err:
-        raise ParameterError(f"{where}: cannot read the parameters file ({err})") from err
-    except yaml.YAMLError as err:
-        raise ParameterError(f"{where}: not valid YAML: {err}") from err
+    doc = load_yaml_file(where, error=ParameterError, what="the parameters file")
     if not isinstance(doc, Mapping):
         raise ParameterError(f"{where}: expected a mapping of node names to ros__parameters")
     out: dict[str, Any] = {}
@@ -360,33 +370,6 @@ def describe_parameter_sources(
     return "parameters " + "; ".join(parts)
 
 
-def _goals_from(value: object) -> tuple[Goal, ...]:
-    if isinstance(value, str) and value.lstrip().startswith("["):
-        # An inline YAML list, as ROS 2 parameters (no lists of mappings) must pass it.
-        try:
-            value = yaml.safe_load(value)
-        except yaml.YAMLError as err:
-            raise GoalError(f"goals: not a valid YAML list: {err}") from err
-    if isinstance(value, (str, Path)):
-        from boir.io.goals import read_goals
-
-        return tuple(read_goals(Path(value)))
-    if isinstance(value, Sequence):
-        out = []
-        for k, item in enumerate(value):
-            if isinstance(item, Goal):
-                out.append(item)
-            elif isinstance(item, Mapping) and {"name", "x", "y"} <= set(item):
-                try:
-                    out.append(Goal(str(item["name"]), float(item["x"]), float(item["y"])))
-                except (TypeError, ValueError) as err:
-                    raise GoalError(f"goals[{k}]: {err}") from err
-            else:
-                raise GoalError(f"goals[{k}]: expected {{name, x, y}}, got {item!r}")
-        return tuple(out)
-    raise GoalError(f"goals: expected a goal YAML file or a list of {{name, x, y}}, got {value!r}")
-
-
 @dataclass(frozen=True)
 class NodeConfig:
     """Parameters of a boir node (the ROS parameters of the same names).
@@ -402,7 +385,8 @@ class NodeConfig:
     airm_window_s, activated_belief, threshold_belief : float
         AIRM's window (seconds), λ and tB.
     weight_angle, weight_path, path_max_m, switch_probability : float
-        BOIR's parameters (:class:`boir.recognizers.BOIRParams`).
+        BOIR's parameters (:class:`boir.params.BOIRParams`); every method takes the
+        parameters it has (:meth:`method_params`).
     rbii1_rate_per_m, ecf_heading_gain : float
         Baselines' parameters.
     click_radius_m : float
@@ -415,7 +399,7 @@ class NodeConfig:
         it knows the transform, else dropped.
     rate_hz : float
         0: update on every pose message; > 0: update on a timer at this rate with the latest
-        pose (the authors ran 4 Hz), at most :data:`boir.io.bags.MAX_RATE_HZ` (1000 Hz).
+        pose (the authors ran 4 Hz), at most :data:`boir.ros.limits.MAX_RATE_HZ` (1000 Hz).
     costmap : {"ros", "erl"}
         Costmap settings of the path-length fields: ROS defaults or the paper's experiment.
     metric : str
@@ -432,7 +416,7 @@ class NodeConfig:
 
     goals: tuple[Goal, ...]
     method: str = "BOIR-AIRM"
-    airm_window_s: float = 10.0
+    airm_window_s: float = DEFAULT_AIRM_WINDOW_S
     activated_belief: float = 0.95
     threshold_belief: float = 0.35
     weight_angle: float = 0.6
@@ -461,19 +445,15 @@ class NodeConfig:
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "goals", _goals_from(self.goals))
+        object.__setattr__(self, "goals", goals_from(self.goals, "parameter goals"))
         if len(self.goals) < 2:
             raise GoalError(f"goals: expected at least 2 goals, got {len(self.goals)}")
-        if self.method not in METHOD_NAMES:
-            raise ParameterError(
-                f"method {self.method!r}: expected one of {', '.join(METHOD_NAMES)}"
-            )
+        get_method(self.method)  # ParameterError listing the registered methods
         if self.pose_type not in POSE_TYPES:
             raise ParameterError(
                 f"pose_type {self.pose_type!r}: expected one of {', '.join(POSE_TYPES)}"
             )
-        if self.costmap not in ("ros", "erl"):
-            raise ParameterError(f"costmap {self.costmap!r}: expected 'ros' or 'erl'")
+        costmap_named(self.costmap)  # ParameterError naming the known costmaps
         if self.metric not in METRICS:
             raise ParameterError(f"metric {self.metric!r}: expected one of {', '.join(METRICS)}")
         if not topic_enabled(self.pose_topic):
@@ -505,11 +485,12 @@ class NodeConfig:
             raise ParameterError(
                 f"airm_window_s: expected a positive number of seconds, got {self.airm_window_s!r}"
             )
-        if any("," in g.name for g in self.goals):
-            raise GoalError(
-                "goal names must not contain ',' (it separates them in the belief layout label)"
-            )
-        self.boir_params()  # validate now, not at the first pose
+        check_goal_names([g.name for g in self.goals], "parameter goals")
+        # Validate now, not at the first pose: the method's parameters, and every other
+        # method's too, so that a bad value is refused even where this method ignores it.
+        self.method_params()
+        for name in method_names():
+            self.method_params(name)
 
     @classmethod
     def parameter_names(cls) -> tuple[str, ...]:
@@ -612,32 +593,55 @@ class NodeConfig:
         """The click topics to subscribe to (``none`` and empty ones left out)."""
         return tuple(t for t in (self.clicked_point_topic, self.nav_goal_topic) if topic_enabled(t))
 
-    def boir_params(self) -> BOIRParams:
-        """BOIR's parameters."""
-        return BOIRParams(
-            weight_angle=self.weight_angle,
-            weight_path=self.weight_path,
-            path_max_m=self.path_max_m,
-            switch_probability=self.switch_probability,
+    def method_params(self, method: str | None = None) -> MethodParams:
+        """The parameter object of ``method`` (default: the node's) from the node's parameters.
+
+        Built through the registry (:func:`boir.methods.get_method`): each node parameter goes
+        to the field of the same meaning (:data:`METHOD_PARAMETERS`) if the method has one.
+
+        Examples
+        --------
+        >>> c = NodeConfig(goals=[{"name": "a", "x": 0, "y": 0}, {"name": "b", "x": 1, "y": 0}],
+        ...                method="RBII-1", rbii1_rate_per_m=9.0)
+        >>> c.method_params()
+        RBII1Params(rate_per_m=9.0, switch_probability=0.2)
+        """
+        spec = get_method(self.method if method is None else method)
+        known = {p.name for p in spec.params_type.spec()}
+        return spec.params(
+            {
+                field_name: getattr(self, node_name)
+                for node_name, field_name in METHOD_PARAMETERS.items()
+                if field_name in known
+            }
         )
 
     def make_stream(self, observe: Observe) -> StreamingRecognizer:
-        """The streaming recogniser these parameters describe."""
+        """The streaming recogniser these parameters describe (built through the registry)."""
         return StreamingRecognizer(
             observe,
             self.goals,
             method=self.method,
-            boir=self.boir_params(),
-            airm_window_s=self.airm_window_s,
-            activated_belief=self.activated_belief,
-            threshold_belief=self.threshold_belief,
+            params=self.method_params(),
             click_radius_m=self.click_radius_m,
             # The core orders time itself (NodeCore._clock), so the stream never sees a jump.
             on_time_jump="raise",
-            rbii1_rate_per_m=self.rbii1_rate_per_m,
-            ecf_heading_gain=self.ecf_heading_gain,
         )
 
+
+#: Node parameter → the field of the same meaning in the methods' parameter objects
+#: (:mod:`boir.params`); a method takes the ones it has.
+METHOD_PARAMETERS: Mapping[str, str] = {
+    "weight_angle": "weight_angle",
+    "weight_path": "weight_path",
+    "path_max_m": "path_max_m",
+    "switch_probability": "switch_probability",
+    "activated_belief": "activated_belief",
+    "threshold_belief": "threshold_belief",
+    "airm_window_s": "window_s",
+    "rbii1_rate_per_m": "rate_per_m",
+    "ecf_heading_gain": "heading_gain",
+}
 
 #: The ROS 2 node's defaults where they differ from ROS 1's.
 ROS2_DEFAULTS: Mapping[str, Any] = {"nav_goal_topic": "goal_pose"}
@@ -650,7 +654,7 @@ def is_ros2_own_parameter(name: str) -> bool:
 
 def default_observer_factory(config: NodeConfig) -> ObserverFactory:
     """Path-length fields on the map with the configured costmap and metric."""
-    from boir.io.bags import make_observer_factory
+    from boir.observe import make_observer_factory
 
     return make_observer_factory(config.costmap, config.metric)
 
@@ -742,7 +746,7 @@ class NodeCore:
         self.log: LogSink = log or PythonLog()
         self._factory = observer_factory
         self.transform = transform
-        self._map_frame = _norm_frame(config.map_frame)
+        self._map_frame = norm_frame(config.map_frame)
         self._lock = threading.RLock()  # guards the recogniser, the observer and the clock
         self._observer: Observe | None = None
         self._map_generation = 0  # maps received
@@ -779,7 +783,7 @@ class NodeCore:
 
     def on_map(self, msg: MapIn) -> None:
         """Accept a map; its fields are computed on the worker thread (never here)."""
-        if _norm_frame(msg.frame_id) not in (self._map_frame, ""):
+        if norm_frame(msg.frame_id) not in (self._map_frame, ""):
             self.log.warning(
                 f"map in frame {msg.frame_id!r}, not the map frame {self._map_frame!r}: dropped"
             )
@@ -997,7 +1001,7 @@ class NodeCore:
         ):
             self.log.warning(f"{what}: non-finite values {values}: dropped")
             return None
-        frame = _norm_frame(frame_id)
+        frame = norm_frame(frame_id)
         if frame in (self._map_frame, ""):
             return x_m, y_m, yaw_rad
         if self.transform is None:

@@ -6,7 +6,7 @@ process so that the node can stop it at any moment by its PID (a prompt, clean s
 the node process itself only loads the solved fields from the cache folder.
 
 ``FOLDER`` holds ``job.pickle`` (the grid, the goals, the costmap name and the metric, written
-by the node); the fields go into ``FOLDER`` as :class:`boir.fields.FieldSolver` cache files.
+by the node); the fields go into ``FOLDER`` as :class:`boir.io.fieldcache.FieldCache` files.
 The node runs :func:`main` the same way, with its own boir first on the path. Exit status 0
 on success; otherwise 1, with the error as one line in ``FOLDER/error.txt``.
 """
@@ -14,14 +14,11 @@ on success; otherwise 1, with the error as one line in ``FOLDER/error.txt``.
 from __future__ import annotations
 
 import contextlib
-import importlib
-import inspect
 import pickle
 import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
 from boir.grid import OccupancyGrid
 from boir.stream import Observe
@@ -40,23 +37,14 @@ def build_observer(
 ) -> Observe:
     """The pose observer of a map: fields solved, or loaded from ``cache_dir`` if solved there."""
     from boir.fields import GoalFields
-    from boir.grid import ERL_COSTMAP, CostmapParams
+    from boir.grid import costmap_named
+    from boir.io.fieldcache import FieldCache
     from boir.observe import Observer
 
-    params = ERL_COSTMAP if costmap == "erl" else CostmapParams()
-    fields = GoalFields.build(grid, goals, params, metric=metric, **_cache_argument(cache_dir))
+    fields = GoalFields.build(
+        grid, goals, costmap_named(costmap), metric=metric, cache=FieldCache(cache_dir)
+    )
     return Observer(goals, fields).step
-
-
-def _cache_argument(cache_dir: str | Path) -> dict[str, Any]:
-    """``GoalFields.build``'s cache argument: a folder, or a store over it where it takes one."""
-    from boir.fields import GoalFields
-
-    if "cache_dir" in inspect.signature(GoalFields.build).parameters:
-        return {"cache_dir": cache_dir}
-    # The store form (boir.io.fieldcache), where the fields module takes a FieldStore.
-    fieldcache = importlib.import_module("boir.io.fieldcache")
-    return {"cache": fieldcache.FieldCache(cache_dir)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -25,10 +25,10 @@ from collections.abc import Sequence
 from typing import Any
 
 from boir.errors import BoirError
-from boir.grid import yaw_from_quaternion
 from boir.ros.core import (
     BeliefOut,
     ClickIn,
+    FunctionLog,
     MapIn,
     NodeConfig,
     NodeCore,
@@ -37,27 +37,29 @@ from boir.ros.core import (
     describe_parameter_sources,
     topic_enabled,
 )
+from boir.ros.messages import (
+    CLICK_TYPES,
+    MAP_TYPE,
+    delete_all_markers,
+    fill_marker,
+    map_info_of,
+    message_class,
+    origin_of,
+    point_of,
+    pose_of,
+)
 
 __all__ = ["RospyLog", "command_line_params", "main"]
 
+# RViz's Publish Point and 2D Nav Goal clicks, as the message table names them.
+_POINT_TYPE, _NAV_GOAL_TYPE = CLICK_TYPES
 
-class RospyLog:
+
+class RospyLog(FunctionLog):
     """The core's log lines, through rospy's logger (so they reach /rosout)."""
 
     def __init__(self, rospy: Any) -> None:
-        self._rospy = rospy
-
-    def info(self, message: str) -> None:
-        """Log at info level."""
-        self._rospy.loginfo(message)
-
-    def warning(self, message: str) -> None:
-        """Log at warning level."""
-        self._rospy.logwarn(message)
-
-    def error(self, message: str) -> None:
-        """Log at error level."""
-        self._rospy.logerr(message)
+        super().__init__(rospy.loginfo, rospy.logwarn, rospy.logerr)
 
 
 def _stamp_s(rospy: Any, header: Any) -> float:
@@ -91,12 +93,7 @@ def _tf_lookup(rospy: Any) -> TransformLookup | None:
                 found = buffer.lookup_transform(target, source, rospy.Time(0))
         except tf2_ros.TransformException:
             return None
-        tr = found.transform
-        return (
-            float(tr.translation.x),
-            float(tr.translation.y),
-            yaw_from_quaternion(tr.rotation),
-        )
+        return origin_of(found)
 
     return lookup
 
@@ -105,12 +102,6 @@ class Ros1Node:
     """The rospy wiring of one :class:`NodeCore`."""
 
     def __init__(self, rospy: Any, config: NodeConfig) -> None:
-        from geometry_msgs.msg import (
-            PointStamped,
-            PoseStamped,
-            PoseWithCovarianceStamped,
-        )
-        from nav_msgs.msg import OccupancyGrid, Odometry
         from std_msgs.msg import Float32MultiArray, MultiArrayDimension, String
         from visualization_msgs.msg import Marker, MarkerArray
 
@@ -142,11 +133,7 @@ class Ros1Node:
             self.goal_pub = rospy.Publisher(config.goal_topic, String, queue_size=10, latch=True)
         if topic_enabled(config.marker_topic):
             self.marker_pub = rospy.Publisher(config.marker_topic, MarkerArray, queue_size=2)
-        pose_class = {
-            "PoseWithCovarianceStamped": PoseWithCovarianceStamped,
-            "PoseStamped": PoseStamped,
-            "Odometry": Odometry,
-        }[config.pose_type]
+        pose_class = message_class(config.pose_type)
         self.subs = [rospy.Subscriber(config.pose_topic, pose_class, self._on_pose, queue_size=10)]
         if config.map_file:
             from boir.io.mapfile import read_map
@@ -155,18 +142,26 @@ class Ros1Node:
         else:
             # map is latched by map_server: the subscription gets the last map at once.
             self.subs.append(
-                rospy.Subscriber(config.map_topic, OccupancyGrid, self._on_map, queue_size=1)
+                rospy.Subscriber(
+                    config.map_topic, message_class(MAP_TYPE), self._on_map, queue_size=1
+                )
             )
         if topic_enabled(config.clicked_point_topic):
             self.subs.append(
                 rospy.Subscriber(
-                    config.clicked_point_topic, PointStamped, self._on_point, queue_size=10
+                    config.clicked_point_topic,
+                    message_class(_POINT_TYPE),
+                    self._on_point,
+                    queue_size=10,
                 )
             )
         if topic_enabled(config.nav_goal_topic):
             self.subs.append(
                 rospy.Subscriber(
-                    config.nav_goal_topic, PoseStamped, self._on_nav_goal, queue_size=10
+                    config.nav_goal_topic,
+                    message_class(_NAV_GOAL_TYPE),
+                    self._on_nav_goal,
+                    queue_size=10,
                 )
             )
         if rospy.get_param("/use_sim_time", False):
@@ -204,13 +199,13 @@ class Ros1Node:
     # -- callbacks: message → plain data → core → message ------------------------------------
     def _on_pose(self, msg: Any) -> None:
         try:
-            pose = msg.pose if self.config.pose_type == "PoseStamped" else msg.pose.pose
+            frame_id, x_m, y_m, yaw_rad = pose_of(msg, self.config.pose_type)
             data = PoseIn(
                 t_s=_stamp_s(self.rospy, msg.header),
-                x_m=float(pose.position.x),
-                y_m=float(pose.position.y),
-                yaw_rad=yaw_from_quaternion(pose.orientation),
-                frame_id=str(msg.header.frame_id),
+                x_m=x_m,
+                y_m=y_m,
+                yaw_rad=yaw_rad,
+                frame_id=frame_id,
             )
         except (AttributeError, TypeError, ValueError) as err:
             self.rospy.logwarn(f"malformed pose message dropped: {err}")
@@ -222,15 +217,9 @@ class Ros1Node:
 
     def _on_map(self, msg: Any) -> None:
         try:
-            info = msg.info
             data = MapIn(
-                data=msg.data,
-                width=int(info.width),
-                height=int(info.height),
-                resolution_m=float(info.resolution),
-                origin_x_m=float(info.origin.position.x),
-                origin_y_m=float(info.origin.position.y),
-                origin_yaw_rad=yaw_from_quaternion(info.origin.orientation),
+                msg.data,
+                *map_info_of(msg),
                 frame_id=str(msg.header.frame_id),
                 t_s=_stamp_s(self.rospy, msg.header),
             )
@@ -239,13 +228,11 @@ class Ros1Node:
             return
         self.core.on_map(data)  # returns at once; the fields are computed elsewhere
 
-    def _click(self, msg: Any, point: Any) -> None:
+    def _click(self, msg: Any, msgtype: str) -> None:
         try:
+            frame_id, x_m, y_m = point_of(msg, msgtype)
             data = ClickIn(
-                t_s=_stamp_s(self.rospy, msg.header),
-                x_m=float(point.x),
-                y_m=float(point.y),
-                frame_id=str(msg.header.frame_id),
+                t_s=_stamp_s(self.rospy, msg.header), x_m=x_m, y_m=y_m, frame_id=frame_id
             )
         except (AttributeError, TypeError, ValueError) as err:
             self.rospy.logwarn(f"malformed click message dropped: {err}")
@@ -253,10 +240,10 @@ class Ros1Node:
         self.core.on_click(data)
 
     def _on_point(self, msg: Any) -> None:
-        self._click(msg, getattr(msg, "point", None))
+        self._click(msg, _POINT_TYPE)
 
     def _on_nav_goal(self, msg: Any) -> None:
-        self._click(msg, getattr(getattr(msg, "pose", None), "position", None))
+        self._click(msg, _NAV_GOAL_TYPE)
 
     def _publish(self, out: BeliefOut | None) -> None:
         if out is None:
@@ -286,21 +273,9 @@ class Ros1Node:
         now = rospy.Time.now()
         lifetime = rospy.Duration(self.config.marker_lifetime_s)
         for m in out.markers:
-            marker = marker_t()
-            marker.header.frame_id = self.config.map_frame
+            marker = fill_marker(marker_t(), m, self.config.map_frame)
             marker.header.stamp = now
-            marker.ns = "boir"
-            marker.id = m.marker_id
-            marker.type = marker_t.SPHERE if m.kind == "sphere" else marker_t.TEXT_VIEW_FACING
-            marker.action = marker_t.ADD
             marker.lifetime = lifetime
-            marker.pose.position.x = m.x_m
-            marker.pose.position.y = m.y_m
-            marker.pose.position.z = m.z_m
-            marker.pose.orientation.w = 1.0
-            marker.scale.x = marker.scale.y = marker.scale.z = m.scale_m
-            marker.color.r, marker.color.g, marker.color.b, marker.color.a = m.rgba
-            marker.text = m.text
             array.markers.append(marker)
         return array
 
@@ -313,11 +288,7 @@ class Ros1Node:
             sub.unregister()
         if self.marker_pub is not None:
             clear = self._MarkerArray()
-            marker = self._Marker()
-            marker.header.frame_id = self.config.map_frame
-            marker.ns = "boir"
-            marker.action = marker.DELETEALL
-            clear.markers.append(marker)
+            clear.markers.append(delete_all_markers(self._Marker(), self.config.map_frame))
             try:
                 self.marker_pub.publish(clear)
                 # The publisher's queue is sent by another thread: give it a moment.

@@ -27,13 +27,14 @@ import sys
 import threading
 import time
 from collections.abc import Sequence
+from functools import partial
 from typing import Any
 
 from boir.errors import BoirError
-from boir.grid import yaw_from_quaternion
 from boir.ros.core import (
     BeliefOut,
     ClickIn,
+    FunctionLog,
     MapIn,
     NodeConfig,
     NodeCore,
@@ -43,27 +44,26 @@ from boir.ros.core import (
     ros2_topic_name,
     topic_enabled,
 )
+from boir.ros.messages import (
+    CLICK_TYPES,
+    MAP_TYPE,
+    delete_all_markers,
+    fill_marker,
+    map_info_of,
+    message_class,
+    origin_of,
+    point_of,
+    pose_of,
+)
 
 __all__ = ["RclpyLog", "main"]
 
 
-class RclpyLog:
+class RclpyLog(FunctionLog):
     """The core's log lines, through the node's rclpy logger."""
 
     def __init__(self, logger: Any) -> None:
-        self._logger = logger
-
-    def info(self, message: str) -> None:
-        """Log at info level."""
-        self._logger.info(message)
-
-    def warning(self, message: str) -> None:
-        """Log at warning level."""
-        self._logger.warning(message)
-
-    def error(self, message: str) -> None:
-        """Log at error level."""
-        self._logger.error(message)
+        super().__init__(logger.info, logger.warning, logger.error)
 
 
 def _tf_lookup(node: Any) -> TransformLookup | None:
@@ -87,20 +87,13 @@ def _tf_lookup(node: Any) -> TransformLookup | None:
                 found = buffer.lookup_transform(target, source, Time())  # the latest
         except tf2_ros.TransformException:
             return None
-        tr = found.transform
-        return (
-            float(tr.translation.x),
-            float(tr.translation.y),
-            yaw_from_quaternion(tr.rotation),
-        )
+        return origin_of(found)
 
     return lookup
 
 
 def _run(args: Sequence[str] | None) -> int:
     import rclpy
-    from geometry_msgs.msg import PointStamped, PoseStamped, PoseWithCovarianceStamped
-    from nav_msgs.msg import OccupancyGrid, Odometry
     from rcl_interfaces.msg import SetParametersResult
     from rclpy.executors import ExternalShutdownException
     from rclpy.node import Node
@@ -202,34 +195,18 @@ def _run(args: Sequence[str] | None) -> int:
         array = MarkerArray()
         now = node.get_clock().now().to_msg()
         for m in out.markers:
-            marker = Marker()
-            marker.header.frame_id = config.map_frame
+            marker = fill_marker(Marker(), m, config.map_frame)
             marker.header.stamp = now
-            marker.ns = "boir"
-            marker.id = m.marker_id
-            marker.type = Marker.SPHERE if m.kind == "sphere" else Marker.TEXT_VIEW_FACING
-            marker.action = Marker.ADD
             marker.lifetime.sec = lifetime_ns // 1_000_000_000
             marker.lifetime.nanosec = lifetime_ns % 1_000_000_000
-            marker.pose.position.x = m.x_m
-            marker.pose.position.y = m.y_m
-            marker.pose.position.z = m.z_m
-            marker.pose.orientation.w = 1.0
-            marker.scale.x = marker.scale.y = marker.scale.z = m.scale_m
-            marker.color.r, marker.color.g, marker.color.b, marker.color.a = m.rgba
-            marker.text = m.text
             array.markers.append(marker)
         marker_pub.publish(array)
 
     def on_pose(msg: Any) -> None:
         try:
-            pose = msg.pose if config.pose_type == "PoseStamped" else msg.pose.pose
+            frame_id, x_m, y_m, yaw_rad = pose_of(msg, config.pose_type)
             data = PoseIn(
-                t_s=stamp_s(msg.header),
-                x_m=float(pose.position.x),
-                y_m=float(pose.position.y),
-                yaw_rad=yaw_from_quaternion(pose.orientation),
-                frame_id=str(msg.header.frame_id),
+                t_s=stamp_s(msg.header), x_m=x_m, y_m=y_m, yaw_rad=yaw_rad, frame_id=frame_id
             )
         except (AttributeError, TypeError, ValueError) as err:
             log.warning(f"malformed pose message dropped: {err}")
@@ -238,15 +215,9 @@ def _run(args: Sequence[str] | None) -> int:
 
     def on_map(msg: Any) -> None:
         try:
-            info = msg.info
             data = MapIn(
-                data=msg.data,
-                width=int(info.width),
-                height=int(info.height),
-                resolution_m=float(info.resolution),
-                origin_x_m=float(info.origin.position.x),
-                origin_y_m=float(info.origin.position.y),
-                origin_yaw_rad=yaw_from_quaternion(info.origin.orientation),
+                msg.data,
+                *map_info_of(msg),
                 frame_id=str(msg.header.frame_id),
                 t_s=stamp_s(msg.header),
             )
@@ -255,24 +226,16 @@ def _run(args: Sequence[str] | None) -> int:
             return
         core.on_map(data)  # the fields are computed elsewhere; this returns at once
 
-    def on_click(msg: Any, point: Any) -> None:
+    def on_click(msg: Any, msgtype: str) -> None:
         try:
-            data = ClickIn(
-                t_s=stamp_s(msg.header),
-                x_m=float(point.x),
-                y_m=float(point.y),
-                frame_id=str(msg.header.frame_id),
-            )
+            frame_id, x_m, y_m = point_of(msg, msgtype)
+            data = ClickIn(t_s=stamp_s(msg.header), x_m=x_m, y_m=y_m, frame_id=frame_id)
         except (AttributeError, TypeError, ValueError) as err:
             log.warning(f"malformed click message dropped: {err}")
             return
         core.on_click(data)
 
-    pose_class = {
-        "PoseWithCovarianceStamped": PoseWithCovarianceStamped,
-        "PoseStamped": PoseStamped,
-        "Odometry": Odometry,
-    }[config.pose_type]
+    pose_class = message_class(config.pose_type)
     node.create_subscription(pose_class, config.pose_topic, on_pose, 10)
     try:
         if config.map_file:
@@ -280,21 +243,21 @@ def _run(args: Sequence[str] | None) -> int:
 
             core.set_grid(read_map(config.map_file))
         else:
-            node.create_subscription(OccupancyGrid, config.map_topic, on_map, latched)
+            node.create_subscription(message_class(MAP_TYPE), config.map_topic, on_map, latched)
     except BoirError as err:
         log.fatal(f"boir: {' '.join(str(err).split())}")
         core.close()
         node.destroy_node()
         rclpy.try_shutdown()
         return 1
-    if topic_enabled(config.clicked_point_topic):
-        node.create_subscription(
-            PointStamped, config.clicked_point_topic, lambda m: on_click(m, m.point), 10
-        )
-    if topic_enabled(config.nav_goal_topic):
-        node.create_subscription(
-            PoseStamped, config.nav_goal_topic, lambda m: on_click(m, m.pose.position), 10
-        )
+    # RViz2's Publish Point and 2D Goal Pose clicks, as the message table names them.
+    for click_topic, click_type in zip(
+        (config.clicked_point_topic, config.nav_goal_topic), CLICK_TYPES, strict=True
+    ):
+        if topic_enabled(click_topic):
+            node.create_subscription(
+                message_class(click_type), click_topic, partial(on_click, msgtype=click_type), 10
+            )
     if node.get_parameter("use_sim_time").value:
         from rosgraph_msgs.msg import Clock
 
@@ -334,11 +297,7 @@ def _run(args: Sequence[str] | None) -> int:
         core.close()
         if marker_pub is not None and rclpy.ok():
             clear = MarkerArray()
-            marker = Marker()
-            marker.header.frame_id = config.map_frame
-            marker.ns = "boir"
-            marker.action = Marker.DELETEALL
-            clear.markers.append(marker)
+            clear.markers.append(delete_all_markers(Marker(), config.map_frame))
             marker_pub.publish(clear)
             time.sleep(0.1)
         node.destroy_node()
