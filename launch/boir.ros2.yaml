@@ -1,5 +1,5 @@
 # boir-ros2's parameters, for `boir-ros2 --ros-args --params-file launch/boir.ros2.yaml`
-# or `ros2 launch launch/boir.launch.py params_file:=launch/boir.ros2.yaml`.
+# or `ros2 launch launch/boir.launch.py ros_params_file:=launch/boir.ros2.yaml`.
 # ROS 2 parameters cannot hold lists of mappings: the goals are a goal file's path, or that
 # list as one YAML string (as here).
 boir:

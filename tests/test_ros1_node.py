@@ -566,15 +566,30 @@ def _launch_env(ros_env: dict[str, str]) -> dict[str, str]:
     return env
 
 
-@pytest.mark.parametrize("namespace", ["", "robot1"], ids=["root", "ROS_NAMESPACE=robot1"])
+@pytest.mark.parametrize(
+    ("namespace", "variant"),
+    [("", False), ("robot1", False), ("", True)],
+    ids=["root", "ROS_NAMESPACE=robot1", "params_file variant"],
+)
 def test_roslaunch_starts_the_node_from_the_launch_file(
-    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path, namespace: str
+    ros_env: dict[str, str],
+    started: list[subprocess.Popen[Any]],
+    tmp_path: Path,
+    namespace: str,
+    variant: bool,
 ) -> None:
     env = _launch_env(ros_env)
     if namespace:
         env["ROS_NAMESPACE"] = namespace
     goals = tmp_path / "goals.yaml"  # boir's goal file (JSON is YAML)
     goals.write_text(json.dumps({"frame_id": "map", "goals": GOALS}))
+    method = ["method:=BOIR"]
+    if variant:  # boir's parameter file (issue 10) through the launch file's params_file
+        variants = tmp_path / "variants.yaml"
+        variants.write_text(
+            "variants: [{name: BOIR-sharp, method: BOIR, params: {switch_probability: 0.05}}]\n"
+        )
+        method = ["method:=BOIR-sharp", f"params_file:={variants}"]
     log_path = tmp_path / "roslaunch.log"
     launch_log = log_path.open("w")
     started.append(
@@ -585,7 +600,7 @@ def test_roslaunch_starts_the_node_from_the_launch_file(
                 "boir.launch",
                 f"goals:={goals}",
                 f"map:={_small_map(tmp_path)}",
-                "method:=BOIR",
+                *method,
             ],
             env=env,
             stdout=launch_log,
@@ -605,6 +620,9 @@ def test_roslaunch_starts_the_node_from_the_launch_file(
     assert result["n_beliefs"] >= 10, context
     assert result["stamped_names"] == ["a", "b", "c"], context
     assert _has_param(ros_env, f"{prefix}/boir/method")  # set by roslaunch, not the node
+    if variant:
+        assert _has_param(ros_env, f"{prefix}/boir/params_file")
+        assert "BOIR-sharp (a variant of BOIR from params_file" in log_path.read_text(), context
 
 
 # ---- the driver (runs in its own process) ---------------------------------------------------
@@ -941,6 +959,11 @@ def _driver_tf() -> int:
     tf.transform.rotation.z = math.sin(math.pi / 4)
     tf.transform.rotation.w = math.cos(math.pi / 4)
     broadcaster.sendTransform(tf)
+    # The node's tf listener and its pose subscriber connect independently: poses sent before
+    # the listener has the (latched) transform would be dropped, rightly. Wait for it.
+    if not _wait(lambda: broadcaster.pub_tf.get_num_connections() > 0, 20.0):
+        return 4
+    time.sleep(0.5)
     # Heading -90° in odom is 0° in map: towards a.
     if not _until_beliefs(
         pose_pub, beliefs, lambda: _pose_msg(0.0, 0.0, -math.pi / 2, rospy.Time.now(), "odom")

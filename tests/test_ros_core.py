@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 import threading
 from collections.abc import Sequence
 from pathlib import Path
@@ -736,3 +737,80 @@ def test_goal_names_that_would_break_the_belief_label_are_refused(bad: str) -> N
     spaced = NodeConfig(goals=spaced_goals)  # type: ignore[arg-type]
     assert BeliefOut(0.0, ("door a", "b"), (0.5, 0.5), "door a").layout_label == "door a|b"
     assert spaced.goals[0].name == "door a"
+
+
+# ---- boir's parameter file in the node (issue 10 with issue 13's start-up checks) ----------
+
+
+def _variants_file(tmp_path: Path) -> Path:
+    path = tmp_path / "variants.yaml"
+    path.write_text(
+        "variants:\n"
+        "  - name: BOIR-sharp\n"
+        "    method: BOIR\n"
+        "    params: {switch_probability: 0.05}\n"
+        "methods:\n"
+        "  RBII-1: {rate_per_m: 2.0}\n",
+        encoding="utf-8",
+    )
+    return path
+
+
+def test_params_file_variants_run_in_the_node_through_the_registry(tmp_path: Path) -> None:
+    path = str(_variants_file(tmp_path))
+    log = Recorder()
+    c = NodeConfig.from_params(
+        {"goals": list(map(vars, GOALS)), "method": "BOIR-sharp", "params_file": path}
+    )
+    assert "params_file" in NodeConfig.parameter_names()
+    assert c.method_params() == BOIRParams(switch_probability=0.05)
+    assert c.describe_method() == f"BOIR-sharp (a variant of BOIR from params_file {path})"
+    # The file names RBII-1: its value wins over the node's; a method it does not name keeps
+    # the node's single parameters.
+    c2 = config(params_file=path, rbii1_rate_per_m=9.0, weight_angle=0.5, method="RBII-1")
+    assert c2.method_params() == RBII1Params(rate_per_m=2.0)
+    assert c2.method_params("BOIR") == BOIRParams(weight_angle=0.5)
+    assert "parameters from params_file" in c2.describe_method()
+    core = NodeCore(c, observer_factory=straight_line, log=log, synchronous=True)
+    assert core.stream.method == "BOIR"  # the base's model, with the variant's parameters
+    assert core.stream.recognizer.params == BOIRParams(switch_probability=0.05)  # type: ignore[attr-defined]
+    assert core.stream.on_time_jump == "raise"  # the core orders time (issue 13)
+    core.on_map(a_map())
+    out = drive(core)
+    assert out is not None
+    # The same poses through BOIR with the variant's parameters give the same belief.
+    plain = NodeCore(
+        config(method="BOIR", switch_probability=0.05),
+        observer_factory=straight_line,
+        synchronous=True,
+    )
+    plain.on_map(a_map())
+    expected = drive(plain)
+    assert expected is not None
+    np.testing.assert_allclose(out.probabilities, expected.probabilities, rtol=0, atol=1e-12)
+    core.close()
+    plain.close()
+
+
+def test_params_file_is_checked_at_start_up(tmp_path: Path) -> None:
+    path = _variants_file(tmp_path)
+    with pytest.raises(ParameterError, match=r"unknown method 'BOIR-blunt'; expected .*BOIR-sharp"):
+        config(params_file=str(path), method="BOIR-blunt")
+    with pytest.raises(ParameterError, match="unknown method 'BOIR-sharp'"):
+        config(method="BOIR-sharp")  # a variant needs its file
+    missing = tmp_path / "missing.yaml"
+    with pytest.raises(ParameterError, match=f"parameter params_file: {re.escape(str(missing))}"):
+        config(params_file=str(missing))
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("variants: [{name: X, method: BOIR, params: {speed: 1}}]\n", encoding="utf-8")
+    where = re.escape(str(bad))
+    with pytest.raises(ParameterError, match=f"parameter params_file: {where}.*speed"):
+        config(params_file=str(bad))
+    # Read once, at start-up: a later change of the file does not change a running node.
+    c = config(params_file=str(path), method="BOIR-sharp")
+    path.write_text("{}\n", encoding="utf-8")
+    assert c.method_params() == BOIRParams(switch_probability=0.05)
+    # ROS 2: the parameter is boir's like the others, refused at run time with the reason.
+    reason = c.runtime_change_rejection("params_file", "other.yaml")
+    assert reason is not None
+    assert "restart" in reason

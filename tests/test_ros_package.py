@@ -44,6 +44,12 @@ def test_ros1_launch_file_declares_its_arguments_and_runs_the_node_script() -> N
     assert "from boir.ros.ros1 import main" in script.read_text()
     params = {p.get("name") for p in node.iter("param")}
     assert params <= set(NodeConfig.parameter_names())
+    # The params_file argument is the node's params_file (boir's parameter file, variants);
+    # a rosparam YAML is loaded from ros_params_file.
+    values = {p.get("name"): p.get("value") for p in node.iter("param")}
+    assert values["params_file"] == "$(arg params_file)"
+    (rosparam,) = node.iter("rosparam")
+    assert rosparam.get("file") == "$(arg ros_params_file)"
 
 
 def test_the_example_ros1_params_file_gives_a_valid_configuration() -> None:
@@ -60,3 +66,12 @@ def test_ros2_launch_file_is_python_that_runs_boir_ros2_with_a_params_file() -> 
     assert "generate_launch_description" in functions
     assert '"boir-ros2"' in source
     assert '"--params-file"' in source
+    declared = {
+        n.args[0].value
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Call)
+        and getattr(n.func, "id", "") == "DeclareLaunchArgument"
+        and isinstance(n.args[0], ast.Constant)
+    }
+    assert {"goals", "map", "method", "params_file", "ros_params_file", "namespace"} <= declared
+    assert "f\"params_file:={arg('params_file')}\"" in source  # the node's parameter

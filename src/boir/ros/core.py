@@ -61,13 +61,14 @@ import threading
 import time
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass, field
-from functools import partial
+from functools import cached_property, partial
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
 from boir.errors import BoirError, GoalError, MapError, ParameterError
+from boir.evaluation import MethodConfig
 from boir.fields import METRICS
 from boir.grid import OccupancyGrid, costmap_named
 from boir.io.goals import goals_from
@@ -189,23 +190,27 @@ class PythonLog(FunctionLog):
 
 
 @dataclass(frozen=True)
-class PoseIn:
-    """A robot pose: ``geometry_msgs/PoseWithCovarianceStamped``, ``PoseStamped`` or Odometry."""
+class _StampedPoint:
+    """What a pose and a click share: a time (s) and a map point (m); each adds its own fields,
+    then ``frame_id`` (``""`` means the map frame)."""
 
     t_s: float
     x_m: float
     y_m: float
+
+
+@dataclass(frozen=True)
+class PoseIn(_StampedPoint):
+    """A robot pose: ``geometry_msgs/PoseWithCovarianceStamped``, ``PoseStamped`` or Odometry."""
+
     yaw_rad: float
     frame_id: str = ""
 
 
 @dataclass(frozen=True)
-class ClickIn:
+class ClickIn(_StampedPoint):
     """An operator click: a map point (``PointStamped`` or a ``PoseStamped`` nav goal)."""
 
-    t_s: float
-    x_m: float
-    y_m: float
     frame_id: str = ""
 
 
@@ -412,6 +417,13 @@ class NodeConfig:
         disables one.
     marker_lifetime_s : float
         How long RViz keeps a marker that is not refreshed (0: for ever).
+    params_file : str
+        boir's parameter file (:mod:`boir.io.paramsfile`, the file of ``boir evaluate
+        --params``; not a ROS parameters file), read at start-up; empty: none. ``method`` may
+        then name one of its variants, and a method the file gives parameters runs with the
+        file's, not with the single parameters above (which still apply to the methods the
+        file does not name). The file's per-scenario entries do not apply: a node has no
+        scenario.
     """
 
     goals: tuple[Goal, ...]
@@ -442,13 +454,16 @@ class NodeConfig:
     goal_topic: str = "~most_probable_goal"
     marker_topic: str = "~markers"
     marker_lifetime_s: float = 10.0
+    params_file: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "goals", goals_from(self.goals, "parameter goals"))
         if len(self.goals) < 2:
             raise GoalError(f"goals: expected at least 2 goals, got {len(self.goals)}")
-        get_method(self.method)  # ParameterError listing the registered methods
+        # ParameterError listing the registered methods and params_file's variants; the file
+        # is read here, so a missing or bad one stops the node at start-up.
+        self._file_methods.check_methods([self.method])
         if self.pose_type not in POSE_TYPES:
             raise ParameterError(
                 f"pose_type {self.pose_type!r}: expected one of {', '.join(POSE_TYPES)}"
@@ -488,9 +503,11 @@ class NodeConfig:
         check_goal_names([g.name for g in self.goals], "parameter goals")
         # Validate now, not at the first pose: the method's parameters, and every other
         # method's too, so that a bad value is refused even where this method ignores it.
+        # (params_file's values were checked when it was read.)
+        registered = method_names()
+        for name in sorted(registered, key=lambda n: n != self.method):  # this method first
+            self._node_method_params(name)
         self.method_params()
-        for name in method_names():
-            self.method_params(name)
 
     @classmethod
     def parameter_names(cls) -> tuple[str, ...]:
@@ -597,7 +614,9 @@ class NodeConfig:
         """The parameter object of ``method`` (default: the node's) from the node's parameters.
 
         Built through the registry (:func:`boir.methods.get_method`): each node parameter goes
-        to the field of the same meaning (:data:`METHOD_PARAMETERS`) if the method has one.
+        to the field of the same meaning (:data:`METHOD_PARAMETERS`) if the method has one;
+        ``params_file``'s parameters of a method, and its variants, take precedence
+        (:meth:`method_config`).
 
         Examples
         --------
@@ -606,7 +625,54 @@ class NodeConfig:
         >>> c.method_params()
         RBII1Params(rate_per_m=9.0, switch_probability=0.2)
         """
-        spec = get_method(self.method if method is None else method)
+        return self.method_config().params_for(self.method if method is None else method)
+
+    def method_config(self) -> MethodConfig:
+        """Every method's parameters in this node, with ``params_file``'s variants.
+
+        The node's parameters give every registered method's (:data:`METHOD_PARAMETERS`);
+        a method ``params_file`` names takes the file's instead
+        (:meth:`boir.evaluation.MethodConfig.with_file`, as ``boir evaluate --params``).
+        """
+        return self._methods
+
+    def describe_method(self) -> str:
+        """The method for the start-up log: its name, and where its parameters come from.
+
+        Examples
+        --------
+        >>> NodeConfig(goals=[{"name": "a", "x": 0, "y": 0}, {"name": "b", "x": 1, "y": 0}],
+        ...            method="BOIR").describe_method()
+        'BOIR'
+        """
+        file = self._file_methods
+        if self.method in file.variants:
+            base = file.variants[self.method].base
+            return f"{self.method} (a variant of {base} from params_file {self.params_file})"
+        if self.method in file.params:
+            return f"{self.method} (parameters from params_file {self.params_file})"
+        return self.method
+
+    @cached_property
+    def _file_methods(self) -> MethodConfig:
+        """``params_file`` read once (an empty config without a file)."""
+        if not self.params_file:
+            return MethodConfig()
+        from boir.io.paramsfile import read_params_file
+
+        try:
+            return read_params_file(self.params_file)
+        except BoirError as err:  # the file's own message, naming the parameter too
+            raise ParameterError(f"parameter params_file: {err}") from err
+
+    @cached_property
+    def _methods(self) -> MethodConfig:
+        own = MethodConfig(params={name: self._node_method_params(name) for name in method_names()})
+        return own.with_file(self._file_methods)
+
+    def _node_method_params(self, method: str) -> MethodParams:
+        """A registered method's parameter object from the node's single parameters."""
+        spec = get_method(method)
         known = {p.name for p in spec.params_type.spec()}
         return spec.params(
             {
@@ -621,8 +687,8 @@ class NodeConfig:
         return StreamingRecognizer(
             observe,
             self.goals,
-            method=self.method,
-            params=self.method_params(),
+            # A variant runs its base's model under its own name (boir.evaluation.Variant).
+            method=self.method_config().recognizer(self.method),
             click_radius_m=self.click_radius_m,
             # The core orders time itself (NodeCore._clock), so the stream never sees a jump.
             on_time_jump="raise",

@@ -190,7 +190,7 @@ class Ros1Node:
             if topic_enabled(t)
         ]
         return (
-            f"boir: {c.method} over goals {', '.join(g.name for g in c.goals)}; pose "
+            f"boir: {c.describe_method()} over goals {', '.join(g.name for g in c.goals)}; pose "
             f"{resolve(c.pose_topic)} ({c.pose_type}), map "
             f"{c.map_file or resolve(c.map_topic)}, clicks {', '.join(clicks)}; publishing "
             f"{', '.join(outputs) or 'nothing'}"

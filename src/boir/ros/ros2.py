@@ -273,7 +273,7 @@ def _run(args: Sequence[str] | None) -> int:
             lambda: publish(core.tick(float(node.get_clock().now().nanoseconds) * 1e-9)),
         )
     log.info(
-        f"boir: {config.method} over goals {', '.join(g.name for g in config.goals)}; "
+        f"boir: {config.describe_method()} over goals {', '.join(g.name for g in config.goals)}; "
         f"pose {config.pose_topic} ({config.pose_type}), map "
         f"{config.map_file or config.map_topic}, clicks "
         f"{', '.join(config.enabled_click_topics) or 'none'}"
