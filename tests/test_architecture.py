@@ -93,6 +93,8 @@ ADAPTER_EDGES: tuple[tuple[str, str], ...] = (
     ("boir.io.bags", "boir.ros.messages"),  # the message table and duck-typed parsing
     ("boir.io.bags", "boir.ros.limits"),  # sampling rate and click radius limits
     ("boir.ros.core", "boir.io.goals"),  # the goals parameter is a goal file or list
+    ("boir.ros.core", "boir.io.yamlfile"),  # ROS 2 --params-file, with the YAML limits
+    ("boir.ros.fieldsolver", "boir.io.fieldcache"),  # the solver process hands over fields
     ("boir.ros.core", "boir.io.paramsfile"),  # the params_file parameter
     ("boir.ros.ros1", "boir.io.mapfile"),  # the map_file parameter
     ("boir.ros.ros2", "boir.io.mapfile"),

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from boir.errors import BagError, OutputError, ParameterError
+from boir.errors import BagError, GoalError, OutputError, ParameterError
 from boir.io.bags.read import (
     _check_type,
     _messages,
@@ -25,6 +25,7 @@ from boir.io.bags.read import (
     require_rosbags,
 )
 from boir.io.bags.records import RecordedBeliefs
+from boir.ros.messages import belief_label, goal_names_from_label
 from boir.trial import FloatArray
 
 __all__ = ["check_belief_bag_target", "check_topic_names", "read_beliefs", "write_belief_bag"]
@@ -131,7 +132,8 @@ def write_belief_bag(
     The copy has the input's format (ROS 1 bag, or ROS 2 bag with the same storage), and
     ``target`` must be named for it (:func:`check_belief_bag_target`). The belief
     is a ``std_msgs/msg/Float32MultiArray`` with one layout dimension of size N labelled with the
-    goal names joined by commas (``"a,b,c"``); the most probable goal is a
+    goal names joined by ``|`` (``"a|b|c"``, :func:`boir.ros.messages.belief_label`: no commas,
+    so ``rostopic echo -p`` keeps one CSV column for it); the most probable goal is a
     ``std_msgs/msg/String``. Both are written at the record time of each step, so RViz, rqt_plot
     (``/boir/belief/data[0]``) and Foxglove show them beside the input topics.
 
@@ -159,11 +161,10 @@ def write_belief_bag(
     if (dst.exists() or dst.is_symlink()) and not force:
         raise OutputError(f"{dst}: exists; pass --force to replace it")
     names = tuple(goal_names)
-    if any("," in n for n in names):
-        raise BagError(
-            f"goal names {names}: a name contains ',', which the belief layout label "
-            "uses as separator"
-        )
+    try:
+        label = belief_label(names)
+    except GoalError as err:
+        raise BagError(str(err)) from err
     stamps = np.asarray(stamps_ns, dtype=np.int64)
     probs = np.asarray(probabilities, dtype=np.float64)
     if probs.shape != (stamps.shape[0], len(names)):
@@ -175,7 +176,6 @@ def write_belief_bag(
     layout_t = store.types["std_msgs/msg/MultiArrayLayout"]
     dim_t = store.types["std_msgs/msg/MultiArrayDimension"]
     string_t = store.types["std_msgs/msg/String"]
-    label = ",".join(names)
 
     def serialize(msg: object, msgtype: str) -> bytes:
         if version == 1:
@@ -305,7 +305,9 @@ def read_beliefs(
                 raise BagError(
                     f"topic {belief_topic}: a message has no layout dimension with the goal names"
                 )
-            names = tuple(str(msg.layout.dim[0].label).split(","))
+            # "a|b|c", or "a,b,c" in bags boir 0.1 wrote
+            dim = msg.layout.dim[0]
+            names = goal_names_from_label(str(dim.label), int(dim.size) or None)
             stamps.append(int(stamp_ns))
             rows.append(np.asarray(msg.data, dtype=np.float64))
     return RecordedBeliefs(
