@@ -33,6 +33,9 @@ ALLOWED: dict[str, list[str]] = {
     "boir.metrics": ["boir.errors", "boir.trial"],
     "boir.stats": ["boir.errors", "boir.trial", "boir.metrics"],
     "boir.evaluation": CORE,
+    "boir.batch": ["boir.errors", "boir.trial"],
+    "boir.fit": [*CORE, "boir.batch"],
+    "boir.dist": [*CORE, "boir.batch", "boir.fit"],
     "boir.grid": ["boir.errors", "boir.trial"],
     "boir.fields": ["boir.errors", "boir.trial", "boir.grid"],
     "boir.observe": GEOMETRY,
@@ -70,6 +73,8 @@ PURE = [
     "boir.metrics",
     "boir.stats",
     "boir.evaluation",
+    "boir.batch",
+    "boir.fit",
     "boir.grid",
     "boir.fields",
 ]

@@ -1,0 +1,522 @@
+"""The batched engine: every method's filter over many parameter settings × trials at once.
+
+The function forms of :mod:`boir.recognizers` (``boir_log_beliefs`` ...) run one parameter
+setting over one trial, step by step on plain floats. A parameter fit or a sweep needs the same
+numbers for hundreds of settings over every trial, which this module computes with numpy arrays
+of shape ``(S, B, T, N)`` — settings, trials, steps, goals — in natural-log space, looping over
+steps only. The arithmetic is the function forms' own, so the two agree to 1e-12 (a property
+test checks it over random settings).
+
+Trials of one goal count N form a :class:`TrialBatch`, padded to the longest trial (the padded
+steps are masked out of every score); :func:`batch_trials` groups any trials into batches.
+
+A *setting* is one value per parameter of a method, by the names of its parameter object:
+``weight_angle``, ``weight_path``, ``angle_max_deg``, ``path_max_m``, ``switch_probability``
+(BOIR); the same plus ``activated_belief``, ``threshold_belief`` and ``window_steps`` or
+``window_s`` (BOIR-AIRM); ``rate_per_m``, ``switch_probability`` (RBII-1); ``heading_gain``
+(ECF, ECF-geometric). Each is a scalar (shared by all settings) or an array of shape (S,);
+missing ones take the method's defaults.
+
+Examples
+--------
+>>> import numpy as np
+>>> from boir.trial import Observations, Trial
+>>> obs = Observations(angle_deg=np.array([[5.0, 90.0]] * 3), path_m=np.array([[2.0, 6.0]] * 3),
+...                    euclid_m=np.array([[2.0, 5.0]] * 3))
+>>> batch = TrialBatch.from_trials([Trial("1", 1, ("a", "b"), np.arange(3.0), obs, (0,))])
+>>> lb = log_beliefs("BOIR", batch, {"switch_probability": [0.1, 0.4]})
+>>> lb.shape  # settings, trials, steps, goals
+(2, 1, 3, 2)
+>>> scores = score_settings("BOIR", batch, {"switch_probability": [0.1, 0.4]})
+>>> scores.logloss.shape, bool(scores.logloss[0, 0] < scores.logloss[1, 0])
+((2, 1), True)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from boir.errors import DataError, ParameterError
+from boir.trial import FloatArray, IntArray, Trial
+
+__all__ = [
+    "BATCHED_METHODS",
+    "BatchScores",
+    "TrialBatch",
+    "batch_trials",
+    "earliness_from_correct",
+    "log_beliefs",
+    "score_settings",
+]
+
+BoolArray = npt.NDArray[np.bool_]
+_LN10 = math.log(10.0)
+
+#: Each batched method's parameters and their defaults (those of the paper and of
+#: :mod:`boir.recognizers`); the AIRM window's unit is chosen by which key a setting gives.
+BATCHED_METHODS: Mapping[str, Mapping[str, float]] = {
+    "BOIR": {
+        "weight_angle": 0.6,
+        "weight_path": 0.4,
+        "angle_max_deg": 180.0,
+        "path_max_m": 25.0,
+        "switch_probability": 0.2,
+    },
+    "BOIR-AIRM": {
+        "weight_angle": 0.6,
+        "weight_path": 0.4,
+        "angle_max_deg": 180.0,
+        "path_max_m": 25.0,
+        "switch_probability": 0.2,
+        "activated_belief": 0.95,
+        "threshold_belief": 0.35,
+        "window_steps": 10.0,
+    },
+    "RBII-1": {"rate_per_m": 5.5, "switch_probability": 0.2},
+    "ECF": {"heading_gain": 10.0},
+    "ECF-geometric": {"heading_gain": 10.0},
+}
+
+
+@dataclass(frozen=True)
+class TrialBatch:
+    """Trials of one goal count as padded arrays (B trials, T = the longest, N goals).
+
+    Attributes
+    ----------
+    trials : tuple of Trial
+        The trials, in batch order.
+    angle_deg, path_m, euclid_m : ndarray, shape (B, T, N)
+        Observations; padded steps hold 0.
+    term_deg : ndarray, shape (B, T, N), or None
+        ECF's ``term``, when every trial has it.
+    truth : ndarray of int, shape (B, T)
+        True goal per step (0 where padded).
+    mask : ndarray of bool, shape (B, T)
+        True on a trial's own steps.
+    time_s : ndarray, shape (B, T)
+        Step times (the last time repeated where padded).
+    click_goal : ndarray of int, shape (B, T)
+        Goal clicked at each step, -1 where none (the latest click of a step wins).
+    """
+
+    trials: tuple[Trial, ...]
+    angle_deg: FloatArray
+    path_m: FloatArray
+    euclid_m: FloatArray
+    term_deg: FloatArray | None
+    truth: IntArray
+    mask: BoolArray
+    time_s: FloatArray
+    click_goal: IntArray
+
+    @classmethod
+    def from_trials(cls, trials: Sequence[Trial]) -> TrialBatch:
+        """Pad trials of one goal count into a batch (DataError if the counts differ)."""
+        if not trials:
+            raise DataError("trials: a batch needs at least one trial")
+        n_goals = trials[0].n_goals
+        if any(t.n_goals != n_goals for t in trials):
+            counts = sorted({t.n_goals for t in trials})
+            raise DataError(
+                f"trials: a batch needs one goal count, got {counts}; use batch_trials()"
+            )
+        n_trials, n_steps = len(trials), max(t.n_steps for t in trials)
+        shape = (n_trials, n_steps, n_goals)
+        angle, path, euclid = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        with_term = all(t.observations.term_deg is not None for t in trials)
+        term = np.zeros(shape) if with_term else None
+        truth = np.zeros((n_trials, n_steps), dtype=np.int64)
+        mask = np.zeros((n_trials, n_steps), dtype=bool)
+        time_s = np.zeros((n_trials, n_steps))
+        click = np.full((n_trials, n_steps), -1, dtype=np.int64)
+        for b, trial in enumerate(trials):
+            steps, obs = trial.n_steps, trial.observations
+            angle[b, :steps], path[b, :steps], euclid[b, :steps] = (
+                obs.angle_deg,
+                obs.path_m,
+                obs.euclid_m,
+            )
+            if term is not None:
+                assert obs.term_deg is not None
+                term[b, :steps] = obs.term_deg
+            truth[b, :steps] = trial.truth_per_step
+            mask[b, :steps] = True
+            time_s[b, :steps] = trial.time_s
+            time_s[b, steps:] = trial.time_s[-1]
+            for c in trial.clicks:
+                click[b, c.step] = c.goal
+        return cls(tuple(trials), angle, path, euclid, term, truth, mask, time_s, click)
+
+    @property
+    def n_trials(self) -> int:
+        """B."""
+        return len(self.trials)
+
+    @property
+    def n_steps(self) -> int:
+        """T, the longest trial's step count."""
+        return int(self.mask.shape[1])
+
+    @property
+    def n_goals(self) -> int:
+        """N."""
+        return int(self.angle_deg.shape[2])
+
+    @property
+    def steps_per_trial(self) -> IntArray:
+        """Each trial's own step count, shape (B,)."""
+        out: IntArray = self.mask.sum(axis=1).astype(np.int64)
+        return out
+
+
+def batch_trials(trials: Sequence[Trial]) -> list[tuple[list[int], TrialBatch]]:
+    """Group trials by goal count: ``[(indices into trials, batch), ...]`` in first-seen order."""
+    groups: dict[int, list[int]] = {}
+    for i, trial in enumerate(trials):
+        groups.setdefault(trial.n_goals, []).append(i)
+    return [(idx, TrialBatch.from_trials([trials[i] for i in idx])) for idx in groups.values()]
+
+
+# ---- settings ---------------------------------------------------------------------------------
+
+
+def _settings(
+    method: str, values: Mapping[str, npt.ArrayLike]
+) -> tuple[int, dict[str, FloatArray]]:
+    """The method's parameters as arrays of one common length S, validated."""
+    try:
+        defaults = BATCHED_METHODS[method]
+    except KeyError:
+        raise ParameterError(
+            f"unknown method {method!r}; expected one of {', '.join(BATCHED_METHODS)}"
+        ) from None
+    known = set(defaults) | ({"window_s"} if method == "BOIR-AIRM" else set())
+    unknown = sorted(set(values) - known)
+    if unknown:
+        raise ParameterError(
+            f"{method}: unknown parameter {unknown[0]!r}; "
+            f"expected one of {', '.join(sorted(known))}"
+        )
+    arrays: dict[str, FloatArray] = {}
+    for name in known:
+        if name in values:
+            try:
+                arr = np.atleast_1d(np.asarray(values[name], dtype=np.float64))
+            except (TypeError, ValueError) as err:
+                raise ParameterError(f"{method}.{name}: expected numbers: {err}") from err
+            if arr.ndim != 1:
+                raise ParameterError(f"{method}.{name}: expected a scalar or a 1-d array")
+            arrays[name] = arr
+        elif name in defaults and not (name == "window_steps" and "window_s" in values):
+            arrays[name] = np.array([defaults[name]])
+    lengths = {a.shape[0] for a in arrays.values()} - {1}
+    if len(lengths) > 1:
+        raise ParameterError(f"{method}: setting arrays differ in length: {sorted(lengths)}")
+    n = lengths.pop() if lengths else 1
+    out = {k: np.broadcast_to(a, (n,)).astype(np.float64) for k, a in arrays.items()}
+    for name, arr in out.items():
+        if not np.isfinite(arr).all():
+            raise ParameterError(f"{method}.{name}: expected finite numbers, got {arr.tolist()}")
+        probability = name in ("switch_probability", "activated_belief", "threshold_belief")
+        if probability:
+            open_ends = name != "switch_probability"
+            bad = (arr <= 0) | (arr >= 1) if open_ends else (arr < 0) | (arr > 1)
+            if bad.any():
+                span = "(0, 1)" if open_ends else "[0, 1]"
+                raise ParameterError(
+                    f"{method}.{name}: expected a probability in {span}, got {arr[bad][0]!r}"
+                )
+        elif (arr <= 0).any():
+            raise ParameterError(
+                f"{method}.{name}: expected a positive number, got {arr[arr <= 0][0]!r}"
+            )
+    if method == "BOIR-AIRM":
+        if (out["threshold_belief"] > out["activated_belief"]).any():
+            raise ParameterError(
+                f"{method}.threshold_belief: expected at most activated_belief in every setting"
+            )
+        if "window_s" in out and "window_steps" in out:
+            raise ParameterError(f"{method}: set one of window_steps and window_s, not both")
+        if "window_steps" in out and (out["window_steps"] != np.round(out["window_steps"])).any():
+            raise ParameterError(f"{method}.window_steps: expected whole numbers of steps")
+    return n, out
+
+
+# ---- the engine --------------------------------------------------------------------------------
+
+
+def _observation_log_likelihood(
+    method: str, batch: TrialBatch, p: Mapping[str, FloatArray]
+) -> FloatArray:
+    """log L (or ECF's log-confidence), time-major: shape (T, S, B, N)."""
+
+    def col(name: str) -> FloatArray:
+        return p[name][:, None, None, None]  # (S, 1, 1, 1) against (1, T, B, N)
+
+    angle = batch.angle_deg.transpose(1, 0, 2)[None]
+    path = batch.path_m.transpose(1, 0, 2)[None]
+    euclid = batch.euclid_m.transpose(1, 0, 2)[None]
+    if method in ("BOIR", "BOIR-AIRM"):
+        # The expression of models._boir_term, literally (Eq. 1, first term).
+        out = -(angle / col("angle_max_deg")) / col("weight_angle") - (
+            path / col("path_max_m")
+        ) / col("weight_path")
+    elif method == "RBII-1":
+        out = -col("rate_per_m") * euclid
+    elif method == "ECF":
+        if batch.term_deg is None:
+            raise DataError("observations.term_deg: required by ECF but missing")
+        term = batch.term_deg.transpose(1, 0, 2)[None]
+        gain = col("heading_gain")
+        out = -euclid + gain * term / 180.0 - gain
+    else:  # ECF-geometric
+        out = -euclid - col("heading_gain") * angle / 180.0
+    result: FloatArray = np.ascontiguousarray(np.moveaxis(out, 0, 1))
+    return result
+
+
+def _normalize_last(values: FloatArray) -> FloatArray:
+    # bayes._shifted_log_normalize along the goal axis: subtract the peak first.
+    peak = values.max(axis=-1, keepdims=True)
+    shifted = values - peak
+    out: FloatArray = shifted - np.log(np.sum(np.exp(shifted), axis=-1, keepdims=True))
+    return out
+
+
+def _predict_sticky(prior: FloatArray, delta: FloatArray, n_goals: int) -> FloatArray:
+    """bayes.predict_sticky for every setting and trial: prior (S, B, N), delta (S,)."""
+    stay = 1.0 - delta
+    move = delta / (n_goals - 1)
+    gain = stay - move
+    out = np.empty_like(prior)
+    with np.errstate(divide="ignore"):
+        log_move = np.log(move)
+        log_gain = np.log(np.where(gain > 0, gain, 1.0))
+        log_stay = np.log(stay)
+    identity = move == 0.0
+    positive = (gain > 0.0) & ~identity
+    flat = (gain == 0.0) & ~identity
+    negative = (gain < 0.0) & ~identity
+    if identity.any():
+        out[identity] = prior[identity]
+    if positive.all():
+        return np.logaddexp(log_move[:, None, None], log_gain[:, None, None] + prior)
+    if positive.any():
+        out[positive] = np.logaddexp(
+            log_move[positive, None, None], log_gain[positive, None, None] + prior[positive]
+        )
+    if flat.any():
+        out[flat] = log_move[flat, None, None]
+    if negative.any():
+        # Δ above (N-1)/N: sum the other goals explicitly, as the per-step kernel does.
+        sub = prior[negative]
+        others = np.empty_like(sub)
+        for j in range(n_goals):
+            rest = np.delete(sub, j, axis=-1)
+            others[..., j] = np.logaddexp.reduce(rest, axis=-1)
+        stay_term = np.where(
+            (stay[negative] > 0.0)[:, None, None], log_stay[negative, None, None] + sub, -np.inf
+        )
+        out[negative] = np.logaddexp(stay_term, log_move[negative, None, None] + others)
+    return out
+
+
+def _airm_terms(batch: TrialBatch, p: Mapping[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
+    """AIRM's elapsed time since the latest click, (B, T) (NaN before any click), and the
+    clicked goal then, as float (B, T); the unit follows the setting's window."""
+    in_seconds = "window_s" in p
+    elapsed = np.full(batch.mask.shape, np.nan)
+    goal = np.full(batch.mask.shape, -1.0)
+    for b in range(batch.n_trials):
+        current, start = -1, 0.0
+        for t in np.flatnonzero(batch.mask[b]):
+            now = float(batch.time_s[b, t]) if in_seconds else float(t)
+            if batch.click_goal[b, t] >= 0:
+                current, start = int(batch.click_goal[b, t]), now
+            if current >= 0:
+                elapsed[b, t] = now - start
+                goal[b, t] = current
+    return elapsed, goal
+
+
+def log_beliefs(
+    method: str, batch: TrialBatch, settings: Mapping[str, npt.ArrayLike] | None = None
+) -> FloatArray:
+    """Log-posterior of ``method`` for every setting, trial and step: shape (S, B, T, N).
+
+    Equal to the method's function form (``boir_log_beliefs`` ...) run setting by setting and
+    trial by trial, to 1e-12. Rows of padded steps are filled but meaningless.
+
+    Parameters
+    ----------
+    method : str
+        ``BOIR``, ``BOIR-AIRM``, ``RBII-1``, ``ECF`` or ``ECF-geometric``.
+    batch : TrialBatch
+    settings : mapping, optional
+        Parameter name -> scalar or (S,) array (see the module docstring).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown method or parameter, or a value out of range.
+    """
+    n_settings, p = _settings(method, settings or {})
+    lik = _observation_log_likelihood(method, batch, p)  # (T, S, B, N)
+    n_goals = batch.n_goals
+    if method in ("ECF", "ECF-geometric"):
+        return np.moveaxis(_normalize_last(lik), 0, 2)
+    delta = p["switch_probability"]
+    if n_goals < 2:
+        raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
+    airm = method == "BOIR-AIRM"
+    if airm:
+        lam = p["activated_belief"][:, None]  # (S, 1)
+        t_b = p["threshold_belief"][:, None]
+        span = (p["window_s"] if "window_s" in p else p["window_steps"])[:, None]
+        log_lam = np.log(lam)
+        log_rest = np.log((1.0 - lam) / (n_goals - 1))
+        elapsed, clicked = _airm_terms(batch, p)
+        rate = (lam - t_b) / span  # Eq. 5
+    goals = np.arange(n_goals)
+    belief = np.full((n_settings, batch.n_trials, n_goals), -math.log(float(n_goals)))
+    out = np.empty((batch.n_steps, n_settings, batch.n_trials, n_goals))
+    for t in range(batch.n_steps):
+        joint_extra: FloatArray | None = None
+        if airm:
+            clicks = batch.click_goal[:, t]
+            reset = clicks >= 0
+            if reset.any():
+                # AIRM relabels the prior at a click (section III-C).
+                hit = goals[None, :] == clicks[reset][:, None]  # (b, N)
+                belief[:, reset, :] = np.where(hit[None], log_lam[:, :, None], log_rest[:, :, None])
+            tau = elapsed[:, t]  # (B,)
+            with np.errstate(invalid="ignore"):
+                active = (tau[None, :] >= 0.0) & (tau[None, :] < span)  # (S, B)
+            if active.any():
+                a_y = lam - rate * np.where(np.isnan(tau), 0.0, tau)[None, :]  # Eq. 4, (S, B)
+                hit = goals[None, None, :] == clicked[:, t][None, :, None]  # (1, B, N)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    action = np.where(
+                        hit, np.log(a_y)[..., None], np.log((1.0 - a_y) / (n_goals - 1))[..., None]
+                    )
+                joint_extra = np.where(active[..., None], action, 0.0)
+        joint = _predict_sticky(belief, delta, n_goals) + lik[t]
+        if joint_extra is not None:
+            joint = joint + joint_extra
+        peak = joint.max(axis=-1, keepdims=True)
+        dead = np.isneginf(peak)  # every goal has zero evidence: keep the belief
+        with np.errstate(invalid="ignore", divide="ignore"):
+            shifted = joint - np.where(dead, 0.0, peak)
+            posterior = shifted - np.log(np.sum(np.exp(shifted), axis=-1, keepdims=True))
+        belief = np.where(dead, belief, posterior)
+        out[t] = belief
+    return np.moveaxis(out, 0, 2)
+
+
+# ---- scores ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BatchScores:
+    """Per setting and trial: the metrics of :mod:`boir.metrics`, shapes (S, B).
+
+    Attributes
+    ----------
+    logloss : ndarray
+        Mean over the trial's steps of ``-log10 P(true goal)``.
+    accuracy : ndarray
+        Percentage of steps whose most probable goal (first on ties) is the true goal.
+    earliness : ndarray
+        Mean settle fraction of the trial's segments (see :func:`earliness_from_correct`).
+    nll_sum : ndarray
+        Sum over the trial's steps of ``-log10 P(true goal)`` (for step-weighted means).
+    n_steps : ndarray of int, shape (B,)
+    """
+
+    logloss: FloatArray
+    accuracy: FloatArray
+    earliness: FloatArray
+    nll_sum: FloatArray
+    n_steps: IntArray
+
+
+def earliness_from_correct(correct: BoolArray, batch: TrialBatch) -> FloatArray:
+    """Each trial's earliness from whether the most probable goal was right, (S, B, T) → (S, B).
+
+    A segment runs from one intent change to the next (the change step belongs to the new
+    goal). Its settle step is the first from which the prediction is right at every step to
+    the segment's end; the settle fraction is ``(t[settle] - t[start]) / (t_end - t[start])``
+    with ``t_end`` the next segment's first time or, for the last segment, the last step's time
+    plus the trial's median step period. A segment wrong at its last step has fraction 1. The
+    trial's earliness is the mean over its segments.
+    """
+    n_settings = correct.shape[0]
+    out = np.zeros((n_settings, batch.n_trials))
+    for b, trial in enumerate(batch.trials):
+        starts = [0, *trial.change_steps]
+        ends = [*trial.change_steps, trial.n_steps]
+        times = trial.time_s
+        period = float(np.median(np.diff(times))) if trial.n_steps > 1 else 0.0
+        total = np.zeros(n_settings)
+        for start, end in zip(starts, ends, strict=True):
+            t_end = float(times[end]) if end < trial.n_steps else float(times[-1]) + period
+            span = t_end - float(times[start])
+            seg = correct[:, b, start:end]  # (S, L)
+            wrong = ~seg
+            length = end - start
+            # Index of the last wrong step (-1 if none): settle right after it.
+            last_wrong = length - 1 - np.argmax(wrong[:, ::-1], axis=1)
+            last_wrong = np.where(wrong.any(axis=1), last_wrong, -1)
+            settle = start + last_wrong + 1
+            settled = seg[:, -1]
+            settle_t = times[np.minimum(settle, trial.n_steps - 1)]
+            fraction = (settle_t - float(times[start])) / span if span > 0 else np.zeros(n_settings)
+            total += np.where(settled, fraction, 1.0)
+        out[:, b] = total / len(starts)
+    return out
+
+
+def score_settings(
+    method: str,
+    batch: TrialBatch,
+    settings: Mapping[str, npt.ArrayLike] | None = None,
+    *,
+    chunk_size: int = 64,
+    with_earliness: bool = True,
+) -> BatchScores:
+    """Log-loss, accuracy and earliness of every setting on every trial of ``batch``.
+
+    Settings are run ``chunk_size`` at a time to bound memory (S·B·T·N floats per chunk).
+    """
+    n_settings, p = _settings(method, settings or {})
+    size = max(1, int(chunk_size))
+    steps = batch.steps_per_trial
+    nll = np.empty((n_settings, batch.n_trials))
+    acc = np.empty((n_settings, batch.n_trials))
+    early = np.zeros((n_settings, batch.n_trials))
+    index_truth = batch.truth[None, :, :, None]
+    for lo in range(0, n_settings, size):
+        part = {k: v[lo : lo + size] for k, v in p.items()}
+        lb = log_beliefs(method, batch, part)  # (s, B, T, N)
+        log_p_true = np.take_along_axis(lb, np.broadcast_to(index_truth, (*lb.shape[:3], 1)), -1)
+        log_p_true = np.minimum(log_p_true[..., 0], 0.0)  # as metrics.log_loss
+        nll[lo : lo + size] = -np.where(batch.mask[None], log_p_true, 0.0).sum(axis=2) / _LN10
+        correct = np.argmax(lb, axis=-1) == batch.truth[None]
+        acc[lo : lo + size] = (
+            100.0 * np.where(batch.mask[None], correct, False).sum(axis=2) / steps[None]
+        )
+        if with_earliness:
+            early[lo : lo + size] = earliness_from_correct(correct, batch)
+    return BatchScores(
+        logloss=nll / steps[None] + 0.0,
+        accuracy=acc,
+        earliness=early,
+        nll_sum=nll,
+        n_steps=steps,
+    )
