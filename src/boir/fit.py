@@ -1,0 +1,750 @@
+"""Learn a recogniser's parameters from trials, and validate them on trials the fit has not seen.
+
+Pure: trials in, numbers out; no files, no printing (``boir fit`` and ``boir sweep`` are the
+adapters). Every evaluation goes through the batched engine (:mod:`boir.batch`).
+
+What is fitted
+--------------
+The objective is the log-loss of :mod:`boir.metrics`: the mean over steps of
+``-log10 P(true goal)``, pooled over every step of the training trials (``weighting="step"``)
+or averaged per trial first (``weighting="trial"``, each trial counts equally). It is minimised
+by L-BFGS-B (scipy) in log-parameter space from several starts — the method's defaults first,
+then points drawn uniformly in the log-box from a seeded generator — so a fit is deterministic.
+Gradients are central differences in log space, all ``2d`` points of one gradient evaluated in
+one batched call.
+
+The fitted parameters are those the data can identify (:func:`fit_space`). BOIR's likelihood
+``-(angle/angle_max)/w_angle - (path/path_max)/w_path`` (Eq. 1) depends on its weights and
+maxima only through the two rates ``angle_rate = 1/(angle_max·w_angle)`` (per degree) and
+``path_rate = 1/(path_max·w_path)`` (per metre): fitting weights *and* maxima would leave a
+ridge of equal optima. So BOIR is fitted in ``angle_rate``, ``path_rate`` and Δ
+(``switch_probability``), and reported also in the paper's terms (the weights that give those
+rates with the paper's maxima, 180° and 25 m). Δ is bounded above by the memoryless point
+``(N-1)/N``, where the sticky transition of Eq. 3 forgets the prior entirely.
+
+Cross-validation folds (:func:`kfold_folds`, :func:`group_folds`) name the trials held out; the
+fit runs on the rest and :func:`cross_validate` scores the default and the fitted parameters on
+the held-out trials side by side.
+
+Examples
+--------
+>>> space = fit_space("BOIR", n_goals=3)
+>>> [p.name for p in space.parameters]
+['angle_rate', 'path_rate', 'switch_probability']
+>>> round(space.defaults["angle_rate"], 6), space.defaults["path_rate"]  # 1/(180·0.6), 1/(25·0.4)
+(0.009259, 0.1)
+>>> space.to_method_params({"angle_rate": 0.01, "path_rate": 0.2, "switch_probability": 0.1})
+{'weight_angle': 0.5555555555555556, 'weight_path': 0.2, 'angle_max_deg': 180.0, \
+'path_max_m': 25.0, 'switch_probability': 0.1}
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from boir.batch import BATCHED_METHODS, BatchScores, TrialBatch, batch_trials, score_settings
+from boir.errors import DataError, ParameterError
+from boir.trial import FloatArray, Trial
+
+__all__ = [
+    "CLICK_METHODS",
+    "WEIGHTINGS",
+    "CVRow",
+    "FitParameter",
+    "FitProblem",
+    "FitSpace",
+    "FitTask",
+    "Fold",
+    "MethodFit",
+    "StartResult",
+    "assemble_fits",
+    "check_fittable",
+    "cross_validate",
+    "fit",
+    "fit_space",
+    "group_folds",
+    "kfold_folds",
+    "objective_profile",
+    "plan_fit",
+    "run_task",
+    "start_points",
+    "sweep_settings",
+]
+
+#: Methods that read the operator's clicks.
+CLICK_METHODS = frozenset({"BOIR-AIRM"})
+#: How the objective weighs trials: every step equally, or every trial equally.
+WEIGHTINGS = ("step", "trial")
+
+_FD_STEP = 1e-5  # central-difference step in log-parameter space
+_BOUND_TOL = 1e-3  # a fitted value this close (in log space) to a bound has hit it
+
+
+@dataclass(frozen=True)
+class FitParameter:
+    """One fitted parameter: name, unit, box bounds (positive) and the method's default."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    default: float
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class FitSpace:
+    """The identifiable parameters of one method, and their map to the method's parameters."""
+
+    method: str
+    parameters: tuple[FitParameter, ...]
+    fixed: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Fitted parameter names, in order."""
+        return tuple(p.name for p in self.parameters)
+
+    @property
+    def defaults(self) -> dict[str, float]:
+        """The method's default parameters in this space."""
+        return {p.name: p.default for p in self.parameters}
+
+    @property
+    def log_bounds(self) -> list[tuple[float, float]]:
+        """L-BFGS-B's bounds in log space."""
+        return [(math.log(p.low), math.log(p.high)) for p in self.parameters]
+
+    def to_settings(self, values: Mapping[str, npt.ArrayLike]) -> dict[str, FloatArray]:
+        """Settings for :mod:`boir.batch` (the method's parameter names) from values here.
+
+        Values may be arrays (one per setting); names this space does not know are passed on
+        as the method's own parameters (``weight_angle`` ...).
+        """
+        arrays = {k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in values.items()}
+        out: dict[str, FloatArray] = {
+            k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in self.fixed.items()
+        }
+        for name, arr in arrays.items():
+            if name == "angle_rate":
+                out["weight_angle"] = 1.0 / (self.fixed["angle_max_deg"] * arr)
+            elif name == "path_rate":
+                out["weight_path"] = 1.0 / (self.fixed["path_max_m"] * arr)
+            elif name == "threshold_fraction":
+                lam = arrays.get("activated_belief", np.array([self._default_of("activated")]))
+                out["threshold_belief"] = arr * lam
+            else:
+                out[name] = arr
+        return out
+
+    def _default_of(self, prefix: str) -> float:
+        return next(p.default for p in self.parameters if p.name.startswith(prefix))
+
+    def to_method_params(self, values: Mapping[str, float]) -> dict[str, float]:
+        """The method's parameters (paper's terms) for one point of this space."""
+        settings = self.to_settings(values)
+        defaults = BATCHED_METHODS[self.method]
+        out = {k: float(defaults[k]) for k in defaults}
+        out.update({k: float(v[0]) for k, v in settings.items()})
+        return out
+
+
+def fit_space(method: str, *, n_goals: int) -> FitSpace:
+    """The identifiable parameters of ``method`` on trials of at least ``n_goals`` goals.
+
+    Raises
+    ------
+    ParameterError
+        If the method has no fit space.
+    """
+    if n_goals < 2:
+        raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
+    memoryless = (n_goals - 1) / n_goals
+    switch = FitParameter(
+        "switch_probability",
+        "1",
+        1e-6,
+        memoryless,
+        0.2,
+        "Δ of Eq. 3, at most the memoryless point (N-1)/N",
+    )
+    boir = (
+        FitParameter("angle_rate", "1/deg", 1e-5, 1.0, 1.0 / (180.0 * 0.6), "1/(angle_max·w)"),
+        FitParameter("path_rate", "1/m", 1e-4, 10.0, 1.0 / (25.0 * 0.4), "1/(path_max·w)"),
+        switch,
+    )
+    maxima = {"angle_max_deg": 180.0, "path_max_m": 25.0}
+    if method == "BOIR":
+        return FitSpace(method, boir, maxima)
+    if method == "BOIR-AIRM":
+        airm = (
+            FitParameter("activated_belief", "1", 0.01, 0.999, 0.95, "λ"),
+            FitParameter("threshold_fraction", "1", 1e-3, 1.0, 0.35 / 0.95, "tB / λ"),
+        )
+        return FitSpace(method, boir + airm, {**maxima, "window_steps": 10.0})
+    if method == "RBII-1":
+        return FitSpace(method, (FitParameter("rate_per_m", "1/m", 1e-3, 100.0, 5.5, "k"), switch))
+    if method in ("ECF", "ECF-geometric"):
+        return FitSpace(method, (FitParameter("heading_gain", "1", 1e-3, 1e3, 10.0, "k"),))
+    raise ParameterError(f"unknown method {method!r}; expected one of {', '.join(BATCHED_METHODS)}")
+
+
+def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: bool) -> None:
+    """Refuse a fit that cannot learn anything true.
+
+    Raises
+    ------
+    ParameterError
+        For a click-using method where the clicked goal is the truth label (the authors'
+        recordings): the fit would learn to copy the label — λ and tB to their upper bounds,
+        the window to the longest segment — so it is refused. Also when such a method meets
+        trials without clicks, or ECF trials without ``term``.
+    """
+    if method in CLICK_METHODS:
+        if clicks_from_truth:
+            raise ParameterError(
+                f"{method}: cannot be fitted on these trials: their clicked goal is the truth "
+                "label itself (the authors' recordings), so a fit would learn to copy the label "
+                "(λ and tB to their upper bounds, the window to the longest segment); fit it on "
+                "trials whose clicks are recorded independently (as boir simulate records them)"
+            )
+        if not any(t.clicks for t in trials):
+            raise ParameterError(f"{method}: needs trials with clicks; these have none")
+    if method == "ECF" and any(t.observations.term_deg is None for t in trials):
+        raise ParameterError("ECF: needs the recorded term (term_deg) in every trial")
+
+
+# ---- the objective -----------------------------------------------------------------------------
+
+
+@dataclass
+class FitProblem:
+    """One method's objective over a fixed set of trials, in log-parameter space."""
+
+    method: str
+    trials: Sequence[Trial]
+    weighting: str = "step"
+    space: FitSpace = field(init=False)
+    batches: list[tuple[list[int], TrialBatch]] = field(init=False)
+    evaluations: int = field(default=0, init=False)
+
+    def __post_init__(self) -> None:
+        if self.weighting not in WEIGHTINGS:
+            raise ParameterError(
+                f"weighting: expected one of {', '.join(WEIGHTINGS)}, got {self.weighting!r}"
+            )
+        if not self.trials:
+            raise DataError(f"{self.method}: no trials to fit on")
+        self.space = fit_space(self.method, n_goals=min(t.n_goals for t in self.trials))
+        self.batches = batch_trials(self.trials)
+
+    def scores(self, settings: Mapping[str, npt.ArrayLike]) -> list[tuple[list[int], BatchScores]]:
+        """Batched scores of the method's settings on every trial."""
+        return [
+            (idx, score_settings(self.method, batch, settings, with_earliness=False))
+            for idx, batch in self.batches
+        ]
+
+    def objective_of(self, values: Mapping[str, npt.ArrayLike]) -> FloatArray:
+        """The objective at each of S points given in this space (arrays of shape (S,))."""
+        parts = self.scores(self.space.to_settings(values))
+        self.evaluations += int(parts[0][1].logloss.shape[0])
+        if self.weighting == "step":
+            total = sum(s.nll_sum.sum(axis=1) for _, s in parts)
+            steps = sum(int(s.n_steps.sum()) for _, s in parts)
+            out: FloatArray = np.asarray(total, dtype=np.float64) / steps
+        else:
+            total = sum(s.logloss.sum(axis=1) for _, s in parts)
+            out = np.asarray(total, dtype=np.float64) / len(self.trials)
+        return out
+
+    def objective_log(self, z: FloatArray) -> FloatArray:
+        """The objective at points of log-parameter space, z of shape (S, d)."""
+        x = np.exp(np.atleast_2d(z))
+        return self.objective_of({n: x[:, i] for i, n in enumerate(self.space.names)})
+
+    def value_and_gradient(self, z: FloatArray) -> tuple[float, FloatArray]:
+        """Objective and its central-difference gradient in log space, in one batched call."""
+        d = z.shape[0]
+        lo = np.array([b[0] for b in self.space.log_bounds])
+        hi = np.array([b[1] for b in self.space.log_bounds])
+        plus = np.minimum(z + _FD_STEP, hi)
+        minus = np.maximum(z - _FD_STEP, lo)
+        points = np.repeat(z[None, :], 2 * d + 1, axis=0)
+        for i in range(d):
+            points[1 + 2 * i, i] = plus[i]
+            points[2 + 2 * i, i] = minus[i]
+        values = self.objective_log(points)
+        grad = (values[1::2] - values[2::2]) / (plus - minus)
+        value = float(values[0])
+        if not math.isfinite(value) or not np.isfinite(grad).all():
+            # A true goal with probability 0 somewhere: steer away, never return NaN.
+            return (math.inf if not math.isfinite(value) else value), np.nan_to_num(
+                grad, nan=0.0, posinf=1e6, neginf=-1e6
+            )
+        return value, grad
+
+
+# ---- starts, tasks and results -----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class StartResult:
+    """One L-BFGS-B run from one start."""
+
+    start: int
+    initial: dict[str, float]
+    values: dict[str, float]
+    objective: float
+    initial_objective: float
+    iterations: int
+    evaluations: int
+    gradient_norm: float
+    converged: bool
+    message: str
+
+
+@dataclass(frozen=True)
+class MethodFit:
+    """The best of several starts for one method on one set of trials.
+
+    Attributes
+    ----------
+    method, scenario : str
+        ``scenario`` is ``"*"`` for a pooled fit.
+    values : dict
+        Fitted parameters in the fit space (``angle_rate`` ...).
+    params : dict
+        The method's full parameters (paper's terms) at ``values``.
+    objective, default_objective : float
+        Training log-loss at the fit and at the method's defaults.
+    bounds_hit : tuple of str
+        Fitted parameters at (within 1e-3 in log of) a bound of their box.
+    starts : tuple of StartResult
+    """
+
+    method: str
+    scenario: str
+    fold: str
+    n_trials: int
+    n_steps: int
+    weighting: str
+    values: dict[str, float]
+    params: dict[str, float]
+    objective: float
+    default_objective: float
+    bounds_hit: tuple[str, ...]
+    bounds: dict[str, tuple[float, float]]
+    starts: tuple[StartResult, ...]
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A cross-validation fold: a name and the indices (into the trial list) held out."""
+
+    name: str
+    held_out: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class FitTask:
+    """One start of one fit: the unit of work a local loop or a Dask worker runs.
+
+    ``trial_indices`` index the full trial list, which is shipped to each worker once.
+    """
+
+    fold: str
+    scenario: str
+    method: str
+    trial_indices: tuple[int, ...]
+    start: int
+    initial_log: tuple[float, ...]
+    weighting: str
+    max_iterations: int = 200
+
+
+def start_points(space: FitSpace, n_starts: int, seed: int) -> list[tuple[float, ...]]:
+    """Starts in log space: the defaults (clipped into the box), then seeded uniform draws."""
+    if isinstance(n_starts, bool) or int(n_starts) != n_starts or n_starts < 1:
+        raise ParameterError(f"starts: expected an integer >= 1, got {n_starts!r}")
+    bounds = np.array(space.log_bounds)
+    first = np.clip(np.log([p.default for p in space.parameters]), bounds[:, 0], bounds[:, 1])
+    rng = np.random.default_rng(seed)
+    draws = rng.uniform(bounds[:, 0], bounds[:, 1], size=(int(n_starts) - 1, len(bounds)))
+    return [tuple(float(v) for v in first)] + [tuple(float(v) for v in row) for row in draws]
+
+
+def run_task(trials: Sequence[Trial], task: FitTask) -> StartResult:
+    """Run one start of L-BFGS-B (pure and deterministic: the same task gives the same result)."""
+    from scipy.optimize import minimize
+
+    problem = FitProblem(task.method, [trials[i] for i in task.trial_indices], task.weighting)
+    names = problem.space.names
+    z0 = np.asarray(task.initial_log, dtype=np.float64)
+    initial_value, _ = problem.value_and_gradient(z0)
+    result = minimize(
+        problem.value_and_gradient,
+        z0,
+        jac=True,
+        method="L-BFGS-B",
+        bounds=problem.space.log_bounds,
+        options={"maxiter": task.max_iterations, "ftol": 1e-12, "gtol": 1e-8},
+    )
+    z = np.asarray(result.x, dtype=np.float64)
+    value, grad = problem.value_and_gradient(z)
+    # The projected gradient: components pushing out of the box at a bound do not count.
+    lo = np.array([b[0] for b in problem.space.log_bounds])
+    hi = np.array([b[1] for b in problem.space.log_bounds])
+    free = ~(((z <= lo + 1e-12) & (grad > 0)) | ((z >= hi - 1e-12) & (grad < 0)))
+    return StartResult(
+        start=task.start,
+        initial={n: float(math.exp(v)) for n, v in zip(names, z0, strict=True)},
+        values={n: float(math.exp(v)) for n, v in zip(names, z, strict=True)},
+        objective=value,
+        initial_objective=initial_value,
+        iterations=int(result.nit),
+        evaluations=problem.evaluations,
+        gradient_norm=float(np.linalg.norm(np.where(free, grad, 0.0))),
+        converged=bool(result.success),
+        message=str(result.message),
+    )
+
+
+def _groups_of(
+    trials: Sequence[Trial], indices: Iterable[int], by_scenario: bool
+) -> dict[str, list[int]]:
+    out: dict[str, list[int]] = {}
+    for i in indices:
+        out.setdefault(trials[i].scenario if by_scenario else "*", []).append(i)
+    return out
+
+
+def plan_fit(
+    trials: Sequence[Trial],
+    methods: Sequence[str],
+    *,
+    folds: Sequence[Fold] = (),
+    by_scenario: bool = False,
+    starts: int = 4,
+    seed: int = 0,
+    weighting: str = "step",
+    clicks_from_truth: bool = False,
+) -> list[FitTask]:
+    """Every (fold × scenario × method × start) task of a fit, the in-sample fit as fold ``all``.
+
+    Raises
+    ------
+    ParameterError
+        As :func:`check_fittable`, for a bad weighting or start count, or an unknown method.
+    """
+    if weighting not in WEIGHTINGS:
+        raise ParameterError(
+            f"weighting: expected one of {', '.join(WEIGHTINGS)}, got {weighting!r}"
+        )
+    if not trials:
+        raise DataError("trials: nothing to fit on")
+    tasks: list[FitTask] = []
+    everything = Fold("all", ())
+    for fold in (everything, *folds):
+        held = set(fold.held_out)
+        train = [i for i in range(len(trials)) if i not in held]
+        if not train:
+            raise ParameterError(f"fold {fold.name}: holds out every trial; nothing to fit on")
+        for scenario, indices in _groups_of(trials, train, by_scenario).items():
+            chosen = [trials[i] for i in indices]
+            for method in methods:
+                check_fittable(method, chosen, clicks_from_truth=clicks_from_truth)
+                if method == "ECF" and any(t.observations.term_deg is None for t in chosen):
+                    continue
+                space = fit_space(method, n_goals=min(t.n_goals for t in chosen))
+                for k, z0 in enumerate(start_points(space, starts, seed)):
+                    tasks.append(
+                        FitTask(fold.name, scenario, method, tuple(indices), k, z0, weighting)
+                    )
+    return tasks
+
+
+def assemble_fits(
+    trials: Sequence[Trial], tasks: Sequence[FitTask], results: Sequence[StartResult]
+) -> list[MethodFit]:
+    """The best start per (fold, scenario, method), in the order the tasks were planned."""
+    grouped: dict[tuple[str, str, str], list[tuple[FitTask, StartResult]]] = {}
+    for task, result in zip(tasks, results, strict=True):
+        grouped.setdefault((task.fold, task.scenario, task.method), []).append((task, result))
+    out = []
+    for (fold, scenario, method), pairs in grouped.items():
+        task = pairs[0][0]
+        chosen = [trials[i] for i in task.trial_indices]
+        space = fit_space(method, n_goals=min(t.n_goals for t in chosen))
+        ordered = sorted((r for _, r in pairs), key=lambda r: r.start)
+        best = min(ordered, key=lambda r: (r.objective, r.start))
+        bounds = dict(zip(space.names, space.log_bounds, strict=True))
+        hit = tuple(
+            name
+            for name, value in best.values.items()
+            if min(abs(math.log(value) - bounds[name][0]), abs(math.log(value) - bounds[name][1]))
+            < _BOUND_TOL
+        )
+        default = next((r.initial_objective for r in ordered if r.start == 0), math.nan)
+        out.append(
+            MethodFit(
+                method=method,
+                scenario=scenario,
+                fold=fold,
+                n_trials=len(chosen),
+                n_steps=sum(t.n_steps for t in chosen),
+                weighting=task.weighting,
+                values=best.values,
+                params=space.to_method_params(best.values),
+                objective=best.objective,
+                default_objective=default,
+                bounds_hit=hit,
+                bounds={p.name: (p.low, p.high) for p in space.parameters},
+                starts=tuple(ordered),
+            )
+        )
+    return out
+
+
+Runner = Callable[[Sequence[Trial], Sequence[FitTask]], list[StartResult]]
+
+
+def _run_locally(trials: Sequence[Trial], tasks: Sequence[FitTask]) -> list[StartResult]:
+    return [run_task(trials, task) for task in tasks]
+
+
+def fit(
+    trials: Sequence[Trial],
+    methods: Sequence[str],
+    *,
+    folds: Sequence[Fold] = (),
+    by_scenario: bool = False,
+    starts: int = 4,
+    seed: int = 0,
+    weighting: str = "step",
+    clicks_from_truth: bool = False,
+    runner: Runner | None = None,
+) -> list[MethodFit]:
+    """Fit ``methods`` on ``trials`` (fold ``all``) and on the training part of each fold.
+
+    Parameters
+    ----------
+    trials : sequence of Trial
+    methods : sequence of str
+    folds : sequence of Fold
+        Cross-validation folds (:func:`kfold_folds`, :func:`group_folds`); none by default.
+    by_scenario : bool
+        One parameter set per scenario instead of one pooled set.
+    starts, seed : int
+        L-BFGS-B starts (the defaults first) and the seed of the others.
+    weighting : {"step", "trial"}
+    clicks_from_truth : bool
+        The trials' clicked goals are their truth labels (the authors' recordings): refuse
+        click-using methods.
+    runner : callable, optional
+        Runs the tasks (``boir.dist`` gives a Dask runner); a local loop by default. Any
+        runner gives the same result.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boir.trial import Observations, Trial
+    >>> obs = Observations(angle_deg=np.array([[5.0, 90.0]] * 4),
+    ...                    path_m=np.array([[2.0, 6.0]] * 4), euclid_m=np.ones((4, 2)))
+    >>> trial = Trial("1", 1, ("a", "b"), np.arange(4.0), obs, (0,))
+    >>> [f] = fit([trial], ["ECF-geometric"], starts=2)
+    >>> f.objective <= f.default_objective, f.bounds_hit  # perfectly separable: gain to the top
+    (True, ('heading_gain',))
+    """
+    tasks = plan_fit(
+        trials,
+        methods,
+        folds=folds,
+        by_scenario=by_scenario,
+        starts=starts,
+        seed=seed,
+        weighting=weighting,
+        clicks_from_truth=clicks_from_truth,
+    )
+    results = (runner or _run_locally)(trials, tasks)
+    return assemble_fits(trials, tasks, results)
+
+
+# ---- cross-validation --------------------------------------------------------------------------
+
+
+def kfold_folds(trials: Sequence[Trial], k: int = 5, *, seed: int = 0) -> list[Fold]:
+    """K folds over trials, shuffled with ``seed``; fold ``i`` holds out every k-th trial."""
+    if isinstance(k, bool) or int(k) != k or not 2 <= k <= len(trials):
+        raise ParameterError(f"cv: expected a fold count in 2..{len(trials)} (trials), got {k!r}")
+    order = np.random.default_rng(seed).permutation(len(trials))
+    return [
+        Fold(str(i + 1), tuple(sorted(int(j) for j in order[i :: int(k)]))) for i in range(int(k))
+    ]
+
+
+def group_folds(trials: Sequence[Trial], groups: Mapping[tuple[str, int], str]) -> list[Fold]:
+    """Leave-one-group-out folds: ``groups`` maps (scenario, trial) to a group (an operator).
+
+    Raises
+    ------
+    DataError
+        If a trial has no group, or there are fewer than two groups.
+    """
+    names: dict[str, list[int]] = {}
+    for i, t in enumerate(trials):
+        try:
+            group = groups[(t.scenario, t.trial)]
+        except KeyError:
+            raise DataError(
+                f"groups: no group for scenario {t.scenario} trial {t.trial}; every trial needs one"
+            ) from None
+        names.setdefault(group, []).append(i)
+    if len(names) < 2:
+        raise DataError(f"groups: expected at least 2 groups, got {sorted(names)}")
+    return [Fold(name, tuple(idx)) for name, idx in names.items()]
+
+
+@dataclass(frozen=True)
+class CVRow:
+    """One row of ``cv.csv``: a variant's mean scores on the held-out trials of one scenario."""
+
+    fold: str
+    held_out: str
+    scenario: str
+    method: str
+    variant: str
+    n_trials: int
+    accuracy: float
+    logloss: float
+    earliness: float
+
+
+def _score_trials(
+    method: str, trials: Sequence[Trial], settings: Mapping[str, npt.ArrayLike]
+) -> list[tuple[float, float, float]]:
+    """(accuracy, logloss, earliness) per trial, one setting."""
+    out: list[tuple[float, float, float]] = [(0.0, 0.0, 0.0)] * len(trials)
+    for idx, batch in batch_trials(trials):
+        s = score_settings(method, batch, settings)
+        for j, i in enumerate(idx):
+            out[i] = (float(s.accuracy[0, j]), float(s.logloss[0, j]), float(s.earliness[0, j]))
+    return out
+
+
+def cross_validate(
+    trials: Sequence[Trial],
+    fits: Sequence[MethodFit],
+    folds: Sequence[Fold],
+    *,
+    name: str = "fit",
+    defaults: Callable[[str, str], Mapping[str, float]] | None = None,
+) -> list[CVRow]:
+    """Score the default and the fitted parameters on each fold's held-out trials.
+
+    ``defaults(method, scenario)`` gives a method's default parameters (its parameter names)
+    per scenario; the batched defaults otherwise. The fitted variant is called
+    ``f"{method}-{name}"``, or ``name`` itself when one method was fitted.
+    """
+    by_key = {(f.fold, f.scenario, f.method): f for f in fits}
+    methods = list(dict.fromkeys(f.method for f in fits))
+    rows: list[CVRow] = []
+    for fold in folds:
+        held = [trials[i] for i in fold.held_out]
+        label = " ".join(f"{t.scenario}/{t.trial}" for t in held)
+        scenarios = list(dict.fromkeys(t.scenario for t in held))
+        for scenario in scenarios:
+            part = [t for t in held if t.scenario == scenario]
+            for method in methods:
+                fitted = by_key.get((fold.name, scenario, method)) or by_key.get(
+                    (fold.name, "*", method)
+                )
+                if fitted is None:
+                    continue
+                base = dict(defaults(method, scenario)) if defaults else {}
+                variant = name if len(methods) == 1 else f"{method}-{name}"
+                for label_variant, setting in ((method, base), (variant, fitted.params)):
+                    s = _score_trials(method, part, setting)
+                    rows.append(
+                        CVRow(
+                            fold=fold.name,
+                            held_out=label,
+                            scenario=scenario,
+                            method=method,
+                            variant=label_variant,
+                            n_trials=len(part),
+                            accuracy=float(np.mean([v[0] for v in s])),
+                            logloss=float(np.mean([v[1] for v in s])),
+                            earliness=float(np.mean([v[2] for v in s])),
+                        )
+                    )
+    return rows
+
+
+def objective_profile(
+    trials: Sequence[Trial],
+    fitted: MethodFit,
+    parameter: str = "switch_probability",
+    n_points: int = 41,
+) -> tuple[FloatArray, FloatArray]:
+    """The training objective along one fitted parameter (log-spaced over its box), the others
+    held at their fitted values: ``(values, objective)``."""
+    problem = FitProblem(fitted.method, trials, fitted.weighting)
+    if parameter not in problem.space.names:
+        raise ParameterError(
+            f"{fitted.method}: no fitted parameter {parameter!r}; "
+            f"expected one of {', '.join(problem.space.names)}"
+        )
+    low, high = fitted.bounds[parameter]
+    grid = np.geomspace(low, high, n_points)
+    values: dict[str, Any] = {k: np.full(n_points, v) for k, v in fitted.values.items()}
+    values[parameter] = grid
+    return grid, problem.objective_of(values)
+
+
+# ---- sweeps --------------------------------------------------------------------------------------
+
+
+def sweep_settings(
+    method: str, grid: Mapping[str, Sequence[float]], *, n_goals: int
+) -> tuple[list[dict[str, float]], dict[str, FloatArray]]:
+    """Every combination of the grid: the points (as given) and the batched settings.
+
+    Grid names are the fit space's (``angle_rate``, ``path_rate``, ``switch_probability`` ...)
+    or the method's own parameter names (``weight_angle`` ...).
+    """
+    space = fit_space(method, n_goals=n_goals)
+    known = (
+        set(space.names)
+        | set(BATCHED_METHODS[method])
+        | ({"window_s"} if method == "BOIR-AIRM" else set())
+    )
+    for name, values in grid.items():
+        if name not in known:
+            raise ParameterError(
+                f"grid: {method} has no parameter {name!r}; expected one of "
+                f"{', '.join(sorted(known))}"
+            )
+        if len(values) == 0:
+            raise ParameterError(f"grid: {name} has no values")
+    names = list(grid)
+    points = [
+        dict(zip(names, combo, strict=True))
+        for combo in itertools.product(*(list(map(float, grid[n])) for n in names))
+    ]
+    columns = {n: np.array([p[n] for p in points]) for n in names}
+    fitted_names = [n for n in names if n in space.names]
+    settings = space.to_settings({n: columns[n] for n in fitted_names})
+    for n in names:
+        if n not in space.names:
+            settings[n] = columns[n]
+    n_points = len(points)
+    settings = {k: np.broadcast_to(v, (n_points,)).copy() for k, v in settings.items()}
+    return points, settings
