@@ -560,8 +560,8 @@ def fit(
     ...                    path_m=np.array([[2.0, 6.0]] * 4), euclid_m=np.ones((4, 2)))
     >>> trial = Trial("1", 1, ("a", "b"), np.arange(4.0), obs, (0,))
     >>> [f] = fit([trial], ["ECF-geometric"], starts=2)
-    >>> f.objective <= f.default_objective, f.bounds_hit  # perfectly separable: gain to the top
-    (True, ('heading_gain',))
+    >>> f.objective < f.default_objective, list(f.values)
+    (True, ['heading_gain'])
     """
     tasks = plan_fit(
         trials,
