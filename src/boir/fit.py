@@ -64,6 +64,9 @@ __all__ = [
     "Fold",
     "MethodFit",
     "StartResult",
+    "SweepPart",
+    "SweepRow",
+    "SweepTask",
     "assemble_fits",
     "check_fittable",
     "cross_validate",
@@ -73,8 +76,12 @@ __all__ = [
     "kfold_folds",
     "objective_profile",
     "plan_fit",
+    "plan_sweep",
+    "run_locally",
+    "run_sweep_task",
     "run_task",
     "start_points",
+    "sweep",
     "sweep_settings",
 ]
 
@@ -513,11 +520,19 @@ def assemble_fits(
     return out
 
 
-Runner = Callable[[Sequence[Trial], Sequence[FitTask]], list[StartResult]]
+Runner = Callable[
+    [Callable[[Sequence[Trial], Any], Any], Sequence[Trial], Sequence[Any]], list[Any]
+]
+"""How tasks are run: ``runner(fn, trials, tasks)`` returns ``[fn(trials, t) for t in tasks]``,
+in order, wherever it computes them (:func:`run_locally`, or ``boir.dist``'s Dask runner, which
+ships ``trials`` to each worker once)."""
 
 
-def _run_locally(trials: Sequence[Trial], tasks: Sequence[FitTask]) -> list[StartResult]:
-    return [run_task(trials, task) for task in tasks]
+def run_locally(
+    fn: Callable[[Sequence[Trial], Any], Any], trials: Sequence[Trial], tasks: Sequence[Any]
+) -> list[Any]:
+    """The local runner: every task in this process, in order."""
+    return [fn(trials, task) for task in tasks]
 
 
 def fit(
@@ -573,7 +588,7 @@ def fit(
         weighting=weighting,
         clicks_from_truth=clicks_from_truth,
     )
-    results = (runner or _run_locally)(trials, tasks)
+    results = (runner or run_locally)(run_task, trials, tasks)
     return assemble_fits(trials, tasks, results)
 
 
@@ -748,3 +763,136 @@ def sweep_settings(
     n_points = len(points)
     settings = {k: np.broadcast_to(v, (n_points,)).copy() for k, v in settings.items()}
     return points, settings
+
+
+@dataclass(frozen=True)
+class SweepTask:
+    """One chunk of settings over one batch of trials (of one goal count)."""
+
+    method: str
+    trial_indices: tuple[int, ...]
+    first_setting: int
+    settings: Mapping[str, tuple[float, ...]]
+
+
+@dataclass(frozen=True)
+class SweepPart:
+    """The per-trial scores of one :class:`SweepTask`, shapes (settings, trials)."""
+
+    task: SweepTask
+    accuracy: FloatArray
+    logloss: FloatArray
+    earliness: FloatArray
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    """One row of ``sweep.csv``: the mean scores of one setting on one scenario's trials."""
+
+    setting: int
+    point: dict[str, float]
+    scenario: str
+    method: str
+    n_trials: int
+    accuracy: float
+    logloss: float
+    earliness: float
+
+
+def plan_sweep(
+    trials: Sequence[Trial],
+    method: str,
+    settings: Mapping[str, FloatArray],
+    *,
+    chunk_size: int = 100,
+    trials_per_task: int = 0,
+) -> list[SweepTask]:
+    """Tasks of setting-chunks × trial batches (0 trials per task: one batch per goal count)."""
+    n_points = max(len(v) for v in settings.values())
+    by_goals: dict[int, list[int]] = {}
+    for i, t in enumerate(trials):
+        by_goals.setdefault(t.n_goals, []).append(i)
+    tasks = []
+    for indices in by_goals.values():
+        size = trials_per_task or len(indices)
+        for start in range(0, len(indices), size):
+            part = tuple(indices[start : start + size])
+            for lo in range(0, n_points, chunk_size):
+                chunk = {
+                    k: tuple(
+                        float(x) for x in np.broadcast_to(v, (n_points,))[lo : lo + chunk_size]
+                    )
+                    for k, v in settings.items()
+                }
+                tasks.append(SweepTask(method, part, lo, chunk))
+    return tasks
+
+
+def run_sweep_task(trials: Sequence[Trial], task: SweepTask) -> SweepPart:
+    """Score one task's settings on its trials."""
+    batch = TrialBatch.from_trials([trials[i] for i in task.trial_indices])
+    s = score_settings(task.method, batch, {k: np.asarray(v) for k, v in task.settings.items()})
+    return SweepPart(task, s.accuracy, s.logloss, s.earliness)
+
+
+def sweep(
+    trials: Sequence[Trial],
+    method: str,
+    grid: Mapping[str, Sequence[float]],
+    *,
+    by_scenario: bool = True,
+    chunk_size: int = 100,
+    trials_per_task: int = 0,
+    runner: Runner | None = None,
+) -> list[SweepRow]:
+    """Every combination of ``grid`` scored on ``trials``: rows per setting and scenario (and,
+    unless ``by_scenario``, also over all trials, scenario ``"all"``), in setting order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boir.trial import Observations, Trial
+    >>> obs = Observations(angle_deg=np.array([[5.0, 90.0]] * 4),
+    ...                    path_m=np.array([[2.0, 6.0]] * 4), euclid_m=np.ones((4, 2)))
+    >>> trial = Trial("1", 1, ("a", "b"), np.arange(4.0), obs, (0,))
+    >>> rows = sweep([trial], "BOIR", {"switch_probability": [0.1, 0.5]})
+    >>> [(r.point["switch_probability"], r.scenario, round(r.accuracy)) for r in rows]
+    [(0.1, '1', 100), (0.5, '1', 100)]
+    """
+    if not trials:
+        raise DataError("trials: nothing to sweep over")
+    check_fittable(method, trials, clicks_from_truth=False)
+    points, settings = sweep_settings(method, grid, n_goals=min(t.n_goals for t in trials))
+    tasks = plan_sweep(
+        trials, method, settings, chunk_size=chunk_size, trials_per_task=trials_per_task
+    )
+    parts: list[SweepPart] = (runner or run_locally)(run_sweep_task, trials, tasks)
+    n = len(points)
+    acc, ll, early = (np.zeros((n, len(trials))) for _ in range(3))
+    for part in parts:
+        lo, hi = part.task.first_setting, part.task.first_setting + part.accuracy.shape[0]
+        cols = list(part.task.trial_indices)
+        acc[lo:hi, cols], ll[lo:hi, cols], early[lo:hi, cols] = (
+            part.accuracy,
+            part.logloss,
+            part.earliness,
+        )
+    groups = _groups_of(trials, range(len(trials)), True)
+    if not by_scenario:
+        groups["all"] = list(range(len(trials)))
+    rows = []
+    for k, point in enumerate(points):
+        for scenario, cols in groups.items():
+            rows.append(
+                SweepRow(
+                    setting=k,
+                    point=point,
+                    scenario=scenario,
+                    method=method,
+                    n_trials=len(cols),
+                    accuracy=float(acc[k, cols].mean()),
+                    logloss=float(ll[k, cols].mean()),
+                    earliness=float(early[k, cols].mean()),
+                )
+            )
+    return rows
