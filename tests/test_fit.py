@@ -222,7 +222,7 @@ def test_cross_validation_scores_held_out_trials_only() -> None:
     fits = fit(trials, ["BOIR"], folds=folds, starts=2)
     assert [f.fold for f in fits] == ["all", "a", "b"]
     assert fits[1].n_trials == 4
-    rows = cross_validate(trials, fits, folds, name="BOIR-fit")
+    rows = cross_validate(trials, fits, folds)
     assert [(r.fold, r.variant) for r in rows] == [
         ("a", "BOIR"),
         ("a", "BOIR-fit"),

@@ -629,7 +629,8 @@ def group_folds(trials: Sequence[Trial], groups: Mapping[tuple[str, int], str]) 
 
 @dataclass(frozen=True)
 class CVRow:
-    """One row of ``cv.csv``: a variant's mean scores on the held-out trials of one scenario."""
+    """One row of ``cv.csv``: a variant's mean scores on the held-out trials of one scenario
+    (``held_out``: their trial numbers, space-separated)."""
 
     fold: str
     held_out: str
@@ -659,24 +660,24 @@ def cross_validate(
     fits: Sequence[MethodFit],
     folds: Sequence[Fold],
     *,
-    name: str = "fit",
+    names: Mapping[str, str] | None = None,
     defaults: Callable[[str, str], Mapping[str, float]] | None = None,
 ) -> list[CVRow]:
     """Score the default and the fitted parameters on each fold's held-out trials.
 
     ``defaults(method, scenario)`` gives a method's default parameters (its parameter names)
-    per scenario; the batched defaults otherwise. The fitted variant is called
-    ``f"{method}-{name}"``, or ``name`` itself when one method was fitted.
+    per scenario; the batched defaults otherwise. ``names`` maps a method to its fitted
+    variant's name (``f"{method}-fit"`` by default).
     """
     by_key = {(f.fold, f.scenario, f.method): f for f in fits}
     methods = list(dict.fromkeys(f.method for f in fits))
     rows: list[CVRow] = []
     for fold in folds:
         held = [trials[i] for i in fold.held_out]
-        label = " ".join(f"{t.scenario}/{t.trial}" for t in held)
         scenarios = list(dict.fromkeys(t.scenario for t in held))
         for scenario in scenarios:
             part = [t for t in held if t.scenario == scenario]
+            label = " ".join(str(t.trial) for t in part)
             for method in methods:
                 fitted = by_key.get((fold.name, scenario, method)) or by_key.get(
                     (fold.name, "*", method)
@@ -684,7 +685,7 @@ def cross_validate(
                 if fitted is None:
                     continue
                 base = dict(defaults(method, scenario)) if defaults else {}
-                variant = name if len(methods) == 1 else f"{method}-{name}"
+                variant = (names or {}).get(method, f"{method}-fit")
                 for label_variant, setting in ((method, base), (variant, fitted.params)):
                     s = _score_trials(method, part, setting)
                     rows.append(

@@ -10,13 +10,13 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from boir import __version__
-from boir.cli import bags, demo, evaluate, replay, reproduce, simulate
+from boir.cli import bags, demo, evaluate, fit, replay, reproduce, simulate, sweep
 from boir.errors import BoirError
 
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``boir --help`` lists them.
-_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, bags]
+_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, fit, sweep, bags]
 
 
 def _show_warning(

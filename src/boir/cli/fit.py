@@ -1,0 +1,363 @@
+"""``boir fit``: learn recognisers' parameters from trials, cross-validated on held-out trials."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import json
+import math
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from boir.cli.common import format_table, parse_methods
+from boir.cli.fitdata import (
+    add_dist_options,
+    load_data,
+    runner_from_args,
+    write_run_record,
+    write_variants_file,
+)
+from boir.errors import DataError, MissingExtraError, ParameterError
+from boir.fit import (
+    WEIGHTINGS,
+    CVRow,
+    Fold,
+    MethodFit,
+    cross_validate,
+    fit,
+    group_folds,
+    kfold_folds,
+    objective_profile,
+)
+from boir.io.outdir import OutputFolder, check_output_folder
+from boir.recognizers import RBII1_PAPER_RATE_PER_M
+from boir.trial import Trial
+
+__all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]
+
+CV_HEADER = (
+    "fold",
+    "held_out",
+    "scenario",
+    "method",
+    "variant",
+    "n_trials",
+    "accuracy",
+    "logloss",
+    "earliness",
+)
+
+
+def add_parser(sub: Any) -> None:
+    """Register the subcommand."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        "fit",
+        help="learn recognisers' parameters from trials, validated on held-out trials",
+        description="Fit each method's identifiable parameters (BOIR: angle rate per degree, "
+        "path rate per metre and the switch probability Δ) by minimising the log-loss of the "
+        "true goal with multi-start L-BFGS-B, on anything evaluate or reproduce reads. "
+        "Writes params.yaml (a variant per method, usable with --params), fit.json, cv.csv "
+        "(default and fitted variant on each held-out fold), boir-run.json and index.html.",
+    )
+    parser.add_argument(
+        "data",
+        nargs="+",
+        type=Path,
+        metavar="DATA",
+        help="boir trial folders and/or the authors' data_collection folder",
+    )
+    parser.add_argument(
+        "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
+    )
+    parser.add_argument(
+        "--methods", nargs="+", metavar="METHOD", default=["BOIR"], help="methods to fit (BOIR)"
+    )
+    parser.add_argument(
+        "--by",
+        choices=["scenario"],
+        help="fit one parameter set per scenario (default: one pooled set)",
+    )
+    folds = parser.add_mutually_exclusive_group()
+    folds.add_argument(
+        "--cv", type=int, metavar="K", help="K-fold cross-validation over trials (default 5)"
+    )
+    folds.add_argument(
+        "--groups",
+        type=Path,
+        metavar="CSV",
+        help="leave-one-group-out cross-validation; CSV columns scenario,trial,group",
+    )
+    parser.add_argument(
+        "--objective", choices=["logloss"], default="logloss", help="what to minimise (logloss)"
+    )
+    parser.add_argument(
+        "--weighting",
+        choices=WEIGHTINGS,
+        default="step",
+        help="every step counts equally (step, default) or every trial does (trial)",
+    )
+    parser.add_argument("--starts", type=int, default=4, metavar="N", help="L-BFGS-B starts (4)")
+    parser.add_argument("--seed", type=int, default=0, metavar="S", help="seed of starts and folds")
+    add_dist_options(parser)
+    parser.add_argument(
+        "--name",
+        metavar="NAME",
+        help="name of the fitted variant (default METHOD-fit; one method only)",
+    )
+    parser.add_argument("--out", required=True, type=Path, metavar="FIT_DIR", help="output folder")
+    parser.add_argument("--force", action="store_true", help="write into a non-empty FIT_DIR")
+    parser.add_argument("--quiet", action="store_true", help="print nothing")
+    parser.set_defaults(func=run)
+
+
+def read_groups_csv(path: Path) -> dict[tuple[str, int], str]:
+    """``(scenario, trial) -> group`` from a CSV with columns ``scenario,trial,group``.
+
+    Raises
+    ------
+    DataError
+        Naming the file and line of a missing column, bad trial number or duplicate.
+    """
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as err:
+        raise DataError(f"{path}: cannot read the groups file ({err})") from err
+    reader = csv.DictReader(text.splitlines())
+    missing = {"scenario", "trial", "group"} - set(reader.fieldnames or [])
+    if missing:
+        raise DataError(f"{path}: expected columns scenario,trial,group; missing {sorted(missing)}")
+    out: dict[tuple[str, int], str] = {}
+    for line, row in enumerate(reader, start=2):
+        try:
+            key = (row["scenario"].strip(), int(row["trial"]))
+        except (TypeError, ValueError):
+            raise DataError(
+                f"{path}, line {line}: trial: expected an integer, got {row['trial']!r}"
+            ) from None
+        group = (row["group"] or "").strip()
+        if not group:
+            raise DataError(f"{path}, line {line}: group: expected a name, got nothing")
+        if key in out:
+            raise DataError(f"{path}, line {line}: scenario {key[0]} trial {key[1]} appears twice")
+        out[key] = group
+    return out
+
+
+def _defaults_for(authors: bool) -> Any:
+    def defaults(method: str, scenario: str) -> Mapping[str, float]:
+        # The paper's per-scenario RBII-1 rates belong to the authors' recordings only.
+        if method == "RBII-1" and authors and scenario in RBII1_PAPER_RATE_PER_M:
+            return {"rate_per_m": RBII1_PAPER_RATE_PER_M[scenario]}
+        return {}
+
+    return defaults
+
+
+def variant_names(methods: Sequence[str], name: str | None) -> dict[str, str]:
+    """Each fitted method's variant name."""
+    if name is not None and len(methods) > 1:
+        raise ParameterError("--name: names one variant; with several methods they are METHOD-fit")
+    if name is not None and name in methods:
+        raise ParameterError(f"--name: {name!r} is a method's own name; choose another")
+    return {m: (name if name is not None else f"{m}-fit") for m in methods}
+
+
+def variants_of(
+    fits: Sequence[MethodFit], names: Mapping[str, str], by_scenario: bool
+) -> dict[str, dict[str, Any]]:
+    """The in-sample fits as named variants (per scenario where fitted per scenario)."""
+    out: dict[str, dict[str, Any]] = {}
+    for f in fits:
+        if f.fold != "all":
+            continue
+        spec = out.setdefault(names[f.method], {"method": f.method, "params": None})
+        if by_scenario:
+            spec.setdefault("scenarios", {})[f.scenario] = dict(f.params)
+        else:
+            spec["params"] = dict(f.params)
+    return out
+
+
+def _fit_json(fits: Sequence[MethodFit], args: argparse.Namespace, folds: Sequence[Fold]) -> Any:
+    return {
+        "objective": "logloss (mean -log10 P(true goal))",
+        "weighting": args.weighting,
+        "by": args.by,
+        "starts": args.starts,
+        "seed": args.seed,
+        "folds": [{"name": f.name, "held_out": list(f.held_out)} for f in folds],
+        "fits": [dataclasses.asdict(f) for f in fits],
+    }
+
+
+def write_cv_csv(path: Path, rows: Sequence[CVRow]) -> Path:
+    """``cv.csv``: one row per fold, scenario, method and variant (default, fitted)."""
+    with path.open("w", encoding="utf-8", newline="") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(CV_HEADER)
+        for r in rows:
+            writer.writerow([getattr(r, k) for k in CV_HEADER])
+    return path
+
+
+def _num(value: float) -> str:
+    return "inf" if math.isinf(value) else f"{value:.4g}"
+
+
+def fit_table(fits: Sequence[MethodFit]) -> tuple[list[str], list[list[str]]]:
+    """The in-sample fits as text rows (values flagged where they hit a bound)."""
+    header = ["scenario", "method", "fitted (fit space)", "paper's terms", "log-loss", "bounds"]
+    rows = []
+    for f in fits:
+        if f.fold != "all":
+            continue
+        values = ", ".join(
+            f"{k}={_num(v)}{' *' if k in f.bounds_hit else ''}" for k, v in f.values.items()
+        )
+        terms = ", ".join(f"{k}={_num(v)}" for k, v in f.params.items() if k not in f.values)
+        rows.append(
+            [
+                f.scenario,
+                f.method,
+                values,
+                terms,
+                f"{_num(f.default_objective)} -> {_num(f.objective)}",
+                "hit: " + ", ".join(f.bounds_hit) if f.bounds_hit else "",
+            ]
+        )
+    return header, rows
+
+
+def cv_table(rows: Sequence[CVRow]) -> tuple[list[str], list[list[str]]]:
+    """cv.csv as text rows."""
+    header = ["fold", "scenario", "variant", "trials", "accuracy", "log-loss", "earliness"]
+    return header, [
+        [
+            r.fold,
+            r.scenario,
+            r.variant,
+            str(r.n_trials),
+            f"{r.accuracy:.2f}",
+            f"{r.logloss:.4f}",
+            f"{r.earliness:.3f}",
+        ]
+        for r in rows
+    ]
+
+
+def _report(
+    folder: Path,
+    trials: Sequence[Trial],
+    fits: Sequence[MethodFit],
+    cv_rows: Sequence[CVRow],
+    title: str,
+) -> list[Path]:
+    from boir.report.fitreport import profile_figure, write_fit_index
+
+    written: list[Path] = []
+    figures: list[tuple[str, str]] = []
+    notes: list[str] = []
+    try:
+        for f in fits:
+            if f.fold != "all" or "switch_probability" not in f.values:
+                continue
+            chosen = [t for t in trials if f.scenario in ("*", t.scenario)]
+            grid, values = objective_profile(chosen, f)
+            name = f"profile_{f.method}_{'all' if f.scenario == '*' else f.scenario}.png"
+            profile_figure(
+                folder / name,
+                grid,
+                values,
+                parameter="switch_probability",
+                fitted=f.values["switch_probability"],
+                default=0.2,
+                title=f"{f.method}, scenario {f.scenario}: objective along Δ",
+            )
+            written.append(folder / name)
+            figures.append(
+                (
+                    name,
+                    f"{f.method}, scenario {f.scenario}: training log-loss along "
+                    "Δ, the other parameters at their fitted values",
+                )
+            )
+    except MissingExtraError as err:
+        notes.append(str(err))
+    head, rows = fit_table(fits)
+    cv_head, cv = cv_table(cv_rows)
+    written.append(
+        write_fit_index(
+            folder,
+            title=title,
+            intro="Fitted parameters (* marks a value at a bound of its box), and the default "
+            "and fitted variants on each held-out fold.",
+            sections=[
+                ("Parameters", head, rows),
+                ("Cross-validation (held-out trials)", cv_head, cv),
+            ],
+            figures=figures,
+            notes=notes,
+        )
+    )
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``boir fit``."""
+    started = time.time()
+    methods = parse_methods(args.methods)
+    names = variant_names(methods, args.name)
+    check_output_folder(args.out, force=args.force)
+    data = load_data(args.data, args.truth)
+    trials = data.trials
+    if args.groups is not None:
+        folds = group_folds(trials, read_groups_csv(args.groups))
+    else:
+        folds = kfold_folds(trials, 5 if args.cv is None else args.cv, seed=args.seed)
+    by_scenario = args.by == "scenario"
+    with runner_from_args(args) as runner:
+        fits = fit(
+            trials,
+            methods,
+            folds=folds,
+            by_scenario=by_scenario,
+            starts=args.starts,
+            seed=args.seed,
+            weighting=args.weighting,
+            clicks_from_truth=data.clicks_from_truth,
+            runner=runner,
+        )
+    cv_rows = cross_validate(trials, fits, folds, names=names, defaults=_defaults_for(data.authors))
+    variants = variants_of(fits, names, by_scenario)
+    with OutputFolder(args.out, force=args.force) as staging:
+        written = [
+            write_variants_file(staging / "params.yaml", variants),
+            write_cv_csv(staging / "cv.csv", cv_rows),
+        ]
+        fit_json = staging / "fit.json"
+        fit_json.write_text(json.dumps(_fit_json(fits, args, folds), indent=2) + "\n", "utf-8")
+        written.append(fit_json)
+        written += _report(
+            staging, trials, fits, cv_rows, f"boir fit of {' '.join(map(str, args.data))}"
+        )
+        write_run_record(
+            staging,
+            started=started,
+            inputs=[*data.inputs, *([args.groups] if args.groups else [])],
+            methods=variants,
+            seeds={"seed": args.seed},
+            written=written,
+        )
+    if not args.quiet:
+        head, rows = fit_table(fits)
+        print("Fitted parameters (* at a bound of its box)\n" + format_table(head, rows))
+        cv_head, cv = cv_table(cv_rows)
+        print("\nHeld-out folds\n" + format_table(cv_head, cv))
+        hit = sorted({f"{f.method}.{p}" for f in fits if f.fold == "all" for p in f.bounds_hit})
+        if hit:
+            print(f"\nnote: at a bound of its box: {', '.join(hit)}")
+        print(f"\nwrote {args.out}")
+    return 0

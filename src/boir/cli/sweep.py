@@ -1,0 +1,195 @@
+"""``boir sweep``: score a grid of parameter settings on trials (batched; Dask optional)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from boir.cli.common import parse_methods
+from boir.cli.fitdata import add_dist_options, load_data, runner_from_args, write_run_record
+from boir.errors import MissingExtraError, ParameterError
+from boir.fit import SweepRow, sweep
+from boir.io.outdir import OutputFolder, check_output_folder
+
+__all__ = ["add_parser", "parse_grid", "run"]
+
+
+def add_parser(sub: Any) -> None:
+    """Register the subcommand."""
+    parser: argparse.ArgumentParser = sub.add_parser(
+        "sweep",
+        help="score a grid of parameter settings (accuracy, log-loss, earliness)",
+        description="Score every combination of the --grid values on the trials, through the "
+        "batched engine. Writes sweep.csv (one row per setting, scenario and method) and, "
+        "when exactly two parameters are swept, a log-loss heat-map per scenario.",
+    )
+    parser.add_argument("data", nargs="+", type=Path, metavar="DATA", help="trial folders")
+    parser.add_argument(
+        "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
+    )
+    parser.add_argument("--methods", nargs="+", metavar="METHOD", default=["BOIR"])
+    parser.add_argument(
+        "--grid",
+        action="append",
+        required=True,
+        metavar="NAME=SPEC",
+        help="a swept parameter: NAME=START:STOP:COUNT (evenly spaced, ends included) or "
+        "NAME=V1,V2,...; names as boir fit reports them (angle_rate per degree, path_rate per "
+        "metre, switch_probability, rate_per_m, heading_gain ...) or the method's own",
+    )
+    parser.add_argument(
+        "--by",
+        choices=["scenario"],
+        help="rows per scenario only (default: per scenario and over all trials)",
+    )
+    add_dist_options(parser)
+    parser.add_argument("--out", required=True, type=Path, metavar="OUT_DIR", help="output folder")
+    parser.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")
+    parser.add_argument("--quiet", action="store_true", help="print nothing")
+    parser.set_defaults(func=run)
+
+
+def parse_grid(specs: Sequence[str]) -> dict[str, list[float]]:
+    """``["angle_rate=0.005:0.05:10", "switch_probability=0.1,0.2"]`` as name -> values.
+
+    Raises
+    ------
+    ParameterError
+        Naming the malformed spec.
+    """
+    out: dict[str, list[float]] = {}
+    for spec in specs:
+        name, sep, body = spec.partition("=")
+        name = name.strip()
+        if not sep or not name or not body.strip():
+            raise ParameterError(f"--grid {spec!r}: expected NAME=START:STOP:COUNT or NAME=V1,V2")
+        if name in out:
+            raise ParameterError(f"--grid: {name} is swept twice")
+        try:
+            if ":" in body:
+                start, stop, count = body.split(":")
+                n = int(count)
+                if n < 1:
+                    raise ValueError("count")
+                values = np.linspace(float(start), float(stop), n).tolist()
+            else:
+                values = [float(v) for v in body.split(",")]
+        except ValueError:
+            raise ParameterError(
+                f"--grid {spec!r}: expected NAME=START:STOP:COUNT (COUNT >= 1) or NAME=V1,V2"
+            ) from None
+        out[name] = [float(v) for v in values]
+    return out
+
+
+def write_sweep_csv(path: Path, names: Sequence[str], rows: Sequence[SweepRow]) -> Path:
+    """``sweep.csv``: setting, swept values, scenario, method, n_trials, the three means."""
+    with path.open("w", encoding="utf-8", newline="") as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(
+            [
+                "setting",
+                *names,
+                "scenario",
+                "method",
+                "n_trials",
+                "accuracy",
+                "logloss",
+                "earliness",
+            ]
+        )
+        for r in rows:
+            writer.writerow(
+                [
+                    r.setting,
+                    *(repr(r.point[n]) for n in names),
+                    r.scenario,
+                    r.method,
+                    r.n_trials,
+                    repr(r.accuracy),
+                    repr(r.logloss),
+                    repr(r.earliness),
+                ]
+            )
+    return path
+
+
+def _heatmaps(folder: Path, grid: dict[str, list[float]], rows: Sequence[SweepRow]) -> list[Path]:
+    from boir.report.fitreport import heatmap_figure
+
+    x_name, y_name = list(grid)
+    xs, ys = grid[x_name], grid[y_name]
+    written = []
+    for method in dict.fromkeys(r.method for r in rows):
+        for scenario in dict.fromkeys(r.scenario for r in rows):
+            z = np.full((len(ys), len(xs)), np.nan)
+            for r in rows:
+                if r.method == method and r.scenario == scenario:
+                    z[ys.index(r.point[y_name]), xs.index(r.point[x_name])] = r.logloss
+            path = folder / f"heatmap_{method}_{scenario}.png"
+            heatmap_figure(
+                path,
+                xs,
+                ys,
+                z,
+                x_name=x_name,
+                y_name=y_name,
+                metric="log-loss",
+                title=f"{method}, scenario {scenario}: mean log-loss",
+            )
+            written.append(path)
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``boir sweep``."""
+    started = time.time()
+    methods = parse_methods(args.methods)
+    grid = parse_grid(args.grid)
+    check_output_folder(args.out, force=args.force)
+    data = load_data(args.data, args.truth)
+    rows: list[SweepRow] = []
+    with runner_from_args(args) as runner:
+        for method in methods:
+            if method == "BOIR-AIRM" and data.clicks_from_truth:
+                raise ParameterError(
+                    "BOIR-AIRM: not swept on these trials: their clicked goal is the truth label "
+                    "(the authors' recordings)"
+                )
+            rows += sweep(
+                data.trials, method, grid, by_scenario=args.by == "scenario", runner=runner
+            )
+    notes = []
+    with OutputFolder(args.out, force=args.force) as staging:
+        written = [write_sweep_csv(staging / "sweep.csv", list(grid), rows)]
+        if len(grid) == 2:
+            try:
+                written += _heatmaps(staging, grid, rows)
+            except MissingExtraError as err:
+                notes.append(str(err))
+        write_run_record(
+            staging,
+            started=started,
+            inputs=data.inputs,
+            methods={"grid": grid, "methods": list(methods)},
+            seeds={},
+            written=written,
+        )
+    if not args.quiet:
+        for note in notes:
+            print(f"note: {note}")
+        best: dict[tuple[str, str], SweepRow] = {}
+        for r in rows:
+            key = (r.method, r.scenario)
+            if key not in best or r.logloss < best[key].logloss:
+                best[key] = r
+        for (method, scenario), r in best.items():
+            print(f"{method} scenario {scenario}: best log-loss {r.logloss:.4f} at {r.point}")
+        print(f"wrote {args.out}")
+    return 0
