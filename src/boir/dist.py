@@ -56,8 +56,11 @@ def run_on_client(
 
 
 @contextmanager
-def dask_runner(*, workers: int | None = None, scheduler: str | None = None) -> Iterator[Runner]:
-    """A runner on Dask: a fresh local cluster of ``workers`` processes, or ``scheduler``'s.
+def dask_runner(
+    *, workers: int | None = None, scheduler: str | None = None, connect_timeout_s: float = 10.0
+) -> Iterator[Runner]:
+    """A runner on Dask: a fresh local cluster of ``workers`` processes, or ``scheduler``'s
+    (given up on after ``connect_timeout_s``).
 
     Raises
     ------
@@ -80,7 +83,7 @@ def dask_runner(*, workers: int | None = None, scheduler: str | None = None) -> 
     try:
         if scheduler is not None:
             try:
-                client = Client(scheduler, timeout="10s")
+                client = Client(scheduler, timeout=f"{connect_timeout_s}s")
             except (OSError, TimeoutError, ValueError) as err:
                 raise ParameterError(
                     f"scheduler {scheduler!r}: cannot connect to a Dask scheduler there ({err})"
