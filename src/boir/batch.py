@@ -35,7 +35,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -249,82 +249,129 @@ def _settings(
 
 
 # ---- the engine --------------------------------------------------------------------------------
+# Arrays are goal-major, (N, S, B) per step and (T, N, S, B) per run: reductions over the few
+# goals are then elementwise operations between N slices, not N-long reductions per row.
 
 
-def _observation_log_likelihood(
-    method: str, batch: TrialBatch, p: Mapping[str, FloatArray]
-) -> FloatArray:
-    """log L (or ECF's log-confidence), time-major: shape (T, S, B, N)."""
+class _Likelihood:
+    """log L (or ECF's log-confidence) of step t for every setting, (N, S, B), into one buffer
+    (computed step by step: a (T, N, S, B) array would cost more in memory traffic)."""
 
-    def col(name: str) -> FloatArray:
-        return p[name][:, None, None, None]  # (S, 1, 1, 1) against (1, T, B, N)
-
-    angle = batch.angle_deg.transpose(1, 0, 2)[None]
-    path = batch.path_m.transpose(1, 0, 2)[None]
-    euclid = batch.euclid_m.transpose(1, 0, 2)[None]
-    if method in ("BOIR", "BOIR-AIRM"):
-        # The expression of models._boir_term, literally (Eq. 1, first term).
-        out = -(angle / col("angle_max_deg")) / col("weight_angle") - (
-            path / col("path_max_m")
-        ) / col("weight_path")
-    elif method == "RBII-1":
-        out = -col("rate_per_m") * euclid
-    elif method == "ECF":
-        if batch.term_deg is None:
+    def __init__(self, method: str, batch: TrialBatch, p: Mapping[str, FloatArray]) -> None:
+        if method == "ECF" and batch.term_deg is None:
             raise DataError("observations.term_deg: required by ECF but missing")
-        term = batch.term_deg.transpose(1, 0, 2)[None]
-        gain = col("heading_gain")
-        out = -euclid + gain * term / 180.0 - gain
-    else:  # ECF-geometric
-        out = -euclid - col("heading_gain") * angle / 180.0
-    result: FloatArray = np.ascontiguousarray(np.moveaxis(out, 0, 1))
-    return result
+        self.method = method
+        n_settings = next(iter(p.values())).shape[0]
+        self.out = np.empty((batch.n_goals, n_settings, batch.n_trials))
+        self.scratch = np.empty_like(self.out)
+
+        def col(name: str) -> FloatArray | float:
+            # A parameter shared by every setting stays a scalar, so the operations it takes
+            # part in run on the small observation array (the same arithmetic, value for value).
+            values = p.get(name)
+            if values is None:
+                return 0.0
+            if (values == values[0]).all():
+                return float(values[0])
+            out: FloatArray = values[None, :, None]  # (1, S, 1) against (N, 1, B)
+            return out
+
+        def obs(values: FloatArray | None) -> FloatArray:
+            out: FloatArray = (
+                np.zeros(0) if values is None else values.transpose(1, 2, 0)[:, :, None, :].copy()
+            )
+            return out  # (T, N, 1, B)
+
+        self.angle, self.path = obs(batch.angle_deg), obs(batch.path_m)
+        self.euclid, self.term = obs(batch.euclid_m), obs(batch.term_deg)
+        self.a_max, self.w_a = col("angle_max_deg"), col("weight_angle")
+        self.p_max, self.w_p = col("path_max_m"), col("weight_path")
+        self.rate, self.gain = col("rate_per_m"), col("heading_gain")
+
+    def __call__(self, t: int) -> FloatArray:
+        out, method = self.out, self.method
+        if method in ("BOIR", "BOIR-AIRM"):
+            # The expression of models._boir_term, literally (Eq. 1, first term):
+            # -(angle / a_max) / w_a - (path / p_max) / w_p.
+            np.divide(-(self.angle[t] / self.a_max), self.w_a, out=out)
+            np.divide(self.path[t] / self.p_max, self.w_p, out=self.scratch)
+            np.subtract(out, self.scratch, out=out)
+        elif method == "RBII-1":
+            np.multiply(-self.rate, self.euclid[t], out=out)
+        elif method == "ECF":
+            np.multiply(self.gain, self.term[t], out=out)
+            np.divide(out, 180.0, out=out)
+            np.add(-self.euclid[t], out, out=out)
+            np.subtract(out, self.gain, out=out)
+        else:  # ECF-geometric
+            np.multiply(self.gain, self.angle[t], out=out)
+            np.divide(out, 180.0, out=out)
+            np.subtract(-self.euclid[t], out, out=out)
+        return out
 
 
-def _normalize_last(values: FloatArray) -> FloatArray:
-    # bayes._shifted_log_normalize along the goal axis: subtract the peak first.
-    peak = values.max(axis=-1, keepdims=True)
-    shifted = values - peak
-    out: FloatArray = shifted - np.log(np.sum(np.exp(shifted), axis=-1, keepdims=True))
+def _normalize_goals(values: FloatArray) -> FloatArray:
+    # bayes._shifted_log_normalize along the goal axis (axis 0 of (N, S, B)): peak first.
+    shifted = values - values.max(axis=0)
+    out: FloatArray = shifted - np.log(np.sum(np.exp(shifted), axis=0))
     return out
 
 
-def _predict_sticky(prior: FloatArray, delta: FloatArray, n_goals: int) -> FloatArray:
-    """bayes.predict_sticky for every setting and trial: prior (S, B, N), delta (S,)."""
-    stay = 1.0 - delta
-    move = delta / (n_goals - 1)
-    gain = stay - move
-    out = np.empty_like(prior)
-    with np.errstate(divide="ignore"):
-        log_move = np.log(move)
-        log_gain = np.log(np.where(gain > 0, gain, 1.0))
-        log_stay = np.log(stay)
-    identity = move == 0.0
-    positive = (gain > 0.0) & ~identity
-    flat = (gain == 0.0) & ~identity
-    negative = (gain < 0.0) & ~identity
-    if identity.any():
-        out[identity] = prior[identity]
-    if positive.all():
-        return np.logaddexp(log_move[:, None, None], log_gain[:, None, None] + prior)
-    if positive.any():
-        out[positive] = np.logaddexp(
-            log_move[positive, None, None], log_gain[positive, None, None] + prior[positive]
-        )
-    if flat.any():
-        out[flat] = log_move[flat, None, None]
-    if negative.any():
-        # Δ above (N-1)/N: sum the other goals explicitly, as the per-step kernel does.
-        sub = prior[negative]
-        others = np.empty_like(sub)
-        for j in range(n_goals):
-            rest = np.delete(sub, j, axis=-1)
-            others[..., j] = np.logaddexp.reduce(rest, axis=-1)
-        stay_term = np.where(
-            (stay[negative] > 0.0)[:, None, None], log_stay[negative, None, None] + sub, -np.inf
-        )
-        out[negative] = np.logaddexp(stay_term, log_move[negative, None, None] + others)
-    return out
+class _Predictor:
+    """bayes.predict_sticky for every setting and trial: prior (N, S, B), Δ per setting (S,)."""
+
+    def __init__(self, delta: FloatArray, n_goals: int) -> None:
+        stay = 1.0 - delta
+        move = delta / (n_goals - 1)
+        gain = stay - move
+        self.n_goals = n_goals
+        with np.errstate(divide="ignore"):
+            self.log_move = np.log(move)[None, :, None]
+            self.log_gain = np.log(np.where(gain > 0, gain, 1.0))[None, :, None]
+            self.log_stay = np.log(stay)
+        self.move = move[None, :, None]
+        self.gain = gain[None, :, None]
+        self.stay_positive = stay > 0.0
+        self.identity = move == 0.0
+        positive = (gain > 0.0) & ~self.identity
+        # log(move + gain·p) in probability space equals log_move ⊕ (log_gain + log p) of the
+        # per-step kernel to rounding, as long as move is not itself near underflow.
+        self.linear = positive & (move > 1e-250)
+        self.logadd = positive & ~self.linear
+        self.flat = (gain == 0.0) & ~self.identity
+        self.negative = (gain < 0.0) & ~self.identity
+        self.all_linear = bool(self.linear.all())
+
+    def __call__(self, prior: FloatArray) -> FloatArray:
+        if self.all_linear:
+            out: FloatArray = np.log(self.move + self.gain * np.exp(prior))
+            return out
+        out = np.empty_like(prior)
+        if self.identity.any():
+            out[:, self.identity] = prior[:, self.identity]
+        sel = self.linear
+        if sel.any():
+            out[:, sel] = np.log(self.move[:, sel] + self.gain[:, sel] * np.exp(prior[:, sel]))
+        sel = self.logadd
+        if sel.any():
+            out[:, sel] = np.logaddexp(self.log_move[:, sel], self.log_gain[:, sel] + prior[:, sel])
+        sel = self.flat
+        if sel.any():
+            out[:, sel] = np.broadcast_to(self.log_move[:, sel], prior[:, sel].shape)
+        sel = self.negative
+        if sel.any():
+            # Δ above (N-1)/N: sum the other goals explicitly, as the per-step kernel does.
+            sub = prior[:, sel]
+            others = np.empty_like(sub)
+            for j in range(self.n_goals):
+                others[j] = np.logaddexp.reduce(np.delete(sub, j, axis=0), axis=0)
+            stay_term = np.where(
+                self.stay_positive[sel][None, :, None],
+                self.log_stay[sel][None, :, None] + sub,
+                -np.inf,
+            )
+            out[:, sel] = np.logaddexp(stay_term, self.log_move[:, sel] + others)
+        return out
 
 
 def _airm_terms(batch: TrialBatch, p: Mapping[str, FloatArray]) -> tuple[FloatArray, FloatArray]:
@@ -343,6 +390,70 @@ def _airm_terms(batch: TrialBatch, p: Mapping[str, FloatArray]) -> tuple[FloatAr
                 elapsed[b, t] = now - start
                 goal[b, t] = current
     return elapsed, goal
+
+
+def _run(
+    method: str,
+    batch: TrialBatch,
+    p: Mapping[str, FloatArray],
+    n_settings: int,
+    visit: Callable[[int, FloatArray], None],
+) -> None:
+    """Run the filter; ``visit(t, log_belief)`` sees each step's posterior, (N, S, B)."""
+    lik = _Likelihood(method, batch, p)
+    n_goals = batch.n_goals
+    if method in ("ECF", "ECF-geometric"):
+        for t in range(batch.n_steps):
+            visit(t, _normalize_goals(lik(t)))
+        return
+    if n_goals < 2:
+        raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
+    predict = _Predictor(p["switch_probability"], n_goals)
+    airm = method == "BOIR-AIRM"
+    if airm:
+        lam = p["activated_belief"][:, None]  # (S, 1)
+        t_b = p["threshold_belief"][:, None]
+        span = (p["window_s"] if "window_s" in p else p["window_steps"])[:, None]
+        log_lam = np.log(lam)[None]  # (1, S, 1)
+        log_rest = np.log((1.0 - lam) / (n_goals - 1))[None]
+        elapsed, clicked = _airm_terms(batch, p)
+        rate = (lam - t_b) / span  # Eq. 5
+    goals = np.arange(n_goals)[:, None, None]  # (N, 1, 1)
+    belief = np.full((n_goals, n_settings, batch.n_trials), -math.log(float(n_goals)))
+    for t in range(batch.n_steps):
+        joint = predict(belief) if not airm else None
+        if airm:
+            clicks = batch.click_goal[:, t]
+            reset = clicks >= 0
+            if reset.any():
+                # AIRM relabels the prior at a click (section III-C).
+                hit = goals == clicks[reset][None, None, :]  # (N, 1, b)
+                belief[:, :, reset] = np.where(hit, log_lam, log_rest)
+            joint = predict(belief)
+            tau = elapsed[:, t]  # (B,)
+            with np.errstate(invalid="ignore"):
+                active = (tau[None, :] >= 0.0) & (tau[None, :] < span)  # (S, B)
+            if active.any():
+                a_y = lam - rate * np.where(np.isnan(tau), 0.0, tau)[None, :]  # Eq. 4, (S, B)
+                hit = goals == clicked[:, t][None, None, :]  # (N, 1, B)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    action = np.where(
+                        hit, np.log(a_y)[None], np.log((1.0 - a_y) / (n_goals - 1))[None]
+                    )
+                joint = joint + np.where(active[None], action, 0.0)
+        assert joint is not None
+        joint += lik(t)
+        peak = joint.max(axis=0)
+        dead = np.isneginf(peak)  # every goal has zero evidence: keep the belief
+        if dead.any():
+            with np.errstate(invalid="ignore", divide="ignore"):
+                shifted = joint - np.where(dead, 0.0, peak)
+                posterior = shifted - np.log(np.sum(np.exp(shifted), axis=0))
+            belief = np.where(dead[None], belief, posterior)
+        else:
+            shifted = joint - peak
+            belief = shifted - np.log(np.sum(np.exp(shifted), axis=0))
+        visit(t, belief)
 
 
 def log_beliefs(
@@ -367,56 +478,13 @@ def log_beliefs(
         For an unknown method or parameter, or a value out of range.
     """
     n_settings, p = _settings(method, settings or {})
-    lik = _observation_log_likelihood(method, batch, p)  # (T, S, B, N)
-    n_goals = batch.n_goals
-    if method in ("ECF", "ECF-geometric"):
-        return np.moveaxis(_normalize_last(lik), 0, 2)
-    delta = p["switch_probability"]
-    if n_goals < 2:
-        raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
-    airm = method == "BOIR-AIRM"
-    if airm:
-        lam = p["activated_belief"][:, None]  # (S, 1)
-        t_b = p["threshold_belief"][:, None]
-        span = (p["window_s"] if "window_s" in p else p["window_steps"])[:, None]
-        log_lam = np.log(lam)
-        log_rest = np.log((1.0 - lam) / (n_goals - 1))
-        elapsed, clicked = _airm_terms(batch, p)
-        rate = (lam - t_b) / span  # Eq. 5
-    goals = np.arange(n_goals)
-    belief = np.full((n_settings, batch.n_trials, n_goals), -math.log(float(n_goals)))
-    out = np.empty((batch.n_steps, n_settings, batch.n_trials, n_goals))
-    for t in range(batch.n_steps):
-        joint_extra: FloatArray | None = None
-        if airm:
-            clicks = batch.click_goal[:, t]
-            reset = clicks >= 0
-            if reset.any():
-                # AIRM relabels the prior at a click (section III-C).
-                hit = goals[None, :] == clicks[reset][:, None]  # (b, N)
-                belief[:, reset, :] = np.where(hit[None], log_lam[:, :, None], log_rest[:, :, None])
-            tau = elapsed[:, t]  # (B,)
-            with np.errstate(invalid="ignore"):
-                active = (tau[None, :] >= 0.0) & (tau[None, :] < span)  # (S, B)
-            if active.any():
-                a_y = lam - rate * np.where(np.isnan(tau), 0.0, tau)[None, :]  # Eq. 4, (S, B)
-                hit = goals[None, None, :] == clicked[:, t][None, :, None]  # (1, B, N)
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    action = np.where(
-                        hit, np.log(a_y)[..., None], np.log((1.0 - a_y) / (n_goals - 1))[..., None]
-                    )
-                joint_extra = np.where(active[..., None], action, 0.0)
-        joint = _predict_sticky(belief, delta, n_goals) + lik[t]
-        if joint_extra is not None:
-            joint = joint + joint_extra
-        peak = joint.max(axis=-1, keepdims=True)
-        dead = np.isneginf(peak)  # every goal has zero evidence: keep the belief
-        with np.errstate(invalid="ignore", divide="ignore"):
-            shifted = joint - np.where(dead, 0.0, peak)
-            posterior = shifted - np.log(np.sum(np.exp(shifted), axis=-1, keepdims=True))
-        belief = np.where(dead, belief, posterior)
+    out = np.empty((batch.n_steps, batch.n_goals, n_settings, batch.n_trials))
+
+    def keep(t: int, belief: FloatArray) -> None:
         out[t] = belief
-    return np.moveaxis(out, 0, 2)
+
+    _run(method, batch, p, n_settings, keep)
+    return np.ascontiguousarray(out.transpose(2, 3, 0, 1))
 
 
 # ---- scores ------------------------------------------------------------------------------------
@@ -482,17 +550,41 @@ def earliness_from_correct(correct: BoolArray, batch: TrialBatch) -> FloatArray:
     return out
 
 
+class _Tally:
+    """Accumulates one chunk's scores as the filter runs."""
+
+    def __init__(
+        self, batch: TrialBatch, nll_sum: FloatArray, correct: BoolArray, trial_index: IntArray
+    ) -> None:
+        self.batch, self.nll_sum, self.correct, self.trial_index = (
+            batch,
+            nll_sum,
+            correct,
+            trial_index,
+        )
+
+    def __call__(self, t: int, belief: FloatArray) -> None:
+        truth = self.batch.truth[:, t]
+        log_p_true = belief[truth, :, self.trial_index].T  # (S, B)
+        # As metrics.log_loss: a log-probability above 0 (rounding) counts as 0.
+        step_nll = -np.minimum(log_p_true, 0.0)
+        mask = self.batch.mask[:, t]
+        self.nll_sum += step_nll if mask.all() else np.where(mask[None], step_nll, 0.0)
+        self.correct[t] = (np.argmax(belief, axis=0) == truth[None]) & mask[None]
+
+
 def score_settings(
     method: str,
     batch: TrialBatch,
     settings: Mapping[str, npt.ArrayLike] | None = None,
     *,
-    chunk_size: int = 64,
+    chunk_size: int = 1024,
     with_earliness: bool = True,
 ) -> BatchScores:
     """Log-loss, accuracy and earliness of every setting on every trial of ``batch``.
 
-    Settings are run ``chunk_size`` at a time to bound memory (S·B·T·N floats per chunk).
+    The scores are accumulated step by step, never holding all beliefs; settings run
+    ``chunk_size`` at a time to bound memory (S·B·N floats per step, S·B·T flags per chunk).
     """
     n_settings, p = _settings(method, settings or {})
     size = max(1, int(chunk_size))
@@ -500,19 +592,19 @@ def score_settings(
     nll = np.empty((n_settings, batch.n_trials))
     acc = np.empty((n_settings, batch.n_trials))
     early = np.zeros((n_settings, batch.n_trials))
-    index_truth = batch.truth[None, :, :, None]
+    trial_index = np.arange(batch.n_trials)
     for lo in range(0, n_settings, size):
         part = {k: v[lo : lo + size] for k, v in p.items()}
-        lb = log_beliefs(method, batch, part)  # (s, B, T, N)
-        log_p_true = np.take_along_axis(lb, np.broadcast_to(index_truth, (*lb.shape[:3], 1)), -1)
-        log_p_true = np.minimum(log_p_true[..., 0], 0.0)  # as metrics.log_loss
-        nll[lo : lo + size] = -np.where(batch.mask[None], log_p_true, 0.0).sum(axis=2) / _LN10
-        correct = np.argmax(lb, axis=-1) == batch.truth[None]
-        acc[lo : lo + size] = (
-            100.0 * np.where(batch.mask[None], correct, False).sum(axis=2) / steps[None]
-        )
+        count = min(size, n_settings - lo)
+        nll_sum = np.zeros((count, batch.n_trials))
+        correct = np.zeros((batch.n_steps, count, batch.n_trials), dtype=bool)
+
+        tally = _Tally(batch, nll_sum, correct, trial_index)
+        _run(method, batch, part, count, tally)
+        nll[lo : lo + count] = nll_sum / _LN10
+        acc[lo : lo + count] = 100.0 * correct.sum(axis=0) / steps[None]
         if with_earliness:
-            early[lo : lo + size] = earliness_from_correct(correct, batch)
+            early[lo : lo + count] = earliness_from_correct(correct.transpose(1, 2, 0), batch)
     return BatchScores(
         logloss=nll / steps[None] + 0.0,
         accuracy=acc,
