@@ -16,6 +16,7 @@ Run: ``python benchmarks/bench_fit.py [DATA_DIR] [--no-fit]``. It asserts nothin
 
 from __future__ import annotations
 
+import math
 import sys
 import tempfile
 import time
@@ -81,23 +82,28 @@ def run(data_dir: Path, with_fit: bool = True) -> None:
     settings = _settings(np.random.default_rng(0), N_SETTINGS)
     groups = batch_trials(trials)
 
-    start = time.perf_counter()
+    # Each timing is the best of three runs (the machine is shared with other jobs).
     batched = np.empty((N_SETTINGS, len(trials)))
-    for idx, batch in groups:
-        batched[:, idx] = score_settings(
-            "BOIR", batch, settings, chunk_size=1000, with_earliness=False
-        ).logloss
-    batched_s = time.perf_counter() - start
+    batched_s = math.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        for idx, batch in groups:
+            batched[:, idx] = score_settings(
+                "BOIR", batch, settings, chunk_size=N_SETTINGS, with_earliness=False
+            ).logloss
+        batched_s = min(batched_s, time.perf_counter() - start)
     batched_rate = N_SETTINGS * len(trials) / batched_s
 
-    start = time.perf_counter()
     direct = np.empty((N_FUNCTION_FORM, len(trials)))
-    for k in range(N_FUNCTION_FORM):
-        params = BOIRParams(**{name: float(v[k]) for name, v in settings.items()})
-        for j, trial in enumerate(trials):
-            lb = boir_log_beliefs(trial.observations, params=params)
-            direct[k, j] = log_loss(lb, trial.truth_per_step)
-    direct_s = time.perf_counter() - start
+    direct_s = math.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        for k in range(N_FUNCTION_FORM):
+            params = BOIRParams(**{name: float(v[k]) for name, v in settings.items()})
+            for j, trial in enumerate(trials):
+                lb = boir_log_beliefs(trial.observations, params=params)
+                direct[k, j] = log_loss(lb, trial.truth_per_step)
+        direct_s = min(direct_s, time.perf_counter() - start)
     direct_rate = N_FUNCTION_FORM * len(trials) / direct_s
     # Same numbers before comparing speeds.
     np.testing.assert_allclose(batched[:N_FUNCTION_FORM], direct, rtol=1e-12, atol=1e-12)

@@ -208,3 +208,19 @@ def test_batches_group_by_goal_count_and_bad_settings_are_parameter_errors() -> 
         log_beliefs("Kalman", batch)
     with pytest.raises(ParameterError, match="differ in length"):
         log_beliefs("BOIR", batch, {"weight_angle": [1, 2], "weight_path": [1, 2, 3]})
+
+
+def test_ties_go_to_the_lowest_goal_index_as_in_accuracy() -> None:
+    obs = Observations(
+        angle_deg=np.array([[30.0, 30.0, 90.0]] * 4),
+        path_m=np.array([[5.0, 5.0, 9.0]] * 4),
+        euclid_m=np.ones((4, 3)),
+    )
+    first = Trial("s", 1, ("a", "b", "c"), np.arange(4.0), obs, (0,))
+    second = Trial("s", 2, ("a", "b", "c"), np.arange(4.0), obs, (1,))
+    scores = score_settings("BOIR", TrialBatch.from_trials([first, second]))
+    assert scores.accuracy[0].tolist() == [100.0, 0.0]
+    assert (
+        scores.accuracy[0, 1]
+        == score_trial("s", 2, "BOIR", boir_log_beliefs(obs), second.truth_per_step).accuracy
+    )

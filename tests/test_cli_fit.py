@@ -31,12 +31,32 @@ def test_fit_writes_every_output(
     trial_folder: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "fit"
-    code = main(["fit", str(trial_folder), "--methods", "BOIR", "--by", "scenario", "--cv", "3",
-                 "--starts", "2", "--out", str(out)])
+    code = main(
+        [
+            "fit",
+            str(trial_folder),
+            "--methods",
+            "BOIR",
+            "--by",
+            "scenario",
+            "--cv",
+            "3",
+            "--starts",
+            "2",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     assert {p.name for p in out.iterdir()} >= {
-        "params.yaml", "fit.json", "cv.csv", "boir-run.json", "index.html",
-        "profile_BOIR_x.png", "profile_BOIR_y.png"}
+        "params.yaml",
+        "fit.json",
+        "cv.csv",
+        "boir-run.json",
+        "index.html",
+        "profile_BOIR_x.png",
+        "profile_BOIR_y.png",
+    }
     variants = yaml.safe_load((out / "params.yaml").read_text(encoding="utf-8"))["variants"]
     assert [v["name"] for v in variants] == ["BOIR-fit"]
     assert variants[0]["method"] == "BOIR"
@@ -46,12 +66,22 @@ def test_fit_writes_every_output(
     assert [f["scenario"] for f in in_sample] == ["x", "y"]
     assert len(in_sample[0]["starts"]) == 2
     assert {"iterations", "objective", "gradient_norm", "converged"} <= set(
-        in_sample[0]["starts"][0])
+        in_sample[0]["starts"][0]
+    )
     assert variants[0]["scenarios"]["x"] == in_sample[0]["params"]
     with (out / "cv.csv").open(encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
-    assert list(rows[0]) == ["fold", "held_out", "scenario", "method", "variant", "n_trials",
-                             "accuracy", "logloss", "earliness"]
+    assert list(rows[0]) == [
+        "fold",
+        "held_out",
+        "scenario",
+        "method",
+        "variant",
+        "n_trials",
+        "accuracy",
+        "logloss",
+        "earliness",
+    ]
     assert {r["variant"] for r in rows} == {"BOIR", "BOIR-fit"}
     assert {r["fold"] for r in rows} == {"1", "2", "3"}
     assert sum(int(r["n_trials"]) for r in rows if r["variant"] == "BOIR") == 12
@@ -70,8 +100,9 @@ def test_fit_refuses_airm_on_the_authors_clicks(
     recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     data = recordings()
-    code = main(["fit", str(data), "--methods", "BOIR-AIRM", "--cv", "2", "--out",
-                 str(tmp_path / "f")])
+    code = main(
+        ["fit", str(data), "--methods", "BOIR-AIRM", "--cv", "2", "--out", str(tmp_path / "f")]
+    )
     assert code == 1
     err = capsys.readouterr().err
     assert "truth label" in err
@@ -91,9 +122,21 @@ def test_fit_groups_file_errors_name_the_line(
 
 def test_sweep_writes_rows_and_heatmaps(trial_folder: Path, tmp_path: Path) -> None:
     out = tmp_path / "sweep"
-    code = main(["sweep", str(trial_folder), "--methods", "BOIR", "--grid",
-                 "angle_rate=0.01:0.05:3", "--grid", "switch_probability=0.05,0.2", "--out",
-                 str(out), "--quiet"])
+    code = main(
+        [
+            "sweep",
+            str(trial_folder),
+            "--methods",
+            "BOIR",
+            "--grid",
+            "angle_rate=0.01:0.05:3",
+            "--grid",
+            "switch_probability=0.05,0.2",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert code == 0
     with (out / "sweep.csv").open(encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
@@ -101,7 +144,10 @@ def test_sweep_writes_rows_and_heatmaps(trial_folder: Path, tmp_path: Path) -> N
     assert list(rows[0])[:4] == ["setting", "angle_rate", "switch_probability", "scenario"]
     assert {r["scenario"] for r in rows} == {"x", "y", "all"}
     assert {p.name for p in out.glob("heatmap_*.png")} == {
-        "heatmap_BOIR_x.png", "heatmap_BOIR_y.png", "heatmap_BOIR_all.png"}
+        "heatmap_BOIR_x.png",
+        "heatmap_BOIR_y.png",
+        "heatmap_BOIR_all.png",
+    }
 
 
 def test_parse_grid() -> None:
@@ -121,19 +167,38 @@ def test_acceptance_fit_beats_the_paper_on_held_out_operators(tmp_path: Path) ->
         pytest.skip("../shared/erl is not available")
     groups = tmp_path / "groups.csv"
     lines = ["scenario,trial,group"] + [
-        f"{s},{t},{'trials 1-5' if t <= 5 else 'trials 6-10'}" for s in range(1, 5)
+        f"{s},{t},{'trials 1-5' if t <= 5 else 'trials 6-10'}"
+        for s in range(1, 5)
         for t in range(1, 11)
     ]
     groups.write_text("\n".join(lines) + "\n", encoding="utf-8")
     out = tmp_path / "fit"
-    assert main(["fit", str(data), "--methods", "BOIR", "--by", "scenario", "--groups",
-                 str(groups), "--out", str(out), "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "fit",
+                str(data),
+                "--methods",
+                "BOIR",
+                "--by",
+                "scenario",
+                "--groups",
+                str(groups),
+                "--out",
+                str(out),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     with (out / "cv.csv").open(encoding="utf-8") as handle:
         rows = list(csv.DictReader(handle))
-    paper = {(r["fold"], r["scenario"]): float(r["logloss"]) for r in rows
-             if r["variant"] == "BOIR"}
-    fitted = {(r["fold"], r["scenario"]): float(r["logloss"]) for r in rows
-              if r["variant"] == "BOIR-fit"}
+    paper = {
+        (r["fold"], r["scenario"]): float(r["logloss"]) for r in rows if r["variant"] == "BOIR"
+    }
+    fitted = {
+        (r["fold"], r["scenario"]): float(r["logloss"]) for r in rows if r["variant"] == "BOIR-fit"
+    }
     assert len(paper) == 8
     assert paper.keys() == fitted.keys()
     for key, value in fitted.items():

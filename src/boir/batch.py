@@ -562,6 +562,9 @@ class _Tally:
             correct,
             trial_index,
         )
+        # lower[t, j, 0, b]: goal j has a lower index than trial b's true goal at step t.
+        goals = np.arange(batch.n_goals)[None, :, None, None]
+        self.lower = goals < batch.truth.T[:, None, None, :]
 
     def __call__(self, t: int, belief: FloatArray) -> None:
         truth = self.batch.truth[:, t]
@@ -570,7 +573,12 @@ class _Tally:
         step_nll = -np.minimum(log_p_true, 0.0)
         mask = self.batch.mask[:, t]
         self.nll_sum += step_nll if mask.all() else np.where(mask[None], step_nll, 0.0)
-        self.correct[t] = (np.argmax(belief, axis=0) == truth[None]) & mask[None]
+        # The most probable goal, the first on ties (as np.argmax and Trace.estimate), is the
+        # true one: it reaches the peak and no lower-indexed goal does (cheaper than argmax
+        # over the short goal axis).
+        peak = belief.max(axis=0)
+        lower_tie = ((belief == peak) & self.lower[t]).any(axis=0)
+        self.correct[t] = (log_p_true == peak) & ~lower_tie & mask[None]
 
 
 def score_settings(

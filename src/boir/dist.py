@@ -80,6 +80,10 @@ def dask_runner(
     except ImportError as err:
         raise MissingExtraError(DASK_EXTRA_NOTE) from err
     cluster = None
+    # Dask logs its cluster's life at INFO; a boir command shows warnings only.
+    dask_logger = logging.getLogger("distributed")
+    level = dask_logger.level
+    dask_logger.setLevel(max(level, logging.WARNING))
     try:
         if scheduler is not None:
             try:
@@ -93,6 +97,7 @@ def dask_runner(
                 n_workers=int(workers or 1),
                 threads_per_worker=1,
                 processes=True,
+                host="127.0.0.1",
                 dashboard_address=None,
                 silence_logs=logging.ERROR,
             )
@@ -104,3 +109,4 @@ def dask_runner(
     finally:
         if cluster is not None:
             cluster.close()
+        dask_logger.setLevel(level)
