@@ -28,6 +28,7 @@ from boir.fit import (
     MethodFit,
     cross_validate,
     fit,
+    fit_space,
     group_folds,
     kfold_folds,
     objective_profile,
@@ -273,7 +274,9 @@ def _report(
                 values,
                 parameter="switch_probability",
                 fitted=f.values["switch_probability"],
-                default=0.2,
+                default=fit_space(f.method, n_goals=min(t.n_goals for t in chosen)).defaults[
+                    "switch_probability"
+                ],
                 title=f"{f.method}, scenario {f.scenario}: objective along Δ",
             )
             written.append(folder / name)
