@@ -156,3 +156,21 @@ def test_runner_options_are_checked() -> None:
         dask_runner(scheduler=f"tcp://127.0.0.1:{_free_port()}", connect_timeout_s=1.0),
     ):
         pass
+
+
+def test_cli_workers_option_writes_the_local_fit(tmp_path: Path) -> None:
+    import json
+
+    from boir.cli.main import main
+    from boir.io.trials import save_trials
+
+    folder = tmp_path / "trials"
+    save_trials(folder, _trials())
+    common = ["fit", str(folder), "--cv", "2", "--starts", "1", "--quiet"]
+    assert main([*common, "--out", str(tmp_path / "local")]) == 0
+    assert main([*common, "--workers", "2", "--out", str(tmp_path / "dask")]) == 0
+    for name in ("fit.json", "cv.csv", "params.yaml"):
+        local = (tmp_path / "local" / name).read_text(encoding="utf-8")
+        remote = (tmp_path / "dask" / name).read_text(encoding="utf-8")
+        assert remote == local, name
+    assert json.loads((tmp_path / "local" / "fit.json").read_text(encoding="utf-8"))["fits"]
