@@ -257,3 +257,16 @@ def test_sweep_settings_grid() -> None:
     assert settings["weight_angle"][0] == pytest.approx(1 / (180 * 0.01))
     with pytest.raises(ParameterError, match="no parameter 'speed'"):
         sweep_settings("BOIR", {"speed": [1.0]}, n_goals=3)
+
+
+def test_by_scenario_skips_click_methods_where_a_scenario_has_no_clicks() -> None:
+    with_clicks = _clicked(
+        simulate_boir_trials(0.03, 0.1, 0.2, n_trials=3, n_steps=15, seed=13, scenario="c")
+    )
+    without = simulate_boir_trials(0.03, 0.1, 0.2, n_trials=3, n_steps=15, seed=14, scenario="n")
+    fits = fit(with_clicks + without, ["BOIR", "BOIR-AIRM"], by_scenario=True, starts=1)
+    assert [(f.scenario, f.method) for f in fits] == [
+        ("c", "BOIR"),
+        ("c", "BOIR-AIRM"),
+        ("n", "BOIR"),
+    ]

@@ -212,7 +212,7 @@ def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: b
         For a click-using method where the clicked goal is the truth label (the authors'
         recordings): the fit would learn to copy the label — λ and tB to their upper bounds,
         the window to the longest segment — so it is refused. Also when such a method meets
-        trials without clicks, or ECF trials without ``term``.
+        no trial with clicks, or ECF no trial with ``term``.
     """
     if method in CLICK_METHODS:
         if clicks_from_truth:
@@ -224,8 +224,8 @@ def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: b
             )
         if not any(t.clicks for t in trials):
             raise ParameterError(f"{method}: needs trials with clicks; these have none")
-    if method == "ECF" and any(t.observations.term_deg is None for t in trials):
-        raise ParameterError("ECF: needs the recorded term (term_deg) in every trial")
+    if method == "ECF" and all(t.observations.term_deg is None for t in trials):
+        raise ParameterError("ECF: needs the recorded term (term_deg); these trials have none")
 
 
 # ---- the objective -----------------------------------------------------------------------------
@@ -457,6 +457,8 @@ def plan_fit(
         )
     if not trials:
         raise DataError("trials: nothing to fit on")
+    for method in methods:
+        check_fittable(method, trials, clicks_from_truth=clicks_from_truth)
     tasks: list[FitTask] = []
     everything = Fold("all", ())
     for fold in (everything, *folds):
@@ -467,15 +469,21 @@ def plan_fit(
         for scenario, indices in _groups_of(trials, train, by_scenario).items():
             chosen = [trials[i] for i in indices]
             for method in methods:
-                check_fittable(method, chosen, clicks_from_truth=clicks_from_truth)
-                if method == "ECF" and any(t.observations.term_deg is None for t in chosen):
-                    continue
+                if not _applies(method, chosen):
+                    continue  # e.g. a scenario without clicks for BOIR-AIRM
                 space = fit_space(method, n_goals=min(t.n_goals for t in chosen))
                 for k, z0 in enumerate(start_points(space, starts, seed)):
                     tasks.append(
                         FitTask(fold.name, scenario, method, tuple(indices), k, z0, weighting)
                     )
     return tasks
+
+
+def _applies(method: str, trials: Sequence[Trial]) -> bool:
+    """Whether ``trials`` hold the data ``method`` needs (clicks somewhere; ECF's term)."""
+    if method in CLICK_METHODS and not any(t.clicks for t in trials):
+        return False
+    return not (method == "ECF" and any(t.observations.term_deg is None for t in trials))
 
 
 def assemble_fits(
