@@ -4,7 +4,7 @@ Prints, in one run:
 
 * evaluations per second (one evaluation = one BOIR setting scored on one trial) of 1,000
   random BOIR settings over every shared trial, through the batched engine (:mod:`boir.batch`)
-  and through the per-trial function form (``boir_log_beliefs`` + ``boir.metrics.log_loss``,
+  and through the per-trial function form (``boir_log_beliefs`` + ``boir.metrics.logloss``,
   the hand-written loop a user would write), the latter timed on the first settings only, and
   the ratio (target >= 50);
 * the wall time of the acceptance fit — ``boir fit DATA --methods BOIR --by scenario --groups``
@@ -27,7 +27,7 @@ import numpy as np
 from boir.batch import batch_trials, score_settings
 from boir.cli.main import main
 from boir.io.erl import read_recordings
-from boir.metrics import log_loss
+from boir.metrics import logloss
 from boir.recognizers import BOIRParams, boir_log_beliefs
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "erl" / "data_collection"
@@ -102,7 +102,7 @@ def run(data_dir: Path, with_fit: bool = True) -> None:
             params = BOIRParams(**{name: float(v[k]) for name, v in settings.items()})
             for j, trial in enumerate(trials):
                 lb = boir_log_beliefs(trial.observations, params=params)
-                direct[k, j] = log_loss(lb, trial.truth_per_step)
+                direct[k, j] = logloss(lb, trial.truth_per_step)
         direct_s = min(direct_s, time.perf_counter() - start)
     direct_rate = N_FUNCTION_FORM * len(trials) / direct_s
     # Same numbers before comparing speeds.

@@ -18,7 +18,7 @@ from boir.batch import (
     score_settings,
 )
 from boir.errors import DataError, ParameterError
-from boir.metrics import log_loss, score_trial
+from boir.metrics import logloss, score_trial
 from boir.recognizers import (
     AIRMParams,
     BOIRParams,
@@ -171,7 +171,7 @@ def test_hand_computed_two_steps() -> None:
     assert math.exp(lb[0]) == pytest.approx(1.0 / (1.0 + w), abs=1e-15)
     scores = score_settings("BOIR", TrialBatch.from_trials([trial]))
     assert scores.logloss[0, 0] == pytest.approx(math.log10(1.0 + w), abs=1e-15)
-    assert scores.logloss[0, 0] == pytest.approx(log_loss(lb[None], [0]), abs=1e-15)
+    assert scores.logloss[0, 0] == pytest.approx(logloss(lb[None], [0]), abs=1e-15)
 
 
 def test_earliness_hand_computed() -> None:
@@ -224,3 +224,36 @@ def test_ties_go_to_the_lowest_goal_index_as_in_accuracy() -> None:
         scores.accuracy[0, 1]
         == score_trial("s", 2, "BOIR", boir_log_beliefs(obs), second.truth_per_step).accuracy
     )
+
+
+def test_driven_by_the_registry() -> None:
+    from boir.batch import batched_methods, default_settings
+    from boir.fit import fit
+    from boir.methods import get_method, method_names, registered
+    from tests.test_methods import NEAREST
+
+    assert batched_methods() == method_names()
+    for name in method_names():
+        expected = {
+            k: v for k, v in get_method(name).params_type().to_dict().items() if v is not None
+        }
+        assert default_settings(name) == expected
+    # Every method at the registry's defaults equals its registered function form.
+    rng = np.random.default_rng(3)
+    trials = [make_trial(rng, 3, 12, k) for k in range(3)]
+    batch = TrialBatch.from_trials(trials)
+    for name in method_names():
+        method = get_method(name)
+        lb = log_beliefs(name, batch)
+        for b, trial in enumerate(trials):
+            want = method.log_beliefs(trial, method.params())
+            np.testing.assert_allclose(lb[0, b, : trial.n_steps], want, rtol=0, atol=1e-12)
+    # Ranges are the registry's.
+    with pytest.raises(ParameterError, match=r"RBII-1.rate_per_m: expected a number in \(0.0"):
+        log_beliefs("RBII-1", batch, {"rate_per_m": 0.0})
+    with registered(NEAREST):
+        assert "Nearest" not in batched_methods()
+        with pytest.raises(ParameterError, match="no batched kernel"):
+            log_beliefs("Nearest", batch)
+        with pytest.raises(ParameterError, match="no batched kernel"):
+            fit(trials, ["Nearest"])

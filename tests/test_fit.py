@@ -22,7 +22,7 @@ from boir.fit import (
     start_points,
     sweep_settings,
 )
-from boir.metrics import log_loss
+from boir.metrics import logloss
 from boir.recognizers import BOIRParams, boir_log_beliefs
 from boir.trial import Click, Observations, Trial
 
@@ -94,7 +94,7 @@ def test_synthetic_recovery() -> None:
     # The objective is the log-loss of boir.metrics, pooled over steps, at the fitted params.
     params = BOIRParams(**result.params)
     per_step = [
-        log_loss(boir_log_beliefs(t.observations, params=params), t.truth_per_step) * t.n_steps
+        logloss(boir_log_beliefs(t.observations, params=params), t.truth_per_step) * t.n_steps
         for t in trials
     ]
     assert result.objective == pytest.approx(
@@ -115,7 +115,7 @@ def test_fit_is_deterministic_and_trial_weighting_differs() -> None:
     problem = FitProblem("BOIR", trials, "trial")
     direct = np.mean(
         [
-            log_loss(
+            logloss(
                 boir_log_beliefs(t.observations, params=BOIRParams(**c[0].params)), t.truth_per_step
             )
             for t in trials

@@ -14,8 +14,9 @@ A *setting* is one value per parameter of a method, by the names of its paramete
 ``weight_angle``, ``weight_path``, ``angle_max_deg``, ``path_max_m``, ``switch_probability``
 (BOIR); the same plus ``activated_belief``, ``threshold_belief`` and ``window_steps`` or
 ``window_s`` (BOIR-AIRM); ``rate_per_m``, ``switch_probability`` (RBII-1); ``heading_gain``
-(ECF, ECF-geometric). Each is a scalar (shared by all settings) or an array of shape (S,);
-missing ones take the method's defaults.
+(ECF, ECF-geometric) — the names, defaults and ranges of the method registry
+(:mod:`boir.methods`). Each is a scalar (shared by all settings) or an array of shape (S,);
+missing ones take the registry's defaults.
 
 Examples
 --------
@@ -42,6 +43,7 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
+from boir.methods import get_method, method_names
 from boir.trial import FloatArray, IntArray, Trial
 
 __all__ = [
@@ -49,7 +51,10 @@ __all__ = [
     "BatchScores",
     "TrialBatch",
     "batch_trials",
+    "batched_methods",
+    "default_settings",
     "earliness_from_correct",
+    "kernel_of",
     "log_beliefs",
     "score_settings",
 ]
@@ -57,30 +62,44 @@ __all__ = [
 BoolArray = npt.NDArray[np.bool_]
 _LN10 = math.log(10.0)
 
-#: Each batched method's parameters and their defaults (those of the paper and of
-#: :mod:`boir.recognizers`); the AIRM window's unit is chosen by which key a setting gives.
-BATCHED_METHODS: Mapping[str, Mapping[str, float]] = {
-    "BOIR": {
-        "weight_angle": 0.6,
-        "weight_path": 0.4,
-        "angle_max_deg": 180.0,
-        "path_max_m": 25.0,
-        "switch_probability": 0.2,
-    },
-    "BOIR-AIRM": {
-        "weight_angle": 0.6,
-        "weight_path": 0.4,
-        "angle_max_deg": 180.0,
-        "path_max_m": 25.0,
-        "switch_probability": 0.2,
-        "activated_belief": 0.95,
-        "threshold_belief": 0.35,
-        "window_steps": 10.0,
-    },
-    "RBII-1": {"rate_per_m": 5.5, "switch_probability": 0.2},
-    "ECF": {"heading_gain": 10.0},
-    "ECF-geometric": {"heading_gain": 10.0},
+#: The batched kernel of each registered method: (observation model, recursive filter, AIRM).
+#: Parameters, defaults and ranges come from the method registry (:mod:`boir.methods`).
+_KERNELS: Mapping[str, tuple[str, bool, bool]] = {
+    "BOIR": ("boir", True, False),
+    "BOIR-AIRM": ("boir", True, True),
+    "RBII-1": ("distance", True, False),
+    "ECF": ("ecf", False, False),
+    "ECF-geometric": ("ecf-geometric", False, False),
 }
+
+
+def batched_methods() -> tuple[str, ...]:
+    """The registered methods the batched engine runs, in registry order."""
+    return tuple(name for name in method_names() if name in _KERNELS)
+
+
+#: The built-in batched methods (registry names).
+BATCHED_METHODS: tuple[str, ...] = tuple(_KERNELS)
+
+
+def default_settings(method: str) -> dict[str, float]:
+    """The registry's default parameters of ``method`` (those that are set)."""
+    kernel_of(method)
+    defaults = get_method(method).params_type().to_dict()
+    return {k: float(v) for k, v in defaults.items() if v is not None}
+
+
+def kernel_of(method: str) -> tuple[str, bool, bool]:
+    """``(observation model, recursive, uses AIRM)`` of a method; ParameterError if the
+    registry does not know it or it has no batched kernel."""
+    get_method(method)  # ParameterError for a name the registry does not know
+    try:
+        return _KERNELS[method]
+    except KeyError:
+        raise ParameterError(
+            f"method {method!r} has no batched kernel; batched methods: "
+            f"{', '.join(batched_methods())}"
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -189,22 +208,22 @@ def batch_trials(trials: Sequence[Trial]) -> list[tuple[list[int], TrialBatch]]:
 def _settings(
     method: str, values: Mapping[str, npt.ArrayLike]
 ) -> tuple[int, dict[str, FloatArray]]:
-    """The method's parameters as arrays of one common length S, validated."""
-    try:
-        defaults = BATCHED_METHODS[method]
-    except KeyError:
-        raise ParameterError(
-            f"unknown method {method!r}; expected one of {', '.join(BATCHED_METHODS)}"
-        ) from None
-    known = set(defaults) | ({"window_s"} if method == "BOIR-AIRM" else set())
-    unknown = sorted(set(values) - known)
+    """The method's parameters as arrays of one common length S, validated by the ranges of
+    the registry's parameter specs (ParameterError naming the parameter and value)."""
+    kernel_of(method)
+    params_type = get_method(method).params_type
+    specs = {spec.name: spec for spec in params_type.spec()}
+    defaults = default_settings(method)
+    unknown = sorted(set(values) - set(specs))
     if unknown:
         raise ParameterError(
-            f"{method}: unknown parameter {unknown[0]!r}; "
-            f"expected one of {', '.join(sorted(known))}"
+            f"{method}: unknown parameter {unknown[0]!r}; expected one of {', '.join(specs)}"
         )
+    windows = [n for n in ("window_steps", "window_s") if n in values]
+    if len(windows) > 1:
+        raise ParameterError(f"{method}: set one of window_steps and window_s, not both")
     arrays: dict[str, FloatArray] = {}
-    for name in known:
+    for name in specs:
         if name in values:
             try:
                 arr = np.atleast_1d(np.asarray(values[name], dtype=np.float64))
@@ -213,7 +232,7 @@ def _settings(
             if arr.ndim != 1:
                 raise ParameterError(f"{method}.{name}: expected a scalar or a 1-d array")
             arrays[name] = arr
-        elif name in defaults and not (name == "window_steps" and "window_s" in values):
+        elif name in defaults and not (name.startswith("window_") and windows):
             arrays[name] = np.array([defaults[name]])
     lengths = {a.shape[0] for a in arrays.values()} - {1}
     if len(lengths) > 1:
@@ -221,30 +240,25 @@ def _settings(
     n = lengths.pop() if lengths else 1
     out = {k: np.broadcast_to(a, (n,)).astype(np.float64) for k, a in arrays.items()}
     for name, arr in out.items():
-        if not np.isfinite(arr).all():
-            raise ParameterError(f"{method}.{name}: expected finite numbers, got {arr.tolist()}")
-        probability = name in ("switch_probability", "activated_belief", "threshold_belief")
-        if probability:
-            open_ends = name != "switch_probability"
-            bad = (arr <= 0) | (arr >= 1) if open_ends else (arr < 0) | (arr > 1)
-            if bad.any():
-                span = "(0, 1)" if open_ends else "[0, 1]"
-                raise ParameterError(
-                    f"{method}.{name}: expected a probability in {span}, got {arr[bad][0]!r}"
-                )
-        elif (arr <= 0).any():
+        spec = specs[name]
+        low_ok = arr > spec.low if spec.low_open else arr >= spec.low
+        high_ok = arr < spec.high if spec.high_open else arr <= spec.high
+        whole = arr == np.round(arr) if spec.integer else True
+        bad = ~(np.isfinite(arr) & low_ok & high_ok & whole)
+        if bad.any():
+            lo = "(" if spec.low_open else "["
+            hi = ")" if spec.high_open else "]"
+            kind = "an integer" if spec.integer else "a number"
             raise ParameterError(
-                f"{method}.{name}: expected a positive number, got {arr[arr <= 0][0]!r}"
+                f"{method}.{name}: expected {kind} in {lo}{spec.low}, {spec.high}{hi}, "
+                f"got {arr[bad][0]!r}"
             )
-    if method == "BOIR-AIRM":
-        if (out["threshold_belief"] > out["activated_belief"]).any():
-            raise ParameterError(
-                f"{method}.threshold_belief: expected at most activated_belief in every setting"
-            )
-        if "window_s" in out and "window_steps" in out:
-            raise ParameterError(f"{method}: set one of window_steps and window_s, not both")
-        if "window_steps" in out and (out["window_steps"] != np.round(out["window_steps"])).any():
-            raise ParameterError(f"{method}.window_steps: expected whole numbers of steps")
+    airm = "threshold_belief" in out and "activated_belief" in out
+    if airm and (out["threshold_belief"] > out["activated_belief"]).any():
+        # λ decays linearly *down* to tB over the window (Eq. 5).
+        raise ParameterError(
+            f"{method}.threshold_belief: expected at most activated_belief in every setting"
+        )
     return n, out
 
 
@@ -257,10 +271,10 @@ class _Likelihood:
     """log L (or ECF's log-confidence) of step t for every setting, (N, S, B), into one buffer
     (computed step by step: a (T, N, S, B) array would cost more in memory traffic)."""
 
-    def __init__(self, method: str, batch: TrialBatch, p: Mapping[str, FloatArray]) -> None:
-        if method == "ECF" and batch.term_deg is None:
+    def __init__(self, kind: str, batch: TrialBatch, p: Mapping[str, FloatArray]) -> None:
+        if kind == "ecf" and batch.term_deg is None:
             raise DataError("observations.term_deg: required by ECF but missing")
-        self.method = method
+        self.kind = kind
         n_settings = next(iter(p.values())).shape[0]
         self.out = np.empty((batch.n_goals, n_settings, batch.n_trials))
         self.scratch = np.empty_like(self.out)
@@ -289,16 +303,16 @@ class _Likelihood:
         self.rate, self.gain = col("rate_per_m"), col("heading_gain")
 
     def __call__(self, t: int) -> FloatArray:
-        out, method = self.out, self.method
-        if method in ("BOIR", "BOIR-AIRM"):
+        out, kind = self.out, self.kind
+        if kind == "boir":
             # The expression of models._boir_term, literally (Eq. 1, first term):
             # -(angle / a_max) / w_a - (path / p_max) / w_p.
             np.divide(-(self.angle[t] / self.a_max), self.w_a, out=out)
             np.divide(self.path[t] / self.p_max, self.w_p, out=self.scratch)
             np.subtract(out, self.scratch, out=out)
-        elif method == "RBII-1":
+        elif kind == "distance":
             np.multiply(-self.rate, self.euclid[t], out=out)
-        elif method == "ECF":
+        elif kind == "ecf":
             np.multiply(self.gain, self.term[t], out=out)
             np.divide(out, 180.0, out=out)
             np.add(-self.euclid[t], out, out=out)
@@ -400,16 +414,16 @@ def _run(
     visit: Callable[[int, FloatArray], None],
 ) -> None:
     """Run the filter; ``visit(t, log_belief)`` sees each step's posterior, (N, S, B)."""
-    lik = _Likelihood(method, batch, p)
+    kind, recursive, airm = kernel_of(method)
+    lik = _Likelihood(kind, batch, p)
     n_goals = batch.n_goals
-    if method in ("ECF", "ECF-geometric"):
+    if not recursive:
         for t in range(batch.n_steps):
             visit(t, _normalize_goals(lik(t)))
         return
     if n_goals < 2:
         raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
     predict = _Predictor(p["switch_probability"], n_goals)
-    airm = method == "BOIR-AIRM"
     if airm:
         lam = p["activated_belief"][:, None]  # (S, 1)
         t_b = p["threshold_belief"][:, None]
@@ -569,7 +583,7 @@ class _Tally:
     def __call__(self, t: int, belief: FloatArray) -> None:
         truth = self.batch.truth[:, t]
         log_p_true = belief[truth, :, self.trial_index].T  # (S, B)
-        # As metrics.log_loss: a log-probability above 0 (rounding) counts as 0.
+        # As metrics.logloss: a log-probability above 0 (rounding) counts as 0.
         step_nll = -np.minimum(log_p_true, 0.0)
         mask = self.batch.mask[:, t]
         self.nll_sum += step_nll if mask.all() else np.where(mask[None], step_nll, 0.0)

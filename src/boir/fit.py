@@ -49,12 +49,19 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from boir.batch import BATCHED_METHODS, BatchScores, TrialBatch, batch_trials, score_settings
+from boir.batch import (
+    BatchScores,
+    TrialBatch,
+    batch_trials,
+    default_settings,
+    kernel_of,
+    score_settings,
+)
 from boir.errors import DataError, ParameterError
+from boir.methods import get_method
 from boir.trial import FloatArray, Trial
 
 __all__ = [
-    "CLICK_METHODS",
     "WEIGHTINGS",
     "CVRow",
     "FitParameter",
@@ -85,8 +92,6 @@ __all__ = [
     "sweep_settings",
 ]
 
-#: Methods that read the operator's clicks.
-CLICK_METHODS = frozenset({"BOIR-AIRM"})
 #: How the objective weighs trials: every step equally, or every trial equally.
 WEIGHTINGS = ("step", "trial")
 
@@ -157,50 +162,81 @@ class FitSpace:
     def to_method_params(self, values: Mapping[str, float]) -> dict[str, float]:
         """The method's parameters (paper's terms) for one point of this space."""
         settings = self.to_settings(values)
-        defaults = BATCHED_METHODS[self.method]
-        out = {k: float(defaults[k]) for k in defaults}
+        out = default_settings(self.method)
         out.update({k: float(v[0]) for k, v in settings.items()})
         return out
+
+
+#: Search box of a fittable parameter without a finite range: its default × 10^±3.
+_BOX_DECADES = 3.0
+#: How close a probability's box comes to 0 and 1.
+_PROBABILITY_MARGIN = 1e-6
+
+
+def _generic_parameters(method: str, n_goals: int, skip: Iterable[str]) -> list[FitParameter]:
+    """The registry's fittable parameters of ``method`` with a positive box for each."""
+    defaults = default_settings(method)
+    out = []
+    for spec in get_method(method).params_type.spec():
+        if not spec.fittable or spec.optional or spec.integer or spec.name in skip:
+            continue
+        default = defaults[spec.name]
+        if spec.name == "switch_probability":
+            # Δ above the memoryless point (N-1)/N would move belief away from the current goal.
+            low, high = _PROBABILITY_MARGIN, (n_goals - 1) / n_goals
+            doc = "Δ of Eq. 3, at most the memoryless point (N-1)/N"
+        elif spec.high <= 1.0:
+            low = max(spec.low, _PROBABILITY_MARGIN)
+            high = min(spec.high, 1.0 - _PROBABILITY_MARGIN)
+            doc = spec.doc
+        else:
+            low = max(default / 10**_BOX_DECADES, spec.low, 1e-12)
+            high = min(default * 10**_BOX_DECADES, spec.high)
+            doc = spec.doc
+        out.append(FitParameter(spec.name, spec.unit, low, high, default, doc))
+    return out
 
 
 def fit_space(method: str, *, n_goals: int) -> FitSpace:
     """The identifiable parameters of ``method`` on trials of at least ``n_goals`` goals.
 
+    The registry says which parameters are fittable and their ranges. BOIR's weights are
+    replaced by the two rates its likelihood depends on (the maxima stay at their defaults);
+    AIRM's tB is fitted as the fraction tB/λ, so that tB <= λ holds in the whole box; AIRM's
+    window (a count of steps or seconds) is not fitted.
+
     Raises
     ------
     ParameterError
-        If the method has no fit space.
+        For a method the registry does not know or the batched engine cannot run.
     """
     if n_goals < 2:
         raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
-    memoryless = (n_goals - 1) / n_goals
-    switch = FitParameter(
-        "switch_probability",
-        "1",
-        1e-6,
-        memoryless,
-        0.2,
-        "Δ of Eq. 3, at most the memoryless point (N-1)/N",
-    )
-    boir = (
-        FitParameter("angle_rate", "1/deg", 1e-5, 1.0, 1.0 / (180.0 * 0.6), "1/(angle_max·w)"),
-        FitParameter("path_rate", "1/m", 1e-4, 10.0, 1.0 / (25.0 * 0.4), "1/(path_max·w)"),
-        switch,
-    )
-    maxima = {"angle_max_deg": 180.0, "path_max_m": 25.0}
-    if method == "BOIR":
-        return FitSpace(method, boir, maxima)
-    if method == "BOIR-AIRM":
-        airm = (
-            FitParameter("activated_belief", "1", 0.01, 0.999, 0.95, "λ"),
-            FitParameter("threshold_fraction", "1", 1e-3, 1.0, 0.35 / 0.95, "tB / λ"),
+    defaults = default_settings(method)  # ParameterError for unknown or unbatched methods
+    kind, _, airm = kernel_of(method)
+    if kind != "boir":
+        return FitSpace(method, tuple(_generic_parameters(method, n_goals, ())))
+    maxima = {"angle_max_deg": defaults["angle_max_deg"], "path_max_m": defaults["path_max_m"]}
+    angle_rate = 1.0 / (maxima["angle_max_deg"] * defaults["weight_angle"])
+    path_rate = 1.0 / (maxima["path_max_m"] * defaults["weight_path"])
+    rates = [
+        FitParameter("angle_rate", "1/deg", 1e-5, 1.0, angle_rate, "1/(angle_max·w_angle)"),
+        FitParameter("path_rate", "1/m", 1e-4, 10.0, path_rate, "1/(path_max·w_path)"),
+    ]
+    skip = {"weight_angle", "weight_path", "threshold_belief"}
+    rest = _generic_parameters(method, n_goals, skip)
+    if airm:
+        rest.append(
+            FitParameter(
+                "threshold_fraction",
+                "1",
+                1e-3,
+                1.0,
+                defaults["threshold_belief"] / defaults["activated_belief"],
+                "tB / λ",
+            )
         )
-        return FitSpace(method, boir + airm, {**maxima, "window_steps": 10.0})
-    if method == "RBII-1":
-        return FitSpace(method, (FitParameter("rate_per_m", "1/m", 1e-3, 100.0, 5.5, "k"), switch))
-    if method in ("ECF", "ECF-geometric"):
-        return FitSpace(method, (FitParameter("heading_gain", "1", 1e-3, 1e3, 10.0, "k"),))
-    raise ParameterError(f"unknown method {method!r}; expected one of {', '.join(BATCHED_METHODS)}")
+    return FitSpace(method, tuple(rates + rest), maxima)
 
 
 def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: bool) -> None:
@@ -214,7 +250,8 @@ def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: b
         the window to the longest segment — so it is refused. Also when such a method meets
         no trial with clicks, or ECF no trial with ``term``.
     """
-    if method in CLICK_METHODS:
+    registered = get_method(method)
+    if registered.needs_clicks:
         if clicks_from_truth:
             raise ParameterError(
                 f"{method}: cannot be fitted on these trials: their clicked goal is the truth "
@@ -224,8 +261,11 @@ def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: b
             )
         if not any(t.clicks for t in trials):
             raise ParameterError(f"{method}: needs trials with clicks; these have none")
-    if method == "ECF" and all(t.observations.term_deg is None for t in trials):
-        raise ParameterError("ECF: needs the recorded term (term_deg); these trials have none")
+    if registered.needs_term and all(t.observations.term_deg is None for t in trials):
+        raise ParameterError(
+            f"{method}: needs the recorded term (term_deg); these trials have none"
+        )
+    kernel_of(method)  # ParameterError for a method without a batched kernel
 
 
 # ---- the objective -----------------------------------------------------------------------------
@@ -481,9 +521,10 @@ def plan_fit(
 
 def _applies(method: str, trials: Sequence[Trial]) -> bool:
     """Whether ``trials`` hold the data ``method`` needs (clicks somewhere; ECF's term)."""
-    if method in CLICK_METHODS and not any(t.clicks for t in trials):
+    registered = get_method(method)
+    if registered.needs_clicks and not any(t.clicks for t in trials):
         return False
-    return not (method == "ECF" and any(t.observations.term_deg is None for t in trials))
+    return not (registered.needs_term and any(t.observations.term_deg is None for t in trials))
 
 
 def assemble_fits(
@@ -745,11 +786,7 @@ def sweep_settings(
     or the method's own parameter names (``weight_angle`` ...).
     """
     space = fit_space(method, n_goals=n_goals)
-    known = (
-        set(space.names)
-        | set(BATCHED_METHODS[method])
-        | ({"window_s"} if method == "BOIR-AIRM" else set())
-    )
+    known = set(space.names) | {spec.name for spec in get_method(method).params_type.spec()}
     for name, values in grid.items():
         if name not in known:
             raise ParameterError(

@@ -34,7 +34,7 @@ from boir.fit import (
     objective_profile,
 )
 from boir.io.outdir import OutputFolder, check_output_folder
-from boir.recognizers import RBII1_PAPER_RATE_PER_M
+from boir.methods import RBII1_PAPER_RATE_PER_M
 from boir.trial import Trial
 
 __all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]
