@@ -115,8 +115,6 @@ def write_variants_file(path: Path, variants: Mapping[str, Mapping[str, Any]]) -
     replaced by its ``write_variants`` once that lands.
     """
     document = {
-        "format": "boir-variants",
-        "version": 1,
         "variants": [
             {"name": name, **{k: v for k, v in spec.items() if v is not None}}
             for name, spec in variants.items()
