@@ -356,11 +356,26 @@ class _Predictor:
         self.negative = (gain < 0.0) & ~self.identity
         self.all_linear = bool(self.linear.all())
 
-    def __call__(self, prior: FloatArray) -> FloatArray:
+    def __call__(
+        self,
+        prior: FloatArray,
+        out: FloatArray | None = None,
+        scaled: tuple[FloatArray, FloatArray] | None = None,
+    ) -> FloatArray:
+        """``scaled = (e, s)`` gives the prior as probabilities ``e / s`` (the last update's
+        exponentials and their sum), which saves computing ``exp(prior)`` again."""
         if self.all_linear:
-            out: FloatArray = np.log(self.move + self.gain * np.exp(prior))
-            return out
-        out = np.empty_like(prior)
+            # Into ``out`` without temporaries: arrays this size are fresh pages each time.
+            target = np.empty_like(prior) if out is None else out
+            if scaled is None:
+                np.exp(prior, out=target)
+                np.multiply(self.gain, target, out=target)
+            else:
+                np.multiply(scaled[0], self.gain / scaled[1][None], out=target)
+            np.add(self.move, target, out=target)
+            np.log(target, out=target)
+            return target
+        out = np.empty_like(prior) if out is None else out
         if self.identity.any():
             out[:, self.identity] = prior[:, self.identity]
         sel = self.linear
@@ -434,8 +449,12 @@ def _run(
         rate = (lam - t_b) / span  # Eq. 5
     goals = np.arange(n_goals)[:, None, None]  # (N, 1, 1)
     belief = np.full((n_goals, n_settings, batch.n_trials), -math.log(float(n_goals)))
+    joint = np.empty_like(belief)  # the two swap roles each step
+    expo = np.empty_like(belief)
+    peak = np.empty((n_settings, batch.n_trials))
+    total = np.empty((n_settings, batch.n_trials))
+    scaled: tuple[FloatArray, FloatArray] | None = None  # the prior as expo / total
     for t in range(batch.n_steps):
-        joint = predict(belief) if not airm else None
         if airm:
             clicks = batch.click_goal[:, t]
             reset = clicks >= 0
@@ -443,7 +462,9 @@ def _run(
                 # AIRM relabels the prior at a click (section III-C).
                 hit = goals == clicks[reset][None, None, :]  # (N, 1, b)
                 belief[:, :, reset] = np.where(hit, log_lam, log_rest)
-            joint = predict(belief)
+                scaled = None
+        predict(belief, joint, scaled)
+        if airm:
             tau = elapsed[:, t]  # (B,)
             with np.errstate(invalid="ignore"):
                 active = (tau[None, :] >= 0.0) & (tau[None, :] < span)  # (S, B)
@@ -454,19 +475,25 @@ def _run(
                     action = np.where(
                         hit, np.log(a_y)[None], np.log((1.0 - a_y) / (n_goals - 1))[None]
                     )
-                joint = joint + np.where(active[None], action, 0.0)
-        assert joint is not None
+                joint += np.where(active[None], action, 0.0)
         joint += lik(t)
-        peak = joint.max(axis=0)
+        np.max(joint, axis=0, out=peak)
         dead = np.isneginf(peak)  # every goal has zero evidence: keep the belief
         if dead.any():
             with np.errstate(invalid="ignore", divide="ignore"):
                 shifted = joint - np.where(dead, 0.0, peak)
                 posterior = shifted - np.log(np.sum(np.exp(shifted), axis=0))
-            belief = np.where(dead[None], belief, posterior)
+            joint[...] = np.where(dead[None], belief, posterior)
+            scaled = None
         else:
-            shifted = joint - peak
-            belief = shifted - np.log(np.sum(np.exp(shifted), axis=0))
+            # The posterior, in place: (joint - peak) - log(sum(exp(joint - peak))).
+            np.subtract(joint, peak, out=joint)
+            np.exp(joint, out=expo)
+            np.sum(expo, axis=0, out=total)
+            np.log(total, out=peak)
+            np.subtract(joint, peak, out=joint)
+            scaled = (expo, total)
+        belief, joint = joint, belief
         visit(t, belief)
 
 
@@ -579,20 +606,32 @@ class _Tally:
         # lower[t, j, 0, b]: goal j has a lower index than trial b's true goal at step t.
         goals = np.arange(batch.n_goals)[None, :, None, None]
         self.lower = goals < batch.truth.T[:, None, None, :]
+        shape = nll_sum.shape
+        n_settings, n_trials = shape
+        # Where belief[truth[b, t], s, b] lies in a flattened (N, S, B): truth · S·B + offset.
+        self.offset = np.arange(n_settings)[:, None] * n_trials + np.arange(n_trials)[None, :]
+        self.stride = n_settings * n_trials
+        self.flat_true = np.empty(shape, dtype=np.int64)
+        self.log_p_true, self.step_nll, self.peak = (np.empty(shape) for _ in range(3))
 
     def __call__(self, t: int, belief: FloatArray) -> None:
-        truth = self.batch.truth[:, t]
-        log_p_true = belief[truth, :, self.trial_index].T  # (S, B)
-        # As metrics.logloss: a log-probability above 0 (rounding) counts as 0.
-        step_nll = -np.minimum(log_p_true, 0.0)
+        log_p_true = self.log_p_true
+        # belief[truth[b], s, b] for every (s, b), gathered by flat index.
+        np.add(self.offset, self.batch.truth[:, t][None, :] * self.stride, out=self.flat_true)
+        np.take(belief.reshape(-1), self.flat_true, out=log_p_true)
         mask = self.batch.mask[:, t]
-        self.nll_sum += step_nll if mask.all() else np.where(mask[None], step_nll, 0.0)
+        # As metrics.logloss: a log-probability above 0 (rounding) counts as 0.
+        np.minimum(log_p_true, 0.0, out=self.step_nll)
+        if mask.all():
+            self.nll_sum -= self.step_nll
+        else:
+            self.nll_sum -= np.where(mask[None], self.step_nll, 0.0)
         # The most probable goal, the first on ties (as np.argmax and Trace.estimate), is the
         # true one: it reaches the peak and no lower-indexed goal does (cheaper than argmax
         # over the short goal axis).
-        peak = belief.max(axis=0)
-        lower_tie = ((belief == peak) & self.lower[t]).any(axis=0)
-        self.correct[t] = (log_p_true == peak) & ~lower_tie & mask[None]
+        np.max(belief, axis=0, out=self.peak)
+        lower_tie = ((belief == self.peak) & self.lower[t]).any(axis=0)
+        self.correct[t] = (log_p_true == self.peak) & ~lower_tie & mask[None]
 
 
 def score_settings(
