@@ -82,21 +82,23 @@ def run(data_dir: Path, with_fit: bool = True) -> None:
     settings = _settings(np.random.default_rng(0), N_SETTINGS)
     groups = batch_trials(trials)
 
-    # Each timing is the best of three runs (the machine is shared with other jobs).
+    # Each timing is the best of five runs, the two alternating so that both meet the same
+    # load (the machine is shared with other jobs).
     batched = np.empty((N_SETTINGS, len(trials)))
-    batched_s = math.inf
-    for _ in range(3):
+    direct = np.empty((N_FUNCTION_FORM, len(trials)))
+    batched_s = direct_s = math.inf
+    for _ in range(5):
         start = time.perf_counter()
         for idx, batch in groups:
             batched[:, idx] = score_settings(
-                "BOIR", batch, settings, chunk_size=N_SETTINGS, with_earliness=False
+                "BOIR",
+                batch,
+                settings,
+                chunk_size=N_SETTINGS,
+                with_earliness=False,
+                with_accuracy=False,
             ).logloss
         batched_s = min(batched_s, time.perf_counter() - start)
-    batched_rate = N_SETTINGS * len(trials) / batched_s
-
-    direct = np.empty((N_FUNCTION_FORM, len(trials)))
-    direct_s = math.inf
-    for _ in range(3):
         start = time.perf_counter()
         for k in range(N_FUNCTION_FORM):
             params = BOIRParams(**{name: float(v[k]) for name, v in settings.items()})
@@ -104,6 +106,7 @@ def run(data_dir: Path, with_fit: bool = True) -> None:
                 lb = boir_log_beliefs(trial.observations, params=params)
                 direct[k, j] = logloss(lb, trial.truth_per_step)
         direct_s = min(direct_s, time.perf_counter() - start)
+    batched_rate = N_SETTINGS * len(trials) / batched_s
     direct_rate = N_FUNCTION_FORM * len(trials) / direct_s
     # Same numbers before comparing speeds.
     np.testing.assert_allclose(batched[:N_FUNCTION_FORM], direct, rtol=1e-12, atol=1e-12)

@@ -543,6 +543,7 @@ class BatchScores:
         Percentage of steps whose most probable goal (first on ties) is the true goal.
     earliness : ndarray
         Mean settle fraction of the trial's segments (see :func:`earliness_from_correct`).
+        Accuracy and earliness are NaN where :func:`score_settings` was told to skip them.
     nll_sum : ndarray
         Sum over the trial's steps of ``-log10 P(true goal)`` (for step-weighted means).
     n_steps : ndarray of int, shape (B,)
@@ -595,8 +596,14 @@ class _Tally:
     """Accumulates one chunk's scores as the filter runs."""
 
     def __init__(
-        self, batch: TrialBatch, nll_sum: FloatArray, correct: BoolArray, trial_index: IntArray
+        self,
+        batch: TrialBatch,
+        nll_sum: FloatArray,
+        correct: BoolArray,
+        trial_index: IntArray,
+        with_correct: bool = True,
     ) -> None:
+        self.with_correct = with_correct
         self.batch, self.nll_sum, self.correct, self.trial_index = (
             batch,
             nll_sum,
@@ -629,6 +636,8 @@ class _Tally:
         # The most probable goal, the first on ties (as np.argmax and Trace.estimate), is the
         # true one: it reaches the peak and no lower-indexed goal does (cheaper than argmax
         # over the short goal axis).
+        if not self.with_correct:
+            return
         np.max(belief, axis=0, out=self.peak)
         lower_tie = ((belief == self.peak) & self.lower[t]).any(axis=0)
         self.correct[t] = (log_p_true == self.peak) & ~lower_tie & mask[None]
@@ -641,8 +650,12 @@ def score_settings(
     *,
     chunk_size: int = 1024,
     with_earliness: bool = True,
+    with_accuracy: bool = True,
 ) -> BatchScores:
     """Log-loss, accuracy and earliness of every setting on every trial of ``batch``.
+
+    Without ``with_accuracy`` and ``with_earliness`` only the log-loss is computed (what a fit
+    needs) and the other two are NaN.
 
     The scores are accumulated step by step, never holding all beliefs; settings run
     ``chunk_size`` at a time to bound memory (S·B·N floats per step, S·B·T flags per chunk).
@@ -660,12 +673,16 @@ def score_settings(
         nll_sum = np.zeros((count, batch.n_trials))
         correct = np.zeros((batch.n_steps, count, batch.n_trials), dtype=bool)
 
-        tally = _Tally(batch, nll_sum, correct, trial_index)
+        tally = _Tally(batch, nll_sum, correct, trial_index, with_accuracy or with_earliness)
         _run(method, batch, part, count, tally)
         nll[lo : lo + count] = nll_sum / _LN10
-        acc[lo : lo + count] = 100.0 * correct.sum(axis=0) / steps[None]
+        acc[lo : lo + count] = (
+            100.0 * correct.sum(axis=0) / steps[None] if with_accuracy else np.nan
+        )
         if with_earliness:
             early[lo : lo + count] = earliness_from_correct(correct.transpose(1, 2, 0), batch)
+        else:
+            early[lo : lo + count] = np.nan
     return BatchScores(
         logloss=nll / steps[None] + 0.0,
         accuracy=acc,

@@ -295,7 +295,12 @@ class FitProblem:
     def scores(self, settings: Mapping[str, npt.ArrayLike]) -> list[tuple[list[int], BatchScores]]:
         """Batched scores of the method's settings on every trial."""
         return [
-            (idx, score_settings(self.method, batch, settings, with_earliness=False))
+            (
+                idx,
+                score_settings(
+                    self.method, batch, settings, with_earliness=False, with_accuracy=False
+                ),
+            )
             for idx, batch in self.batches
         ]
 
