@@ -80,6 +80,7 @@ __all__ = [
     "fit",
     "fit_space",
     "group_folds",
+    "in_sample_rows",
     "kfold_folds",
     "objective_profile",
     "plan_fit",
@@ -87,6 +88,7 @@ __all__ = [
     "run_locally",
     "run_sweep_task",
     "run_task",
+    "score_trials",
     "start_points",
     "sweep",
     "sweep_settings",
@@ -697,10 +699,11 @@ class CVRow:
     earliness: float
 
 
-def _score_trials(
+def score_trials(
     method: str, trials: Sequence[Trial], settings: Mapping[str, npt.ArrayLike]
 ) -> list[tuple[float, float, float]]:
-    """(accuracy, logloss, earliness) per trial, one setting."""
+    """(accuracy, logloss, earliness) of each trial under one setting (the method's parameter
+    names; missing ones at the registry's defaults)."""
     out: list[tuple[float, float, float]] = [(0.0, 0.0, 0.0)] * len(trials)
     for idx, batch in batch_trials(trials):
         s = score_settings(method, batch, settings)
@@ -741,7 +744,7 @@ def cross_validate(
                 base = dict(defaults(method, scenario)) if defaults else {}
                 variant = (names or {}).get(method, f"{method}-fit")
                 for label_variant, setting in ((method, base), (variant, fitted.params)):
-                    s = _score_trials(method, part, setting)
+                    s = score_trials(method, part, setting)
                     rows.append(
                         CVRow(
                             fold=fold.name,
@@ -755,6 +758,42 @@ def cross_validate(
                             earliness=float(np.mean([v[2] for v in s])),
                         )
                     )
+    return rows
+
+
+def in_sample_rows(
+    trials: Sequence[Trial],
+    fits: Sequence[MethodFit],
+    *,
+    names: Mapping[str, str] | None = None,
+    defaults: Callable[[str, str], Mapping[str, float]] | None = None,
+) -> list[CVRow]:
+    """The in-sample fits (fold ``all``) scored on their own trials, per scenario, default and
+    fitted side by side — the figures an evaluation with the fitted variant reproduces."""
+    rows: list[CVRow] = []
+    for f in fits:
+        if f.fold != "all":
+            continue
+        chosen = [t for t in trials if f.scenario in ("*", t.scenario)]
+        for scenario in dict.fromkeys(t.scenario for t in chosen):
+            part = [t for t in chosen if t.scenario == scenario]
+            base = dict(defaults(f.method, scenario)) if defaults else {}
+            variant = (names or {}).get(f.method, f"{f.method}-fit")
+            for label, setting in ((f.method, base), (variant, f.params)):
+                s = score_trials(f.method, part, setting)
+                rows.append(
+                    CVRow(
+                        fold="all",
+                        held_out="",
+                        scenario=scenario,
+                        method=f.method,
+                        variant=label,
+                        n_trials=len(part),
+                        accuracy=float(np.mean([v[0] for v in s])),
+                        logloss=float(np.mean([v[1] for v in s])),
+                        earliness=float(np.mean([v[2] for v in s])),
+                    )
+                )
     return rows
 
 

@@ -30,6 +30,7 @@ from boir.fit import (
     fit,
     fit_space,
     group_folds,
+    in_sample_rows,
     kfold_folds,
     objective_profile,
 )
@@ -254,6 +255,7 @@ def _report(
     trials: Sequence[Trial],
     fits: Sequence[MethodFit],
     cv_rows: Sequence[CVRow],
+    in_sample: Sequence[CVRow],
     title: str,
 ) -> list[Path]:
     from boir.report.fitreport import profile_figure, write_fit_index
@@ -291,6 +293,7 @@ def _report(
         notes.append(str(err))
     head, rows = fit_table(fits)
     cv_head, cv = cv_table(cv_rows)
+    own_head, own = cv_table(in_sample)
     written.append(
         write_fit_index(
             folder,
@@ -300,6 +303,7 @@ def _report(
             sections=[
                 ("Parameters", head, rows),
                 ("Cross-validation (held-out trials)", cv_head, cv),
+                ("In sample (the trials of each fit)", own_head, own),
             ],
             figures=figures,
             notes=notes,
@@ -333,7 +337,9 @@ def run(args: argparse.Namespace) -> int:
             clicks_from_truth=data.clicks_from_truth,
             runner=runner,
         )
-    cv_rows = cross_validate(trials, fits, folds, names=names, defaults=_defaults_for(data.authors))
+    defaults = _defaults_for(data.authors)
+    cv_rows = cross_validate(trials, fits, folds, names=names, defaults=defaults)
+    in_sample = in_sample_rows(trials, fits, names=names, defaults=defaults)
     variants = variants_of(fits, names, by_scenario)
     with OutputFolder(args.out, force=args.force) as staging:
         written = [
@@ -341,10 +347,17 @@ def run(args: argparse.Namespace) -> int:
             write_cv_csv(staging / "cv.csv", cv_rows),
         ]
         fit_json = staging / "fit.json"
-        fit_json.write_text(json.dumps(_fit_json(fits, args, folds), indent=2) + "\n", "utf-8")
+        record = _fit_json(fits, args, folds)
+        record["in_sample"] = [dataclasses.asdict(r) for r in in_sample]
+        fit_json.write_text(json.dumps(record, indent=2) + "\n", "utf-8")
         written.append(fit_json)
         written += _report(
-            staging, trials, fits, cv_rows, f"boir fit of {' '.join(map(str, args.data))}"
+            staging,
+            trials,
+            fits,
+            cv_rows,
+            in_sample,
+            f"boir fit of {' '.join(map(str, args.data))}",
         )
         write_run_record(
             staging,
