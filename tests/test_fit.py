@@ -270,3 +270,33 @@ def test_by_scenario_skips_click_methods_where_a_scenario_has_no_clicks() -> Non
         ("c", "BOIR-AIRM"),
         ("n", "BOIR"),
     ]
+
+
+def test_in_sample_figures_are_those_of_evaluate_with_the_fitted_parameters() -> None:
+    from boir.evaluation import MethodConfig, evaluate
+    from boir.fit import in_sample_rows
+
+    trials = simulate_boir_trials(0.02, 0.1, 0.1, n_trials=4, n_steps=30, seed=15, scenario="x")
+    trials += simulate_boir_trials(0.06, 0.2, 0.2, n_trials=3, n_steps=25, seed=16, scenario="y")
+    fits = fit(trials, ["BOIR"], by_scenario=True, starts=2)
+    rows = {(r.scenario, r.variant): r for r in in_sample_rows(trials, fits)}
+    config = MethodConfig(per_scenario={f.scenario: {"BOIR": f.params} for f in fits})
+    scores = evaluate(trials, ["BOIR"], config=config).scores
+    default_scores = evaluate(trials, ["BOIR"]).scores
+    for scenario in ("x", "y"):
+        mine = [s for s in scores if s.scenario == scenario]
+        assert rows[(scenario, "BOIR-fit")].logloss == pytest.approx(
+            float(np.mean([s.logloss for s in mine])), rel=1e-12
+        )
+        assert rows[(scenario, "BOIR-fit")].accuracy == pytest.approx(
+            float(np.mean([s.accuracy for s in mine])), rel=1e-12
+        )
+        base = [s for s in default_scores if s.scenario == scenario]
+        assert rows[(scenario, "BOIR")].logloss == pytest.approx(
+            float(np.mean([s.logloss for s in base])), rel=1e-12
+        )
+    # The step-weighted objective is the fit's own training log-loss.
+    for f in fits:
+        mine = [s for s in scores if s.scenario == f.scenario]
+        pooled = sum(s.logloss * s.n_steps for s in mine) / sum(s.n_steps for s in mine)
+        assert f.objective == pytest.approx(pooled, rel=1e-12)

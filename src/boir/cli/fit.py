@@ -21,6 +21,7 @@ from boir.cli.fitdata import (
     write_variants_file,
 )
 from boir.errors import DataError, MissingExtraError, ParameterError
+from boir.evaluation import MethodConfig
 from boir.fit import (
     WEIGHTINGS,
     CVRow,
@@ -35,7 +36,6 @@ from boir.fit import (
     objective_profile,
 )
 from boir.io.outdir import OutputFolder, check_output_folder
-from boir.methods import RBII1_PAPER_RATE_PER_M
 from boir.trial import Trial
 
 __all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]
@@ -149,11 +149,13 @@ def read_groups_csv(path: Path) -> dict[tuple[str, int], str]:
 
 
 def _defaults_for(authors: bool) -> Any:
+    # The paper's per-scenario RBII-1 rates and AIRM's 10-step window belong to the authors'
+    # recordings only (MethodConfig.paper); elsewhere the registry's defaults.
+    config = MethodConfig.paper() if authors else MethodConfig()
+
     def defaults(method: str, scenario: str) -> Mapping[str, float]:
-        # The paper's per-scenario RBII-1 rates belong to the authors' recordings only.
-        if method == "RBII-1" and authors and scenario in RBII1_PAPER_RATE_PER_M:
-            return {"rate_per_m": RBII1_PAPER_RATE_PER_M[scenario]}
-        return {}
+        params = config.params_for(method, scenario).to_dict()
+        return {k: float(v) for k, v in params.items() if v is not None}
 
     return defaults
 
