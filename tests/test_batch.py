@@ -18,7 +18,7 @@ from boir.batch import (
     score_settings,
 )
 from boir.errors import DataError, ParameterError
-from boir.metrics import logloss, score_trial
+from boir.metrics import earliness, logloss, score_trial, settle_segments
 from boir.recognizers import (
     AIRMParams,
     BOIRParams,
@@ -143,6 +143,9 @@ def test_batch_equals_function_form(method: str, seed: int, n_goals: int, second
             )
             assert scores.accuracy[i, b] == pytest.approx(want.accuracy, abs=1e-9)
             assert scores.logloss[i, b] == pytest.approx(want.logloss, rel=1e-12, abs=1e-12)
+            estimate = np.argmax(function_form(method, trial, s), axis=1)
+            segments = settle_segments(estimate, trial.truth_per_step, trial.time_s)
+            assert scores.earliness[i, b] == pytest.approx(earliness(segments), abs=1e-12)
 
 
 def test_unreachable_goal_gives_minus_inf_and_dead_steps_keep_the_belief() -> None:

@@ -87,7 +87,8 @@ def test_fit_writes_every_output(
     assert sum(int(r["n_trials"]) for r in rows if r["variant"] == "BOIR") == 12
     run = json.loads((out / "boir-run.json").read_text(encoding="utf-8"))
     assert all(len(i["sha256"]) == 64 for i in run["inputs"])
-    assert "params.yaml" in run["files_written"]
+    assert "params.yaml" in run["files"]
+    assert run["methods"]["BOIR-fit"]["scenarios"]["x"] == in_sample[0]["params"]
     page = (out / "index.html").read_text(encoding="utf-8")
     assert "angle_rate" in page
     assert "profile_BOIR_x.png" in page

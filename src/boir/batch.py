@@ -569,8 +569,12 @@ def earliness_from_correct(correct: BoolArray, batch: TrialBatch) -> FloatArray:
     n_settings = correct.shape[0]
     out = np.zeros((n_settings, batch.n_trials))
     for b, trial in enumerate(batch.trials):
-        starts = [0, *trial.change_steps]
-        ends = [*trial.change_steps, trial.n_steps]
+        # Segments where the true goal changes (as metrics.settle_segments): a recorded change
+        # to the goal already held does not start one.
+        truth = trial.truth_per_step
+        changes = [int(i) + 1 for i in np.flatnonzero(truth[1:] != truth[:-1])]
+        starts = [0, *changes]
+        ends = [*changes, trial.n_steps]
         times = trial.time_s
         period = float(np.median(np.diff(times))) if trial.n_steps > 1 else 0.0
         total = np.zeros(n_settings)
@@ -587,7 +591,7 @@ def earliness_from_correct(correct: BoolArray, batch: TrialBatch) -> FloatArray:
             settled = seg[:, -1]
             settle_t = times[np.minimum(settle, trial.n_steps - 1)]
             fraction = (settle_t - float(times[start])) / span if span > 0 else np.zeros(n_settings)
-            total += np.where(settled, fraction, 1.0)
+            total += np.where(settled, np.clip(fraction, 0.0, 1.0), 1.0)
         out[:, b] = total / len(starts)
     return out
 

@@ -7,21 +7,14 @@ import csv
 import dataclasses
 import json
 import math
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import format_table, parse_methods
-from boir.cli.fitdata import (
-    add_dist_options,
-    load_data,
-    runner_from_args,
-    write_run_record,
-    write_variants_file,
-)
+from boir.cli.common import format_table, output_folder, parse_methods
+from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
 from boir.errors import DataError, MissingExtraError, ParameterError
-from boir.evaluation import MethodConfig
+from boir.evaluation import MethodConfig, Variant
 from boir.fit import (
     WEIGHTINGS,
     CVRow,
@@ -35,7 +28,8 @@ from boir.fit import (
     kfold_folds,
     objective_profile,
 )
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
+from boir.io.paramsfile import write_variants
 from boir.trial import Trial
 
 __all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]
@@ -171,18 +165,24 @@ def variant_names(methods: Sequence[str], name: str | None) -> dict[str, str]:
 
 def variants_of(
     fits: Sequence[MethodFit], names: Mapping[str, str], by_scenario: bool
-) -> dict[str, dict[str, Any]]:
+) -> list[Variant]:
     """The in-sample fits as named variants (per scenario where fitted per scenario)."""
-    out: dict[str, dict[str, Any]] = {}
+    params: dict[str, dict[str, Any]] = {}
+    per_scenario: dict[str, dict[str, dict[str, Any]]] = {}
+    base: dict[str, str] = {}
     for f in fits:
         if f.fold != "all":
             continue
-        spec = out.setdefault(names[f.method], {"method": f.method, "params": None})
+        name = names[f.method]
+        base[name] = f.method
         if by_scenario:
-            spec.setdefault("scenarios", {})[f.scenario] = dict(f.params)
+            per_scenario.setdefault(name, {})[f.scenario] = dict(f.params)
         else:
-            spec["params"] = dict(f.params)
-    return out
+            params[name] = dict(f.params)
+    return [
+        Variant(name, method, params.get(name, {}), per_scenario.get(name, {}))
+        for name, method in base.items()
+    ]
 
 
 def _fit_json(fits: Sequence[MethodFit], args: argparse.Namespace, folds: Sequence[Fold]) -> Any:
@@ -316,7 +316,6 @@ def _report(
 
 def run(args: argparse.Namespace) -> int:
     """Run ``boir fit``."""
-    started = time.time()
     methods = parse_methods(args.methods)
     names = variant_names(methods, args.name)
     check_output_folder(args.out, force=args.force)
@@ -343,31 +342,49 @@ def run(args: argparse.Namespace) -> int:
     cv_rows = cross_validate(trials, fits, folds, names=names, defaults=defaults)
     in_sample = in_sample_rows(trials, fits, names=names, defaults=defaults)
     variants = variants_of(fits, names, by_scenario)
-    with OutputFolder(args.out, force=args.force) as staging:
-        written = [
-            write_variants_file(staging / "params.yaml", variants),
-            write_cv_csv(staging / "cv.csv", cv_rows),
-        ]
-        fit_json = staging / "fit.json"
+    config = MethodConfig.paper() if data.authors else MethodConfig()
+    config = MethodConfig(
+        params=config.params,
+        per_scenario=config.per_scenario,
+        variants={v.name: v for v in variants},
+    )
+    options = {
+        "fit": {
+            "methods": list(methods),
+            "by": args.by,
+            "cv": None if args.groups else (5 if args.cv is None else args.cv),
+            "groups": None if args.groups is None else str(args.groups),
+            "objective": args.objective,
+            "weighting": args.weighting,
+            "starts": args.starts,
+            "workers": args.workers,
+            "scheduler": args.scheduler,
+        }
+    }
+    with output_folder(
+        args,
+        inputs=[
+            *args.data,
+            *([args.truth] if args.truth else []),
+            *([args.groups] if args.groups else []),
+        ],
+        config=config,
+        methods=[*methods, *(v.name for v in variants)],
+        seeds={"seed": args.seed},
+        extra=options,
+    ) as staging:
+        write_variants(staging / "params.yaml", variants)
+        write_cv_csv(staging / "cv.csv", cv_rows)
         record = _fit_json(fits, args, folds)
         record["in_sample"] = [dataclasses.asdict(r) for r in in_sample]
-        fit_json.write_text(json.dumps(record, indent=2) + "\n", "utf-8")
-        written.append(fit_json)
-        written += _report(
+        (staging / "fit.json").write_text(json.dumps(record, indent=2) + "\n", "utf-8")
+        _report(
             staging,
             trials,
             fits,
             cv_rows,
             in_sample,
             f"boir fit of {' '.join(map(str, args.data))}",
-        )
-        write_run_record(
-            staging,
-            started=started,
-            inputs=[*data.inputs, *([args.groups] if args.groups else [])],
-            methods=variants,
-            seeds={"seed": args.seed},
-            written=written,
         )
     if not args.quiet:
         head, rows = fit_table(fits)

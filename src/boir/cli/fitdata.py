@@ -1,25 +1,14 @@
-"""What ``boir fit`` and ``boir sweep`` share: reading DATA, the Dask options, the files they
-write (``params.yaml`` variants, ``boir-run.json``)."""
+"""What ``boir fit`` and ``boir sweep`` share: reading DATA and the Dask options."""
 
 from __future__ import annotations
 
 import argparse
-import hashlib
-import json
-import platform
-import sys
-import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
-from typing import Any
 
-import yaml
-
-from boir import __version__
-from boir.errors import DataError, OutputError
+from boir.errors import DataError
 from boir.fit import Runner
 from boir.io.erl import read_recordings, read_truth_csv
 from boir.io.trials import load_trials
@@ -30,8 +19,6 @@ __all__ = [
     "add_dist_options",
     "load_data",
     "runner_from_args",
-    "write_run_record",
-    "write_variants_file",
 ]
 
 
@@ -106,70 +93,3 @@ def runner_from_args(args: argparse.Namespace) -> Iterator[Runner | None]:
 
     with dask_runner(workers=args.workers, scheduler=args.scheduler) as runner:
         yield runner
-
-
-def write_variants_file(path: Path, variants: Mapping[str, Mapping[str, Any]]) -> Path:
-    """``params.yaml``: named variants (name -> method, params, optional per-scenario params).
-
-    PROVISIONAL: a minimal writer of the variants format of issue 10 (``--params FILE``), to be
-    replaced by its ``write_variants`` once that lands.
-    """
-    document = {
-        "variants": [
-            {"name": name, **{k: v for k, v in spec.items() if v is not None}}
-            for name, spec in variants.items()
-        ],
-    }
-    text = yaml.safe_dump(document, sort_keys=False, allow_unicode=True)
-    path.write_text(text, encoding="utf-8")
-    return path
-
-
-def _sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
-def write_run_record(
-    folder: Path,
-    *,
-    started: float,
-    inputs: Sequence[Path],
-    methods: Mapping[str, Any],
-    seeds: Mapping[str, int],
-    written: Sequence[Path],
-) -> Path:
-    """``boir-run.json``: how the folder was made.
-
-    MINIMAL WRITER, until issue 10's ``io/runrecord.py`` is in main: version, Python and
-    dependency versions, command line, start time and duration, method parameters, seeds,
-    inputs with sha256, files written.
-    """
-    deps = {}
-    for name in ("numpy", "scipy", "scikit-fmm", "pyyaml", "matplotlib", "dask", "distributed"):
-        try:
-            deps[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            continue
-    record = {
-        "boir_version": __version__,
-        "python": sys.version.split()[0],
-        "platform": platform.platform(),
-        "dependencies": deps,
-        "command": sys.argv,
-        "started": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(started)),
-        "duration_s": round(time.time() - started, 3),
-        "methods": methods,
-        "seeds": dict(seeds),
-        "inputs": [{"path": str(p), "sha256": _sha256(p)} for p in inputs],
-        "files_written": sorted([p.name for p in written] + ["boir-run.json"]),
-    }
-    path = folder / "boir-run.json"
-    try:
-        path.write_text(json.dumps(record, indent=2) + "\n", encoding="utf-8")
-    except OSError as err:
-        raise OutputError(f"{path}: cannot write ({err})") from err
-    return path

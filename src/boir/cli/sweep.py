@@ -4,18 +4,17 @@ from __future__ import annotations
 
 import argparse
 import csv
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from boir.cli.common import parse_methods
-from boir.cli.fitdata import add_dist_options, load_data, runner_from_args, write_run_record
+from boir.cli.common import output_folder, parse_methods
+from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
 from boir.errors import MissingExtraError, ParameterError
 from boir.fit import SweepRow, sweep
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
 
 __all__ = ["add_parser", "parse_grid", "run"]
 
@@ -149,7 +148,6 @@ def _heatmaps(folder: Path, grid: dict[str, list[float]], rows: Sequence[SweepRo
 
 def run(args: argparse.Namespace) -> int:
     """Run ``boir sweep``."""
-    started = time.time()
     methods = parse_methods(args.methods)
     grid = parse_grid(args.grid)
     check_output_folder(args.out, force=args.force)
@@ -166,21 +164,18 @@ def run(args: argparse.Namespace) -> int:
                 data.trials, method, grid, by_scenario=args.by == "scenario", runner=runner
             )
     notes = []
-    with OutputFolder(args.out, force=args.force) as staging:
-        written = [write_sweep_csv(staging / "sweep.csv", list(grid), rows)]
+    with output_folder(
+        args,
+        inputs=[*args.data, *([args.truth] if args.truth else [])],
+        methods=list(methods),
+        extra={"sweep": {"grid": grid, "by": args.by}},
+    ) as staging:
+        write_sweep_csv(staging / "sweep.csv", list(grid), rows)
         if len(grid) == 2:
             try:
-                written += _heatmaps(staging, grid, rows)
+                _heatmaps(staging, grid, rows)
             except MissingExtraError as err:
                 notes.append(str(err))
-        write_run_record(
-            staging,
-            started=started,
-            inputs=data.inputs,
-            methods={"grid": grid, "methods": list(methods)},
-            seeds={},
-            written=written,
-        )
     if not args.quiet:
         for note in notes:
             print(f"note: {note}")
