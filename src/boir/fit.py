@@ -803,8 +803,9 @@ def objective_profile(
     parameter: str = "switch_probability",
     n_points: int = 41,
 ) -> tuple[FloatArray, FloatArray]:
-    """The training objective along one fitted parameter (log-spaced over its box), the others
-    held at their fitted values: ``(values, objective)``."""
+    """The training objective along one fitted parameter over its box (evenly spaced for a
+    probability, log-spaced otherwise), the others at their fitted values:
+    ``(values, objective)``."""
     problem = FitProblem(fitted.method, trials, fitted.weighting)
     if parameter not in problem.space.names:
         raise ParameterError(
@@ -812,7 +813,8 @@ def objective_profile(
             f"expected one of {', '.join(problem.space.names)}"
         )
     low, high = fitted.bounds[parameter]
-    grid = np.geomspace(low, high, n_points)
+    # A probability is shown on a linear axis, a rate on a logarithmic one.
+    grid = np.linspace(low, high, n_points) if high <= 1.0 else np.geomspace(low, high, n_points)
     values: dict[str, Any] = {k: np.full(n_points, v) for k, v in fitted.values.items()}
     values[parameter] = grid
     return grid, problem.objective_of(values)

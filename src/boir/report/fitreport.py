@@ -66,7 +66,9 @@ def profile_figure(
     ax.axvline(fitted, color="#d62728", linestyle="--", label=f"fitted {fitted:.4g}")
     if default is not None:
         ax.axvline(default, color="#555555", linestyle=":", label=f"default {default:.4g}")
-    ax.set_xscale("log")
+    grid = np.asarray(values, dtype=np.float64)
+    if grid.size > 2 and not np.allclose(np.diff(grid), grid[1] - grid[0]):
+        ax.set_xscale("log")  # a log-spaced grid
     ax.set_xlabel(parameter)
     ax.set_ylabel("log-loss (training)")
     ax.set_title(title)
