@@ -44,6 +44,9 @@ ALLOWED: dict[str, list[str]] = {
     "boir.metrics": ["boir.errors", "boir.trial"],
     "boir.stats": ["boir.errors", "boir.trial", "boir.metrics", "boir.methods"],
     "boir.evaluation": CORE,
+    "boir.batch": CORE,
+    "boir.fit": [*CORE, "boir.batch"],
+    "boir.dist": [*CORE, "boir.batch", "boir.fit"],
     "boir.grid": ["boir.errors", "boir.trial"],
     "boir.fields": ["boir.errors", "boir.trial", "boir.grid"],
     "boir.observe": GEOMETRY,
@@ -115,6 +118,8 @@ PURE = [
     "boir.metrics",
     "boir.stats",
     "boir.evaluation",
+    "boir.batch",
+    "boir.fit",
     "boir.grid",
     "boir.fields",
 ]
