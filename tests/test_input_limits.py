@@ -7,9 +7,11 @@ UTF-8, and input files that are symlinks to ``/dev/zero`` (or FIFOs, or too larg
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from boir.errors import SHORT_REPR_LIMIT, BagError, DataError, GoalError, MapError, short_repr
@@ -267,3 +269,387 @@ def test_issue9_p10_every_file_reader_refuses_dev_zero(tmp_path: Path) -> None:
     for error, read in readers:
         with pytest.raises(error, match=r"not a regular file \(a character device\)"):
             read()  # type: ignore[operator]
+
+
+# ---- point 5: a recording time stamp beyond int64 -------------------------------------------
+
+
+def test_issue9_p5_recording_timestamp_beyond_int64_is_a_recording_error(tmp_path: Path) -> None:
+    from boir.errors import RecordingError
+    from boir.io.erl import read_value_file
+
+    path = tmp_path / "path1_01.text"
+    path.write_text(f"\n1000,2.5\n{2**64},2.0\n", "utf-8")
+    with pytest.raises(RecordingError, match=r"path1_01\.text, line 3: time .* is outside 0\.\."):
+        read_value_file(path)
+    path.write_text("\n-5,2.5\n", "utf-8")
+    with pytest.raises(RecordingError, match="line 2: time '-5' ns is outside"):
+        read_value_file(path)
+    path.write_text(f"\n{2**63 - 1},2.5\n", "utf-8")  # the largest int64 is a time
+    times, values = read_value_file(path)
+    assert times.tolist() == [2**63 - 1]
+    assert values.tolist() == [2.5]
+
+
+# ---- point 6: n_steps in trials.csv is not trusted for allocation ----------------------------
+
+
+def _trial_folder(folder: Path, n_steps: int = 3) -> Path:
+    from boir.io.trials import save_trials
+    from boir.trial import Observations, Trial
+
+    obs = Observations(
+        angle_deg=np.array([[10.0, 90.0]] * n_steps),
+        path_m=np.array([[2.0, 5.0]] * n_steps),
+        euclid_m=np.array([[2.0, 4.0]] * n_steps),
+    )
+    trial = Trial(
+        scenario="1",
+        trial=1,
+        goal_names=("a", "b"),
+        time_s=0.6 * np.arange(n_steps, dtype=np.float64),
+        observations=obs,
+        truth_sequence=(0,),
+    )
+    save_trials(folder, [trial])
+    return folder
+
+
+@pytest.mark.parametrize("n_steps", [10**8, 2**32, 10**30])
+def test_issue9_p6_n_steps_is_not_trusted_for_allocation(tmp_path: Path, n_steps: int) -> None:
+    import tracemalloc
+
+    from boir.errors import TrialFileError
+    from boir.io.trials import load_trials
+
+    folder = _trial_folder(tmp_path / "t")
+    trials_csv = folder / "trials.csv"
+    lines = trials_csv.read_text("utf-8").splitlines()
+    header = lines[0].split(",")
+    cells = lines[1].split(",")
+    cells[header.index("n_steps")] = str(n_steps)
+    trials_csv.write_text("\n".join([lines[0], ",".join(cells), *lines[2:]]) + "\n", "utf-8")
+    tracemalloc.start()
+    try:
+        with pytest.raises(TrialFileError, match=rf"n_steps is {n_steps} but steps\.csv has 3"):
+            load_trials(folder)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50 * 1024 * 1024  # the old code asked numpy for n_steps × goals × 4 floats
+
+
+def test_trial_folder_round_trip_and_missing_observation(tmp_path: Path) -> None:
+    from boir.errors import TrialFileError
+    from boir.io.trials import load_trials
+
+    folder = _trial_folder(tmp_path / "t", n_steps=4)
+    (trial,) = load_trials(folder).trials
+    assert trial.observations.path_m.tolist() == [[2.0, 5.0]] * 4
+    assert trial.observations.angle_deg.tolist() == [[10.0, 90.0]] * 4
+    obs_csv = folder / "observations.csv"
+    lines = obs_csv.read_text("utf-8").splitlines()
+    obs_csv.write_text("\n".join(lines[:5] + lines[6:]) + "\n", "utf-8")  # drop one row
+    with pytest.raises(TrialFileError, match=r"has no angle_deg for step 2, goal 1"):
+        load_trials(folder)
+
+
+# ---- point 7: coordinates near the float limit -----------------------------------------------
+
+
+def test_issue9_p7_huge_coordinates_never_overflow_the_geometry() -> None:
+    from boir.fields import GoalFields
+    from boir.grid import CostmapParams, OccupancyGrid
+    from boir.trial import Goal
+
+    grid = OccupancyGrid(np.zeros((10, 20), dtype=np.int8), resolution_m=0.5)
+    fields = GoalFields.build(
+        grid, [Goal("a", 1.25, 1.25), Goal("b", 8.75, 3.75)], CostmapParams(0.0, 0.0)
+    )
+    for x, y in ((1.7e308, 1.0), (1.0, -1.7e308), (math.inf, 1.0), (-1.7e308, -1.7e308)):
+        assert fields.path_m(x, y) == [math.inf, math.inf]
+        assert np.isinf(fields.path_m_many([x], [y])).all()
+        assert not grid.contains(x, y)
+        rows, cols = grid.world_to_cells([x], [y])
+        assert not grid.contains_cell(int(rows[0]), int(cols[0]))
+    with pytest.raises(MapError, match="expected a finite number"):
+        grid.world_to_cell(math.nan, 1.0)
+
+
+def test_issue9_p7_map_origin_near_the_float_limit_is_a_map_error(tmp_path: Path) -> None:
+    from boir.grid import OccupancyGrid
+
+    for origin in (1.7e308, 10**400, -1e10):
+        with pytest.raises(MapError, match="origin_x_m: expected a"):
+            OccupancyGrid([[0, 0]], resolution_m=0.1, origin_x_m=origin)  # type: ignore[arg-type]
+    (tmp_path / "m.pgm").write_bytes(b"P2\n2 1\n255\n0 254\n")
+    path = tmp_path / "m.yaml"
+    path.write_text("image: m.pgm\nresolution: 0.5\norigin: [1.7e+308, 0.0, 0.0]\n", "utf-8")
+    with pytest.raises(MapError, match=r"m\.yaml: origin_x_m: expected a number of magnitude"):
+        read_map(path)
+
+
+def test_issue9_p7_huge_poses_and_clicks_in_bags_are_dropped(tmp_path: Path) -> None:
+    pytest.importorskip("rosbags")
+    from boir.io.bags import read_bag
+    from tests.test_bags import T0_NS, amcl_msg, map_msg, point_msg, tiny_grid, write_bag
+
+    for kind in ("ros1", "sqlite3"):
+        messages = [map_msg(T0_NS - 1, tiny_grid())]
+        messages += [amcl_msg(T0_NS + k, 1.5 + 0.1 * k, 1.5, 0.0) for k in range(3)]
+        messages += [amcl_msg(T0_NS + 10, 1.7e308, 1.5, 0.0), amcl_msg(T0_NS + 11, 1.5, -1e300, 0)]
+        messages.append(point_msg(T0_NS + 12, 1.7e308, 2.0))
+        bag = write_bag(tmp_path / f"run-{kind}", kind, messages)
+        rec = read_bag(bag)
+        assert rec.poses.shape == (3, 3)
+        assert rec.clicks == ()
+    # a map origin near the limit, inside the bag: a MapError naming the topic
+    from types import SimpleNamespace
+
+    grid = tiny_grid()
+    far = SimpleNamespace(
+        resolution_m=grid.resolution_m,
+        cols=grid.cols,
+        rows=grid.rows,
+        origin_x_m=1.7e308,
+        origin_y_m=0.0,
+        to_flat=grid.to_flat,
+    )
+    bag = write_bag(
+        tmp_path / "far-map",
+        "ros1",
+        [map_msg(T0_NS - 1, far), amcl_msg(T0_NS, 1.5, 1.5, 0.0)],  # type: ignore[arg-type]
+    )
+    with pytest.raises(MapError, match=r"/map@.*origin_x_m: expected a number of magnitude"):
+        read_bag(bag)
+
+
+def test_issue9_p7_streaming_api_refuses_huge_poses_and_times() -> None:
+    from boir.errors import TrajectoryError
+    from boir.stream import StreamingRecognizer
+    from boir.trial import Goal, StepObservation
+
+    goals = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
+
+    def observe(x: float, y: float, yaw: float) -> StepObservation:
+        d = [math.hypot(g.x - x, g.y - y) for g in goals]
+        return StepObservation(
+            angle_deg=np.array([10.0, 90.0]), path_m=np.array(d), euclid_m=np.array(d)
+        )
+
+    stream = StreamingRecognizer(observe, goals, method="BOIR")
+    for args in (
+        (1.7e308, 0.0, 0.0, 0.0),
+        (0.0, 10**400, 0.0, 0.0),
+        (0.0, 0.0, 0.0, 10**400),
+        (0.0, 0.0, 1e300, 0.0),
+    ):
+        with pytest.raises(TrajectoryError, match="expected a finite"):
+            stream.update(*args)
+    assert stream.update(0.0, 0.0, 0.0, 0.0).probabilities.sum() == pytest.approx(1.0)
+
+
+# ---- point 8: corrupt ROS 1 bags ---------------------------------------------------------------
+
+
+def _ros1_bag_layout(tmp_path: Path) -> tuple[Path, int, int, int]:
+    """A small ROS 1 bag and, from rosbags' own index, where its first chunk, that chunk's
+    index data and its first message record begin."""
+    pytest.importorskip("rosbags")
+    from rosbags.rosbag1 import Reader
+
+    from tests.test_bags import standard_messages, write_bag
+
+    bag = write_bag(tmp_path / "run", "ros1", standard_messages())
+    with Reader(bag) as reader:
+        chunk_pos = reader.chunk_infos[0].pos
+        chunk = reader.chunks[chunk_pos]
+        first = min(min(entries) for entries in reader.indexes.values() if entries)
+    return bag, chunk_pos, chunk.datapos + chunk.datasize, chunk.datapos + first.offset
+
+
+def _patch(path: Path, offset: int, value: int) -> None:
+    data = bytearray(path.read_bytes())
+    data[offset : offset + 4] = value.to_bytes(4, "little")
+    path.write_bytes(bytes(data))
+
+
+def test_issue9_p8_ros1_assertion_in_rosbags_is_a_bag_error(tmp_path: Path) -> None:
+    from boir.io.bags import read_bag
+
+    bag, _, index_pos, _ = _ros1_bag_layout(tmp_path)
+    _patch(bag, index_pos, 48)  # rosbags asserts that an index data header is 47 bytes
+    with pytest.raises(BagError, match=r"run\.bag: cannot open the bag \(AssertionError"):
+        read_bag(bag)
+
+
+def test_issue9_p8_ros1_reader_error_while_reading_messages_is_a_bag_error(
+    tmp_path: Path,
+) -> None:
+    from boir.io.bags import read_bag, read_beliefs
+
+    bag, _, _, message_pos = _ros1_bag_layout(tmp_path)
+    _patch(bag, message_pos, 0x00FFFFFF)  # the record's header length runs past the chunk
+    with pytest.raises(BagError, match=r"run\.bag: the bag is damaged; cannot read its messages"):
+        read_bag(bag)
+    with pytest.raises(BagError, match=r"damaged|no topic"):
+        read_beliefs(bag)
+
+
+_CAPPED_READ = """
+import resource, sys
+cap = 3 * 1024**3
+resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+from boir.errors import BagError
+from boir.io.bags import read_bag
+try:
+    read_bag(sys.argv[1])
+except BagError as err:
+    print("BagError:", err)
+"""
+
+
+def test_issue9_p8_ros1_huge_size_field_is_a_bag_error_under_a_memory_cap(
+    tmp_path: Path,
+) -> None:
+    import subprocess
+    import sys
+
+    bag, chunk_pos, _, _ = _ros1_bag_layout(tmp_path)
+    _patch(bag, chunk_pos, 0xF0000000)  # the chunk header claims 3.75 GiB
+    result = subprocess.run(
+        [sys.executable, "-c", _CAPPED_READ, str(bag)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith("BagError:"), result.stdout
+    assert "run.bag: cannot open the bag" in result.stdout
+
+
+def test_issue9_p8_damaged_sqlite3_time_stamp_is_a_bag_error(tmp_path: Path) -> None:
+    pytest.importorskip("rosbags")
+    import sqlite3
+
+    from boir.io.bags import read_bag
+    from tests.test_bags import standard_messages, write_bag
+
+    bag = write_bag(tmp_path / "run", "sqlite3", standard_messages())
+    (db,) = bag.glob("*.db3")
+    with sqlite3.connect(db) as con:
+        con.execute("UPDATE messages SET timestamp = 'abc' WHERE id = 2")
+    con.close()
+    with pytest.raises(BagError, match=r"damaged; a message on .* has the time stamp 'abc'"):
+        read_bag(bag)
+
+
+# ---- point 11: a map too large for memory ------------------------------------------------------
+
+
+def test_issue9_p11_map_memory_is_estimated_before_allocating() -> None:
+    from boir.fields import (
+        MAX_FIELD_MEMORY_BYTES,
+        FieldSolver,
+        GoalFields,
+        check_field_memory,
+        field_memory_bytes,
+    )
+    from boir.grid import OccupancyGrid
+    from boir.trial import Goal
+
+    # a 10⁸-cell map: refused by the estimate, before any field array exists
+    huge = OccupancyGrid(
+        np.broadcast_to(np.int8(0), (10_000, 10_000)), resolution_m=0.05, source="big.yaml"
+    )
+    assert field_memory_bytes(huge.shape, 2) > MAX_FIELD_MEMORY_BYTES
+    with pytest.raises(MapError) as info:
+        FieldSolver(huge)
+    message = str(info.value)
+    assert message.startswith("big.yaml: 10000 x 10000 = 100,000,000 cells at 0.05 m")
+    assert "GiB" in message
+    assert "coarser map" in message
+    assert "crop" in message
+    assert "--max-field-memory" in message
+    # the limit is an option: a small map fits the default, not a tiny limit
+    small = OccupancyGrid(np.zeros((20, 20), dtype=np.int8), resolution_m=0.5)
+    goals = [Goal("a", 1.25, 1.25), Goal("b", 8.75, 8.75)]
+    need = check_field_memory(small, 2)
+    assert need == field_memory_bytes((20, 20), 2) == 400 * (320 + 24)
+    assert GoalFields.build(small, goals, max_memory_bytes=need).n_goals == 2
+    with pytest.raises(MapError, match="more than the limit"):
+        GoalFields.build(small, goals, max_memory_bytes=need - 1)
+    # more goals and more threads need more
+    assert field_memory_bytes((20, 20), 5, workers=2) > field_memory_bytes((20, 20), 5)
+
+
+def test_issue9_p11_large_maps_are_read_in_little_memory(tmp_path: Path) -> None:
+    import tracemalloc
+
+    n = 2000
+    (tmp_path / "m.pgm").write_bytes(b"P5\n%d %d\n255\n" % (n, n) + bytes([254]) * (n * n))
+    path = tmp_path / "m.yaml"
+    path.write_text("image: m.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\n", "utf-8")
+    tracemalloc.start()
+    try:
+        grid = read_map(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert grid.shape == (n, n)
+    assert int(grid.occupancy.max()) == 0
+    # file bytes, one int8 grid and its copy: the old conversion took some 30 bytes per cell
+    assert peak < 6 * n * n
+
+
+# ---- point 13: streaming-API inputs --------------------------------------------------------------
+
+
+def test_issue9_p13_every_update_and_click_argument_is_checked() -> None:
+    from boir.errors import BoirError
+    from boir.stream import StreamingRecognizer
+    from boir.trial import Goal, StepObservation
+
+    goals = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
+
+    def observe(x: float, y: float, yaw: float) -> StepObservation:
+        d = [math.hypot(g.x - x, g.y - y) for g in goals]
+        return StepObservation(
+            angle_deg=np.array([10.0, 90.0]), path_m=np.array(d), euclid_m=np.array(d)
+        )
+
+    stream = StreamingRecognizer(observe, goals, method="BOIR-AIRM")
+    bad_values: list[object] = [
+        math.nan,
+        math.inf,
+        -math.inf,
+        10**400,
+        -(10**400),
+        np.float64(1.7e308),
+        np.float32("nan"),
+        np.int64(2**62),
+        True,
+        "1.0",
+        None,
+        [1.0],
+        np.array([1.0, 2.0]),
+        complex(1, 0),
+    ]
+    for bad in bad_values:
+        for position in range(4):
+            args: list[object] = [1.0, 1.0, 0.0, 1.0]
+            args[position] = bad
+            with pytest.raises(BoirError):
+                stream.update(*args)  # type: ignore[arg-type]
+        with pytest.raises(BoirError):
+            stream.click("a", bad)  # type: ignore[arg-type]
+        with pytest.raises(BoirError):
+            stream.click((bad, 1.0), 1.0)  # type: ignore[arg-type]
+    for bad_target in (None, 3, (1.0,), (1.0, 2.0, 3.0), b"a", "nope"):
+        with pytest.raises(BoirError):
+            stream.click(bad_target, 1.0)  # type: ignore[arg-type]
+    # sane numpy scalars and ints are accepted
+    belief = stream.update(np.float32(1.0), np.int64(1), np.float64(0.0), 2)  # type: ignore[arg-type]
+    assert belief.probabilities.sum() == pytest.approx(1.0)
+    assert stream.click((np.float64(5.0), np.int32(0)), np.float64(3.0)) == "a"  # type: ignore[arg-type]

@@ -464,13 +464,15 @@ class PathField:
             np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         )
         if self.metric == "euclidean":
-            return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
+            with np.errstate(over="ignore"):
+                return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
         excess = self.excess_m()[..., None]
         flat_x, flat_y = xs.ravel(), ys.ravel()
         out = _bilinear(
             excess, self.resolution_m, self.origin_x_m, self.origin_y_m, flat_x, flat_y
         )[:, 0]
-        out += np.hypot(flat_x - self.source_x_m, flat_y - self.source_y_m)
+        with np.errstate(over="ignore"):
+            out += np.hypot(flat_x - self.source_x_m, flat_y - self.source_y_m)
         return out.reshape(xs.shape)
 
 
@@ -896,7 +898,8 @@ class GoalFields:
         ys = np.asarray(y_m, dtype=np.float64).ravel()
         sx = np.asarray([p[0] for p in self._src])[None, :]
         sy = np.asarray([p[1] for p in self._src])[None, :]
-        dist = np.asarray(np.hypot(sx - xs[:, None], sy - ys[:, None]), dtype=np.float64)
+        with np.errstate(over="ignore"):  # a far-off pose is infinitely far: no warning
+            dist = np.asarray(np.hypot(sx - xs[:, None], sy - ys[:, None]), dtype=np.float64)
         if self.metric == "euclidean":
             return dist
         h = self.resolution_m

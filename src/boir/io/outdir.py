@@ -41,7 +41,13 @@ from boir.io.runrecord import (
     write_run_record,
 )
 
-__all__ = ["STAGING_PREFIX", "OutputFolder", "check_output_folder", "remove_stale_staging"]
+__all__ = [
+    "STAGING_PREFIX",
+    "OutputFolder",
+    "check_output_folder",
+    "remove_stale_staging",
+    "staging_prefix",
+]
 
 #: Every staging folder's name starts with this.
 STAGING_PREFIX = ".boir-staging-"
@@ -56,6 +62,11 @@ def _host() -> str:
     """This host's name, made safe for a file name (no dots, no slashes)."""
     name = re.sub(r"[^A-Za-z0-9_-]", "-", socket.gethostname())[:64]
     return name or "host"
+
+
+def staging_prefix(target: Path) -> str:
+    """The name prefix of this process's staging folders for ``target`` (for ``mkdtemp``)."""
+    return f"{STAGING_PREFIX}{Path(target).name}.{_host()}.{os.getpid()}."
 
 
 def _pid_alive(pid: int) -> bool:
@@ -174,12 +185,7 @@ class OutputFolder:
             raise OutputError(f"{self.target}: the output folder is not writable")
         try:
             where.mkdir(parents=True, exist_ok=True)
-            self._staging = Path(
-                tempfile.mkdtemp(
-                    prefix=f"{STAGING_PREFIX}{self.target.name}.{_host()}.{os.getpid()}.",
-                    dir=where,
-                )
-            )
+            self._staging = Path(tempfile.mkdtemp(prefix=staging_prefix(self.target), dir=where))
             # mkdtemp makes a private folder; the results get the usual permissions.
             self._staging.chmod(0o777 & ~_umask())
         except OSError as err:

@@ -25,6 +25,7 @@ from boir.io.bags.read import (
     require_rosbags,
 )
 from boir.io.bags.records import RecordedBeliefs
+from boir.io.outdir import remove_stale_staging, staging_prefix
 from boir.trial import FloatArray
 
 __all__ = ["check_belief_bag_target", "check_topic_names", "read_beliefs", "write_belief_bag"]
@@ -185,7 +186,8 @@ def write_belief_bag(
     try:
         parent = dst.resolve().parent
         parent.mkdir(parents=True, exist_ok=True)
-        staging_dir = Path(tempfile.mkdtemp(prefix=f".{dst.name}.", dir=parent))
+        remove_stale_staging(dst)  # what a killed run left beside the output
+        staging_dir = Path(tempfile.mkdtemp(prefix=staging_prefix(dst), dir=parent))
     except OSError as err:
         raise OutputError(f"{dst}: cannot create the output ({err})") from err
     staged = staging_dir / (dst.name or "out")

@@ -93,10 +93,12 @@ def _open_reader(path: Path) -> Iterator[Any]:
 
 def _reason(err: BaseException) -> str:
     """``Type: message`` of a foreign error, the message cut short."""
+    if isinstance(err, MemoryError):
+        return "MemoryError: a damaged size field asks for more memory than there is"
     text = str(err).replace("\n", " ")
     if len(text) > 2 * SHORT_REPR_LIMIT:
         text = text[: 2 * SHORT_REPR_LIMIT - 3] + "..."
-    return f"{type(err).__name__}: {text}"
+    return f"{type(err).__name__}: {text}" if text else type(err).__name__
 
 
 def _messages(bag: Path, reader: Any, wanted: Sequence[Any]) -> Iterator[tuple[Any, int, Any]]:
@@ -291,6 +293,13 @@ def read_bag(
                 if tf is not None:
                     x, y, _ = tf.apply(x, y, 0.0)
                 clicks.append(BagClick(int(stamp_ns), x, y, conn.topic))
+    if not poses:
+        dropped = (
+            f" ({bad_poses} dropped: non-finite or beyond {MAX_COORDINATE_M:g} m)"
+            if bad_poses
+            else ""
+        )
+        raise BagError(f"{bag}: topic {pose_topic} holds no usable pose messages{dropped}")
     if bad_poses:
         _log.warning(
             "%s: dropped %d pose messages with non-finite or far-off values (beyond %g m)",
@@ -298,8 +307,6 @@ def read_bag(
             bad_poses,
             MAX_COORDINATE_M,
         )
-    if not poses:
-        raise BagError(f"{bag}: topic {pose_topic} holds no usable pose messages")
     if map_topic is not None and not maps:
         raise BagError(
             f"{bag}: the map topic {map_topic} never arrives (no messages); record "
