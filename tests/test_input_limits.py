@@ -642,8 +642,9 @@ def test_issue9_p13_every_update_and_click_argument_is_checked() -> None:
             args[position] = bad
             with pytest.raises(BoirError):
                 stream.update(*args)  # type: ignore[arg-type]
-        with pytest.raises(BoirError):
-            stream.click("a", bad)  # type: ignore[arg-type]
+        if bad is not None:  # no stamp at all is allowed: the click applies at the next update
+            with pytest.raises(BoirError):
+                stream.click("a", bad)  # type: ignore[arg-type]
         with pytest.raises(BoirError):
             stream.click((bad, 1.0), 1.0)  # type: ignore[arg-type]
     for bad_target in (None, 3, (1.0,), (1.0, 2.0, 3.0), b"a", "nope"):

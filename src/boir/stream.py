@@ -412,14 +412,7 @@ class StreamingRecognizer:
         little ahead of them; ordering by it would lose the click.
         """
         if t_s is not None:
-            try:
-                t = float(t_s)
-            except (TypeError, ValueError):
-                t = math.nan
-            if isinstance(t_s, (bool, str)) or not math.isfinite(t):
-                raise TrajectoryError(
-                    f"click time t_s={t_s!r}: expected a finite number of seconds"
-                )
+            finite_real(t_s, "click time t_s", error=TrajectoryError, limit=MAX_TIME_S)
         goal = self.select_goal(target)
         if goal is None:
             _log.warning(
