@@ -367,35 +367,28 @@ class StartResult:
 
 @dataclass(frozen=True)
 class MethodFit:
-    """The best of several starts for one method on one set of trials.
+    """The best of several starts for one method on one set of trials."""
 
-    Attributes
-    ----------
-    method, scenario : str
-        ``scenario`` is ``"*"`` for a pooled fit.
-    values : dict
-        Fitted parameters in the fit space (``angle_rate`` ...).
-    params : dict
-        The method's full parameters (paper's terms) at ``values``.
-    objective, default_objective : float
-        Training log-loss at the fit and at the method's defaults.
-    bounds_hit : tuple of str
-        Fitted parameters at (within 1e-3 in log of) a bound of their box.
-    starts : tuple of StartResult
-    """
-
+    #: The method fitted.
     method: str
+    #: The scenario fitted, ``"*"`` for a pooled fit.
     scenario: str
     fold: str
     n_trials: int
     n_steps: int
     weighting: str
+    #: Fitted parameters in the fit space (``angle_rate`` ...).
     values: dict[str, float]
+    #: The method's full parameters (paper's terms) at ``values``.
     params: dict[str, float]
+    #: Training log-loss at the fit.
     objective: float
+    #: Training log-loss at the method's defaults.
     default_objective: float
+    #: Fitted parameters at (within 1e-3 in log of) a bound of their box.
     bounds_hit: tuple[str, ...]
     bounds: dict[str, tuple[float, float]]
+    #: Every start's result.
     starts: tuple[StartResult, ...]
 
 
@@ -712,6 +705,40 @@ def score_trials(
     return out
 
 
+def _default_and_fitted(
+    fitted: MethodFit,
+    part: Sequence[Trial],
+    scenario: str,
+    fold: str,
+    held_out: str,
+    *,
+    names: Mapping[str, str] | None,
+    defaults: Callable[[str, str], Mapping[str, float]] | None,
+) -> list[CVRow]:
+    """Two rows scoring ``part`` (trials of ``scenario``): the method's default parameters,
+    then its fitted variant's (``fitted.params``)."""
+    method = fitted.method
+    base = dict(defaults(method, scenario)) if defaults else {}
+    variant = (names or {}).get(method, f"{method}-fit")
+    rows: list[CVRow] = []
+    for label, setting in ((method, base), (variant, fitted.params)):
+        s = score_trials(method, part, setting)
+        rows.append(
+            CVRow(
+                fold=fold,
+                held_out=held_out,
+                scenario=scenario,
+                method=method,
+                variant=label,
+                n_trials=len(part),
+                accuracy=float(np.mean([v[0] for v in s])),
+                logloss=float(np.mean([v[1] for v in s])),
+                earliness=float(np.mean([v[2] for v in s])),
+            )
+        )
+    return rows
+
+
 def cross_validate(
     trials: Sequence[Trial],
     fits: Sequence[MethodFit],
@@ -741,23 +768,9 @@ def cross_validate(
                 )
                 if fitted is None:
                     continue
-                base = dict(defaults(method, scenario)) if defaults else {}
-                variant = (names or {}).get(method, f"{method}-fit")
-                for label_variant, setting in ((method, base), (variant, fitted.params)):
-                    s = score_trials(method, part, setting)
-                    rows.append(
-                        CVRow(
-                            fold=fold.name,
-                            held_out=label,
-                            scenario=scenario,
-                            method=method,
-                            variant=label_variant,
-                            n_trials=len(part),
-                            accuracy=float(np.mean([v[0] for v in s])),
-                            logloss=float(np.mean([v[1] for v in s])),
-                            earliness=float(np.mean([v[2] for v in s])),
-                        )
-                    )
+                rows += _default_and_fitted(
+                    fitted, part, scenario, fold.name, label, names=names, defaults=defaults
+                )
     return rows
 
 
@@ -777,23 +790,9 @@ def in_sample_rows(
         chosen = [t for t in trials if f.scenario in ("*", t.scenario)]
         for scenario in dict.fromkeys(t.scenario for t in chosen):
             part = [t for t in chosen if t.scenario == scenario]
-            base = dict(defaults(f.method, scenario)) if defaults else {}
-            variant = (names or {}).get(f.method, f"{f.method}-fit")
-            for label, setting in ((f.method, base), (variant, f.params)):
-                s = score_trials(f.method, part, setting)
-                rows.append(
-                    CVRow(
-                        fold="all",
-                        held_out="",
-                        scenario=scenario,
-                        method=f.method,
-                        variant=label,
-                        n_trials=len(part),
-                        accuracy=float(np.mean([v[0] for v in s])),
-                        logloss=float(np.mean([v[1] for v in s])),
-                        earliness=float(np.mean([v[2] for v in s])),
-                    )
-                )
+            rows += _default_and_fitted(
+                f, part, scenario, "all", "", names=names, defaults=defaults
+            )
     return rows
 
 

@@ -33,6 +33,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+import boir.recognizers as recognizers
 from boir.errors import ParameterError
 from boir.params import (
     AIRMParams,
@@ -42,17 +43,7 @@ from boir.params import (
     MethodParams,
     RBII1Params,
 )
-from boir.recognizers import (
-    BOIR,
-    ECF,
-    RBII1,
-    ECFGeometric,
-    Recognizer,
-    boir_log_beliefs,
-    ecf_geometric_log_beliefs,
-    ecf_log_beliefs,
-    rbii1_log_beliefs,
-)
+from boir.recognizers import Recognizer
 from boir.trial import FloatArray, Trial
 
 __all__ = [
@@ -285,11 +276,11 @@ def make_recognizer(
 
 
 def _boir_beliefs(trial: Trial, p: BOIRParams) -> FloatArray:
-    return boir_log_beliefs(trial.observations, params=p)
+    return recognizers.boir_log_beliefs(trial.observations, params=p)
 
 
 def _boir_airm_beliefs(trial: Trial, p: BOIRAIRMParams) -> FloatArray:
-    return boir_log_beliefs(
+    return recognizers.boir_log_beliefs(
         trial.observations,
         trial.click_goal_per_step,
         params=p.boir,
@@ -299,7 +290,7 @@ def _boir_airm_beliefs(trial: Trial, p: BOIRAIRMParams) -> FloatArray:
 
 
 def _rbii1_beliefs(trial: Trial, p: RBII1Params) -> FloatArray:
-    return rbii1_log_beliefs(
+    return recognizers.rbii1_log_beliefs(
         trial.observations, rate_per_m=p.rate_per_m, switch_probability=p.switch_probability
     )
 
@@ -308,7 +299,7 @@ register(
     Method(
         "BOIR",
         BOIRParams,
-        make=lambda p: BOIR(p),
+        make=lambda p: recognizers.BOIR(p),
         log_beliefs=_boir_beliefs,
         colour="#1f77b4",
         in_paper=True,
@@ -318,7 +309,7 @@ register(
     Method(
         "BOIR-AIRM",
         BOIRAIRMParams,
-        make=lambda p: BOIR(p.boir, p.airm),
+        make=lambda p: recognizers.BOIR(p.boir, p.airm),
         log_beliefs=_boir_airm_beliefs,
         needs_clicks=True,
         colour="#2ca02c",
@@ -329,7 +320,7 @@ register(
     Method(
         "RBII-1",
         RBII1Params,
-        make=lambda p: RBII1(p.rate_per_m, p.switch_probability),
+        make=lambda p: recognizers.RBII1(p.rate_per_m, p.switch_probability),
         log_beliefs=_rbii1_beliefs,
         colour="#d62728",
         in_paper=True,
@@ -358,5 +349,21 @@ def _ecf_method(
     )
 
 
-register(_ecf_method("ECF", ECF, ecf_log_beliefs, needs_term=True, colour="#ff7f0e", in_paper=True))
-register(_ecf_method("ECF-geometric", ECFGeometric, ecf_geometric_log_beliefs, colour="#9467bd"))
+register(
+    _ecf_method(
+        "ECF",
+        recognizers.ECF,
+        recognizers.ecf_log_beliefs,
+        needs_term=True,
+        colour="#ff7f0e",
+        in_paper=True,
+    )
+)
+register(
+    _ecf_method(
+        "ECF-geometric",
+        recognizers.ECFGeometric,
+        recognizers.ecf_geometric_log_beliefs,
+        colour="#9467bd",
+    )
+)

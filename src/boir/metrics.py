@@ -409,26 +409,6 @@ def switches(estimate: npt.ArrayLike) -> int:
 class TrialScore:
     """The metrics of one method on one trial.
 
-    Attributes
-    ----------
-    scenario : str
-        Scenario identifier (``"1"`` .. ``"4"`` for the paper's).
-    trial : int
-        Trial number within the scenario.
-    method : str
-        Recogniser name (``"BOIR"``, ``"RBII-1"``, ...).
-    n_steps : int
-        Number of steps scored, ``>= 1``.
-    accuracy : float
-        Accuracy in percent, in ``[0, 100]``.
-    logloss : float
-        Log-loss (mean ``-log10 P(true)``), ``>= 0``; not NaN, may be ``inf``.
-    earliness : float or None
-        Mean settle fraction of the trial's segments (:func:`earliness`), in [0, 1]; None when
-        the step times were not given.
-    switches : int or None
-        How many times the most probable goal changes (:func:`switches`).
-
     Raises
     ------
     DataError
@@ -440,13 +420,22 @@ class TrialScore:
     54.0
     """
 
+    #: Scenario identifier (``"1"`` .. ``"4"`` for the paper's).
     scenario: str
+    #: Trial number within the scenario.
     trial: int
+    #: Recogniser name (``"BOIR"``, ``"RBII-1"``, ...).
     method: str
+    #: Number of steps scored, ``>= 1``.
     n_steps: int
+    #: Accuracy in percent, in ``[0, 100]``.
     accuracy: float
+    #: Log-loss (mean ``-log10 P(true)``), ``>= 0``; not NaN, may be ``inf``.
     logloss: float
+    #: Mean settle fraction of the trial's segments (:func:`earliness`), in [0, 1]; None when the
+    #: step times were not given.
     earliness: float | None = None
+    #: How many times the most probable goal changes (:func:`switches`).
     switches: int | None = None
 
     def __post_init__(self) -> None:

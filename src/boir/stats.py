@@ -190,24 +190,16 @@ class EffectSize:
 
 @dataclass(frozen=True)
 class WilcoxonResult:
-    """Result of :func:`wilcoxon_z`.
+    """Result of :func:`wilcoxon_z`."""
 
-    Attributes
-    ----------
-    t : float
-        ``min(W+, W-)``, the smaller signed-rank sum (zero differences dropped).
-    z : float
-        The normal approximation ``(t - n(n+1)/4) / sd``, ``<= 0``; ``0.0`` if no
-        difference is non-zero.
-    p : float
-        Two-sided p-value ``2 * (1 - Phi(|z|))``; ``1.0`` if no difference is non-zero.
-    n : int
-        Number of non-zero differences.
-    """
-
+    #: ``min(W+, W-)``, the smaller signed-rank sum (zero differences dropped).
     t: float
+    #: The normal approximation ``(t - n(n+1)/4) / sd``, ``<= 0``; ``0.0`` if no difference is
+    #: non-zero.
     z: float
+    #: Two-sided p-value ``2 * (1 - Phi(|z|))``; ``1.0`` if no difference is non-zero.
     p: float
+    #: Number of non-zero differences.
     n: int
 
 

@@ -341,17 +341,11 @@ class Observations:
 
 @dataclass(frozen=True)
 class Click:
-    """An explicit statement of intent by the operator (a point-and-click, AIRM's input).
+    """An explicit statement of intent by the operator (a point-and-click, AIRM's input)."""
 
-    Attributes
-    ----------
-    step : int
-        The step at which the click takes effect.
-    goal : int
-        0-based index of the selected goal.
-    """
-
+    #: The step at which the click takes effect.
     step: int
+    #: 0-based index of the selected goal.
     goal: int
 
 
@@ -491,17 +485,12 @@ class Trial:
 
 @dataclass(frozen=True)
 class Trace:
-    """The beliefs of one recogniser over one trial.
+    """The beliefs of one recogniser over one trial."""
 
-    Attributes
-    ----------
-    method : str
-        Registry name of the recogniser (``"BOIR"``, ``"RBII-1"``, ...).
-    log_belief : ndarray, shape (T, N)
-        Natural log of the posterior over goals at each step; each row's exp sums to 1.
-    """
-
+    #: Registry name of the recogniser (``"BOIR"``, ``"RBII-1"``, ...).
     method: str
+    #: Natural log of the posterior over goals at each step, shape (T, N); each row's exp sums
+    #: to 1.
     log_belief: FloatArray
 
     def __post_init__(self) -> None:

@@ -9,6 +9,7 @@ import sys
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -27,11 +28,15 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 
 __all__ = [
     "FIGURE_FORMATS",
+    "EvaluationRequest",
     "add_evaluation_options",
     "add_figure_format_option",
+    "add_output_options",
     "add_subcommand",
     "default_cache_dir",
     "evaluation_record",
+    "evaluation_request",
+    "finish_evaluation",
     "format_table",
     "format_table1",
     "format_table2",
@@ -170,20 +175,37 @@ def add_subcommand(
     return parser
 
 
-def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
-    """Options every evaluating subcommand shares."""
+def add_output_options(
+    parser: argparse.ArgumentParser,
+    what: str,
+    *,
+    metavar: str = "OUT_DIR",
+    default: Path | None = None,
+) -> None:
+    """Add ``--out`` and ``--force``: the output folder ``what``, and leave to write into it.
+
+    The folder must be new or empty unless ``--force``, which lets boir replace the files an
+    earlier boir run wrote there; ``--out`` is required unless a ``default`` is given.
+    """
+    shown = "" if default is None else f"default ./{default.as_posix()}; "
     parser.add_argument(
         "--out",
-        required=True,
+        required=default is None,
         type=Path,
-        metavar="OUT_DIR",
-        help="folder for the result files (must be new or empty unless --force)",
+        default=default,
+        metavar=metavar,
+        help=f"{what} ({shown}must be new or empty unless --force)",
     )
     parser.add_argument(
         "--force",
         action="store_true",
-        help="write into a non-empty OUT_DIR, replacing boir's own files there",
+        help=f"write into a non-empty {metavar}, replacing boir's own files there",
     )
+
+
+def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
+    """Options every evaluating subcommand shares."""
+    add_output_options(parser, "folder for the result files")
     parser.add_argument(
         "--methods",
         nargs="+",
@@ -412,6 +434,68 @@ def output_folder(
                 extra=dict(extra or {}),
             )
         )
+
+
+@dataclass(frozen=True)
+class EvaluationRequest:
+    """What the shared evaluation options (:func:`add_evaluation_options`) ask for."""
+
+    config: MethodConfig  #: parameters per method, ``--params`` applied
+    methods: tuple[str, ...]  #: the methods to run, in order
+    compare: list[tuple[str, str]] | None  #: Table II's pairs; None: the paper's
+    formats: tuple[str, ...]  #: the figure formats of ``--figure-format``
+
+
+def evaluation_request(
+    args: argparse.Namespace, base: MethodConfig | None = None
+) -> EvaluationRequest:
+    """Read ``--params``, ``--methods``, ``--compare`` and ``--figure-format`` (on ``base``)."""
+    config = load_config(args, base)
+    methods = parse_methods(args.methods, config)
+    return EvaluationRequest(
+        config=config,
+        methods=methods,
+        compare=parse_compare(args.compare, methods),
+        formats=parse_figure_formats(args.figure_format),
+    )
+
+
+def finish_evaluation(
+    args: argparse.Namespace,
+    request: EvaluationRequest,
+    trials: Sequence[Trial],
+    *,
+    inputs: Sequence[Path],
+    extra: Mapping[str, object] | None = None,
+    also_write: Callable[[Path, Evaluation, list[Path]], list[str]] | None = None,
+) -> int:
+    """Evaluate ``trials``, write the result files and ``boir-run.json``, print the summary.
+
+    ``extra`` adds to the record's evaluation options; ``also_write(staging, result,
+    written)``, called after the CSV files are written, writes more files and returns notes for
+    the summary. Returns the exit code, 0.
+    """
+    result = run_evaluation(trials, request.methods, args, request.config, request.compare)
+    notes: list[str] = []
+    with output_folder(
+        args,
+        inputs=inputs,
+        config=request.config,
+        methods=request.methods,
+        seeds={"bootstrap": args.seed},
+        extra={**evaluation_record(args, request.methods), **(extra or {})},
+    ) as staging:
+        written = write_outputs(
+            staging,
+            result,
+            plots=args.plots and not getattr(args, "report", False),
+            formats=request.formats,
+            error_bars=args.error_bars,
+        )
+        if also_write is not None:
+            notes = also_write(staging, result, written)
+    print_summary(args, result, notes)
+    return 0
 
 
 def evaluation_record(args: argparse.Namespace, methods: Sequence[str]) -> dict[str, object]:

@@ -19,6 +19,7 @@ from typing import Any
 
 from boir.cli.common import (
     add_figure_format_option,
+    add_output_options,
     add_subcommand,
     default_cache_dir,
     format_table1,
@@ -55,18 +56,7 @@ _TITLE = "boir demo: intent recognition on simulated teleoperation"
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser = add_subcommand(sub, "demo", run, _SUMMARY)
-    parser.add_argument(
-        "--out",
-        type=Path,
-        default=Path("boir-demo"),
-        metavar="DIR",
-        help="report folder (default ./boir-demo; must be new or empty unless --force)",
-    )
-    parser.add_argument(
-        "--force",
-        action="store_true",
-        help="write into a non-empty DIR, replacing boir's own files there",
-    )
+    add_output_options(parser, "report folder", metavar="DIR", default=Path("boir-demo"))
     add_trial_options(
         parser, seed_help="random seed (default 0); the same seed gives the same report"
     )

@@ -8,17 +8,11 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.common import (
+    EvaluationRequest,
     add_evaluation_options,
     add_subcommand,
-    evaluation_record,
-    load_config,
-    output_folder,
-    parse_compare,
-    parse_figure_formats,
-    parse_methods,
-    print_summary,
-    run_evaluation,
-    write_outputs,
+    evaluation_request,
+    finish_evaluation,
 )
 from boir.errors import BoirError, DataError, MissingExtraError
 from boir.evaluation import Evaluation
@@ -145,55 +139,45 @@ def run(args: argparse.Namespace) -> int:
     segments.csv — the outputs of 'boir reproduce' — and boir-run.json. Without --compare,
     Table II compares every pair of the methods run.
     """
-    config = load_config(args)
-    methods = parse_methods(args.methods, config)
-    compare = parse_compare(args.compare, methods) or all_pairs(methods)
-    formats = parse_figure_formats(args.figure_format)
+    request = evaluation_request(args)
+    compare = request.compare or all_pairs(request.methods)
+    request = EvaluationRequest(request.config, request.methods, compare, request.formats)
     check_output_folder(args.out, force=args.force)
     trial_sets = load_trial_sets(args.trials_dir)
     trials = [t for trial_set in trial_sets for t in trial_set.trials]
-    result = run_evaluation(trials, methods, args, config, compare)
-    notes: list[str] = []
-    inputs = [*args.trials_dir, *([args.params] if args.params else [])]
-    with output_folder(
-        args,
-        inputs=inputs,
-        config=config,
-        methods=methods,
-        seeds={"bootstrap": args.seed},
-        extra={**evaluation_record(args, methods), "compare": [list(p) for p in compare]},
-    ) as staging:
-        written = write_outputs(
+
+    def report(staging: Path, result: Evaluation, written: list[Path]) -> list[str]:
+        map_note = None
+        maps: dict[str, tuple[OccupancyGrid, Sequence[Goal]]] = {}
+        try:
+            for trial_set in trial_sets:
+                maps.update(trial_set_maps(trial_set))
+        except BoirError as err:
+            maps = {}  # a missing map only costs the map figures: say so
+            map_note = f"no map figures: {' '.join(str(err).split())}"
+        titles = {n: i.title for ts in trial_sets for n, i in ts.scenarios.items()}
+        where = ", ".join(str(d) for d in args.trials_dir)
+        notes = write_report(
             staging,
+            trials,
             result,
-            plots=args.plots and not args.report,
-            formats=formats,
+            maps,
+            titles,
+            title=f"boir evaluation of {where}",
+            intro=f"{len(trials)} trials from {where}.",
+            files=[p.name for p in written],
+            formats=request.formats,
             error_bars=args.error_bars,
         )
-        if args.report:
-            map_note = None
-            maps: dict[str, tuple[OccupancyGrid, Sequence[Goal]]] = {}
-            try:
-                for trial_set in trial_sets:
-                    maps.update(trial_set_maps(trial_set))
-            except BoirError as err:
-                maps = {}  # a missing map only costs the map figures: say so
-                map_note = f"no map figures: {' '.join(str(err).split())}"
-            titles = {n: i.title for ts in trial_sets for n, i in ts.scenarios.items()}
-            where = ", ".join(str(d) for d in args.trials_dir)
-            notes = write_report(
-                staging,
-                trials,
-                result,
-                maps,
-                titles,
-                title=f"boir evaluation of {where}",
-                intro=f"{len(trials)} trials from {where}.",
-                files=[p.name for p in written],
-                formats=formats,
-                error_bars=args.error_bars,
-            )
-            if map_note is not None:
-                notes.append(map_note)
-    print_summary(args, result, notes)
-    return 0
+        if map_note is not None:
+            notes.append(map_note)
+        return notes
+
+    return finish_evaluation(
+        args,
+        request,
+        trials,
+        inputs=[*args.trials_dir, *([args.params] if args.params else [])],
+        extra={"compare": [list(p) for p in compare]},
+        also_write=report if args.report else None,
+    )

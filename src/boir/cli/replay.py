@@ -16,20 +16,13 @@ from boir.cli.common import (
     add_evaluation_options,
     add_field_memory_option,
     add_subcommand,
-    evaluation_record,
+    evaluation_request,
     field_memory_limit,
-    load_config,
-    output_folder,
-    parse_compare,
-    parse_figure_formats,
-    parse_methods,
-    print_summary,
+    finish_evaluation,
     progress_bar,
-    run_evaluation,
-    write_outputs,
 )
 from boir.errors import GoalError, ParameterError, TrajectoryError, TruthError
-from boir.evaluation import MethodConfig
+from boir.evaluation import Evaluation, MethodConfig
 from boir.fields import GoalFields
 from boir.grid import COSTMAPS, OccupancyGrid
 from boir.io.erl import (
@@ -278,10 +271,7 @@ def run(args: argparse.Namespace) -> int:
     # The authors' trajectories: their settings (AIRM over 10 steps, RBII-1 per scenario),
     # with a --params file on top.
     # Your own recordings (--events) run with the registry defaults.
-    config = load_config(args, MethodConfig() if args.events else MethodConfig.paper())
-    methods = parse_methods(args.methods, config)
-    compare = parse_compare(args.compare, methods)
-    formats = parse_figure_formats(args.figure_format)
+    request = evaluation_request(args, MethodConfig() if args.events else MethodConfig.paper())
     if args.workers < 1:
         raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
     check_output_folder(args.out, force=args.force)
@@ -334,20 +324,11 @@ def run(args: argparse.Namespace) -> int:
                     int(np.argmax(blocked)),
                 )
             trials.append(trial)
-    result = run_evaluation(trials, methods, args, config, compare)
     inputs = [*args.trajectories, args.map, *files.values()]
     inputs += [p for p in (args.truth, args.params, args.events) if p is not None]
-    with output_folder(
-        args,
-        inputs=inputs,
-        config=config,
-        methods=methods,
-        seeds={"bootstrap": args.seed},
-        extra=evaluation_record(args, methods),
-    ) as staging:
+
+    def observations(staging: Path, _result: Evaluation, _written: list[Path]) -> list[str]:
         _write_observations(staging / "observations.csv", trials)
-        write_outputs(
-            staging, result, plots=args.plots, formats=formats, error_bars=args.error_bars
-        )
-    print_summary(args, result)
-    return 0
+        return []
+
+    return finish_evaluation(args, request, trials, inputs=inputs, also_write=observations)

@@ -9,16 +9,9 @@ from typing import Any
 from boir.cli.common import (
     add_evaluation_options,
     add_subcommand,
-    evaluation_record,
-    load_config,
-    output_folder,
-    parse_compare,
-    parse_figure_formats,
-    parse_methods,
-    print_summary,
+    evaluation_request,
+    finish_evaluation,
     progress_bar,
-    run_evaluation,
-    write_outputs,
 )
 from boir.evaluation import MethodConfig
 from boir.io.erl import discover, read_recordings, read_truth_csv
@@ -58,31 +51,15 @@ def run(args: argparse.Namespace) -> int:
     """
     # The authors' recordings: their settings (AIRM over 10 steps, RBII-1 per scenario),
     # with a --params file on top.
-    config = load_config(args, MethodConfig.paper())
-    methods = parse_methods(args.methods, config)
-    compare = parse_compare(args.compare, methods)
-    formats = parse_figure_formats(args.figure_format)
+    request = evaluation_request(args, MethodConfig.paper())
     check_output_folder(args.out, force=args.force)
     truth = None if args.truth is None else read_truth_csv(args.truth)
     total = sum(len(t) for t in discover(args.data_dir).values())
     with progress_bar(total, "reading", quiet=args.quiet) as bar:
         trials = read_recordings(args.data_dir, truth=truth, progress=lambda _t: bar.update(1))
-    result = run_evaluation(trials, methods, args, config, compare)
     inputs = (
         [args.data_dir]
         + ([args.truth] if args.truth else [])
         + ([args.params] if args.params else [])
     )
-    with output_folder(
-        args,
-        inputs=inputs,
-        config=config,
-        methods=methods,
-        seeds={"bootstrap": args.seed},
-        extra=evaluation_record(args, methods),
-    ) as staging:
-        write_outputs(
-            staging, result, plots=args.plots, formats=formats, error_bars=args.error_bars
-        )
-    print_summary(args, result)
-    return 0
+    return finish_evaluation(args, request, trials, inputs=inputs)

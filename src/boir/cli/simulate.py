@@ -12,6 +12,7 @@ import numpy as np
 
 from boir.cli.common import (
     add_field_memory_option,
+    add_output_options,
     add_subcommand,
     field_memory_limit,
     output_folder,
@@ -70,18 +71,7 @@ def add_parser(sub: Any) -> None:
     add_trial_options(
         parser, seed_help="random seed; the same seed gives the same trials (default 0)"
     )
-    parser.add_argument(
-        "--out",
-        required=True,
-        type=Path,
-        metavar="DIR",
-        help="folder for the trial files (must be new or empty unless --force)",
-    )
-    parser.add_argument(
-        "--force",
-        action="store_true",
-        help="write into a non-empty DIR, replacing boir's own files there",
-    )
+    add_output_options(parser, "folder for the trial files", metavar="DIR")
     own = parser.add_argument_group("your own map (instead of --scenario)")
     own.add_argument("--map", type=Path, metavar="MAP.yaml", help="a map_server YAML")
     own.add_argument(

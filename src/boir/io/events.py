@@ -33,8 +33,6 @@ Examples
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -43,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from boir.errors import TrajectoryError, short_repr
-from boir.io.files import read_regular_text
+from boir.io.files import read_csv_rows
 from boir.trial import Click, FloatArray, Goal
 
 __all__ = ["EVENT_COLUMNS", "Event", "TrialEvents", "events_for", "read_events_csv"]
@@ -95,20 +93,13 @@ def read_events_csv(path: Path | str) -> dict[tuple[str | None, int], list[Event
     number, an unknown kind, a change without a goal, or a click with neither goal nor x,y.
     """
     path = Path(path)
-    content = read_regular_text(path, error=TrajectoryError, what="events file")
-    try:
-        with io.StringIO(content, newline="") as handle:
-            reader = csv.DictReader(handle)
-            names = reader.fieldnames or []
-            missing = [c for c in EVENT_COLUMNS if c not in names]
-            if missing:
-                raise TrajectoryError(
-                    f"{path}: missing column {missing[0]!r} (expected "
-                    f"{','.join(EVENT_COLUMNS)}[,x,y][,scenario])"
-                )
-            rows = list(reader)
-    except csv.Error as err:
-        raise TrajectoryError(f"{path}: cannot read ({err})") from err
+    rows = read_csv_rows(
+        path,
+        EVENT_COLUMNS,
+        error=TrajectoryError,
+        what="events file",
+        expected=f"{','.join(EVENT_COLUMNS)}[,x,y][,scenario]",
+    )
     out: dict[tuple[str | None, int], list[Event]] = {}
     for line, row in enumerate(rows, start=2):
         try:

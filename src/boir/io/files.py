@@ -21,13 +21,16 @@ boir.errors.MapError: /dev/zero: cannot read map file: not a regular file (a cha
 
 from __future__ import annotations
 
+import csv
+import io
 import os
 import stat
+from collections.abc import Sequence
 from pathlib import Path
 
 from boir.errors import BoirError
 
-__all__ = ["MAX_INPUT_FILE_BYTES", "read_regular_file", "read_regular_text"]
+__all__ = ["MAX_INPUT_FILE_BYTES", "read_csv_rows", "read_regular_file", "read_regular_text"]
 
 #: The largest input file boir reads whole by default (256 MiB): far above any map image,
 #: goal set or recording of the paper's experiment, far below what would exhaust memory.
@@ -123,3 +126,31 @@ def read_regular_text(
         return raw.decode(encoding)
     except UnicodeDecodeError as err:
         raise error(f"{Path(path)}: {what} is not {encoding.upper()} text") from err
+
+
+def read_csv_rows(
+    path: Path,
+    columns: Sequence[str],
+    *,
+    error: type[BoirError],
+    what: str,
+    expected: str | None = None,
+) -> list[dict[str, str]]:
+    """The rows of a CSV file with a header row, as dicts; ``error`` if a column is missing.
+
+    ``expected`` is how the message describes the header (default: ``columns`` joined by
+    commas). The file is read as :func:`read_regular_text` reads it.
+    """
+    content = read_regular_text(path, error=error, what=what)
+    try:
+        with io.StringIO(content, newline="") as handle:
+            reader = csv.DictReader(handle)
+            missing = [c for c in columns if c not in (reader.fieldnames or [])]
+            if missing:
+                raise error(
+                    f"{path}: missing column {missing[0]!r} (expected "
+                    f"{expected or ','.join(columns)})"
+                )
+            return list(reader)
+    except csv.Error as err:
+        raise error(f"{path}: cannot read ({err})") from err

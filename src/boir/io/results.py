@@ -106,79 +106,24 @@ def _write(handle: TextIO, header: Sequence[str], rows: Iterable[Sequence[object
         writer.writerow(["" if v is None else repr(v) if isinstance(v, float) else v for v in row])
 
 
+def _write_records(handle: TextIO, header: Sequence[str], records: Iterable[object]) -> None:
+    # The header names the records' attributes, in column order.
+    _write(handle, header, ([getattr(r, name) for name in header] for r in records))
+
+
 def write_per_trial(handle: TextIO, scores: Iterable[TrialScore]) -> None:
     """Write ``per_trial.csv`` rows."""
-    _write(
-        handle,
-        PER_TRIAL_HEADER,
-        (
-            (
-                s.scenario,
-                s.trial,
-                s.method,
-                s.n_steps,
-                s.accuracy,
-                s.logloss,
-                s.earliness,
-                s.switches,
-            )
-            for s in scores
-        ),
-    )
+    _write_records(handle, PER_TRIAL_HEADER, scores)
 
 
 def write_table1(handle: TextIO, rows: Iterable[Table1Row]) -> None:
     """Write ``table1.csv`` rows."""
-    _write(
-        handle,
-        TABLE1_HEADER,
-        (
-            (
-                r.scenario,
-                r.method,
-                r.n_trials,
-                r.accuracy_mean,
-                r.accuracy_sd,
-                r.logloss_mean,
-                r.logloss_sd,
-                r.earliness_mean,
-                r.earliness_sd,
-                r.switches_mean,
-                r.accuracy_ci_low,
-                r.accuracy_ci_high,
-                r.logloss_ci_low,
-                r.logloss_ci_high,
-                r.earliness_ci_low,
-                r.earliness_ci_high,
-            )
-            for r in rows
-        ),
-    )
+    _write_records(handle, TABLE1_HEADER, rows)
 
 
 def write_table2(handle: TextIO, rows: Iterable[Table2Row]) -> None:
     """Write ``table2.csv`` rows."""
-    _write(
-        handle,
-        TABLE2_HEADER,
-        (
-            (
-                r.scenario,
-                r.method_a,
-                r.method_b,
-                r.metric,
-                r.test,
-                r.statistic,
-                r.p_corrected,
-                r.p_raw,
-                r.family_size,
-                r.better,
-                r.effect,
-                r.effect_kind,
-            )
-            for r in rows
-        ),
-    )
+    _write_records(handle, TABLE2_HEADER, rows)
 
 
 def write_segments(handle: TextIO, rows: Iterable[tuple[str, int, str, str, Segment]]) -> None:
@@ -207,7 +152,7 @@ def write_segments(handle: TextIO, rows: Iterable[tuple[str, int, str, str, Segm
 
 def write_effect_sizes(handle: TextIO, rows: Iterable[EffectSize]) -> None:
     """Write ``effect_sizes.csv`` rows."""
-    _write(handle, EFFECT_SIZES_HEADER, ((r.scenario, r.metric, r.eta_squared) for r in rows))
+    _write_records(handle, EFFECT_SIZES_HEADER, rows)
 
 
 def write_evaluation(

@@ -18,8 +18,6 @@ Examples
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from boir.errors import TrajectoryError, short_repr
-from boir.io.files import read_regular_text
+from boir.io.files import read_csv_rows
 from boir.trial import FloatArray
 
 __all__ = ["TRAJECTORY_COLUMNS", "TrajectoryTable", "read_trajectory_csv"]
@@ -68,19 +66,7 @@ def read_trajectory_csv(path: Path | str, *, scenario_names: bool = False) -> li
     non-numeric or non-finite value, steps out of order, or time going backwards.
     """
     path = Path(path)
-    content = read_regular_text(path, error=TrajectoryError, what="trajectory file")
-    try:
-        with io.StringIO(content, newline="") as handle:
-            reader = csv.DictReader(handle)
-            missing = [c for c in TRAJECTORY_COLUMNS if c not in (reader.fieldnames or [])]
-            if missing:
-                raise TrajectoryError(
-                    f"{path}: missing column {missing[0]!r} (expected "
-                    f"{','.join(TRAJECTORY_COLUMNS)})"
-                )
-            rows = list(reader)
-    except csv.Error as err:
-        raise TrajectoryError(f"{path}: cannot read ({err})") from err
+    rows = read_csv_rows(path, TRAJECTORY_COLUMNS, error=TrajectoryError, what="trajectory file")
     if not rows:
         raise TrajectoryError(f"{path}: no rows")
     groups: dict[tuple[str, int], list[tuple[int, list[float]]]] = {}

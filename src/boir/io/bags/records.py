@@ -83,34 +83,22 @@ class BagMap:
 
 @dataclass(frozen=True)
 class BagRecording:
-    """What :func:`read_bag` found, as plain data.
+    """What :func:`read_bag` found, as plain data."""
 
-    Attributes
-    ----------
-    source : str
-        The bag path.
-    ros_version : int
-        1 or 2.
-    storage : str
-        ``"rosbag1"``, ``"sqlite3"`` or ``"mcap"``.
-    pose_topic : str
-    pose_stamps_ns : ndarray of int64, shape (P,)
-        Record times of the pose messages, nanoseconds, non-decreasing.
-    poses : ndarray, shape (P, 3)
-        ``x_m, y_m, yaw_rad`` in the map frame.
-    maps : tuple of BagMap
-        Map messages in record order (empty when the map topic was not read).
-    clicks : tuple of BagClick
-        Click messages in record order, in the map frame.
-    """
-
+    #: The bag path.
     source: str
+    #: The bag's ROS version, 1 or 2.
     ros_version: int
+    #: The storage format: ``"rosbag1"``, ``"sqlite3"`` or ``"mcap"``.
     storage: str
     pose_topic: str
+    #: Record times of the pose messages, nanoseconds, non-decreasing, shape (P,).
     pose_stamps_ns: IntArray
+    #: ``x_m, y_m, yaw_rad`` in the map frame, shape (P, 3).
     poses: FloatArray
+    #: Map messages in record order (empty when the map topic was not read).
     maps: tuple[BagMap, ...] = ()
+    #: Click messages in record order, in the map frame.
     clicks: tuple[BagClick, ...] = ()
 
 
