@@ -44,7 +44,7 @@ import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
 from boir.methods import get_method, method_names
-from boir.trial import FloatArray, IntArray, Trial
+from boir.trial import BoolArray, FloatArray, IntArray, Trial
 
 __all__ = [
     "BATCHED_METHODS",
@@ -59,7 +59,6 @@ __all__ = [
     "score_settings",
 ]
 
-BoolArray = npt.NDArray[np.bool_]
 _LN10 = math.log(10.0)
 
 #: The batched kernel of each registered method: (observation model, recursive filter, AIRM).

@@ -285,6 +285,17 @@ def _normalized(shifted: FloatArray, given: Floats) -> FloatArray:
     return out
 
 
+def _no_evidence(peak: float, log_likelihood: Floats) -> bool:
+    """Whether the joint's ``peak`` is -inf (every goal impossible: the prior stands); raises
+    DataError for a NaN or +inf peak."""
+    if peak != peak or peak == math.inf:
+        raise DataError(
+            f"log-likelihood: expected values below +inf and not NaN, got "
+            f"{list(log_likelihood)} (an observation contains NaN?)"
+        )
+    return peak == -math.inf
+
+
 def sticky_filter_step(
     log_prior: Floats,
     switch_probability: float,
@@ -314,12 +325,7 @@ def sticky_filter_step(
     if log_action is not None:
         joint = [v + a for v, a in zip(joint, log_action, strict=True)]
     peak = max(joint)
-    if peak != peak or peak == math.inf:
-        raise DataError(
-            f"log-likelihood: expected values below +inf and not NaN, got "
-            f"{list(log_likelihood)} (an observation contains NaN?)"
-        )
-    if peak == -math.inf:
+    if _no_evidence(peak, log_likelihood):
         return list(log_prior), False
     # Subtract the peak first: see _shifted_log_normalize.
     shifted = [v - peak for v in joint]
@@ -353,12 +359,7 @@ def _sticky_filter_step_array(
     if log_action is not None:
         joint += np.asarray(log_action, dtype=np.float64)
     peak = float(joint.max())
-    if peak != peak or peak == math.inf:
-        raise DataError(
-            f"log-likelihood: expected values below +inf and not NaN, got "
-            f"{list(log_likelihood)} (an observation contains NaN?)"
-        )
-    if peak == -math.inf:
+    if _no_evidence(peak, log_likelihood):
         return list(log_prior), False
     joint -= peak
     try:

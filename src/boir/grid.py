@@ -37,7 +37,7 @@ import numpy.typing as npt
 from scipy import ndimage
 
 from boir.errors import MapError, ParameterError, short_repr
-from boir.trial import MAX_COORDINATE_M
+from boir.trial import MAX_COORDINATE_M, BoolArray, FloatArray
 
 __all__ = [
     "COSTMAPS",
@@ -58,8 +58,6 @@ __all__ = [
 
 Int8Array = npt.NDArray[np.int8]
 UInt8Array = npt.NDArray[np.uint8]
-FloatArray = npt.NDArray[np.float64]
-BoolArray = npt.NDArray[np.bool_]
 
 #: Occupancy value (percent) from which a cell counts as an obstacle. map_server's trinary
 #: output writes 100 for occupied cells; map_saver writes ``>= 65`` as occupied.
@@ -243,17 +241,18 @@ class OccupancyGrid:
     @property
     def rows(self) -> int:
         """Number of cell rows (``msg.info.height``)."""
-        return int(self.occupancy.shape[0])
+        return self.shape[0]
 
     @property
     def cols(self) -> int:
         """Number of cell columns (``msg.info.width``)."""
-        return int(self.occupancy.shape[1])
+        return self.shape[1]
 
     @property
     def shape(self) -> tuple[int, int]:
         """``(rows, cols)``."""
-        return (self.rows, self.cols)
+        rows, cols = self.occupancy.shape
+        return (int(rows), int(cols))
 
     @property
     def extent_m(self) -> tuple[float, float, float, float]:

@@ -35,14 +35,7 @@ from typing import Any
 
 import boir.recognizers as recognizers
 from boir.errors import ParameterError
-from boir.params import (
-    AIRMParams,
-    BOIRAIRMParams,
-    BOIRParams,
-    ECFParams,
-    MethodParams,
-    RBII1Params,
-)
+from boir.params import AIRMParams, BOIRAIRMParams, BOIRParams, ECFParams, MethodParams, RBII1Params
 from boir.recognizers import Recognizer
 from boir.trial import FloatArray, Trial
 

@@ -34,6 +34,7 @@ __all__ = [
     "MAX_COORDINATE_M",
     "MAX_TIME_S",
     "VECTOR_MIN_GOALS",
+    "BoolArray",
     "Click",
     "FloatArray",
     "Floats",
@@ -49,6 +50,7 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
 #: Per-goal values on the streaming fast path: a list of floats below
 #: :data:`VECTOR_MIN_GOALS` goals, a float64 array from there on.
 Floats = Sequence[float] | FloatArray
@@ -341,11 +343,17 @@ class Observations:
 
 @dataclass(frozen=True)
 class Click:
-    """An explicit statement of intent by the operator (a point-and-click, AIRM's input)."""
+    """An explicit statement of intent by the operator (a point-and-click, AIRM's input).
 
-    #: The step at which the click takes effect.
+    Attributes
+    ----------
+    step : int
+        The step at which the click takes effect.
+    goal : int
+        0-based index of the selected goal.
+    """
+
     step: int
-    #: 0-based index of the selected goal.
     goal: int
 
 

@@ -167,6 +167,26 @@ def _trial(
     events_source: str = "events file",
 ) -> Trial:
     key = (table.scenario, table.trial)
+
+    def trial(
+        truth_sequence: tuple[int, ...],
+        change_steps: tuple[int, ...],
+        clicks: tuple[Click, ...],
+        source: str,
+    ) -> Trial:
+        return Trial(
+            scenario=table.scenario,
+            trial=table.trial,
+            goal_names=goals.names,
+            time_s=table.time_s,
+            observations=observer.trajectory(table.poses),
+            truth_sequence=truth_sequence,
+            change_steps=change_steps,
+            clicks=clicks,
+            poses=table.poses,
+            source=source,
+        )
+
     if events is not None:
         # Your own recordings: truth, changes and clicks by time from the events CSV.
         made = events_for(
@@ -176,17 +196,11 @@ def _trial(
             raise TruthError(
                 f"scenario {key[0]} trial {key[1]}: the events file has no rows for this trial"
             )
-        return Trial(
-            scenario=table.scenario,
-            trial=table.trial,
-            goal_names=goals.names,
-            time_s=table.time_s,
-            observations=observer.trajectory(table.poses),
-            truth_sequence=made.truth_sequence,
-            change_steps=made.change_steps,
-            clicks=made.clicks,
-            poses=table.poses,
-            source=f"replay of scenario {table.scenario} with events",
+        return trial(
+            made.truth_sequence,
+            made.change_steps,
+            made.clicks,
+            f"replay of scenario {table.scenario} with events",
         )
     sequence = truth.get(key)
     if sequence is None:
@@ -224,17 +238,11 @@ def _trial(
             f"scenario {key[0]} trial {key[1]}: {len(sequence)} truth goals for "
             f"{len(changes)} changes"
         )
-    return Trial(
-        scenario=table.scenario,
-        trial=table.trial,
-        goal_names=goals.names,
-        time_s=table.time_s,
-        observations=observer.trajectory(table.poses),
-        truth_sequence=tuple(g - 1 for g in sequence),
-        change_steps=tuple(changes),
-        clicks=tuple(Click(s, sequence[k] - 1) for k, s in enumerate(clicks[: len(sequence)])),
-        poses=table.poses,
-        source=f"replay of scenario {table.scenario}",
+    return trial(
+        tuple(g - 1 for g in sequence),
+        tuple(changes),
+        tuple(Click(s, sequence[k] - 1) for k, s in enumerate(clicks[: len(sequence)])),
+        f"replay of scenario {table.scenario}",
     )
 
 

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+import boir.sim.arenas as sim_arenas
 from boir.cli.common import (
     add_field_memory_option,
     add_output_options,
@@ -22,16 +23,7 @@ from boir.errors import BoirError, ParameterError
 from boir.io.fieldcache import FieldCache
 from boir.io.outdir import check_output_folder
 from boir.io.trials import ScenarioInfo, save_trials
-from boir.sim.arenas import (
-    ARENA_NAMES,
-    Arena,
-    IntentScript,
-    StartPose,
-    arena_from_files,
-    builtin_arena,
-    export_arena,
-    read_start,
-)
+from boir.sim.arenas import Arena, IntentScript, StartPose
 from boir.sim.operator import OperatorParams, Simulator, simulate_trials
 from boir.trial import Trial
 
@@ -66,7 +58,8 @@ def add_parser(sub: Any) -> None:
         nargs="+",
         default=None,
         metavar="S",
-        help=f"built-in scenarios ({' '.join(ARENA_NAMES)}, or S1 .. S4, or 'all'; default all)",
+        help=f"built-in scenarios ({' '.join(sim_arenas.ARENA_NAMES)}, or S1 .. S4, or 'all'; "
+        "default all)",
     )
     add_trial_options(
         parser, seed_help="random seed; the same seed gives the same trials (default 0)"
@@ -127,7 +120,7 @@ def add_parser(sub: Any) -> None:
 def _parse_start(text: str) -> tuple[StartPose, dict[str, Any]]:
     path = Path(text)
     if path.suffix.lower() in (".yaml", ".yml") or path.exists():
-        return read_start(path)
+        return sim_arenas.read_start(path)
     parts = [p.strip() for p in text.split(",")]
     try:
         values = [float(p) for p in parts]
@@ -168,7 +161,7 @@ def _custom_arena(args: argparse.Namespace) -> Arena:
         switch_at_progress=tuple(switch) if switch else None,
         clicks=bool(args.clicks or extra.get("clicks", False)),
     )
-    return arena_from_files(
+    return sim_arenas.arena_from_files(
         args.map,
         tuple(goals),
         start,
@@ -185,8 +178,8 @@ def _arenas(args: argparse.Namespace) -> list[Arena]:
         return [_custom_arena(args)]
     names = args.scenario or ["all"]
     if any(n.lower() == "all" for n in names):
-        names = list(ARENA_NAMES)
-    arenas = [builtin_arena(n) for n in names]
+        names = list(sim_arenas.ARENA_NAMES)
+    arenas = [sim_arenas.builtin_arena(n) for n in names]
     return list({a.name: a for a in arenas}.values())
 
 
@@ -247,7 +240,7 @@ def _stream_key(arena: Arena) -> int:
 
 def _builtin_or_none(name: str) -> Arena | None:
     try:
-        return builtin_arena(name)
+        return sim_arenas.builtin_arena(name)
     except BoirError:
         return None
 
@@ -290,7 +283,7 @@ def write_trial_folder(
     infos = {}
     written: list[Path] = []
     for arena in arenas:
-        paths = export_arena(arena, folder / "maps")
+        paths = sim_arenas.export_arena(arena, folder / "maps")
         written += paths.values()
         infos[arena.name] = ScenarioInfo(
             arena.name, arena.goals, paths["map"].relative_to(folder).as_posix(), arena.title

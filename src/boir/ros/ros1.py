@@ -24,38 +24,17 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+import boir.ros.core as core
+import boir.ros.messages as messages
 from boir.errors import BoirError
-from boir.ros.core import (
-    BeliefOut,
-    ClickIn,
-    FunctionLog,
-    MapIn,
-    NodeConfig,
-    NodeCore,
-    PoseIn,
-    TransformLookup,
-    describe_parameter_sources,
-    topic_enabled,
-)
-from boir.ros.messages import (
-    CLICK_TYPES,
-    MAP_TYPE,
-    delete_all_markers,
-    fill_marker,
-    map_info_of,
-    message_class,
-    origin_of,
-    point_of,
-    pose_of,
-)
 
 __all__ = ["RospyLog", "command_line_params", "main"]
 
 # RViz's Publish Point and 2D Nav Goal clicks, as the message table names them.
-_POINT_TYPE, _NAV_GOAL_TYPE = CLICK_TYPES
+_POINT_TYPE, _NAV_GOAL_TYPE = messages.CLICK_TYPES
 
 
-class RospyLog(FunctionLog):
+class RospyLog(core.FunctionLog):
     """The core's log lines, through rospy's logger (so they reach /rosout)."""
 
     def __init__(self, rospy: Any) -> None:
@@ -70,7 +49,7 @@ def _stamp_s(rospy: Any, header: Any) -> float:
     return float(stamp.to_sec())
 
 
-def _tf_lookup(rospy: Any) -> TransformLookup | None:
+def _tf_lookup(rospy: Any) -> core.TransformLookup | None:
     """A tf2 lookup of frame origins, or None (with a warning) where tf2_ros is missing."""
     try:
         import tf2_ros
@@ -93,7 +72,7 @@ def _tf_lookup(rospy: Any) -> TransformLookup | None:
                 found = buffer.lookup_transform(target, source, rospy.Time(0))
         except tf2_ros.TransformException:
             return None
-        return origin_of(found)
+        return messages.origin_of(found)
 
     return lookup
 
@@ -101,22 +80,22 @@ def _tf_lookup(rospy: Any) -> TransformLookup | None:
 class Ros1Node:
     """The rospy wiring of one :class:`NodeCore`."""
 
-    def __init__(self, rospy: Any, config: NodeConfig) -> None:
+    def __init__(self, rospy: Any, config: core.NodeConfig) -> None:
         from std_msgs.msg import Float32MultiArray, MultiArrayDimension, String
         from visualization_msgs.msg import Marker, MarkerArray
 
         self.rospy = rospy
         self.config = config
-        self.core = NodeCore(config, log=RospyLog(rospy), transform=_tf_lookup(rospy))
+        self.core = core.NodeCore(config, log=RospyLog(rospy), transform=_tf_lookup(rospy))
         self._Float32MultiArray = Float32MultiArray
         self._Dim = MultiArrayDimension
         self._String = String
         self._Marker = Marker
         self._MarkerArray = MarkerArray
         self.belief_pub = self.goal_pub = self.marker_pub = self.stamped_pub = None
-        if topic_enabled(config.belief_topic):
+        if core.topic_enabled(config.belief_topic):
             self.belief_pub = rospy.Publisher(config.belief_topic, Float32MultiArray, queue_size=10)
-        if topic_enabled(config.belief_stamped_topic):
+        if core.topic_enabled(config.belief_stamped_topic):
             try:
                 from sensor_msgs.msg import JointState
             except ImportError:
@@ -129,11 +108,11 @@ class Ros1Node:
                 self.stamped_pub = rospy.Publisher(
                     config.belief_stamped_topic, JointState, queue_size=10
                 )
-        if topic_enabled(config.goal_topic):
+        if core.topic_enabled(config.goal_topic):
             self.goal_pub = rospy.Publisher(config.goal_topic, String, queue_size=10, latch=True)
-        if topic_enabled(config.marker_topic):
+        if core.topic_enabled(config.marker_topic):
             self.marker_pub = rospy.Publisher(config.marker_topic, MarkerArray, queue_size=2)
-        pose_class = message_class(config.pose_type)
+        pose_class = messages.message_class(config.pose_type)
         self.subs = [rospy.Subscriber(config.pose_topic, pose_class, self._on_pose, queue_size=10)]
         if config.map_file:
             from boir.io.mapfile import read_map
@@ -143,27 +122,22 @@ class Ros1Node:
             # map is latched by map_server: the subscription gets the last map at once.
             self.subs.append(
                 rospy.Subscriber(
-                    config.map_topic, message_class(MAP_TYPE), self._on_map, queue_size=1
+                    config.map_topic,
+                    messages.message_class(messages.MAP_TYPE),
+                    self._on_map,
+                    queue_size=1,
                 )
             )
-        if topic_enabled(config.clicked_point_topic):
-            self.subs.append(
-                rospy.Subscriber(
-                    config.clicked_point_topic,
-                    message_class(_POINT_TYPE),
-                    self._on_point,
-                    queue_size=10,
+        for topic, msgtype, on_click in (
+            (config.clicked_point_topic, _POINT_TYPE, self._on_point),
+            (config.nav_goal_topic, _NAV_GOAL_TYPE, self._on_nav_goal),
+        ):
+            if core.topic_enabled(topic):
+                self.subs.append(
+                    rospy.Subscriber(
+                        topic, messages.message_class(msgtype), on_click, queue_size=10
+                    )
                 )
-            )
-        if topic_enabled(config.nav_goal_topic):
-            self.subs.append(
-                rospy.Subscriber(
-                    config.nav_goal_topic,
-                    message_class(_NAV_GOAL_TYPE),
-                    self._on_nav_goal,
-                    queue_size=10,
-                )
-            )
         if rospy.get_param("/use_sim_time", False):
             # Simulated time: /clock going back (a bag loop, a simulation restart) resets once.
             from rosgraph_msgs.msg import Clock
@@ -187,7 +161,7 @@ class Ros1Node:
         outputs = [
             resolve(t)
             for t in (c.belief_topic, c.belief_stamped_topic, c.goal_topic, c.marker_topic)
-            if topic_enabled(t)
+            if core.topic_enabled(t)
         ]
         return (
             f"boir: {c.describe_method()} over goals {', '.join(g.name for g in c.goals)}; pose "
@@ -199,8 +173,8 @@ class Ros1Node:
     # -- callbacks: message → plain data → core → message ------------------------------------
     def _on_pose(self, msg: Any) -> None:
         try:
-            frame_id, x_m, y_m, yaw_rad = pose_of(msg, self.config.pose_type)
-            data = PoseIn(
+            frame_id, x_m, y_m, yaw_rad = messages.pose_of(msg, self.config.pose_type)
+            data = core.PoseIn(
                 t_s=_stamp_s(self.rospy, msg.header),
                 x_m=x_m,
                 y_m=y_m,
@@ -217,9 +191,9 @@ class Ros1Node:
 
     def _on_map(self, msg: Any) -> None:
         try:
-            data = MapIn(
+            data = core.MapIn(
                 msg.data,
-                *map_info_of(msg),
+                *messages.map_info_of(msg),
                 frame_id=str(msg.header.frame_id),
                 t_s=_stamp_s(self.rospy, msg.header),
             )
@@ -230,8 +204,8 @@ class Ros1Node:
 
     def _click(self, msg: Any, msgtype: str) -> None:
         try:
-            frame_id, x_m, y_m = point_of(msg, msgtype)
-            data = ClickIn(
+            frame_id, x_m, y_m = messages.point_of(msg, msgtype)
+            data = core.ClickIn(
                 t_s=_stamp_s(self.rospy, msg.header), x_m=x_m, y_m=y_m, frame_id=frame_id
             )
         except (AttributeError, TypeError, ValueError) as err:
@@ -245,7 +219,7 @@ class Ros1Node:
     def _on_nav_goal(self, msg: Any) -> None:
         self._click(msg, _NAV_GOAL_TYPE)
 
-    def _publish(self, out: BeliefOut | None) -> None:
+    def _publish(self, out: core.BeliefOut | None) -> None:
         if out is None:
             return
         n = len(out.goal_names)
@@ -267,13 +241,13 @@ class Ros1Node:
         if self.marker_pub is not None:
             self.marker_pub.publish(self._markers(out))
 
-    def _markers(self, out: BeliefOut) -> Any:
+    def _markers(self, out: core.BeliefOut) -> Any:
         rospy, marker_t = self.rospy, self._Marker
         array = self._MarkerArray()
         now = rospy.Time.now()
         lifetime = rospy.Duration(self.config.marker_lifetime_s)
         for m in out.markers:
-            marker = fill_marker(marker_t(), m, self.config.map_frame)
+            marker = messages.fill_marker(marker_t(), m, self.config.map_frame)
             marker.header.stamp = now
             marker.lifetime = lifetime
             array.markers.append(marker)
@@ -288,7 +262,7 @@ class Ros1Node:
             sub.unregister()
         if self.marker_pub is not None:
             clear = self._MarkerArray()
-            clear.markers.append(delete_all_markers(self._Marker(), self.config.map_frame))
+            clear.markers.append(messages.delete_all_markers(self._Marker(), self.config.map_frame))
             try:
                 self.marker_pub.publish(clear)
                 # The publisher's queue is sent by another thread: give it a moment.
@@ -313,7 +287,7 @@ def command_line_params(argv: Sequence[str]) -> list[str]:
 
 
 def _private_params(rospy: Any) -> dict[str, Any]:
-    names = NodeConfig.parameter_names()
+    names = core.NodeConfig.parameter_names()
     out = {n: rospy.get_param("~" + n) for n in names if rospy.has_param("~" + n)}
     # Report misspelt parameters instead of silently ignoring them.
     try:
@@ -368,9 +342,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         hint = "clear them with: " + " && ".join(
             f"rosparam delete {node_name.rstrip('/')}/{n}"
             for n in sorted(set(params))
-            if n not in NodeConfig.parameter_names()
+            if n not in core.NodeConfig.parameter_names()
         )
-        config = NodeConfig.from_params(params, unknown_hint=hint)
+        config = core.NodeConfig.from_params(params, unknown_hint=hint)
         node = Ros1Node(rospy, config)
     except BoirError as err:
         rospy.logfatal(f"boir: {' '.join(str(err).split())}")
@@ -380,7 +354,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rospy.loginfo(node.describe())
     rospy.loginfo(
         "boir: "
-        + describe_parameter_sources(
+        + core.describe_parameter_sources(
             config, command_line=from_cli, server=[n for n in params if n not in from_cli]
         )
     )

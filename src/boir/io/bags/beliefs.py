@@ -18,9 +18,9 @@ import numpy.typing as npt
 from boir.errors import BagError, GoalError, OutputError, ParameterError
 from boir.io.bags.read import (
     _check_type,
+    _decoded,
     _messages,
     _open_reader,
-    _reason,
     _storage_of,
     require_rosbags,
 )
@@ -290,14 +290,7 @@ def read_beliefs(
         rows: list[FloatArray] = []
         best: list[str] = []
         names: tuple[str, ...] = ()
-        for conn, stamp_ns, raw in _messages(bag, reader, conns + goal_conns):
-            try:
-                msg: Any = reader.deserialize(raw, conn.msgtype)
-            except Exception as err:  # rosbags raises several types on corrupt data
-                raise BagError(
-                    f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
-                    f"at {stamp_ns} ns ({_reason(err)})"
-                ) from err
+        for conn, stamp_ns, msg in _decoded(bag, reader, conns + goal_conns):
             if conn.topic == goal_topic:
                 best.append(str(msg.data))
                 continue

@@ -156,6 +156,20 @@ class _FrameCheck:
         )
 
 
+def _decoded(bag: Path, reader: Any, wanted: Sequence[Any]) -> Iterator[tuple[Any, int, Any]]:
+    """:func:`_messages` deserialised: ``(connection, stamp_ns, message)``; BagError naming the
+    topic, type and time of a message that does not decode."""
+    for conn, stamp_ns, raw in _messages(bag, reader, wanted):
+        try:
+            msg = reader.deserialize(raw, conn.msgtype)
+        except Exception as err:  # rosbags raises several types on corrupt data
+            raise BagError(
+                f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
+                f"at {stamp_ns} ns ({_reason(err)})"
+            ) from err
+        yield conn, stamp_ns, msg
+
+
 def _usable(x: float, y: float, yaw: float) -> bool:
     """Finite, and within :data:`~boir.trial.MAX_COORDINATE_M` (a pose near 1.7e308 would
     overflow the geometry; issue 9)."""
@@ -251,14 +265,7 @@ def read_bag(
         maps: list[BagMap] = []
         clicks: list[BagClick] = []
         bad_poses = 0
-        for conn, stamp_ns, raw in _messages(bag, reader, wanted):
-            try:
-                msg = reader.deserialize(raw, conn.msgtype)
-            except Exception as err:  # rosbags raises several types on corrupt data
-                raise BagError(
-                    f"topic {conn.topic}: cannot decode a {conn.msgtype} message "
-                    f"at {stamp_ns} ns ({_reason(err)})"
-                ) from err
+        for conn, stamp_ns, msg in _decoded(bag, reader, wanted):
             if conn.topic == pose_topic:
                 frame, x, y, yaw = pose_of(msg, conn.msgtype)
                 if not _usable(x, y, yaw):
