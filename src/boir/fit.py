@@ -44,7 +44,7 @@ import itertools
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
@@ -64,6 +64,7 @@ from boir.trial import FloatArray, Trial
 __all__ = [
     "WEIGHTINGS",
     "CVRow",
+    "FitOptions",
     "FitParameter",
     "FitProblem",
     "FitSpace",
@@ -584,17 +585,24 @@ def run_locally(
     return [fn(trials, task) for task in tasks]
 
 
+class FitOptions(TypedDict, total=False):
+    """The options of :func:`fit` that plan its tasks, as :func:`plan_fit` takes them (and
+    defaults them)."""
+
+    folds: Sequence[Fold]
+    by_scenario: bool
+    starts: int
+    seed: int
+    weighting: str
+    clicks_from_truth: bool
+
+
 def fit(
     trials: Sequence[Trial],
     methods: Sequence[str],
     *,
-    folds: Sequence[Fold] = (),
-    by_scenario: bool = False,
-    starts: int = 4,
-    seed: int = 0,
-    weighting: str = "step",
-    clicks_from_truth: bool = False,
     runner: Runner | None = None,
+    **options: Unpack[FitOptions],
 ) -> list[MethodFit]:
     """Fit ``methods`` on ``trials`` (fold ``all``) and on the training part of each fold.
 
@@ -627,16 +635,7 @@ def fit(
     >>> f.objective < f.default_objective, list(f.values)
     (True, ['heading_gain'])
     """
-    tasks = plan_fit(
-        trials,
-        methods,
-        folds=folds,
-        by_scenario=by_scenario,
-        starts=starts,
-        seed=seed,
-        weighting=weighting,
-        clicks_from_truth=clicks_from_truth,
-    )
+    tasks = plan_fit(trials, methods, **options)
     results = (runner or run_locally)(run_task, trials, tasks)
     return assemble_fits(trials, tasks, results)
 

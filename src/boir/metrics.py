@@ -257,6 +257,11 @@ def paper_round_accuracy(acc: float) -> float:
 def paper_round_logloss(ll: float) -> float:
     """Round a log-loss to 2 decimals, half up, as the paper did per trial.
 
+    See Also
+    --------
+    paper_round_accuracy : the same for an accuracy, to a whole percent.
+    round_half_up : the rounding both use, exact in decimal.
+
     Examples
     --------
     >>> paper_round_logloss(0.125), paper_round_logloss(13.3449)

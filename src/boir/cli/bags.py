@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -140,16 +141,31 @@ _BAG2TRIAL_SUMMARY = "make a boir trial from a ROS 1 or ROS 2 bag"
 _RECOGNIZE_SUMMARY = "run a recogniser over a ROS bag and write the belief into a copy"
 
 
+def _add_bag_command(
+    sub: Any,
+    name: str,
+    run_command: Callable[[argparse.Namespace], int],
+    summary: str,
+    *,
+    out_metavar: str,
+    out_help: str,
+) -> argparse.ArgumentParser:
+    """A subcommand reading a bag: the input options, then what ``--out`` (required) writes."""
+    parser = add_subcommand(sub, name, run_command, summary)
+    _add_input_options(parser)
+    parser.add_argument("--out", required=True, type=Path, metavar=out_metavar, help=out_help)
+    return parser
+
+
 def add_parser(sub: Any) -> None:
     """Register ``bag2trial`` and ``recognize``."""
-    p = add_subcommand(sub, "bag2trial", run_bag2trial, _BAG2TRIAL_SUMMARY)
-    _add_input_options(p)
-    p.add_argument(
-        "--out",
-        required=True,
-        type=Path,
-        metavar="TRIAL",
-        help="the trial folder to write (boir's trial files; refused if it exists "
+    p = _add_bag_command(
+        sub,
+        "bag2trial",
+        run_bag2trial,
+        _BAG2TRIAL_SUMMARY,
+        out_metavar="TRIAL",
+        out_help="the trial folder to write (boir's trial files; refused if it exists "
         "and is not empty, unless --force)",
     )
     p.add_argument(
@@ -161,14 +177,13 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--scenario", default="bag", help="scenario label (default bag)")
     p.add_argument("--trial", default="1", help="trial number, >= 1 (default 1)")
 
-    r = add_subcommand(sub, "recognize", run_recognize, _RECOGNIZE_SUMMARY)
-    _add_input_options(r)
-    r.add_argument(
-        "--out",
-        required=True,
-        type=Path,
-        metavar="OUT_BAG",
-        help="the bag to write, same format as BAG: a .bag file for a ROS 1 BAG, a folder "
+    r = _add_bag_command(
+        sub,
+        "recognize",
+        run_recognize,
+        _RECOGNIZE_SUMMARY,
+        out_metavar="OUT_BAG",
+        out_help="the bag to write, same format as BAG: a .bag file for a ROS 1 BAG, a folder "
         "(not named .bag, .mcap or .db3) for a ROS 2 BAG; refused if it exists, unless --force",
     )
     r.add_argument(

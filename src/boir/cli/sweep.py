@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from boir.cli.common import output_folder, parse_methods
+from boir.cli.common import add_subcommand, output_folder, parse_methods
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
 from boir.errors import MissingExtraError, ParameterError
 from boir.fit import SweepRow, sweep
@@ -19,15 +19,12 @@ from boir.io.outdir import check_output_folder
 __all__ = ["add_parser", "parse_grid", "run"]
 
 
+_SUMMARY = "score a grid of parameter settings (accuracy, log-loss, earliness)"
+
+
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "sweep",
-        help="score a grid of parameter settings (accuracy, log-loss, earliness)",
-        description="Score every combination of the --grid values on the trials, through the "
-        "batched engine. Writes sweep.csv (one row per setting, scenario and method) and, "
-        "when exactly two parameters are swept, a log-loss heat-map per scenario.",
-    )
+    parser = add_subcommand(sub, "sweep", run, _SUMMARY)
     parser.add_argument("data", nargs="+", type=Path, metavar="DATA", help="trial folders")
     parser.add_argument(
         "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
@@ -51,7 +48,6 @@ def add_parser(sub: Any) -> None:
     parser.add_argument("--out", required=True, type=Path, metavar="OUT_DIR", help="output folder")
     parser.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")
     parser.add_argument("--quiet", action="store_true", help="print nothing")
-    parser.set_defaults(func=run)
 
 
 def parse_grid(specs: Sequence[str]) -> dict[str, list[float]]:
@@ -147,7 +143,12 @@ def _heatmaps(folder: Path, grid: dict[str, list[float]], rows: Sequence[SweepRo
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir sweep``."""
+    """Run ``boir sweep``.
+
+    Score every combination of the --grid values on the trials, through the batched engine.
+    Writes sweep.csv (one row per setting, scenario and method) and, when exactly two
+    parameters are swept, a log-loss heat-map per scenario.
+    """
     methods = parse_methods(args.methods)
     grid = parse_grid(args.grid)
     check_output_folder(args.out, force=args.force)
