@@ -34,6 +34,7 @@ __all__ = [
     "MAX_COORDINATE_M",
     "MAX_TIME_S",
     "VECTOR_MIN_GOALS",
+    "BoolArray",
     "Click",
     "FloatArray",
     "Floats",
@@ -49,6 +50,7 @@ __all__ = [
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+BoolArray = npt.NDArray[np.bool_]
 #: Per-goal values on the streaming fast path: a list of floats below
 #: :data:`VECTOR_MIN_GOALS` goals, a float64 array from there on.
 Floats = Sequence[float] | FloatArray
@@ -491,17 +493,12 @@ class Trial:
 
 @dataclass(frozen=True)
 class Trace:
-    """The beliefs of one recogniser over one trial.
+    """The beliefs of one recogniser over one trial."""
 
-    Attributes
-    ----------
-    method : str
-        Registry name of the recogniser (``"BOIR"``, ``"RBII-1"``, ...).
-    log_belief : ndarray, shape (T, N)
-        Natural log of the posterior over goals at each step; each row's exp sums to 1.
-    """
-
+    #: Registry name of the recogniser (``"BOIR"``, ``"RBII-1"``, ...).
     method: str
+    #: Natural log of the posterior over goals at each step, shape (T, N); each row's exp sums
+    #: to 1.
     log_belief: FloatArray
 
     def __post_init__(self) -> None:

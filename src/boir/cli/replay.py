@@ -16,20 +16,13 @@ from boir.cli.common import (
     add_evaluation_options,
     add_field_memory_option,
     add_subcommand,
-    evaluation_record,
+    evaluation_request,
     field_memory_limit,
-    load_config,
-    output_folder,
-    parse_compare,
-    parse_figure_formats,
-    parse_methods,
-    print_summary,
+    finish_evaluation,
     progress_bar,
-    run_evaluation,
-    write_outputs,
 )
 from boir.errors import GoalError, ParameterError, TrajectoryError, TruthError
-from boir.evaluation import MethodConfig
+from boir.evaluation import Evaluation, MethodConfig
 from boir.fields import GoalFields
 from boir.grid import COSTMAPS, OccupancyGrid
 from boir.io.erl import (
@@ -174,6 +167,26 @@ def _trial(
     events_source: str = "events file",
 ) -> Trial:
     key = (table.scenario, table.trial)
+
+    def trial(
+        truth_sequence: tuple[int, ...],
+        change_steps: tuple[int, ...],
+        clicks: tuple[Click, ...],
+        source: str,
+    ) -> Trial:
+        return Trial(
+            scenario=table.scenario,
+            trial=table.trial,
+            goal_names=goals.names,
+            time_s=table.time_s,
+            observations=observer.trajectory(table.poses),
+            truth_sequence=truth_sequence,
+            change_steps=change_steps,
+            clicks=clicks,
+            poses=table.poses,
+            source=source,
+        )
+
     if events is not None:
         # Your own recordings: truth, changes and clicks by time from the events CSV.
         made = events_for(
@@ -183,17 +196,11 @@ def _trial(
             raise TruthError(
                 f"scenario {key[0]} trial {key[1]}: the events file has no rows for this trial"
             )
-        return Trial(
-            scenario=table.scenario,
-            trial=table.trial,
-            goal_names=goals.names,
-            time_s=table.time_s,
-            observations=observer.trajectory(table.poses),
-            truth_sequence=made.truth_sequence,
-            change_steps=made.change_steps,
-            clicks=made.clicks,
-            poses=table.poses,
-            source=f"replay of scenario {table.scenario} with events",
+        return trial(
+            made.truth_sequence,
+            made.change_steps,
+            made.clicks,
+            f"replay of scenario {table.scenario} with events",
         )
     sequence = truth.get(key)
     if sequence is None:
@@ -231,17 +238,11 @@ def _trial(
             f"scenario {key[0]} trial {key[1]}: {len(sequence)} truth goals for "
             f"{len(changes)} changes"
         )
-    return Trial(
-        scenario=table.scenario,
-        trial=table.trial,
-        goal_names=goals.names,
-        time_s=table.time_s,
-        observations=observer.trajectory(table.poses),
-        truth_sequence=tuple(g - 1 for g in sequence),
-        change_steps=tuple(changes),
-        clicks=tuple(Click(s, sequence[k] - 1) for k, s in enumerate(clicks[: len(sequence)])),
-        poses=table.poses,
-        source=f"replay of scenario {table.scenario}",
+    return trial(
+        tuple(g - 1 for g in sequence),
+        tuple(changes),
+        tuple(Click(s, sequence[k] - 1) for k, s in enumerate(clicks[: len(sequence)])),
+        f"replay of scenario {table.scenario}",
     )
 
 
@@ -278,10 +279,7 @@ def run(args: argparse.Namespace) -> int:
     # The authors' trajectories: their settings (AIRM over 10 steps, RBII-1 per scenario),
     # with a --params file on top.
     # Your own recordings (--events) run with the registry defaults.
-    config = load_config(args, MethodConfig() if args.events else MethodConfig.paper())
-    methods = parse_methods(args.methods, config)
-    compare = parse_compare(args.compare, methods)
-    formats = parse_figure_formats(args.figure_format)
+    request = evaluation_request(args, MethodConfig() if args.events else MethodConfig.paper())
     if args.workers < 1:
         raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
     check_output_folder(args.out, force=args.force)
@@ -334,20 +332,11 @@ def run(args: argparse.Namespace) -> int:
                     int(np.argmax(blocked)),
                 )
             trials.append(trial)
-    result = run_evaluation(trials, methods, args, config, compare)
     inputs = [*args.trajectories, args.map, *files.values()]
     inputs += [p for p in (args.truth, args.params, args.events) if p is not None]
-    with output_folder(
-        args,
-        inputs=inputs,
-        config=config,
-        methods=methods,
-        seeds={"bootstrap": args.seed},
-        extra=evaluation_record(args, methods),
-    ) as staging:
+
+    def observations(staging: Path, _result: Evaluation, _written: list[Path]) -> list[str]:
         _write_observations(staging / "observations.csv", trials)
-        write_outputs(
-            staging, result, plots=args.plots, formats=formats, error_bars=args.error_bars
-        )
-    print_summary(args, result)
-    return 0
+        return []
+
+    return finish_evaluation(args, request, trials, inputs=inputs, also_write=observations)
