@@ -311,8 +311,15 @@ def run_sticky_filter(
     *,
     log_resets: Sequence[FloatArray | None] | None = None,
     log_actions: Sequence[FloatArray | None] | None = None,
+    switch_probabilities: Sequence[float] | None = None,
+    post_switch_probabilities: Sequence[float] | None = None,
 ) -> FloatArray:
     """:func:`run_filter` for the sticky transition of Eq. 3, on the fast per-step kernel.
+
+    ``switch_probabilities``, one Δ per step, replaces the constant ``switch_probability``
+    (time-based transitions, :func:`boir.models.time_based_switch_probability`);
+    ``post_switch_probabilities``, one Δ per step, is a further prediction after each update
+    (the second half of a step split around its update).
 
     Examples
     --------
@@ -322,6 +329,11 @@ def run_sticky_filter(
     [[0.75, 0.25]]
     """
     n_steps, n_goals = log_likelihood.shape
+    if switch_probabilities is not None and len(switch_probabilities) != n_steps:
+        raise ParameterError(
+            f"switch_probabilities: expected one per step ({n_steps}), "
+            f"got {len(switch_probabilities)}"
+        )
     belief = log_uniform(n_goals).tolist()
     rows = log_likelihood.tolist()
     out = np.empty((n_steps, n_goals), dtype=np.float64)
@@ -330,8 +342,11 @@ def run_sticky_filter(
         if reset is not None:
             belief = reset.tolist()
         action = None if log_actions is None else log_actions[t]
+        delta = switch_probability if switch_probabilities is None else switch_probabilities[t]
         belief, _ = sticky_filter_step(
-            belief, switch_probability, rows[t], None if action is None else action.tolist()
+            belief, delta, rows[t], None if action is None else action.tolist()
         )
+        if post_switch_probabilities is not None:
+            belief = predict_sticky(belief, post_switch_probabilities[t])
         out[t] = belief
     return out

@@ -30,8 +30,11 @@ from boir.recognizers import (
     METHOD_NAMES,
     RBII1_PAPER_RATE_PER_M,
     AIRMParams,
+    BOIRCTGParams,
     BOIRParams,
+    CTGParams,
     Recognizer,
+    TimeBasedParams,
     make_recognizer,
     run,
 )
@@ -75,6 +78,11 @@ class MethodConfig:
         Δ of RBII-1's transition.
     ecf_heading_gain : float
         k of ECF and ECF-geometric.
+    ctg, boir_ctg : CTGParams, BOIRCTGParams
+        Parameters of CTG and BOIR-CTG (fitted defaults).
+    timing : TimeBasedParams or None
+        Time-based transitions and evidence for every filtered method (BOIR, BOIR-AIRM,
+        RBII-1, CTG, BOIR-CTG); None (the default) keeps Δ per step, as the paper.
     """
 
     boir: BOIRParams = field(default_factory=BOIRParams)
@@ -84,6 +92,9 @@ class MethodConfig:
     )
     rbii1_switch_probability: float = 0.2
     ecf_heading_gain: float = 10.0
+    ctg: CTGParams = field(default_factory=CTGParams)
+    boir_ctg: BOIRCTGParams = field(default_factory=BOIRCTGParams)
+    timing: TimeBasedParams | None = None
 
     def rbii1_rate(self, scenario: str) -> float:
         """RBII-1's k for ``scenario``."""
@@ -93,16 +104,22 @@ class MethodConfig:
 
     def recognizer(self, method: str, scenario: str) -> Recognizer:
         """A fresh recogniser of ``method`` configured for ``scenario``."""
+        timing = {} if self.timing is None else {"timing": self.timing}
         if method == "BOIR":
-            return make_recognizer(method, params=self.boir)
+            return make_recognizer(method, params=self.boir, **timing)
         if method == "BOIR-AIRM":
-            return make_recognizer(method, params=self.boir, airm=self.airm)
+            return make_recognizer(method, params=self.boir, airm=self.airm, **timing)
         if method == "RBII-1":
             return make_recognizer(
                 method,
                 rate_per_m=self.rbii1_rate(scenario),
                 switch_probability=self.rbii1_switch_probability,
+                **timing,
             )
+        if method == "CTG":
+            return make_recognizer(method, params=self.ctg, **timing)
+        if method == "BOIR-CTG":
+            return make_recognizer(method, params=self.boir_ctg, **timing)
         return make_recognizer(method, heading_gain=self.ecf_heading_gain)
 
 

@@ -46,7 +46,11 @@ __all__ = [
     "ecf_geometric_log_confidence_values",
     "ecf_log_confidence",
     "ecf_log_confidence_values",
+    "progress_log_likelihood",
+    "progress_log_likelihood_values",
+    "progress_m",
     "sticky_transition",
+    "time_based_switch_probability",
 ]
 
 
@@ -367,3 +371,124 @@ def airm_log_action(
         threshold_belief=threshold_belief,
     )
     return None if action is None else np.log(action)
+
+
+# ---- beyond the paper: progress along the cost-to-go, time-based transitions ---------------
+
+
+def _progress_term(previous_m: float | None, path_m: float, rate_per_m: float) -> float:
+    # The one expression of the progress evidence, per goal. An unreachable goal (infinite
+    # path) has zero likelihood, as in BOIR's model; a goal that has just become reachable, and
+    # every goal at the first step, has no progress yet (0).
+    if path_m == math.inf:
+        return -math.inf
+    if previous_m is None or previous_m == math.inf:
+        return 0.0
+    return rate_per_m * (previous_m - path_m)
+
+
+def progress_m(path_m: npt.ArrayLike) -> FloatArray:
+    """Progress along each goal's path length, ``l_g(t-1) - l_g(t)`` metres, for a whole trial.
+
+    The first row is 0 (no progress yet); a step from an infinite path (unreachable) to a
+    finite one is 0, a step to an infinite path is ``-inf``.
+
+    Parameters
+    ----------
+    path_m : array_like, shape (T, N)
+        Path length to each goal at each step, metres.
+
+    Returns
+    -------
+    ndarray, shape (T, N)
+
+    Examples
+    --------
+    >>> progress_m([[5.0, 4.0], [4.0, 4.5], [2.5, 5.0]]).tolist()
+    [[0.0, 0.0], [1.0, -0.5], [1.5, -0.5]]
+    """
+    path = np.asarray(path_m, dtype=np.float64)
+    if path.ndim != 2:
+        raise ParameterError(f"path_m: expected shape (T, N), got {path.shape}")
+    out = np.zeros_like(path)
+    if len(path) > 1:
+        prev, cur = path[:-1], path[1:]
+        with np.errstate(invalid="ignore"):
+            step = np.where(np.isinf(prev), 0.0, prev - cur)
+        out[1:] = np.where(np.isinf(cur), -np.inf, step)
+    if len(path):
+        out[0] = np.where(np.isinf(path[0]), -np.inf, 0.0)
+    return out
+
+
+def progress_log_likelihood(path_m: npt.ArrayLike, *, rate_per_m: float) -> FloatArray:
+    """Log of the cost-to-go progress model over a trial: ``β · (l_g(t-1) - l_g(t))``.
+
+    Goal inference from progress along the cost-to-go (Dragan & Srinivasa, "Formalizing
+    assistive teleoperation", RSS 2012; Ziebart et al., "Planning-based prediction for
+    pedestrians", IROS 2009): ``P(g | ξ) ∝ exp(-β (cost so far + V_g(now) - V_g(start)))``.
+    With the path length as the cost and the cost so far common to every goal, the per-step
+    factor is ``exp(β (V_g(t-1) - V_g(t)))``: the metres gained towards g. Run recursively,
+    the steps add up to ``β (V_g(start) - V_g(now))``, counted once, however often the pose is
+    sampled.
+
+    Parameters
+    ----------
+    path_m : array_like, shape (T, N)
+        Path length to each goal, metres.
+    rate_per_m : float
+        β, per metre; positive.
+
+    Examples
+    --------
+    >>> progress_log_likelihood([[5.0, 4.0], [4.0, 4.5]], rate_per_m=2.0).tolist()
+    [[0.0, 0.0], [2.0, -1.0]]
+    """
+    beta = _positive(rate_per_m, "rate_per_m")
+    return beta * progress_m(path_m)
+
+
+def progress_log_likelihood_values(
+    previous_path_m: Sequence[float] | None, path_m: Sequence[float], *, rate_per_m: float
+) -> list[float]:
+    """One step of :func:`progress_log_likelihood` on plain floats (parameters not validated).
+
+    ``previous_path_m`` is None at the first step (no progress yet).
+
+    Examples
+    --------
+    >>> progress_log_likelihood_values([5.0, 4.0], [4.0, 4.5], rate_per_m=2.0)
+    [2.0, -1.0]
+    >>> progress_log_likelihood_values(None, [4.0, math.inf], rate_per_m=2.0)
+    [0.0, -inf]
+    """
+    if previous_path_m is None:
+        return [_progress_term(None, p, rate_per_m) for p in path_m]
+    return [_progress_term(q, p, rate_per_m) for q, p in zip(previous_path_m, path_m, strict=True)]
+
+
+def time_based_switch_probability(n_goals: int, dt_s: float, *, switch_rate_per_s: float) -> float:
+    """Δ for a step of ``dt_s`` seconds from a switch rate ``h`` per second.
+
+    ``Δ = (1 - 1/N) (1 - exp(-h dt))``: the sticky transition of Eq. 3 as the jump chain of
+    a continuous-time process that re-draws the goal uniformly at rate h. Two steps of dt
+    compose exactly into one of 2 dt, so the prediction does not depend on how often poses
+    arrive; dt = 0 gives Δ = 0 (the identity).
+
+    Examples
+    --------
+    >>> round(time_based_switch_probability(2, 1.0, switch_rate_per_s=math.log(2.0)), 12)
+    0.25
+    >>> time_based_switch_probability(3, 0.0, switch_rate_per_s=1.0)
+    0.0
+    """
+    n = _goal_count(n_goals)
+    h = float(switch_rate_per_s)
+    if not (math.isfinite(h) and h >= 0.0):
+        raise ParameterError(
+            f"switch_rate_per_s: expected a non-negative rate per second, got {switch_rate_per_s!r}"
+        )
+    dt = float(dt_s)
+    if not (math.isfinite(dt) and dt >= 0.0):
+        raise ParameterError(f"dt_s: expected a non-negative time step, got {dt_s!r}")
+    return (1.0 - 1.0 / n) * -math.expm1(-h * dt)

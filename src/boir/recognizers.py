@@ -8,7 +8,12 @@ Each recogniser comes twice, and the two forms agree (a test runs them side by s
   log-posterior of every step, for batch evaluation.
 
 Registry names are the ones the paper's tables use: ``BOIR``, ``BOIR-AIRM``, ``RBII-1``,
-``ECF`` and ``ECF-geometric`` (METHODS.md §2).
+``ECF`` and ``ECF-geometric`` (METHODS.md §2); beyond the paper, ``CTG`` (progress along the
+cost-to-go) and ``BOIR-CTG`` (BOIR's model times that progress term).
+
+Every recursive (filtered) recogniser takes ``timing=TimeBasedParams(...)``: a switch rate per
+second instead of Δ per step, and evidence weighted by the time each step stands for, so that
+beliefs do not depend on how often poses arrive (``docs/methods.md``).
 
 Examples
 --------
@@ -35,6 +40,7 @@ from boir.bayes import (
     log_normalize,
     log_normalize_values,
     log_uniform,
+    predict_sticky,
     run_sticky_filter,
     sticky_filter_step,
 )
@@ -51,23 +57,33 @@ from boir.models import (
     ecf_geometric_log_confidence_values,
     ecf_log_confidence,
     ecf_log_confidence_values,
+    progress_log_likelihood,
+    progress_log_likelihood_values,
     sticky_transition,
+    time_based_switch_probability,
 )
 from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
 
 __all__ = [
     "BOIR",
+    "BOIRCTG",
+    "CTG",
     "ECF",
     "METHOD_NAMES",
     "PAPER_AIRM",
     "RBII1",
     "RBII1_PAPER_RATE_PER_M",
     "AIRMParams",
+    "BOIRCTGParams",
     "BOIRParams",
+    "CTGParams",
     "ECFGeometric",
     "Recognizer",
+    "TimeBasedParams",
     "airm_schedule",
+    "boir_ctg_log_beliefs",
     "boir_log_beliefs",
+    "ctg_log_beliefs",
     "ecf_geometric_log_beliefs",
     "ecf_log_beliefs",
     "make_recognizer",
@@ -176,6 +192,110 @@ class AIRMParams:
 PAPER_AIRM = AIRMParams()
 
 
+def _check_positive(value: float, name: str, unit: str) -> None:
+    if isinstance(value, bool) or not (np.isfinite(value) and value > 0):
+        raise ParameterError(f"{name}: expected a positive number of {unit}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class CTGParams:
+    """Parameters of ``CTG``, goal inference from progress along the cost-to-go.
+
+    Defaults fitted on trials 01–10 of the authors' recordings (issue 12).
+
+    Attributes
+    ----------
+    progress_rate_per_m : float
+        β, per metre of progress along the path length to a goal (3.87).
+    switch_probability : float
+        Δ of the sticky transition (0.25).
+    """
+
+    progress_rate_per_m: float = 3.87
+    switch_probability: float = 0.25
+
+    def __post_init__(self) -> None:
+        check_probability(self.switch_probability, "switch_probability")
+        _check_positive(self.progress_rate_per_m, "progress_rate_per_m", "1/m")
+
+
+@dataclass(frozen=True)
+class BOIRCTGParams:
+    """Parameters of ``BOIR-CTG``: BOIR's observation model times the progress term.
+
+    Defaults fitted on trials 01–10 of the authors' recordings (issue 12).
+
+    Attributes
+    ----------
+    weight_angle, weight_path : float
+        BOIR's w_phi and w_l (0.668, 0.640).
+    angle_max_deg, path_max_m : float
+        BOIR's normalisation maxima (180 degrees, 25 m).
+    progress_rate_per_m : float
+        β, per metre (2.76).
+    switch_probability : float
+        Δ of the sticky transition (0.374).
+    """
+
+    weight_angle: float = 0.668
+    weight_path: float = 0.640
+    angle_max_deg: float = 180.0
+    path_max_m: float = 25.0
+    progress_rate_per_m: float = 2.76
+    switch_probability: float = 0.374
+
+    def __post_init__(self) -> None:
+        BOIRParams(
+            weight_angle=self.weight_angle,
+            weight_path=self.weight_path,
+            angle_max_deg=self.angle_max_deg,
+            path_max_m=self.path_max_m,
+            switch_probability=self.switch_probability,
+        )  # validates BOIR's fields
+        _check_positive(self.progress_rate_per_m, "progress_rate_per_m", "1/m")
+
+    @property
+    def boir(self) -> BOIRParams:
+        """BOIR's part of the parameters."""
+        return BOIRParams(
+            weight_angle=self.weight_angle,
+            weight_path=self.weight_path,
+            angle_max_deg=self.angle_max_deg,
+            path_max_m=self.path_max_m,
+            switch_probability=self.switch_probability,
+        )
+
+
+@dataclass(frozen=True)
+class TimeBasedParams:
+    """Time-based transitions and evidence, an option of every filtered recogniser.
+
+    With ``dt_i`` the time since the previous step (0 at the first): the switch probability of
+    step i is ``Δ_i = (1 - 1/N)(1 - exp(-h dt_i))`` instead of a constant Δ, and the state
+    log-likelihood (BOIR's angle and path terms, RBII-1's distance term) is scaled by
+    ``dt_i / τ``. Progress terms (CTG) are differences of the path length, already counted
+    once per metre however often poses arrive, and are not scaled. AIRM keeps its own clock.
+
+    Attributes
+    ----------
+    switch_rate_per_s : float
+        h, goal switches per second (>= 0; 0 means the operator never changes goal).
+    evidence_time_s : float
+        τ, the time one observation stands for, seconds (> 0).
+    """
+
+    switch_rate_per_s: float = 1.0
+    evidence_time_s: float = 0.25
+
+    def __post_init__(self) -> None:
+        h = self.switch_rate_per_s
+        if isinstance(h, bool) or not (np.isfinite(h) and h >= 0):
+            raise ParameterError(
+                f"switch_rate_per_s: expected a non-negative rate per second, got {h!r}"
+            )
+        _check_positive(self.evidence_time_s, "evidence_time_s", "seconds")
+
+
 @runtime_checkable
 class Recognizer(Protocol):
     """What every recogniser offers: a recursive (or memoryless) belief over N goals."""
@@ -279,12 +399,41 @@ class _ListStepper:
         return np.exp(np.array(log_belief, dtype=np.float64))
 
 
+def _timed_evidence(
+    previous: Sequence[float] | None, current: Sequence[float], scale: float
+) -> list[float]:
+    """The evidence of one time-based step: ``scale`` times the mean log-likelihood of the
+    interval's two ends (the trapezoid rule; the current value alone at the first step or
+    where the previous one was zero). A zero likelihood now (-inf, an unreachable goal) stays
+    zero whatever the weight."""
+    out = []
+    for i, v in enumerate(current):
+        if v == -np.inf:
+            out.append(-np.inf)
+            continue
+        u = v if previous is None or previous[i] == -np.inf else 0.5 * (previous[i] + v)
+        out.append(u * scale)
+    return out
+
+
 class _Recursive(_ListStepper):
     """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
 
-    def __init__(self, switch_probability: float, airm: AIRMParams | None) -> None:
+    def __init__(
+        self,
+        switch_probability: float,
+        airm: AIRMParams | None,
+        timing: TimeBasedParams | None = None,
+    ) -> None:
         self._switch = check_probability(switch_probability, "switch_probability")
         self._airm = airm
+        if timing is not None and not isinstance(timing, TimeBasedParams):
+            raise ParameterError(
+                f"timing: expected TimeBasedParams or None, got {type(timing).__name__}"
+            )
+        self.timing = timing
+        self._last_time: float | None = None
+        self._last_state: list[float] | None = None
         self._n = 0
         self._log_belief: list[float] = []
         self._click_goal: int | None = None
@@ -299,7 +448,40 @@ class _Recursive(_ListStepper):
         self._click_goal = None
         self._click_steps = 0
         self._click_time = 0.0
+        self._last_time = None
+        self._last_state = None
         self.last_step_updated = True
+
+    def _log_progress(self, path_m: list[float]) -> list[float] | None:
+        """Evidence that is not a state but a change (CTG's progress); None for none."""
+        return None
+
+    def _timed(self, likelihood: list[float], time_s: float | None) -> tuple[float, list[float]]:
+        """Δ for half of this step and the evidence weighted by ``dt / τ`` (time-based option).
+
+        The step's transition is split in two halves around the update and the evidence is the
+        mean of the log-likelihood at both ends of the interval (Strang splitting with the
+        trapezoid rule, :func:`_timed_evidence`): beliefs then follow the continuous-time filter
+        to second order in dt, whatever the pose rate.
+        """
+        assert self.timing is not None
+        if time_s is None:
+            raise ParameterError("time_s: required by time-based transitions (timing=...)")
+        t = float(time_s)
+        if not np.isfinite(t):
+            raise ParameterError(f"time_s: expected a finite number of seconds, got {time_s!r}")
+        dt = 0.0 if self._last_time is None else t - self._last_time
+        if dt < 0.0:
+            raise ParameterError(
+                f"time_s={t}: earlier than the previous step ({self._last_time} s)"
+            )
+        self._last_time = t
+        half = time_based_switch_probability(
+            self._n, 0.5 * dt, switch_rate_per_s=self.timing.switch_rate_per_s
+        )
+        weighted = _timed_evidence(self._last_state, likelihood, dt / self.timing.evidence_time_s)
+        self._last_state = list(likelihood)
+        return half, weighted
 
     def _log_likelihood(
         self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
@@ -357,12 +539,21 @@ class _Recursive(_ListStepper):
             raise DataError(
                 f"observation: expected {self._n} values per goal, got {len(likelihood)}"
             )
+        switch = self._switch
+        if self.timing is not None:
+            switch, likelihood = self._timed(likelihood, time_s)
+        progress = self._log_progress(path_m)
+        if progress is not None:
+            likelihood = [a + b for a, b in zip(likelihood, progress, strict=True)]
         self._log_belief, self.last_step_updated = sticky_filter_step(
             self._log_belief,
-            self._switch,
+            switch,
             likelihood,
             None if log_action is None else log_action.tolist(),
         )
+        if self.timing is not None:
+            # The second half of the step's transition (see _timed).
+            self._log_belief = predict_sticky(self._log_belief, switch)
         return self._log_belief
 
 
@@ -377,9 +568,15 @@ class BOIR(_Recursive):
         The action model; ``None`` for plain BOIR (clicks are then ignored).
     """
 
-    def __init__(self, params: BOIRParams | None = None, airm: AIRMParams | None = None) -> None:
+    def __init__(
+        self,
+        params: BOIRParams | None = None,
+        airm: AIRMParams | None = None,
+        *,
+        timing: TimeBasedParams | None = None,
+    ) -> None:
         self.params = params or BOIRParams()
-        super().__init__(self.params.switch_probability, airm)
+        super().__init__(self.params.switch_probability, airm, timing)
 
     @property
     def name(self) -> str:
@@ -412,10 +609,16 @@ class RBII1(_Recursive):
         Δ of the sticky transition (0.2).
     """
 
-    def __init__(self, rate_per_m: float = 5.5, switch_probability: float = 0.2) -> None:
+    def __init__(
+        self,
+        rate_per_m: float = 5.5,
+        switch_probability: float = 0.2,
+        *,
+        timing: TimeBasedParams | None = None,
+    ) -> None:
         distance_log_likelihood(0.0, rate_per_m=rate_per_m)
         self.rate_per_m = float(rate_per_m)
-        super().__init__(switch_probability, None)
+        super().__init__(switch_probability, None, timing)
 
     @property
     def name(self) -> str:
@@ -425,6 +628,108 @@ class RBII1(_Recursive):
         self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
     ) -> list[float]:
         return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
+
+
+class _Progress(_Recursive):
+    """A recursive recogniser with CTG's progress term: remembers the last path lengths."""
+
+    _prev_path: list[float] | None = None
+    progress_rate_per_m = 1.0
+
+    def reset(self, n_goals: int) -> None:
+        super().reset(n_goals)
+        self._prev_path = None
+
+    def _log_progress(self, path_m: list[float]) -> list[float] | None:
+        out = progress_log_likelihood_values(
+            self._prev_path, path_m, rate_per_m=self.progress_rate_per_m
+        )
+        self._prev_path = list(path_m)
+        return out
+
+
+class CTG(_Progress):
+    """Goal inference from progress along the cost-to-go, run recursively.
+
+    Per step, ``log L_g = β (l_g(t-1) - l_g(t))`` with ``l_g`` the path length to goal g
+    (0 at the first step), and BOIR's sticky transition (after Dragan & Srinivasa 2012 and
+    Ziebart et al. 2009; see :func:`boir.models.progress_log_likelihood`).
+
+    Parameters
+    ----------
+    params : CTGParams
+        β and Δ (fitted defaults).
+    timing : TimeBasedParams, optional
+        Time-based transitions instead of Δ per step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boir.trial import StepObservation
+    >>> ctg = CTG(CTGParams(progress_rate_per_m=1.0, switch_probability=0.0))
+    >>> ctg.reset(2)
+    >>> def at(a, b):
+    ...     return StepObservation(angle_deg=np.zeros(2), path_m=np.array([a, b]),
+    ...                            euclid_m=np.array([a, b]))
+    >>> ctg.step(at(5.0, 5.0)).tolist()
+    [0.5, 0.5]
+    >>> ctg.step(at(4.0, 5.0)).round(6).tolist()  # 1 m of progress towards a: e^1 : 1
+    [0.731059, 0.268941]
+    """
+
+    def __init__(
+        self, params: CTGParams | None = None, *, timing: TimeBasedParams | None = None
+    ) -> None:
+        self.params = params or CTGParams()
+        self.progress_rate_per_m = self.params.progress_rate_per_m
+        super().__init__(self.params.switch_probability, None, timing)
+
+    @property
+    def name(self) -> str:
+        return "CTG"
+
+    def _log_likelihood(
+        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
+    ) -> list[float]:
+        return [0.0] * len(path_m)
+
+
+class BOIRCTG(_Progress):
+    """BOIR's observation model times CTG's progress term, with the sticky transition.
+
+    ``log L_g = -(φ_g/φ_max)/w_φ - (l_g/l_max)/w_l + β (l_g(t-1) - l_g(t))``.
+
+    Parameters
+    ----------
+    params : BOIRCTGParams
+        BOIR's weights and maxima, β and Δ (fitted defaults).
+    timing : TimeBasedParams, optional
+        Time-based transitions; BOIR's terms are weighted by ``dt / τ``, progress is not.
+    """
+
+    def __init__(
+        self, params: BOIRCTGParams | None = None, *, timing: TimeBasedParams | None = None
+    ) -> None:
+        self.params = params or BOIRCTGParams()
+        self.progress_rate_per_m = self.params.progress_rate_per_m
+        super().__init__(self.params.switch_probability, None, timing)
+
+    @property
+    def name(self) -> str:
+        return "BOIR-CTG"
+
+    def _log_likelihood(
+        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
+    ) -> list[float]:
+        p = self.params
+        return boir_log_likelihood_values(
+            angle_deg,
+            path_m,
+            weight_angle=p.weight_angle,
+            weight_path=p.weight_path,
+            angle_max_deg=p.angle_max_deg,
+            path_max_m=p.path_max_m,
+        )
 
 
 class _Memoryless(_ListStepper):
@@ -524,6 +829,8 @@ _FACTORIES: dict[str, Callable[..., Recognizer]] = {
     "RBII-1": RBII1,
     "ECF": ECF,
     "ECF-geometric": ECFGeometric,
+    "CTG": CTG,
+    "BOIR-CTG": BOIRCTG,
 }
 
 #: The registry names, in the order the paper's tables list them.
@@ -544,7 +851,7 @@ def make_recognizer(name: str, **params: object) -> Recognizer:
     Traceback (most recent call last):
     ...
     boir.errors.ParameterError: unknown method 'Kalman'; expected one of BOIR, BOIR-AIRM, \
-RBII-1, ECF, ECF-geometric
+RBII-1, ECF, ECF-geometric, CTG, BOIR-CTG
     """
     try:
         factory = _FACTORIES[name]
@@ -616,8 +923,12 @@ def boir_log_beliefs(
     params: BOIRParams | None = None,
     airm: AIRMParams | None = None,
     time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
 ) -> FloatArray:
-    """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N)."""
+    """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N).
+
+    With ``timing`` (and ``time_s``), transitions and evidence are time-based.
+    """
     p = params or BOIRParams()
     log_lik = boir_log_likelihood(
         observations.angle_deg,
@@ -632,16 +943,121 @@ def boir_log_beliefs(
         clicks = click_goal_per_step or [None] * observations.n_steps
         resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
     sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
-    return run_sticky_filter(log_lik, p.switch_probability, log_resets=resets, log_actions=actions)
+    log_lik, halves = _apply_timing(log_lik, observations.n_goals, timing, time_s)
+    return run_sticky_filter(
+        log_lik,
+        p.switch_probability,
+        log_resets=resets,
+        log_actions=actions,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
+
+
+def _apply_timing(
+    log_lik: FloatArray, n_goals: int, timing: TimeBasedParams | None, time_s: FloatArray | None
+) -> tuple[FloatArray, list[float] | None]:
+    """Δ for each half step and the weighted evidence of the time-based option (see
+    :meth:`_Recursive._timed`)."""
+    if timing is None:
+        return log_lik, None
+    n_steps = len(log_lik)
+    if time_s is None or len(time_s) != n_steps:
+        raise ParameterError("time_s: one time per step is required by time-based transitions")
+    t = np.asarray(time_s, dtype=np.float64)
+    dt = np.diff(t, prepend=t[:1]) if n_steps else t
+    if not np.all(np.isfinite(dt)) or np.any(dt < 0):
+        raise ParameterError("time_s: expected finite, non-decreasing times")
+    halves = [
+        time_based_switch_probability(n_goals, 0.5 * d, switch_rate_per_s=timing.switch_rate_per_s)
+        for d in dt.tolist()
+    ]
+    scale = (dt / timing.evidence_time_s).tolist()
+    rows = log_lik.tolist()
+    weighted = np.array(
+        [_timed_evidence(rows[i - 1] if i else None, rows[i], scale[i]) for i in range(n_steps)],
+        dtype=np.float64,
+    ).reshape(log_lik.shape)
+    return weighted, halves
+
+
+def ctg_log_beliefs(
+    observations: Observations,
+    *,
+    params: CTGParams | None = None,
+    time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
+) -> FloatArray:
+    """CTG over a whole trial; log-posterior (T, N).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> obs = Observations(angle_deg=np.zeros((2, 2)), path_m=np.array([[5.0, 5.0], [4.0, 5.0]]),
+    ...                    euclid_m=np.zeros((2, 2)))
+    >>> p = CTGParams(progress_rate_per_m=1.0, switch_probability=0.0)
+    >>> np.exp(ctg_log_beliefs(obs, params=p)).round(6).tolist()
+    [[0.5, 0.5], [0.731059, 0.268941]]
+    """
+    p = params or CTGParams()
+    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
+    state = np.where(np.isinf(observations.path_m), -np.inf, 0.0)
+    state, halves = _apply_timing(state, observations.n_goals, timing, time_s)
+    progress = progress_log_likelihood(observations.path_m, rate_per_m=p.progress_rate_per_m)
+    return run_sticky_filter(
+        state + progress,
+        p.switch_probability,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
+
+
+def boir_ctg_log_beliefs(
+    observations: Observations,
+    *,
+    params: BOIRCTGParams | None = None,
+    time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
+) -> FloatArray:
+    """BOIR-CTG over a whole trial; log-posterior (T, N)."""
+    p = params or BOIRCTGParams()
+    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
+    state = boir_log_likelihood(
+        observations.angle_deg,
+        observations.path_m,
+        weight_angle=p.weight_angle,
+        weight_path=p.weight_path,
+        angle_max_deg=p.angle_max_deg,
+        path_max_m=p.path_max_m,
+    )
+    state, halves = _apply_timing(state, observations.n_goals, timing, time_s)
+    progress = progress_log_likelihood(observations.path_m, rate_per_m=p.progress_rate_per_m)
+    return run_sticky_filter(
+        state + progress,
+        p.switch_probability,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
 
 
 def rbii1_log_beliefs(
-    observations: Observations, *, rate_per_m: float = 5.5, switch_probability: float = 0.2
+    observations: Observations,
+    *,
+    rate_per_m: float = 5.5,
+    switch_probability: float = 0.2,
+    time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
 ) -> FloatArray:
     """RBII-1 over a whole trial; log-posterior (T, N)."""
     log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
     sticky_transition(observations.n_goals, switch_probability=switch_probability)  # validates
-    return run_sticky_filter(log_lik, switch_probability)
+    log_lik, halves = _apply_timing(log_lik, observations.n_goals, timing, time_s)
+    return run_sticky_filter(
+        log_lik,
+        switch_probability,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
 
 
 def _normalize_rows(log_conf: FloatArray) -> FloatArray:

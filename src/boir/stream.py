@@ -50,8 +50,11 @@ from boir.observe import Observer
 from boir.recognizers import (
     METHOD_NAMES,
     AIRMParams,
+    BOIRCTGParams,
     BOIRParams,
+    CTGParams,
     Recognizer,
+    TimeBasedParams,
     make_recognizer,
 )
 from boir.trial import FloatArray, Goal, StepObservation
@@ -125,6 +128,10 @@ class StreamingRecognizer:
         The same observation as plain lists ``(angle_deg, path_m, euclid_m, term_deg)``
         (:meth:`boir.observe.Observer.values`): the fast path, used when the recogniser has
         ``step_values`` (every built-in one does).
+    ctg, boir_ctg : CTGParams, BOIRCTGParams, optional
+        Parameters of CTG and BOIR-CTG built by name.
+    timing : TimeBasedParams, optional
+        Time-based transitions and evidence for a filtered method built by name.
     """
 
     def __init__(
@@ -143,6 +150,9 @@ class StreamingRecognizer:
         rbii1_rate_per_m: float = 5.5,
         ecf_heading_gain: float = 10.0,
         observe_values: ObserveValues | None = None,
+        ctg: CTGParams | None = None,
+        boir_ctg: BOIRCTGParams | None = None,
+        timing: TimeBasedParams | None = None,
     ) -> None:
         self.goals = tuple(goals)
         if len(self.goals) < 2:
@@ -183,6 +193,17 @@ class StreamingRecognizer:
                 kwargs["rate_per_m"] = rbii1_rate_per_m
             if method.startswith("ECF"):
                 kwargs["heading_gain"] = ecf_heading_gain
+            if method == "CTG":
+                kwargs["params"] = ctg or CTGParams()
+            if method == "BOIR-CTG":
+                kwargs["params"] = boir_ctg or BOIRCTGParams()
+            if timing is not None:
+                if method.startswith("ECF"):
+                    raise ParameterError(
+                        f"timing: {method} is memoryless; time-based transitions apply to "
+                        "filtered methods only"
+                    )
+                kwargs["timing"] = timing
             self.recognizer = make_recognizer(method, **kwargs)
         else:
             self.recognizer = method

@@ -22,6 +22,8 @@ METHOD_COLOURS = {
     "RBII-1": "#d62728",
     "ECF": "#ff7f0e",
     "ECF-geometric": "#9467bd",
+    "CTG": "#8c564b",
+    "BOIR-CTG": "#17becf",
 }
 
 
