@@ -312,6 +312,74 @@ def _solve_component(
     return out
 
 
+def _solve_area(
+    cost: FloatArray,
+    labels: npt.NDArray[np.int32],
+    boxes: Sequence[tuple[slice, slice]],
+    gx: float,
+    gy: float,
+    radius_m: float,
+    h: float,
+    ox: float,
+    oy: float,
+    metric: Metric,
+) -> Float32Array:
+    """The field of a goal *area*: path length to the disc of ``radius_m`` around (gx, gy).
+
+    Kept apart from the point-goal path (:func:`_solve_component`) on purpose: it calls the same
+    solvers with the signed distance to the disc in place of the distance to a point, so every
+    free cell within the radius is a source (length 0), in every connected component that
+    reaches into the disc.
+
+    Raises
+    ------
+    GoalError
+        No traversable cell centre lies within the disc.
+    """
+    rows, cols = cost.shape
+    reach_cells = math.ceil(radius_m / h) + 1
+    gr = math.floor((gy - oy) / h)
+    gc = math.floor((gx - ox) / h)
+    w0, w1 = max(gr - reach_cells, 0), min(gr + reach_cells + 1, rows)
+    v0, v1 = max(gc - reach_cells, 0), min(gc + reach_cells + 1, cols)
+    wx = ox + (np.arange(v0, v1) + 0.5) * h
+    wy = oy + (np.arange(w0, w1) + 0.5) * h
+    in_disc = np.hypot(wx[None, :] - gx, wy[:, None] - gy) <= radius_m
+    window = labels[w0:w1, v0:v1]
+    ids = np.unique(window[in_disc & (window > 0)])
+    if ids.size == 0:
+        raise GoalError(
+            f"goal area at ({gx}, {gy}) with radius {radius_m} m holds no traversable cell"
+        )
+    r0 = max(min(boxes[i - 1][0].start for i in ids) - 1, 0)
+    r1 = min(max(boxes[i - 1][0].stop for i in ids) + 1, rows)
+    c0 = max(min(boxes[i - 1][1].start for i in ids) - 1, 0)
+    c1 = min(max(boxes[i - 1][1].stop for i in ids) + 1, cols)
+    reach = np.isin(labels[r0:r1, c0:c1], ids)
+    xs = ox + (np.arange(c0, c1) + 0.5) * h
+    ys = oy + (np.arange(r0, r1) + 0.5) * h
+    signed = np.hypot(xs[None, :] - gx, ys[:, None] - gy) - radius_m
+    ring = 2.0 * h  # as for point goals: exact Euclidean lengths within two cells
+    if metric == "cost":
+        sub = _solve_cost_length(cost[r0:r1, c0:c1], signed, reach, h, ring)
+    else:
+        sub = np.full(reach.shape, np.inf, dtype=np.float32)
+        seeds = reach & (signed < ring)
+        sub[seeds] = signed[seeds]
+        try:
+            d = np.ma.filled(
+                skfmm.distance(np.ma.MaskedArray(signed - ring, mask=~reach), dx=h), np.inf
+            )
+            outside = reach & ~seeds & np.isfinite(d)
+            sub[outside] = d[outside] + ring
+        except ValueError:
+            pass
+    np.maximum(sub, 0.0, out=sub)  # inside the disc: length 0
+    out = np.full((rows, cols), np.inf, dtype=np.float32)
+    out[r0:r1, c0:c1] = sub
+    return out
+
+
 @dataclass(frozen=True)
 class PathField:
     """The path-length field of one goal.
@@ -402,7 +470,10 @@ class PathField:
             np.asarray(x_m, dtype=np.float64), np.asarray(y_m, dtype=np.float64)
         )
         if self.metric == "euclidean":
-            return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
+            straight = np.hypot(xs - self.goal.x, ys - self.goal.y)
+            if self.goal.radius_m > 0:  # the distance to the goal's area
+                straight = np.maximum(straight - self.goal.radius_m, 0.0)
+            return np.asarray(straight)
         excess = self.excess_m()[..., None]
         flat_x, flat_y = xs.ravel(), ys.ravel()
         out = _bilinear(
@@ -552,6 +623,10 @@ class FieldSolver:
                 f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
                 f"{grid.source or ''} (x {x0}..{x1}, y {y0}..{y1})"
             )
+        if goal.radius_m > 0:
+            # An area is never moved: its field starts from its free cells (_solve_area),
+            # which solve() checks exist.
+            return goal.x, goal.y, 0.0
         if grid.occupancy[row, col] >= self.params.lethal_cost_threshold:
             raise GoalError(
                 f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle "
@@ -592,6 +667,8 @@ class FieldSolver:
         digest.update(self.grid.geometry_key())
         digest.update(self.params.key().encode())
         digest.update(f"|{self.metric}|{self.snap_tolerance_m!r}|{goal.x!r}|{goal.y!r}".encode())
+        if goal.radius_m > 0:  # point goals keep their keys
+            digest.update(f"|area {goal.radius_m!r}".encode())
         return self.cache_dir / f"field-{digest.hexdigest()[:32]}.npz"
 
     def solve(self, goal: Goal) -> PathField:
@@ -616,7 +693,34 @@ class FieldSolver:
                 log.warning("field cache %s unreadable (%s); recomputing", path, err)
         if length is None:
             g = self.grid
-            if self.metric == "euclidean":
+            if goal.radius_m > 0 and self.metric == "euclidean":
+                full = np.maximum(
+                    length_field(
+                        self.cost,
+                        sx,
+                        sy,
+                        resolution_m=g.resolution_m,
+                        origin_x_m=g.origin_x_m,
+                        origin_y_m=g.origin_y_m,
+                        metric="euclidean",
+                    )
+                    - goal.radius_m,
+                    0.0,
+                ).astype(np.float32)
+            elif goal.radius_m > 0:
+                full = _solve_area(
+                    self.cost,
+                    self.labels,
+                    self._boxes,
+                    sx,
+                    sy,
+                    goal.radius_m,
+                    g.resolution_m,
+                    g.origin_x_m,
+                    g.origin_y_m,
+                    self.metric,
+                )
+            elif self.metric == "euclidean":
                 full = length_field(
                     self.cost,
                     sx,
@@ -735,6 +839,10 @@ class GoalFields:
         self.rows, self.cols = first.shape
         self.n_goals = len(fields)
         self._src = [(float(x), float(y)) for x, y in self.sources_m]
+        # Goal areas' radii, for the straight-line metric only (fields hold them otherwise);
+        # empty when every goal is a point.
+        radii = [g.radius_m for g in self.goals]
+        self._radii = radii if any(r > 0 for r in radii) else []
         self._inv_h = 1.0 / self.resolution_m
         if self.metric == "euclidean":
             self.stack: Float32Array = np.zeros((0, 0, self.n_goals), dtype=np.float32)
@@ -783,6 +891,11 @@ class GoalFields:
         """
         hypot = math.hypot
         if self.metric == "euclidean":
+            if self._radii:
+                return [
+                    max(hypot(gx - x_m, gy - y_m) - r, 0.0)
+                    for (gx, gy), r in zip(self._src, self._radii, strict=True)
+                ]
             return [hypot(gx - x_m, gy - y_m) for gx, gy in self._src]
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
@@ -832,6 +945,9 @@ class GoalFields:
         sy = np.asarray([p[1] for p in self._src])[None, :]
         dist = np.asarray(np.hypot(sx - xs[:, None], sy - ys[:, None]), dtype=np.float64)
         if self.metric == "euclidean":
+            if self._radii:
+                out: FloatArray = np.maximum(dist - np.asarray(self._radii)[None, :], 0.0)
+                return out
             return dist
         h = self.resolution_m
         excess = _bilinear(self.stack, h, self.origin_x_m - h, self.origin_y_m - h, xs, ys)

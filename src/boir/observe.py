@@ -11,6 +11,12 @@ x axis) and each goal ``i`` (METHODS.md §1):
 - ``term_deg`` = ``180 − |rot − angle_deg|`` with ``rot = −yaw`` in degrees wrapped to
   (−180, 180] (the authors' ECF heading term).
 
+A goal with an area (``Goal.radius_m = R > 0``, a disc) is seen as the disc: ``euclid_m`` is the
+distance to the disc, ``max(d − R, 0)``; ``angle_deg`` is 0 when the heading points into the
+disc, else the angle to the nearer tangent direction, ``angle to the centre − asin(R / d)``;
+``path_m`` is the field's length to the disc (:mod:`boir.fields` starts it from every free cell
+of the disc); a pose inside the disc sees length 0 and angle 0 (:func:`area_view`).
+
 Examples
 --------
 >>> import math
@@ -35,7 +41,7 @@ from boir.errors import ParameterError, TrajectoryError
 from boir.fields import GoalFields
 from boir.trial import FloatArray, Goal, Observations, StepObservation
 
-__all__ = ["Observer", "observe_pose", "observe_trajectory", "wrap_deg"]
+__all__ = ["Observer", "area_view", "observe_pose", "observe_trajectory", "wrap_deg"]
 
 _DEG = 180.0 / math.pi
 
@@ -49,6 +55,29 @@ def wrap_deg(angle_deg: float) -> float:
     (-170.0, 180.0, 180.0)
     """
     return 180.0 - (180.0 - angle_deg) % 360.0
+
+
+def area_view(
+    angle_deg: float, distance_m: float, path_m: float, radius_m: float
+) -> tuple[float, float, float]:
+    """How a pose sees a goal area: ``(angle_deg, euclid_m, path_m)`` for the disc of
+    ``radius_m`` around the goal, from the angle and distance to its centre and the field's
+    path length.
+
+    Examples
+    --------
+    >>> area_view(30.0, 2.0, 2.5, 1.0)  # the disc spans ±30° from 2 m: heading on its edge
+    (0.0, 1.0, 2.5)
+    >>> [round(v, 6) for v in area_view(90.0, 2.0, 2.5, 1.0)]  # 90° − asin(1/2)
+    [60.0, 1.0, 2.5]
+    >>> area_view(120.0, 0.5, 0.1, 1.0)  # inside
+    (0.0, 0.0, 0.0)
+    """
+    if distance_m <= radius_m:
+        return 0.0, 0.0, 0.0
+    half_width = math.degrees(math.asin(radius_m / distance_m))
+    angle = angle_deg - half_width
+    return (angle if angle > 0.0 else 0.0), distance_m - radius_m, max(path_m, 0.0)
 
 
 class Observer:
@@ -87,6 +116,9 @@ class Observer:
         self._gx = [g.x for g in self.goals]
         self._gy = [g.y for g in self.goals]
         self._gxy = list(zip(self._gx, self._gy, strict=True))
+        # Goals with an area, handled after the point-goal loop (point goals pay nothing).
+        self._areas = [(k, g.radius_m) for k, g in enumerate(self.goals) if g.radius_m > 0]
+        self._straight_paths = fields is None or fields.metric == "euclidean"
 
     def values(
         self, x_m: float, y_m: float, yaw_rad: float
@@ -115,6 +147,13 @@ class Observer:
             dists.append(hypot(dx, dy))
             terms.append(180.0 - abs(rot - a))
         path = dists if self.fields is None else self.fields.path_m(x_m, y_m)
+        if self._areas:
+            path = list(path)
+            for k, radius in self._areas:
+                angles[k], dists[k], path[k] = area_view(angles[k], dists[k], path[k], radius)
+                if self._straight_paths:
+                    path[k] = dists[k]
+                terms[k] = 180.0 - abs(rot - angles[k])
         return angles, path, dists, terms
 
     def step(self, x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
@@ -167,6 +206,20 @@ class Observer:
         path: FloatArray = (
             euclid if self.fields is None else self.fields.path_m_many(arr[:, 0], arr[:, 1])
         )
+        if self._areas:
+            path = np.array(path, dtype=np.float64)
+            for k, radius in self._areas:
+                d = euclid[:, k]
+                inside = d <= radius
+                half = np.degrees(np.arcsin(np.minimum(radius / np.maximum(d, 1e-300), 1.0)))
+                angle[:, k] = np.where(inside, 0.0, np.maximum(angle[:, k] - half, 0.0))
+                euclid[:, k] = np.maximum(d - radius, 0.0)
+                path[:, k] = (
+                    euclid[:, k]
+                    if self._straight_paths
+                    else np.where(inside, 0.0, np.maximum(path[:, k], 0.0))
+                )
+                term[:, k] = 180.0 - np.abs(rot[:, 0] - angle[:, k])
         return Observations(angle_deg=angle, path_m=path, euclid_m=euclid, term_deg=term)
 
 

@@ -63,13 +63,26 @@ class Goal:
         Label shown to people (``"a"``, ``"victim 2"``).
     x, y : float
         Position in metres in the map frame.
+    radius_m : float
+        The goal's area: a disc of this radius around ``(x, y)``, metres; 0 (the default) for a
+        point goal. A pose inside the area sees path length 0 and angle 0 (``docs/methods.md``).
     """
 
     name: str
     x: float
     y: float
+    radius_m: float = 0.0
 
     def __post_init__(self) -> None:
+        r = self.radius_m
+        if (
+            isinstance(r, bool)
+            or not isinstance(r, (int, float))
+            or not (np.isfinite(r) and r >= 0)
+        ):
+            raise DataError(
+                f"goal {self.name!r} field radius_m: expected a finite number >= 0, got {r!r}"
+            )
         if not isinstance(self.name, str) or not self.name:
             raise DataError(f"goal name: expected a non-empty string, got {self.name!r}")
         for axis in ("x", "y"):

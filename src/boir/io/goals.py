@@ -33,7 +33,7 @@ import yaml
 from boir.errors import DataError, GoalError
 from boir.trial import Goal
 
-__all__ = ["GoalSet", "read_goals", "write_goals"]
+__all__ = ["GoalSet", "parse_goals", "read_goals", "write_goals"]
 
 
 @dataclass(frozen=True)
@@ -131,14 +131,24 @@ def _goal_from(item: Any, k: int, where: Path) -> Goal:
                 f"{where}: {label}: field {axis!r}: expected a finite number, got {value!r}"
             )
         values.append(float(value))
-    unknown = set(item) - {"name", "x", "y"}
+    radius = item.get("radius", 0.0)
+    if (
+        isinstance(radius, bool)
+        or not isinstance(radius, (int, float))
+        or not (math.isfinite(radius) and radius >= 0)
+    ):
+        raise GoalError(
+            f"{where}: {label}: field 'radius': expected a finite number of metres >= 0, "
+            f"got {radius!r}"
+        )
+    unknown = set(item) - {"name", "x", "y", "radius"}
     if unknown:
         raise GoalError(
             f"{where}: {label}: unknown field(s) {', '.join(sorted(map(str, unknown)))}"
-            "; expected name, x, y"
+            "; expected name, x, y and optionally radius"
         )
     try:
-        return Goal(name, values[0], values[1])
+        return Goal(name, values[0], values[1], radius_m=float(radius))
     except DataError as err:  # pragma: no cover - checked above
         raise GoalError(f"{where}: {label}: {err}") from err
 
@@ -160,6 +170,22 @@ def read_goals(path: str | Path) -> GoalSet:
         raise GoalError(f"{p}: cannot read goal file: {err.strerror or err}") from err
     except UnicodeDecodeError as err:
         raise GoalError(f"{p}: goal file is not UTF-8 text") from err
+    return parse_goals(text, source=str(p))
+
+
+def parse_goals(text: str, source: str = "<goal document>") -> GoalSet:
+    """Parse a goal-file YAML document given as text (what :func:`read_goals` reads, what the
+    live nodes' ``~goals`` topic carries); errors name ``source``.
+
+    Examples
+    --------
+    >>> gs = parse_goals("goals: [{name: a, x: 1, y: 2, radius: 0.5}, {name: b, x: 3, y: 4}]")
+    >>> [(g.name, g.radius_m) for g in gs]
+    [('a', 0.5), ('b', 0.0)]
+    """
+    p = Path(source)
+    if not isinstance(text, str):
+        raise GoalError(f"{source}: expected a YAML document as text, got {type(text).__name__}")
     try:
         doc = yaml.safe_load(text)
     except yaml.YAMLError as err:
@@ -175,7 +201,7 @@ def read_goals(path: str | Path) -> GoalSet:
             f"{p}: field 'goals': expected a list of {{name, x, y}}, got {type(items).__name__}"
         )
     goals = tuple(_goal_from(item, k, p) for k, item in enumerate(items))
-    return GoalSet(goals, frame_id=frame_id, source=str(p))
+    return GoalSet(goals, frame_id=frame_id, source=source)
 
 
 def write_goals(goals: GoalSet, path: str | Path) -> Path:
@@ -183,7 +209,10 @@ def write_goals(goals: GoalSet, path: str | Path) -> Path:
     p = Path(path)
     doc = {
         "frame_id": goals.frame_id,
-        "goals": [{"name": g.name, "x": g.x, "y": g.y} for g in goals],
+        "goals": [
+            {"name": g.name, "x": g.x, "y": g.y, **({"radius": g.radius_m} if g.radius_m else {})}
+            for g in goals
+        ],
     }
     text = yaml.safe_dump(doc, default_flow_style=None, sort_keys=False, width=200)
     try:
