@@ -29,12 +29,14 @@ from boir.errors import DataError, ParameterError
 from boir.trial import FloatArray
 
 __all__ = [
+    "add_goal_log_belief",
     "filter_step",
     "log_normalize",
     "log_normalize_values",
     "log_uniform",
     "predict",
     "predict_sticky",
+    "remove_goal_log_belief",
     "run_filter",
     "run_sticky_filter",
     "sticky_filter_step",
@@ -350,3 +352,42 @@ def run_sticky_filter(
             belief = predict_sticky(belief, post_switch_probabilities[t])
         out[t] = belief
     return out
+
+
+# ---- goal sets that change -------------------------------------------------------------------
+
+
+def add_goal_log_belief(log_belief: Sequence[float]) -> list[float]:
+    """The belief after a new goal joins ``N - 1`` others: it enters with ``1/N`` and the others
+    are scaled by ``(N - 1)/N``; the new goal is last.
+
+    Examples
+    --------
+    >>> import math
+    >>> [round(math.exp(v), 6) for v in add_goal_log_belief([math.log(0.8), math.log(0.2)])]
+    [0.533333, 0.133333, 0.333333]
+    """
+    n_new = len(log_belief) + 1
+    keep = math.log((n_new - 1) / n_new)
+    return [v + keep for v in log_belief] + [-math.log(n_new)]
+
+
+def remove_goal_log_belief(log_belief: Sequence[float], index: int) -> list[float]:
+    """The belief after goal ``index`` leaves: its mass is shared out in proportion over the
+    rest (renormalised); uniform over the rest if they had no mass at all.
+
+    Examples
+    --------
+    >>> import math
+    >>> b = [math.log(0.5), math.log(0.3), math.log(0.2)]
+    >>> [round(math.exp(v), 6) for v in remove_goal_log_belief(b, 0)]
+    [0.6, 0.4]
+    """
+    if isinstance(index, bool) or not 0 <= index < len(log_belief):
+        raise ParameterError(f"goal index: expected 0..{len(log_belief) - 1}, got {index!r}")
+    rest = [v for k, v in enumerate(log_belief) if k != index]
+    if not rest:
+        raise ParameterError("cannot remove the only goal")
+    if max(rest) == -math.inf:
+        return [-math.log(len(rest))] * len(rest)
+    return log_normalize_values(rest)

@@ -37,10 +37,12 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from boir.bayes import (
+    add_goal_log_belief,
     log_normalize,
     log_normalize_values,
     log_uniform,
     predict_sticky,
+    remove_goal_log_belief,
     run_sticky_filter,
     sticky_filter_step,
 )
@@ -370,6 +372,34 @@ class _ListStepper:
     def reset(self, n_goals: int) -> None:
         raise NotImplementedError
 
+    #: The fewest goals the recogniser works with.
+    min_goals = 2
+
+    def add_goal(self) -> None:
+        """A goal joins the set, last: it enters with ``1/N_new``, the others are scaled by
+        ``(N_new - 1)/N_new`` (:func:`boir.bayes.add_goal_log_belief`)."""
+        if self._n == 0:
+            raise ParameterError("add_goal: call reset(n_goals) first")
+        self._log_belief = add_goal_log_belief(self._log_belief)
+        self._n += 1
+
+    def remove_goal(self, index: int) -> None:
+        """Goal ``index`` leaves the set; its mass is renormalised over the rest
+        (:func:`boir.bayes.remove_goal_log_belief`). At least :attr:`min_goals` must remain."""
+        if self._n == 0:
+            raise ParameterError("remove_goal: call reset(n_goals) first")
+        if self._n - 1 < self.min_goals:
+            raise ParameterError(
+                f"remove_goal: {self.name} needs at least {self.min_goals} goals; "
+                f"{self._n} are left"
+            )
+        self._log_belief = remove_goal_log_belief(self._log_belief, index)
+        self._n -= 1
+
+    @property
+    def name(self) -> str:
+        raise NotImplementedError
+
     def step_values(
         self,
         angle_deg: list[float],
@@ -455,6 +485,21 @@ class _Recursive(_ListStepper):
     def _log_progress(self, path_m: list[float]) -> list[float] | None:
         """Evidence that is not a state but a change (CTG's progress); None for none."""
         return None
+
+    def add_goal(self) -> None:
+        super().add_goal()
+        if self._last_state is not None:
+            self._last_state.append(-np.inf)  # no previous evidence for the new goal
+
+    def remove_goal(self, index: int) -> None:
+        super().remove_goal(index)
+        if self._last_state is not None:
+            del self._last_state[index]
+        if self._click_goal is not None:
+            if self._click_goal == index:
+                self._click_goal = None  # the clicked goal is gone: AIRM's window ends
+            elif self._click_goal > index:
+                self._click_goal -= 1
 
     def _timed(self, likelihood: list[float], time_s: float | None) -> tuple[float, list[float]]:
         """Δ for half of this step and the evidence weighted by ``dt / τ`` (time-based option).
@@ -639,6 +684,16 @@ class _Progress(_Recursive):
     def reset(self, n_goals: int) -> None:
         super().reset(n_goals)
         self._prev_path = None
+
+    def add_goal(self) -> None:
+        super().add_goal()
+        if self._prev_path is not None:
+            self._prev_path.append(np.inf)  # no progress towards the new goal yet
+
+    def remove_goal(self, index: int) -> None:
+        super().remove_goal(index)
+        if self._prev_path is not None:
+            del self._prev_path[index]
 
     def _log_progress(self, path_m: list[float]) -> list[float] | None:
         out = progress_log_likelihood_values(

@@ -9,7 +9,13 @@ built on the map's path-length fields) with any recogniser of :mod:`boir.recogni
 * ``click(target, t_s)`` records an explicit statement of intent — a goal name, or a map point
   that selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node) — which
   takes effect at the next update (AIRM's window starts there);
-* AIRM's window counts seconds by default (10 s, as the paper states).
+* AIRM's window counts seconds by default (10 s, as the paper states);
+* ``add_goal(goal, t_s)`` and ``remove_goal(name, t_s)`` change the goal set while the operator
+  drives: a new goal enters with probability 1/N_new (the others scaled by (N_new − 1)/N_new), a
+  removed goal's mass is renormalised over the rest. A new goal's path-length field is solved
+  once; on a large map in the background, while updates go on over the other goals, and the
+  goal joins at the first update after its field is ready (``Belief.pending_goals`` names the
+  goals waiting).
 
 Time must not go backwards: by default that raises :class:`~boir.errors.TrajectoryError`;
 with ``on_time_jump="reset"`` (what a ROS node wants when a bag loops or a simulation resets)
@@ -38,13 +44,14 @@ import logging
 import math
 import numbers
 from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.fields import GoalFields
+from boir.fields import FieldSolver, GoalFields, PathField
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.observe import Observer
 from boir.recognizers import (
@@ -85,6 +92,8 @@ class Belief:
     updated : bool
         False when the step could not use its observation (every goal unreachable) and the
         belief was carried over unchanged.
+    pending_goals : tuple of str
+        Goals added but not yet in the belief: their path-length fields are being solved.
     """
 
     t_s: float
@@ -92,6 +101,7 @@ class Belief:
     probabilities: FloatArray
 
     updated: bool = True
+    pending_goals: tuple[str, ...] = ()
 
     @property
     def most_probable(self) -> str:
@@ -213,6 +223,16 @@ class StreamingRecognizer:
         )
         self._names = tuple(g.name for g in self.goals)
         self._goal_xy = np.array([[g.x, g.y] for g in self.goals], dtype=np.float64)
+        # What changing the goal set needs: the Observer behind ``observe`` (if it is one) and,
+        # for maps, the solver and the fields per goal name (set by from_map).
+        owner = getattr(observe, "__self__", None)
+        self._observer: Observer | None = owner if isinstance(owner, Observer) else None
+        self._solver: FieldSolver | None = None
+        self._path_fields: dict[str, PathField] = {}
+        self._executor: ThreadPoolExecutor | None = None
+        self._pending: list[tuple[Goal, Future[PathField]]] = []
+        #: Maps with more cells than this solve an added goal's field in the background.
+        self.background_cells = 250_000
         self.reset()
 
     @classmethod
@@ -248,9 +268,13 @@ class StreamingRecognizer:
             raise GoalError(f"goals: expected at least 2 goals, got {len(goals)}")
         if not isinstance(grid, OccupancyGrid):
             raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
-        fields = GoalFields.build(grid, goals, costmap, metric=metric, cache_dir=cache_dir)
-        observer = Observer(goals, fields)
-        return cls(observer.step, goals, observe_values=observer.values, **options)
+        solver = FieldSolver(grid, costmap, metric=metric, cache_dir=cache_dir)
+        path_fields = solver.solve_all(goals)
+        observer = Observer(goals, GoalFields(path_fields))
+        stream = cls(observer.step, goals, observe_values=observer.values, **options)
+        stream._solver = solver
+        stream._path_fields = {f.goal.name: f for f in path_fields}
+        return stream
 
     @property
     def goal_names(self) -> tuple[str, ...]:
@@ -273,6 +297,7 @@ class StreamingRecognizer:
             t_s=math.nan,
             goal_names=self.goal_names,
             probabilities=np.exp(self.recognizer.log_belief),
+            pending_goals=self.pending_goals,
         )
 
     @property
@@ -328,6 +353,8 @@ class StreamingRecognizer:
                 if not isinstance(value, numbers.Real) or not math.isfinite(value):
                     raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
         t = self._check_time(t_s)
+        if self._pending:
+            self._include_ready()
         click, self._pending_click = self._pending_click, None
         fast = self._fast_step
         if fast is not None and self._values is not None:
@@ -350,7 +377,11 @@ class StreamingRecognizer:
             )
         self._last_t = t
         self._belief = Belief(
-            t_s=t, goal_names=self.goal_names, probabilities=probabilities, updated=updated
+            t_s=t,
+            goal_names=self.goal_names,
+            probabilities=probabilities,
+            updated=updated,
+            pending_goals=self.pending_goals,
         )
         return self._belief
 
@@ -398,3 +429,218 @@ class StreamingRecognizer:
             return None
         self._pending_click = goal
         return self.goal_names[goal]
+
+    # -- goal sets that change -----------------------------------------------------------------
+
+    @property
+    def pending_goals(self) -> tuple[str, ...]:
+        """Goals added whose fields are still being solved (not yet in the belief)."""
+        return tuple(g.name for g, _ in getattr(self, "_pending", ()))
+
+    def _min_goals(self) -> int:
+        return int(getattr(self.recognizer, "min_goals", 2))
+
+    def _check_new_goal(self, goal: Goal) -> None:
+        if not isinstance(goal, Goal):
+            raise GoalError(f"add_goal: expected a Goal, got {type(goal).__name__}")
+        if goal.name in self.goal_names or goal.name in self.pending_goals:
+            raise GoalError(f"add_goal: a goal named {goal.name!r} is already in the set")
+        if not callable(getattr(self.recognizer, "add_goal", None)):
+            raise GoalError(f"add_goal: recogniser {self.method} cannot change its goal set")
+
+    def add_goal(
+        self,
+        goal: Goal,
+        t_s: float,
+        *,
+        observe: Observe | None = None,
+        observe_values: ObserveValues | None = None,
+        background: bool | None = None,
+    ) -> Belief:
+        """A goal joins the set at time ``t_s``; returns the belief with it (or with it pending).
+
+        The new goal enters with probability ``1/N_new`` and the others are scaled by
+        ``(N_new - 1)/N_new``. On a stream built by :meth:`from_map` its field is solved once;
+        in the background when the map has more than :attr:`background_cells` cells (or when
+        ``background=True``): updates then go on over the other goals and the goal joins at the
+        first update after its field is ready, with ``1/N_new`` at that moment.
+
+        Parameters
+        ----------
+        goal : Goal
+            A name not in the set.
+        t_s : float
+            Time of the change, seconds (must not go back).
+        observe, observe_values : callable, optional
+            For a stream with its own observer callable (not an :class:`Observer`): the
+            observer of the new goal set, the new goal last.
+        background : bool, optional
+            Solve the field in a background thread (default: by map size).
+        """
+        self._check_new_goal(goal)
+        t = self._check_time(t_s)
+        if observe is not None:
+            self._include(goal, None, observe, observe_values, t)
+        elif self._observer is None:
+            raise GoalError(
+                f"add_goal {goal.name!r}: this stream's observer is a custom callable; pass "
+                "observe= (and observe_values=) for the new goal set"
+            )
+        elif self._observer.fields is None or self._solver is None:
+            if self._observer.fields is not None:
+                raise GoalError(
+                    f"add_goal {goal.name!r}: the stream's fields were built outside from_map; "
+                    "pass observe= for the new goal set"
+                )
+            self._include(goal, None, None, None, t)
+        else:
+            solver = self._solver
+            solver.snap_goal(goal)  # a goal off the map or in an obstacle fails here, now
+            if background is None:
+                background = solver.grid.rows * solver.grid.cols > self.background_cells
+            if background:
+                if self._executor is None:
+                    self._executor = ThreadPoolExecutor(max_workers=1)
+                self._pending.append((goal, self._executor.submit(solver.solve, goal)))
+                self._belief = self._changed_belief(t)
+            else:
+                self._include(goal, solver.solve(goal), None, None, t)
+        self._last_t = t
+        return self._belief
+
+    def wait_for_goals(self, timeout_s: float | None = None) -> None:
+        """Block until every pending goal's field is solved; they join at the next update."""
+        for _, future in list(self._pending):
+            future.exception(timeout=timeout_s)
+
+    def _include_ready(self) -> None:
+        for goal, future in list(self._pending):
+            if not future.done():
+                continue
+            self._pending.remove((goal, future))
+            error = future.exception()
+            if error is not None:
+                _log.error(
+                    "goal %r: its field could not be solved (%s); not added", goal.name, error
+                )
+                continue
+            self._include(goal, future.result(), None, None, self._belief.t_s)
+
+    def _include(
+        self,
+        goal: Goal,
+        field: PathField | None,
+        observe: Observe | None,
+        observe_values: ObserveValues | None,
+        t: float,
+    ) -> None:
+        goals = (*self.goals, goal)
+        if observe is None:
+            assert self._observer is not None
+            fields = None
+            if field is not None:
+                self._path_fields[goal.name] = field
+                fields = GoalFields([self._path_fields[g.name] for g in goals])
+            observer = Observer(goals, fields)
+            self._observer = observer
+            observe, observe_values = observer.step, observer.values
+        else:
+            self._observer = None
+        add = getattr(self.recognizer, "add_goal")  # noqa: B009 - checked in _check_new_goal
+        add()
+        self._set_goals(goals, observe, observe_values)
+        self._belief = self._changed_belief(t)
+
+    def remove_goal(
+        self,
+        name: str,
+        t_s: float,
+        *,
+        observe: Observe | None = None,
+        observe_values: ObserveValues | None = None,
+    ) -> Belief:
+        """Goal ``name`` leaves the set at ``t_s``; its mass is renormalised over the rest.
+
+        A goal still pending is simply dropped. At least two goals must remain (the built-in
+        recognisers need two). A stream with a custom observer callable passes the observer of
+        the remaining goals as ``observe`` (and ``observe_values``).
+        """
+        t = self._check_time(t_s)
+        for goal, future in list(self._pending):
+            if goal.name == name:
+                future.cancel()
+                self._pending.remove((goal, future))
+                self._belief = self._changed_belief(t)
+                self._last_t = t
+                return self._belief
+        if name not in self.goal_names:
+            raise GoalError(
+                f"remove_goal: no goal named {name!r}; goals are {', '.join(self.goal_names)}"
+            )
+        if len(self.goals) - 1 < self._min_goals():
+            raise GoalError(
+                f"remove_goal {name!r}: {self.method} needs at least {self._min_goals()} goals; "
+                f"{len(self.goals)} are in the set"
+            )
+        remove = getattr(self.recognizer, "remove_goal", None)
+        if not callable(remove):
+            raise GoalError(f"remove_goal: recogniser {self.method} cannot change its goal set")
+        index = self.goal_names.index(name)
+        goals = tuple(g for g in self.goals if g.name != name)
+        if observe is None:
+            if self._observer is None:
+                raise GoalError(
+                    f"remove_goal {name!r}: this stream's observer is a custom callable; pass "
+                    "observe= (and observe_values=) for the remaining goals"
+                )
+            fields = None
+            if self._observer.fields is not None:
+                if not all(g.name in self._path_fields for g in goals):
+                    raise GoalError(
+                        f"remove_goal {name!r}: the stream's fields were built outside "
+                        "from_map; pass observe= for the remaining goals"
+                    )
+                self._path_fields.pop(name, None)
+                fields = GoalFields([self._path_fields[g.name] for g in goals])
+            observer = Observer(goals, fields)
+            self._observer = observer
+            observe, observe_values = observer.step, observer.values
+        remove(index)
+        if self._pending_click is not None:
+            if self._pending_click == index:
+                self._pending_click = None
+            elif self._pending_click > index:
+                self._pending_click -= 1
+        self._set_goals(goals, observe, observe_values)
+        self._belief = self._changed_belief(t)
+        self._last_t = t
+        return self._belief
+
+    def _set_goals(
+        self, goals: tuple[Goal, ...], observe: Observe, observe_values: ObserveValues | None
+    ) -> None:
+        self.goals = goals
+        self._names = tuple(g.name for g in goals)
+        self._goal_xy = np.array([[g.x, g.y] for g in goals], dtype=np.float64)
+        self._observe = observe
+        self._values = observe_values
+        self._last_values = None
+        self._last_observation = None
+
+    def _changed_belief(self, t: float) -> Belief:
+        return Belief(
+            t_s=t,
+            goal_names=self.goal_names,
+            probabilities=np.exp(self.recognizer.log_belief),
+            updated=False,
+            pending_goals=self.pending_goals,
+        )
+
+    def close(self) -> None:
+        """Stop the background solver thread, if one was started (pending goals are dropped)."""
+        if self._executor is not None:
+            for _, future in self._pending:
+                future.cancel()
+            self._pending.clear()
+            self._executor.shutdown(wait=True)
+            self._executor = None
