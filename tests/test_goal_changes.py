@@ -138,7 +138,7 @@ def test_on_a_map_the_new_field_is_solved_in_the_background() -> None:
         assert stream.belief.goal_names == ("a", "b", "c", "d")
         stream.remove_goal("a", t_s=0.4)
         assert stream.update(2.2, 4.0, 0.0, 0.5).goal_names == ("b", "c", "d")
-        with pytest.raises(GoalError, match="obstacle|off the map"):
+        with pytest.raises(GoalError, match="off the map"):
             stream.add_goal(Goal("e", 50.0, 50.0), t_s=0.6)
     finally:
         stream.close()
