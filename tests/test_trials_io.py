@@ -129,7 +129,7 @@ def _corrupt(folder: Path, name: str, old: str, new: str) -> None:
 @pytest.mark.parametrize(
     ("name", "old", "new", "message"),
     [
-        ("manifest.json", '"version": 1', '"version": 9', "version 9 is not supported.*newer"),
+        ("manifest.json", '"version": 2', '"version": 9', "version 9 is not supported.*newer"),
         ("manifest.json", '"boir-trials"', '"other"', "field format"),
         ("observations.csv", "custom,3,0,1,5.0", "custom,3,0,1,five", r"line 2, field angle_deg"),
         ("observations.csv", "custom,3,0,1,5.0", "custom,3,0,7,5.0", r"line 2, field goal"),

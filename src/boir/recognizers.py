@@ -921,13 +921,60 @@ RBII-1, ECF, ECF-geometric, CTG, BOIR-CTG
 
 
 def run(recognizer: Recognizer, trial: Trial) -> Trace:
-    """Run a recogniser over a trial, step by step; clicks and times as the trial has them."""
+    """Run a recogniser over a trial, step by step; clicks and times as the trial has them.
+
+    On a trial whose goal set changes (``trial.goal_events``) the recogniser sees only the goals
+    present, which join and leave it by its ``add_goal`` / ``remove_goal``; the trace holds
+    probability 0 (log ``-inf``) for the goals absent at a step.
+    """
+    if trial.goal_events:
+        return _run_with_goal_events(recognizer, trial)
     recognizer.reset(trial.n_goals)
     clicks = trial.click_goal_per_step
     out = np.empty((trial.n_steps, trial.n_goals), dtype=np.float64)
     for t in range(trial.n_steps):
         recognizer.step(trial.observations.at(t), click=clicks[t], time_s=float(trial.time_s[t]))
         out[t] = recognizer.log_belief
+    return Trace(method=recognizer.name, log_belief=out)
+
+
+def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
+    add = getattr(recognizer, "add_goal", None)
+    remove = getattr(recognizer, "remove_goal", None)
+    if not (callable(add) and callable(remove)):
+        raise ParameterError(
+            f"method {recognizer.name}: cannot change its goal set (trial {trial.trial} of "
+            f"scenario {trial.scenario} has goal events)"
+        )
+    present = trial.present_per_step
+    obs = trial.observations
+    clicks = trial.click_goal_per_step
+    # order[k]: the trial's index of the recogniser's goal k (new goals join last).
+    order = [int(k) for k in np.flatnonzero(present[0])]
+    recognizer.reset(len(order))
+    out = np.full((trial.n_steps, trial.n_goals), -np.inf, dtype=np.float64)
+    for t in range(trial.n_steps):
+        now = present[t]
+        for k in [k for k in order if not now[k]]:
+            remove(order.index(k))
+            order.remove(k)
+        for j in np.flatnonzero(now).tolist():
+            if j not in order:
+                add()
+                order.append(j)
+        step = StepObservation(
+            angle_deg=obs.angle_deg[t, order],
+            path_m=obs.path_m[t, order],
+            euclid_m=obs.euclid_m[t, order],
+            term_deg=None if obs.term_deg is None else obs.term_deg[t, order],
+        )
+        click = clicks[t]
+        recognizer.step(
+            step,
+            click=None if click is None else order.index(click),
+            time_s=float(trial.time_s[t]),
+        )
+        out[t, order] = recognizer.log_belief
     return Trace(method=recognizer.name, log_belief=out)
 
 

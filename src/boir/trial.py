@@ -20,6 +20,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,11 +32,13 @@ __all__ = [
     "Click",
     "FloatArray",
     "Goal",
+    "GoalEvent",
     "IntArray",
     "Observations",
     "StepObservation",
     "Trace",
     "Trial",
+    "goal_presence",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -137,14 +140,22 @@ class Observations:
 
     Fields are as in :class:`StepObservation`, stacked over steps. ``term_deg`` is optional
     because only the published recordings and boir's own geometry produce it.
+
+    ``present`` (optional, bool, same shape) marks the goals in the set at each step when the goal
+    set changes during a trial (:class:`GoalEvent`): values where it is False are not
+    observations and may be NaN; recognisers never see them.
     """
 
     angle_deg: FloatArray
     path_m: FloatArray
     euclid_m: FloatArray
     term_deg: FloatArray | None = None
+    present: npt.NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
+        if self.present is not None:
+            self._check_with_absent_goals()
+            return
         names = ["angle_deg", "path_m", "euclid_m"] + (
             [] if self.term_deg is None else ["term_deg"]
         )
@@ -172,6 +183,40 @@ class Observations:
                 "observations: angle_deg must be an unsigned bearing in 0..180 degrees, got "
                 f"{float(self.angle_deg.min())}..{float(self.angle_deg.max())}"
             )
+
+    def _check_with_absent_goals(self) -> None:
+        try:
+            mask = np.array(self.present, dtype=bool, copy=True)
+        except (TypeError, ValueError) as err:
+            raise DataError(f"observations.present: expected booleans, got {err}") from err
+        shape = np.shape(self.angle_deg)
+        if mask.shape != shape or mask.ndim != 2:
+            raise DataError(
+                f"observations.present: shape {mask.shape} differs from angle_deg's {shape}"
+            )
+        mask.setflags(write=False)
+        object.__setattr__(self, "present", mask)
+        names = ["angle_deg", "path_m", "euclid_m"] + (
+            [] if self.term_deg is None else ["term_deg"]
+        )
+        for name in names:
+            arr = _frozen_float(getattr(self, name), f"observations.{name}", 2)
+            if arr.shape != shape:
+                raise DataError(
+                    f"observations.{name}: shape {arr.shape} differs from angle_deg's {shape}"
+                )
+            object.__setattr__(self, name, arr)
+            if np.isnan(arr[mask]).any():
+                raise DataError(f"observations.{name}: contains NaN for a goal that is present")
+        if shape[1] < 2:
+            raise DataError(f"observations: expected at least 2 goals, got {shape[1]}")
+        angle, path, euclid = self.angle_deg[mask], self.path_m[mask], self.euclid_m[mask]
+        if np.isinf(angle).any() or np.isinf(euclid).any():
+            raise DataError("observations: angle_deg and euclid_m must be finite")
+        if (path < 0).any() or (euclid < 0).any():
+            raise DataError("observations: path_m and euclid_m must be >= 0")
+        if (angle < 0).any() or (angle > 180.0 + 1e-9).any():
+            raise DataError("observations: angle_deg must be an unsigned bearing in 0..180 degrees")
 
     @property
     def n_steps(self) -> int:
@@ -210,6 +255,63 @@ class Click:
 
 
 @dataclass(frozen=True)
+class GoalEvent:
+    """A goal joining or leaving the goal set during a trial.
+
+    Attributes
+    ----------
+    step : int
+        The first step at which the change holds.
+    kind : {"added", "removed"}
+    goal : int
+        0-based index of the goal in the trial's ``goal_names`` (every goal the trial ever has).
+    """
+
+    step: int
+    kind: str
+    goal: int
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("added", "removed"):
+            raise DataError(f"goal event kind: expected 'added' or 'removed', got {self.kind!r}")
+
+
+def goal_presence(
+    n_steps: int, goal_names: Sequence[str], events: Sequence[GoalEvent]
+) -> npt.NDArray[np.bool_]:
+    """Which goals are in the set at each step, shape (T, N), from the goal events.
+
+    A goal whose first event is ``"added"`` is absent before it; every other goal is present
+    from step 0. Raises DataError for an event that adds a present goal or removes an absent one.
+
+    Examples
+    --------
+    >>> goal_presence(3, "abc", [GoalEvent(1, "added", 2), GoalEvent(2, "removed", 0)]).tolist()
+    [[True, True, False], [True, True, True], [False, True, True]]
+    """
+    n_goals = len(goal_names)
+    out = np.ones((n_steps, n_goals), dtype=bool)
+    first: dict[int, str] = {}
+    for e in events:
+        first.setdefault(e.goal, e.kind)
+    state = [first.get(k) != "added" for k in range(n_goals)]
+    ordered = sorted(events, key=lambda e: e.step)
+    i = 0
+    for t in range(n_steps):
+        while i < len(ordered) and ordered[i].step == t:
+            e = ordered[i]
+            if state[e.goal] == (e.kind == "added"):
+                raise DataError(
+                    f"goal {goal_names[e.goal]!r} {e.kind} at step {t}, but it is already "
+                    f"{'present' if state[e.goal] else 'absent'}"
+                )
+            state[e.goal] = e.kind == "added"
+            i += 1
+        out[t] = state
+    return out
+
+
+@dataclass(frozen=True)
 class Trial:
     """One run of an operator towards a sequence of goals.
 
@@ -236,6 +338,10 @@ class Trial:
         Robot pose ``x, y`` (m, map frame) and ``yaw`` (rad) per step, where known.
     source : str
         Where the trial came from (a path, ``"simulated"``); for messages only.
+    goal_events : tuple of GoalEvent
+        Goals joining and leaving the set, in step order. A goal whose first event is
+        ``"added"`` is absent before it; ``observations.present`` must match. At least two goals
+        are present at every step, and the true goal is always present.
     """
 
     scenario: str
@@ -248,6 +354,7 @@ class Trial:
     clicks: tuple[Click, ...] = ()
     poses: FloatArray | None = None
     source: str = field(default="", compare=False)
+    goal_events: tuple[GoalEvent, ...] = ()
 
     def __post_init__(self) -> None:
         where = f"{self.source or 'trial'} (scenario {self.scenario}, trial {self.trial})"
@@ -314,6 +421,50 @@ class Trial:
             if not np.isfinite(poses).all():
                 raise DataError(f"{where}: poses must be finite")
             object.__setattr__(self, "poses", poses)
+        object.__setattr__(self, "goal_events", tuple(self.goal_events))
+        if self.goal_events or self.observations.present is not None:
+            self._check_goal_events(where)
+
+    def _check_goal_events(self, where: str) -> None:
+        n_steps, n_goals = self.n_steps, self.n_goals
+        steps = [e.step for e in self.goal_events]
+        if steps != sorted(steps) or any(not 0 <= s < n_steps for s in steps):
+            raise DataError(
+                f"{where}: goal event steps {steps} must be non-decreasing and within "
+                f"0..{n_steps - 1}"
+            )
+        if any(not 0 <= e.goal < n_goals for e in self.goal_events):
+            raise DataError(f"{where}: a goal event names a goal outside 0..{n_goals - 1}")
+        present = self.present_per_step  # checks that events alternate
+        given = self.observations.present
+        if given is not None and not np.array_equal(given, present):
+            step = int(np.flatnonzero((given != present).any(axis=1))[0])
+            raise DataError(
+                f"{where}: observations.present at step {step} does not match the goal events"
+            )
+        counts = present.sum(axis=1)
+        if (counts < 2).any():
+            step = int(np.flatnonzero(counts < 2)[0])
+            raise DataError(f"{where}: fewer than 2 goals are present at step {step}")
+        truth = self.truth_per_step
+        absent = ~present[np.arange(n_steps), truth]
+        if absent.any():
+            step = int(np.flatnonzero(absent)[0])
+            raise TruthError(
+                f"{where}: the true goal {self.goal_names[truth[step]]!r} is not present at "
+                f"step {step}"
+            )
+        for click in self.clicks:
+            if not present[click.step, click.goal]:
+                raise DataError(
+                    f"{where}: the click at step {click.step} selects goal "
+                    f"{self.goal_names[click.goal]!r}, which is not present then"
+                )
+
+    @property
+    def present_per_step(self) -> npt.NDArray[np.bool_]:
+        """Which goals are in the set at each step, shape (T, N) (all True without events)."""
+        return goal_presence(self.n_steps, self.goal_names, self.goal_events)
 
     @property
     def n_steps(self) -> int:

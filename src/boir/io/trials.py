@@ -1,8 +1,8 @@
-"""boir's own trial files: a folder of plain CSV tables and a JSON manifest (format version 1).
+"""boir's own trial files: a folder of plain CSV tables and a JSON manifest (format version 2).
 
 A trial folder holds::
 
-    manifest.json      {"format": "boir-trials", "version": 1, "scenarios": {...}}
+    manifest.json      {"format": "boir-trials", "version": 2, "scenarios": {...}}
     trials.csv         scenario,trial,n_steps,goal_names,truth,change_steps,source
     steps.csv          scenario,trial,step,t,x,y,yaw
     observations.csv   scenario,trial,step,goal,angle_deg,path_m,euclid_m,term_deg
@@ -20,7 +20,12 @@ Conventions:
   (0..180), the planner path length ``path_m`` (``inf`` if unreachable), the straight-line
   distance ``euclid_m`` and ECF's ``term_deg`` (empty where not known).
 - ``events.csv`` holds ``kind`` = ``change`` (the true goal becomes ``goal``) and ``click``
-  (the operator selected ``goal``, AIRM's input), in step order.
+  (the operator selected ``goal``, AIRM's input), in step order; since version 2 also
+  ``goal_added`` and ``goal_removed`` (the goal joins / leaves the goal set at that step; a goal
+  whose first such event is ``goal_added`` is absent before it). ``goal_names`` then lists
+  every goal the trial ever has, and ``observations.csv`` has rows only for the goals present
+  at each step.
+- Version 1 (no goal events) is still read.
 - The manifest's ``scenarios`` maps each scenario to its ``goals`` (name, x, y in metres), an
   optional ``map`` (a map_server YAML, relative to the folder) and a ``title``.
 
@@ -56,7 +61,7 @@ import numpy as np
 
 from boir.errors import DataError, TrialFileError
 from boir.grid import OccupancyGrid
-from boir.trial import Click, Goal, Observations, Trial
+from boir.trial import Click, Goal, GoalEvent, Observations, Trial, goal_presence
 
 __all__ = [
     "EVENTS_HEADER",
@@ -72,7 +77,9 @@ __all__ = [
 ]
 
 FORMAT_NAME = "boir-trials"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: Versions this boir reads: 1 (fixed goal sets) and 2 (goal events).
+READABLE_VERSIONS = (1, 2)
 
 TRIALS_HEADER = ("scenario", "trial", "n_steps", "goal_names", "truth", "change_steps", "source")
 STEPS_HEADER = ("scenario", "trial", "step", "t", "x", "y", "yaw")
@@ -167,7 +174,15 @@ def save_trials(
         manifest["scenarios"][name] = {
             "title": info.title,
             "map": info.map_path,
-            "goals": [{"name": g.name, "x": g.x, "y": g.y} for g in info.goals],
+            "goals": [
+                {
+                    "name": g.name,
+                    "x": g.x,
+                    "y": g.y,
+                    **({"radius": g.radius_m} if g.radius_m else {}),
+                }
+                for g in info.goals
+            ],
         }
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -200,8 +215,11 @@ def save_trials(
             w.writerow(OBSERVATIONS_HEADER)
             for t in trials:
                 o = t.observations
+                present = t.present_per_step
                 for k in range(t.n_steps):
                     for g in range(t.n_goals):
+                        if not present[k, g]:
+                            continue
                         term = "" if o.term_deg is None else _num(o.term_deg[k, g])
                         w.writerow(
                             [
@@ -224,6 +242,9 @@ def save_trials(
                     for i, s in enumerate(t.change_steps)
                 ]
                 rows += [(c.step, 1, "click", c.goal + 1) for c in t.clicks]
+                # Goal events before the change and click of their step (the true goal and a
+                # clicked goal must be present).
+                rows += [(e.step, -1, f"goal_{e.kind}", e.goal + 1) for e in t.goal_events]
                 # Stable by step; a change before a click of the same step.
                 for step, _, kind, goal in sorted(rows, key=lambda r: (r[0], r[1])):
                     w.writerow([t.scenario, t.trial, step, kind, goal])
@@ -320,7 +341,7 @@ class _Rows:
         return out
 
 
-def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
+def _read_manifest(folder: Path) -> tuple[dict[str, ScenarioInfo], int]:
     path = folder / "manifest.json"
     if not folder.is_dir():
         raise TrialFileError(f"{folder}: not a trial folder (no such folder)")
@@ -338,11 +359,11 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
     version = doc.get("version")
     if isinstance(version, bool) or not isinstance(version, int):
         raise TrialFileError(f"{path}, field version: expected an integer, got {version!r}")
-    if version != FORMAT_VERSION:
+    if version not in READABLE_VERSIONS:
         newer = " (written by a newer boir; upgrade boir)" if version > FORMAT_VERSION else ""
         raise TrialFileError(
             f"{path}: trial format version {version} is not supported{newer}; "
-            f"this boir reads version {FORMAT_VERSION}"
+            f"this boir reads versions {', '.join(map(str, READABLE_VERSIONS))}"
         )
     scenarios = doc.get("scenarios", {})
     if not isinstance(scenarios, dict):
@@ -355,14 +376,21 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
         goals = []
         for k, g in enumerate(info.get("goals", [])):
             try:
-                goals.append(Goal(str(g["name"]), float(g["x"]), float(g["y"])))
+                goals.append(
+                    Goal(
+                        str(g["name"]),
+                        float(g["x"]),
+                        float(g["y"]),
+                        radius_m=float(g.get("radius", 0.0)),
+                    )
+                )
             except (KeyError, TypeError, ValueError, DataError) as err:
                 raise TrialFileError(f"{where}.goals[{k}]: expected name, x, y ({err})") from err
         map_path = info.get("map")
         if map_path is not None and not isinstance(map_path, str):
             raise TrialFileError(f"{where}.map: expected a path or null, got {map_path!r}")
         out[str(name)] = ScenarioInfo(str(name), tuple(goals), map_path, str(info.get("title", "")))
-    return out
+    return out, version
 
 
 @dataclass
@@ -378,6 +406,7 @@ class _Draft:
     obs: dict[str, Any] = field(default_factory=dict)
     clicks: list[Click] = field(default_factory=list)
     changes: list[tuple[int, int]] = field(default_factory=list)
+    goal_events: list[GoalEvent] = field(default_factory=list)
 
 
 def _split(text: str, sep: str) -> list[str]:
@@ -456,7 +485,7 @@ def load_trials(folder: str | Path) -> TrialSet:
         version is not one this boir reads.
     """
     root = Path(folder)
-    scenarios = _read_manifest(root)
+    scenarios, version = _read_manifest(root)
     drafts = _read_trials_csv(_Rows(root / "trials.csv", TRIALS_HEADER))
 
     steps = _Rows(root / "steps.csv", STEPS_HEADER)
@@ -504,8 +533,13 @@ def load_trials(folder: str | Path) -> TrialSet:
             draft.clicks.append(Click(step, goal - 1))
         elif row["kind"] == "change":
             draft.changes.append((step, goal - 1))
+        elif row["kind"] in ("goal_added", "goal_removed") and version >= 2:
+            draft.goal_events.append(GoalEvent(step, row["kind"][5:], goal - 1))
         else:
-            raise events.fail(line, "kind", row["kind"], "'change' or 'click'")
+            expected = "'change' or 'click'" + (
+                ", 'goal_added' or 'goal_removed'" if version >= 2 else " (version 1)"
+            )
+            raise events.fail(line, "kind", row["kind"], expected)
 
     trials = [_build(root, key, draft) for key, draft in drafts.items()]
     return TrialSet(folder=root, trials=trials, scenarios=scenarios)
@@ -517,15 +551,28 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
         raise TrialFileError(
             f"{where}: n_steps is {d.n_steps} but steps.csv has {len(d.time_s)} steps"
         )
+    try:
+        present = goal_presence(d.n_steps, d.goal_names, d.goal_events)
+    except DataError as err:
+        raise TrialFileError(
+            f"{root / 'events.csv'}: scenario {key[0]} trial {key[1]}: {err}"
+        ) from err
     for name in ("angle_deg", "path_m", "euclid_m"):
-        if np.isnan(d.obs[name]).any():
-            step, goal = np.argwhere(np.isnan(d.obs[name]))[0]
+        if np.isnan(d.obs[name][present]).any():
+            step, goal = np.argwhere(np.isnan(d.obs[name]) & present)[0]
             raise TrialFileError(
                 f"{root / 'observations.csv'}: scenario {key[0]} trial "
                 f"{key[1]} has no {name} for step {step}, goal {goal + 1}"
             )
+    extra = ~present & ~np.isnan(d.obs["angle_deg"])
+    if extra.any():
+        step, goal = np.argwhere(extra)[0]
+        raise TrialFileError(
+            f"{root / 'observations.csv'}: scenario {key[0]} trial {key[1]} has an observation "
+            f"of goal {goal + 1} at step {step}, when the goal is not in the set"
+        )
     term = d.obs["term_deg"]
-    term_missing = np.isnan(term)
+    term_missing = np.isnan(term)[present]
     if term_missing.any() and not term_missing.all():
         raise TrialFileError(
             f"{root / 'observations.csv'}: scenario {key[0]} trial {key[1]}: "
@@ -559,6 +606,7 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
             path_m=d.obs["path_m"],
             euclid_m=d.obs["euclid_m"],
             term_deg=None if term_missing.all() else term,
+            present=present if d.goal_events else None,
         )
         return Trial(
             scenario=key[0],
@@ -571,6 +619,7 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
             clicks=tuple(sorted(d.clicks, key=lambda c: c.step)),
             poses=pose_array,
             source=d.source or str(root),
+            goal_events=tuple(d.goal_events),
         )
     except DataError as err:
         raise TrialFileError(f"{where}: {err}") from err
