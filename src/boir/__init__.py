@@ -58,16 +58,23 @@ from boir.models import (
 from boir.observe import Observer
 from boir.recognizers import (
     BOIR,
+    BOIRCTG,
+    CTG,
     ECF,
     METHOD_NAMES,
     PAPER_AIRM,
     RBII1,
     RBII1_PAPER_RATE_PER_M,
     AIRMParams,
+    BOIRCTGParams,
     BOIRParams,
+    CTGParams,
     ECFGeometric,
     Recognizer,
+    TimeBasedParams,
+    boir_ctg_log_beliefs,
     boir_log_beliefs,
+    ctg_log_beliefs,
     ecf_geometric_log_beliefs,
     ecf_log_beliefs,
     make_recognizer,
@@ -76,12 +83,14 @@ from boir.recognizers import (
 )
 from boir.stats import describe, eta_squared, paired_comparisons
 from boir.stream import Belief, StreamingRecognizer
-from boir.trial import Click, Goal, Observations, StepObservation, Trace, Trial
+from boir.trial import Click, Goal, GoalEvent, Observations, StepObservation, Trace, Trial
 
 __version__ = "0.1.0"
 
 __all__ = [
     "BOIR",
+    "BOIRCTG",
+    "CTG",
     "ECF",
     "ERL_COSTMAP",
     "METHOD_NAMES",
@@ -90,10 +99,12 @@ __all__ = [
     "RBII1",
     "RBII1_PAPER_RATE_PER_M",
     "AIRMParams",
+    "BOIRCTGParams",
     "BOIRParams",
     "BagError",
     "Belief",
     "BoirError",
+    "CTGParams",
     "Click",
     "CostmapParams",
     "DataError",
@@ -101,6 +112,7 @@ __all__ = [
     "Evaluation",
     "Goal",
     "GoalError",
+    "GoalEvent",
     "GoalFields",
     "GoalSet",
     "MapError",
@@ -116,6 +128,7 @@ __all__ = [
     "RecordingError",
     "StepObservation",
     "StreamingRecognizer",
+    "TimeBasedParams",
     "Trace",
     "TrajectoryError",
     "Trial",
@@ -126,8 +139,10 @@ __all__ = [
     "accuracy",
     "airm_action",
     "airm_log_prior",
+    "boir_ctg_log_beliefs",
     "boir_log_beliefs",
     "boir_log_likelihood",
+    "ctg_log_beliefs",
     "describe",
     "distance_log_likelihood",
     "ecf_geometric_log_beliefs",

@@ -21,22 +21,23 @@ from boir.cli.evaluate import write_report
 from boir.cli.simulate import check_seed, check_trials, simulate_arenas, write_trial_folder
 from boir.evaluation import evaluate
 from boir.io.outdir import OutputFolder, check_output_folder
-from boir.sim.arenas import builtin_arenas
+from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena, builtin_arenas
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
 #: The methods the demo compares.
-DEMO_METHODS = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
+DEMO_METHODS = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric", "CTG", "BOIR-CTG")
 
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser: argparse.ArgumentParser = sub.add_parser(
         "demo",
-        help="simulate the four built-in scenarios, compare every method, write a report",
+        help="simulate the built-in scenarios, compare every method, write a report",
         description="Simulate 20 teleoperation trials in each of the four built-in scenarios "
-        "(modelled on the paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and "
-        "ECF-geometric, print the Table I-style summary and write a report folder: "
+        "(modelled on the paper's; --scenario 5 adds goals that come and go), run BOIR, "
+        "BOIR-AIRM, RBII-1, ECF, ECF-geometric, CTG and BOIR-CTG, print the Table I-style "
+        "summary and write a report folder: "
         "CSV tables, the simulated trials, figures and index.html.",
     )
     parser.add_argument(
@@ -61,6 +62,15 @@ def add_parser(sub: Any) -> None:
         metavar="K",
         help="random seed (default 0); the same seed gives the same report",
     )
+    parser.add_argument(
+        "--scenario",
+        nargs="+",
+        default=None,
+        metavar="S",
+        help="built-in scenarios to simulate (default the paper's four, 1 2 3 4; "
+        f"{GOAL_EVENT_ARENA} has goals that appear and disappear; 'all' for 1 .. "
+        f"{GOAL_EVENT_ARENA})",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
     parser.set_defaults(func=run)
 
@@ -71,7 +81,13 @@ def run(args: argparse.Namespace) -> int:
     check_trials(args.trials)
     check_seed(args.seed)
     check_output_folder(args.out, force=args.force)
-    arenas = builtin_arenas()
+    names = getattr(args, "scenario", None)
+    if names is None:
+        arenas = builtin_arenas()
+    elif any(n.lower() == "all" for n in names):
+        arenas = [*builtin_arenas(), builtin_arena(GOAL_EVENT_ARENA)]
+    else:
+        arenas = list({a.name: a for a in (builtin_arena(n) for n in names)}.values())
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
         trials = simulate_arenas(arenas, args.trials, args.seed, progress=bar.update)
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
@@ -91,11 +107,14 @@ def run(args: argparse.Namespace) -> int:
             titles,
             title="boir demo: intent recognition on simulated teleoperation",
             intro=(
-                f"{args.trials} simulated trials in each of the four built-in scenarios "
-                f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
+                f"{args.trials} simulated trials in each of the scenarios "
+                f"{', '.join(a.name for a in arenas)} (seed {args.seed}). The four built-in "
+                "scenarios are modelled on the paper's: 1 open area with a change of "
                 "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
-                "sequence, 4 five dispersed goals with two drawn per trial. The operator "
-                "clicks (AIRM) in scenarios 3 and 4."
+                "sequence, 4 five dispersed goals with two drawn per trial; the operator "
+                f"clicks (AIRM) in scenarios 3 and 4. Scenario {GOAL_EVENT_ARENA}: goals that "
+                "come and go (a goal appears mid-way and the operator may turn to it; another "
+                "disappears)."
             ),
             files=[p.name for p in written] + ["trials/manifest.json"],
         )

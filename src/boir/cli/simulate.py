@@ -15,6 +15,7 @@ from boir.io.outdir import OutputFolder, check_output_folder
 from boir.io.trials import ScenarioInfo, save_trials
 from boir.sim.arenas import (
     ARENA_NAMES,
+    GOAL_EVENT_ARENA,
     Arena,
     IntentScript,
     StartPose,
@@ -23,6 +24,7 @@ from boir.sim.arenas import (
     export_arena,
     read_start,
 )
+from boir.sim.goal_events import GoalEventSpec, parse_goal_events
 from boir.sim.operator import OperatorParams, Simulator, simulate_trials
 from boir.trial import Trial
 
@@ -51,7 +53,8 @@ def add_parser(sub: Any) -> None:
         nargs="+",
         default=None,
         metavar="S",
-        help=f"built-in scenarios ({' '.join(ARENA_NAMES)}, or S1 .. S4, or 'all'; default all)",
+        help=f"built-in scenarios ({' '.join(ARENA_NAMES)}, or S1 .. S4, or 'all'; default all; "
+        f"{GOAL_EVENT_ARENA}: goals that come and go)",
     )
     parser.add_argument(
         "--trials", type=int, default=20, metavar="N", help="trials per scenario (default 20)"
@@ -117,6 +120,13 @@ def add_parser(sub: Any) -> None:
         type=float,
         metavar="SECONDS",
         help="sampling period of the steps (default 0.6 s)",
+    )
+    parser.add_argument(
+        "--goal-events",
+        metavar="EVENTS",
+        help="goals appearing and disappearing during every trial, e.g. "
+        "'add:d@20,remove:b@35' (goal names, seconds since the start); a goal first added is "
+        "absent before; the operator may turn to a goal that has just appeared",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     parser.set_defaults(func=run)
@@ -235,8 +245,11 @@ def simulate_arenas(
     seed: int,
     params: OperatorParams | None = None,
     progress: Callable[[int], object] | None = None,
+    goal_events: Sequence[GoalEventSpec] = (),
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
+
+    ``goal_events`` make goals appear and disappear in every trial of every arena.
 
     Raises
     ------
@@ -247,7 +260,14 @@ def simulate_arenas(
     trials: list[Trial] = []
     for arena in arenas:
         sim = Simulator(arena, params)
-        trials += simulate_trials(arena, n_trials, arena_seed(seed, arena), params, simulator=sim)
+        trials += simulate_trials(
+            arena,
+            n_trials,
+            arena_seed(seed, arena),
+            params,
+            simulator=sim,
+            goal_events=goal_events,
+        )
         if progress is not None:
             progress(n_trials)
     return trials
@@ -274,10 +294,13 @@ def run(args: argparse.Namespace) -> int:
     check_trials(args.trials)
     check_seed(args.seed)
     params = operator_params(args)
+    goal_events = parse_goal_events(args.goal_events) if args.goal_events else ()
     check_output_folder(args.out, force=args.force)
     arenas = _arenas(args)
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
-        trials = simulate_arenas(arenas, args.trials, args.seed, params, progress=bar.update)
+        trials = simulate_arenas(
+            arenas, args.trials, args.seed, params, progress=bar.update, goal_events=goal_events
+        )
     with OutputFolder(args.out, force=args.force) as staging:
         write_trial_folder(staging, arenas, trials)
     if not args.quiet:

@@ -196,7 +196,9 @@ def belief_figure(
     """The belief over time of one trial, one panel per method.
 
     Each panel shows P(goal) per goal; the true goal is the coloured band along the top, intent
-    changes are dashed lines and clicks (AIRM) black triangles.
+    changes are dashed lines and clicks (AIRM) black triangles; where the goal set changes, a
+    dotted line in the goal's colour marks it joining (+) or leaving (−), and a goal's curve is
+    drawn only while it is in the set.
 
     Parameters
     ----------
@@ -224,6 +226,8 @@ def belief_figure(
     truth = trial.truth_per_step
     for ax, method in zip(axes[:, 0], methods, strict=True):
         belief = traces[method].belief
+        if trial.goal_events:
+            belief = np.where(trial.present_per_step, belief, np.nan)
         for k, name in enumerate(trial.goal_names):
             ax.plot(t, belief[:, k], color=_goal_colour(k), lw=1.6, label=name)
         # The true goal as a band above the plot area (y 1.03 .. 1.12).
@@ -237,6 +241,17 @@ def belief_figure(
             ax.axvline(t[step], color="black", ls="--", lw=0.9)
         for click in trial.clicks:
             ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
+        for event in trial.goal_events:
+            # A goal joining (+) or leaving (−) the set: a dotted line in the goal's colour.
+            ax.axvline(t[event.step], color=_goal_colour(event.goal), ls=":", lw=1.4)
+            sign = "+" if event.kind == "added" else "\u2212"
+            ax.text(
+                t[event.step],
+                0.92,
+                f" {sign}{trial.goal_names[event.goal]}",
+                color=_goal_colour(event.goal),
+                fontsize="small",
+            )
         ax.set_ylim(-0.02, 1.14)
         ax.set_ylabel("P(goal)")
         ax.set_title(

@@ -45,10 +45,12 @@ import yaml
 
 from boir.errors import GoalError, MapError, ParameterError
 from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid, inflate, planner_costs
+from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
 from boir.trial import Goal
 
 __all__ = [
     "ARENA_NAMES",
+    "GOAL_EVENT_ARENA",
     "RESOLUTION_M",
     "Arena",
     "IntentScript",
@@ -64,6 +66,10 @@ __all__ = [
 
 #: Names of the built-in scenarios, as the paper numbers them.
 ARENA_NAMES: tuple[str, ...] = ("1", "2", "3", "4")
+
+#: The built-in scenario beyond the paper's: goals that appear and disappear while the operator
+#: drives (``boir demo`` simulates it with the four others).
+GOAL_EVENT_ARENA = "5"
 
 #: Cell size of the built-in maps, metres.
 RESOLUTION_M = 0.05
@@ -204,6 +210,9 @@ class Arena:
     script : IntentScript
     costmap : CostmapParams
         Inflation and planner settings for the path-length fields; the paper's by default.
+    goal_events : tuple of GoalEventSpec
+        Goals appearing and disappearing in every trial (:mod:`boir.sim.goal_events`); none by
+        default.
     """
 
     name: str
@@ -213,9 +222,11 @@ class Arena:
     start: StartPose
     script: IntentScript
     costmap: CostmapParams = field(default=ERL_COSTMAP)
+    goal_events: tuple[GoalEventSpec, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "goals", tuple(self.goals))
+        object.__setattr__(self, "goal_events", tuple(self.goal_events))
         if len(self.goals) < 2:
             raise GoalError(
                 f"scenario {self.name}: expected at least 2 goals, got {len(self.goals)}"
@@ -224,6 +235,8 @@ class Arena:
         if len(set(names)) != len(names):
             raise GoalError(f"scenario {self.name}: goal names are not unique: {names}")
         self.script.check(names)
+        if self.goal_events:
+            GoalEventPlan(names, self.goal_events, 1.0)  # validates them against the goals
         for goal in self.goals:
             _check_goal_on_map(self.grid, goal)
         check_start(self.grid, self.start, self.costmap)
@@ -388,7 +401,35 @@ def _scenario4() -> Arena:
     )
 
 
-_BUILDERS = {"1": _scenario1, "2": _scenario2, "3": _scenario3, "4": _scenario4}
+def _scenario5() -> Arena:
+    c = _Canvas(20.0, 14.0)
+    c.wall(6.0, 6.0, 7.2, 7.2)
+    c.wall(12.5, 8.5, 13.7, 9.7)
+    c.wall(2.0, 2.0, 3.0, 3.0)
+    goals = (
+        Goal("a", 3.0, 11.5),
+        Goal("b", 17.0, 11.5),
+        Goal("c", 10.0, 12.5),
+        Goal("d", 17.0, 3.0),
+    )
+    return Arena(
+        "5",
+        "goals that come and go: heads for c; d appears at 8 s, a disappears at 16 s",
+        c.grid("scenario 5"),
+        goals,
+        StartPose(10.0, 1.5, math.pi / 2),
+        IntentScript(sequence=("c", "b")),
+        goal_events=(GoalEventSpec("add", "d", 8.0), GoalEventSpec("remove", "a", 16.0)),
+    )
+
+
+_BUILDERS = {
+    "1": _scenario1,
+    "2": _scenario2,
+    "3": _scenario3,
+    "4": _scenario4,
+    GOAL_EVENT_ARENA: _scenario5,
+}
 
 
 def normalize_arena_name(name: str) -> str:
@@ -406,7 +447,7 @@ def normalize_arena_name(name: str) -> str:
             break
     if text not in _BUILDERS:
         raise ParameterError(
-            f"unknown scenario {name!r}; expected one of {', '.join(ARENA_NAMES)} (or S1 .. S4)"
+            f"unknown scenario {name!r}; expected one of {', '.join(_BUILDERS)} (or S1 .. S5)"
         )
     return text
 

@@ -47,7 +47,16 @@ from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.fields import FieldSolver, GoalFields, PathField
 from boir.observe import Observer
 from boir.sim.arenas import Arena, check_start
-from boir.trial import Click, FloatArray, IntArray, Observations, Trial
+from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
+from boir.trial import (
+    Click,
+    FloatArray,
+    GoalEvent,
+    IntArray,
+    Observations,
+    Trial,
+    goal_presence,
+)
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
 
@@ -127,6 +136,9 @@ class OperatorParams:
         nothing.
     max_duration_s : float
         A trial that has not reached its last goal by then raises TrajectoryError.
+    turn_to_new_goal_probability : float
+        With goal events (:mod:`boir.sim.goal_events`): the probability that the operator turns
+        to a goal that has just appeared (0.8).
 
     Examples
     --------
@@ -167,6 +179,7 @@ class OperatorParams:
     click_noise_m: float = 0.4
     click_radius_m: float = 4.0
     max_duration_s: float = 900.0
+    turn_to_new_goal_probability: float = 0.8
 
     def __post_init__(self) -> None:
         positive = (
@@ -208,6 +221,11 @@ class OperatorParams:
                 raise ParameterError(
                     f"operator parameter {f.name}: expected a number >= 0, got {value!r}"
                 )
+        if self.turn_to_new_goal_probability > 1:
+            raise ParameterError(
+                f"operator parameter turn_to_new_goal_probability: expected 0..1, got "
+                f"{self.turn_to_new_goal_probability!r}"
+            )
         if self.click_probability > 1:
             raise ParameterError(
                 f"operator parameter click_probability: expected 0..1, got "
@@ -506,19 +524,39 @@ class Simulator:
         return math.hypot(gx - x, gy - y)
 
     # -- the drive ---------------------------------------------------------------------------
-    def run(self, rng: np.random.Generator, trial: int = 1) -> Trial:
-        """Simulate one trial with randomness from ``rng``; returns it with poses filled."""
-        result, _ = self.run_with_events(rng, trial)
+    def run(
+        self,
+        rng: np.random.Generator,
+        trial: int = 1,
+        goal_events: Sequence[GoalEventSpec] = (),
+    ) -> Trial:
+        """Simulate one trial with randomness from ``rng``; returns it with poses filled.
+
+        ``goal_events`` make goals appear and disappear (:mod:`boir.sim.goal_events`); by
+        default the arena's own (``Arena.goal_events``).
+        """
+        result, _ = self.run_with_events(rng, trial, goal_events)
         return result
 
     def run_with_events(
-        self, rng: np.random.Generator, trial: int = 1
+        self,
+        rng: np.random.Generator,
+        trial: int = 1,
+        goal_events: Sequence[GoalEventSpec] = (),
     ) -> tuple[Trial, list[SimulatedEvent]]:
         """As :meth:`run`, plus the events (changes, clicks with their map points, arrivals)."""
         p = self.params
         arena = self.arena
         n_goals = len(arena.goals)
-        order, switch_progress = arena.script.draw(arena.goal_names, rng)
+        drawn, switch_progress = arena.script.draw(arena.goal_names, rng)
+        scheduled = tuple(goal_events) or arena.goal_events
+        plan = (
+            GoalEventPlan(arena.goal_names, scheduled, p.turn_to_new_goal_probability)
+            if scheduled
+            else None
+        )
+        order = list(drawn) if plan is None else plan.initial_order(drawn)
+        forced = False  # a goal event makes the operator change goal
         start = arena.start
         x, y = start.x_m, start.y_m
         for _ in range(20):  # a start nudged into a wall is drawn again
@@ -579,6 +617,9 @@ class Simulator:
                 next_sample = (
                     state.t + p.period_s + rng.uniform(-p.period_jitter_s, p.period_jitter_s)
                 )
+            if plan is not None:
+                lengths = self.goal_fields.path_m(state.x, state.y)
+                forced = plan.apply_due(state.t, len(poses), order, stage, lengths, rng) or forced
             # -- intent: reached the goal, or (scenario 1) far enough to change midway.
             if steps_in_stage >= 1:
                 dist = self._distance_to(goal, state.x, state.y)
@@ -589,7 +630,7 @@ class Simulator:
                     and len(order) > 1
                     and self.goal_fields.path_m(state.x, state.y)[goal]
                     <= (1.0 - switch_progress) * stage_start_length
-                )
+                ) or forced
                 if reached:
                     events.append(
                         SimulatedEvent(len(poses) - 1, state.t, "reached", goal, state.x, state.y)
@@ -601,6 +642,9 @@ class Simulator:
                     # The change counts from the next sample on (the step of a change counts
                     # for the new goal).
                     change_steps.append(len(poses))
+                    forced = False
+                    if plan is not None:
+                        plan.on_change(len(poses))
                     events.append(
                         SimulatedEvent(len(poses), state.t, "change", goal, state.x, state.y)
                     )
@@ -628,17 +672,24 @@ class Simulator:
         pose_array = np.asarray(poses, dtype=np.float64)
         observations = self.observe(pose_array)
         clicks = tuple(Click(e.step, e.goal) for e in events if e.kind == "click" and e.goal >= 0)
+        goal_changes: tuple[GoalEvent, ...] = ()
+        if plan is not None:
+            goal_changes = plan.events_within(len(poses))
+            present = goal_presence(len(poses), arena.goal_names, goal_changes)
+            observations = _only_present(observations, present)
+            clicks = tuple(c for c in clicks if present[c.step, c.goal])
         result = Trial(
             scenario=arena.name,
             trial=trial,
             goal_names=arena.goal_names,
             time_s=time_s,
             observations=observations,
-            truth_sequence=order,
+            truth_sequence=tuple(order),
             change_steps=tuple(change_steps),
             clicks=clicks,
             poses=pose_array,
             source="simulated",
+            goal_events=goal_changes,
         )
         return result, events
 
@@ -742,6 +793,18 @@ class Simulator:
         return self._observer.trajectory(poses)
 
 
+def _only_present(obs: Observations, present: npt.NDArray[np.bool_]) -> Observations:
+    """``obs`` with the values of absent goals blanked (NaN) and the presence mask set."""
+    blank = np.where(present, 0.0, np.nan)
+    return Observations(
+        angle_deg=obs.angle_deg + blank,
+        path_m=obs.path_m + blank,
+        euclid_m=obs.euclid_m + blank,
+        term_deg=None if obs.term_deg is None else obs.term_deg + blank,
+        present=present,
+    )
+
+
 def _wrap(angle_rad: float) -> float:
     """Angle wrapped to (-π, π]."""
     wrapped = math.remainder(angle_rad, 2.0 * math.pi)
@@ -756,6 +819,7 @@ def simulate_trials(
     *,
     first_trial: int = 1,
     simulator: Simulator | None = None,
+    goal_events: Sequence[GoalEventSpec] = (),
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials of ``arena``; trial ``k`` uses the ``k``-th child of ``rng``.
 
@@ -774,6 +838,8 @@ def simulate_trials(
         Number of the first trial.
     simulator : Simulator, optional
         Reuse one (its fields are solved already); must belong to ``arena``.
+    goal_events : sequence of GoalEventSpec
+        Goals appearing and disappearing in every trial (:mod:`boir.sim.goal_events`).
 
     Examples
     --------
@@ -788,4 +854,7 @@ def simulate_trials(
         raise ParameterError(f"number of trials: expected an integer >= 1, got {n_trials!r}")
     sim = simulator if simulator is not None else Simulator(arena, params)
     children: Sequence[np.random.Generator] = rng.spawn(n_trials)
-    return [sim.run(child, trial=first_trial + k) for k, child in enumerate(children)]
+    return [
+        sim.run(child, trial=first_trial + k, goal_events=goal_events)
+        for k, child in enumerate(children)
+    ]
