@@ -25,8 +25,8 @@ def add_parser(sub: Any) -> None:
     parser: argparse.ArgumentParser = sub.add_parser(
         "reproduce",
         help="reproduce the paper's Table I and II from the published recordings",
-        description="Run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric on the authors' "
-        "recordings (data_collection layout), print Table I and Table II and write "
+        description="Run BOIR, BOIR-AIRM, RBII-1, ECF, ECF-geometric, CTG and BOIR-CTG on the "
+        "authors' recordings (data_collection layout), print Table I and Table II and write "
         "per_trial.csv, table1.csv, table2.csv and effect_sizes.csv.",
     )
     parser.add_argument(
