@@ -16,6 +16,11 @@ node decides is decided here, so it is tested here, without a ROS installation:
 * **Clicks** (:class:`ClickIn`, a map point) select the nearest goal within ``click_radius_m``
   and take effect at the next update.
 * **Time** going backwards (a bag played in a loop, a simulation reset) resets the belief.
+* **Goal sets** (:meth:`NodeCore.on_goals`, a goal-file YAML document as the ``~goals`` topic
+  carries it) replace the goals at run time, by name: goals that stay keep their belief, new ones
+  enter with 1/N, missing ones leave (their mass renormalised over the rest). The new goals'
+  fields are solved on the worker thread; until they are ready the node keeps updating over the
+  old goal set.
 * Malformed or wrong-frame messages are logged and dropped; no callback raises.
 
 Examples
@@ -479,6 +484,9 @@ class NodeCore:
         self._last_t: float | None = None
         self._synchronous = synchronous
         self._pending: tuple[int, MapIn] | None = None
+        self._goals: tuple[Goal, ...] = tuple(config.goals)  # the goal set in the stream's order
+        self._grid: OccupancyGrid | None = None  # the map of the fields in use
+        self._pending_goals: tuple[tuple[Goal, ...], float | None, str] | None = None
         self._wake = threading.Condition()
         self._closed = False
         self._map_ready = threading.Event()
@@ -529,11 +537,12 @@ class NodeCore:
     def _work(self) -> None:
         while True:
             with self._wake:
-                while self._pending is None and not self._closed:
+                while self._pending is None and self._pending_goals is None and not self._closed:
                     self._wake.wait()
                 if self._closed:
                     return
             self._process_pending()
+            self._process_goals()
 
     def _process_pending(self) -> None:
         with self._wake:
@@ -552,7 +561,9 @@ class NodeCore:
                 float(msg.origin_yaw_rad),
                 source=f"map #{generation}",
             )
-            observer = self._factory(grid, self.config.goals)
+            with self._lock:
+                goals = self._goals
+            observer = self._factory(grid, goals)
         except Exception as err:  # a bad map must never stop the worker
             self.log.error(
                 f"map #{generation} ({msg.width}×{msg.height}) cannot be used: "
@@ -562,7 +573,15 @@ class NodeCore:
         with self._lock:
             if generation < self._ready_generation:
                 return  # a newer map won the race
+            if goals != self._goals:
+                # The goal set changed while this map's fields were solved: solve again.
+                with self._wake:
+                    if self._pending is None:
+                        self._pending = (generation, msg)
+                        self._wake.notify()
+                return
             self._observer = observer
+            self._grid = grid
             self._ready_generation = generation
         first = not self._map_ready.is_set()
         self._map_ready.set()
@@ -645,7 +664,7 @@ class NodeCore:
                 goal_names=belief.goal_names,
                 probabilities=probs,
                 most_probable=belief.most_probable,
-                markers=goal_markers(self.config.goals, probs),
+                markers=goal_markers(self.stream.goals, probs),
             )
 
     def on_click(self, msg: ClickIn) -> str | None:
@@ -685,8 +704,117 @@ class NodeCore:
                 goal_names=b.goal_names,
                 probabilities=probs,
                 most_probable=b.most_probable,
-                markers=goal_markers(self.config.goals, probs),
+                markers=goal_markers(self.stream.goals, probs),
             )
+
+    # -- goal sets -------------------------------------------------------------------------
+    @property
+    def goals(self) -> tuple[Goal, ...]:
+        """The goal set in use, in the belief's order."""
+        with self._lock:
+            return self._goals
+
+    def on_goals(self, text: str, t_s: float | None = None, source: str = "~goals") -> bool:
+        """Replace the goal set by a goal-file YAML document (the ``~goals`` topic's String).
+
+        Goals are matched by name: a goal that stays keeps its probability (and takes the new
+        coordinates), a new goal enters with 1/N_new, a goal that is not in the document leaves.
+        The fields of the new set are solved on the worker thread (or here when synchronous);
+        the belief changes when they are ready. Returns False (and logs why) for a document that
+        cannot be used: not YAML, not a goal file, fewer than two goals, or a goal in a
+        different frame.
+        """
+        from boir.io.goals import parse_goals
+
+        try:
+            goal_set = parse_goals(text, source=source)
+        except BoirError as err:
+            self.log.error(f"goal set dropped: {' '.join(str(err).split())}")
+            return False
+        if _norm_frame(goal_set.frame_id) not in (self._map_frame, ""):
+            self.log.error(
+                f"goal set in frame {goal_set.frame_id!r}, not the map frame "
+                f"{self._map_frame!r}: dropped"
+            )
+            return False
+        if t_s is not None and not (isinstance(t_s, (int, float)) and math.isfinite(t_s)):
+            self.log.error(f"goal set at time {t_s!r}: not a finite time; dropped")
+            return False
+        with self._wake:
+            self._pending_goals = (tuple(goal_set.goals), t_s, source)
+            self._wake.notify()
+        if self._synchronous:
+            self._process_goals()
+        return True
+
+    def _process_goals(self) -> None:
+        with self._wake:
+            job, self._pending_goals = self._pending_goals, None
+        if job is None:
+            return
+        wanted, t_s, source = job
+        with self._lock:
+            old = self._goals
+            grid = self._grid
+        by_name = {g.name: g for g in wanted}
+        # The stream's order after the change: the goals that stay, then the new ones.
+        kept = tuple(by_name[g.name] for g in old if g.name in by_name)
+        added = tuple(g for g in wanted if g.name not in {k.name for k in kept})
+        removed = [g.name for g in old if g.name not in by_name]
+        goals = kept + added
+        try:
+            observer = None if grid is None else self._factory(grid, goals)
+        except Exception as err:  # a bad goal must never stop the worker
+            self.log.error(
+                f"goal set from {source} cannot be used: {' '.join(str(err).split())}; "
+                "keeping the previous goals"
+            )
+            return
+        with self._lock:
+            if self._grid is not grid:
+                # A new map arrived meanwhile; its job solves the fields for the new goals.
+                observer = None if self._grid is None else self._factory(self._grid, goals)
+            t = float(t_s) if t_s is not None else (self._last_t or 0.0)
+            if self._last_t is not None and t < self._last_t:
+                t = self._last_t
+            try:
+                for goal in added:
+                    self.stream.add_goal(goal, t, observe=self._observe)
+                for name in removed:
+                    self.stream.remove_goal(name, t, observe=self._observe)
+            except BoirError as err:
+                self.log.error(f"goal set from {source}: {err}; resetting to it")
+                self._goals = goals
+                self._observer = observer
+                self._rebuild_stream()
+                return
+            self._goals = goals
+            if observer is not None:
+                self._observer = observer
+            if self.stream.goal_names != tuple(g.name for g in goals):  # pragma: no cover
+                self._rebuild_stream()
+        self.log.info(
+            f"goal set from {source}: {', '.join(g.name for g in goals)}"
+            + (f" (added {', '.join(g.name for g in added)})" if added else "")
+            + (f" (removed {', '.join(removed)})" if removed else "")
+        )
+
+    def _rebuild_stream(self) -> None:
+        # Called under the lock: a fresh stream over the current goal set (uniform belief).
+        config = self.config
+        self.stream = StreamingRecognizer(
+            self._observe,
+            self._goals,
+            method=config.method,
+            boir=config.boir_params(),
+            airm_window_s=config.airm_window_s,
+            activated_belief=config.activated_belief,
+            threshold_belief=config.threshold_belief,
+            click_radius_m=config.click_radius_m,
+            on_time_jump="reset",
+            rbii1_rate_per_m=config.rbii1_rate_per_m,
+            ecf_heading_gain=config.ecf_heading_gain,
+        )
 
     def close(self) -> None:
         """Stop the worker thread."""

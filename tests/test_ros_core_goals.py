@@ -1,0 +1,119 @@
+"""NodeCore.on_goals: a goal-file YAML document (the ~goals topic) replaces the goal set."""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections.abc import Sequence
+
+import numpy as np
+import pytest
+
+from boir.grid import OccupancyGrid
+from boir.ros.core import MapIn, NodeConfig, NodeCore, PoseIn
+from boir.stream import Observe
+from boir.trial import Goal, StepObservation
+
+GOALS = (Goal("a", 8.0, 1.0), Goal("b", 8.0, 6.0))
+
+
+class Recorder:
+    def __init__(self) -> None:
+        self.lines: list[tuple[str, str]] = []
+        self._lock = threading.Lock()
+
+    def info(self, message: str) -> None:
+        with self._lock:
+            self.lines.append(("info", message))
+
+    def warning(self, message: str) -> None:
+        with self._lock:
+            self.lines.append(("warning", message))
+
+    def error(self, message: str) -> None:
+        with self._lock:
+            self.lines.append(("error", message))
+
+
+def straight(grid: OccupancyGrid, goals: Sequence[Goal]) -> Observe:
+    def observe(x: float, y: float, yaw: float) -> StepObservation:
+        d = np.array([math.hypot(g.x - x, g.y - y) for g in goals])
+        b = np.degrees([math.atan2(g.y - y, g.x - x) - yaw for g in goals])
+        a = np.abs((b + 180.0) % 360.0 - 180.0)
+        return StepObservation(angle_deg=a, path_m=d, euclid_m=d)
+
+    return observe
+
+
+_MAP = MapIn(data=[0] * 100, width=10, height=10, resolution_m=1.0)
+
+
+def _core(synchronous: bool = True) -> tuple[NodeCore, Recorder]:
+    log = Recorder()
+    core = NodeCore(
+        NodeConfig(goals=GOALS, method="BOIR"),
+        observer_factory=straight,
+        log=log,
+        synchronous=synchronous,
+    )
+    return core, log
+
+
+def test_a_new_goal_set_replaces_the_old_by_name() -> None:
+    core, log = _core()
+    try:
+        core.on_map(_MAP)
+        before = core.on_pose(PoseIn(t_s=0.0, x_m=1.0, y_m=1.0, yaw_rad=0.0))
+        assert before is not None
+        p_a, p_b = before.probabilities
+        doc = "frame_id: map\ngoals:\n  - {name: b, x: 8, y: 6}\n  - {name: c, x: 1, y: 8}\n"
+        assert core.on_goals(doc, t_s=0.1)
+        # c joined with 1/3 (a, b times 2/3), then a left: renormalised over b, c.
+        b, c = p_b * 2 / 3, 1 / 3
+        belief = core.belief
+        assert belief.goal_names == ("b", "c")
+        assert belief.probabilities == pytest.approx((b / (b + c), c / (b + c)), abs=1e-12)
+        after = core.on_pose(PoseIn(t_s=0.6, x_m=1.0, y_m=2.0, yaw_rad=math.pi / 2))
+        assert after is not None
+        assert after.goal_names == ("b", "c")
+        assert after.most_probable == "c"  # heading straight at c now
+        assert {m.goal_name for m in after.markers} == {"b", "c"}
+        assert any("added c" in line and "removed a" in line for _, line in log.lines)
+    finally:
+        core.close()
+
+
+def test_goals_before_the_map_and_on_the_worker_thread() -> None:
+    core, _ = _core(synchronous=False)
+    try:
+        assert core.on_goals("goals: [{name: a, x: 8, y: 1}, {name: z, x: 2, y: 9}]")
+        core.on_map(_MAP)
+        assert core.wait_for_map(timeout_s=10.0)
+        for _ in range(200):
+            if core.goals[-1].name == "z":
+                break
+            threading.Event().wait(0.01)
+        out = core.on_pose(PoseIn(t_s=0.0, x_m=2.0, y_m=2.0, yaw_rad=math.pi / 2))
+        assert out is not None
+        assert out.goal_names == ("a", "z")
+    finally:
+        core.close()
+
+
+@pytest.mark.parametrize(
+    ("doc", "message"),
+    [
+        ("goals: [", "not valid YAML"),
+        ("goals: [{name: a, x: 1, y: 1}]", "at least"),
+        ("frame_id: odom\ngoals: [{name: a, x: 1, y: 1}, {name: b, x: 2, y: 2}]", "frame"),
+    ],
+)
+def test_a_bad_goal_document_is_logged_and_dropped(doc: str, message: str) -> None:
+    core, log = _core()
+    try:
+        core.on_map(_MAP)
+        assert not core.on_goals(doc)
+        assert core.belief.goal_names == ("a", "b")
+        assert any(level == "error" and message in line for level, line in log.lines)
+    finally:
+        core.close()
