@@ -65,7 +65,7 @@ def test_a_new_goal_set_replaces_the_old_by_name() -> None:
         core.on_map(_MAP)
         before = core.on_pose(PoseIn(t_s=0.0, x_m=1.0, y_m=1.0, yaw_rad=0.0))
         assert before is not None
-        p_a, p_b = before.probabilities
+        p_b = before.probabilities[1]
         doc = "frame_id: map\ngoals:\n  - {name: b, x: 8, y: 6}\n  - {name: c, x: 1, y: 8}\n"
         assert core.on_goals(doc, t_s=0.1)
         # c joined with 1/3 (a, b times 2/3), then a left: renormalised over b, c.
