@@ -76,6 +76,11 @@ class Goal:
     y: float
     radius_m: float = 0.0
 
+    def __repr__(self) -> str:
+        # Point goals print as they always have; an area shows its radius.
+        area = f", radius_m={self.radius_m!r}" if self.radius_m else ""
+        return f"Goal(name={self.name!r}, x={self.x!r}, y={self.y!r}{area})"
+
     def __post_init__(self) -> None:
         r = self.radius_m
         if (

@@ -218,8 +218,15 @@ def _goals_from(value: object) -> tuple[Goal, ...]:
                 out.append(item)
             elif isinstance(item, Mapping) and {"name", "x", "y"} <= set(item):
                 try:
-                    out.append(Goal(str(item["name"]), float(item["x"]), float(item["y"])))
-                except (TypeError, ValueError) as err:
+                    out.append(
+                        Goal(
+                            str(item["name"]),
+                            float(item["x"]),
+                            float(item["y"]),
+                            radius_m=float(item.get("radius", 0.0)),
+                        )
+                    )
+                except (TypeError, ValueError, BoirError) as err:
                     raise GoalError(f"goals[{k}]: {err}") from err
             else:
                 raise GoalError(f"goals[{k}]: expected {{name, x, y}}, got {item!r}")
