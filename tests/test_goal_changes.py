@@ -242,3 +242,23 @@ def test_the_recogniser_keeps_at_least_two_goals() -> None:
     rec.reset(2)
     with pytest.raises(ParameterError, match="at least 2"):
         rec.remove_goal(0)  # type: ignore[attr-defined]
+
+
+def test_the_map_size_decides_background_solving() -> None:
+    grid = OccupancyGrid(np.zeros((40, 40), dtype=np.int8), resolution_m=0.1)
+    goals = (Goal("a", 3.0, 1.0), Goal("b", 1.0, 3.0))
+    stream = StreamingRecognizer.from_map(
+        grid, goals, costmap=CostmapParams(inscribed_radius=0, inflation_radius=0)
+    )
+    try:
+        stream.update(1.0, 1.0, 0.0, 0.0)
+        assert stream.add_goal(Goal("c", 2.0, 2.0), t_s=0.1).goal_names == ("a", "b", "c")
+        stream.background_cells = 100  # this map is "large" now
+        belief = stream.add_goal(Goal("d", 3.5, 3.5), t_s=0.2)
+        assert belief.pending_goals == ("d",)
+        # Updates go on over the goals present while d's field is solved.
+        assert stream.update(1.1, 1.0, 0.0, 0.3).goal_names[:3] == ("a", "b", "c")
+        stream.wait_for_goals(timeout_s=60.0)
+        assert stream.update(1.2, 1.0, 0.0, 0.4).goal_names == ("a", "b", "c", "d")
+    finally:
+        stream.close()
