@@ -59,15 +59,7 @@ __all__ = [
     "wilcoxon_z",
 ]
 
-METHOD_ORDER: tuple[str, ...] = (
-    "BOIR",
-    "BOIR-AIRM",
-    "RBII-1",
-    "ECF",
-    "ECF-geometric",
-    "CTG",
-    "BOIR-CTG",
-)
+METHOD_ORDER: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
 """Order of methods in every output; methods not listed follow, alphabetically."""
 
 PAPER_METHODS: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF")

@@ -47,11 +47,19 @@ def progress_bar(
     )
 
 
+#: What the evaluating subcommands run without ``--methods``: the paper's five, so that
+#: ``boir reproduce`` writes the paper's tables; ``--methods all`` adds CTG and BOIR-CTG.
+DEFAULT_CLI_METHODS: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
+
+
 def parse_methods(values: Sequence[str] | None) -> tuple[str, ...]:
-    """Method names from ``--methods`` (space- or comma-separated); all methods by default."""
+    """Method names from ``--methods`` (space- or comma-separated); the paper's five by default,
+    every registered method for ``all``."""
     if not values:
-        return METHOD_NAMES
+        return DEFAULT_CLI_METHODS
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
+    if any(n.lower() == "all" for n in names):
+        return METHOD_NAMES
     return check_methods(names)
 
 
@@ -73,7 +81,8 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         "--methods",
         nargs="+",
         metavar="METHOD",
-        help=f"methods to run (default all: {' '.join(METHOD_NAMES)})",
+        help=f"methods to run, or 'all' ({' '.join(METHOD_NAMES)}; default the paper's: "
+        f"{' '.join(DEFAULT_CLI_METHODS)})",
     )
     parser.add_argument(
         "--paper-rounding",
