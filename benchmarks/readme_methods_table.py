@@ -1,11 +1,12 @@
 """Generate the README's table of every method on the shared recordings.
 
-Runs every registered method (the paper's five, CTG and BOIR-CTG) through the same evaluation as
-``boir reproduce`` on the authors' recordings (trials 01–10 in ``../shared``), and prints two
-Markdown tables: accuracy / log-loss per scenario (Table I, unrounded means), and the switches
-of each method's estimate (the mean number of times per trial the most probable goal changes,
-against the true goal's changes). With ``--write README.md`` it replaces the block between the
-``<!-- methods-table:start -->`` and ``<!-- methods-table:end -->`` markers instead.
+Runs every registered method (the paper's five, CTG and BOIR-CTG) through the same evaluation
+as ``boir reproduce`` (:meth:`boir.evaluation.MethodConfig.paper`) on the authors' recordings
+(trials 01–10 in ``../shared``), and prints two Markdown tables: accuracy / log-loss per
+scenario (Table I, unrounded means), and the switches of each method's estimate (the mean
+number of times per trial the most probable goal changes, against the true goal's changes).
+With ``--write README.md`` it replaces the block between the ``<!-- methods-table:start -->``
+and ``<!-- methods-table:end -->`` markers instead.
 
 Earliness (issue 10) is not in this branch, so it is not tabulated.
 
@@ -20,9 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from boir.evaluation import Evaluation, evaluate
+from boir.evaluation import Evaluation, MethodConfig, evaluate
 from boir.io.erl import read_recordings
-from boir.recognizers import METHOD_NAMES
+from boir.methods import method_names
+
+METHOD_NAMES = method_names()
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "erl" / "data_collection"
 START = "<!-- methods-table:start -->"
@@ -42,7 +45,8 @@ def switches(result: Evaluation, scenario: str, method: str) -> float:
 def tables(data_dir: Path) -> str:
     """The Markdown text of both tables."""
     trials = read_recordings(data_dir)
-    result = evaluate(trials, METHOD_NAMES)
+    # The authors' settings for their recordings, as boir reproduce uses them.
+    result = evaluate(trials, METHOD_NAMES, config=MethodConfig.paper())
     methods = [m for m in METHOD_NAMES if any(r.method == m for r in result.table1)]
     rows = {(r.scenario, r.method): r for r in result.table1}
     scenarios = list(dict.fromkeys(r.scenario for r in result.table1))

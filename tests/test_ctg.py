@@ -8,28 +8,29 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
+from boir.methods import make_recognizer, method_names
 from boir.models import progress_log_likelihood, progress_m
 from boir.recognizers import (
     BOIRCTG,
     CTG,
-    METHOD_NAMES,
     BOIRCTGParams,
     CTGParams,
     TimeBasedParams,
     boir_ctg_log_beliefs,
     ctg_log_beliefs,
-    make_recognizer,
     run,
 )
 from boir.trial import Observations, StepObservation, Trial
 from tests.conftest import toy_observations
+
+METHOD_NAMES = method_names()
 
 
 def _obs(angle: list[float], path: list[float]) -> StepObservation:
     return StepObservation(
         angle_deg=np.array(angle, dtype=float),
         path_m=np.array(path, dtype=float),
-        euclid_m=np.array(path, dtype=float),
+        euclid_m=np.nan_to_num(np.array(path, dtype=float), posinf=99.0),
     )
 
 

@@ -130,7 +130,7 @@ def test_point_goals_are_unchanged_by_the_area_code() -> None:
     point = solver.solve(Goal("p", 2.0, 2.0))
     zero = solver.solve(Goal("p", 2.0, 2.0, radius_m=0.0))
     np.testing.assert_array_equal(point.length_m, zero.length_m)
-    assert solver._cache_path(Goal("p", 2.0, 2.0)) == solver._cache_path(
+    assert solver.cache_key(Goal("p", 2.0, 2.0)) == solver.cache_key(
         Goal("p", 2.0, 2.0, radius_m=0.0)
     )
 

@@ -12,12 +12,16 @@ from hypothesis import strategies as st
 from boir.bayes import add_goal_log_belief, remove_goal_log_belief
 from boir.errors import GoalError, ParameterError
 from boir.grid import CostmapParams, OccupancyGrid
+from boir.methods import make_recognizer, method_names
 from boir.observe import Observer
-from boir.recognizers import METHOD_NAMES, TimeBasedParams, make_recognizer
+from boir.recognizers import (
+    TimeBasedParams,
+)
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal
 
 FAST = settings(max_examples=60, deadline=None)
+METHOD_NAMES = method_names()
 
 
 def test_adding_a_goal_by_hand() -> None:

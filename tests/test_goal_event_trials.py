@@ -12,9 +12,16 @@ import pytest
 from boir.errors import DataError, TrialFileError, TruthError
 from boir.evaluation import evaluate
 from boir.io.trials import load_trials, save_trials
+from boir.methods import make_recognizer, method_names
 from boir.metrics import score
-from boir.recognizers import BOIR, METHOD_NAMES, BOIRParams, make_recognizer, run
+from boir.recognizers import (
+    BOIR,
+    BOIRParams,
+    run,
+)
 from boir.trial import Click, GoalEvent, Observations, StepObservation, Trial, goal_presence
+
+METHOD_NAMES = method_names()
 
 NAN = math.nan
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
+from boir.methods import make_recognizer
 from boir.models import time_based_switch_probability
 from boir.recognizers import (
     BOIR,
@@ -16,7 +17,6 @@ from boir.recognizers import (
     BOIRParams,
     TimeBasedParams,
     boir_log_beliefs,
-    make_recognizer,
 )
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal, Observations, StepObservation

@@ -3,7 +3,8 @@
 This is the paper's evaluation as one pure function: trials in, tables out, no files and no
 printing (the CLI and the report are adapters on top). Which recognisers run where follows the
 paper: BOIR-AIRM only in scenarios whose trials carry clicks (S3, S4 of the recordings), and
-RBII-1 with the authors' distance rate for the scenario.
+each method with the parameters of a :class:`MethodConfig` (registry defaults, or the
+authors' settings for their recordings with :meth:`MethodConfig.paper`).
 
 Examples
 --------
@@ -19,27 +20,30 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from boir.errors import DataError, ParameterError
-from boir.metrics import TrialScore, paper_rounded, score
-from boir.recognizers import (
-    METHOD_NAMES,
-    RBII1_PAPER_RATE_PER_M,
-    AIRMParams,
-    BOIRCTGParams,
-    BOIRParams,
-    CTGParams,
-    Recognizer,
-    TimeBasedParams,
-    make_recognizer,
-    run,
-)
-from boir.stats import (
+from boir.methods import (
     PAPER_PAIRS,
+    RBII1_PAPER_RATE_PER_M,
+    check_methods,
+    get_method,
+    method_names,
+)
+from boir.metrics import TrialScore, paper_rounded, score
+from boir.params import (
+    PAPER_AIRM_WINDOW_STEPS,
+    BOIRAIRMParams,
+    MethodParams,
+    RBII1Params,
+    TimeBasedParams,
+)
+from boir.recognizers import Recognizer, run
+from boir.stats import (
     EffectSize,
     Table1Row,
     Table2Row,
@@ -50,7 +54,6 @@ from boir.stats import (
 from boir.trial import Trace, Trial
 
 __all__ = [
-    "DEFAULT_RBII1_RATE_PER_M",
     "Evaluation",
     "MethodConfig",
     "check_methods",
@@ -58,69 +61,127 @@ __all__ = [
     "methods_for_trial",
 ]
 
-#: RBII-1's rate (1/m) for a scenario the paper does not name.
-DEFAULT_RBII1_RATE_PER_M = 5.5
+ParamsLike = MethodParams | Mapping[str, object]
+
+
+def _params_map(data: Mapping[str, ParamsLike], where: str) -> dict[str, MethodParams]:
+    if not isinstance(data, Mapping):
+        raise ParameterError(f"{where}: expected a mapping of method name to parameters")
+    return {str(name): get_method(str(name)).params(value) for name, value in data.items()}
 
 
 @dataclass(frozen=True)
 class MethodConfig:
-    """Parameters for the recognisers of an evaluation (paper defaults).
+    """Which parameters each method runs with: method name -> parameter object.
+
+    A method not named takes its registry defaults (:mod:`boir.params`); ``per_scenario``
+    overrides them in the scenarios it names. Values may be parameter objects or their dict
+    form (the form of a parameter file); both are checked when the config is built.
 
     Attributes
     ----------
-    boir : BOIRParams
-        BOIR's observation and transition parameters (shared by BOIR and BOIR-AIRM).
-    airm : AIRMParams
-        The action model of BOIR-AIRM.
-    rbii1_rate_per_m : mapping or float
-        RBII-1's k per scenario (the paper's by default) or one value for every scenario.
-    rbii1_switch_probability : float
-        Δ of RBII-1's transition.
-    ecf_heading_gain : float
-        k of ECF and ECF-geometric.
-    ctg, boir_ctg : CTGParams, BOIRCTGParams
-        Parameters of CTG and BOIR-CTG (fitted defaults).
+    params : mapping
+        ``{method name: params}`` for every scenario.
+    per_scenario : mapping
+        ``{scenario: {method name: params}}``, taking precedence in that scenario.
     timing : TimeBasedParams or None
         Time-based transitions and evidence for every filtered method (BOIR, BOIR-AIRM,
         RBII-1, CTG, BOIR-CTG); None (the default) keeps Δ per step, as the paper.
+
+    Examples
+    --------
+    >>> MethodConfig().params_for("RBII-1", "3").rate_per_m
+    5.5
+    >>> MethodConfig.paper().params_for("RBII-1", "3").rate_per_m
+    10.0
+    >>> MethodConfig({"RBII-1": {"rate_per_m": 2.0}}).params_for("RBII-1", "3").rate_per_m
+    2.0
     """
 
-    boir: BOIRParams = field(default_factory=BOIRParams)
-    airm: AIRMParams = field(default_factory=AIRMParams)
-    rbii1_rate_per_m: Mapping[str, float] | float = field(
-        default_factory=lambda: dict(RBII1_PAPER_RATE_PER_M)
-    )
-    rbii1_switch_probability: float = 0.2
-    ecf_heading_gain: float = 10.0
-    ctg: CTGParams = field(default_factory=CTGParams)
-    boir_ctg: BOIRCTGParams = field(default_factory=BOIRCTGParams)
+    params: Mapping[str, ParamsLike] = field(default_factory=dict)
+    per_scenario: Mapping[str, Mapping[str, ParamsLike]] = field(default_factory=dict)
     timing: TimeBasedParams | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", _params_map(self.params, "params"))
+        if not isinstance(self.per_scenario, Mapping):
+            raise ParameterError("per_scenario: expected a mapping of scenario to parameters")
+        object.__setattr__(
+            self,
+            "per_scenario",
+            {str(s): _params_map(m, f"per_scenario[{s!r}]") for s, m in self.per_scenario.items()},
+        )
+
+    @classmethod
+    def paper(cls) -> MethodConfig:
+        """The authors' evaluation of their recordings: AIRM's window of 10 steps and RBII-1's
+        rate per scenario (:data:`boir.methods.RBII1_PAPER_RATE_PER_M`).
+
+        For ``boir reproduce`` and ``boir replay`` on the authors' recordings only: scenario
+        names of other trials mean nothing to it.
+        """
+        return cls(
+            params={"BOIR-AIRM": BOIRAIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)},
+            per_scenario={
+                s: {"RBII-1": RBII1Params(rate_per_m=rate)}
+                for s, rate in RBII1_PAPER_RATE_PER_M.items()
+            },
+        )
+
+    def params_for(self, method: str, scenario: str | None = None) -> MethodParams:
+        """The parameters ``method`` runs with in ``scenario``."""
+        spec = get_method(method)
+        if scenario is not None:
+            override = self.per_scenario.get(scenario, {})
+            if method in override:
+                return override[method]  # type: ignore[return-value]
+        value = self.params.get(method)
+        return spec.params(value)
 
     def rbii1_rate(self, scenario: str) -> float:
         """RBII-1's k for ``scenario``."""
-        if isinstance(self.rbii1_rate_per_m, Mapping):
-            return float(self.rbii1_rate_per_m.get(scenario, DEFAULT_RBII1_RATE_PER_M))
-        return float(self.rbii1_rate_per_m)
+        p = self.params_for("RBII-1", scenario)
+        assert isinstance(p, RBII1Params)
+        return p.rate_per_m
 
-    def recognizer(self, method: str, scenario: str) -> Recognizer:
-        """A fresh recogniser of ``method`` configured for ``scenario``."""
-        timing = {} if self.timing is None else {"timing": self.timing}
-        if method == "BOIR":
-            return make_recognizer(method, params=self.boir, **timing)
-        if method == "BOIR-AIRM":
-            return make_recognizer(method, params=self.boir, airm=self.airm, **timing)
-        if method == "RBII-1":
-            return make_recognizer(
-                method,
-                rate_per_m=self.rbii1_rate(scenario),
-                switch_probability=self.rbii1_switch_probability,
-                **timing,
+    def recognizer(self, method: str, scenario: str | None = None) -> Recognizer:
+        """A fresh recogniser (class form) of ``method`` configured for ``scenario`` (with
+        :attr:`timing` for a filtered method)."""
+        spec = get_method(method)
+        timing = self.timing if spec.filtered else None
+        return spec.recognizer(self.params_for(method, scenario), timing=timing)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The plain form of a parameter file: ``{"methods": {...}, "scenarios": {...}}``, and
+        ``"timing": {...}`` when time-based transitions are set."""
+        out: dict[str, Any] = {
+            "methods": {m: p.to_dict() for m, p in self.params.items()},  # type: ignore[union-attr]
+            "scenarios": {
+                s: {m: p.to_dict() for m, p in by.items()}  # type: ignore[union-attr]
+                for s, by in self.per_scenario.items()
+            },
+        }
+        if self.timing is not None:
+            out["timing"] = self.timing.to_dict()
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> MethodConfig:
+        """Inverse of :meth:`to_dict` (every key optional; unknown keys are refused)."""
+        if not isinstance(data, Mapping):
+            raise ParameterError(f"method config: expected a mapping, got {type(data).__name__}")
+        unknown = [str(k) for k in data if k not in ("methods", "scenarios", "timing")]
+        if unknown:
+            raise ParameterError(
+                f"method config: unknown key {', '.join(map(repr, unknown))}; "
+                "expected 'methods', 'scenarios' and/or 'timing'"
             )
-        if method == "CTG":
-            return make_recognizer(method, params=self.ctg, **timing)
-        if method == "BOIR-CTG":
-            return make_recognizer(method, params=self.boir_ctg, **timing)
-        return make_recognizer(method, heading_gain=self.ecf_heading_gain)
+        timing = data.get("timing")
+        return cls(
+            params=data.get("methods") or {},
+            per_scenario=data.get("scenarios") or {},
+            timing=None if timing is None else TimeBasedParams.from_dict(timing),
+        )
 
 
 @dataclass(frozen=True)
@@ -144,34 +205,14 @@ class Evaluation:
     traces: dict[tuple[str, int, str], Trace]
 
 
-def check_methods(methods: Iterable[str]) -> tuple[str, ...]:
-    """Validate method names (ParameterError names the unknown one); keep the given order."""
-    chosen = tuple(dict.fromkeys(methods))
-    for name in chosen:
-        if name not in METHOD_NAMES:
-            raise ParameterError(
-                f"unknown method {name!r}; expected one of {', '.join(METHOD_NAMES)}"
-            )
-    if not chosen:
-        raise ParameterError("methods: expected at least one method")
-    return chosen
-
-
 def methods_for_trial(trial: Trial, methods: Sequence[str]) -> list[str]:
     """The methods that apply to ``trial``: BOIR-AIRM needs clicks, ECF needs ``term``."""
-    out = []
-    for name in methods:
-        if name == "BOIR-AIRM" and not trial.clicks:
-            continue
-        if name == "ECF" and trial.observations.term_deg is None:
-            continue
-        out.append(name)
-    return out
+    return [name for name in methods if get_method(name).applies_to(trial)]
 
 
 def evaluate(
     trials: Sequence[Trial],
-    methods: Sequence[str] = METHOD_NAMES,
+    methods: Sequence[str] | None = None,
     *,
     config: MethodConfig | None = None,
     paper_rounding: bool = False,
@@ -183,26 +224,39 @@ def evaluate(
     Parameters
     ----------
     trials : sequence of Trial
-    methods : sequence of str
-        Registry names; BOIR-AIRM is skipped for trials without clicks.
+    methods : sequence of str, optional
+        Registry names (default every registered method); a method is skipped on trials
+        without the data it needs (BOIR-AIRM without clicks, ECF without ``term``).
     config : MethodConfig, optional
-        Recogniser parameters (the paper's by default).
+        Parameters per method (the registry defaults otherwise; :meth:`MethodConfig.paper`
+        for the authors' recordings).
     paper_rounding : bool
         Round each trial's accuracy to a whole percent and log-loss to 2 decimals (half up)
-        before every aggregate, as the paper did (METHODS.md §3).
+        before every aggregate, as the paper did (docs/methods.md §8).
     alpha : float
         Significance level of the Shapiro–Wilk normality check.
     progress : callable, optional
         Called with each trial once it is done (for progress bars).
     """
-    chosen = check_methods(methods)
+    chosen = check_methods(method_names() if methods is None else methods)
     cfg = config or MethodConfig()
     scores: list[TrialScore] = []
     traces: dict[tuple[str, int, str], Trace] = {}
     for trial in trials:
         truth = trial.truth_per_step
         for method in methods_for_trial(trial, chosen):
-            trace = run(cfg.recognizer(method, trial.scenario), trial)
+            if trial.goal_events or (cfg.timing is not None and get_method(method).filtered):
+                # A goal set that changes, or time-based transitions: the class form, which
+                # follows both step by step.
+                trace = run(cfg.recognizer(method, trial.scenario), trial)
+                trace = Trace(method=method, log_belief=trace.log_belief)
+            else:
+                # The function form: the whole trial's arrays at once (same values as the
+                # class form's step loop, which a test checks).
+                log_belief = get_method(method).log_beliefs(
+                    trial, cfg.params_for(method, trial.scenario)
+                )
+                trace = Trace(method=method, log_belief=log_belief)
             traces[(trial.scenario, trial.trial, method)] = trace
             zero = np.flatnonzero(np.isneginf(trace.log_belief[np.arange(trial.n_steps), truth]))
             if zero.size:
