@@ -50,16 +50,19 @@ def progress_bar(
     )
 
 
-#: What the evaluating subcommands run without ``--methods``: the paper's five, so that
-#: ``boir reproduce`` writes the paper's tables; ``--methods all`` adds CTG and BOIR-CTG.
+#: What ``boir reproduce`` and ``boir replay`` (the authors' recordings) run without
+#: ``--methods``: the paper's five, so that they write the paper's tables; ``--methods all``
+#: adds CTG and BOIR-CTG. ``boir evaluate`` and ``boir demo`` run every registered method.
 DEFAULT_CLI_METHODS: tuple[str, ...] = PAPER_METHOD_ORDER
 
 
-def parse_methods(values: Sequence[str] | None) -> tuple[str, ...]:
-    """Method names from ``--methods`` (space- or comma-separated); the paper's five by default,
-    every registered method for ``all``."""
+def parse_methods(
+    values: Sequence[str] | None, default: Sequence[str] | None = None
+) -> tuple[str, ...]:
+    """Method names from ``--methods`` (space- or comma-separated, ``all`` for every registered
+    method); ``default`` (every registered method if None) without it."""
     if not values:
-        return DEFAULT_CLI_METHODS
+        return method_names() if default is None else tuple(default)
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
     if any(n.lower() == "all" for n in names):
         return method_names()
@@ -102,8 +105,8 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         "--methods",
         nargs="+",
         metavar="METHOD",
-        help=f"methods to run, or 'all' ({' '.join(method_names())}; default the paper's: "
-        f"{' '.join(DEFAULT_CLI_METHODS)})",
+        help=f"methods to run, or 'all' ({' '.join(method_names())}; default all, or the "
+        f"paper's {' '.join(DEFAULT_CLI_METHODS)} for reproduce and replay)",
     )
     parser.add_argument(
         "--params",

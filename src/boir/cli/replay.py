@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from boir.cli.common import (
+    DEFAULT_CLI_METHODS,
     add_evaluation_options,
     add_subcommand,
     parse_methods,
@@ -234,7 +235,7 @@ def run(args: argparse.Namespace) -> int:
     observations.csv, and evaluate the methods on them as 'boir reproduce' does (per_trial.csv,
     table1.csv, table2.csv, effect_sizes.csv).
     """
-    methods = parse_methods(args.methods)
+    methods = parse_methods(args.methods, DEFAULT_CLI_METHODS)
     if args.workers < 1:
         raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
     check_output_folder(args.out, force=args.force)

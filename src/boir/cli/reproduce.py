@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.common import (
+    DEFAULT_CLI_METHODS,
     add_evaluation_options,
     add_subcommand,
     parse_methods,
@@ -50,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     (data_collection layout), print Table I and Table II and write per_trial.csv, table1.csv,
     table2.csv and effect_sizes.csv.
     """
-    methods = parse_methods(args.methods)
+    methods = parse_methods(args.methods, DEFAULT_CLI_METHODS)
     check_output_folder(args.out, force=args.force)
     truth = None if args.truth is None else read_truth_csv(args.truth)
     total = sum(len(t) for t in discover(args.data_dir).values())
