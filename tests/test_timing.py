@@ -166,3 +166,65 @@ def test_timing_is_for_filtered_methods_only() -> None:
     rec = make_recognizer("RBII-1", timing=TimeBasedParams())
     assert isinstance(rec, RBII1)
     assert rec.timing == TimeBasedParams()
+
+
+def test_method_config_carries_timing() -> None:
+    from boir.evaluation import MethodConfig, evaluate
+    from boir.trial import Trial
+
+    timing = TimeBasedParams(switch_rate_per_s=0.5, evidence_time_s=1.0)
+    config = MethodConfig(timing=timing)
+    assert MethodConfig.from_dict(config.to_dict()) == config
+    assert "timing" not in MethodConfig().to_dict()
+    obs = Observations(
+        angle_deg=np.array([[10.0, 90.0], [20.0, 80.0], [5.0, 100.0]]),
+        path_m=np.array([[4.0, 6.0], [3.5, 6.0], [3.0, 6.5]]),
+        euclid_m=np.array([[4.0, 6.0], [3.5, 6.0], [3.0, 6.5]]),
+    )
+    trial = Trial("x", 1, ("a", "b"), np.array([0.0, 0.4, 1.5]), obs, truth_sequence=(0,))
+    timed = evaluate([trial], ("BOIR", "ECF-geometric"), config=config)
+    plain = evaluate([trial], ("BOIR", "ECF-geometric"))
+    expected = boir_log_beliefs(obs, time_s=trial.time_s, timing=timing)
+    np.testing.assert_allclose(timed.traces[("x", 1, "BOIR")].log_belief, expected, atol=1e-12)
+    assert not np.allclose(expected, plain.traces[("x", 1, "BOIR")].log_belief)
+    # Memoryless methods ignore the option.
+    np.testing.assert_array_equal(
+        timed.traces[("x", 1, "ECF-geometric")].log_belief,
+        plain.traces[("x", 1, "ECF-geometric")].log_belief,
+    )
+
+
+@pytest.mark.parametrize("method", ["BOIR", "BOIR-AIRM", "RBII-1"])
+def test_class_and_function_forms_agree_with_timing(method: str) -> None:
+    from boir.methods import get_method
+    from boir.recognizers import rbii1_log_beliefs, run
+    from boir.trial import Click, Trial
+    from tests.conftest import toy_observations
+
+    obs = Observations(**toy_observations(30, 3, 5))
+    trial = Trial(
+        "x",
+        1,
+        ("a", "b", "c"),
+        np.cumsum(np.linspace(0.05, 1.2, 30)),
+        obs,
+        truth_sequence=(0,),
+        clicks=(Click(3, 1), Click(15, 2)),
+    )
+    timing = TimeBasedParams(switch_rate_per_s=0.3, evidence_time_s=0.5)
+    trace = run(get_method(method).recognizer(timing=timing), trial)
+    p = get_method(method).params()
+    if method == "RBII-1":
+        expected = rbii1_log_beliefs(obs, time_s=trial.time_s, timing=timing)
+    elif method == "BOIR":
+        expected = boir_log_beliefs(obs, time_s=trial.time_s, timing=timing)
+    else:
+        expected = boir_log_beliefs(
+            obs,
+            trial.click_goal_per_step,
+            params=p.boir,  # type: ignore[attr-defined]
+            airm=p.airm,  # type: ignore[attr-defined]
+            time_s=trial.time_s,
+            timing=timing,
+        )
+    np.testing.assert_allclose(trace.log_belief, expected, atol=1e-12)

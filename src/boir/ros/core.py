@@ -358,11 +358,13 @@ class NodeConfig:
             switch_probability=self.switch_probability,
         )
 
-    def make_stream(self, observe: Observe) -> StreamingRecognizer:
-        """The streaming recogniser these parameters describe."""
+    def make_stream(
+        self, observe: Observe, goals: Sequence[Goal] | None = None
+    ) -> StreamingRecognizer:
+        """The streaming recogniser these parameters describe (over ``goals`` if given)."""
         return StreamingRecognizer(
             observe,
-            self.goals,
+            self.goals if goals is None else goals,
             method=self.method,
             boir=self.boir_params(),
             airm_window_s=self.airm_window_s,
@@ -789,20 +791,7 @@ class NodeCore:
 
     def _rebuild_stream(self) -> None:
         # Called under the lock: a fresh stream over the current goal set (uniform belief).
-        config = self.config
-        self.stream = StreamingRecognizer(
-            self._observe,
-            self._goals,
-            method=config.method,
-            boir=config.boir_params(),
-            airm_window_s=config.airm_window_s,
-            activated_belief=config.activated_belief,
-            threshold_belief=config.threshold_belief,
-            click_radius_m=config.click_radius_m,
-            on_time_jump="reset",
-            rbii1_rate_per_m=config.rbii1_rate_per_m,
-            ecf_heading_gain=config.ecf_heading_gain,
-        )
+        self.stream = self.config.make_stream(self._observe, self._goals)
 
     def close(self) -> None:
         """Stop the worker thread."""
