@@ -26,8 +26,9 @@ Conventions:
   every goal the trial ever has, and ``observations.csv`` has rows only for the goals present
   at each step.
 - Version 1 (no goal events) is still read.
-- The manifest's ``scenarios`` maps each scenario to its ``goals`` (name, x, y in metres), an
-  optional ``map`` (a map_server YAML, relative to the folder) and a ``title``.
+- The manifest's ``scenarios`` maps each scenario to its ``goals`` (name, x, y in metres, and
+  ``radius`` for a goal area), an optional ``map`` (a map_server YAML, relative to the folder)
+  and a ``title``.
 
 Every table is read directly by pandas (``pd.read_csv(folder / "observations.csv")``) or polars.
 A reader of a newer version refuses older readers' files with a clear message; errors name the
