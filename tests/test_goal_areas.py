@@ -155,3 +155,15 @@ def test_goal_files_carry_a_radius(tmp_path: Path) -> None:
     assert "radius" not in out.read_text().split("name: b")[1]  # point goals written as before
     with pytest.raises(GoalError, match="radius"):
         parse_goals("goals: [{name: a, x: 1, y: 2, radius: -1}, {name: b, x: 3, y: 4}]")
+
+
+def test_many_goals_take_the_vectorised_path_with_areas() -> None:
+    from boir.trial import VECTOR_MIN_GOALS
+
+    goals = [Goal(f"g{k}", 10.0 + k, 5.0) for k in range(VECTOR_MIN_GOALS)]
+    goals[0] = Goal("area", 0.0, 2.0, radius_m=1.0)
+    obs = Observer(goals)
+    angle, path, euclid, _ = obs.values(0.0, 0.0, 0.0)
+    assert angle[0] == pytest.approx(60.0, abs=1e-9)
+    assert euclid[0] == pytest.approx(1.0, abs=1e-12)
+    assert path[0] == pytest.approx(1.0, abs=1e-12)

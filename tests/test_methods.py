@@ -111,7 +111,7 @@ class NearestParams(MethodParams):
 
 
 def _nearest_row(euclid_m: list[float], scale: float) -> list[float]:
-    return log_normalize_values([-d / scale for d in euclid_m])
+    return list(log_normalize_values([-d / scale for d in euclid_m]))
 
 
 class Nearest:

@@ -9,12 +9,19 @@ from types import SimpleNamespace
 
 import pytest
 
-from boir.errors import MapError
+from boir.errors import GoalError, MapError
 from boir.ros.messages import (
     CLICK_TYPES,
+    MAP_TYPE,
     POSE_TYPE_NAMES,
     POSE_TYPES,
+    belief_label,
+    check_goal_names,
+    delete_all_markers,
+    fill_marker,
+    goal_names_from_label,
     grid_from_msg,
+    message_class,
     norm_frame,
     point_of,
     pose_of,
@@ -111,3 +118,67 @@ def test_live_node_does_not_load_the_bag_module() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
+
+
+def test_belief_label_round_trip_and_old_comma_labels() -> None:
+    names = ("door a", "b-2", "c.3")
+    label = belief_label(names)
+    assert label == "door a|b-2|c.3"
+    assert "," not in label  # rostopic echo -p writes unquoted CSV
+    assert goal_names_from_label(label, 3) == names
+    assert goal_names_from_label(label) == names
+    # Labels boir 0.1 wrote: commas, possibly around names that held a '|'.
+    assert goal_names_from_label("a,b,c", 3) == ("a", "b", "c")
+    assert goal_names_from_label("a,b,c") == ("a", "b", "c")
+    assert goal_names_from_label("x|1,y|2", 2) == ("x|1", "y|2")
+    assert goal_names_from_label("x|1,y", 2) == ("x|1", "y")
+
+
+@pytest.mark.parametrize("bad", ["a|b", "a,b", "a\nb", "a\rb"])
+def test_goal_names_that_break_the_label_or_the_csv_are_refused(bad: str) -> None:
+    with pytest.raises(GoalError, match=r"parameter goals: goal .* contains"):
+        check_goal_names([bad, "c"], "parameter goals")
+    with pytest.raises(GoalError):
+        belief_label(["c", bad])
+
+
+def test_message_class_gives_the_generated_classes_of_the_table() -> None:
+    geometry = pytest.importorskip("geometry_msgs.msg")
+    nav = pytest.importorskip("nav_msgs.msg")
+    assert message_class("PoseStamped") is geometry.PoseStamped
+    assert message_class("geometry_msgs/msg/PoseWithCovarianceStamped") is (
+        geometry.PoseWithCovarianceStamped
+    )
+    assert message_class("Odometry") is nav.Odometry
+    assert [message_class(t) for t in CLICK_TYPES] == [geometry.PointStamped, geometry.PoseStamped]
+    assert message_class(MAP_TYPE) is nav.OccupancyGrid
+    for short, full in POSE_TYPE_NAMES.items():
+        assert message_class(short) is message_class(full)
+
+
+def test_markers_filled_from_the_core_and_deleted_all() -> None:
+    viz = pytest.importorskip("visualization_msgs.msg")
+    from boir.ros.core import goal_markers
+    from boir.trial import Goal
+
+    sphere, _, text, _ = goal_markers([Goal("a", 1.0, 2.0), Goal("b", 3.0, 4.0)], [1.0, 0.0])
+    m = fill_marker(viz.Marker(), sphere, "map")
+    assert (m.header.frame_id, m.ns, m.id, m.type, m.action) == (
+        "map",
+        "boir",
+        0,
+        viz.Marker.SPHERE,
+        viz.Marker.ADD,
+    )
+    assert (m.pose.position.x, m.pose.position.y, m.pose.orientation.w) == (1.0, 2.0, 1.0)
+    assert m.scale.x == m.scale.y == m.scale.z == pytest.approx(1.6)  # 0.4 + 1.2 p at p = 1
+    assert (m.color.r, m.color.g, m.color.b, m.color.a) == pytest.approx((0.1, 0.9, 0.1, 1.0))
+    t = fill_marker(viz.Marker(), text, "map")
+    assert (t.type, t.id, t.text, t.pose.position.z) == (
+        viz.Marker.TEXT_VIEW_FACING,
+        2,
+        "a 100%",
+        1.0,
+    )
+    gone = delete_all_markers(viz.Marker(), "map")
+    assert (gone.action, gone.ns, gone.header.frame_id) == (viz.Marker.DELETEALL, "boir", "map")

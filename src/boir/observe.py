@@ -40,7 +40,7 @@ import numpy.typing as npt
 from boir.errors import ParameterError, TrajectoryError
 from boir.fields import GoalFields
 from boir.grid import OccupancyGrid, costmap_named
-from boir.trial import FloatArray, Goal, Observations, StepObservation
+from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats, Goal, Observations, StepObservation
 
 __all__ = [
     "Observer",
@@ -147,11 +147,18 @@ class Observer:
         # Goals with an area, handled after the point-goal loop (point goals pay nothing).
         self._areas = [(k, g.radius_m) for k, g in enumerate(self.goals) if g.radius_m > 0]
         self._straight_paths = fields is None or fields.metric == "euclidean"
+        self._gx_array = np.asarray(self._gx, dtype=np.float64)
+        self._gy_array = np.asarray(self._gy, dtype=np.float64)
+        self.vectorised = self.n_goals >= VECTOR_MIN_GOALS
 
     def values(
         self, x_m: float, y_m: float, yaw_rad: float
-    ) -> tuple[list[float], list[float], list[float], list[float]]:
-        """``(angle_deg, path_m, euclid_m, term_deg)`` as Python lists: the fast path.
+    ) -> tuple[Floats, Floats, Floats, Floats]:
+        """``(angle_deg, path_m, euclid_m, term_deg)``: the fast path.
+
+        Below :data:`boir.trial.VECTOR_MIN_GOALS` goals, Python lists from a plain-float loop;
+        from there on float64 arrays computed with numpy over the goals (the same formulas),
+        which the recognisers' ``step_values`` kernels take as they are.
 
         Raises
         ------
@@ -162,6 +169,8 @@ class Observer:
             raise TrajectoryError(f"pose ({x_m}, {y_m}, {yaw_rad}): coordinates must be finite")
         yaw_deg = yaw_rad * _DEG
         rot = 180.0 - (180.0 + yaw_deg) % 360.0  # wrap_deg(-yaw_deg)
+        if self.vectorised:
+            return self._values_array(x_m, y_m, yaw_deg, rot)
         angles = []
         dists = []
         terms = []
@@ -183,6 +192,30 @@ class Observer:
                     path[k] = dists[k]
                 terms[k] = 180.0 - abs(rot - angles[k])
         return angles, path, dists, terms
+
+    def _values_array(
+        self, x_m: float, y_m: float, yaw_deg: float, rot: float
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """:meth:`values` with numpy over the goals (many goals)."""
+        dx = self._gx_array - x_m
+        dy = self._gy_array - y_m
+        angle = np.arctan2(dy, dx)
+        angle *= _DEG
+        angle += 180.0 - yaw_deg
+        np.remainder(angle, 360.0, out=angle)
+        angle -= 180.0
+        np.abs(angle, out=angle)
+        euclid = np.hypot(dx, dy)
+        term = 180.0 - np.abs(rot - angle)
+        path = euclid if self.fields is None else self.fields.path_m_array(x_m, y_m)
+        if self._areas:
+            path = np.array(path, dtype=np.float64)
+            for k, radius in self._areas:
+                a, e, p = area_view(float(angle[k]), float(euclid[k]), float(path[k]), radius)
+                angle[k], euclid[k] = a, e
+                path[k] = e if self._straight_paths else p
+                term[k] = 180.0 - abs(rot - a)
+        return angle, path, euclid, term
 
     def step(self, x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
         """The observation at one pose (see the module notes)."""
@@ -273,7 +306,7 @@ def observe_trajectory(
 
 
 def make_observer_factory(
-    costmap: str = "ros", metric: str = "cost"
+    costmap: str = "ros", metric: str = "cost", max_memory_bytes: int | None = None
 ) -> Callable[[OccupancyGrid, Sequence[Goal]], Callable[[float, float, float], StepObservation]]:
     """``(grid, goals) -> observe``: the observer boir uses on real maps (bags and nodes).
 
@@ -286,13 +319,17 @@ def make_observer_factory(
         ``costmap_2d`` defaults, or the paper's experiment (:data:`boir.grid.COSTMAPS`).
     metric : str
         Path metric (``"cost"``, ``"geodesic"``, ``"euclidean"``; see :mod:`boir.fields`).
+    max_memory_bytes : int, optional
+        Memory limit of the path-length fields (:func:`boir.fields.check_field_memory`).
     """
     params = costmap_named(costmap)
 
     def factory(
         grid: OccupancyGrid, goals: Sequence[Goal]
     ) -> Callable[[float, float, float], StepObservation]:
-        fields = GoalFields.build(grid, goals, params, metric=metric)
+        fields = GoalFields.build(
+            grid, goals, params, metric=metric, max_memory_bytes=max_memory_bytes
+        )
         return Observer(goals, fields).step
 
     return factory

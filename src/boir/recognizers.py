@@ -71,7 +71,7 @@ from boir.params import (
     CTGParams,
     TimeBasedParams,
 )
-from boir.trial import FloatArray, Observations, StepObservation, Trace, Trial
+from boir.trial import FloatArray, Floats, Observations, StepObservation, Trace, Trial
 
 __all__ = [
     "BOIR",
@@ -96,6 +96,7 @@ __all__ = [
     "rbii1_log_beliefs",
     "run",
 ]
+
 
 #: The paper's AIRM, window counted in steps as in its evaluation of the authors' recordings.
 PAPER_AIRM = AIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)
@@ -145,6 +146,19 @@ def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = Fal
             raise DataError(f"observation.{name}: expected shape ({n_goals},), got {arr.shape}")
 
 
+def _per_goal(values: Floats, n_goals: int) -> Floats:
+    if len(values) != n_goals:
+        raise DataError(f"observation: expected {n_goals} values per goal, got {len(values)}")
+    return values
+
+
+def _has_nan(values: Floats) -> bool:
+    # numpy over the goals for an array (the many-goals path), a plain loop for a list
+    if isinstance(values, np.ndarray):
+        return bool(np.isnan(values).any())
+    return any(v != v for v in values)
+
+
 def _check_click(click: object, n_goals: int) -> None:
     if (
         isinstance(click, bool)
@@ -156,11 +170,13 @@ def _check_click(click: object, n_goals: int) -> None:
 
 class _ListStepper:
     """What every built-in recogniser shares: the belief kept as a list of log-probabilities,
-    and :meth:`step` as the array form of :meth:`step_values` (the plain-float kernel)."""
+    :meth:`step` as the array form of :meth:`step_values` (the plain-float kernel), and that
+    kernel's order: AIRM's action term (:meth:`_airm_step`), the per-goal log values
+    (:meth:`_log_values`), the new log-belief (:meth:`_next_log_belief`)."""
 
     _need_term = False
     _n = 0
-    _log_belief: list[float]
+    _log_belief: Floats
     last_step_updated = True
 
     @property
@@ -183,7 +199,7 @@ class _ListStepper:
         ``(N_new - 1)/N_new`` (:func:`boir.bayes.add_goal_log_belief`)."""
         if self._n == 0:
             raise ParameterError("add_goal: call reset(n_goals) first")
-        self._log_belief = add_goal_log_belief(self._log_belief)
+        self._log_belief = add_goal_log_belief(_as_list(self._log_belief))
         self._n += 1
 
     def remove_goal(self, index: int) -> None:
@@ -196,7 +212,7 @@ class _ListStepper:
                 f"remove_goal: {self.name} needs at least {self.min_goals} goals; "
                 f"{self._n} are left"
             )
-        self._log_belief = remove_goal_log_belief(self._log_belief, index)
+        self._log_belief = remove_goal_log_belief(_as_list(self._log_belief), index)
         self._n -= 1
 
     @property
@@ -205,14 +221,37 @@ class _ListStepper:
 
     def step_values(
         self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
         *,
         click: int | None = None,
         time_s: float | None = None,
-    ) -> list[float]:
+    ) -> Floats:
+        """:meth:`step` on plain lists of floats (the streaming fast path); returns the
+        log-belief as a list. The lists must hold one value per goal."""
+        if self._n == 0:
+            self.reset(len(angle_deg))
+        if click is not None:
+            _check_click(click, self._n)
+        log_action = self._airm_step(click, time_s)
+        values = self._log_values(angle_deg, path_m, euclid_m, term_deg)
+        self._log_belief = self._next_log_belief(values, log_action)
+        return self._log_belief
+
+    def _airm_step(self, click: int | None, time_s: float | None) -> Floats | None:
+        """AIRM's log action term of this step, after any prior reset (None: no action term)."""
+        return None
+
+    def _log_values(
+        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
+        """The step's log-likelihood (or log-confidence), one value per goal."""
+        raise NotImplementedError
+
+    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
+        """The new log-belief from the step's values and action term."""
         raise NotImplementedError
 
     def step(
@@ -249,8 +288,16 @@ def _timed_evidence(
     return out
 
 
+def _as_list(values: Floats) -> list[float]:
+    return values.tolist() if isinstance(values, np.ndarray) else list(values)
+
+
 class _Recursive(_ListStepper):
     """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
+
+    _has_progress = False  # CTG's progress term (_Progress)
+    _step_time: float | None = None
+    _half_switch = 0.0
 
     def __init__(
         self,
@@ -268,7 +315,7 @@ class _Recursive(_ListStepper):
         self._last_time: float | None = None
         self._last_state: list[float] | None = None
         self._n = 0
-        self._log_belief: list[float] = []
+        self._log_belief: Floats = []
         self._click_goal: int | None = None
         self._click_steps = 0
         self._click_time = 0.0
@@ -340,83 +387,88 @@ class _Recursive(_ListStepper):
         self._last_state = list(likelihood)
         return half, weighted
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         raise NotImplementedError
+
+    def _airm_step(self, click: int | None, time_s: float | None) -> Floats | None:
+        airm = self._airm
+        if airm is None:
+            return None
+        if (
+            airm.in_seconds
+            and time_s is None
+            and (click is not None or self._click_goal is not None)
+        ):
+            # Only a click and its window need the clock; AIRM without them is BOIR.
+            raise ParameterError("time_s: required when the AIRM window is in seconds")
+        if click is not None:
+            # AIRM relabels the prior at the click (section III-C, docs/methods.md §4.2).
+            self._log_belief = airm_log_prior(
+                self._n, click, activated_belief=airm.activated_belief
+            ).tolist()
+            self._click_goal = click
+            self._click_steps = 0
+            self._click_time = float(time_s) if time_s is not None else 0.0
+        if self._click_goal is None:
+            return None
+        elapsed = (
+            float(time_s) - self._click_time
+            if airm.in_seconds and time_s is not None
+            else float(self._click_steps)
+        )
+        if elapsed >= airm.window:
+            self._click_goal = None  # the window is over: no action term (Eq. 4)
+            return None
+        log_action = airm_log_action(
+            self._n,
+            self._click_goal,
+            elapsed,
+            window=airm.window,
+            activated_belief=airm.activated_belief,
+            threshold_belief=airm.threshold_belief,
+        )
+        self._click_steps += 1
+        return None if log_action is None else log_action.tolist()
 
     def step_values(
         self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
         *,
         click: int | None = None,
         time_s: float | None = None,
-    ) -> list[float]:
-        """:meth:`step` on plain lists of floats (the streaming fast path); returns the
-        log-posterior as a list. The lists must hold one value per goal."""
-        if self._n == 0:
-            self.reset(len(angle_deg))
-        if click is not None:
-            _check_click(click, self._n)
-        log_action = None
-        if self._airm is not None:
-            if (
-                self._airm.in_seconds
-                and time_s is None
-                and (click is not None or self._click_goal is not None)
-            ):
-                # Only a click and its window need the clock; AIRM without them is BOIR.
-                raise ParameterError("time_s: required when the AIRM window is in seconds")
-            if click is not None:
-                # AIRM relabels the prior at the click (section III-C, docs/methods.md §4.2).
-                self._log_belief = airm_log_prior(
-                    self._n, click, activated_belief=self._airm.activated_belief
-                ).tolist()
-                self._click_goal = click
-                self._click_steps = 0
-                self._click_time = float(time_s) if time_s is not None else 0.0
-            if self._click_goal is not None:
-                elapsed = (
-                    float(time_s) - self._click_time
-                    if self._airm.in_seconds and time_s is not None
-                    else float(self._click_steps)
-                )
-                if elapsed >= self._airm.window:
-                    self._click_goal = None  # the window is over: no action term (Eq. 4)
-            if self._click_goal is not None:
-                log_action = airm_log_action(
-                    self._n,
-                    self._click_goal,
-                    elapsed,
-                    window=self._airm.window,
-                    activated_belief=self._airm.activated_belief,
-                    threshold_belief=self._airm.threshold_belief,
-                )
-                self._click_steps += 1
-        likelihood = self._log_likelihood(angle_deg, path_m, euclid_m)
-        if len(likelihood) != self._n:
-            raise DataError(
-                f"observation: expected {self._n} values per goal, got {len(likelihood)}"
-            )
-        switch = self._switch
+    ) -> Floats:
+        # The step's time, for the time-based option (_log_values, _next_log_belief).
+        self._step_time = time_s
+        return super().step_values(
+            angle_deg, path_m, euclid_m, term_deg, click=click, time_s=time_s
+        )
+
+    def _log_values(
+        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
+        values = _per_goal(self._log_likelihood(angle_deg, path_m, euclid_m), self._n)
+        if self.timing is None and not self._has_progress:
+            return values
+        likelihood = _as_list(values)
         if self.timing is not None:
-            switch, likelihood = self._timed(likelihood, time_s)
-        progress = self._log_progress(path_m)
+            self._half_switch, likelihood = self._timed(likelihood, self._step_time)
+        progress = self._log_progress(_as_list(path_m))
         if progress is not None:
             likelihood = [a + b for a, b in zip(likelihood, progress, strict=True)]
-        self._log_belief, self.last_step_updated = sticky_filter_step(
-            self._log_belief,
-            switch,
-            likelihood,
-            None if log_action is None else log_action.tolist(),
+        return likelihood
+
+    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
+        switch = self._switch if self.timing is None else self._half_switch
+        log_belief, self.last_step_updated = sticky_filter_step(
+            self._log_belief, switch, values, log_action
         )
         if self.timing is not None:
             # The second half of the step's transition (see _timed).
-            self._log_belief = predict_sticky(self._log_belief, switch)
-        return self._log_belief
+            log_belief = predict_sticky(log_belief, switch)
+        return log_belief
 
 
 class BOIR(_Recursive):
@@ -444,9 +496,7 @@ class BOIR(_Recursive):
     def name(self) -> str:
         return "BOIR" if self._airm is None else "BOIR-AIRM"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         p = self.params
         return boir_log_likelihood_values(
             angle_deg,
@@ -487,15 +537,14 @@ class RBII1(_Recursive):
     def name(self) -> str:
         return "RBII-1"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
 
 
 class _Progress(_Recursive):
     """A recursive recogniser with CTG's progress term: remembers the last path lengths."""
 
+    _has_progress = True
     _prev_path: list[float] | None = None
     progress_rate_per_m = 1.0
 
@@ -561,9 +610,7 @@ class CTG(_Progress):
     def name(self) -> str:
         return "CTG"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return [0.0] * len(path_m)
 
 
@@ -591,9 +638,7 @@ class BOIRCTG(_Progress):
     def name(self) -> str:
         return "BOIR-CTG"
 
-    def _log_likelihood(
-        self, angle_deg: list[float], path_m: list[float], euclid_m: list[float]
-    ) -> list[float]:
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         p = self.params
         return boir_log_likelihood_values(
             angle_deg,
@@ -621,42 +666,28 @@ class _Memoryless(_ListStepper):
         self._log_belief = log_uniform(self._n).tolist()
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         raise NotImplementedError
 
-    def step_values(
-        self,
-        angle_deg: list[float],
-        path_m: list[float],
-        euclid_m: list[float],
-        term_deg: list[float] | None = None,
-        *,
-        click: int | None = None,
-        time_s: float | None = None,
-    ) -> list[float]:
-        """:meth:`step` on plain lists of floats; returns the log-belief as a list."""
-        if self._n == 0:
-            self.reset(len(angle_deg))
-        if click is not None:
-            _check_click(click, self._n)
+    def _log_values(
+        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         if self._need_term and term_deg is None:
             raise DataError("observation.term_deg: required by this recogniser but missing")
-        confidence = self._log_confidence(angle_deg, euclid_m, term_deg)
-        if len(confidence) != self._n:
-            raise DataError(
-                f"observation: expected {self._n} values per goal, got {len(confidence)}"
-            )
-        if any(c != c for c in confidence):
+        confidence = _per_goal(self._log_confidence(angle_deg, euclid_m, term_deg), self._n)
+        if _has_nan(confidence):
             for name, values in (
                 ("euclid_m", euclid_m),
                 ("angle_deg", angle_deg),
-                ("term_deg", term_deg or []),
+                ("term_deg", term_deg if term_deg is not None else []),
             ):
-                if any(v != v for v in values):
+                if _has_nan(values):
                     raise DataError(f"observation.{name}: contains NaN")
-        self._log_belief = log_normalize_values(confidence)
-        return self._log_belief
+        return confidence
+
+    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
+        return log_normalize_values(values)
 
 
 class ECF(_Memoryless):
@@ -673,8 +704,8 @@ class ECF(_Memoryless):
         return "ECF"
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         assert term_deg is not None
         return ecf_log_confidence_values(euclid_m, term_deg, heading_gain=self.heading_gain)
 
@@ -687,8 +718,8 @@ class ECFGeometric(_Memoryless):
         return "ECF-geometric"
 
     def _log_confidence(
-        self, angle_deg: list[float], euclid_m: list[float], term_deg: list[float] | None
-    ) -> list[float]:
+        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
+    ) -> Floats:
         return ecf_geometric_log_confidence_values(
             euclid_m, angle_deg, heading_gain=self.heading_gain
         )

@@ -6,9 +6,9 @@ pose into a :class:`~boir.trial.StepObservation`; normally :class:`boir.observe.
 built on the map's path-length fields) with any recogniser of :mod:`boir.recognizers`.
 
 * ``update(x_m, y_m, yaw_rad, t_s)`` observes the pose and advances the filter one step;
-* ``click(target, t_s)`` records an explicit statement of intent — a goal name, or a map point
+* ``click(target)`` records an explicit statement of intent — a goal name, or a map point
   that selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node) — which
-  takes effect at the next update (AIRM's window starts there);
+  takes effect at the next update whatever its stamp (AIRM's window starts there);
 * any registered method (:mod:`boir.methods`) with its parameter object (:mod:`boir.params`);
   AIRM's window counts seconds by default (10 s, as the paper states, and as in ``evaluate``);
 * ``add_goal(goal, t_s)`` and ``remove_goal(name, t_s)`` change the goal set while the operator
@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import logging
 import math
-import numbers
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
@@ -51,25 +50,36 @@ from typing import Any, Literal
 
 import numpy as np
 
-from boir.errors import GoalError, ParameterError, TrajectoryError
+from boir.errors import GoalError, ParameterError, TrajectoryError, short_repr
 from boir.fields import FieldSolver, FieldStore, GoalFields, PathField
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.methods import get_method, make_recognizer
 from boir.observe import Observer, nearest_goal
 from boir.params import BOIRParams, MethodParams, TimeBasedParams
 from boir.recognizers import Recognizer
-from boir.trial import FloatArray, Goal, StepObservation, check_step_values
+from boir.trial import (
+    MAX_COORDINATE_M,
+    MAX_TIME_S,
+    FloatArray,
+    Floats,
+    Goal,
+    StepObservation,
+    check_step_values,
+    finite_real,
+)
 
 __all__ = ["Belief", "Observe", "ObserveValues", "StreamingRecognizer"]
 
 _log = logging.getLogger(__name__)
 
+# A yaw beyond this many radians is no heading but a broken value (cos/sin lose all precision).
+_MAX_YAW_RAD = 1e6
+
 #: A pose observer: ``(x_m, y_m, yaw_rad) -> StepObservation``.
 Observe = Callable[[float, float, float], StepObservation]
-#: The same as plain lists: ``(x_m, y_m, yaw_rad) -> (angle_deg, path_m, euclid_m, term_deg)``.
-ObserveValues = Callable[
-    [float, float, float], tuple[list[float], list[float], list[float], list[float]]
-]
+#: The same as plain values: ``(x_m, y_m, yaw_rad) -> (angle_deg, path_m, euclid_m, term_deg)``,
+#: each a list of floats (or a float64 array, for many goals; see :data:`boir.trial.Floats`).
+ObserveValues = Callable[[float, float, float], tuple[Floats, Floats, Floats, Floats]]
 
 
 @dataclass(frozen=True)
@@ -237,7 +247,7 @@ class StreamingRecognizer:
                 )
             self.recognizer = method
         step_values = getattr(self.recognizer, "step_values", None)
-        self._fast_step: Callable[..., list[float]] | None = (
+        self._fast_step: Callable[..., Floats] | None = (
             step_values if callable(step_values) else None
         )
         self._names = tuple(g.name for g in self.goals)
@@ -262,6 +272,7 @@ class StreamingRecognizer:
         costmap: CostmapParams | None = None,
         metric: str = "cost",
         cache: FieldStore | None = None,
+        max_field_memory_bytes: int | None = None,
         **options: Any,
     ) -> StreamingRecognizer:
         """Build from an occupancy map: solve one path-length field per goal, once.
@@ -280,6 +291,9 @@ class StreamingRecognizer:
         cache : FieldStore, optional
             Keep solved fields between runs, keyed by map, goal and parameters
             (:class:`boir.io.fieldcache.FieldCache` for a folder).
+        max_field_memory_bytes : int, optional
+            Refuse a map whose fields would need more memory than this (MapError), estimated
+            before anything is allocated (:func:`boir.fields.check_field_memory`).
         **options
             Passed to the constructor (``method``, ``airm_window_s``, ``click_radius_m`` ...).
         """
@@ -287,7 +301,9 @@ class StreamingRecognizer:
             raise GoalError(f"goals: expected at least 2 goals, got {len(goals)}")
         if not isinstance(grid, OccupancyGrid):
             raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
-        solver = FieldSolver(grid, costmap, metric=metric, cache=cache)
+        solver = FieldSolver(
+            grid, costmap, metric=metric, cache=cache, max_memory_bytes=max_field_memory_bytes
+        )
         path_fields = solver.solve_all(goals)
         observer = Observer(goals, GoalFields(path_fields))
         stream = cls(observer.step, goals, observe_values=observer.values, **options)
@@ -310,7 +326,7 @@ class StreamingRecognizer:
         self.recognizer.reset(len(self.goals))
         self._pending_click: int | None = None
         self._last_t: float | None = None
-        self._last_values: tuple[list[float], ...] | None = None
+        self._last_values: tuple[Floats, ...] | None = None
         self._last_observation: StepObservation | None = None
         self._belief = Belief(
             t_s=math.nan,
@@ -343,14 +359,7 @@ class StreamingRecognizer:
         return self._belief.most_probable
 
     def _check_time(self, t_s: float) -> float:
-        try:
-            t = float(t_s)
-        except (TypeError, ValueError):
-            t = math.nan
-        if isinstance(t_s, (bool, str)):
-            t = math.nan
-        if not math.isfinite(t):
-            raise TrajectoryError(f"time t_s={t_s!r}: expected a finite number of seconds")
+        t = finite_real(t_s, "time t_s", error=TrajectoryError, limit=MAX_TIME_S)
         if self._last_t is not None and t < self._last_t:
             if self.on_time_jump == "raise":
                 raise TrajectoryError(
@@ -363,14 +372,11 @@ class StreamingRecognizer:
 
     def update(self, x_m: float, y_m: float, yaw_rad: float, t_s: float) -> Belief:
         """Observe the pose at time ``t_s`` and return the posterior over the goals."""
-        try:
-            finite = math.isfinite(x_m) and math.isfinite(y_m) and math.isfinite(yaw_rad)
-        except TypeError:
-            finite = False
-        if not finite or isinstance(x_m, bool) or isinstance(y_m, bool):
-            for name, value in (("x_m", x_m), ("y_m", y_m), ("yaw_rad", yaw_rad)):
-                if not isinstance(value, numbers.Real) or not math.isfinite(value):
-                    raise TrajectoryError(f"pose {name}={value!r}: expected a finite number")
+        # Every argument a finite real number of sane magnitude (issue 9): huge ints, numpy
+        # scalars near the float limit and strings are refused here, not deep in the geometry.
+        x_m = finite_real(x_m, "pose x_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+        y_m = finite_real(y_m, "pose y_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+        yaw_rad = finite_real(yaw_rad, "pose yaw_rad", error=TrajectoryError, limit=_MAX_YAW_RAD)
         t = self._check_time(t_s)
         if self._pending:
             self._include_ready()
@@ -412,29 +418,42 @@ class StreamingRecognizer:
                 return self.goal_names.index(target)
             except ValueError:
                 raise GoalError(
-                    f"click on goal {target!r}: no such goal; expected one of "
+                    f"click on goal {short_repr(target)}: no such goal; expected one of "
                     f"{', '.join(self.goal_names)}"
                 ) from None
         try:
-            x, y = float(target[0]), float(target[1])
-        except (TypeError, ValueError, IndexError) as err:
+            length = len(target)
+        except TypeError:
+            length = -1
+        if length != 2:
             raise GoalError(
-                f"click target {target!r}: expected a goal name or a map point (x_m, y_m)"
-            ) from err
-        if not (math.isfinite(x) and math.isfinite(y)):
-            raise TrajectoryError(
-                f"click point ({target[0]!r}, {target[1]!r}): expected finite coordinates"
+                f"click target {short_repr(target)}: expected a goal name or a map point (x_m, y_m)"
             )
+        x = finite_real(target[0], "click point x_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+        y = finite_real(target[1], "click point y_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
         return nearest_goal(self.goals, x, y, self.click_radius_m)
 
-    def click(self, target: str | tuple[float, float], t_s: float) -> str | None:
+    def click(self, target: str | tuple[float, float], t_s: float | None = None) -> str | None:
         """Record an operator click; it takes effect at the next :meth:`update`.
 
         ``target`` is a goal name or a map point ``(x_m, y_m)``. A point farther than
         ``click_radius_m`` from every goal selects nothing: it is logged and ignored, and
         None is returned. Otherwise returns the selected goal's name.
+
+        ``t_s``, if given, must be finite, but it does not order the click against the poses:
+        the click applies at the next update whatever its stamp. On a robot the click's stamp
+        comes from another clock (RViz's "now") than the poses' (AMCL's laser scans), often a
+        little ahead of them; ordering by it would lose the click.
         """
-        self._check_time(t_s)
+        if t_s is not None:
+            try:
+                t = float(t_s)
+            except (TypeError, ValueError):
+                t = math.nan
+            if isinstance(t_s, (bool, str)) or not math.isfinite(t):
+                raise TrajectoryError(
+                    f"click time t_s={t_s!r}: expected a finite number of seconds"
+                )
         goal = self.select_goal(target)
         if goal is None:
             _log.warning(

@@ -21,17 +21,22 @@ Examples
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
-from boir.errors import DataError, TruthError
+from boir.errors import BoirError, DataError, TruthError, short_repr
 
 __all__ = [
+    "MAX_COORDINATE_M",
+    "MAX_TIME_S",
+    "VECTOR_MIN_GOALS",
     "Click",
     "FloatArray",
+    "Floats",
     "Goal",
     "GoalEvent",
     "IntArray",
@@ -40,18 +45,69 @@ __all__ = [
     "Trace",
     "Trial",
     "check_step_values",
+    "finite_real",
     "goal_presence",
 ]
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+#: Per-goal values on the streaming fast path: a list of floats below
+#: :data:`VECTOR_MIN_GOALS` goals, a float64 array from there on.
+Floats = Sequence[float] | FloatArray
+
+#: From this many goals on, the per-step fast paths (an observation, the observation models'
+#: ``*_values`` kernels, the sticky filter step) compute with numpy over the goals; below it a
+#: plain-float loop is faster, numpy's per-call cost dominating (benchmarks/bench_geometry.py
+#: prints the streaming update at 5 and 100 goals).
+VECTOR_MIN_GOALS = 16
+
+
+#: The largest magnitude of a world coordinate boir accepts, in metres (a million kilometres):
+#: far beyond any map, far below where arithmetic on coordinates overflows to infinity.
+MAX_COORDINATE_M = 1e9
+
+#: The largest time boir accepts, in seconds (about the year 5138 as a Unix time).
+MAX_TIME_S = 1e11
+
+
+def finite_real(
+    value: object, name: str, *, error: type[BoirError], limit: float = math.inf
+) -> float:
+    """``value`` as a float if it is a real number (not a bool) that is finite and ``|v| <= limit``.
+
+    Accepts Python and numpy ints and floats (and other :class:`numbers.Real`); a huge int,
+    a string, NaN, an infinity or a value beyond ``limit`` raises ``error`` naming ``name``.
+
+    Examples
+    --------
+    >>> finite_real(np.float32(1.5), "x_m", error=DataError)
+    1.5
+    >>> finite_real(2e9, "x_m", error=DataError, limit=MAX_COORDINATE_M)
+    Traceback (most recent call last):
+    ...
+    boir.errors.DataError: x_m=2000000000.0: expected a finite number of magnitude at most 1e+09
+    """
+    if type(value) is float and math.isfinite(value) and -limit <= value <= limit:
+        return value  # the common case, cheaply
+    bounds = "" if math.isinf(limit) else f" of magnitude at most {limit:g}"
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise error(f"{name}={short_repr(value)}: expected a finite real number{bounds}")
+    try:
+        out = float(value)
+    except (OverflowError, TypeError, ValueError):
+        out = math.nan
+    if not math.isfinite(out):
+        raise error(f"{name}={short_repr(value)}: expected a finite number{bounds}")
+    if not -limit <= out <= limit:
+        raise error(f"{name}={short_repr(value)}: expected a finite number{bounds}")
+    return out
 
 
 def _frozen_float(array: npt.ArrayLike, name: str, ndim: int) -> FloatArray:
     try:
         out = np.array(array, dtype=np.float64, copy=True)
     except (TypeError, ValueError) as err:
-        raise DataError(f"{name}: expected numbers, got {array!r}") from err
+        raise DataError(f"{name}: expected numbers, got {short_repr(array)}") from err
     if out.ndim != ndim:
         raise DataError(f"{name}: expected a {ndim}-d array, got shape {out.shape}")
     out.setflags(write=False)
@@ -76,10 +132,10 @@ def _angle_message(low: float, high: float) -> str:
 
 
 def check_step_values(
-    angle_deg: list[float],
-    path_m: list[float],
-    euclid_m: list[float],
-    term_deg: list[float] | None = None,
+    angle_deg: Floats,
+    path_m: Floats,
+    euclid_m: Floats,
+    term_deg: Floats | None = None,
 ) -> None:
     """Check one step's observation given as plain lists (the streaming fast path).
 
@@ -96,11 +152,27 @@ def check_step_values(
 degrees, got 5.0..400.0
     """
     # A sum is NaN when any term is (min and max may skip a NaN), so four sums and five
-    # extrema decide the common, valid case; only a failure searches for the culprit.
-    a_lo, a_hi = min(angle_deg), max(angle_deg)
-    p_lo = min(path_m)
-    e_lo, e_hi = min(euclid_m), max(euclid_m)
-    sums = (sum(angle_deg), sum(path_m), sum(euclid_m), 0.0 if term_deg is None else sum(term_deg))
+    # extrema decide the common, valid case; only a failure searches for the culprit. Arrays
+    # (many goals, :data:`VECTOR_MIN_GOALS`) are reduced by numpy, not element by element.
+    if isinstance(angle_deg, np.ndarray):
+        # numpy's min and max propagate NaN, so five extrema (and a sum of the optional
+        # term) decide: no sums of the three others
+        paths, euclids = np.asarray(path_m), np.asarray(euclid_m)
+        a_lo, a_hi = float(angle_deg.min()), float(angle_deg.max())
+        p_lo = float(paths.min())
+        e_lo, e_hi = float(euclids.min()), float(euclids.max())
+        term_sum = 0.0 if term_deg is None else float(np.sum(term_deg))
+        sums = (a_lo, p_lo, e_lo, term_sum)
+    else:
+        a_lo, a_hi = min(angle_deg), max(angle_deg)
+        p_lo = min(path_m)
+        e_lo, e_hi = min(euclid_m), max(euclid_m)
+        sums = (
+            sum(angle_deg),
+            sum(path_m),
+            sum(euclid_m),
+            0.0 if term_deg is None else sum(term_deg),
+        )
     if (
         a_lo >= 0.0
         and a_hi <= _ANGLE_MAX_DEG

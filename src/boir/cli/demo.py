@@ -11,12 +11,23 @@ tables are still written, and the command says how to get the figures.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import add_subcommand, format_table1, progress_bar, write_outputs
+from boir.cli.common import (
+    add_figure_format_option,
+    add_subcommand,
+    default_cache_dir,
+    format_table1,
+    output_folder,
+    parse_figure_formats,
+    progress_bar,
+    usable_cache_dir,
+    write_outputs,
+)
 from boir.cli.evaluate import write_report
 from boir.cli.simulate import (
     add_trial_options,
@@ -26,9 +37,10 @@ from boir.cli.simulate import (
     write_trial_folder,
 )
 from boir.evaluation import evaluate
-from boir.io.outdir import OutputFolder, check_output_folder
+from boir.io.outdir import check_output_folder
 from boir.methods import method_names
 from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena, builtin_arenas
+from boir.sim.operator import OperatorParams
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
@@ -67,6 +79,18 @@ def add_parser(sub: Any) -> None:
         f"{GOAL_EVENT_ARENA} has goals that appear and disappear; 'all' for 1 .. "
         f"{GOAL_EVENT_ARENA})",
     )
+    add_figure_format_option(parser)
+    parser.add_argument(
+        "--cache-dir",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="where the scenarios' path-length fields are kept between runs (default "
+        "$BOIR_CACHE_DIR, else $XDG_CACHE_HOME/boir/fields or ~/.cache/boir/fields)",
+    )
+    parser.add_argument(
+        "--no-cache", action="store_true", help="solve the fields afresh and keep nothing"
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
 
 
@@ -82,6 +106,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     check_trials(args.trials)
     check_seed(args.seed)
+    formats = parse_figure_formats(args.figure_format)
     check_output_folder(args.out, force=args.force)
     names = getattr(args, "scenario", None)
     if names is None:
@@ -90,13 +115,29 @@ def run(args: argparse.Namespace) -> int:
         arenas = [*builtin_arenas(), builtin_arena(GOAL_EVENT_ARENA)]
     else:
         arenas = list({a.name: a for a in (builtin_arena(n) for n in names)}.values())
+    # The fields of the built-in arenas never change: a second demo loads them. A folder
+    # the user named must work (FieldCache says why not); the default one is best effort.
+    cache_dir = None
+    if not args.no_cache:
+        cache_dir = args.cache_dir or usable_cache_dir(default_cache_dir())
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
-        trials = simulate_arenas(arenas, args.trials, args.seed, progress=bar.update)
+        trials = simulate_arenas(
+            arenas, args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
+        )
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
         result = evaluate(trials, DEMO_METHODS, progress=lambda _trial: bar.update(1))
     maps = {a.name: (a.grid, a.goals) for a in arenas}
     titles = {a.name: a.title for a in arenas}
-    with OutputFolder(args.out, force=args.force) as staging:
+    with output_folder(
+        args,
+        config=result.config,
+        methods=DEMO_METHODS,
+        seeds={"simulation": args.seed, "bootstrap": 0},
+        extra={
+            "trials_per_scenario": args.trials,
+            "operator": dataclasses.asdict(OperatorParams()),
+        },
+    ) as staging:
         written = write_outputs(staging, result, plots=False)
         write_trial_folder(staging / "trials", arenas, trials)
         if not args.quiet:
@@ -117,7 +158,15 @@ def run(args: argparse.Namespace) -> int:
         )
         files = [p.name for p in written] + ["trials/manifest.json"]
         notes = write_report(
-            staging, trials, result, maps, titles, title=_TITLE, intro=intro, files=files
+            staging,
+            trials,
+            result,
+            maps,
+            titles,
+            title=_TITLE,
+            intro=intro,
+            files=files,
+            formats=formats,
         )
     if not args.quiet:
         print(format_table1(result.table1, result.effect_sizes))

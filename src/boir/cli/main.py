@@ -5,18 +5,19 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+import time
 import warnings
 from collections.abc import Sequence
 from typing import NoReturn
 
 from boir import __version__
-from boir.cli import bags, demo, evaluate, methods, replay, reproduce, simulate
+from boir.cli import bags, demo, evaluate, fit, methods, replay, reproduce, simulate, sweep
 from boir.errors import BoirError
 
 __all__ = ["build_parser", "main"]
 
 #: Subcommand modules, in the order ``boir --help`` lists them.
-_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, bags, methods]
+_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, fit, sweep, bags, methods]
 
 
 def _show_warning(
@@ -57,8 +58,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``boir`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
+    started_s = time.time()
     parser = build_parser()
     args, extras = parser.parse_known_args(argv)
+    # For the run record (boir-run.json): when the command started and how it was called.
+    args.started_s = started_s
+    args.argv = ["boir", *(sys.argv[1:] if argv is None else argv)]
     if extras:
         args._subparser.error(f"unrecognized arguments: {' '.join(extras)}")
     logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")

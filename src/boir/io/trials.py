@@ -54,12 +54,14 @@ import csv
 import io
 import json
 import math
+from array import array
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
+import numpy.typing as npt
 
 from boir.errors import DataError, TrialFileError, short_repr
 from boir.grid import OccupancyGrid
@@ -84,6 +86,7 @@ FORMAT_VERSION = 2
 #: Versions this boir reads: 1 (fixed goal sets) and 2 (goal events).
 READABLE_VERSIONS = (1, 2)
 
+_OBS_NAMES = ("angle_deg", "path_m", "euclid_m", "term_deg")
 TRIALS_HEADER = ("scenario", "trial", "n_steps", "goal_names", "truth", "change_steps", "source")
 STEPS_HEADER = ("scenario", "trial", "step", "t", "x", "y", "yaw")
 OBSERVATIONS_HEADER = (
@@ -411,7 +414,12 @@ class _Draft:
     source: str
     time_s: list[float] = field(default_factory=list)
     poses: list[tuple[float, float, float]] = field(default_factory=list)
-    obs: dict[str, Any] = field(default_factory=dict)
+    # observations as read, one entry per row (compact arrays, not a dense step x goal table:
+    # its size must come from the data actually read, never from n_steps alone; issue 9)
+    obs_index: array[int] = field(default_factory=lambda: array("q"))
+    obs_values: dict[str, array[float]] = field(
+        default_factory=lambda: {name: array("d") for name in _OBS_NAMES}
+    )
     clicks: list[Click] = field(default_factory=list)
     changes: list[tuple[int, int]] = field(default_factory=list)
     goal_events: list[GoalEvent] = field(default_factory=list)
@@ -455,10 +463,6 @@ def _read_trials_csv(rows: _Rows) -> dict[tuple[str, int], _Draft]:
                 f"is listed twice (first on line {drafts[key].line})"
             )
         drafts[key] = _Draft(line, names, n_steps, truth, changes, row["source"])
-        drafts[key].obs = {
-            name: np.full((n_steps, len(names)), np.nan)
-            for name in ("angle_deg", "path_m", "euclid_m", "term_deg")
-        }
     if not drafts:
         raise TrialFileError(f"{rows.path}: no trials listed")
     return drafts
@@ -524,11 +528,12 @@ def load_trials(folder: str | Path) -> TrialSet:
         draft = _draft_of(observations, line, row, drafts)
         step = _step_of(observations, line, row, draft)
         goal = _goal_of(observations, line, row, draft)
+        values = draft.obs_values
         for name in ("angle_deg", "euclid_m"):
-            draft.obs[name][step, goal] = observations.number(line, row, name)
-        draft.obs["path_m"][step, goal] = observations.number(line, row, "path_m", allow_inf=True)
-        term = observations.number(line, row, "term_deg", allow_empty=True)
-        draft.obs["term_deg"][step, goal] = term
+            values[name].append(observations.number(line, row, name))
+        values["path_m"].append(observations.number(line, row, "path_m", allow_inf=True))
+        values["term_deg"].append(observations.number(line, row, "term_deg", allow_empty=True))
+        draft.obs_index.append(step * len(draft.goal_names) + goal)
 
     events = _Rows(root / "events.csv", EVENTS_HEADER)
     for line, row in events:
@@ -551,6 +556,44 @@ def load_trials(folder: str | Path) -> TrialSet:
     return TrialSet(folder=root, trials=trials, scenarios=scenarios)
 
 
+def _observation_arrays(
+    root: Path, key: tuple[str, int], d: _Draft, in_set: npt.NDArray[np.bool_] | None = None
+) -> dict[str, np.ndarray]:
+    """The dense ``(n_steps, n_goals)`` observation arrays of a trial whose rows are complete.
+
+    Allocated only once every (step, goal) cell has a row, so their size is bounded by the rows
+    actually read (a later row for the same cell replaces an earlier one). With ``in_set`` (the
+    goals present at each step, version 2), exactly the cells of goals present have rows; the
+    others are NaN.
+    """
+    n_goals = len(d.goal_names)
+    index = np.frombuffer(d.obs_index, dtype=np.int64) if d.obs_index else np.zeros(0, np.int64)
+    present = np.unique(index)
+    expected = np.arange(d.n_steps * n_goals) if in_set is None else np.flatnonzero(in_set.ravel())
+    if in_set is not None:
+        extra = np.setdiff1d(present, expected)
+        if extra.size:
+            first = int(extra[0])
+            raise TrialFileError(
+                f"{root / 'observations.csv'}: scenario {key[0]} trial {key[1]} has an "
+                f"observation of goal {first % n_goals + 1} at step {first // n_goals}, when the "
+                "goal is not in the set"
+            )
+    if len(present) != len(expected):
+        missing = np.setdiff1d(expected, present)
+        first = int(missing[0]) if missing.size else 0
+        raise TrialFileError(
+            f"{root / 'observations.csv'}: scenario {key[0]} trial "
+            f"{key[1]} has no angle_deg for step {first // n_goals}, goal {first % n_goals + 1}"
+        )
+    out: dict[str, np.ndarray] = {}
+    for name in _OBS_NAMES:
+        table = np.full(d.n_steps * n_goals, np.nan)
+        table[index] = np.frombuffer(d.obs_values[name], dtype=np.float64)
+        out[name] = table.reshape(d.n_steps, n_goals)
+    return out
+
+
 def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
     where = f"{root / 'trials.csv'} line {d.line} (scenario {key[0]}, trial {key[1]})"
     if len(d.time_s) != d.n_steps:
@@ -563,21 +606,8 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
         raise TrialFileError(
             f"{root / 'events.csv'}: scenario {key[0]} trial {key[1]}: {err}"
         ) from err
-    for name in ("angle_deg", "path_m", "euclid_m"):
-        if np.isnan(d.obs[name][present]).any():
-            step, goal = np.argwhere(np.isnan(d.obs[name]) & present)[0]
-            raise TrialFileError(
-                f"{root / 'observations.csv'}: scenario {key[0]} trial "
-                f"{key[1]} has no {name} for step {step}, goal {goal + 1}"
-            )
-    extra = ~present & ~np.isnan(d.obs["angle_deg"])
-    if extra.any():
-        step, goal = np.argwhere(extra)[0]
-        raise TrialFileError(
-            f"{root / 'observations.csv'}: scenario {key[0]} trial {key[1]} has an observation "
-            f"of goal {goal + 1} at step {step}, when the goal is not in the set"
-        )
-    term = d.obs["term_deg"]
+    obs_arrays = _observation_arrays(root, key, d, present if d.goal_events else None)
+    term = obs_arrays["term_deg"]
     term_missing = np.isnan(term)[present]
     if term_missing.any() and not term_missing.all():
         raise TrialFileError(
@@ -608,9 +638,9 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
         pose_array = poses
     try:
         obs = Observations(
-            angle_deg=d.obs["angle_deg"],
-            path_m=d.obs["path_m"],
-            euclid_m=d.obs["euclid_m"],
+            angle_deg=obs_arrays["angle_deg"],
+            path_m=obs_arrays["path_m"],
+            euclid_m=obs_arrays["euclid_m"],
             term_deg=None if term_missing.all() else term,
             present=present if d.goal_events else None,
         )

@@ -1,8 +1,10 @@
-"""PNG figures of simulated or recorded trials: maps with trajectories, beliefs over time.
+"""Figures (PNG, PDF, SVG) of trials: maps with trajectories, beliefs over time.
 
 The functions take plain data — grids, goals, trials, traces, tables — never recognisers.
-matplotlib is imported lazily (:func:`boir.report.plots.pyplot`); without the ``plot`` extra a
-:class:`~boir.errors.MissingExtraError` says what to install.
+matplotlib is imported lazily (:func:`boir.report.plots.figure`, a ``matplotlib.figure.Figure``
+without pyplot, so the caller's backend is never switched); without the ``plot`` extra a
+:class:`~boir.errors.MissingExtraError` says what to install. :func:`write_figures` draws
+every figure of a report on one reused Figure.
 
 Examples
 --------
@@ -34,14 +36,23 @@ from typing import Any
 import numpy as np
 
 from boir.grid import OccupancyGrid
-from boir.methods import method_colour
-from boir.metrics import TrialScore
-from boir.report.plots import bar_charts, pyplot
+from boir.metrics import SegmentRow, TrialScore
+from boir.report.plots import (
+    GOAL_PALETTE,
+    bar_charts,
+    figure,
+    goal_style,
+    layout,
+    method_colours,
+    save_figure,
+    set_margins,
+)
 from boir.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
 __all__ = [
     "GOAL_COLOURS",
+    "GOAL_MARKERS",
     "Figure",
     "belief_figure",
     "map_figure",
@@ -49,17 +60,11 @@ __all__ = [
     "write_figures",
 ]
 
-#: One colour per goal index (a, b, c, d, e, ...), the same in every figure.
-GOAL_COLOURS = (
-    "#1b9e77",
-    "#d95f02",
-    "#7570b3",
-    "#e7298a",
-    "#66a61e",
-    "#e6ab02",
-    "#a6761d",
-    "#666666",
-)
+#: One colour per goal index (a, b, c, d, e, ...), the same in every figure; with
+#: :data:`GOAL_MARKERS` distinct for 20 goals (:data:`boir.report.plots.GOAL_PALETTE`).
+GOAL_COLOURS = tuple(colour for colour, _marker in GOAL_PALETTE)
+#: One marker per goal index, paired with :data:`GOAL_COLOURS`.
+GOAL_MARKERS = tuple(marker for _colour, marker in GOAL_PALETTE)
 
 
 @dataclass(frozen=True)
@@ -125,6 +130,8 @@ def map_figure(
     method: str = "BOIR",
     *,
     title: str = "",
+    formats: Sequence[str] = (),
+    reuse: Any = None,
 ) -> Path:
     """The map with goals and each trial's trajectory, coloured by ``method``'s estimate.
 
@@ -135,7 +142,7 @@ def map_figure(
     Parameters
     ----------
     path : Path
-        PNG to write.
+        The figure to write (PNG, PDF or SVG, by its suffix).
     grid : OccupancyGrid
     goals : sequence of Goal
     trials : sequence of Trial
@@ -143,37 +150,63 @@ def map_figure(
         ``(scenario, trial, method) -> Trace``, as :class:`boir.evaluation.Evaluation` has.
     method : str
     title : str
+    formats : sequence of str
+        Also save the figure in these formats (``"pdf"``, ``"svg"``), beside ``path``.
+    reuse : matplotlib Figure, optional
+        Drawn on (cleared) instead of a new Figure.
 
     Returns
     -------
     Path
     """
-    plt = pyplot()
-    from matplotlib.collections import LineCollection
-    from matplotlib.lines import Line2D
-
     x0, x1, y0, y1 = grid.extent_m
     width_in = 7.5
     height_in = max(3.0, min(9.0, width_in * (y1 - y0) / max(x1 - x0, 1e-9) + 0.9))
-    fig, ax = plt.subplots(figsize=(width_in, height_in), dpi=100)
+    fig, ax = layout(reuse, "map", width_in, height_in, 100, lambda f: f.subplots())
+    from matplotlib.collections import LineCollection
+    from matplotlib.lines import Line2D
+
     _draw_map(ax, grid)
+    # Every trajectory in one collection (one draw call); rasterised in vector output, where
+    # thousands of segments would otherwise each be a path.
+    segments: list[np.ndarray] = []
+    colours: list[str] = []
+    starts: list[np.ndarray] = []
     for trial in trials:
         if trial.poses is None:
             continue
         xy = trial.poses[:, :2]
         trace = traces.get((trial.scenario, trial.trial, method))
         if trace is None:
-            colours: list[str] = ["#888888"] * max(len(xy) - 1, 0)
+            colours += ["#888888"] * max(len(xy) - 1, 0)
         else:
-            colours = [_goal_colour(int(g)) for g in trace.estimate[:-1]]
-        segments = np.stack([xy[:-1], xy[1:]], axis=1)
+            colours += [_goal_colour(int(g)) for g in trace.estimate[:-1]]
+        segments.append(np.stack([xy[:-1], xy[1:]], axis=1))
+        starts.append(xy[0])
+    if segments:
+        all_segments: Any = np.concatenate(segments)  # (M, 2, 2); matplotlib takes arrays
         ax.add_collection(
-            LineCollection(list(segments), colors=colours, linewidths=1.6, alpha=0.8, zorder=3)
+            LineCollection(
+                all_segments,
+                colors=colours,
+                linewidths=1.6,
+                alpha=0.8,
+                zorder=3,
+                rasterized=True,
+            )
         )
-        ax.plot(xy[0, 0], xy[0, 1], "o", color="black", markersize=3, zorder=4)
+        first = np.array(starts)
+        ax.plot(first[:, 0], first[:, 1], "o", color="black", markersize=3, zorder=4)
     _draw_goals(ax, goals)
     handles = [
-        Line2D([0], [0], color=_goal_colour(k), lw=3, label=f"{method} says {g.name}")
+        Line2D(
+            [0],
+            [0],
+            color=_goal_colour(k),
+            marker=goal_style(k)[1],
+            lw=3,
+            label=f"{method} says {g.name}",
+        )
         for k, g in enumerate(goals)
     ]
     ax.legend(
@@ -184,15 +217,23 @@ def map_figure(
         bbox_to_anchor=(0.5, -0.12),
         frameon=False,
     )
-    ax.set_title(title or f"trajectories coloured by the goal {method} recognises")
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    ax.set_title(title or f"trajectories coloured by the goal {method} recognises", y=1.0)
+    rows_of_legend = -(-len(goals) // 5)
+    set_margins(fig, 0.75, 0.2, 0.75 + 0.25 * rows_of_legend, 0.4)
+    save_figure(fig, path, _with_suffix(path, formats))
     return path
 
 
 def belief_figure(
-    path: Path, trial: Trial, traces: Mapping[str, Trace], *, title: str = ""
+    path: Path,
+    trial: Trial,
+    traces: Mapping[str, Trace],
+    *,
+    title: str = "",
+    settle_s: Mapping[str, Sequence[float | None]] | None = None,
+    formats: Sequence[str] = (),
+    colours: Mapping[str, str] | None = None,
+    reuse: Any = None,
 ) -> Path:
     """The belief over time of one trial, one panel per method.
 
@@ -208,21 +249,34 @@ def belief_figure(
     traces : mapping
         ``method -> Trace`` for this trial.
     title : str
+    settle_s : mapping, optional
+        ``method -> settle time (s) of each segment`` (None: never settled), marked in each
+        panel as a ◆ on the top band at the segment's settle time.
+    formats : sequence of str
+        Also save the figure in these formats, beside ``path``.
+    colours : mapping, optional
+        Method name → colour of its panel title (the registry's,
+        :func:`boir.methods.method_colour`, where not given).
+    reuse : matplotlib Figure, optional
+        Drawn on (cleared) instead of a new Figure.
 
     Returns
     -------
     Path
     """
-    plt = pyplot()
     methods = list(traces)
-    fig, axes = plt.subplots(
-        len(methods),
-        1,
-        figsize=(8.0, 1.7 * len(methods) + 1.0),
-        dpi=100,
-        sharex=True,
-        squeeze=False,
+    panel_colours = method_colours(methods, colours)
+    from matplotlib.ticker import MaxNLocator
+
+    fig, axes = layout(
+        reuse,
+        f"belief-{len(methods)}",
+        8.0,
+        1.7 * len(methods) + 1.0,
+        100,
+        lambda f: f.subplots(len(methods), 1, sharex=True, squeeze=False),
     )
+    axes = np.asarray(axes).reshape(len(methods), 1)
     t = trial.time_s
     truth = trial.truth_per_step
     for ax, method in zip(axes[:, 0], methods, strict=True):
@@ -230,7 +284,7 @@ def belief_figure(
         if trial.goal_events:
             belief = np.where(trial.present_per_step, belief, np.nan)
         for k, name in enumerate(trial.goal_names):
-            ax.plot(t, belief[:, k], color=_goal_colour(k), lw=1.6, label=name)
+            ax.plot(t, belief[:, k], color=_goal_colour(k), lw=1.6, label=name, rasterized=True)
         # The true goal as a band above the plot area (y 1.03 .. 1.12).
         for k in range(trial.n_goals):
             mask = truth == k
@@ -238,8 +292,31 @@ def belief_figure(
                 ax.fill_between(
                     t, 1.03, 1.12, where=mask, color=_goal_colour(k), step="post", linewidth=0
                 )
+        n_marks = max(1, trial.n_steps // 12)
+        for k in range(trial.n_goals):
+            # A marker every few steps tells goals apart beyond their colour (20+ goals).
+            ax.plot(
+                t[::n_marks],
+                belief[::n_marks, k],
+                ls="none",
+                marker=goal_style(k)[1],
+                markersize=3.5,
+                color=_goal_colour(k),
+            )
         for step in trial.change_steps:
             ax.axvline(t[step], color="black", ls="--", lw=0.9)
+        starts = [0, *trial.change_steps]
+        for k, settle in enumerate((settle_s or {}).get(method, ())):
+            if settle is not None and k < len(starts):
+                ax.plot(
+                    t[starts[k]] + settle,
+                    1.075,
+                    marker="D",
+                    color="black",
+                    markersize=5,
+                    zorder=6,
+                    clip_on=False,
+                )
         for click in trial.clicks:
             ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
         for event in trial.goal_events:
@@ -254,8 +331,17 @@ def belief_figure(
                 fontsize="small",
             )
         ax.set_ylim(-0.02, 1.14)
+        ax.set_yticks([0.0, 0.5, 1.0])
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=6))
+        if ax is not axes[-1, 0]:  # shared time axis: its ticks only under the last panel
+            ax.tick_params(axis="x", bottom=False)
         ax.set_ylabel("P(goal)")
-        ax.set_title(method, loc="left", fontsize="medium", color=method_colour(method, "black"))
+        ax.set_title(  # (a fixed y: matplotlib then skips measuring the axis for it)
+            method, loc="left", fontsize="medium", color=panel_colours[method], y=1.0
+        )
+    for ax in axes[:, 0]:  # the data limits of this trial only (axes may be reused)
+        ax.relim()
+        ax.autoscale_view()
     axes[-1, 0].set_xlabel("time (s)")
     # Above the first panel, right of its title: the legend must not hide the curves.
     axes[0, 0].legend(
@@ -272,11 +358,16 @@ def belief_figure(
         title
         or f"scenario {trial.scenario}, trial {trial.trial}: band = true goal, "
         "dashed = intent change, ▼ = click"
+        + (", ◆ = settled" if settle_s else "")
     )
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+    set_margins(fig, 0.75, 0.15, 0.55, 0.95, hspace=0.45)
+    save_figure(fig, path, _with_suffix(path, formats))
     return path
+
+
+def _with_suffix(path: Path, formats: Sequence[str]) -> list[str]:
+    # ``path`` in its own format first, then the others asked for (each once).
+    return list(dict.fromkeys([Path(path).suffix.lstrip(".") or "png", *formats]))
 
 
 def representative_trial(
@@ -296,8 +387,17 @@ def write_figures(
     scores: Sequence[TrialScore],
     maps: Mapping[str, tuple[OccupancyGrid, Sequence[Goal]]],
     titles: Mapping[str, str] | None = None,
+    *,
+    formats: Sequence[str] = ("png",),
+    error_bars: str = "ci",
+    segments: Sequence[SegmentRow] = (),
+    metrics: Sequence[str] = ("accuracy", "logloss"),
+    colours: Mapping[str, str] | None = None,
 ) -> list[Figure]:
     """Every figure of a report: bars, and per scenario a map and a belief plot.
+
+    They are drawn on one matplotlib Figure per layout (bars and maps; beliefs), whose axes
+    are kept from one scenario to the next (:func:`boir.report.plots.layout`).
 
     Parameters
     ----------
@@ -309,6 +409,17 @@ def write_figures(
         ``scenario -> (grid, goals)``; scenarios without a map get no map figure.
     titles : mapping, optional
         ``scenario -> title`` for captions.
+    formats : sequence of str
+        Formats of every figure (``png``, ``pdf``, ``svg``); the report shows the PNG (else
+        the SVG) and links the others.
+    error_bars : str
+        ``"ci"`` (95 % bootstrap intervals) or ``"sd"`` on the bar charts.
+    segments : sequence of SegmentRow
+        The evaluation's segments: belief plots mark each segment's settle time.
+    metrics : sequence of str
+        The bar charts: ``accuracy``, ``logloss`` and, if asked, ``earliness``.
+    colours : mapping, optional
+        Method name → colour, where not the registry's (:func:`boir.methods.method_colour`).
 
     Returns
     -------
@@ -316,15 +427,40 @@ def write_figures(
     """
     names = dict(titles or {})
     figures: list[Figure] = []
-    bars = bar_charts(table1, folder)
+    # One Figure per layout, reused from scenario to scenario with its axes and their ticks.
+    map_canvas = figure(7.5, 4.0, 100)
+    belief_canvas = figure(8.0, 4.0, 100)
+    shown = next((f for f in ("png", "svg") if f in formats), "png")
+    extra = [f for f in formats if f != shown]
+    bars = bar_charts(
+        table1,
+        folder,
+        formats=[shown, *extra],
+        error_bars=error_bars,
+        metrics=metrics,
+        colours=colours,
+        reuse=map_canvas,
+    )
+    spread = "95 % bootstrap interval" if error_bars == "ci" else "± SD"
     captions = {
-        "accuracy": "Accuracy per scenario and method, mean ± SD over trials (the paper's Fig. 4).",
+        "accuracy": f"Accuracy per scenario and method, mean and {spread} over trials "
+        "(the paper's Fig. 4).",
         "logloss": "Log-loss (−log10 of the probability given to the true goal) per "
-        "scenario and method, mean ± SD over trials (the paper's Fig. 5); "
-        "symmetric-log axis.",
+        f"scenario and method, mean and {spread} over trials (the paper's Fig. 5); "
+        "log axis.",
+        "earliness": "Earliness per scenario and method: the mean over trials of the "
+        "fraction of each segment that passed before the method settled on the true goal "
+        f"(0 = at once, 1 = never), with {spread}.",
     }
     for path in bars:
-        figures.append(Figure(path, captions.get(path.stem, path.stem), "summary"))
+        if path.suffix == f".{shown}":
+            figures.append(Figure(path, captions.get(path.stem, path.stem), "summary"))
+    settle: dict[tuple[str, int, str], list[float | None]] = {}
+    for row in segments:
+        seg = row.segment
+        settle.setdefault((row.scenario, row.trial, row.method), []).append(
+            seg.settle_s if seg.settled else None
+        )
     scenarios = list(dict.fromkeys(t.scenario for t in trials))
     for scenario in scenarios:
         mine = [t for t in trials if t.scenario == scenario]
@@ -332,12 +468,14 @@ def write_figures(
         if scenario in maps:
             grid, goals = maps[scenario]
             path = map_figure(
-                folder / f"map_{scenario}.png",
+                folder / f"map_{scenario}.{shown}",
                 grid,
                 goals,
                 mine,
                 traces,
                 title=f"scenario {scenario}: trajectories coloured by BOIR's estimate",
+                formats=extra,
+                reuse=map_canvas,
             )
             figures.append(
                 Figure(
@@ -354,11 +492,15 @@ def write_figures(
         )
         mine_traces = {m: traces[(scenario, chosen.trial, m)] for m in methods}
         path = belief_figure(
-            folder / f"belief_{scenario}.png",
+            folder / f"belief_{scenario}.{shown}",
             chosen,
             mine_traces,
             title=f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
-            "dashed = intent change, ▼ = click",
+            "dashed = intent change, ▼ = click" + (", ◆ = settled" if segments else ""),
+            settle_s={m: settle.get((scenario, chosen.trial, m), []) for m in mine_traces},
+            formats=extra,
+            colours=colours,
+            reuse=belief_canvas,
         )
         figures.append(
             Figure(

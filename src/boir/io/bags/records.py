@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 from boir.errors import ParameterError
 from boir.grid import OccupancyGrid
-from boir.ros.messages import norm_frame
+from boir.ros.messages import norm_frame, transform_pose_2d
 from boir.trial import FloatArray, IntArray, Trial
 
 __all__ = ["BagClick", "BagMap", "BagRecording", "BagTrial", "FixedTransform", "RecordedBeliefs"]
@@ -60,9 +60,7 @@ class FixedTransform:
 
     def apply(self, x_m: float, y_m: float, yaw_rad: float) -> tuple[float, float, float]:
         """The pose in the map frame."""
-        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
-        yaw = math.remainder(yaw_rad + self.yaw_rad, 2 * math.pi)
-        return (self.x_m + c * x_m - s * y_m, self.y_m + s * x_m + c * y_m, yaw)
+        return transform_pose_2d(x_m, y_m, yaw_rad, (self.x_m, self.y_m, self.yaw_rad))
 
 
 @dataclass(frozen=True)
