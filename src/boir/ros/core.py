@@ -422,6 +422,10 @@ class NodeConfig:
         disables one.
     marker_lifetime_s : float
         How long RViz keeps a marker that is not refreshed (0: for ever).
+    goals_topic : str
+        Input (private name, ``~goals``; ``none`` disables it): a latched ``std_msgs/String``
+        holding a goal-file YAML document that replaces the goal set at run time, by name
+        (:meth:`NodeCore.on_goals`).
     params_file : str
         boir's parameter file (:mod:`boir.io.paramsfile`, the file of ``boir evaluate
         --params``; not a ROS parameters file), read at start-up; empty: none. ``method`` may
@@ -459,6 +463,7 @@ class NodeConfig:
     goal_topic: str = "~most_probable_goal"
     marker_topic: str = "~markers"
     marker_lifetime_s: float = 10.0
+    goals_topic: str = "~goals"
     params_file: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 

@@ -164,6 +164,11 @@ class Ros1Node:
                     queue_size=10,
                 )
             )
+        if topic_enabled(config.goals_topic):
+            # Latched by its publisher: the subscription gets the current goal set at once.
+            self.subs.append(
+                rospy.Subscriber(config.goals_topic, String, self._on_goals, queue_size=1)
+            )
         if rospy.get_param("/use_sim_time", False):
             # Simulated time: /clock going back (a bag loop, a simulation restart) resets once.
             from rosgraph_msgs.msg import Clock
@@ -214,6 +219,11 @@ class Ros1Node:
 
     def _on_timer(self, _event: Any) -> None:
         self._publish(self.core.tick(float(self.rospy.get_time())))
+
+    def _on_goals(self, msg: Any) -> None:
+        """A goal-file YAML document replaces the goal set (NodeCore.on_goals logs and drops a
+        bad one)."""
+        self.core.on_goals(str(msg.data), source=self.rospy.resolve_name(self.config.goals_topic))
 
     def _on_map(self, msg: Any) -> None:
         try:

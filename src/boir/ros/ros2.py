@@ -258,6 +258,14 @@ def _run(args: Sequence[str] | None) -> int:
             node.create_subscription(
                 message_class(click_type), click_topic, partial(on_click, msgtype=click_type), 10
             )
+    if topic_enabled(config.goals_topic):
+        # A goal-file YAML document replaces the goal set (latched: transient local).
+        node.create_subscription(
+            String,
+            topic(config.goals_topic),
+            lambda m: core.on_goals(str(m.data), source=topic(config.goals_topic)),
+            latched,
+        )
     if node.get_parameter("use_sim_time").value:
         from rosgraph_msgs.msg import Clock
 
