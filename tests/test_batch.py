@@ -19,10 +19,13 @@ from boir.batch import (
 )
 from boir.errors import DataError, ParameterError
 from boir.metrics import earliness, logloss, score_trial, settle_segments
+from boir.params import BOIRCTGParams, CTGParams
 from boir.recognizers import (
     AIRMParams,
     BOIRParams,
+    boir_ctg_log_beliefs,
     boir_log_beliefs,
+    ctg_log_beliefs,
     ecf_geometric_log_beliefs,
     ecf_log_beliefs,
     rbii1_log_beliefs,
@@ -70,6 +73,17 @@ def random_setting(method: str, rng: np.random.Generator, n_goals: int) -> dict[
         return out
     if method == "RBII-1":
         return {"rate_per_m": float(rng.uniform(0.01, 20.0)), "switch_probability": delta}
+    if method == "CTG":
+        return {"progress_rate_per_m": float(rng.uniform(0.01, 10.0)), "switch_probability": delta}
+    if method == "BOIR-CTG":
+        return {
+            "weight_angle": float(rng.uniform(0.01, 3.0)),
+            "weight_path": float(rng.uniform(0.01, 3.0)),
+            "angle_max_deg": float(rng.uniform(10.0, 360.0)),
+            "path_max_m": float(rng.uniform(1.0, 50.0)),
+            "progress_rate_per_m": float(rng.uniform(0.01, 10.0)),
+            "switch_probability": delta,
+        }
     return {"heading_gain": float(rng.uniform(0.01, 50.0))}
 
 
@@ -107,6 +121,10 @@ def function_form(method: str, trial: Trial, s: dict[str, float]) -> np.ndarray:
         return rbii1_log_beliefs(
             obs, rate_per_m=s["rate_per_m"], switch_probability=s["switch_probability"]
         )
+    if method == "CTG":
+        return ctg_log_beliefs(obs, params=CTGParams(**s))
+    if method == "BOIR-CTG":
+        return boir_ctg_log_beliefs(obs, params=BOIRCTGParams(**s))
     if method == "ECF":
         return ecf_log_beliefs(obs, heading_gain=s["heading_gain"])
     return ecf_geometric_log_beliefs(obs, heading_gain=s["heading_gain"])

@@ -70,6 +70,8 @@ _KERNELS: Mapping[str, tuple[str, bool, bool]] = {
     "RBII-1": ("distance", True, False),
     "ECF": ("ecf", False, False),
     "ECF-geometric": ("ecf-geometric", False, False),
+    "CTG": ("ctg", True, False),
+    "BOIR-CTG": ("boir-ctg", True, False),
 }
 
 
@@ -301,9 +303,33 @@ class _Likelihood:
         self.a_max, self.w_a = col("angle_max_deg"), col("weight_angle")
         self.p_max, self.w_p = col("path_max_m"), col("weight_path")
         self.rate, self.gain = col("rate_per_m"), col("heading_gain")
+        self.beta = col("progress_rate_per_m")
+
+    def _progress(self, t: int) -> FloatArray:
+        # models._progress_term over the batch: l(t-1) - l(t); 0 at the first step and from
+        # an unreachable goal, -inf to an unreachable one.
+        cur = self.path[t]
+        if t == 0:
+            out: FloatArray = np.where(np.isinf(cur), -np.inf, 0.0)
+            return out
+        prev = self.path[t - 1]
+        with np.errstate(invalid="ignore"):
+            step = np.where(np.isinf(prev), 0.0, prev - cur)
+        out = np.where(np.isinf(cur), -np.inf, step)
+        return out
 
     def __call__(self, t: int) -> FloatArray:
         out, kind = self.out, self.kind
+        if kind in ("ctg", "boir-ctg"):
+            # CTG: β (l(t-1) - l(t)); BOIR-CTG adds BOIR's term (models, recognizers.BOIRCTG).
+            if kind == "boir-ctg":
+                np.divide(-(self.angle[t] / self.a_max), self.w_a, out=out)
+                np.divide(self.path[t] / self.p_max, self.w_p, out=self.scratch)
+                np.subtract(out, self.scratch, out=out)
+            else:
+                out.fill(0.0)
+            np.add(out, self.beta * self._progress(t), out=out)
+            return out
         if kind == "boir":
             # The expression of models._boir_term, literally (Eq. 1, first term):
             # -(angle / a_max) / w_a - (path / p_max) / w_p.
