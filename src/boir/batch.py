@@ -315,8 +315,8 @@ class _Likelihood:
         prev = self.path[t - 1]
         with np.errstate(invalid="ignore"):
             step = np.where(np.isinf(prev), 0.0, prev - cur)
-        out = np.where(np.isinf(cur), -np.inf, step)
-        return out
+        result: FloatArray = np.where(np.isinf(cur), -np.inf, step)
+        return result
 
     def __call__(self, t: int) -> FloatArray:
         out, kind = self.out, self.kind
