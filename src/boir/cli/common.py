@@ -84,9 +84,9 @@ def progress_bar(
     )
 
 
-#: What ``boir reproduce`` and ``boir replay`` (the authors' recordings) run without
-#: ``--methods``: the paper's five, so that they write the paper's tables; ``--methods all``
-#: adds CTG and BOIR-CTG. ``boir evaluate`` and ``boir demo`` run every registered method.
+#: What the CLI runs without ``--methods``: the paper's five, so that ``boir reproduce`` writes
+#: the paper's tables (and ``evaluate``, ``demo``, ``fit`` behave as before); ``--methods all``
+#: adds CTG, BOIR-CTG and any method registered later.
 DEFAULT_CLI_METHODS: tuple[str, ...] = PAPER_METHOD_ORDER
 
 
@@ -96,15 +96,13 @@ def parse_methods(
     default: Sequence[str] | None = None,
 ) -> tuple[str, ...]:
     """Method names from ``--methods`` (space- or comma-separated; ``all`` for every
-    registered method); all methods by default, or ``default`` if given.
+    registered method); without it ``default`` (:data:`DEFAULT_CLI_METHODS` if None).
 
     With ``config``, its variants (``--params``) are names too, and run by default.
     """
     variants = () if config is None else tuple(config.variants)
     if not values:
-        if default is not None:
-            return (*default, *variants)
-        return method_names() if config is None else config.method_names()
+        return (*(DEFAULT_CLI_METHODS if default is None else default), *variants)
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
     if any(n.lower() == "all" for n in names):
         return (*method_names(), *variants)
@@ -202,8 +200,8 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         "--methods",
         nargs="+",
         metavar="METHOD",
-        help=f"methods to run, or 'all' ({' '.join(method_names())}; default all, or the "
-        f"paper's {' '.join(DEFAULT_CLI_METHODS)} for reproduce and replay)",
+        help=f"methods to run, or 'all' ({' '.join(method_names())}; default the paper's "
+        f"{' '.join(DEFAULT_CLI_METHODS)})",
     )
     parser.add_argument(
         "--params",

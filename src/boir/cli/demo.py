@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.common import (
+    DEFAULT_CLI_METHODS,
     add_figure_format_option,
     add_subcommand,
     default_cache_dir,
@@ -38,14 +39,14 @@ from boir.cli.simulate import (
 )
 from boir.evaluation import evaluate
 from boir.io.outdir import check_output_folder
-from boir.methods import method_names
 from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena, builtin_arenas
 from boir.sim.operator import OperatorParams
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
-#: The methods the demo compares: the built-in ones, in the registry's order.
-DEMO_METHODS = method_names()
+#: The methods the demo compares: the paper's five (``boir evaluate boir-demo/trials --methods
+#: all`` adds CTG and BOIR-CTG).
+DEMO_METHODS = DEFAULT_CLI_METHODS
 
 
 _SUMMARY = "simulate the built-in scenarios, compare every method, write a report"
@@ -98,10 +99,9 @@ def run(args: argparse.Namespace) -> int:
     """Run ``boir demo``.
 
     Simulate 20 teleoperation trials in each of the four built-in scenarios (modelled on the
-    paper's; ``--scenario 1 2 3 4 5`` adds goals that come and go), run every registered
-    method (BOIR, BOIR-AIRM, RBII-1, ECF, ECF-geometric, CTG, BOIR-CTG), print the Table
-    I-style summary and write a report folder: CSV tables, the simulated trials, figures and
-    index.html.
+    paper's; ``--scenario 1 2 3 4 5`` adds goals that come and go), run BOIR, BOIR-AIRM,
+    RBII-1, ECF and ECF-geometric, print the Table I-style summary and write a report folder:
+    CSV tables, the simulated trials, figures and index.html.
     """
     started = time.perf_counter()
     check_trials(args.trials)
