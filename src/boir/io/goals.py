@@ -144,7 +144,8 @@ def _goal_from(item: Any, k: int, where: str | Path, label_format: str = "goal {
                 f"got {short_repr(value)}"
             )
         values.append(float(value))
-    radius = item.get("radius", 0.0)
+    # ``radius`` in files; ``radius_m`` as the Goal dataclass names it (its dict form).
+    radius = item.get("radius", item.get("radius_m", 0.0))
     if (
         isinstance(radius, bool)
         or not isinstance(radius, (int, float))
@@ -154,7 +155,7 @@ def _goal_from(item: Any, k: int, where: str | Path, label_format: str = "goal {
             f"{where}: {label}: field 'radius': expected a finite number of metres >= 0, "
             f"got {radius!r}"
         )
-    unknown = set(item) - {"name", "x", "y", "radius"}
+    unknown = set(item) - {"name", "x", "y", "radius", "radius_m"}
     if unknown:
         raise GoalError(
             f"{where}: {label}: unknown field(s) {', '.join(sorted(map(str, unknown)))}"
