@@ -8,7 +8,8 @@ number of times per trial the most probable goal changes, against the true goal'
 With ``--write README.md`` it replaces the block between the ``<!-- methods-table:start -->``
 and ``<!-- methods-table:end -->`` markers instead.
 
-Earliness (issue 10) is not in this branch, so it is not tabulated.
+A third table gives the earliness of each method (docs/methods.md §5: the mean settle
+fraction of a trial's segments, 0 best, 1 never settled).
 
 Run: ``python benchmarks/readme_methods_table.py [DATA_DIR] [--write README.md]``.
 """
@@ -66,6 +67,20 @@ def tables(data_dir: Path) -> str:
         for m in methods:
             r = rows.get((s, m))
             cells.append("–" if r is None else f"{r.accuracy_mean:.2f} / {r.logloss_mean:.3f}")
+        lines.append(f"| {s} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "Earliness (mean settle fraction of the segments; 0: right at once, 1: never settled):",
+        "",
+        "| scenario | " + " | ".join(methods) + " |",
+        "|---|" + "---|" * len(methods),
+    ]
+    for s in scenarios:
+        cells = []
+        for m in methods:
+            r = rows.get((s, m))
+            e = None if r is None else r.earliness_mean
+            cells.append("–" if e is None else f"{e:.3f}")
         lines.append(f"| {s} | " + " | ".join(cells) + " |")
     lines += [
         "",
