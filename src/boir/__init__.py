@@ -63,18 +63,25 @@ from boir.params import (
     DEFAULT_AIRM_WINDOW_S,
     AIRMParams,
     BOIRAIRMParams,
+    BOIRCTGParams,
     BOIRParams,
+    CTGParams,
     ECFParams,
     MethodParams,
     RBII1Params,
+    TimeBasedParams,
 )
 from boir.recognizers import (
     BOIR,
+    BOIRCTG,
+    CTG,
     ECF,
     RBII1,
     ECFGeometric,
     Recognizer,
+    boir_ctg_log_beliefs,
     boir_log_beliefs,
+    ctg_log_beliefs,
     ecf_geometric_log_beliefs,
     ecf_log_beliefs,
     rbii1_log_beliefs,
@@ -82,22 +89,26 @@ from boir.recognizers import (
 )
 from boir.sim import simulate_trials
 from boir.stream import Belief, StreamingRecognizer
-from boir.trial import Click, Goal, Observations, StepObservation, Trace, Trial
+from boir.trial import Click, Goal, GoalEvent, Observations, StepObservation, Trace, Trial
 
 __version__ = "0.1.0"
 
 __all__ = [
     "BOIR",
+    "BOIRCTG",
+    "CTG",
     "DEFAULT_AIRM_WINDOW_S",
     "ECF",
     "ERL_COSTMAP",
     "RBII1",
     "AIRMParams",
     "BOIRAIRMParams",
+    "BOIRCTGParams",
     "BOIRParams",
     "BagError",
     "Belief",
     "BoirError",
+    "CTGParams",
     "Click",
     "CostmapParams",
     "DataError",
@@ -106,6 +117,7 @@ __all__ = [
     "Evaluation",
     "Goal",
     "GoalError",
+    "GoalEvent",
     "GoalFields",
     "GoalSet",
     "MapError",
@@ -123,6 +135,7 @@ __all__ = [
     "RecordingError",
     "StepObservation",
     "StreamingRecognizer",
+    "TimeBasedParams",
     "Trace",
     "TrajectoryError",
     "Trial",
@@ -130,7 +143,9 @@ __all__ = [
     "TrialScore",
     "TruthError",
     "__version__",
+    "boir_ctg_log_beliefs",
     "boir_log_beliefs",
+    "ctg_log_beliefs",
     "ecf_geometric_log_beliefs",
     "ecf_log_beliefs",
     "evaluate",

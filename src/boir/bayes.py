@@ -29,12 +29,14 @@ from boir.errors import DataError, ParameterError
 from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats
 
 __all__ = [
+    "add_goal_log_belief",
     "filter_step",
     "log_normalize",
     "log_normalize_values",
     "log_uniform",
     "predict",
     "predict_sticky",
+    "remove_goal_log_belief",
     "run_filter",
     "run_sticky_filter",
     "sticky_filter_step",
@@ -376,8 +378,15 @@ def run_sticky_filter(
     *,
     log_resets: Sequence[FloatArray | None] | None = None,
     log_actions: Sequence[FloatArray | None] | None = None,
+    switch_probabilities: Sequence[float] | None = None,
+    post_switch_probabilities: Sequence[float] | None = None,
 ) -> FloatArray:
     """:func:`run_filter` for the sticky transition of Eq. 3, on the fast per-step kernel.
+
+    ``switch_probabilities``, one Δ per step, replaces the constant ``switch_probability``
+    (time-based transitions, :func:`boir.models.time_based_switch_probability`);
+    ``post_switch_probabilities``, one Δ per step, is a further prediction after each update
+    (the second half of a step split around its update).
 
     Examples
     --------
@@ -387,6 +396,11 @@ def run_sticky_filter(
     [[0.75, 0.25]]
     """
     n_steps, n_goals = log_likelihood.shape
+    if switch_probabilities is not None and len(switch_probabilities) != n_steps:
+        raise ParameterError(
+            f"switch_probabilities: expected one per step ({n_steps}), "
+            f"got {len(switch_probabilities)}"
+        )
     belief = log_uniform(n_goals).tolist()
     rows = log_likelihood.tolist()
     out = np.empty((n_steps, n_goals), dtype=np.float64)
@@ -395,8 +409,51 @@ def run_sticky_filter(
         if reset is not None:
             belief = reset.tolist()
         action = None if log_actions is None else log_actions[t]
+        delta = switch_probability if switch_probabilities is None else switch_probabilities[t]
         belief, _ = sticky_filter_step(
-            belief, switch_probability, rows[t], None if action is None else action.tolist()
+            belief, delta, rows[t], None if action is None else action.tolist()
         )
+        if post_switch_probabilities is not None:
+            belief = predict_sticky(belief, post_switch_probabilities[t])
         out[t] = belief
     return out
+
+
+# ---- goal sets that change -------------------------------------------------------------------
+
+
+def add_goal_log_belief(log_belief: Sequence[float]) -> list[float]:
+    """The belief after a new goal joins ``N - 1`` others: it enters with ``1/N`` and the others
+    are scaled by ``(N - 1)/N``; the new goal is last.
+
+    Examples
+    --------
+    >>> import math
+    >>> [round(math.exp(v), 6) for v in add_goal_log_belief([math.log(0.8), math.log(0.2)])]
+    [0.533333, 0.133333, 0.333333]
+    """
+    n_new = len(log_belief) + 1
+    keep = math.log((n_new - 1) / n_new)
+    return [v + keep for v in log_belief] + [-math.log(n_new)]
+
+
+def remove_goal_log_belief(log_belief: Sequence[float], index: int) -> list[float]:
+    """The belief after goal ``index`` leaves: its mass is shared out in proportion over the
+    rest (renormalised); uniform over the rest if they had no mass at all.
+
+    Examples
+    --------
+    >>> import math
+    >>> b = [math.log(0.5), math.log(0.3), math.log(0.2)]
+    >>> [round(math.exp(v), 6) for v in remove_goal_log_belief(b, 0)]
+    [0.6, 0.4]
+    """
+    if isinstance(index, bool) or not 0 <= index < len(log_belief):
+        raise ParameterError(f"goal index: expected 0..{len(log_belief) - 1}, got {index!r}")
+    rest = [v for k, v in enumerate(log_belief) if k != index]
+    if not rest:
+        raise ParameterError("cannot remove the only goal")
+    if max(rest) == -math.inf:
+        return [-math.log(len(rest))] * len(rest)
+    out = log_normalize_values(rest)
+    return out.tolist() if isinstance(out, np.ndarray) else list(out)

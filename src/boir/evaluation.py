@@ -37,8 +37,14 @@ from boir.methods import (
     method_names,
 )
 from boir.metrics import SegmentRow, TrialScore, paper_rounded, score, settle_segments
-from boir.params import PAPER_AIRM_WINDOW_STEPS, BOIRAIRMParams, MethodParams, RBII1Params
-from boir.recognizers import Recognizer
+from boir.params import (
+    PAPER_AIRM_WINDOW_STEPS,
+    BOIRAIRMParams,
+    MethodParams,
+    RBII1Params,
+    TimeBasedParams,
+)
+from boir.recognizers import Recognizer, run
 from boir.stats import (
     BOOTSTRAP_RESAMPLES,
     EffectSize,
@@ -218,6 +224,9 @@ class MethodConfig:
     variants : mapping or sequence of Variant
         Named variants (:class:`Variant`), ``{name: Variant}``; they run under their own names
         wherever a method name is accepted.
+    timing : TimeBasedParams or None
+        Time-based transitions and evidence for every filtered method (BOIR, BOIR-AIRM,
+        RBII-1, CTG, BOIR-CTG); None (the default) keeps Δ per step, as the paper.
 
     Examples
     --------
@@ -232,6 +241,7 @@ class MethodConfig:
     params: Mapping[str, ParamsLike] = field(default_factory=dict)
     per_scenario: Mapping[str, Mapping[str, ParamsLike]] = field(default_factory=dict)
     variants: Mapping[str, Variant] = field(default_factory=dict)
+    timing: TimeBasedParams | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", _params_map(self.params, "params"))
@@ -314,6 +324,7 @@ class MethodConfig:
             params={**{m: p for m, p in self.params.items() if m not in named}, **other.params},
             per_scenario=per,
             variants=variants,
+            timing=other.timing if other.timing is not None else self.timing,
         )
 
     def params_for(self, method: str, scenario: str | None = None) -> MethodParams:
@@ -335,14 +346,18 @@ class MethodConfig:
         return p.rate_per_m
 
     def recognizer(self, method: str, scenario: str | None = None) -> Recognizer:
-        """A fresh recogniser (class form) of ``method`` configured for ``scenario``."""
-        return self.method(method).recognizer(self.params_for(method, scenario))
+        """A fresh recogniser (class form) of ``method`` configured for ``scenario`` (with
+        :attr:`timing` for a filtered method)."""
+        spec = self.method(method)
+        timing = self.timing if spec.filtered else None
+        return spec.recognizer(self.params_for(method, scenario), timing=timing)
 
     def to_dict(self) -> dict[str, Any]:
         """The plain form of a parameter file (:mod:`boir.io.paramsfile`).
 
-        ``{"methods": {...}, "scenarios": {...}}``, and ``"variants": [...]`` (each
-        :meth:`Variant.to_dict`) when there are variants.
+        ``{"methods": {...}, "scenarios": {...}}``, ``"variants": [...]`` (each
+        :meth:`Variant.to_dict`) when there are variants, and ``"timing": {...}`` when
+        time-based transitions are set.
         """
         out: dict[str, Any] = {
             "methods": {m: p.to_dict() for m, p in self.params.items()},  # type: ignore[union-attr]
@@ -353,19 +368,22 @@ class MethodConfig:
         }
         if self.variants:
             out["variants"] = [v.to_dict() for v in self.variants.values()]
+        if self.timing is not None:
+            out["timing"] = self.timing.to_dict()
         return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> MethodConfig:
-        """Inverse of :meth:`to_dict` (both keys optional; unknown keys are refused)."""
+        """Inverse of :meth:`to_dict` (every key optional; unknown keys are refused)."""
         if not isinstance(data, Mapping):
             raise ParameterError(f"method config: expected a mapping, got {type(data).__name__}")
-        unknown = [str(k) for k in data if k not in ("methods", "scenarios", "variants")]
+        unknown = [str(k) for k in data if k not in ("methods", "scenarios", "variants", "timing")]
         if unknown:
             raise ParameterError(
                 f"method config: unknown key {', '.join(map(repr, unknown))}; "
-                "expected 'methods', 'scenarios' and/or 'variants'"
+                "expected 'methods', 'scenarios', 'variants' and/or 'timing'"
             )
+        timing = data.get("timing")
         listed = data.get("variants") or []
         if (
             isinstance(listed, Mapping)
@@ -385,6 +403,7 @@ class MethodConfig:
             params=data.get("methods") or {},
             per_scenario=data.get("scenarios") or {},
             variants=variants,
+            timing=None if timing is None else TimeBasedParams.from_dict(timing),
         )
 
 
@@ -503,12 +522,18 @@ def evaluate(
             trial, chosen, cfg, scenario_has_clicks=trial.scenario in with_clicks
         )
         for method in applicable:
-            # The function form: the whole trial's arrays at once (same values as the
-            # class form's step loop, which a test checks).
-            log_belief = cfg.method(method).log_beliefs(
-                trial, cfg.params_for(method, trial.scenario)
-            )
-            trace = Trace(method=method, log_belief=log_belief)
+            if trial.goal_events or (cfg.timing is not None and cfg.method(method).filtered):
+                # A goal set that changes, or time-based transitions: the class form, which
+                # follows both step by step.
+                trace = run(cfg.recognizer(method, trial.scenario), trial)
+                trace = Trace(method=method, log_belief=trace.log_belief)
+            else:
+                # The function form: the whole trial's arrays at once (same values as the
+                # class form's step loop, which a test checks).
+                log_belief = cfg.method(method).log_beliefs(
+                    trial, cfg.params_for(method, trial.scenario)
+                )
+                trace = Trace(method=method, log_belief=log_belief)
             traces[(trial.scenario, trial.trial, method)] = trace
             zero = np.flatnonzero(np.isneginf(trace.log_belief[np.arange(trial.n_steps), truth]))
             if zero.size:

@@ -280,16 +280,21 @@ def _solve_cost_length(
     gy: float,
     h: float,
     radius: float,
+    area_radius_m: float = 0.0,
 ) -> Float32Array:
     """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes.
 
     ``xs``, ``ys`` are the cell-centre coordinates of the crop; ``reach`` is consumed (it
     becomes the mask of blocked cells). Only what the next step needs is alive at any time,
     and dead buffers take the next step's arrays (docs/performance.md: bytes per cell).
+    ``area_radius_m`` > 0 measures from a disc of that radius instead of the point (goal
+    areas, :func:`_solve_area`; lengths inside the disc come out negative and are clipped there).
     """
     rows, cols = cost.shape
     size = rows * cols
     phi = np.hypot(xs[None, :] - gx, ys[:, None] - gy)  # distance to the goal, then φ
+    if area_radius_m > 0.0:
+        phi -= area_radius_m  # the signed distance to the goal's disc
     seed_cells = np.flatnonzero(reach & (phi < radius))
     seed_dist = phi.ravel()[seed_cells]
     phi -= radius
@@ -425,6 +430,8 @@ def _solve_cost_length(
         _merge_slots(ri, rd, (a1, a2, c1, c2), (da1, da2, dc1, dc2))
     del rows_g, rows_code, rank
     rhs[seed_rows] = 0.0  # seeds: no upwind entries, a unit diagonal, L = D exactly
+    if area_radius_m > 0.0:
+        rhs[seed_rows] = -area_radius_m  # a goal area's seeds: L = D − R (to the disc)
     degenerate -= seed_rows.size
     if degenerate:
         log.debug("path-length field: %d cells without a downhill neighbour", degenerate)
@@ -562,6 +569,76 @@ def _solve_component(
     return out
 
 
+def _solve_area(
+    cost: FloatArray,
+    labels: npt.NDArray[np.int32],
+    boxes: Sequence[tuple[slice, slice]],
+    gx: float,
+    gy: float,
+    radius_m: float,
+    h: float,
+    ox: float,
+    oy: float,
+    metric: Metric,
+) -> Float32Array:
+    """The field of a goal *area*: path length to the disc of ``radius_m`` around (gx, gy).
+
+    Kept apart from the point-goal path (:func:`_solve_component`) on purpose: it calls the same
+    solvers with the signed distance to the disc in place of the distance to a point, so every
+    free cell within the radius is a source (length 0), in every connected component that
+    reaches into the disc.
+
+    Raises
+    ------
+    GoalError
+        No traversable cell centre lies within the disc.
+    """
+    rows, cols = cost.shape
+    reach_cells = math.ceil(radius_m / h) + 1
+    gr = math.floor((gy - oy) / h)
+    gc = math.floor((gx - ox) / h)
+    w0, w1 = max(gr - reach_cells, 0), min(gr + reach_cells + 1, rows)
+    v0, v1 = max(gc - reach_cells, 0), min(gc + reach_cells + 1, cols)
+    wx = ox + (np.arange(v0, v1) + 0.5) * h
+    wy = oy + (np.arange(w0, w1) + 0.5) * h
+    in_disc = np.hypot(wx[None, :] - gx, wy[:, None] - gy) <= radius_m
+    window = labels[w0:w1, v0:v1]
+    ids = np.unique(window[in_disc & (window > 0)])
+    if ids.size == 0:
+        raise GoalError(
+            f"goal area at ({gx}, {gy}) with radius {radius_m} m holds no traversable cell"
+        )
+    r0 = max(min(boxes[i - 1][0].start for i in ids) - 1, 0)
+    r1 = min(max(boxes[i - 1][0].stop for i in ids) + 1, rows)
+    c0 = max(min(boxes[i - 1][1].start for i in ids) - 1, 0)
+    c1 = min(max(boxes[i - 1][1].stop for i in ids) + 1, cols)
+    reach = np.isin(labels[r0:r1, c0:c1], ids)
+    xs = ox + (np.arange(c0, c1) + 0.5) * h
+    ys = oy + (np.arange(r0, r1) + 0.5) * h
+    signed = np.hypot(xs[None, :] - gx, ys[:, None] - gy) - radius_m
+    ring = 2.0 * h  # as for point goals: exact Euclidean lengths within two cells
+    if metric == "cost":
+        sub = _solve_cost_length(
+            cost[r0:r1, c0:c1], reach, xs, ys, gx, gy, h, ring, area_radius_m=radius_m
+        )
+    else:
+        sub = np.full(reach.shape, np.inf, dtype=np.float32)
+        seeds = reach & (signed < ring)
+        sub[seeds] = signed[seeds]
+        try:
+            d = np.ma.filled(
+                skfmm.distance(np.ma.MaskedArray(signed - ring, mask=~reach), dx=h), np.inf
+            )
+            outside = reach & ~seeds & np.isfinite(d)
+            sub[outside] = d[outside] + ring
+        except ValueError:
+            pass
+    np.maximum(sub, 0.0, out=sub)  # inside the disc: length 0
+    out = np.full((rows, cols), np.inf, dtype=np.float32)
+    out[r0:r1, c0:c1] = sub
+    return out
+
+
 @dataclass(frozen=True)
 class PathField:
     """The path-length field of one goal.
@@ -653,7 +730,10 @@ class PathField:
         )
         if self.metric == "euclidean":
             with np.errstate(over="ignore"):
-                return np.asarray(np.hypot(xs - self.goal.x, ys - self.goal.y))
+                straight = np.hypot(xs - self.goal.x, ys - self.goal.y)
+            if self.goal.radius_m > 0:  # the distance to the goal's area
+                straight = np.maximum(straight - self.goal.radius_m, 0.0)
+            return np.asarray(straight)
         excess = self.excess_m()[..., None]
         flat_x, flat_y = xs.ravel(), ys.ravel()
         out = _bilinear(
@@ -823,6 +903,10 @@ class FieldSolver:
                 f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
                 f"{grid.source or ''} (x {x0}..{x1}, y {y0}..{y1})"
             )
+        if goal.radius_m > 0:
+            # An area is never moved: its field starts from its free cells (_solve_area),
+            # which solve() checks exist.
+            return goal.x, goal.y, 0.0
         if grid.occupancy[row, col] >= self.params.lethal_cost_threshold:
             raise GoalError(
                 f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle "
@@ -862,6 +946,8 @@ class FieldSolver:
         digest.update(self.grid.geometry_key())
         digest.update(self.params.key().encode())
         digest.update(f"|{self.metric}|{self.snap_tolerance_m!r}|{goal.x!r}|{goal.y!r}".encode())
+        if goal.radius_m > 0:  # point goals keep their keys
+            digest.update(f"|area {goal.radius_m!r}".encode())
         return digest.hexdigest()[:32]
 
     def solve(self, goal: Goal) -> PathField:
@@ -871,7 +957,34 @@ class FieldSolver:
         length = self.cache.load(key, self.grid.shape) if self.cache is not None else None
         if length is None:
             g = self.grid
-            if self.metric == "euclidean":
+            if goal.radius_m > 0 and self.metric == "euclidean":
+                full = np.maximum(
+                    length_field(
+                        self.cost,
+                        sx,
+                        sy,
+                        resolution_m=g.resolution_m,
+                        origin_x_m=g.origin_x_m,
+                        origin_y_m=g.origin_y_m,
+                        metric="euclidean",
+                    )
+                    - goal.radius_m,
+                    0.0,
+                ).astype(np.float32)
+            elif goal.radius_m > 0:
+                full = _solve_area(
+                    self.cost,
+                    self.labels,
+                    self._boxes,
+                    sx,
+                    sy,
+                    goal.radius_m,
+                    g.resolution_m,
+                    g.origin_x_m,
+                    g.origin_y_m,
+                    self.metric,
+                )
+            elif self.metric == "euclidean":
                 full = length_field(
                     self.cost,
                     sx,
@@ -987,6 +1100,10 @@ class GoalFields:
         self.rows, self.cols = first.shape
         self.n_goals = len(fields)
         self._src = [(float(x), float(y)) for x, y in self.sources_m]
+        # Goal areas' radii, for the straight-line metric only (fields hold them otherwise);
+        # empty when every goal is a point.
+        radii = [g.radius_m for g in self.goals]
+        self._radii = radii if any(r > 0 for r in radii) else []
         self._src_x = np.asarray([x for x, _ in self._src], dtype=np.float64)
         self._src_y = np.asarray([y for _, y in self._src], dtype=np.float64)
         self.vectorised = self.n_goals >= VECTOR_MIN_GOALS
@@ -1041,6 +1158,11 @@ class GoalFields:
         """
         hypot = math.hypot
         if self.metric == "euclidean":
+            if self._radii:
+                return [
+                    max(hypot(gx - x_m, gy - y_m) - r, 0.0)
+                    for (gx, gy), r in zip(self._src, self._radii, strict=True)
+                ]
             return [hypot(gx - x_m, gy - y_m) for gx, gy in self._src]
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
@@ -1141,6 +1263,9 @@ class GoalFields:
         with np.errstate(over="ignore"):  # a far-off pose is infinitely far: no warning
             dist = np.asarray(np.hypot(sx - xs[:, None], sy - ys[:, None]), dtype=np.float64)
         if self.metric == "euclidean":
+            if self._radii:
+                out: FloatArray = np.maximum(dist - np.asarray(self._radii)[None, :], 0.0)
+                return out
             return dist
         h = self.resolution_m
         excess = _bilinear(self.stack, h, self.origin_x_m - h, self.origin_y_m - h, xs, ys)

@@ -9,12 +9,12 @@ the ROS core and the statistics all ask this module; adding a method is one :fun
 call plus its model code.
 
 Built in, in the order of the paper's tables: ``BOIR``, ``BOIR-AIRM``, ``RBII-1``, ``ECF``,
-``ECF-geometric``.
+``ECF-geometric``; then, beyond the paper, ``CTG`` and ``BOIR-CTG`` (``docs/methods.md``).
 
 Examples
 --------
 >>> method_names()
-('BOIR', 'BOIR-AIRM', 'RBII-1', 'ECF', 'ECF-geometric')
+('BOIR', 'BOIR-AIRM', 'RBII-1', 'ECF', 'ECF-geometric', 'CTG', 'BOIR-CTG')
 >>> get_method("RBII-1").params_type().rate_per_m
 5.5
 >>> make_recognizer("RBII-1", {"rate_per_m": 10.0}).rate_per_m
@@ -23,7 +23,7 @@ Examples
 Traceback (most recent call last):
 ...
 boir.errors.ParameterError: unknown method 'Kalman'; expected one of BOIR, BOIR-AIRM, \
-RBII-1, ECF, ECF-geometric
+RBII-1, ECF, ECF-geometric, CTG, BOIR-CTG
 """
 
 from __future__ import annotations
@@ -35,11 +35,22 @@ from typing import Any
 
 import boir.recognizers as recognizers
 from boir.errors import ParameterError
-from boir.params import AIRMParams, BOIRAIRMParams, BOIRParams, ECFParams, MethodParams, RBII1Params
+from boir.params import (
+    AIRMParams,
+    BOIRAIRMParams,
+    BOIRCTGParams,
+    BOIRParams,
+    CTGParams,
+    ECFParams,
+    MethodParams,
+    RBII1Params,
+    TimeBasedParams,
+)
 from boir.recognizers import Recognizer
 from boir.trial import FloatArray, Trial
 
 __all__ = [
+    "PAPER_METHOD_ORDER",
     "PAPER_PAIRS",
     "RBII1_PAPER_RATE_PER_M",
     "Method",
@@ -60,6 +71,11 @@ __all__ = [
 #: Used only for those recordings (``boir reproduce``, ``boir replay``) or when a parameter
 #: file asks for it (:meth:`boir.evaluation.MethodConfig.paper`), never because of a name.
 RBII1_PAPER_RATE_PER_M: Mapping[str, float] = {"1": 5.5, "2": 5.5, "3": 10.0, "4": 9.0}
+
+#: The methods of the paper's evaluation (with ECF-geometric, the heading ECF meant), in its
+#: tables' order: what the CLI runs without ``--methods``, so that ``boir reproduce`` writes the
+#: paper's tables. CTG and BOIR-CTG (beyond the paper) follow them in the registry.
+PAPER_METHOD_ORDER: tuple[str, ...] = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
 
 #: The paper's Table II pairs ``(method_a, method_b)``, in its order; statistics are of a − b.
 PAPER_PAIRS: tuple[tuple[str, str], ...] = (
@@ -94,6 +110,9 @@ class Method:
         How reports draw and name it.
     in_paper : bool
         One of the methods of the paper's Table I (η² is computed over those).
+    filtered : bool
+        A recursive filter: takes time-based transitions and evidence
+        (:class:`~boir.params.TimeBasedParams`).
     """
 
     name: str
@@ -105,6 +124,7 @@ class Method:
     colour: str = "#7f7f7f"
     label: str = ""
     in_paper: bool = False
+    filtered: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -129,9 +149,24 @@ class Method:
             f"got {type(value).__name__}"
         )
 
-    def recognizer(self, params: MethodParams | Mapping[str, object] | None = None) -> Recognizer:
-        """A fresh recogniser (class form) with ``params``."""
-        return self.make(self.params(params))
+    def recognizer(
+        self,
+        params: MethodParams | Mapping[str, object] | None = None,
+        *,
+        timing: TimeBasedParams | None = None,
+    ) -> Recognizer:
+        """A fresh recogniser (class form) with ``params`` (and time-based transitions)."""
+        recognizer = self.make(self.params(params))
+        if timing is not None:
+            use = getattr(recognizer, "use_timing", None)
+            if not self.filtered or not callable(use):
+                raise ParameterError(
+                    f"timing: {self.name} is memoryless (not a filtered method); time-based "
+                    "transitions apply to filtered methods only (BOIR, BOIR-AIRM, RBII-1, CTG, "
+                    "BOIR-CTG)"
+                )
+            use(timing)
+        return recognizer
 
     def applies_to(self, trial: Trial) -> bool:
         """Whether the trial has the data this method needs."""
@@ -241,13 +276,18 @@ def make_params(name: str, params: MethodParams | Mapping[str, object] | None = 
 
 
 def make_recognizer(
-    name: str, params: MethodParams | Mapping[str, object] | None = None, **fields: object
+    name: str,
+    params: MethodParams | Mapping[str, object] | None = None,
+    *,
+    timing: TimeBasedParams | None = None,
+    **fields: object,
 ) -> Recognizer:
     """A fresh recogniser of method ``name``.
 
     ``params`` is the method's parameter object or its dict form; keyword arguments override
     single fields (``make_recognizer("RBII-1", rate_per_m=10.0)``). For BOIR-AIRM,
     ``params=BOIRParams(...)`` and ``airm=AIRMParams(...)`` may also be given separately.
+    ``timing`` gives a filtered method time-based transitions and evidence.
     """
     method = get_method(name)
     if isinstance(params, BOIRParams) and method.params_type is BOIRAIRMParams:
@@ -262,7 +302,7 @@ def make_recognizer(
     if fields:
         base = method.params(params).to_dict()
         params = {**base, **fields}
-    return method.recognizer(params)
+    return method.recognizer(params, timing=timing)
 
 
 # ---- the built-in methods ------------------------------------------------------------------
@@ -296,6 +336,7 @@ register(
         log_beliefs=_boir_beliefs,
         colour="#1f77b4",
         in_paper=True,
+        filtered=True,
     )
 )
 register(
@@ -307,6 +348,7 @@ register(
         needs_clicks=True,
         colour="#2ca02c",
         in_paper=True,
+        filtered=True,
     )
 )
 register(
@@ -317,6 +359,7 @@ register(
         log_beliefs=_rbii1_beliefs,
         colour="#d62728",
         in_paper=True,
+        filtered=True,
     )
 )
 
@@ -358,5 +401,29 @@ register(
         recognizers.ECFGeometric,
         recognizers.ecf_geometric_log_beliefs,
         colour="#9467bd",
+    )
+)
+
+
+# ---- beyond the paper ------------------------------------------------------------------------
+
+register(
+    Method(
+        "CTG",
+        CTGParams,
+        make=lambda p: recognizers.CTG(p),
+        log_beliefs=lambda trial, p: recognizers.ctg_log_beliefs(trial.observations, params=p),
+        colour="#8c564b",
+        filtered=True,
+    )
+)
+register(
+    Method(
+        "BOIR-CTG",
+        BOIRCTGParams,
+        make=lambda p: recognizers.BOIRCTG(p),
+        log_beliefs=lambda trial, p: recognizers.boir_ctg_log_beliefs(trial.observations, params=p),
+        colour="#17becf",
+        filtered=True,
     )
 )

@@ -37,11 +37,14 @@ __all__ = [
     "PAPER_AIRM_WINDOW_STEPS",
     "AIRMParams",
     "BOIRAIRMParams",
+    "BOIRCTGParams",
     "BOIRParams",
+    "CTGParams",
     "ECFParams",
     "MethodParams",
     "ParamSpec",
     "RBII1Params",
+    "TimeBasedParams",
     "param",
 ]
 
@@ -356,3 +359,99 @@ class ECFParams(MethodParams):
     owner: ClassVar[str] = "ECF"
 
     heading_gain: float = param(10.0, "1", 0.0, math.inf, low_open=True, high_open=True)
+
+
+@dataclass(frozen=True)
+class CTGParams(MethodParams):
+    """CTG: goal inference from progress along the cost-to-go, with the sticky transition.
+
+    Defaults fitted on trials 01–10 of the authors' recordings (issue 12).
+
+    Attributes
+    ----------
+    progress_rate_per_m : float
+        β, per metre of progress along the path length to a goal (3.87).
+    switch_probability : float
+        Δ of the sticky transition (0.25).
+    """
+
+    owner: ClassVar[str] = "CTG"
+
+    progress_rate_per_m: float = param(
+        3.87, "1/m", 0.0, math.inf, low_open=True, high_open=True, doc="β, per metre of progress"
+    )
+    switch_probability: float = param(0.25, "1", 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class BOIRCTGParams(MethodParams):
+    """BOIR-CTG: BOIR's observation model times CTG's progress term, sticky transition.
+
+    Defaults fitted on trials 01–10 of the authors' recordings (issue 12).
+
+    Attributes
+    ----------
+    weight_angle, weight_path : float
+        BOIR's w_phi and w_l (0.668, 0.640).
+    angle_max_deg, path_max_m : float
+        BOIR's normalisation maxima (180 degrees, 25 m).
+    progress_rate_per_m : float
+        β, per metre (2.76).
+    switch_probability : float
+        Δ of the sticky transition (0.374).
+    """
+
+    owner: ClassVar[str] = "BOIR-CTG"
+
+    weight_angle: float = param(0.668, "1", 0.0, math.inf, low_open=True, high_open=True)
+    weight_path: float = param(0.640, "1", 0.0, math.inf, low_open=True, high_open=True)
+    angle_max_deg: float = param(
+        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    path_max_m: float = param(
+        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
+    )
+    progress_rate_per_m: float = param(
+        2.76, "1/m", 0.0, math.inf, low_open=True, high_open=True, doc="β, per metre of progress"
+    )
+    switch_probability: float = param(0.374, "1", 0.0, 1.0)
+
+    @property
+    def boir(self) -> BOIRParams:
+        """BOIR's part of the parameters."""
+        return BOIRParams.from_dict({s.name: getattr(self, s.name) for s in BOIRParams.spec()})
+
+
+@dataclass(frozen=True)
+class TimeBasedParams(MethodParams):
+    """Time-based transitions and evidence, an option of every filtered recogniser.
+
+    With ``dt_i`` the time since the previous step (0 at the first): the switch probability of
+    step i is ``Δ_i = (1 - 1/N)(1 - exp(-h dt_i))`` instead of a constant Δ, and the state
+    log-likelihood (BOIR's angle and path terms, RBII-1's distance term) is weighted by
+    ``dt_i / τ``. Progress terms (CTG) are differences of the path length, already counted
+    once per metre however often poses arrive, and are not weighted. AIRM keeps its own clock.
+    See ``docs/methods.md`` for the order of the computation.
+
+    Attributes
+    ----------
+    switch_rate_per_s : float
+        h, goal switches per second (>= 0; 0 means the operator never changes goal). 1.
+    evidence_time_s : float
+        τ, the time one observation stands for, seconds (> 0). 0.25.
+    """
+
+    owner: ClassVar[str] = "timing"
+
+    switch_rate_per_s: float = param(
+        1.0, "1/s", 0.0, math.inf, high_open=True, doc="h, goal switches per second"
+    )
+    evidence_time_s: float = param(
+        0.25,
+        "s",
+        0.0,
+        math.inf,
+        low_open=True,
+        high_open=True,
+        doc="τ, the time one observation stands for",
+    )

@@ -8,7 +8,13 @@ Each recogniser comes twice, and the two forms agree (a test runs them side by s
   log-posterior of every step, for batch evaluation.
 
 Which recognisers exist, under which names and with which parameters, is the registry's
-business (:mod:`boir.methods`); the parameter objects are in :mod:`boir.params`.
+business (:mod:`boir.methods`); the parameter objects are in :mod:`boir.params`. Beyond the
+paper's: ``CTG`` (progress along the cost-to-go) and ``BOIR-CTG`` (BOIR's model times that
+progress term).
+
+Every recursive (filtered) recogniser takes ``timing=TimeBasedParams(...)``: a switch rate per
+second instead of Δ per step, and evidence weighted by the time each step stands for, so that
+beliefs do not depend on how often poses arrive (``docs/methods.md``).
 
 Examples
 --------
@@ -31,8 +37,11 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from boir.bayes import (
+    add_goal_log_belief,
     log_normalize_values,
     log_uniform,
+    predict_sticky,
+    remove_goal_log_belief,
     run_sticky_filter,
     sticky_filter_step,
 )
@@ -49,22 +58,39 @@ from boir.models import (
     ecf_geometric_log_confidence_values,
     ecf_log_confidence,
     ecf_log_confidence_values,
+    progress_log_likelihood,
+    progress_log_likelihood_values,
     sticky_transition,
+    time_based_switch_probability,
 )
-from boir.params import PAPER_AIRM_WINDOW_STEPS, AIRMParams, BOIRParams
+from boir.params import (
+    PAPER_AIRM_WINDOW_STEPS,
+    AIRMParams,
+    BOIRCTGParams,
+    BOIRParams,
+    CTGParams,
+    TimeBasedParams,
+)
 from boir.trial import FloatArray, Floats, Observations, StepObservation, Trace, Trial
 
 __all__ = [
     "BOIR",
+    "BOIRCTG",
+    "CTG",
     "ECF",
     "PAPER_AIRM",
     "RBII1",
     "AIRMParams",
+    "BOIRCTGParams",
     "BOIRParams",
+    "CTGParams",
     "ECFGeometric",
     "Recognizer",
+    "TimeBasedParams",
     "airm_schedule",
+    "boir_ctg_log_beliefs",
     "boir_log_beliefs",
+    "ctg_log_beliefs",
     "ecf_geometric_log_beliefs",
     "ecf_log_beliefs",
     "rbii1_log_beliefs",
@@ -165,6 +191,34 @@ class _ListStepper:
     def reset(self, n_goals: int) -> None:
         raise NotImplementedError
 
+    #: The fewest goals the recogniser works with.
+    min_goals = 2
+
+    def add_goal(self) -> None:
+        """A goal joins the set, last: it enters with ``1/N_new``, the others are scaled by
+        ``(N_new - 1)/N_new`` (:func:`boir.bayes.add_goal_log_belief`)."""
+        if self._n == 0:
+            raise ParameterError("add_goal: call reset(n_goals) first")
+        self._log_belief = add_goal_log_belief(_as_list(self._log_belief))
+        self._n += 1
+
+    def remove_goal(self, index: int) -> None:
+        """Goal ``index`` leaves the set; its mass is renormalised over the rest
+        (:func:`boir.bayes.remove_goal_log_belief`). At least :attr:`min_goals` must remain."""
+        if self._n == 0:
+            raise ParameterError("remove_goal: call reset(n_goals) first")
+        if self._n - 1 < self.min_goals:
+            raise ParameterError(
+                f"remove_goal: {self.name} needs at least {self.min_goals} goals; "
+                f"{self._n} are left"
+            )
+        self._log_belief = remove_goal_log_belief(_as_list(self._log_belief), index)
+        self._n -= 1
+
+    @property
+    def name(self) -> str:
+        raise NotImplementedError
+
     def step_values(
         self,
         angle_deg: Floats,
@@ -217,12 +271,49 @@ class _ListStepper:
         return np.exp(np.array(log_belief, dtype=np.float64))
 
 
+def _timed_evidence(
+    previous: Sequence[float] | None, current: Sequence[float], scale: float
+) -> list[float]:
+    """The evidence of one time-based step: ``scale`` times the mean log-likelihood of the
+    interval's two ends (the trapezoid rule; the current value alone at the first step or
+    where the previous one was zero). A zero likelihood now (-inf, an unreachable goal) stays
+    zero whatever the weight."""
+    out = []
+    for i, v in enumerate(current):
+        if v == -np.inf:
+            out.append(-np.inf)
+            continue
+        u = v if previous is None or previous[i] == -np.inf else 0.5 * (previous[i] + v)
+        out.append(u * scale)
+    return out
+
+
+def _as_list(values: Floats) -> list[float]:
+    return values.tolist() if isinstance(values, np.ndarray) else list(values)
+
+
 class _Recursive(_ListStepper):
     """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
 
-    def __init__(self, switch_probability: float, airm: AIRMParams | None) -> None:
+    _has_progress = False  # CTG's progress term (_Progress)
+    _step_time: float | None = None
+    _half_switch = 0.0
+
+    def __init__(
+        self,
+        switch_probability: float,
+        airm: AIRMParams | None,
+        timing: TimeBasedParams | None = None,
+    ) -> None:
         self._switch = check_probability(switch_probability, "switch_probability")
         self._airm = airm
+        if timing is not None and not isinstance(timing, TimeBasedParams):
+            raise ParameterError(
+                f"timing: expected TimeBasedParams or None, got {type(timing).__name__}"
+            )
+        self.timing = timing
+        self._last_time: float | None = None
+        self._last_state: list[float] | None = None
         self._n = 0
         self._log_belief: Floats = []
         self._click_goal: int | None = None
@@ -237,7 +328,64 @@ class _Recursive(_ListStepper):
         self._click_goal = None
         self._click_steps = 0
         self._click_time = 0.0
+        self._last_time = None
+        self._last_state = None
         self.last_step_updated = True
+
+    def _log_progress(self, path_m: list[float]) -> list[float] | None:
+        """Evidence that is not a state but a change (CTG's progress); None for none."""
+        return None
+
+    def use_timing(self, timing: TimeBasedParams | None) -> None:
+        """Switch time-based transitions and evidence on (or off with None), before the first
+        step."""
+        if timing is not None and not isinstance(timing, TimeBasedParams):
+            raise ParameterError(
+                f"timing: expected TimeBasedParams or None, got {type(timing).__name__}"
+            )
+        self.timing = timing
+
+    def add_goal(self) -> None:
+        super().add_goal()
+        if self._last_state is not None:
+            self._last_state.append(-np.inf)  # no previous evidence for the new goal
+
+    def remove_goal(self, index: int) -> None:
+        super().remove_goal(index)
+        if self._last_state is not None:
+            del self._last_state[index]
+        if self._click_goal is not None:
+            if self._click_goal == index:
+                self._click_goal = None  # the clicked goal is gone: AIRM's window ends
+            elif self._click_goal > index:
+                self._click_goal -= 1
+
+    def _timed(self, likelihood: list[float], time_s: float | None) -> tuple[float, list[float]]:
+        """Δ for half of this step and the evidence weighted by ``dt / τ`` (time-based option).
+
+        The step's transition is split in two halves around the update and the evidence is the
+        mean of the log-likelihood at both ends of the interval (Strang splitting with the
+        trapezoid rule, :func:`_timed_evidence`): beliefs then follow the continuous-time filter
+        to second order in dt, whatever the pose rate.
+        """
+        assert self.timing is not None
+        if time_s is None:
+            raise ParameterError("time_s: required by time-based transitions (timing=...)")
+        t = float(time_s)
+        if not np.isfinite(t):
+            raise ParameterError(f"time_s: expected a finite number of seconds, got {time_s!r}")
+        dt = 0.0 if self._last_time is None else t - self._last_time
+        if dt < 0.0:
+            raise ParameterError(
+                f"time_s={t}: earlier than the previous step ({self._last_time} s)"
+            )
+        self._last_time = t
+        half = time_based_switch_probability(
+            self._n, 0.5 * dt, switch_rate_per_s=self.timing.switch_rate_per_s
+        )
+        weighted = _timed_evidence(self._last_state, likelihood, dt / self.timing.evidence_time_s)
+        self._last_state = list(likelihood)
+        return half, weighted
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         raise NotImplementedError
@@ -282,15 +430,44 @@ class _Recursive(_ListStepper):
         self._click_steps += 1
         return None if log_action is None else log_action.tolist()
 
+    def step_values(
+        self,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
+        *,
+        click: int | None = None,
+        time_s: float | None = None,
+    ) -> Floats:
+        # The step's time, for the time-based option (_log_values, _next_log_belief).
+        self._step_time = time_s
+        return super().step_values(
+            angle_deg, path_m, euclid_m, term_deg, click=click, time_s=time_s
+        )
+
     def _log_values(
         self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
     ) -> Floats:
-        return _per_goal(self._log_likelihood(angle_deg, path_m, euclid_m), self._n)
+        values = _per_goal(self._log_likelihood(angle_deg, path_m, euclid_m), self._n)
+        if self.timing is None and not self._has_progress:
+            return values
+        likelihood = _as_list(values)
+        if self.timing is not None:
+            self._half_switch, likelihood = self._timed(likelihood, self._step_time)
+        progress = self._log_progress(_as_list(path_m))
+        if progress is not None:
+            likelihood = [a + b for a, b in zip(likelihood, progress, strict=True)]
+        return likelihood
 
     def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
+        switch = self._switch if self.timing is None else self._half_switch
         log_belief, self.last_step_updated = sticky_filter_step(
-            self._log_belief, self._switch, values, log_action
+            self._log_belief, switch, values, log_action
         )
+        if self.timing is not None:
+            # The second half of the step's transition (see _timed).
+            log_belief = predict_sticky(log_belief, switch)
         return log_belief
 
 
@@ -305,9 +482,15 @@ class BOIR(_Recursive):
         The action model; ``None`` for plain BOIR (clicks are then ignored).
     """
 
-    def __init__(self, params: BOIRParams | None = None, airm: AIRMParams | None = None) -> None:
+    def __init__(
+        self,
+        params: BOIRParams | None = None,
+        airm: AIRMParams | None = None,
+        *,
+        timing: TimeBasedParams | None = None,
+    ) -> None:
         self.params = params or BOIRParams()
-        super().__init__(self.params.switch_probability, airm)
+        super().__init__(self.params.switch_probability, airm, timing)
 
     @property
     def name(self) -> str:
@@ -339,10 +522,16 @@ class RBII1(_Recursive):
         Δ of the sticky transition (0.2).
     """
 
-    def __init__(self, rate_per_m: float = 5.5, switch_probability: float = 0.2) -> None:
+    def __init__(
+        self,
+        rate_per_m: float = 5.5,
+        switch_probability: float = 0.2,
+        *,
+        timing: TimeBasedParams | None = None,
+    ) -> None:
         distance_log_likelihood(0.0, rate_per_m=rate_per_m)
         self.rate_per_m = float(rate_per_m)
-        super().__init__(switch_probability, None)
+        super().__init__(switch_probability, None, timing)
 
     @property
     def name(self) -> str:
@@ -350,6 +539,115 @@ class RBII1(_Recursive):
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
+
+
+class _Progress(_Recursive):
+    """A recursive recogniser with CTG's progress term: remembers the last path lengths."""
+
+    _has_progress = True
+    _prev_path: list[float] | None = None
+    progress_rate_per_m = 1.0
+
+    def reset(self, n_goals: int) -> None:
+        super().reset(n_goals)
+        self._prev_path = None
+
+    def add_goal(self) -> None:
+        super().add_goal()
+        if self._prev_path is not None:
+            self._prev_path.append(np.inf)  # no progress towards the new goal yet
+
+    def remove_goal(self, index: int) -> None:
+        super().remove_goal(index)
+        if self._prev_path is not None:
+            del self._prev_path[index]
+
+    def _log_progress(self, path_m: list[float]) -> list[float] | None:
+        out = progress_log_likelihood_values(
+            self._prev_path, path_m, rate_per_m=self.progress_rate_per_m
+        )
+        self._prev_path = list(path_m)
+        return out
+
+
+class CTG(_Progress):
+    """Goal inference from progress along the cost-to-go, run recursively.
+
+    Per step, ``log L_g = β (l_g(t-1) - l_g(t))`` with ``l_g`` the path length to goal g
+    (0 at the first step), and BOIR's sticky transition (after Dragan & Srinivasa 2012 and
+    Ziebart et al. 2009; see :func:`boir.models.progress_log_likelihood`).
+
+    Parameters
+    ----------
+    params : CTGParams
+        β and Δ (fitted defaults).
+    timing : TimeBasedParams, optional
+        Time-based transitions instead of Δ per step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from boir.trial import StepObservation
+    >>> ctg = CTG(CTGParams(progress_rate_per_m=1.0, switch_probability=0.0))
+    >>> ctg.reset(2)
+    >>> def at(a, b):
+    ...     return StepObservation(angle_deg=np.zeros(2), path_m=np.array([a, b]),
+    ...                            euclid_m=np.array([a, b]))
+    >>> ctg.step(at(5.0, 5.0)).tolist()
+    [0.5, 0.5]
+    >>> ctg.step(at(4.0, 5.0)).round(6).tolist()  # 1 m of progress towards a: e^1 : 1
+    [0.731059, 0.268941]
+    """
+
+    def __init__(
+        self, params: CTGParams | None = None, *, timing: TimeBasedParams | None = None
+    ) -> None:
+        self.params = params or CTGParams()
+        self.progress_rate_per_m = self.params.progress_rate_per_m
+        super().__init__(self.params.switch_probability, None, timing)
+
+    @property
+    def name(self) -> str:
+        return "CTG"
+
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
+        return [0.0] * len(path_m)
+
+
+class BOIRCTG(_Progress):
+    """BOIR's observation model times CTG's progress term, with the sticky transition.
+
+    ``log L_g = -(φ_g/φ_max)/w_φ - (l_g/l_max)/w_l + β (l_g(t-1) - l_g(t))``.
+
+    Parameters
+    ----------
+    params : BOIRCTGParams
+        BOIR's weights and maxima, β and Δ (fitted defaults).
+    timing : TimeBasedParams, optional
+        Time-based transitions; BOIR's terms are weighted by ``dt / τ``, progress is not.
+    """
+
+    def __init__(
+        self, params: BOIRCTGParams | None = None, *, timing: TimeBasedParams | None = None
+    ) -> None:
+        self.params = params or BOIRCTGParams()
+        self.progress_rate_per_m = self.params.progress_rate_per_m
+        super().__init__(self.params.switch_probability, None, timing)
+
+    @property
+    def name(self) -> str:
+        return "BOIR-CTG"
+
+    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
+        p = self.params
+        return boir_log_likelihood_values(
+            angle_deg,
+            path_m,
+            weight_angle=p.weight_angle,
+            weight_path=p.weight_path,
+            angle_max_deg=p.angle_max_deg,
+            path_max_m=p.path_max_m,
+        )
 
 
 class _Memoryless(_ListStepper):
@@ -428,13 +726,60 @@ class ECFGeometric(_Memoryless):
 
 
 def run(recognizer: Recognizer, trial: Trial) -> Trace:
-    """Run a recogniser over a trial, step by step; clicks and times as the trial has them."""
+    """Run a recogniser over a trial, step by step; clicks and times as the trial has them.
+
+    On a trial whose goal set changes (``trial.goal_events``) the recogniser sees only the goals
+    present, which join and leave it by its ``add_goal`` / ``remove_goal``; the trace holds
+    probability 0 (log ``-inf``) for the goals absent at a step.
+    """
+    if trial.goal_events:
+        return _run_with_goal_events(recognizer, trial)
     recognizer.reset(trial.n_goals)
     clicks = trial.click_goal_per_step
     out = np.empty((trial.n_steps, trial.n_goals), dtype=np.float64)
     for t in range(trial.n_steps):
         recognizer.step(trial.observations.at(t), click=clicks[t], time_s=float(trial.time_s[t]))
         out[t] = recognizer.log_belief
+    return Trace(method=recognizer.name, log_belief=out)
+
+
+def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
+    add = getattr(recognizer, "add_goal", None)
+    remove = getattr(recognizer, "remove_goal", None)
+    if not (callable(add) and callable(remove)):
+        raise ParameterError(
+            f"method {recognizer.name}: cannot change its goal set (trial {trial.trial} of "
+            f"scenario {trial.scenario} has goal events)"
+        )
+    present = trial.present_per_step
+    obs = trial.observations
+    clicks = trial.click_goal_per_step
+    # order[k]: the trial's index of the recogniser's goal k (new goals join last).
+    order = [int(k) for k in np.flatnonzero(present[0])]
+    recognizer.reset(len(order))
+    out = np.full((trial.n_steps, trial.n_goals), -np.inf, dtype=np.float64)
+    for t in range(trial.n_steps):
+        now = present[t]
+        for k in [k for k in order if not now[k]]:
+            remove(order.index(k))
+            order.remove(k)
+        for j in np.flatnonzero(now).tolist():
+            if j not in order:
+                add()
+                order.append(j)
+        step = StepObservation(
+            angle_deg=obs.angle_deg[t, order],
+            path_m=obs.path_m[t, order],
+            euclid_m=obs.euclid_m[t, order],
+            term_deg=None if obs.term_deg is None else obs.term_deg[t, order],
+        )
+        click = clicks[t]
+        recognizer.step(
+            step,
+            click=None if click is None else order.index(click),
+            time_s=float(trial.time_s[t]),
+        )
+        out[t, order] = recognizer.log_belief
     return Trace(method=recognizer.name, log_belief=out)
 
 
@@ -485,8 +830,12 @@ def boir_log_beliefs(
     params: BOIRParams | None = None,
     airm: AIRMParams | None = None,
     time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
 ) -> FloatArray:
-    """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N)."""
+    """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N).
+
+    With ``timing`` (and ``time_s``), transitions and evidence are time-based.
+    """
     p = params or BOIRParams()
     log_lik = boir_log_likelihood(
         observations.angle_deg,
@@ -501,16 +850,121 @@ def boir_log_beliefs(
         clicks = click_goal_per_step or [None] * observations.n_steps
         resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
     sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
-    return run_sticky_filter(log_lik, p.switch_probability, log_resets=resets, log_actions=actions)
+    log_lik, halves = _apply_timing(log_lik, observations.n_goals, timing, time_s)
+    return run_sticky_filter(
+        log_lik,
+        p.switch_probability,
+        log_resets=resets,
+        log_actions=actions,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
+
+
+def _apply_timing(
+    log_lik: FloatArray, n_goals: int, timing: TimeBasedParams | None, time_s: FloatArray | None
+) -> tuple[FloatArray, list[float] | None]:
+    """Δ for each half step and the weighted evidence of the time-based option (see
+    :meth:`_Recursive._timed`)."""
+    if timing is None:
+        return log_lik, None
+    n_steps = len(log_lik)
+    if time_s is None or len(time_s) != n_steps:
+        raise ParameterError("time_s: one time per step is required by time-based transitions")
+    t = np.asarray(time_s, dtype=np.float64)
+    dt = np.diff(t, prepend=t[:1]) if n_steps else t
+    if not np.all(np.isfinite(dt)) or np.any(dt < 0):
+        raise ParameterError("time_s: expected finite, non-decreasing times")
+    halves = [
+        time_based_switch_probability(n_goals, 0.5 * d, switch_rate_per_s=timing.switch_rate_per_s)
+        for d in dt.tolist()
+    ]
+    scale = (dt / timing.evidence_time_s).tolist()
+    rows = log_lik.tolist()
+    weighted = np.array(
+        [_timed_evidence(rows[i - 1] if i else None, rows[i], scale[i]) for i in range(n_steps)],
+        dtype=np.float64,
+    ).reshape(log_lik.shape)
+    return weighted, halves
+
+
+def ctg_log_beliefs(
+    observations: Observations,
+    *,
+    params: CTGParams | None = None,
+    time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
+) -> FloatArray:
+    """CTG over a whole trial; log-posterior (T, N).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> obs = Observations(angle_deg=np.zeros((2, 2)), path_m=np.array([[5.0, 5.0], [4.0, 5.0]]),
+    ...                    euclid_m=np.zeros((2, 2)))
+    >>> p = CTGParams(progress_rate_per_m=1.0, switch_probability=0.0)
+    >>> np.exp(ctg_log_beliefs(obs, params=p)).round(6).tolist()
+    [[0.5, 0.5], [0.731059, 0.268941]]
+    """
+    p = params or CTGParams()
+    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
+    state = np.where(np.isinf(observations.path_m), -np.inf, 0.0)
+    state, halves = _apply_timing(state, observations.n_goals, timing, time_s)
+    progress = progress_log_likelihood(observations.path_m, rate_per_m=p.progress_rate_per_m)
+    return run_sticky_filter(
+        state + progress,
+        p.switch_probability,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
+
+
+def boir_ctg_log_beliefs(
+    observations: Observations,
+    *,
+    params: BOIRCTGParams | None = None,
+    time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
+) -> FloatArray:
+    """BOIR-CTG over a whole trial; log-posterior (T, N)."""
+    p = params or BOIRCTGParams()
+    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
+    state = boir_log_likelihood(
+        observations.angle_deg,
+        observations.path_m,
+        weight_angle=p.weight_angle,
+        weight_path=p.weight_path,
+        angle_max_deg=p.angle_max_deg,
+        path_max_m=p.path_max_m,
+    )
+    state, halves = _apply_timing(state, observations.n_goals, timing, time_s)
+    progress = progress_log_likelihood(observations.path_m, rate_per_m=p.progress_rate_per_m)
+    return run_sticky_filter(
+        state + progress,
+        p.switch_probability,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
 
 
 def rbii1_log_beliefs(
-    observations: Observations, *, rate_per_m: float = 5.5, switch_probability: float = 0.2
+    observations: Observations,
+    *,
+    rate_per_m: float = 5.5,
+    switch_probability: float = 0.2,
+    time_s: FloatArray | None = None,
+    timing: TimeBasedParams | None = None,
 ) -> FloatArray:
     """RBII-1 over a whole trial; log-posterior (T, N)."""
     log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
     sticky_transition(observations.n_goals, switch_probability=switch_probability)  # validates
-    return run_sticky_filter(log_lik, switch_probability)
+    log_lik, halves = _apply_timing(log_lik, observations.n_goals, timing, time_s)
+    return run_sticky_filter(
+        log_lik,
+        switch_probability,
+        switch_probabilities=halves,
+        post_switch_probabilities=halves,
+    )
 
 
 def _normalize_rows(log_conf: FloatArray) -> FloatArray:

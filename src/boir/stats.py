@@ -41,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
-from boir.methods import PAPER_PAIRS, method_names
+from boir.methods import PAPER_METHOD_ORDER, PAPER_PAIRS, method_names
 from boir.methods import methods as registered_methods
 from boir.metrics import TrialScore
 from boir.trial import FloatArray
@@ -68,9 +68,9 @@ __all__ = [
     "wilcoxon_z",
 ]
 
-METHOD_ORDER: tuple[str, ...] = method_names()
-"""Order of the built-in methods in every output (the registry's, :mod:`boir.methods`);
-methods registered later follow in registration order, unregistered names alphabetically."""
+METHOD_ORDER: tuple[str, ...] = PAPER_METHOD_ORDER
+"""Order of the paper's methods in every output (:data:`boir.methods.PAPER_METHOD_ORDER`);
+the other registered methods follow in registration order, unregistered names alphabetically."""
 
 PAPER_METHODS: tuple[str, ...] = tuple(m.name for m in registered_methods() if m.in_paper)
 """The methods of the paper's Table I; η² is computed over those present in a scenario."""

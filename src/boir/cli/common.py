@@ -18,7 +18,7 @@ from tqdm import tqdm
 from boir.errors import ParameterError
 from boir.evaluation import Evaluation, MethodConfig, evaluate
 from boir.io.results import write_evaluation
-from boir.methods import check_methods, method_names
+from boir.methods import PAPER_METHOD_ORDER, check_methods, method_names
 from boir.report.tables import table1_cells, table2_cells
 from boir.stats import BOOTSTRAP_RESAMPLES, EffectSize, Table1Row, Table2Row
 from boir.trial import Trial
@@ -89,16 +89,28 @@ def progress_bar(
     )
 
 
+#: What the CLI runs without ``--methods``: the paper's five, so that ``boir reproduce`` writes
+#: the paper's tables (and ``evaluate``, ``demo``, ``fit`` behave as before); ``--methods all``
+#: adds CTG, BOIR-CTG and any method registered later.
+DEFAULT_CLI_METHODS: tuple[str, ...] = PAPER_METHOD_ORDER
+
+
 def parse_methods(
-    values: Sequence[str] | None, config: MethodConfig | None = None
+    values: Sequence[str] | None,
+    config: MethodConfig | None = None,
+    default: Sequence[str] | None = None,
 ) -> tuple[str, ...]:
-    """Method names from ``--methods`` (space- or comma-separated); all methods by default.
+    """Method names from ``--methods`` (space- or comma-separated; ``all`` for every
+    registered method); without it ``default`` (:data:`DEFAULT_CLI_METHODS` if None).
 
     With ``config``, its variants (``--params``) are names too, and run by default.
     """
+    variants = () if config is None else tuple(config.variants)
     if not values:
-        return method_names() if config is None else config.method_names()
+        return (*(DEFAULT_CLI_METHODS if default is None else default), *variants)
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
+    if any(n.lower() == "all" for n in names):
+        return (*method_names(), *variants)
     return check_methods(names) if config is None else config.check_methods(names)
 
 
@@ -210,7 +222,8 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         "--methods",
         nargs="+",
         metavar="METHOD",
-        help=f"methods to run (default all: {' '.join(method_names())})",
+        help=f"methods to run, or 'all' ({' '.join(method_names())}; default the paper's "
+        f"{' '.join(DEFAULT_CLI_METHODS)})",
     )
     parser.add_argument(
         "--params",

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.common import (
+    DEFAULT_CLI_METHODS,
     add_figure_format_option,
     add_output_options,
     add_subcommand,
@@ -39,17 +40,17 @@ from boir.cli.simulate import (
 )
 from boir.evaluation import evaluate
 from boir.io.outdir import check_output_folder
-from boir.methods import method_names
-from boir.sim.arenas import builtin_arenas
+from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena, builtin_arenas
 from boir.sim.operator import OperatorParams
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
-#: The methods the demo compares: the built-in ones, in the registry's order.
-DEMO_METHODS = method_names()
+#: The methods the demo compares: the paper's five (``boir evaluate boir-demo/trials --methods
+#: all`` adds CTG and BOIR-CTG).
+DEMO_METHODS = DEFAULT_CLI_METHODS
 
 
-_SUMMARY = "simulate the four built-in scenarios, compare every method, write a report"
+_SUMMARY = "simulate the built-in scenarios, compare every method, write a report"
 _TITLE = "boir demo: intent recognition on simulated teleoperation"
 
 
@@ -59,6 +60,15 @@ def add_parser(sub: Any) -> None:
     add_output_options(parser, "report folder", metavar="DIR", default=Path("boir-demo"))
     add_trial_options(
         parser, seed_help="random seed (default 0); the same seed gives the same report"
+    )
+    parser.add_argument(
+        "--scenario",
+        nargs="+",
+        default=None,
+        metavar="S",
+        help="built-in scenarios to simulate (default the paper's four, 1 2 3 4; "
+        f"{GOAL_EVENT_ARENA} has goals that appear and disappear; 'all' for 1 .. "
+        f"{GOAL_EVENT_ARENA})",
     )
     add_figure_format_option(parser)
     parser.add_argument(
@@ -79,15 +89,22 @@ def run(args: argparse.Namespace) -> int:
     """Run ``boir demo``.
 
     Simulate 20 teleoperation trials in each of the four built-in scenarios (modelled on the
-    paper's), run BOIR, BOIR-AIRM, RBII-1, ECF and ECF-geometric, print the Table I-style
-    summary and write a report folder: CSV tables, the simulated trials, figures and index.html.
+    paper's; ``--scenario 1 2 3 4 5`` adds goals that come and go), run BOIR, BOIR-AIRM,
+    RBII-1, ECF and ECF-geometric, print the Table I-style summary and write a report folder:
+    CSV tables, the simulated trials, figures and index.html.
     """
     started = time.perf_counter()
     check_trials(args.trials)
     check_seed(args.seed)
     formats = parse_figure_formats(args.figure_format)
     check_output_folder(args.out, force=args.force)
-    arenas = builtin_arenas()
+    names = getattr(args, "scenario", None)
+    if names is None:
+        arenas = builtin_arenas()
+    elif any(n.lower() == "all" for n in names):
+        arenas = [*builtin_arenas(), builtin_arena(GOAL_EVENT_ARENA)]
+    else:
+        arenas = list({a.name: a for a in (builtin_arena(n) for n in names)}.values())
     # The fields of the built-in arenas never change: a second demo loads them. A folder
     # the user named must work (FieldCache says why not); the default one is best effort.
     cache_dir = None
@@ -116,11 +133,18 @@ def run(args: argparse.Namespace) -> int:
         if not args.quiet:
             print("writing the report ...", file=sys.stderr)
         intro = (
-            f"{args.trials} simulated trials in each of the four built-in scenarios "
-            f"(seed {args.seed}), modelled on the paper's: 1 open area with a change of "
+            f"{args.trials} simulated trials in each of the scenarios "
+            f"{', '.join(a.name for a in arenas)} (seed {args.seed}). The four built-in "
+            "scenarios are modelled on the paper's: 1 open area with a change of "
             "intent midway, 2 goals behind obstacles, 3 three sub-areas visited in "
-            "sequence, 4 five dispersed goals with two drawn per trial. The operator "
+            "sequence, 4 five dispersed goals with two drawn per trial; the operator "
             "clicks (AIRM) in scenarios 3 and 4."
+            + (
+                f" Scenario {GOAL_EVENT_ARENA}: goals that come and go (a goal appears "
+                "mid-way and the operator may turn to it; another disappears)."
+                if any(a.name == GOAL_EVENT_ARENA for a in arenas)
+                else ""
+            )
         )
         files = [p.name for p in written] + ["trials/manifest.json"]
         notes = write_report(

@@ -23,7 +23,8 @@ from boir.errors import BoirError, ParameterError
 from boir.io.fieldcache import FieldCache
 from boir.io.outdir import check_output_folder
 from boir.io.trials import ScenarioInfo, save_trials
-from boir.sim.arenas import Arena, IntentScript, StartPose
+from boir.sim.arenas import GOAL_EVENT_ARENA, Arena, IntentScript, StartPose
+from boir.sim.goal_events import GoalEventSpec, parse_goal_events
 from boir.sim.operator import OperatorParams, Simulator, simulate_trials
 from boir.trial import Trial
 
@@ -59,7 +60,7 @@ def add_parser(sub: Any) -> None:
         default=None,
         metavar="S",
         help=f"built-in scenarios ({' '.join(sim_arenas.ARENA_NAMES)}, or S1 .. S4, or 'all'; "
-        "default all)",
+        f"default all; {GOAL_EVENT_ARENA}: goals that come and go)",
     )
     add_trial_options(
         parser, seed_help="random seed; the same seed gives the same trials (default 0)"
@@ -113,6 +114,13 @@ def add_parser(sub: Any) -> None:
         type=float,
         metavar="SECONDS",
         help="sampling period of the steps (default 0.6 s)",
+    )
+    parser.add_argument(
+        "--goal-events",
+        metavar="EVENTS",
+        help="goals appearing and disappearing during every trial, e.g. "
+        "'add:d@20,remove:b@35' (goal names, seconds since the start); a goal first added is "
+        "absent before; the operator may turn to a goal that has just appeared",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
 
@@ -253,12 +261,14 @@ def simulate_arenas(
     progress: Callable[[int], object] | None = None,
     max_field_memory_bytes: int | None = None,
     cache_dir: Path | None = None,
+    goal_events: Sequence[GoalEventSpec] = (),
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
 
     ``max_field_memory_bytes`` limits the memory of each arena's path-length fields
     (:func:`boir.fields.check_field_memory`). ``cache_dir``: the field cache folder
     (:class:`boir.io.fieldcache.FieldCache`), so a second run loads the arenas' fields.
+    ``goal_events`` make goals appear and disappear in every trial of every arena.
 
     Raises
     ------
@@ -270,7 +280,14 @@ def simulate_arenas(
     cache = FieldCache(cache_dir) if cache_dir is not None else None
     for arena in arenas:
         sim = Simulator(arena, params, max_field_memory_bytes=max_field_memory_bytes, cache=cache)
-        trials += simulate_trials(arena, n_trials, arena_seed(seed, arena), params, simulator=sim)
+        trials += simulate_trials(
+            arena,
+            n_trials,
+            arena_seed(seed, arena),
+            params,
+            simulator=sim,
+            goal_events=goal_events,
+        )
         if progress is not None:
             progress(n_trials)
     return trials
@@ -302,6 +319,7 @@ def run(args: argparse.Namespace) -> int:
     check_trials(args.trials)
     check_seed(args.seed)
     params = operator_params(args)
+    goal_events = parse_goal_events(args.goal_events) if args.goal_events else ()
     check_output_folder(args.out, force=args.force)
     arenas = _arenas(args)
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
@@ -312,6 +330,7 @@ def run(args: argparse.Namespace) -> int:
             params,
             progress=bar.update,
             max_field_memory_bytes=field_memory_limit(args),
+            goal_events=goal_events,
         )
     inputs = [p for p in (args.map, args.goals) if p is not None]
     if args.start is not None and Path(args.start).is_file():

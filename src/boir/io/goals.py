@@ -34,7 +34,14 @@ from boir.errors import DataError, GoalError, short_repr
 from boir.io.yamlfile import load_yaml_file, parse_yaml
 from boir.trial import Goal
 
-__all__ = ["GoalSet", "goals_from", "goals_from_items", "read_goals", "write_goals"]
+__all__ = [
+    "GoalSet",
+    "goals_from",
+    "goals_from_items",
+    "parse_goals",
+    "read_goals",
+    "write_goals",
+]
 
 
 @dataclass(frozen=True)
@@ -137,14 +144,25 @@ def _goal_from(item: Any, k: int, where: str | Path, label_format: str = "goal {
                 f"got {short_repr(value)}"
             )
         values.append(float(value))
-    unknown = set(item) - {"name", "x", "y"}
+    # ``radius`` in files; ``radius_m`` as the Goal dataclass names it (its dict form).
+    radius = item.get("radius", item.get("radius_m", 0.0))
+    if (
+        isinstance(radius, bool)
+        or not isinstance(radius, (int, float))
+        or not (math.isfinite(radius) and radius >= 0)
+    ):
+        raise GoalError(
+            f"{where}: {label}: field 'radius': expected a finite number of metres >= 0, "
+            f"got {radius!r}"
+        )
+    unknown = set(item) - {"name", "x", "y", "radius", "radius_m"}
     if unknown:
         raise GoalError(
             f"{where}: {label}: unknown field(s) {', '.join(sorted(map(str, unknown)))}"
-            "; expected name, x, y"
+            "; expected name, x, y and optionally radius"
         )
     try:
-        return Goal(name, values[0], values[1])
+        return Goal(name, values[0], values[1], radius_m=float(radius))
     except DataError as err:  # pragma: no cover - checked above
         raise GoalError(f"{where}: {label}: {err}") from err
 
@@ -161,6 +179,26 @@ def read_goals(path: str | Path) -> GoalSet:
     """
     p = Path(path)
     doc = load_yaml_file(p, error=GoalError, what="goal file")
+    return _goal_set(doc, p, str(p))
+
+
+def parse_goals(text: str, source: str = "<goal document>") -> GoalSet:
+    """Parse a goal-file YAML document given as text (what :func:`read_goals` reads, what the
+    live nodes' ``~goals`` topic carries), with the same YAML limits; errors name ``source``.
+
+    Examples
+    --------
+    >>> gs = parse_goals("goals: [{name: a, x: 1, y: 2, radius: 0.5}, {name: b, x: 3, y: 4}]")
+    >>> [(g.name, g.radius_m) for g in gs]
+    [('a', 0.5), ('b', 0.0)]
+    """
+    if not isinstance(text, str):
+        raise GoalError(f"{source}: expected a YAML document as text, got {type(text).__name__}")
+    doc = parse_yaml(text, where=source, error=GoalError)
+    return _goal_set(doc, Path(source), source)
+
+
+def _goal_set(doc: object, p: Path, source: str) -> GoalSet:
     if not isinstance(doc, dict):
         raise GoalError(f"{p}: expected a mapping with fields frame_id and goals")
     frame_id = doc.get("frame_id", "map")
@@ -174,7 +212,7 @@ def read_goals(path: str | Path) -> GoalSet:
             f"{p}: field 'goals': expected a list of {{name, x, y}}, got {type(items).__name__}"
         )
     goals = tuple(_goal_from(item, k, p) for k, item in enumerate(items))
-    return GoalSet(goals, frame_id=frame_id, source=str(p))
+    return GoalSet(goals, frame_id=frame_id, source=source)
 
 
 def goals_from_items(
@@ -225,7 +263,10 @@ def write_goals(goals: GoalSet, path: str | Path) -> Path:
     p = Path(path)
     doc = {
         "frame_id": goals.frame_id,
-        "goals": [{"name": g.name, "x": g.x, "y": g.y} for g in goals],
+        "goals": [
+            {"name": g.name, "x": g.x, "y": g.y, **({"radius": g.radius_m} if g.radius_m else {})}
+            for g in goals
+        ],
     }
     text = yaml.safe_dump(doc, default_flow_style=None, sort_keys=False, width=200)
     try:

@@ -1,8 +1,8 @@
-"""boir's own trial files: a folder of plain CSV tables and a JSON manifest (format version 1).
+"""boir's own trial files: a folder of plain CSV tables and a JSON manifest (format version 2).
 
 A trial folder holds::
 
-    manifest.json      {"format": "boir-trials", "version": 1, "scenarios": {...}}
+    manifest.json      {"format": "boir-trials", "version": 2, "scenarios": {...}}
     trials.csv         scenario,trial,n_steps,goal_names,truth,change_steps,source
     steps.csv          scenario,trial,step,t,x,y,yaw
     observations.csv   scenario,trial,step,goal,angle_deg,path_m,euclid_m,term_deg
@@ -20,9 +20,15 @@ Conventions:
   (0..180), the planner path length ``path_m`` (``inf`` if unreachable), the straight-line
   distance ``euclid_m`` and ECF's ``term_deg`` (empty where not known).
 - ``events.csv`` holds ``kind`` = ``change`` (the true goal becomes ``goal``) and ``click``
-  (the operator selected ``goal``, AIRM's input), in step order.
-- The manifest's ``scenarios`` maps each scenario to its ``goals`` (name, x, y in metres), an
-  optional ``map`` (a map_server YAML, relative to the folder) and a ``title``.
+  (the operator selected ``goal``, AIRM's input), in step order; since version 2 also
+  ``goal_added`` and ``goal_removed`` (the goal joins / leaves the goal set at that step; a goal
+  whose first such event is ``goal_added`` is absent before it). ``goal_names`` then lists
+  every goal the trial ever has, and ``observations.csv`` has rows only for the goals present
+  at each step.
+- Version 1 (no goal events) is still read.
+- The manifest's ``scenarios`` maps each scenario to its ``goals`` (name, x, y in metres, and
+  ``radius`` for a goal area), an optional ``map`` (a map_server YAML, relative to the folder)
+  and a ``title``.
 
 Every table is read directly by pandas (``pd.read_csv(folder / "observations.csv")``) or polars.
 A reader of a newer version refuses older readers' files with a clear message; errors name the
@@ -55,11 +61,12 @@ from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
+import numpy.typing as npt
 
 from boir.errors import DataError, TrialFileError, short_repr
 from boir.grid import OccupancyGrid
 from boir.io.files import read_regular_text
-from boir.trial import Click, Goal, Observations, Trial
+from boir.trial import Click, Goal, GoalEvent, Observations, Trial, goal_presence
 
 __all__ = [
     "EVENTS_HEADER",
@@ -75,7 +82,9 @@ __all__ = [
 ]
 
 FORMAT_NAME = "boir-trials"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: Versions this boir reads: 1 (fixed goal sets) and 2 (goal events).
+READABLE_VERSIONS = (1, 2)
 
 _OBS_NAMES = ("angle_deg", "path_m", "euclid_m", "term_deg")
 TRIALS_HEADER = ("scenario", "trial", "n_steps", "goal_names", "truth", "change_steps", "source")
@@ -171,7 +180,15 @@ def save_trials(
         manifest["scenarios"][name] = {
             "title": info.title,
             "map": info.map_path,
-            "goals": [{"name": g.name, "x": g.x, "y": g.y} for g in info.goals],
+            "goals": [
+                {
+                    "name": g.name,
+                    "x": g.x,
+                    "y": g.y,
+                    **({"radius": g.radius_m} if g.radius_m else {}),
+                }
+                for g in info.goals
+            ],
         }
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -204,8 +221,11 @@ def save_trials(
             w.writerow(OBSERVATIONS_HEADER)
             for t in trials:
                 o = t.observations
+                present = t.present_per_step
                 for k in range(t.n_steps):
                     for g in range(t.n_goals):
+                        if not present[k, g]:
+                            continue
                         term = "" if o.term_deg is None else _num(o.term_deg[k, g])
                         w.writerow(
                             [
@@ -228,6 +248,9 @@ def save_trials(
                     for i, s in enumerate(t.change_steps)
                 ]
                 rows += [(c.step, 1, "click", c.goal + 1) for c in t.clicks]
+                # Goal events before the change and click of their step (the true goal and a
+                # clicked goal must be present).
+                rows += [(e.step, -1, f"goal_{e.kind}", e.goal + 1) for e in t.goal_events]
                 # Stable by step; a change before a click of the same step.
                 for step, _, kind, goal in sorted(rows, key=lambda r: (r[0], r[1])):
                     w.writerow([t.scenario, t.trial, step, kind, goal])
@@ -324,7 +347,7 @@ class _Rows:
         return out
 
 
-def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
+def _read_manifest(folder: Path) -> tuple[dict[str, ScenarioInfo], int]:
     path = folder / "manifest.json"
     if not folder.is_dir():
         raise TrialFileError(f"{folder}: not a trial folder (no such folder)")
@@ -345,11 +368,11 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
         raise TrialFileError(
             f"{path}, field version: expected an integer, got {short_repr(version)}"
         )
-    if version != FORMAT_VERSION:
+    if version not in READABLE_VERSIONS:
         newer = " (written by a newer boir; upgrade boir)" if version > FORMAT_VERSION else ""
         raise TrialFileError(
             f"{path}: trial format version {version} is not supported{newer}; "
-            f"this boir reads version {FORMAT_VERSION}"
+            f"this boir reads versions {', '.join(map(str, READABLE_VERSIONS))}"
         )
     scenarios = doc.get("scenarios", {})
     if not isinstance(scenarios, dict):
@@ -362,7 +385,14 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
         goals = []
         for k, g in enumerate(info.get("goals", [])):
             try:
-                goals.append(Goal(str(g["name"]), float(g["x"]), float(g["y"])))
+                goals.append(
+                    Goal(
+                        str(g["name"]),
+                        float(g["x"]),
+                        float(g["y"]),
+                        radius_m=float(g.get("radius", 0.0)),
+                    )
+                )
             except (KeyError, TypeError, ValueError, DataError) as err:
                 raise TrialFileError(f"{where}.goals[{k}]: expected name, x, y ({err})") from err
         map_path = info.get("map")
@@ -371,7 +401,7 @@ def _read_manifest(folder: Path) -> dict[str, ScenarioInfo]:
                 f"{where}.map: expected a path or null, got {short_repr(map_path)}"
             )
         out[str(name)] = ScenarioInfo(str(name), tuple(goals), map_path, str(info.get("title", "")))
-    return out
+    return out, version
 
 
 @dataclass
@@ -392,6 +422,7 @@ class _Draft:
     )
     clicks: list[Click] = field(default_factory=list)
     changes: list[tuple[int, int]] = field(default_factory=list)
+    goal_events: list[GoalEvent] = field(default_factory=list)
 
 
 def _split(text: str, sep: str) -> list[str]:
@@ -474,7 +505,7 @@ def load_trials(folder: str | Path) -> TrialSet:
         version is not one this boir reads.
     """
     root = Path(folder)
-    scenarios = _read_manifest(root)
+    scenarios, version = _read_manifest(root)
     drafts = _read_trials_csv(_Rows(root / "trials.csv", TRIALS_HEADER))
 
     steps = _Rows(root / "steps.csv", STEPS_HEADER)
@@ -513,32 +544,51 @@ def load_trials(folder: str | Path) -> TrialSet:
             draft.clicks.append(Click(step, goal))
         elif row["kind"] == "change":
             draft.changes.append((step, goal))
+        elif row["kind"] in ("goal_added", "goal_removed") and version >= 2:
+            draft.goal_events.append(GoalEvent(step, row["kind"][5:], goal))
         else:
-            raise events.fail(line, "kind", row["kind"], "'change' or 'click'")
+            expected = "'change' or 'click'" + (
+                ", 'goal_added' or 'goal_removed'" if version >= 2 else " (version 1)"
+            )
+            raise events.fail(line, "kind", row["kind"], expected)
 
     trials = [_build(root, key, draft) for key, draft in drafts.items()]
     return TrialSet(folder=root, trials=trials, scenarios=scenarios)
 
 
-def _observation_arrays(root: Path, key: tuple[str, int], d: _Draft) -> dict[str, np.ndarray]:
+def _observation_arrays(
+    root: Path, key: tuple[str, int], d: _Draft, in_set: npt.NDArray[np.bool_] | None = None
+) -> dict[str, np.ndarray]:
     """The dense ``(n_steps, n_goals)`` observation arrays of a trial whose rows are complete.
 
     Allocated only once every (step, goal) cell has a row, so their size is bounded by the rows
-    actually read (a later row for the same cell replaces an earlier one).
+    actually read (a later row for the same cell replaces an earlier one). With ``in_set`` (the
+    goals present at each step, version 2), exactly the cells of goals present have rows; the
+    others are NaN.
     """
     n_goals = len(d.goal_names)
     index = np.frombuffer(d.obs_index, dtype=np.int64) if d.obs_index else np.zeros(0, np.int64)
     present = np.unique(index)
-    if len(present) != d.n_steps * n_goals:
-        gaps = np.flatnonzero(present != np.arange(len(present)))
-        first = int(gaps[0]) if len(gaps) else len(present)
+    expected = np.arange(d.n_steps * n_goals) if in_set is None else np.flatnonzero(in_set.ravel())
+    if in_set is not None:
+        extra = np.setdiff1d(present, expected)
+        if extra.size:
+            first = int(extra[0])
+            raise TrialFileError(
+                f"{root / 'observations.csv'}: scenario {key[0]} trial {key[1]} has an "
+                f"observation of goal {first % n_goals + 1} at step {first // n_goals}, when the "
+                "goal is not in the set"
+            )
+    if len(present) != len(expected):
+        missing = np.setdiff1d(expected, present)
+        first = int(missing[0]) if missing.size else 0
         raise TrialFileError(
             f"{root / 'observations.csv'}: scenario {key[0]} trial "
             f"{key[1]} has no angle_deg for step {first // n_goals}, goal {first % n_goals + 1}"
         )
     out: dict[str, np.ndarray] = {}
     for name in _OBS_NAMES:
-        table = np.empty(d.n_steps * n_goals)
+        table = np.full(d.n_steps * n_goals, np.nan)
         table[index] = np.frombuffer(d.obs_values[name], dtype=np.float64)
         out[name] = table.reshape(d.n_steps, n_goals)
     return out
@@ -550,9 +600,15 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
         raise TrialFileError(
             f"{where}: n_steps is {d.n_steps} but steps.csv has {len(d.time_s)} steps"
         )
-    obs_arrays = _observation_arrays(root, key, d)
+    try:
+        present = goal_presence(d.n_steps, d.goal_names, d.goal_events)
+    except DataError as err:
+        raise TrialFileError(
+            f"{root / 'events.csv'}: scenario {key[0]} trial {key[1]}: {err}"
+        ) from err
+    obs_arrays = _observation_arrays(root, key, d, present if d.goal_events else None)
     term = obs_arrays["term_deg"]
-    term_missing = np.isnan(term)
+    term_missing = np.isnan(term)[present]
     if term_missing.any() and not term_missing.all():
         raise TrialFileError(
             f"{root / 'observations.csv'}: scenario {key[0]} trial {key[1]}: "
@@ -586,6 +642,7 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
             path_m=obs_arrays["path_m"],
             euclid_m=obs_arrays["euclid_m"],
             term_deg=None if term_missing.all() else term,
+            present=present if d.goal_events else None,
         )
         return Trial(
             scenario=key[0],
@@ -598,6 +655,7 @@ def _build(root: Path, key: tuple[str, int], d: _Draft) -> Trial:
             clicks=tuple(sorted(d.clicks, key=lambda c: c.step)),
             poses=pose_array,
             source=d.source or str(root),
+            goal_events=tuple(d.goal_events),
         )
     except DataError as err:
         raise TrialFileError(f"{where}: {err}") from err

@@ -22,6 +22,11 @@ node decides is decided here, so it is tested here, without a ROS installation:
   scan's time, RViz stamps clicks with "now") is taken as the last time. A jump back of more
   than ``time_jump_tolerance_s`` (1 s), or ``/clock`` going back (:meth:`NodeCore.on_clock`),
   is a genuine reset (a bag loop, a simulation restart): the belief is reset once, logged.
+* **Goal sets** (:meth:`NodeCore.on_goals`, a goal-file YAML document as the ``~goals`` topic
+  carries it) replace the goals at run time, by name: goals that stay keep their belief, new ones
+  enter with 1/N, missing ones leave (their mass renormalised over the rest). The new goals'
+  fields are solved on the worker thread; until they are ready the node keeps updating over the
+  old goal set.
 * **Frames**: poses and clicks in another frame are transformed into the map frame with a
   :data:`TransformLookup` (tf in the nodes) when one is given and knows the transform; else they
   are dropped with a warning.
@@ -417,6 +422,10 @@ class NodeConfig:
         disables one.
     marker_lifetime_s : float
         How long RViz keeps a marker that is not refreshed (0: for ever).
+    goals_topic : str
+        Input (private name, ``~goals``; ``none`` disables it): a latched ``std_msgs/String``
+        holding a goal-file YAML document that replaces the goal set at run time, by name
+        (:meth:`NodeCore.on_goals`).
     params_file : str
         boir's parameter file (:mod:`boir.io.paramsfile`, the file of ``boir evaluate
         --params``; not a ROS parameters file), read at start-up; empty: none. ``method`` may
@@ -454,6 +463,7 @@ class NodeConfig:
     goal_topic: str = "~most_probable_goal"
     marker_topic: str = "~markers"
     marker_lifetime_s: float = 10.0
+    goals_topic: str = "~goals"
     params_file: str = ""
     extra: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
@@ -682,11 +692,14 @@ class NodeConfig:
             }
         )
 
-    def make_stream(self, observe: Observe) -> StreamingRecognizer:
-        """The streaming recogniser these parameters describe (built through the registry)."""
+    def make_stream(
+        self, observe: Observe, goals: Sequence[Goal] | None = None
+    ) -> StreamingRecognizer:
+        """The streaming recogniser these parameters describe (built through the registry),
+        over ``goals`` if given."""
         return StreamingRecognizer(
             observe,
-            self.goals,
+            self.goals if goals is None else goals,
             # A variant runs its base's model under its own name (boir.evaluation.Variant).
             method=self.method_config().recognizer(self.method),
             click_radius_m=self.click_radius_m,
@@ -825,6 +838,9 @@ class NodeCore:
         self._clock_t: float | None = None  # last /clock time
         self._synchronous = synchronous
         self._pending: tuple[int, MapIn] | None = None
+        self._goals: tuple[Goal, ...] = tuple(config.goals)  # the goal set in the stream's order
+        self._grid: OccupancyGrid | None = None  # the map of the fields in use
+        self._pending_goals: tuple[tuple[Goal, ...], float | None, str] | None = None
         self._wake = threading.Condition()
         self._closed = False
         self._child: subprocess.Popen[bytes] | None = (
@@ -881,16 +897,21 @@ class NodeCore:
     def _work(self) -> None:
         while True:
             with self._wake:
-                while self._pending is None and not self._closed:
+                while self._pending is None and self._pending_goals is None and not self._closed:
                     self._wake.wait()
                 if self._closed:
                     return
             self._process_pending()
+            self._process_goals()
 
-    def _solve(self, grid: OccupancyGrid) -> Observe:
-        """The observer of a grid: the factory here, or the fields from a child process."""
+    def _solve(self, grid: OccupancyGrid, goals: Sequence[Goal] | None = None) -> Observe:
+        """The observer of a grid (for ``goals``, the goal set in use by default): the factory
+        here, or the fields from a child process."""
+        if goals is None:
+            with self._lock:
+                goals = self._goals
         if self._factory is not None:
-            return self._factory(grid, self.config.goals)
+            return self._factory(grid, goals)
         from boir.ros import fieldsolver
 
         with self._wake:
@@ -899,7 +920,7 @@ class NodeCore:
             cache = self._cache_dir
         # Each map gets its own folder, so a replaced map's fields never linger.
         folder = Path(tempfile.mkdtemp(dir=cache))
-        job = (grid, self.config.goals, self.config.costmap, self.config.metric)
+        job = (grid, tuple(goals), self.config.costmap, self.config.metric)
         try:
             with (folder / fieldsolver.JOB_FILE).open("wb") as f:
                 pickle.dump(job, f, protocol=pickle.HIGHEST_PROTOCOL)
@@ -972,7 +993,9 @@ class NodeCore:
                 f"map #{generation} received ({grid.cols}×{grid.rows} cells): computing the "
                 "path-length fields"
             )
-            observer = self._solve(grid)
+            with self._lock:
+                goals = self._goals
+            observer = self._solve(grid, goals)
         except _CancelledError:
             return
         except Exception as err:  # a bad map must never stop the worker
@@ -986,7 +1009,15 @@ class NodeCore:
         with self._lock:
             if generation < self._ready_generation:
                 return  # a newer map won the race
+            if goals != self._goals:
+                # The goal set changed while this map's fields were solved: solve again.
+                with self._wake:
+                    if self._pending is None:
+                        self._pending = (generation, msg)
+                        self._wake.notify()
+                return
             self._observer = observer
+            self._grid = grid
             self._ready_generation = generation
             dropped, self._dropped = self._dropped, 0
         first = not self._map_ready.is_set()
@@ -1134,7 +1165,7 @@ class NodeCore:
                 goal_names=belief.goal_names,
                 probabilities=probs,
                 most_probable=belief.most_probable,
-                markers=goal_markers(self.config.goals, probs),
+                markers=goal_markers(self.stream.goals, probs),
             )
 
     def on_click(self, msg: ClickIn) -> str | None:
@@ -1179,8 +1210,103 @@ class NodeCore:
                 goal_names=b.goal_names,
                 probabilities=probs,
                 most_probable=b.most_probable,
-                markers=goal_markers(self.config.goals, probs),
+                markers=goal_markers(self.stream.goals, probs),
             )
+
+    # -- goal sets -------------------------------------------------------------------------
+    @property
+    def goals(self) -> tuple[Goal, ...]:
+        """The goal set in use, in the belief's order."""
+        with self._lock:
+            return self._goals
+
+    def on_goals(self, text: str, t_s: float | None = None, source: str = "~goals") -> bool:
+        """Replace the goal set by a goal-file YAML document (the ``~goals`` topic's String).
+
+        Goals are matched by name: a goal that stays keeps its probability (and takes the new
+        coordinates), a new goal enters with 1/N_new, a goal that is not in the document leaves.
+        The fields of the new set are solved on the worker thread (or here when synchronous);
+        the belief changes when they are ready. Returns False (and logs why) for a document that
+        cannot be used: not YAML, not a goal file, fewer than two goals, or a goal in a
+        different frame.
+        """
+        from boir.io.goals import parse_goals
+
+        try:
+            goal_set = parse_goals(text, source=source)
+        except BoirError as err:
+            self.log.error(f"goal set dropped: {' '.join(str(err).split())}")
+            return False
+        if norm_frame(goal_set.frame_id) not in (self._map_frame, ""):
+            self.log.error(
+                f"goal set in frame {goal_set.frame_id!r}, not the map frame "
+                f"{self._map_frame!r}: dropped"
+            )
+            return False
+        if t_s is not None and not (isinstance(t_s, (int, float)) and math.isfinite(t_s)):
+            self.log.error(f"goal set at time {t_s!r}: not a finite time; dropped")
+            return False
+        with self._wake:
+            self._pending_goals = (tuple(goal_set.goals), t_s, source)
+            self._wake.notify()
+        if self._synchronous:
+            self._process_goals()
+        return True
+
+    def _process_goals(self) -> None:
+        with self._wake:
+            job, self._pending_goals = self._pending_goals, None
+        if job is None:
+            return
+        wanted, _stamp_s, source = job  # arrival order: the stamp is not used
+        with self._lock:
+            old = self._goals
+            grid = self._grid
+        by_name = {g.name: g for g in wanted}
+        # The stream's order after the change: the goals that stay, then the new ones.
+        kept = tuple(by_name[g.name] for g in old if g.name in by_name)
+        added = tuple(g for g in wanted if g.name not in {k.name for k in kept})
+        removed = [g.name for g in old if g.name not in by_name]
+        goals = kept + added
+        try:
+            observer = None if grid is None else self._solve(grid, goals)
+        except Exception as err:  # a bad goal must never stop the worker
+            self.log.error(
+                f"goal set from {source} cannot be used: {' '.join(str(err).split())}; "
+                "keeping the previous goals"
+            )
+            return
+        with self._lock:
+            if self._grid is not grid:
+                # A new map arrived meanwhile; its job solves the fields for the new goals.
+                observer = None if self._grid is None else self._solve(self._grid, goals)
+            # Arrival order (see the module notes): the change happens at the last update's time.
+            t = self._last_t if self._last_t is not None else 0.0
+            try:
+                for goal in added:
+                    self.stream.add_goal(goal, t, observe=self._observe)
+                for name in removed:
+                    self.stream.remove_goal(name, t, observe=self._observe)
+            except BoirError as err:
+                self.log.error(f"goal set from {source}: {err}; resetting to it")
+                self._goals = goals
+                self._observer = observer
+                self._rebuild_stream()
+                return
+            self._goals = goals
+            if observer is not None:
+                self._observer = observer
+            if self.stream.goal_names != tuple(g.name for g in goals):  # pragma: no cover
+                self._rebuild_stream()
+        self.log.info(
+            f"goal set from {source}: {', '.join(g.name for g in goals)}"
+            + (f" (added {', '.join(g.name for g in added)})" if added else "")
+            + (f" (removed {', '.join(removed)})" if removed else "")
+        )
+
+    def _rebuild_stream(self) -> None:
+        # Called under the lock: a fresh stream over the current goal set (uniform belief).
+        self.stream = self.config.make_stream(self._observe, self._goals)
 
     def close(self, timeout_s: float = 1.0) -> None:
         """Stop at once: the field solver's child process (by its PID), then the worker."""

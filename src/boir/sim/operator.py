@@ -40,13 +40,15 @@ from dataclasses import dataclass, fields
 from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.fields import FieldSolver, FieldStore, GoalFields, PathField, check_field_memory
 from boir.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
+from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
 from boir.sim.routes import RouteFollower
-from boir.trial import Click, FloatArray, Observations, Trial
+from boir.trial import Click, FloatArray, GoalEvent, Observations, Trial, goal_presence
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
 
@@ -124,6 +126,9 @@ class OperatorParams:
         nothing.
     max_duration_s : float
         A trial that has not reached its last goal by then raises TrajectoryError.
+    turn_to_new_goal_probability : float
+        With goal events (:mod:`boir.sim.goal_events`): the probability that the operator turns
+        to a goal that has just appeared (0.8).
 
     Examples
     --------
@@ -164,6 +169,7 @@ class OperatorParams:
     click_noise_m: float = 0.4
     click_radius_m: float = 4.0
     max_duration_s: float = 900.0
+    turn_to_new_goal_probability: float = 0.8
 
     def __post_init__(self) -> None:
         positive = (
@@ -205,6 +211,11 @@ class OperatorParams:
                 raise ParameterError(
                     f"operator parameter {f.name}: expected a number >= 0, got {value!r}"
                 )
+        if self.turn_to_new_goal_probability > 1:
+            raise ParameterError(
+                f"operator parameter turn_to_new_goal_probability: expected 0..1, got "
+                f"{self.turn_to_new_goal_probability!r}"
+            )
         if self.click_probability > 1:
             raise ParameterError(
                 f"operator parameter click_probability: expected 0..1, got "
@@ -320,21 +331,34 @@ class Simulator:
         return self.routes.is_free(x_m, y_m)
 
     # -- the drive ---------------------------------------------------------------------------
-    def run(self, rng: np.random.Generator, trial: int = 1) -> Trial:
-        """Simulate one trial with randomness from ``rng``; returns it with poses filled."""
-        result, _ = self.run_with_events(rng, trial)
+    def run(
+        self,
+        rng: np.random.Generator,
+        trial: int = 1,
+        goal_events: Sequence[GoalEventSpec] = (),
+    ) -> Trial:
+        """Simulate one trial with randomness from ``rng``; returns it with poses filled.
+
+        ``goal_events`` make goals appear and disappear (:mod:`boir.sim.goal_events`); by
+        default the arena's own (``Arena.goal_events``).
+        """
+        result, _ = self.run_with_events(rng, trial, goal_events)
         return result
 
     def run_with_events(
-        self, rng: np.random.Generator, trial: int = 1
+        self,
+        rng: np.random.Generator,
+        trial: int = 1,
+        goal_events: Sequence[GoalEventSpec] = (),
     ) -> tuple[Trial, list[SimulatedEvent]]:
         """As :meth:`run`, plus the events (changes, clicks with their map points, arrivals)."""
         p = self.params
-        drive = _Drive(self, rng, trial)
+        drive = _Drive(self, rng, trial, goal_events)
         while True:
             drive.check_duration()
             if drive.state.t >= drive.next_sample - 1e-9:
                 drive.sample()
+            drive.apply_goal_events()
             if drive.steps_in_stage >= 1 and drive.update_intent():
                 break
             # Integrate exactly up to the next sample time, so samples are not quantised to
@@ -450,14 +474,28 @@ class _Drive:
     control), so a seed gives the same trial bit for bit.
     """
 
-    def __init__(self, sim: Simulator, rng: np.random.Generator, trial: int) -> None:
+    def __init__(
+        self,
+        sim: Simulator,
+        rng: np.random.Generator,
+        trial: int,
+        goal_events: Sequence[GoalEventSpec] = (),
+    ) -> None:
         self.sim = sim
         self.rng = rng
         self.trial = trial
         self.p = p = sim.params
         arena = self.arena = sim.arena
         self.n_goals = len(arena.goals)
-        self.order, self.switch_progress = arena.script.draw(arena.goal_names, rng)
+        drawn, self.switch_progress = arena.script.draw(arena.goal_names, rng)
+        scheduled = tuple(goal_events) or arena.goal_events
+        self.plan = (
+            GoalEventPlan(arena.goal_names, scheduled, p.turn_to_new_goal_probability)
+            if scheduled
+            else None
+        )
+        self.order = list(drawn) if self.plan is None else self.plan.initial_order(drawn)
+        self.forced = False  # a goal event makes the operator change goal
         start = arena.start
         x, y = start.x_m, start.y_m
         for _ in range(20):  # a start nudged into a wall is drawn again
@@ -521,6 +559,17 @@ class _Drive:
             state.t + p.period_s + self.rng.uniform(-p.period_jitter_s, p.period_jitter_s)
         )
 
+    def apply_goal_events(self) -> None:
+        """Goals appearing and disappearing by now (:mod:`boir.sim.goal_events`)."""
+        if self.plan is None:
+            return
+        state = self.state
+        lengths = self.sim.goal_fields.path_m(state.x, state.y)
+        changed = self.plan.apply_due(
+            state.t, len(self.poses), self.order, self.stage, lengths, self.rng
+        )
+        self.forced = changed or self.forced
+
     def update_intent(self) -> bool:
         """Change intent when the goal is reached (or, scenario 1, midway); True when done."""
         state, p, sim = self.state, self.p, self.sim
@@ -531,7 +580,7 @@ class _Drive:
             and len(self.order) > 1
             and sim.goal_fields.path_m(state.x, state.y)[self.goal]
             <= (1.0 - self.switch_progress) * self.stage_start_length
-        )
+        ) or self.forced
         if reached:
             self.events.append(
                 SimulatedEvent(len(self.poses) - 1, state.t, "reached", self.goal, state.x, state.y)
@@ -543,6 +592,9 @@ class _Drive:
             # The change counts from the next sample on (the step of a change counts for the
             # new goal).
             self.change_steps.append(len(self.poses))
+            self.forced = False
+            if self.plan is not None:
+                self.plan.on_change(len(self.poses))
             self.events.append(
                 SimulatedEvent(len(self.poses), state.t, "change", self.goal, state.x, state.y)
             )
@@ -570,18 +622,38 @@ class _Drive:
         clicks = tuple(
             Click(e.step, e.goal) for e in self.events if e.kind == "click" and e.goal >= 0
         )
+        observations = self.sim.observe(pose_array)
+        goal_changes: tuple[GoalEvent, ...] = ()
+        if self.plan is not None:
+            goal_changes = self.plan.events_within(len(self.poses))
+            present = goal_presence(len(self.poses), arena.goal_names, goal_changes)
+            observations = _only_present(observations, present)
+            clicks = tuple(c for c in clicks if present[c.step, c.goal])
         return Trial(
             scenario=arena.name,
             trial=self.trial,
             goal_names=arena.goal_names,
             time_s=time_s,
-            observations=self.sim.observe(pose_array),
-            truth_sequence=self.order,
+            observations=observations,
+            truth_sequence=tuple(self.order),
             change_steps=tuple(self.change_steps),
             clicks=clicks,
             poses=pose_array,
             source="simulated",
+            goal_events=goal_changes,
         )
+
+
+def _only_present(obs: Observations, present: npt.NDArray[np.bool_]) -> Observations:
+    """``obs`` with the values of absent goals blanked (NaN) and the presence mask set."""
+    blank = np.where(present, 0.0, np.nan)
+    return Observations(
+        angle_deg=obs.angle_deg + blank,
+        path_m=obs.path_m + blank,
+        euclid_m=obs.euclid_m + blank,
+        term_deg=None if obs.term_deg is None else obs.term_deg + blank,
+        present=present,
+    )
 
 
 def _wrap(angle_rad: float) -> float:
@@ -598,6 +670,7 @@ def simulate_trials(
     *,
     first_trial: int = 1,
     simulator: Simulator | None = None,
+    goal_events: Sequence[GoalEventSpec] = (),
 ) -> list[Trial]:
     """Simulate ``n_trials`` trials of ``arena``; trial ``k`` uses the ``k``-th child of ``rng``.
 
@@ -616,6 +689,8 @@ def simulate_trials(
         Number of the first trial.
     simulator : Simulator, optional
         Reuse one (its fields are solved already); must belong to ``arena``.
+    goal_events : sequence of GoalEventSpec
+        Goals appearing and disappearing in every trial (:mod:`boir.sim.goal_events`).
 
     Examples
     --------
@@ -630,4 +705,7 @@ def simulate_trials(
         raise ParameterError(f"number of trials: expected an integer >= 1, got {n_trials!r}")
     sim = simulator if simulator is not None else Simulator(arena, params)
     children: Sequence[np.random.Generator] = rng.spawn(n_trials)
-    return [sim.run(child, trial=first_trial + k) for k, child in enumerate(children)]
+    return [
+        sim.run(child, trial=first_trial + k, goal_events=goal_events)
+        for k, child in enumerate(children)
+    ]
