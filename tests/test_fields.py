@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import math
 import warnings
+import weakref
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +18,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from boir import fields as fields_module
 from boir.errors import GoalError, ParameterError
-from boir.fields import FieldSolver, GoalFields, length_field
+from boir.fields import FieldSolver, GoalFields, PathField, length_field
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.io.fieldcache import FieldCache
 from boir.trial import Goal
@@ -457,3 +460,61 @@ def test_unusable_cache_dir_is_one_clear_error(tmp_path: Path) -> None:
     blocker.write_text("x")
     with pytest.raises(ParameterError, match=r"cache_dir .*file\.txt: cannot create"):
         FieldSolver(grid, cache=FieldCache(blocker))
+
+
+@pytest.mark.parametrize("block", [64, 1 << 15])
+def test_nearest_cell_and_excess_in_blocks_equal_whole_array_formulas(
+    block: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # the blocked forms (issue 13: the node's peak memory) against the formulas on whole
+    # arrays: a block of 64 cells is under one row here, so every row is a block edge
+    monkeypatch.setattr(fields_module, "_CELL_BLOCK", block)
+    grid = ascii_grid(ROOMS)
+    params = CostmapParams(inscribed_radius=0.15, inflation_radius=0.3)
+    solver = FieldSolver(grid, params, pose_tolerance_m=0.2)
+    dist, (ri, ci) = ndimage.distance_transform_edt(~solver.traversable, return_indices=True)
+    oracle = (ri.astype(np.int64) * grid.cols + ci).ravel()
+    oracle[(dist * RES).ravel() > 0.2] = -1
+    near = solver.nearest_cell
+    assert near.dtype == np.int64
+    assert (near == -1).any()
+    assert (near >= 0).any()
+    np.testing.assert_array_equal(near, oracle)
+
+    field = solver.solve(Goal("a", *centre(grid, 2, 2)))
+    xs = (np.arange(grid.cols) + 0.5) * RES
+    ys = (np.arange(grid.rows) + 0.5) * RES
+    straight = np.hypot(xs[None, :] - field.source_x_m, ys[:, None] - field.source_y_m)
+    excess = np.asarray(field.length_m - straight, dtype=np.float32)
+    expected = np.append(excess.ravel(), np.float32(np.inf))[oracle].reshape(excess.shape)
+    got = field.excess_m()
+    assert got.dtype == np.float32
+    np.testing.assert_array_equal(got, expected)
+
+
+def test_build_holds_one_field_at_a_time_and_equals_the_list_form() -> None:
+    grid = ascii_grid(ROOMS)
+    goals = [Goal("a", *centre(grid, 2, 2)), Goal("b", *centre(grid, 11, 37))]
+    solver = FieldSolver(grid, NO_INFLATION)
+    listed = GoalFields(solver.solve_all(goals))
+    earlier: list[weakref.ref[PathField]] = []
+    still_alive: list[int] = []
+    built = GoalFields.__new__(GoalFields)
+
+    def watched() -> Iterator[PathField]:
+        for f in solver.iter_solve(goals):
+            gc.collect()
+            still_alive.append(sum(ref() is not None for ref in earlier))
+            earlier.append(weakref.ref(f))
+            yield f
+            del f  # (this generator's own reference)
+
+    built._stack_fields(watched(), len(goals))
+    assert still_alive == [0, 0]  # the first field was freed before the second was solved
+    np.testing.assert_array_equal(built.stack, listed.stack)
+    assert built.goals == listed.goals
+    assert built.sources_m == listed.sources_m
+    via_build = GoalFields.build(grid, goals, NO_INFLATION)
+    np.testing.assert_array_equal(via_build.stack, listed.stack)
+    with pytest.raises(ParameterError, match="at least one field"):
+        GoalFields.build(grid, [], NO_INFLATION)

@@ -57,7 +57,7 @@ import logging
 import math
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal, Protocol, cast
@@ -612,12 +612,26 @@ class PathField:
         rows, cols = self.shape
         xs = self.origin_x_m + (np.arange(cols) + 0.5) * self.resolution_m
         ys = self.origin_y_m + (np.arange(rows) + 0.5) * self.resolution_m
-        dist = np.hypot(xs[None, :] - self.source_x_m, ys[:, None] - self.source_y_m)
-        excess: Float32Array = np.asarray(self.length_m - dist, dtype=np.float32)
+        # in blocks of rows, float64 only in cache-sized temporaries (the difference is taken
+        # in float64 and rounded once, as for whole arrays)
+        excess: Float32Array = np.empty((rows, cols), dtype=np.float32)
+        block = max(1, _CELL_BLOCK // max(cols, 1))
+        dx = xs - self.source_x_m
+        for r0 in range(0, rows, block):
+            r1 = min(r0 + block, rows)
+            dist = np.hypot(dx[None, :], ys[r0:r1, None] - self.source_y_m)
+            np.subtract(self.length_m[r0:r1], dist, out=excess[r0:r1], casting="same_kind")
         if self.nearest_cell is None or self.metric == "euclidean":
             return excess
-        flat = np.append(excess.ravel(), np.float32(np.inf))
-        return np.asarray(flat[self.nearest_cell].reshape(excess.shape), dtype=np.float32)
+        flat = excess.reshape(-1)
+        out: Float32Array = np.empty_like(excess)
+        flat_out = out.reshape(-1)
+        for b0 in range(0, flat.size, _CELL_BLOCK):
+            near = self.nearest_cell[b0 : b0 + _CELL_BLOCK]
+            values = flat.take(np.maximum(near, 0))
+            values[near < 0] = np.inf
+            flat_out[b0 : b0 + near.size] = values
+        return out
 
     def path_length_m(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
         """Path length from world point(s) to the goal, by bilinear interpolation.
@@ -796,11 +810,26 @@ class FieldSolver:
             if not self.traversable.any():
                 self._nearest = np.full(rows * cols, -1, dtype=np.int64)
             else:
-                dist, (ri, ci) = ndimage.distance_transform_edt(
-                    ~self.traversable, return_indices=True
+                # indices only (int32); the distance follows from them in blocks of rows, so
+                # no float64 distance grid or int64 temporaries of the map's size are made
+                index = ndimage.distance_transform_edt(
+                    ~self.traversable, return_distances=False, return_indices=True
                 )
-                near = (ri.astype(np.int64) * cols + ci).ravel()
-                near[(dist * self.grid.resolution_m).ravel() > self.pose_tolerance_m] = -1
+                near = np.empty(rows * cols, dtype=np.int64)
+                h = self.grid.resolution_m
+                block = max(1, _CELL_BLOCK // max(cols, 1))
+                col_of = np.arange(cols)
+                for r0 in range(0, rows, block):
+                    r1 = min(r0 + block, rows)
+                    ri, ci = index[0, r0:r1], index[1, r0:r1]
+                    here = near[r0 * cols : r1 * cols].reshape(r1 - r0, cols)
+                    np.multiply(ri, cols, out=here, dtype=np.int64)
+                    here += ci
+                    d_row = ri - np.arange(r0, r1)[:, None]
+                    d_col = ci - col_of
+                    dist = np.sqrt(d_row * d_row + d_col * d_col)
+                    here[dist * h > self.pose_tolerance_m] = -1
+                del index
                 self._nearest = near
         return self._nearest
 
@@ -917,6 +946,23 @@ class FieldSolver:
 
         Goals are checked (and snapped, with warnings) first, so a bad goal fails fast.
         """
+        self._prepare(goals, workers)
+        if workers == 1 or len(goals) < 2:
+            return [self.solve(g) for g in goals]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the snapping warnings were given above
+            with ThreadPoolExecutor(max_workers=workers) as pool:
+                return list(pool.map(self.solve, goals))
+
+    def iter_solve(self, goals: Sequence[Goal]) -> Iterator[PathField]:
+        """:meth:`solve_all` one goal at a time (one field alive if the caller drops each).
+
+        The goals are checked (and snapped) before the first field is solved.
+        """
+        self._prepare(goals, 1)
+        return (self.solve(g) for g in goals)
+
+    def _prepare(self, goals: Sequence[Goal], workers: int) -> None:
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ParameterError(f"workers: expected an integer >= 1, got {workers!r}")
         names = [g.name for g in goals]
@@ -928,12 +974,6 @@ class FieldSolver:
         for goal in goals:
             self.snap_goal(goal)
         _ = self.labels, (None if self.metric == "euclidean" else self.nearest_cell)
-        if workers == 1 or len(goals) < 2:
-            return [self.solve(g) for g in goals]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # the snapping warnings were given above
-            with ThreadPoolExecutor(max_workers=workers) as pool:
-                return list(pool.map(self.solve, goals))
 
 
 class GoalFields:
@@ -964,39 +1004,59 @@ class GoalFields:
     def __init__(self, fields: Sequence[PathField]) -> None:
         if not fields:
             raise ParameterError("GoalFields: need at least one field")
-        first = fields[0]
-        for f in fields[1:]:
-            if (
-                f.shape != first.shape
-                or f.metric != first.metric
-                or f.resolution_m != first.resolution_m
-                or (f.origin_x_m, f.origin_y_m) != (first.origin_x_m, first.origin_y_m)
-            ):
-                raise ParameterError("GoalFields: fields differ in grid or metric")
-        self.goals: tuple[Goal, ...] = tuple(f.goal for f in fields)
-        self.sources_m: tuple[tuple[float, float], ...] = tuple(
-            (f.source_x_m, f.source_y_m) for f in fields
+        self._stack_fields(iter(fields), len(fields))
+
+    def _stack_fields(self, fields: Iterator[PathField], n_goals: int) -> None:
+        # Takes one field at a time, so a caller that solves them lazily (build) holds the
+        # stack and one field, not every field as well (issue 13: the node's peak memory).
+        first = next(fields)
+        grid_key = (
+            first.shape,
+            first.metric,
+            first.resolution_m,
+            first.origin_x_m,
+            first.origin_y_m,
         )
-        self.snaps_m: tuple[float, ...] = tuple(f.snap_m for f in fields)
         self.metric = first.metric
         self.resolution_m = first.resolution_m
         self.origin_x_m = first.origin_x_m
         self.origin_y_m = first.origin_y_m
         self.rows, self.cols = first.shape
-        self.n_goals = len(fields)
+        self.n_goals = n_goals
+        goals, sources, snaps = [], [], []
+        stack = np.zeros((0, 0, n_goals), dtype=np.float32)
+        if self.metric != "euclidean":
+            stack = np.full((self.rows + 2, self.cols + 2, n_goals), np.inf, dtype=np.float32)
+
+        def add(f: PathField, k: int) -> None:
+            key = (f.shape, f.metric, f.resolution_m, f.origin_x_m, f.origin_y_m)
+            if key != grid_key:
+                raise ParameterError("GoalFields: fields differ in grid or metric")
+            goals.append(f.goal)
+            sources.append((f.source_x_m, f.source_y_m))
+            snaps.append(f.snap_m)
+            if self.metric != "euclidean":
+                stack[1:-1, 1:-1, k] = f.excess_m()
+
+        # No enumerate or itertools.chain here: both would keep the previous field alive
+        # while the next one is solved (a reused result tuple; the chained arguments).
+        add(first, 0)
+        del first
+        k = 1
+        for f in fields:
+            add(f, k)
+            k += 1
+            del f
+        self.goals: tuple[Goal, ...] = tuple(goals)
+        self.sources_m: tuple[tuple[float, float], ...] = tuple(sources)
+        self.snaps_m: tuple[float, ...] = tuple(snaps)
+        stack.setflags(write=False)
+        self.stack: Float32Array = stack
         self._src = [(float(x), float(y)) for x, y in self.sources_m]
         self._src_x = np.asarray([x for x, _ in self._src], dtype=np.float64)
         self._src_y = np.asarray([y for _, y in self._src], dtype=np.float64)
         self.vectorised = self.n_goals >= VECTOR_MIN_GOALS
         self._inv_h = 1.0 / self.resolution_m
-        if self.metric == "euclidean":
-            self.stack: Float32Array = np.zeros((0, 0, self.n_goals), dtype=np.float32)
-        else:
-            stack = np.full((self.rows + 2, self.cols + 2, self.n_goals), np.inf, dtype=np.float32)
-            for k, f in enumerate(fields):
-                stack[1:-1, 1:-1, k] = f.excess_m()
-            stack.setflags(write=False)
-            self.stack = stack
         self._flat = self.stack.reshape(-1).data  # Python floats on indexing
         self._row_stride = (self.cols + 2) * self.n_goals
 
@@ -1028,6 +1088,12 @@ class GoalFields:
             cache=cache,
             max_memory_bytes=max_memory_bytes,
         )
+        if workers == 1 or len(goals) < 2:
+            if not goals:
+                raise ParameterError("GoalFields: need at least one field")
+            fields = cls.__new__(cls)
+            fields._stack_fields(solver.iter_solve(goals), len(goals))
+            return fields
         return cls(solver.solve_all(goals, workers=workers))
 
     def path_m(self, x_m: float, y_m: float) -> list[float]:

@@ -346,10 +346,29 @@ class StreamingRecognizer:
         """Observe the pose at time ``t_s`` and return the posterior over the goals."""
         # Every argument a finite real number of sane magnitude (issue 9): huge ints, numpy
         # scalars near the float limit and strings are refused here, not deep in the geometry.
-        x_m = finite_real(x_m, "pose x_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
-        y_m = finite_real(y_m, "pose y_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
-        yaw_rad = finite_real(yaw_rad, "pose yaw_rad", error=TrajectoryError, limit=_MAX_YAW_RAD)
-        t = self._check_time(t_s)
+        # The common case (Python floats in range, time not going back) is decided by one
+        # expression; the bounds are finite, so they also refuse NaN and the infinities.
+        # Anything else takes finite_real's full checks and messages.
+        last = self._last_t
+        if (
+            type(x_m) is float
+            and type(y_m) is float
+            and type(yaw_rad) is float
+            and type(t_s) is float
+            and -MAX_COORDINATE_M <= x_m <= MAX_COORDINATE_M
+            and -MAX_COORDINATE_M <= y_m <= MAX_COORDINATE_M
+            and -_MAX_YAW_RAD <= yaw_rad <= _MAX_YAW_RAD
+            and -MAX_TIME_S <= t_s <= MAX_TIME_S
+            and (last is None or t_s >= last)
+        ):
+            t = t_s
+        else:
+            x_m = finite_real(x_m, "pose x_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+            y_m = finite_real(y_m, "pose y_m", error=TrajectoryError, limit=MAX_COORDINATE_M)
+            yaw_rad = finite_real(
+                yaw_rad, "pose yaw_rad", error=TrajectoryError, limit=_MAX_YAW_RAD
+            )
+            t = self._check_time(t_s)
         click, self._pending_click = self._pending_click, None
         fast = self._fast_step
         if fast is not None and self._values is not None:

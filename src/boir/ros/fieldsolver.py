@@ -24,7 +24,7 @@ from boir.grid import OccupancyGrid
 from boir.stream import Observe
 from boir.trial import Goal
 
-__all__ = ["JOB_FILE", "build_observer", "main"]
+__all__ = ["JOB_FILE", "build_observer", "main", "solve_into"]
 
 #: The job the node writes into the folder.
 JOB_FILE = "job.pickle"
@@ -47,6 +47,23 @@ def build_observer(
     return Observer(goals, fields).step
 
 
+def solve_into(
+    grid: OccupancyGrid, goals: Sequence[Goal], costmap: str, metric: str, cache_dir: str | Path
+) -> None:
+    """Solve every goal's field into the cache folder ``cache_dir``, one goal at a time.
+
+    Only one field is alive at a time and no lookup stack is built: the node builds that when
+    it loads the fields (:func:`build_observer`), after this process has ended.
+    """
+    from boir.fields import FieldSolver
+    from boir.grid import costmap_named
+    from boir.io.fieldcache import FieldCache
+
+    solver = FieldSolver(grid, costmap_named(costmap), metric=metric, cache=FieldCache(cache_dir))
+    for _field in solver.iter_solve(goals):
+        pass  # each field is saved in the cache by the solve, then dropped
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Solve the job in the folder given as the only argument; the exit status."""
     # The node decides when to stop (Ctrl-C reaches the whole process group): ignore SIGINT,
@@ -64,7 +81,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with (folder / JOB_FILE).open("rb") as f:
             grid, goals, costmap, metric = pickle.load(f)  # written by the node, not a user
-        build_observer(grid, goals, costmap, metric, folder)
+        solve_into(grid, goals, costmap, metric, folder)
     except Exception as err:  # reported to the node, which logs it and keeps the old map
         (folder / ERROR_FILE).write_text(f"{type(err).__name__}: {err}", encoding="utf-8")
         return 1
