@@ -518,3 +518,25 @@ def test_build_holds_one_field_at_a_time_and_equals_the_list_form() -> None:
     np.testing.assert_array_equal(via_build.stack, listed.stack)
     with pytest.raises(ParameterError, match="at least one field"):
         GoalFields.build(grid, [], NO_INFLATION)
+
+
+def test_store_all_fills_the_cache_without_the_nearest_cell_table(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    grid = ascii_grid(ROOMS)
+    goals = [Goal("a", *centre(grid, 2, 2)), Goal("b", *centre(grid, 11, 37))]
+    with pytest.raises(ParameterError, match="no cache"):
+        FieldSolver(grid, NO_INFLATION).store_all(goals)
+    writer = FieldSolver(grid, NO_INFLATION, cache=FieldCache(tmp_path))
+    writer.store_all(goals)
+    assert writer._nearest is None  # never needed to store lengths
+    assert len(list(tmp_path.iterdir())) == len(goals)
+
+    def no_solving(*args: object, **kwargs: object) -> None:
+        raise AssertionError("solved again although the cache holds the field")
+
+    monkeypatch.setattr(fields_module, "_solve_cost_length", no_solving)
+    loaded = GoalFields.build(grid, goals, NO_INFLATION, cache=FieldCache(tmp_path))
+    monkeypatch.undo()
+    fresh = GoalFields.build(grid, goals, NO_INFLATION)
+    np.testing.assert_array_equal(loaded.stack, fresh.stack)

@@ -893,6 +893,40 @@ class FieldSolver:
 
     def solve(self, goal: Goal) -> PathField:
         """The :class:`PathField` of one goal (from the cache if one is set and holds it)."""
+        sx, sy, snap, length = self._solve_length(goal)
+        nearest = None if self.metric == "euclidean" else self.nearest_cell
+        return PathField(
+            goal=goal,
+            source_x_m=sx,
+            source_y_m=sy,
+            snap_m=snap,
+            metric=self.metric,
+            length_m=length,
+            resolution_m=self.grid.resolution_m,
+            origin_x_m=self.grid.origin_x_m,
+            origin_y_m=self.grid.origin_y_m,
+            nearest_cell=nearest,
+        )
+
+    def store_all(self, goals: Sequence[Goal]) -> None:
+        """Solve every goal's field into the cache, one goal at a time, keeping none.
+
+        What a separate solver process does (:mod:`boir.ros.fieldsolver`): no
+        :class:`PathField` is made, so neither the nearest-cell table nor more than one
+        field is ever in memory. The goals are checked (and snapped) first.
+
+        Raises
+        ------
+        ParameterError
+            The solver has no cache.
+        """
+        if self.cache is None:
+            raise ParameterError("store_all: the FieldSolver has no cache to store fields in")
+        self._prepare(goals, 1, nearest=False)
+        for goal in goals:
+            self._solve_length(goal)
+
+    def _solve_length(self, goal: Goal) -> tuple[float, float, float, Float32Array]:
         sx, sy, snap = self.snap_goal(goal)
         key = self.cache_key(goal) if self.cache is not None else ""
         length = self.cache.load(key, self.grid.shape) if self.cache is not None else None
@@ -927,19 +961,7 @@ class FieldSolver:
             if self.cache is not None:
                 self.cache.save(key, length)
         length.setflags(write=False)
-        nearest = None if self.metric == "euclidean" else self.nearest_cell
-        return PathField(
-            goal=goal,
-            source_x_m=sx,
-            source_y_m=sy,
-            snap_m=snap,
-            metric=self.metric,
-            length_m=length,
-            resolution_m=self.grid.resolution_m,
-            origin_x_m=self.grid.origin_x_m,
-            origin_y_m=self.grid.origin_y_m,
-            nearest_cell=nearest,
-        )
+        return sx, sy, snap, length
 
     def solve_all(self, goals: Sequence[Goal], workers: int = 1) -> list[PathField]:
         """:meth:`solve` for every goal, optionally in ``workers`` threads.
@@ -962,7 +984,7 @@ class FieldSolver:
         self._prepare(goals, 1)
         return (self.solve(g) for g in goals)
 
-    def _prepare(self, goals: Sequence[Goal], workers: int) -> None:
+    def _prepare(self, goals: Sequence[Goal], workers: int, *, nearest: bool = True) -> None:
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise ParameterError(f"workers: expected an integer >= 1, got {workers!r}")
         names = [g.name for g in goals]
@@ -973,7 +995,9 @@ class FieldSolver:
         )
         for goal in goals:
             self.snap_goal(goal)
-        _ = self.labels, (None if self.metric == "euclidean" else self.nearest_cell)
+        _ = self.labels
+        if nearest and self.metric != "euclidean":
+            _ = self.nearest_cell
 
 
 class GoalFields:

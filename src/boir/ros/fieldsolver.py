@@ -52,16 +52,16 @@ def solve_into(
 ) -> None:
     """Solve every goal's field into the cache folder ``cache_dir``, one goal at a time.
 
-    Only one field is alive at a time and no lookup stack is built: the node builds that when
-    it loads the fields (:func:`build_observer`), after this process has ended.
+    Only one field is alive at a time, and neither the nearest-cell table nor the lookup stack
+    is built: the node builds those when it loads the fields (:func:`build_observer`), after
+    this process has ended.
     """
     from boir.fields import FieldSolver
     from boir.grid import costmap_named
     from boir.io.fieldcache import FieldCache
 
     solver = FieldSolver(grid, costmap_named(costmap), metric=metric, cache=FieldCache(cache_dir))
-    for _field in solver.iter_solve(goals):
-        pass  # each field is saved in the cache by the solve, then dropped
+    solver.store_all(goals)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
