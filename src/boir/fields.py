@@ -995,7 +995,8 @@ class FieldSolver:
         )
         for goal in goals:
             self.snap_goal(goal)
-        _ = self.labels
+        if workers > 1:  # made once here, not raced for by the threads
+            _ = self.labels
         if nearest and self.metric != "euclidean":
             _ = self.nearest_cell
 
