@@ -277,17 +277,24 @@ def belief_figure(
     axes = np.asarray(axes).reshape(len(methods), 1)
     t = trial.time_s
     truth = trial.truth_per_step
+    # The true goal's band, the same in every panel: its runs as (start, width) per goal,
+    # drawn as a few bars (a step-wise fill over every time step costs far more to build).
+    # A step's goal holds until the next step's time, as a step="post" fill draws it.
+    edges = np.flatnonzero(np.diff(truth)) + 1
+    run_starts = np.concatenate(([0], edges))
+    run_ends = np.concatenate((edges, [len(truth) - 1]))
+    band: dict[int, list[tuple[float, float]]] = {}
+    for a, b in zip(run_starts.tolist(), run_ends.tolist(), strict=True):
+        if len(truth) and b > a:
+            band.setdefault(int(truth[a]), []).append((float(t[a]), float(t[b] - t[a])))
     for ax, method in zip(axes[:, 0], methods, strict=True):
         belief = traces[method].belief
         for k, name in enumerate(trial.goal_names):
             ax.plot(t, belief[:, k], color=_goal_colour(k), lw=1.6, label=name, rasterized=True)
         # The true goal as a band above the plot area (y 1.03 .. 1.12).
-        for k in range(trial.n_goals):
-            mask = truth == k
-            if mask.any():
-                ax.fill_between(
-                    t, 1.03, 1.12, where=mask, color=_goal_colour(k), step="post", linewidth=0
-                )
+        for k, runs in band.items():
+            if 0 <= k < trial.n_goals:
+                ax.broken_barh(runs, (1.03, 0.09), color=_goal_colour(k), linewidth=0)
         n_marks = max(1, trial.n_steps // 12)
         for k in range(trial.n_goals):
             # A marker every few steps tells goals apart beyond their colour (20+ goals).
