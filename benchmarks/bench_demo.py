@@ -12,7 +12,8 @@ Prints, in one run:
   the report (CSV files, trial files, figures, ``index.html``); its share of the second demo is
   printed against the target of at most 35 %;
 - the same first and second demo as a user runs them: two ``python -m boir demo`` processes
-  (imports included), the second's wall time against the first's.
+  (imports included), the second's wall time against the first's (``--repeat`` pairs, each
+  with a fresh cache; the medians of the walls and of the pairs' ratios).
 
 Run: ``python benchmarks/bench_demo.py [--trials 20] [--seed 0] [--repeat 1]``. It asserts
 nothing.
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -93,25 +95,40 @@ def run(trials: int, seed: int, repeat: int) -> None:
         ("report (second demo − simulation − evaluation) / second", report_s, report_s / warm_s),
     ):
         print(f"{name:52s} {seconds:8.2f} {ratio:8.2f}")
-    with tempfile.TemporaryDirectory() as tmp:
-        cache = Path(tmp) / "cache"
-        argv = ["--trials", str(trials), "--seed", str(seed), "--cache-dir", str(cache)]
-        walls = []
-        for k in range(2):
-            start = time.perf_counter()
-            subprocess.run(
-                [sys.executable, "-m", "boir", "demo", "--out", str(Path(tmp) / f"d{k}"), *argv],
-                check=True,
-                capture_output=True,
-                env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
-            )
-            walls.append(time.perf_counter() - start)
+    firsts, seconds_, ratios = [], [], []
+    for _pair in range(repeat):  # first and second alternate; each pair with its own cache
+        with tempfile.TemporaryDirectory() as tmp:
+            cache = Path(tmp) / "cache"
+            argv = ["--trials", str(trials), "--seed", str(seed), "--cache-dir", str(cache)]
+            walls = []
+            for k in range(2):
+                start = time.perf_counter()
+                subprocess.run(
+                    [
+                        sys.executable,
+                        "-m",
+                        "boir",
+                        "demo",
+                        "--out",
+                        str(Path(tmp) / f"d{k}"),
+                        *argv,
+                    ],
+                    check=True,
+                    capture_output=True,
+                    env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+                )
+                walls.append(time.perf_counter() - start)
+        firsts.append(walls[0])
+        seconds_.append(walls[1])
+        ratios.append(walls[1] / walls[0])
+    med = statistics.median
+    label = f"(own process; median of {repeat} pairs)"
     print(
-        f"{'first python -m boir demo (own process, empty cache)':52s} {walls[0]:8.2f} {1.0:8.2f}"
+        f"{'first python -m boir demo, empty cache':40s}{label:>12s} {med(firsts):8.2f} {1.0:8.2f}"
     )
     print(
-        f"{'second python -m boir demo (own process) / first':52s} {walls[1]:8.2f} "
-        f"{walls[1] / walls[0]:8.2f}"
+        f"{'second python -m boir demo / first':40s}{label:>12s} {med(seconds_):8.2f} "
+        f"{med(ratios):8.2f}"
     )
     print("targets: second / first ≤ 0.80; report share of the demo ≤ 0.35")
 
