@@ -67,9 +67,7 @@ def _clock() -> tuple[float, float]:
 
 def _setup(size: int, seed: int) -> tuple[FieldSolver, Goal]:
     grid = synthetic_grid(size, 0.025, seed)
-    # the guard of issue 9 estimates the old solver's memory (about 4× what it needs now) and
-    # would refuse the 4000 × 4000 map: this benchmark measures the solver, not the guard
-    solver = FieldSolver(grid, ERL_COSTMAP, max_memory_bytes=64 * 1024**3)
+    solver = FieldSolver(grid, ERL_COSTMAP)
     _ = solver.labels, solver.nearest_cell
     x, y = free_points(solver, 1, np.random.default_rng(seed + 1), margin_m=1.5)[0]
     return solver, Goal("a", float(x), float(y))

@@ -576,7 +576,7 @@ def test_issue9_p11_map_memory_is_estimated_before_allocating() -> None:
     small = OccupancyGrid(np.zeros((20, 20), dtype=np.int8), resolution_m=0.5)
     goals = [Goal("a", 1.25, 1.25), Goal("b", 8.75, 8.75)]
     need = check_field_memory(small, 2)
-    assert need == field_memory_bytes((20, 20), 2) == 400 * (320 + 24)
+    assert need == field_memory_bytes((20, 20), 2) == 400 * (96 + 24)
     assert GoalFields.build(small, goals, max_memory_bytes=need).n_goals == 2
     with pytest.raises(MapError, match="more than the limit"):
         GoalFields.build(small, goals, max_memory_bytes=need - 1)

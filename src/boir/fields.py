@@ -104,11 +104,13 @@ _CELL_BLOCK = 1 << 15  # cells per block of the vectorised loops (temporaries in
 #: more; a map that needs more is refused before anything is allocated.
 MAX_FIELD_MEMORY_BYTES = 4 * 1024**3
 
-# Peak memory per map cell, measured on open 1000² and 2000² maps (about 290 bytes for the
-# costmap, the planner costs and one fast-marching solve with its sparse system), with margin;
-# each further solving thread adds another solve's arrays; each goal keeps two float32 fields.
-_BYTES_PER_CELL = 320
-_BYTES_PER_CELL_PER_EXTRA_WORKER = 240
+# Peak memory per map cell, with margin: benchmarks/bench_fields.py measures a process that
+# builds the costmap, the planner costs and the nearest-cell table of a 4000² map and solves one
+# field at 1.11 GiB RSS (about 68 bytes per cell beyond the interpreter); one solve's own arrays
+# are about 50 bytes per cell (190 MiB traced at 2000², docs/performance.md), so each further
+# solving thread adds that much; each goal keeps two float32 fields.
+_BYTES_PER_CELL = 96
+_BYTES_PER_CELL_PER_EXTRA_WORKER = 64
 _BYTES_PER_CELL_PER_GOAL = 12
 _GIB = 1024**3
 
@@ -119,7 +121,7 @@ def field_memory_bytes(shape: tuple[int, int], n_goals: int = 1, workers: int = 
     Examples
     --------
     >>> field_memory_bytes((1000, 1000), n_goals=5) / 1e6
-    380.0
+    156.0
     """
     cells = int(shape[0]) * int(shape[1])
     per_cell = (
