@@ -157,6 +157,23 @@ def test_goal_files_carry_a_radius(tmp_path: Path) -> None:
         parse_goals("goals: [{name: a, x: 1, y: 2, radius: -1}, {name: b, x: 3, y: 4}]")
 
 
+def _two_goals(radius: object) -> str:
+    return f"goals: [{{name: a, x: 1, y: 2, radius: {radius}}}, {{name: b, x: 3, y: 4}}]"
+
+
+def test_goal_and_goal_file_accept_the_same_radii() -> None:
+    # One rule (boir.trial.is_length) for a Goal built in code and a goal read from a file.
+    for good in (0, 2, 1.5):
+        assert Goal("a", 1.0, 2.0, radius_m=good).radius_m == good
+        assert parse_goals(_two_goals(good))[0].radius_m == good
+    for bad in ("-1.0", ".nan", ".inf", "true", "'1'", str(10**400)):
+        with pytest.raises(GoalError, match="field 'radius'"):
+            parse_goals(_two_goals(bad))
+    for value in (-1.0, math.nan, math.inf, True, "1", 10**400):
+        with pytest.raises(DataError, match="radius_m"):
+            Goal("a", 1.0, 2.0, radius_m=value)  # type: ignore[arg-type]
+
+
 def test_many_goals_take_the_vectorised_path_with_areas() -> None:
     from boir.trial import VECTOR_MIN_GOALS
 

@@ -146,6 +146,11 @@ def param(
     return field(default=default, metadata={"boir": spec})
 
 
+def _positive(default: float, unit: str, **kwargs: Any) -> Any:
+    """:func:`param` for a value in ``(0, inf)`` (weights, rates, normalisation maxima)."""
+    return param(default, unit, 0.0, math.inf, low_open=True, high_open=True, **kwargs)
+
+
 class MethodParams:
     """Base of every parameter object: its :meth:`spec`, validation and dict form.
 
@@ -201,14 +206,10 @@ class MethodParams:
 
 @dataclass(frozen=True)
 class _BOIRFields(MethodParams):
-    weight_angle: float = param(0.6, "1", 0.0, math.inf, low_open=True, high_open=True)
-    weight_path: float = param(0.4, "1", 0.0, math.inf, low_open=True, high_open=True)
-    angle_max_deg: float = param(
-        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    path_max_m: float = param(
-        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
+    weight_angle: float = _positive(0.6, "1")
+    weight_path: float = _positive(0.4, "1")
+    angle_max_deg: float = _positive(180.0, "deg", fittable=False)
+    path_max_m: float = _positive(25.0, "m", fittable=False)
     switch_probability: float = param(0.2, "1", 0.0, 1.0)
 
 
@@ -348,7 +349,7 @@ class RBII1Params(MethodParams):
 
     owner: ClassVar[str] = "RBII-1"
 
-    rate_per_m: float = param(5.5, "1/m", 0.0, math.inf, low_open=True, high_open=True)
+    rate_per_m: float = _positive(5.5, "1/m")
     switch_probability: float = param(0.2, "1", 0.0, 1.0)
 
 
@@ -358,7 +359,7 @@ class ECFParams(MethodParams):
 
     owner: ClassVar[str] = "ECF"
 
-    heading_gain: float = param(10.0, "1", 0.0, math.inf, low_open=True, high_open=True)
+    heading_gain: float = _positive(10.0, "1")
 
 
 @dataclass(frozen=True)
@@ -377,9 +378,7 @@ class CTGParams(MethodParams):
 
     owner: ClassVar[str] = "CTG"
 
-    progress_rate_per_m: float = param(
-        3.87, "1/m", 0.0, math.inf, low_open=True, high_open=True, doc="β, per metre of progress"
-    )
+    progress_rate_per_m: float = _positive(3.87, "1/m", doc="β, per metre of progress")
     switch_probability: float = param(0.25, "1", 0.0, 1.0)
 
 
@@ -403,17 +402,11 @@ class BOIRCTGParams(MethodParams):
 
     owner: ClassVar[str] = "BOIR-CTG"
 
-    weight_angle: float = param(0.668, "1", 0.0, math.inf, low_open=True, high_open=True)
-    weight_path: float = param(0.640, "1", 0.0, math.inf, low_open=True, high_open=True)
-    angle_max_deg: float = param(
-        180.0, "deg", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    path_max_m: float = param(
-        25.0, "m", 0.0, math.inf, fittable=False, low_open=True, high_open=True
-    )
-    progress_rate_per_m: float = param(
-        2.76, "1/m", 0.0, math.inf, low_open=True, high_open=True, doc="β, per metre of progress"
-    )
+    weight_angle: float = _positive(0.668, "1")
+    weight_path: float = _positive(0.640, "1")
+    angle_max_deg: float = _positive(180.0, "deg", fittable=False)
+    path_max_m: float = _positive(25.0, "m", fittable=False)
+    progress_rate_per_m: float = _positive(2.76, "1/m", doc="β, per metre of progress")
     switch_probability: float = param(0.374, "1", 0.0, 1.0)
 
     @property

@@ -48,6 +48,7 @@ __all__ = [
     "check_step_values",
     "finite_real",
     "goal_presence",
+    "is_length",
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -70,6 +71,25 @@ MAX_COORDINATE_M = 1e9
 
 #: The largest time boir accepts, in seconds (about the year 5138 as a Unix time).
 MAX_TIME_S = 1e11
+
+
+def is_length(value: object) -> bool:
+    """Whether ``value`` is a length: a Python int or float (not a bool), finite and ``>= 0``.
+
+    Goal radii are checked with it both when a :class:`Goal` is built and when a goal file is
+    read, so the two agree on what they accept.
+
+    Examples
+    --------
+    >>> is_length(2), is_length(0.0), is_length(-1.0), is_length(True), is_length(math.inf)
+    (True, True, False, False, False)
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(value) and value >= 0
+    except OverflowError:  # an int too large for a float
+        return False
 
 
 def finite_real(
@@ -228,11 +248,7 @@ class Goal:
 
     def __post_init__(self) -> None:
         r = self.radius_m
-        if (
-            isinstance(r, bool)
-            or not isinstance(r, (int, float))
-            or not (np.isfinite(r) and r >= 0)
-        ):
+        if not is_length(r):
             raise DataError(
                 f"goal {self.name!r} field radius_m: expected a finite number >= 0, got {r!r}"
             )
@@ -407,15 +423,15 @@ class Observations:
 class Click:
     """An explicit statement of intent by the operator (a point-and-click, AIRM's input).
 
-    Attributes
-    ----------
-    step : int
-        The step at which the click takes effect.
-    goal : int
-        0-based index of the selected goal.
+    Examples
+    --------
+    >>> Click(step=3, goal=1)
+    Click(step=3, goal=1)
     """
 
+    #: The step at which the click takes effect.
     step: int
+    #: 0-based index of the selected goal.
     goal: int
 
 
@@ -423,17 +439,21 @@ class Click:
 class GoalEvent:
     """A goal joining or leaving the goal set during a trial.
 
-    Attributes
-    ----------
-    step : int
-        The first step at which the change holds.
-    kind : {"added", "removed"}
-    goal : int
-        0-based index of the goal in the trial's ``goal_names`` (every goal the trial ever has).
+    Examples
+    --------
+    >>> GoalEvent(step=5, kind="removed", goal=0)
+    GoalEvent(step=5, kind='removed', goal=0)
+    >>> GoalEvent(step=5, kind="gone", goal=0)
+    Traceback (most recent call last):
+    ...
+    boir.errors.DataError: goal event kind: expected 'added' or 'removed', got 'gone'
     """
 
+    #: The first step at which the change holds.
     step: int
+    #: ``"added"`` or ``"removed"``.
     kind: str
+    #: 0-based index of the goal in the trial's ``goal_names`` (every goal the trial ever has).
     goal: int
 
     def __post_init__(self) -> None:
@@ -479,6 +499,9 @@ def goal_presence(
 @dataclass(frozen=True)
 class Trial:
     """One run of an operator towards a sequence of goals.
+
+    :func:`boir.io.trials.load_trials` reads them from a trial folder. Building one checks
+    that the arrays agree with ``goal_names`` and ``time_s`` and that the truth is consistent.
 
     Parameters
     ----------

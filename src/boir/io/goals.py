@@ -32,7 +32,7 @@ import yaml
 
 from boir.errors import DataError, GoalError, short_repr
 from boir.io.yamlfile import load_yaml_file, parse_yaml
-from boir.trial import Goal
+from boir.trial import Goal, is_length
 
 __all__ = [
     "GoalSet",
@@ -146,11 +146,7 @@ def _goal_from(item: Any, k: int, where: str | Path, label_format: str = "goal {
         values.append(float(value))
     # ``radius`` in files; ``radius_m`` as the Goal dataclass names it (its dict form).
     radius = item.get("radius", item.get("radius_m", 0.0))
-    if (
-        isinstance(radius, bool)
-        or not isinstance(radius, (int, float))
-        or not (math.isfinite(radius) and radius >= 0)
-    ):
+    if not is_length(radius):
         raise GoalError(
             f"{where}: {label}: field 'radius': expected a finite number of metres >= 0, "
             f"got {radius!r}"

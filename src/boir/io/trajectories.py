@@ -8,9 +8,9 @@ is radians, counter-clockwise from the map's x axis. Extra columns are ignored.
 Examples
 --------
 >>> import tempfile, pathlib
+>>> rows = ["scenario,trial,step,t,x,y,yaw", "1,1,0,0.0,1.0,2.0,0.5", "1,1,1,0.6,1.2,2.0,0.5"]
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "poses.csv"
->>> _ = path.write_text("scenario,trial,step,t,x,y,yaw\\n1,1,0,0.0,1.0,2.0,0.5\\n"
-...                     "1,1,1,0.6,1.2,2.0,0.5\\n")
+>>> _ = path.write_text("\\n".join(rows) + "\\n")
 >>> (table,) = read_trajectory_csv(path)
 >>> table.scenario, table.trial, table.poses.shape
 ('1', 1, (2, 3))
