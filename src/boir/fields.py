@@ -1022,20 +1022,20 @@ class FieldSolver:
         length = self.cache.load(key, self.grid.shape) if self.cache is not None else None
         if length is None:
             g = self.grid
-            if goal.radius_m > 0 and self.metric == "euclidean":
-                full = np.maximum(
-                    length_field(
-                        self.cost,
-                        sx,
-                        sy,
-                        resolution_m=g.resolution_m,
-                        origin_x_m=g.origin_x_m,
-                        origin_y_m=g.origin_y_m,
-                        metric="euclidean",
-                    )
-                    - goal.radius_m,
-                    0.0,
-                ).astype(np.float32)
+            if self.metric == "euclidean":
+                # One solve from the goal's centre; an area subtracts its radius (clipped at 0).
+                euclid = length_field(
+                    self.cost,
+                    sx,
+                    sy,
+                    resolution_m=g.resolution_m,
+                    origin_x_m=g.origin_x_m,
+                    origin_y_m=g.origin_y_m,
+                    metric="euclidean",
+                )
+                if goal.radius_m > 0:
+                    euclid = np.maximum(euclid - goal.radius_m, 0.0)
+                full = euclid.astype(np.float32)
             elif goal.radius_m > 0:
                 full = _solve_area(
                     self.cost,
@@ -1049,16 +1049,6 @@ class FieldSolver:
                     g.origin_y_m,
                     self.metric,
                 )
-            elif self.metric == "euclidean":
-                full = length_field(
-                    self.cost,
-                    sx,
-                    sy,
-                    resolution_m=g.resolution_m,
-                    origin_x_m=g.origin_x_m,
-                    origin_y_m=g.origin_y_m,
-                    metric="euclidean",
-                ).astype(np.float32)
             else:
                 row, col = g.world_to_cell(sx, sy)
                 label = int(self.labels[row, col])
@@ -1132,13 +1122,15 @@ class GoalFields:
 
     Examples
     --------
+    An empty 3 m × 1 m map, no inflation, goals at either end:
+
     >>> import numpy as np
     >>> from boir.grid import OccupancyGrid, CostmapParams
     >>> from boir.trial import Goal
-    >>> grid = OccupancyGrid(np.zeros((10, 30), dtype=np.int8), resolution_m=0.1)
-    >>> gf = GoalFields.build(grid, [Goal("a", 0.25, 0.55), Goal("b", 2.75, 0.55)],
-    ...                       CostmapParams(inscribed_radius=0, inflation_radius=0),
-    ...                       metric="geodesic")
+    >>> free = OccupancyGrid(np.zeros((10, 30), dtype=np.int8), resolution_m=0.1)
+    >>> no_inflation = CostmapParams(inscribed_radius=0, inflation_radius=0)
+    >>> ends = [Goal("a", 0.25, 0.55), Goal("b", 2.75, 0.55)]
+    >>> gf = GoalFields.build(free, ends, no_inflation, metric="geodesic")
     >>> [round(v, 2) for v in gf.path_m(1.25, 0.55)]
     [1.0, 1.5]
     """
@@ -1257,28 +1249,14 @@ class GoalFields:
                     for (gx, gy), r in zip(self._src, self._radii, strict=True)
                 ]
             return [hypot(gx - x_m, gy - y_m) for gx, gy in self._src]
-        u = (x_m - self.origin_x_m) * self._inv_h - 0.5
-        v = (y_m - self.origin_y_m) * self._inv_h - 0.5
-        # compared as floats first: a far-off (or infinite, or NaN) point is off the map,
-        # never an OverflowError from floor (issue 9)
-        if not (-1.0 <= v < self.rows and -1.0 <= u < self.cols):
+        cell = self._cell_weights(x_m, y_m)
+        if cell is None:
             return [math.inf] * self.n_goals
-        j0 = math.floor(u)
-        i0 = math.floor(v)
-        fx = u - j0
-        fy = v - i0
-        gx = 1.0 - fx
-        gy = 1.0 - fy
-        w00 = gx * gy
-        w01 = fx * gy
-        w10 = gx * fy
-        w11 = fx * fy
+        i0, j0, (w00, w01, w10, w11) = cell
         flat = self._flat
         n = self.n_goals
         if self.vectorised:
-            out_array: list[float] = self._path_m_array(
-                x_m, y_m, i0, j0, (w00, w01, w10, w11)
-            ).tolist()
+            out_array: list[float] = self._path_m_array(x_m, y_m, i0, j0, cell[2]).tolist()
             return out_array
         b00 = ((i0 + 1) * (self.cols + 2) + (j0 + 1)) * n
         b10 = b00 + self._row_stride
@@ -1334,18 +1312,29 @@ class GoalFields:
         if self.metric == "euclidean":
             out: FloatArray = np.hypot(self._src_x - x_m, self._src_y - y_m)
             return out
+        cell = self._cell_weights(x_m, y_m)
+        if cell is None:
+            return np.full(self.n_goals, np.inf)
+        return self._path_m_array(x_m, y_m, *cell)
+
+    def _cell_weights(
+        self, x_m: float, y_m: float
+    ) -> tuple[int, int, tuple[float, float, float, float]] | None:
+        """The cell ``(i0, j0)`` below and left of a pose and the bilinear weights of its four
+        corners ``(w00, w01, w10, w11)``; ``None`` off the map."""
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
-        # as in path_m: compared as floats first, never an OverflowError from floor (issue 9)
+        # compared as floats first: a far-off (or infinite, or NaN) point is off the map,
+        # never an OverflowError from floor (issue 9)
         if not (-1.0 <= v < self.rows and -1.0 <= u < self.cols):
-            return np.full(self.n_goals, np.inf)
+            return None
         j0 = math.floor(u)
         i0 = math.floor(v)
         fx = u - j0
         fy = v - i0
         gx = 1.0 - fx
         gy = 1.0 - fy
-        return self._path_m_array(x_m, y_m, i0, j0, (gx * gy, fx * gy, gx * fy, fx * fy))
+        return i0, j0, (gx * gy, fx * gy, gx * fy, fx * fy)
 
     def path_m_many(self, x_m: npt.ArrayLike, y_m: npt.ArrayLike) -> FloatArray:
         """Vectorised :meth:`path_m`: shape (P, N) for P poses."""

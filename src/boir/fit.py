@@ -940,11 +940,15 @@ def sweep(
 
     Examples
     --------
+    A four-step trial that heads for goal a all along:
+
     >>> import numpy as np
     >>> from boir.trial import Observations, Trial
-    >>> obs = Observations(angle_deg=np.array([[5.0, 90.0]] * 4),
-    ...                    path_m=np.array([[2.0, 6.0]] * 4), euclid_m=np.ones((4, 2)))
-    >>> trial = Trial("1", 1, ("a", "b"), np.arange(4.0), obs, (0,))
+    >>> steps = np.ones((4, 2))
+    >>> obs = Observations(angle_deg=steps * [5.0, 90.0], path_m=steps * [2.0, 6.0],
+    ...                    euclid_m=steps)
+    >>> trial = Trial(scenario="1", trial=1, goal_names=("a", "b"), time_s=np.arange(4.0),
+    ...               observations=obs, truth_sequence=(0,))
     >>> rows = sweep([trial], "BOIR", {"switch_probability": [0.1, 0.5]})
     >>> [(r.point["switch_probability"], r.scenario, round(r.accuracy)) for r in rows]
     [(0.1, '1', 100), (0.5, '1', 100)]

@@ -177,6 +177,7 @@ class _ListStepper:
     _need_term = False
     _n = 0
     _log_belief: Floats
+    _step_time: float | None = None
     last_step_updated = True
 
     @property
@@ -231,6 +232,8 @@ class _ListStepper:
     ) -> Floats:
         """:meth:`step` on plain lists of floats (the streaming fast path); returns the
         log-belief as a list. The lists must hold one value per goal."""
+        # The step's time, for the time-based option (_Recursive._log_values).
+        self._step_time = time_s
         if self._n == 0:
             self.reset(len(angle_deg))
         if click is not None:
@@ -296,7 +299,6 @@ class _Recursive(_ListStepper):
     """Shared state of the recursive recognisers: belief, transition, AIRM's clock."""
 
     _has_progress = False  # CTG's progress term (_Progress)
-    _step_time: float | None = None
     _half_switch = 0.0
 
     def __init__(
@@ -430,22 +432,6 @@ class _Recursive(_ListStepper):
         self._click_steps += 1
         return None if log_action is None else log_action.tolist()
 
-    def step_values(
-        self,
-        angle_deg: Floats,
-        path_m: Floats,
-        euclid_m: Floats,
-        term_deg: Floats | None = None,
-        *,
-        click: int | None = None,
-        time_s: float | None = None,
-    ) -> Floats:
-        # The step's time, for the time-based option (_log_values, _next_log_belief).
-        self._step_time = time_s
-        return super().step_values(
-            angle_deg, path_m, euclid_m, term_deg, click=click, time_s=time_s
-        )
-
     def _log_values(
         self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
     ) -> Floats:
@@ -497,15 +483,7 @@ class BOIR(_Recursive):
         return "BOIR" if self._airm is None else "BOIR-AIRM"
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        p = self.params
-        return boir_log_likelihood_values(
-            angle_deg,
-            path_m,
-            weight_angle=p.weight_angle,
-            weight_path=p.weight_path,
-            angle_max_deg=p.angle_max_deg,
-            path_max_m=p.path_max_m,
-        )
+        return boir_log_likelihood_values(angle_deg, path_m, **_boir_terms(self.params))
 
 
 class RBII1(_Recursive):
@@ -546,7 +524,10 @@ class _Progress(_Recursive):
 
     _has_progress = True
     _prev_path: list[float] | None = None
-    progress_rate_per_m = 1.0
+
+    def __init__(self, params: CTGParams | BOIRCTGParams, timing: TimeBasedParams | None) -> None:
+        self.progress_rate_per_m = params.progress_rate_per_m
+        super().__init__(params.switch_probability, None, timing)
 
     def reset(self, n_goals: int) -> None:
         super().reset(n_goals)
@@ -603,8 +584,7 @@ class CTG(_Progress):
         self, params: CTGParams | None = None, *, timing: TimeBasedParams | None = None
     ) -> None:
         self.params = params or CTGParams()
-        self.progress_rate_per_m = self.params.progress_rate_per_m
-        super().__init__(self.params.switch_probability, None, timing)
+        super().__init__(self.params, timing)
 
     @property
     def name(self) -> str:
@@ -631,23 +611,14 @@ class BOIRCTG(_Progress):
         self, params: BOIRCTGParams | None = None, *, timing: TimeBasedParams | None = None
     ) -> None:
         self.params = params or BOIRCTGParams()
-        self.progress_rate_per_m = self.params.progress_rate_per_m
-        super().__init__(self.params.switch_probability, None, timing)
+        super().__init__(self.params, timing)
 
     @property
     def name(self) -> str:
         return "BOIR-CTG"
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        p = self.params
-        return boir_log_likelihood_values(
-            angle_deg,
-            path_m,
-            weight_angle=p.weight_angle,
-            weight_path=p.weight_path,
-            angle_max_deg=p.angle_max_deg,
-            path_max_m=p.path_max_m,
-        )
+        return boir_log_likelihood_values(angle_deg, path_m, **_boir_terms(self.params))
 
 
 class _Memoryless(_ListStepper):
@@ -837,25 +808,43 @@ def boir_log_beliefs(
     With ``timing`` (and ``time_s``), transitions and evidence are time-based.
     """
     p = params or BOIRParams()
-    log_lik = boir_log_likelihood(
-        observations.angle_deg,
-        observations.path_m,
-        weight_angle=p.weight_angle,
-        weight_path=p.weight_path,
-        angle_max_deg=p.angle_max_deg,
-        path_max_m=p.path_max_m,
-    )
+    log_lik = boir_log_likelihood(observations.angle_deg, observations.path_m, **_boir_terms(p))
     resets = actions = None
     if airm is not None:
         clicks = click_goal_per_step or [None] * observations.n_steps
         resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
-    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
-    log_lik, halves = _apply_timing(log_lik, observations.n_goals, timing, time_s)
+    return _run_timed_filter(
+        log_lik, observations.n_goals, p.switch_probability, timing, time_s, resets, actions
+    )
+
+
+def _boir_terms(params: BOIRParams | BOIRCTGParams) -> dict[str, float]:
+    """BOIR's observation-model parameters (Eq. 1), as keywords of the likelihood functions."""
+    return {
+        "weight_angle": params.weight_angle,
+        "weight_path": params.weight_path,
+        "angle_max_deg": params.angle_max_deg,
+        "path_max_m": params.path_max_m,
+    }
+
+
+def _run_timed_filter(
+    log_lik: FloatArray,
+    n_goals: int,
+    switch_probability: float,
+    timing: TimeBasedParams | None,
+    time_s: FloatArray | None,
+    log_resets: list[FloatArray | None] | None = None,
+    log_actions: list[FloatArray | None] | None = None,
+) -> FloatArray:
+    """The sticky filter of the recursive function forms, with the time-based option applied."""
+    sticky_transition(n_goals, switch_probability=switch_probability)  # validates
+    log_lik, halves = _apply_timing(log_lik, n_goals, timing, time_s)
     return run_sticky_filter(
         log_lik,
-        p.switch_probability,
-        log_resets=resets,
-        log_actions=actions,
+        switch_probability,
+        log_resets=log_resets,
+        log_actions=log_actions,
         switch_probabilities=halves,
         post_switch_probabilities=halves,
     )
@@ -907,13 +896,25 @@ def ctg_log_beliefs(
     [[0.5, 0.5], [0.731059, 0.268941]]
     """
     p = params or CTGParams()
-    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
     state = np.where(np.isinf(observations.path_m), -np.inf, 0.0)
-    state, halves = _apply_timing(state, observations.n_goals, timing, time_s)
-    progress = progress_log_likelihood(observations.path_m, rate_per_m=p.progress_rate_per_m)
+    return _progress_log_beliefs(observations, state, p, time_s, timing)
+
+
+def _progress_log_beliefs(
+    observations: Observations,
+    state: FloatArray,
+    params: CTGParams | BOIRCTGParams,
+    time_s: FloatArray | None,
+    timing: TimeBasedParams | None,
+) -> FloatArray:
+    """The sticky filter on ``state`` (time-weighted) plus CTG's progress term (not weighted)."""
+    n_goals = observations.n_goals
+    sticky_transition(n_goals, switch_probability=params.switch_probability)
+    state, halves = _apply_timing(state, n_goals, timing, time_s)
+    progress = progress_log_likelihood(observations.path_m, rate_per_m=params.progress_rate_per_m)
     return run_sticky_filter(
         state + progress,
-        p.switch_probability,
+        params.switch_probability,
         switch_probabilities=halves,
         post_switch_probabilities=halves,
     )
@@ -928,23 +929,8 @@ def boir_ctg_log_beliefs(
 ) -> FloatArray:
     """BOIR-CTG over a whole trial; log-posterior (T, N)."""
     p = params or BOIRCTGParams()
-    sticky_transition(observations.n_goals, switch_probability=p.switch_probability)
-    state = boir_log_likelihood(
-        observations.angle_deg,
-        observations.path_m,
-        weight_angle=p.weight_angle,
-        weight_path=p.weight_path,
-        angle_max_deg=p.angle_max_deg,
-        path_max_m=p.path_max_m,
-    )
-    state, halves = _apply_timing(state, observations.n_goals, timing, time_s)
-    progress = progress_log_likelihood(observations.path_m, rate_per_m=p.progress_rate_per_m)
-    return run_sticky_filter(
-        state + progress,
-        p.switch_probability,
-        switch_probabilities=halves,
-        post_switch_probabilities=halves,
-    )
+    state = boir_log_likelihood(observations.angle_deg, observations.path_m, **_boir_terms(p))
+    return _progress_log_beliefs(observations, state, p, time_s, timing)
 
 
 def rbii1_log_beliefs(
@@ -957,14 +943,7 @@ def rbii1_log_beliefs(
 ) -> FloatArray:
     """RBII-1 over a whole trial; log-posterior (T, N)."""
     log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
-    sticky_transition(observations.n_goals, switch_probability=switch_probability)  # validates
-    log_lik, halves = _apply_timing(log_lik, observations.n_goals, timing, time_s)
-    return run_sticky_filter(
-        log_lik,
-        switch_probability,
-        switch_probabilities=halves,
-        post_switch_probabilities=halves,
-    )
+    return _run_timed_filter(log_lik, observations.n_goals, switch_probability, timing, time_s)
 
 
 def _normalize_rows(log_conf: FloatArray) -> FloatArray:

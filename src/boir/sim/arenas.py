@@ -33,9 +33,11 @@ Examples
 from __future__ import annotations
 
 import math
+import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -43,7 +45,7 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
-from boir.errors import GoalError, MapError, ParameterError
+from boir.errors import BoirError, GoalError, MapError, ParameterError
 from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid, inflate, planner_costs
 from boir.io.yamlfile import load_yaml_file
 from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
@@ -248,14 +250,26 @@ class Arena:
         return tuple(g.name for g in self.goals)
 
 
-def _check_goal_on_map(grid: OccupancyGrid, goal: Goal) -> None:
-    if not grid.contains(goal.x, goal.y):
+def _cell_on_map(
+    grid: OccupancyGrid,
+    x_m: float,
+    y_m: float,
+    what: str,
+    error: type[BoirError],
+    map_name: str = "",
+) -> tuple[int, int]:
+    """The ``(row, col)`` of a point that must lie on the map; otherwise ``error``, whose message
+    names ``what`` is off the map (``map_name``, if given) and the map's extent."""
+    if not grid.contains(x_m, y_m):
         x0, x1, y0, y1 = grid.extent_m
-        raise GoalError(
-            f"goal {goal.name!r} at ({goal.x}, {goal.y}) is off the map "
-            f"{grid.source or ''} (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})"
-        )
-    row, col = grid.world_to_cell(goal.x, goal.y)
+        where = f" {map_name}" if map_name else ""
+        raise error(f"{what} is off the map{where} (x {x0:g}..{x1:g}, y {y0:g}..{y1:g})")
+    return grid.world_to_cell(x_m, y_m)
+
+
+def _check_goal_on_map(grid: OccupancyGrid, goal: Goal) -> None:
+    what = f"goal {goal.name!r} at ({goal.x}, {goal.y})"
+    row, col = _cell_on_map(grid, goal.x, goal.y, what, GoalError, grid.source)
     if grid.occupied[row, col]:
         raise GoalError(f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in an obstacle")
 
@@ -277,13 +291,8 @@ def check_start(
     ...
     boir.errors.ParameterError: start pose (2, 0.5) is off the map (x 0..1, y 0..1)
     """
-    if not grid.contains(start.x_m, start.y_m):
-        x0, x1, y0, y1 = grid.extent_m
-        raise ParameterError(
-            f"start pose ({start.x_m:g}, {start.y_m:g}) is off the map "
-            f"(x {x0:g}..{x1:g}, y {y0:g}..{y1:g})"
-        )
-    row, col = grid.world_to_cell(start.x_m, start.y_m)
+    what = f"start pose ({start.x_m:g}, {start.y_m:g})"
+    row, col = _cell_on_map(grid, start.x_m, start.y_m, what, ParameterError)
     if grid.occupied[row, col] or grid.unknown[row, col]:
         kind = "an obstacle" if grid.occupied[row, col] else "an unknown cell"
         raise ParameterError(f"start pose ({start.x_m:g}, {start.y_m:g}) lies in {kind}")
@@ -332,89 +341,37 @@ class _Layout:
     goal_events: tuple[GoalEventSpec, ...] = ()
 
 
-_LAYOUTS: dict[str, _Layout] = {
-    "1": _Layout(
-        "open area: heads for b, changes to a midway",
-        (16.0, 14.0),
-        # Open area; two crates well off the route only to give the map some landmarks.
-        ((1.0, 4.0, 2.2, 5.2), (13.6, 3.0, 14.8, 4.2)),
-        (Goal("a", 4.0, 11.0), Goal("b", 8.5, 11.2), Goal("c", 13.0, 10.9)),
-        StartPose(8.3, 2.5, math.pi / 2),
-        IntentScript(sequence=("b", "a"), switch_at_progress=(0.35, 0.65)),
-    ),
-    "2": _Layout(
-        "goals behind obstacles: c throughout, b Euclidean-nearest",
-        (12.0, 12.0),
-        (
-            # A walled box round b with its door at the top left, far from the start.
-            (3.5, 3.5, 8.5, 3.8),
-            (3.5, 3.5, 3.8, 8.5),
-            (8.2, 3.5, 8.5, 8.5),
-            (3.5, 8.2, 4.0, 8.5),
-            (5.8, 8.2, 8.5, 8.5),
-            # The short way round on the west is blocked, so the route to c is the L east then
-            # north.
-            (0.0, 5.8, 3.5, 6.1),
-        ),
-        (Goal("a", 1.8, 10.3), Goal("b", 6.6, 5.4), Goal("c", 10.3, 10.3)),
-        StartPose(1.5, 1.5, 0.0),
-        IntentScript(sequence=("c",)),
-    ),
-    "3": _Layout(
-        "three sub-areas visited a > b > c",
-        (24.0, 12.0),
-        (
-            # Hall along the bottom, three rooms above it; doors A and B are equally far from
-            # the start.
-            (0.0, 5.0, 5.5, 5.3),
-            (7.5, 5.0, 8.8, 5.3),
-            (10.8, 5.0, 16.8, 5.3),
-            (18.8, 5.0, 24.0, 5.3),
-            (8.0, 5.0, 8.3, 12.0),
-            (16.0, 5.0, 16.3, 12.0),
-        ),
-        (Goal("a", 3.5, 9.5), Goal("b", 12.5, 9.5), Goal("c", 20.5, 9.5)),
-        StartPose(8.15, 2.0, math.atan2(7.5, 4.35)),
-        IntentScript(sequence=("a", "b", "c"), clicks=True),
-    ),
-    "4": _Layout(
-        "five dispersed goals, two drawn per trial",
-        (28.0, 16.0),
-        (
-            (5.0, 3.0, 6.2, 4.2),
-            (10.0, 2.5, 11.2, 3.7),
-            (11.5, 6.0, 13.0, 7.5),
-            (16.5, 12.5, 18.0, 14.0),
-            (23.0, 12.0, 24.5, 13.5),
-            (19.0, 5.0, 19.3, 11.0),  # partial wall between b and c
-            (6.5, 11.0, 9.5, 11.3),
-        ),
-        (
-            Goal("a", 8.5, 8.4),
-            Goal("b", 16.0, 9.0),
-            Goal("c", 24.5, 8.0),
-            Goal("d", 21.5, 3.0),
-            Goal("e", 13.0, 13.0),
-        ),
-        StartPose(1.5, 8.0, 0.0),
-        IntentScript(random_goals=2, clicks=True),
-    ),
-    GOAL_EVENT_ARENA: _Layout(
-        "goals that come and go: heads for c; d appears at 8 s, a disappears at 16 s",
-        (20.0, 14.0),
-        ((6.0, 6.0, 7.2, 7.2), (12.5, 8.5, 13.7, 9.7), (2.0, 2.0, 3.0, 3.0)),
-        (Goal("a", 3.0, 11.5), Goal("b", 17.0, 11.5), Goal("c", 10.0, 12.5), Goal("d", 17.0, 3.0)),
-        StartPose(10.0, 1.5, math.pi / 2),
-        IntentScript(sequence=("c", "b")),
-        (GoalEventSpec("add", "d", 8.0), GoalEventSpec("remove", "a", 16.0)),
-    ),
-}
+@cache
+def _layouts() -> dict[str, _Layout]:
+    """The built-in scenarios, read once from the package's ``arenas.toml`` (its header says
+    what each field holds)."""
+    text = resources.files("boir.sim").joinpath("arenas.toml").read_text(encoding="utf-8")
+    return {name: _layout(spec) for name, spec in tomllib.loads(text)["scenario"].items()}
+
+
+def _layout(spec: dict[str, Any]) -> _Layout:
+    start = spec["start"]
+    dx, dy = start["heading"]
+    script = dict(spec["script"])
+    if "sequence" in script:
+        script["sequence"] = tuple(script["sequence"])
+    if "switch_at_progress" in script:
+        script["switch_at_progress"] = tuple(script["switch_at_progress"])
+    return _Layout(
+        spec["title"],
+        tuple(spec["size_m"]),
+        tuple(tuple(wall) for wall in spec["walls_m"]),
+        tuple(Goal(name, x_m, y_m) for name, x_m, y_m in spec["goals"]),
+        StartPose(start["x_m"], start["y_m"], math.atan2(dy, dx)),
+        IntentScript(**script),
+        tuple(GoalEventSpec(*event) for event in spec.get("goal_events", ())),
+    )
 
 
 @cache
 def _build(name: str) -> Arena:
     # Once per name: the arenas are immutable, and drawing and checking one takes a while.
-    layout = _LAYOUTS[name]
+    layout = _layouts()[name]
     canvas = _Canvas(*layout.size_m)
     for wall in layout.walls_m:
         canvas.wall(*wall)
@@ -442,9 +399,9 @@ def normalize_arena_name(name: str) -> str:
         if text.startswith(prefix):
             text = text[len(prefix) :]
             break
-    if text not in _LAYOUTS:
+    if text not in _layouts():
         raise ParameterError(
-            f"unknown scenario {name!r}; expected one of {', '.join(_LAYOUTS)} (or S1 .. S5)"
+            f"unknown scenario {name!r}; expected one of {', '.join(_layouts())} (or S1 .. S5)"
         )
     return text
 
