@@ -37,7 +37,7 @@ import numpy.typing as npt
 from scipy import ndimage
 
 from boir.errors import MapError, ParameterError, short_repr
-from boir.trial import MAX_COORDINATE_M, BoolArray, FloatArray
+from boir.trial import MAX_COORDINATE_M, BoolArray, FloatArray, Int8Array, UInt8Array
 
 __all__ = [
     "COSTMAPS",
@@ -56,8 +56,6 @@ __all__ = [
     "planner_costs",
 ]
 
-Int8Array = npt.NDArray[np.int8]
-UInt8Array = npt.NDArray[np.uint8]
 
 #: Occupancy value (percent) from which a cell counts as an obstacle. map_server's trinary
 #: output writes 100 for occupied cells; map_saver writes ``>= 65`` as occupied.

@@ -45,6 +45,7 @@ __all__ = [
     "StepObservation",
     "Trace",
     "Trial",
+    "check_choice",
     "check_step_values",
     "finite_real",
     "goal_presence",
@@ -54,6 +55,8 @@ __all__ = [
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 BoolArray = npt.NDArray[np.bool_]
+Int8Array = npt.NDArray[np.int8]
+UInt8Array = npt.NDArray[np.uint8]
 #: Per-goal values on the streaming fast path: a list of floats below
 #: :data:`VECTOR_MIN_GOALS` goals, a float64 array from there on.
 Floats = Sequence[float] | FloatArray
@@ -90,6 +93,24 @@ def is_length(value: object) -> bool:
         return math.isfinite(value) and value >= 0
     except OverflowError:  # an int too large for a float
         return False
+
+
+def check_choice(
+    value: object, choices: tuple[str, ...], name: str, *, error: type[BoirError]
+) -> None:
+    """Raise ``error`` naming ``name`` unless ``value`` is one of ``choices``.
+
+    Examples
+    --------
+    >>> check_choice("added", ("added", "removed"), "goal event kind", error=DataError)
+    >>> check_choice("gone", ("added", "removed"), "goal event kind", error=DataError)
+    Traceback (most recent call last):
+    ...
+    boir.errors.DataError: goal event kind: expected 'added' or 'removed', got 'gone'
+    """
+    if value not in choices:
+        expected = ", ".join(repr(c) for c in choices[:-1]) + f" or {choices[-1]!r}"
+        raise error(f"{name}: expected {expected}, got {short_repr(value)}")
 
 
 def finite_real(
@@ -457,8 +478,7 @@ class GoalEvent:
     goal: int
 
     def __post_init__(self) -> None:
-        if self.kind not in ("added", "removed"):
-            raise DataError(f"goal event kind: expected 'added' or 'removed', got {self.kind!r}")
+        check_choice(self.kind, ("added", "removed"), "goal event kind", error=DataError)
 
 
 def goal_presence(

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from boir.errors import GoalError, ParameterError
-from boir.trial import GoalEvent
+from boir.trial import GoalEvent, check_choice
 
 __all__ = ["GoalEventPlan", "GoalEventSpec", "parse_goal_events"]
 
@@ -39,8 +39,7 @@ class GoalEventSpec:
     t_s: float
 
     def __post_init__(self) -> None:
-        if self.kind not in ("add", "remove"):
-            raise ParameterError(f"goal event kind: expected 'add' or 'remove', got {self.kind!r}")
+        check_choice(self.kind, ("add", "remove"), "goal event kind", error=ParameterError)
         if not isinstance(self.goal, str) or not self.goal:
             raise ParameterError(f"goal event: expected a goal name, got {self.goal!r}")
         if not (math.isfinite(self.t_s) and self.t_s >= 0):
