@@ -760,13 +760,20 @@ def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
     out = np.full((trial.n_steps, trial.n_goals), -np.inf, dtype=np.float64)
     for t in range(trial.n_steps):
         now = present[t]
-        for k in [k for k in order if not now[k]]:
+        leaving = [k for k in order if not now[k]]
+        joining = [j for j in np.flatnonzero(now).tolist() if j not in order]
+        # Removals first; additions first only where the removals would leave fewer goals than
+        # the recogniser needs (a set replaced by one that shares fewer than two goals).
+        enough = len(order) - len(leaving) >= int(getattr(recognizer, "min_goals", 2))
+        for k in leaving if enough else ():
             remove(order.index(k))
             order.remove(k)
-        for j in np.flatnonzero(now).tolist():
-            if j not in order:
-                add()
-                order.append(j)
+        for j in joining:
+            add()
+            order.append(j)
+        for k in () if enough else leaving:
+            remove(order.index(k))
+            order.remove(k)
         step = StepObservation(
             angle_deg=obs.angle_deg[t, order],
             path_m=obs.path_m[t, order],

@@ -1,8 +1,10 @@
 """``boir bag2trial`` and ``boir recognize``: ROS bags to trials, and beliefs into a bag copy.
 
-Both read poses, maps and clicks with :mod:`boir.io.bags` (extra ``bag``). ``recognize`` is where
-bags meet recognisers: it runs one recogniser over the bag's trial, step by step exactly as
-:func:`boir.recognizers.run` does, and writes the beliefs into a copy of the bag.
+Both read poses, maps, clicks and goal sets (the goals topic, ``--goals-topic``) with
+:mod:`boir.io.bags` (extra ``bag``); a goal-set change becomes the trial's goal events, which
+``recognize`` replays through the recogniser's ``add_goal`` / ``remove_goal``. ``recognize``
+is where bags meet recognisers: it runs one recogniser over the bag's trial, step by step
+exactly as :func:`boir.recognizers.run` does, and writes the beliefs into a copy of the bag.
 
 Numeric options and ``--transform`` are read as text and checked by :func:`check_options`, so
 a bad value ends, like every other bad input, with one line naming the option and exit code 1.
@@ -28,6 +30,7 @@ from boir.evaluation import MethodConfig
 from boir.grid import COSTMAPS
 from boir.io.bags import (
     DEFAULT_CLICK_TOPICS,
+    DEFAULT_GOALS_TOPIC,
     BagTrial,
     FixedTransform,
     bag_to_trial,
@@ -93,6 +96,14 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
         metavar="TOPIC",
         help="PointStamped or PoseStamped click topics (default "
         f"{' '.join(DEFAULT_CLICK_TOPICS)}); none to ignore clicks",
+    )
+    parser.add_argument(
+        "--goals-topic",
+        default=DEFAULT_GOALS_TOPIC,
+        metavar="TOPIC",
+        help="std_msgs/String goal sets (goal-file YAML documents, the live node's ~goals) that "
+        f"replace the goal set by name from the next step (default {DEFAULT_GOALS_TOPIC}; "
+        "none to ignore them); --goals is the set before the first",
     )
     parser.add_argument(
         "--rate",
@@ -267,6 +278,7 @@ def _bag_trial(args: argparse.Namespace, truth: list[str] | None = None) -> BagT
         click_topics=tuple(args.click_topics),
         map_frame=args.map_frame or goal_set.frame_id,
         transforms=tuple(args.transform),
+        goals_topic=None if args.goals_topic.lower() == "none" else args.goals_topic,
     )
     return bag_to_trial(
         recording,
@@ -298,7 +310,7 @@ def run_bag2trial(args: argparse.Namespace) -> int:
     truth = [n.strip() for n in args.truth.split(">")] if args.truth else None
     made = _bag_trial(args, truth)
     trial = made.trial
-    goals = tuple(read_goals(args.goals))
+    goals = made.goals  # every goal the trial has, the goals topic's included
     inputs = [p for p in (args.bag, args.goals, args.map) if p is not None]
     with output_folder(args, inputs=inputs) as staging:
         # The map goes with the trial (as map_server files), so the folder stands on its own.
@@ -310,6 +322,7 @@ def run_bag2trial(args: argparse.Namespace) -> int:
     print(
         f"wrote {args.out}: {trial.n_steps} steps, {trial.n_goals} goals, "
         f"{len(trial.clicks)} clicks, {trial.time_s[-1]:.1f} s"
+        + (f", {len(trial.goal_events)} goal events" if trial.goal_events else "")
     )
     return 0
 
@@ -366,6 +379,8 @@ def run_recognize(args: argparse.Namespace) -> int:
         belief_topic=args.belief_topic,
         goal_topic=args.goal_topic,
         force=args.force,
+        # After a goal-set change each belief names the goals present then, as the node's does.
+        present=made.trial.present_per_step if made.trial.goal_events else None,
     )
     names = made.trial.goal_names
     final = names[int(trace.estimate[-1])]

@@ -16,6 +16,10 @@ What is read
   Point*) and ``geometry_msgs/msg/PoseStamped`` (``/move_base_simple/goal``, RViz's *2D Nav
   Goal*). A click selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node)
   and takes effect at the first step at or after it, as in :class:`boir.stream.StreamingRecognizer`.
+* **Goal sets** from ``std_msgs/msg/String`` messages (``/boir/goals``, the live node's latched
+  ``~goals``), each a goal-file YAML document that replaces the goal set by name from the first
+  step at or after it: the trial records ``goal_added`` / ``goal_removed`` events and observes
+  only the goals present, as the node's belief does.
 
 Times are the bags' record (log) times, so poses, maps and clicks are ordered as the recorder saw
 them, even when header stamps come from another clock.
@@ -52,9 +56,10 @@ from boir.io.bags.beliefs import (
     read_beliefs,
     write_belief_bag,
 )
-from boir.io.bags.read import read_bag, require_rosbags
+from boir.io.bags.read import DEFAULT_GOALS_TOPIC, read_bag, require_rosbags
 from boir.io.bags.records import (
     BagClick,
+    BagGoalSet,
     BagMap,
     BagRecording,
     BagTrial,
@@ -69,11 +74,13 @@ from boir.ros.messages import CLICK_TYPES, DEFAULT_CLICK_TOPICS, MAP_TYPE, POSE_
 __all__ = [
     "CLICK_TYPES",
     "DEFAULT_CLICK_TOPICS",
+    "DEFAULT_GOALS_TOPIC",
     "MAP_TYPE",
     "MAX_RATE_HZ",
     "MAX_SAMPLED_STEPS",
     "POSE_TYPES",
     "BagClick",
+    "BagGoalSet",
     "BagMap",
     "BagRecording",
     "BagTrial",

@@ -127,6 +127,7 @@ def write_belief_bag(
     belief_topic: str = "/boir/belief",
     goal_topic: str = "/boir/most_probable_goal",
     force: bool = False,
+    present: npt.ArrayLike | None = None,
 ) -> Path:
     """Copy a bag and add the belief and the most probable goal at each step.
 
@@ -140,6 +141,10 @@ def write_belief_bag(
 
     The bag is written beside ``target`` and moved there only when complete; an existing
     ``target`` is refused unless ``force``.
+
+    ``present`` (bool, the shape of ``probabilities``), when the goal set changed during the
+    bag (a trial's ``observations.present``): each belief then names and holds only the goals
+    present at its step, as the live node publishes it.
 
     Raises
     ------
@@ -163,7 +168,7 @@ def write_belief_bag(
         raise OutputError(f"{dst}: exists; pass --force to replace it")
     names = tuple(goal_names)
     try:
-        label = belief_label(names)
+        belief_label(names)
     except GoalError as err:
         raise BagError(str(err)) from err
     stamps = np.asarray(stamps_ns, dtype=np.int64)
@@ -172,6 +177,15 @@ def write_belief_bag(
         raise ParameterError(
             f"probabilities: shape {probs.shape}, expected ({stamps.shape[0]}, {len(names)})"
         )
+    mask = np.ones(probs.shape, dtype=bool) if present is None else np.asarray(present, bool)
+    if mask.shape != probs.shape or not mask.any(axis=1).all():
+        raise ParameterError(
+            f"present: shape {mask.shape}, expected {probs.shape} with a goal at every step"
+        )
+    labels = {
+        row.tobytes(): belief_label(tuple(n for n, here in zip(names, row, strict=True) if here))
+        for row in mask
+    }
     store = get_typestore(Stores.ROS1_NOETIC if version == 1 else Stores.ROS2_HUMBLE)
     array_t = store.types["std_msgs/msg/Float32MultiArray"]
     layout_t = store.types["std_msgs/msg/MultiArrayLayout"]
@@ -239,11 +253,12 @@ def write_belief_bag(
                 def flush(until_ns: int | None) -> int | None:
                     k = nxt
                     while k is not None and (until_ns is None or stamps[k] <= until_ns):
+                        row, n = mask[k], int(mask[k].sum())
                         layout = layout_t(
-                            dim=[dim_t(label=label, size=len(names), stride=len(names))],
+                            dim=[dim_t(label=labels[row.tobytes()], size=n, stride=n)],
                             data_offset=0,
                         )
-                        msg = array_t(layout=layout, data=probs[k].astype(np.float32))
+                        msg = array_t(layout=layout, data=probs[k][row].astype(np.float32))
                         t = int(stamps[k])
                         writer.write(
                             belief_conn, t, serialize(msg, "std_msgs/msg/Float32MultiArray")
@@ -292,6 +307,7 @@ def read_beliefs(
         rows: list[FloatArray] = []
         best: list[str] = []
         names: tuple[str, ...] = ()
+        per_step: list[tuple[str, ...]] = []
         for conn, stamp_ns, msg in _decoded(bag, reader, conns + goal_conns):
             if conn.topic == goal_topic:
                 best.append(str(msg.data))
@@ -303,11 +319,32 @@ def read_beliefs(
             # "a|b|c", or "a,b,c" in bags boir 0.1 wrote
             dim = msg.layout.dim[0]
             names = goal_names_from_label(str(dim.label), int(dim.size) or None)
+            row = np.asarray(msg.data, dtype=np.float64)
+            if row.shape != (len(names),):
+                raise BagError(
+                    f"topic {belief_topic}: a message at {stamp_ns} ns holds {row.size} "
+                    f"values for the {len(names)} goals its label names"
+                )
             stamps.append(int(stamp_ns))
-            rows.append(np.asarray(msg.data, dtype=np.float64))
+            rows.append(row)
+            per_step.append(names)
+    if len(set(per_step)) <= 1:
+        return RecordedBeliefs(
+            stamps_ns=np.asarray(stamps, dtype=np.int64),
+            goal_names=names,
+            probabilities=np.asarray(rows, dtype=np.float64).reshape(len(rows), len(names)),
+            most_probable=tuple(best),
+        )
+    # The goal set changed: one column per goal, in order of first appearance, 0 where absent.
+    every = tuple(dict.fromkeys(n for step in per_step for n in step))
+    column = {n: j for j, n in enumerate(every)}
+    table = np.zeros((len(rows), len(every)), dtype=np.float64)
+    for k, (step, row) in enumerate(zip(per_step, rows, strict=True)):
+        table[k, [column[n] for n in step]] = row
     return RecordedBeliefs(
         stamps_ns=np.asarray(stamps, dtype=np.int64),
-        goal_names=names,
-        probabilities=np.asarray(rows, dtype=np.float64).reshape(len(rows), len(names)),
+        goal_names=every,
+        probabilities=table,
         most_probable=tuple(best),
+        names_per_step=tuple(per_step),
     )

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from boir.errors import SHORT_REPR_LIMIT, BagError, BoirError, MissingExtraError, short_repr
-from boir.io.bags.records import BagClick, BagMap, BagRecording, FixedTransform
+from boir.io.bags.records import BagClick, BagGoalSet, BagMap, BagRecording, FixedTransform
+from boir.io.goals import parse_goals
 from boir.io.yamlfile import load_yaml_file
 from boir.ros.messages import (
     CLICK_TYPES,
@@ -29,7 +30,12 @@ from boir.ros.messages import (
 )
 from boir.trial import MAX_COORDINATE_M
 
-__all__ = ["read_bag", "require_rosbags"]
+__all__ = ["DEFAULT_GOALS_TOPIC", "STRING_TYPE", "read_bag", "require_rosbags"]
+
+#: The live node's ``~goals`` topic for a node named ``/boir`` (``boir-ros1``, ``boir-ros2``).
+DEFAULT_GOALS_TOPIC = "/boir/goals"
+#: The goals topic's message type.
+STRING_TYPE = "std_msgs/msg/String"
 
 _log = logging.getLogger(__name__)
 
@@ -201,8 +207,9 @@ def read_bag(
     click_topics: Sequence[str] = DEFAULT_CLICK_TOPICS,
     map_frame: str = "map",
     transforms: Sequence[FixedTransform] = (),
+    goals_topic: str | None = DEFAULT_GOALS_TOPIC,
 ) -> BagRecording:
-    """Read poses, maps and clicks from a ROS 1 or ROS 2 bag.
+    """Read poses, maps, clicks and goal sets from a ROS 1 or ROS 2 bag.
 
     Parameters
     ----------
@@ -218,6 +225,11 @@ def read_bag(
         The frame goals and maps are in.
     transforms : sequence of FixedTransform
         Fixed poses of other frames in the map frame, for poses and clicks recorded in them.
+    goals_topic : str or None
+        Topic of ``std_msgs/msg/String`` goal sets (the live node's ``~goals``, ``/boir/goals``
+        for the node ``/boir``), each a goal-file YAML document; None, or a topic absent from
+        the bag, reads none. A document that is not a usable goal set (not a goal file, fewer
+        than two goals, another frame) is dropped with a warning, as the node drops it.
 
     Returns
     -------
@@ -252,6 +264,8 @@ def read_bag(
                 _check_type(c.topic, c.msgtype, (MAP_TYPE,), "a map")
             elif c.topic in click_topics:
                 _check_type(c.topic, c.msgtype, CLICK_TYPES, "a click")
+            elif c.topic == goals_topic:
+                _check_type(c.topic, c.msgtype, (STRING_TYPE,), "a goal set")
         if map_topic is not None and map_topic not in topics:
             raise BagError(
                 f"{bag}: the map topic {map_topic} never arrives (the bag has "
@@ -260,12 +274,13 @@ def read_bag(
         wanted = [
             c
             for c in reader.connections
-            if c.topic == pose_topic or c.topic == map_topic or c.topic in click_topics
+            if c.topic in (pose_topic, map_topic, goals_topic) or c.topic in click_topics
         ]
         stamps: list[int] = []
         poses: list[tuple[float, float, float]] = []
         maps: list[BagMap] = []
         clicks: list[BagClick] = []
+        goal_sets: list[BagGoalSet] = []
         bad_poses = 0
         for conn, stamp_ns, msg in _decoded(bag, reader, wanted):
             if conn.topic == pose_topic:
@@ -287,6 +302,10 @@ def read_bag(
                     )
                 grid = grid_from_msg(msg, source=f"{bag}:{conn.topic}@{stamp_ns}")
                 maps.append(BagMap(int(stamp_ns), grid))
+            elif conn.topic == goals_topic:
+                found = _goal_set(str(msg.data), conn.topic, int(stamp_ns), frames.map_frame)
+                if found is not None:
+                    goal_sets.append(found)
             else:
                 frame, x, y = point_of(msg, conn.msgtype)
                 if not _usable(x, y, 0.0):
@@ -329,4 +348,25 @@ def read_bag(
         poses=np.asarray(poses, dtype=np.float64)[order],
         maps=tuple(maps),
         clicks=tuple(clicks),
+        goal_sets=tuple(goal_sets),
     )
+
+
+def _goal_set(text: str, topic: str, stamp_ns: int, map_frame: str) -> BagGoalSet | None:
+    """A goals-topic message as a goal set, or None (logged) where the live node drops it
+    (:meth:`boir.ros.core.NodeCore.on_goals`)."""
+    source = f"{topic}@{stamp_ns}"
+    try:
+        goal_set = parse_goals(text, source=source)
+    except BoirError as err:
+        _log.warning("goal set dropped: %s", " ".join(str(err).split()))
+        return None
+    if norm_frame(goal_set.frame_id) not in (map_frame, ""):
+        _log.warning(
+            "%s: goal set in frame %r, not the map frame %r: dropped",
+            source,
+            goal_set.frame_id,
+            map_frame,
+        )
+        return None
+    return BagGoalSet(stamp_ns, tuple(goal_set.goals), topic)

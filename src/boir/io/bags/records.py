@@ -8,9 +8,17 @@ from dataclasses import dataclass, field
 from boir.errors import ParameterError
 from boir.grid import OccupancyGrid
 from boir.ros.messages import norm_frame, transform_pose_2d
-from boir.trial import FloatArray, IntArray, Trial
+from boir.trial import FloatArray, Goal, IntArray, Trial
 
-__all__ = ["BagClick", "BagMap", "BagRecording", "BagTrial", "FixedTransform", "RecordedBeliefs"]
+__all__ = [
+    "BagClick",
+    "BagGoalSet",
+    "BagMap",
+    "BagRecording",
+    "BagTrial",
+    "FixedTransform",
+    "RecordedBeliefs",
+]
 
 
 @dataclass(frozen=True)
@@ -74,6 +82,15 @@ class BagClick:
 
 
 @dataclass(frozen=True)
+class BagGoalSet:
+    """A goal set recorded in a bag (a ``~goals`` message): it replaces the goals, by name."""
+
+    stamp_ns: int
+    goals: tuple[Goal, ...]
+    topic: str
+
+
+@dataclass(frozen=True)
 class BagMap:
     """A map recorded in a bag (or read from a file, ``stamp_ns`` 0)."""
 
@@ -100,18 +117,22 @@ class BagRecording:
     maps: tuple[BagMap, ...] = ()
     #: Click messages in record order, in the map frame.
     clicks: tuple[BagClick, ...] = ()
+    #: Goal sets from the goals topic in record order (usable ones only), in the map frame.
+    goal_sets: tuple[BagGoalSet, ...] = ()
 
 
 @dataclass(frozen=True)
 class BagTrial:
     """A trial made from a bag, with the record time of each step (for writing beliefs back).
 
-    ``grid`` is the map of the last step.
+    ``grid`` is the map of the last step. ``goals`` holds every goal the trial has, in its
+    ``goal_names`` order, each as it was when last in the set.
     """
 
     trial: Trial
     stamps_ns: IntArray
     grid: OccupancyGrid
+    goals: tuple[Goal, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -122,3 +143,7 @@ class RecordedBeliefs:
     goal_names: tuple[str, ...]
     probabilities: FloatArray
     most_probable: tuple[str, ...] = field(default=())
+    #: The goals each belief message names, when the goal set changed during the bag; then
+    #: ``goal_names`` holds every goal in order of first appearance and ``probabilities`` is 0
+    #: for the goals a message does not name. Empty when every message names the same goals.
+    names_per_step: tuple[tuple[str, ...], ...] = field(default=())

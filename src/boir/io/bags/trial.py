@@ -18,7 +18,16 @@ from boir.grid import OccupancyGrid
 from boir.io.bags.records import BagMap, BagRecording, BagTrial
 from boir.observe import make_observer_factory, nearest_goal
 from boir.ros.limits import MAX_SAMPLED_STEPS, check_click_radius, check_rate
-from boir.trial import Click, FloatArray, Goal, IntArray, Observations, StepObservation, Trial
+from boir.trial import (
+    Click,
+    FloatArray,
+    Goal,
+    GoalEvent,
+    IntArray,
+    Observations,
+    StepObservation,
+    Trial,
+)
 
 __all__ = ["ObserverFactory", "bag_to_trial", "sample_poses"]
 
@@ -118,6 +127,43 @@ def _truth(
     return sequence, tuple(changes)
 
 
+def _goal_sets_per_step(
+    recording: BagRecording, goals: tuple[Goal, ...], stamps: IntArray
+) -> tuple[list[tuple[Goal, ...]], list[tuple[int, tuple[Goal, ...]]]]:
+    """The goal set in force at each step, and the changes ``(step, goal set)``.
+
+    A goal set takes effect at the first step at or after its record time, as a click does; of
+    several before one step the last holds. Matched by name, as the live node matches them: the
+    goals that stay keep their place (with the new coordinates), new ones join last.
+    """
+    current = goals
+    changes: list[tuple[int, tuple[Goal, ...]]] = []
+    for message in recording.goal_sets:
+        step = int(np.searchsorted(stamps, message.stamp_ns, side="left"))
+        if step >= stamps.size:
+            _log.warning(
+                "%s: goal set at %d ns comes after the last step; ignored",
+                message.topic,
+                message.stamp_ns,
+            )
+            continue
+        by_name = {g.name: g for g in message.goals}
+        kept = tuple(by_name[g.name] for g in current if g.name in by_name)
+        current = kept + tuple(g for g in message.goals if g.name not in {k.name for k in kept})
+        if changes and changes[-1][0] == step:
+            changes[-1] = (step, current)
+        else:
+            changes.append((step, current))
+    per_step: list[tuple[Goal, ...]] = []
+    k, current = 0, goals
+    for t in range(stamps.size):
+        while k < len(changes) and changes[k][0] == t:
+            current = changes[k][1]
+            k += 1
+        per_step.append(current)
+    return per_step, changes
+
+
 def bag_to_trial(
     recording: BagRecording,
     goals: Sequence[Goal],
@@ -137,7 +183,10 @@ def bag_to_trial(
     recording : BagRecording
         From :func:`read_bag`.
     goals : sequence of Goal
-        The goal set, in the map frame.
+        The goal set at the start, in the map frame. Goal sets recorded on the goals topic
+        (``recording.goal_sets``) replace it by name from the first step at or after each
+        (:class:`~boir.trial.GoalEvent` ``added`` / ``removed``); steps observe only the goals
+        present, and a set that arrives before the first step is the trial's first set.
     grid : OccupancyGrid, optional
         A map to use instead of the bag's maps.
     rate_hz : float, optional
@@ -192,23 +241,27 @@ def bag_to_trial(
         raise BagError(
             f"{recording.source}: no pose on {recording.pose_topic} arrives after the first map"
         )
-    observers: dict[bytes, Callable[[float, float, float], StepObservation]] = {}
+    per_step, changes = _goal_sets_per_step(recording, goals, stamps)
+    # Every goal the trial has, in order of first appearance; each as last in the set.
+    latest: dict[str, Goal] = {}
+    for step_goals in per_step:
+        for member in step_goals:
+            latest[member.name] = member
+    names = tuple(latest)
+    column = {n: j for j, n in enumerate(names)}
+    observers: dict[
+        tuple[bytes, tuple[Goal, ...]], Callable[[float, float, float], StepObservation]
+    ]
+    observers = {}
     rows: list[StepObservation] = []
-    for (x, y, yaw), k in zip(poses, which, strict=True):
+    for (x, y, yaw), k, step_goals in zip(poses, which, per_step, strict=True):
         g = maps[int(k)].grid
-        key = g.geometry_key()
+        key = (g.geometry_key(), step_goals)
         if key not in observers:
-            observers[key] = factory(g, goals)
+            observers[key] = factory(g, step_goals)
         rows.append(observers[key](float(x), float(y), float(yaw)))
-    terms = [r.term_deg for r in rows]
-    observations = Observations(
-        angle_deg=np.stack([r.angle_deg for r in rows]),
-        path_m=np.stack([r.path_m for r in rows]),
-        euclid_m=np.stack([r.euclid_m for r in rows]),
-        term_deg=None
-        if any(t is None for t in terms)
-        else np.stack([t for t in terms if t is not None]),
-    )
+    events = _goal_events(changes, per_step[0], column)
+    observations = _observations(rows, per_step, column) if events else _dense(rows)
     clicks: list[Click] = []
     for c in recording.clicks:
         step = int(np.searchsorted(stamps, c.stamp_ns, side="left"))
@@ -217,7 +270,9 @@ def bag_to_trial(
                 "%s: click at %d ns comes after the last step; ignored", c.topic, c.stamp_ns
             )
             continue
-        goal = nearest_goal(goals, c.x_m, c.y_m, click_radius_m)
+        # The goals present at the click's step, as the stream selects among its goals.
+        local = nearest_goal(per_step[step], c.x_m, c.y_m, click_radius_m)
+        goal = None if local is None else column[per_step[step][local].name]
         if goal is None:
             _log.warning(
                 "%s: click at (%.2f, %.2f) is more than %.1f m from every goal; ignored",
@@ -229,17 +284,111 @@ def bag_to_trial(
             continue
         clicks.append(Click(step=step, goal=goal))
     clicks.sort(key=lambda c: c.step)
-    sequence, changes = _truth(truth, goals, clicks, poses[-1], recording.source)
+    all_goals = tuple(latest.values())
+    if truth:
+        sequence, change_steps = _truth(truth, all_goals, clicks, poses[-1], recording.source)
+    else:
+        sequence, change_steps = _default_truth(per_step, changes, poses, column)
     built = Trial(
         scenario=scenario,
         trial=trial,
-        goal_names=tuple(g.name for g in goals),
+        goal_names=names,
         time_s=(stamps - stamps[0]).astype(np.float64) / _NS_PER_S,
         observations=observations,
         truth_sequence=sequence,
-        change_steps=changes,
+        change_steps=change_steps,
         clicks=tuple(clicks),
         poses=poses,
         source=recording.source,
+        goal_events=events,
     )
-    return BagTrial(trial=built, stamps_ns=stamps, grid=maps[int(which[-1])].grid)
+    return BagTrial(trial=built, stamps_ns=stamps, grid=maps[int(which[-1])].grid, goals=all_goals)
+
+
+def _default_truth(
+    per_step: Sequence[tuple[Goal, ...]],
+    changes: Sequence[tuple[int, tuple[Goal, ...]]],
+    poses: FloatArray,
+    column: dict[str, int],
+) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """Without a stated truth: the goal the robot ended nearest to among the goals present at
+    every step; if no goal stays throughout, per stretch of one goal set the goal of that set
+    nearest the stretch's last pose (a true goal must be present whenever it holds)."""
+    names_per_step = [{g.name for g in step} for step in per_step]
+    always = [g for g in per_step[-1] if all(g.name in names for names in names_per_step)]
+    if always:
+        final = nearest_goal(always, float(poses[-1, 0]), float(poses[-1, 1]), math.inf)
+        return (column[always[0 if final is None else final].name],), ()
+    starts = [0, *(step for step, _ in changes if step > 0)]
+    ends = [*starts[1:], len(per_step)]
+    sequence: list[int] = []
+    change_steps: list[int] = []
+    for start, end in zip(starts, ends, strict=True):
+        goals = per_step[start]
+        near = nearest_goal(goals, float(poses[end - 1, 0]), float(poses[end - 1, 1]), math.inf)
+        goal = column[goals[0 if near is None else near].name]
+        if not sequence or goal != sequence[-1]:
+            if sequence:
+                change_steps.append(start)
+            sequence.append(goal)
+    return tuple(sequence), tuple(change_steps)
+
+
+def _dense(rows: Sequence[StepObservation]) -> Observations:
+    terms = [r.term_deg for r in rows]
+    return Observations(
+        angle_deg=np.stack([r.angle_deg for r in rows]),
+        path_m=np.stack([r.path_m for r in rows]),
+        euclid_m=np.stack([r.euclid_m for r in rows]),
+        term_deg=None
+        if any(t is None for t in terms)
+        else np.stack([t for t in terms if t is not None]),
+    )
+
+
+def _observations(
+    rows: Sequence[StepObservation],
+    per_step: Sequence[tuple[Goal, ...]],
+    column: dict[str, int],
+) -> Observations:
+    """Observations over every goal the trial has: NaN (and not present) where a goal is absent."""
+    shape = (len(rows), len(column))
+    present = np.zeros(shape, dtype=bool)
+    arrays = {name: np.full(shape, np.nan) for name in ("angle", "path", "euclid", "term")}
+    has_term = all(r.term_deg is not None for r in rows)
+    for t, (row, step_goals) in enumerate(zip(rows, per_step, strict=True)):
+        cols = [column[g.name] for g in step_goals]
+        present[t, cols] = True
+        arrays["angle"][t, cols] = row.angle_deg
+        arrays["path"][t, cols] = row.path_m
+        arrays["euclid"][t, cols] = row.euclid_m
+        if has_term and row.term_deg is not None:
+            arrays["term"][t, cols] = row.term_deg
+    return Observations(
+        angle_deg=arrays["angle"],
+        path_m=arrays["path"],
+        euclid_m=arrays["euclid"],
+        term_deg=arrays["term"] if has_term else None,
+        present=present,
+    )
+
+
+def _goal_events(
+    changes: Sequence[tuple[int, tuple[Goal, ...]]],
+    first: tuple[Goal, ...],
+    column: dict[str, int],
+) -> tuple[GoalEvent, ...]:
+    """The changes of the goal set after the first step as ``removed`` and ``added`` events."""
+    events: list[GoalEvent] = []
+    before = {g.name for g in first}
+    for step, goal_set in changes:
+        if step == 0:
+            continue  # a set before the first step is the trial's first set
+        now = [g.name for g in goal_set]
+        events += [
+            GoalEvent(step, "removed", column[n])
+            for n in sorted(before - set(now), key=column.__getitem__)
+        ]
+        events += [GoalEvent(step, "added", column[n]) for n in now if n not in before]
+        before = set(now)
+    return tuple(events)
