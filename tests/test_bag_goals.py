@@ -201,21 +201,17 @@ def test_goals_topic_of_another_type_is_refused(
     assert not out.exists()
 
 
-def _stream_beliefs(trial_poses: np.ndarray, times_s: np.ndarray, node_order: bool) -> np.ndarray:
+def _stream_beliefs(trial_poses: np.ndarray, times_s: np.ndarray) -> np.ndarray:
     """BOIR-AIRM's StreamingRecognizer over the drive, the goal set changed at CHANGE_STEP:
-    c removed then d added (the trial's order), or d added then c removed (the node's)."""
+    c removed then d added, in the order of the trial replay and the live node."""
     stream = StreamingRecognizer.from_map(tiny_grid(), GOALS, method="BOIR-AIRM")
     out = np.zeros((len(times_s), 4))
     column = {"a": 0, "b": 1, "c": 2, "d": 3}
     for step, ((x, y, yaw), t) in enumerate(zip(trial_poses, times_s, strict=True)):
         if step == CHANGE_STEP:
             at = float(times_s[step - 1])  # the node changes at the last update's time
-            if node_order:
-                stream.add_goal(D, at)
-                stream.remove_goal("c", at)
-            else:
-                stream.remove_goal("c", at)
-                stream.add_goal(D, at)
+            stream.remove_goal("c", at)
+            stream.add_goal(D, at)
         if step == 19:
             stream.click("b")
         belief = stream.update(float(x), float(y), float(yaw), float(t))
@@ -225,22 +221,8 @@ def _stream_beliefs(trial_poses: np.ndarray, times_s: np.ndarray, node_order: bo
     return out
 
 
-@pytest.mark.parametrize(
-    "node_order",
-    [
-        False,
-        pytest.param(
-            True,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="the live node adds the new goals before it removes the old ones "
-                "(NodeCore._process_goals); trials and recognize remove first",
-            ),
-        ),
-    ],
-)
 def test_the_streaming_recognizer_replays_recognize(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, goals_path: Path, node_order: bool
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, goals_path: Path
 ) -> None:
     bag = write_bag(tmp_path / "run", "ros1", changing_messages())
     live: dict[str, Any] = {}
@@ -255,7 +237,7 @@ def test_the_streaming_recognizer_replays_recognize(
     argv = ["recognize", str(bag), "--goals", str(goals_path), "--out", str(tmp_path / "o.bag")]
     assert main(argv) == 0
     times_s = (live["stamps"] - live["stamps"][0]) / 1e9
-    streamed = _stream_beliefs(read_bag(bag).poses, times_s, node_order)
+    streamed = _stream_beliefs(read_bag(bag).poses, times_s)
     np.testing.assert_allclose(
         streamed[:CHANGE_STEP], live["probabilities"][:CHANGE_STEP], rtol=0, atol=1e-9
     )

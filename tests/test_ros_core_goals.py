@@ -48,10 +48,10 @@ def straight(grid: OccupancyGrid, goals: Sequence[Goal]) -> Observe:
 _MAP = MapIn(data=[0] * 100, width=10, height=10, resolution_m=1.0)
 
 
-def _core(synchronous: bool = True) -> tuple[NodeCore, Recorder]:
+def _core(synchronous: bool = True, goals: tuple[Goal, ...] = GOALS) -> tuple[NodeCore, Recorder]:
     log = Recorder()
     core = NodeCore(
-        NodeConfig(goals=GOALS, method="BOIR"),
+        NodeConfig(goals=goals, method="BOIR"),
         observer_factory=straight,
         log=log,
         synchronous=synchronous,
@@ -79,6 +79,29 @@ def test_a_new_goal_set_replaces_the_old_by_name() -> None:
         assert after.most_probable == "c"  # heading straight at c now
         assert {m.goal_name for m in after.markers} == {"b", "c"}
         assert any("added c" in line and "removed a" in line for _, line in log.lines)
+    finally:
+        core.close()
+
+
+def test_a_replaced_goal_leaves_before_the_new_one_joins() -> None:
+    # As the trial replay does it: with enough goals staying, c's mass is renormalised over
+    # a, b first, and d then joins at 1/3 of the new set (a, b scaled by 2/3).
+    three = (*GOALS, Goal("c", 1.0, 8.0))
+    core, _ = _core(goals=three)
+    try:
+        core.on_map(_MAP)
+        before = core.on_pose(PoseIn(t_s=0.0, x_m=1.0, y_m=1.0, yaw_rad=0.0))
+        assert before is not None
+        p_a, p_b, _p_c = before.probabilities
+        doc = (
+            "frame_id: map\ngoals:\n  - {name: a, x: 8, y: 1}\n  - {name: b, x: 8, y: 6}\n"
+            "  - {name: d, x: 4, y: 9}\n"
+        )
+        assert core.on_goals(doc, t_s=0.1)
+        belief = core.belief
+        assert belief.goal_names == ("a", "b", "d")
+        a, b = p_a / (p_a + p_b), p_b / (p_a + p_b)
+        assert belief.probabilities == pytest.approx((a * 2 / 3, b * 2 / 3, 1 / 3), abs=1e-12)
     finally:
         core.close()
 

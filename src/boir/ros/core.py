@@ -1282,11 +1282,20 @@ class NodeCore:
                 observer = None if self._grid is None else self._solve(self._grid, goals)
             # Arrival order (see the module notes): the change happens at the last update's time.
             t = self._last_t if self._last_t is not None else 0.0
+            # As the trial replay (recognizers.run) and boir recognize do it: removals first, so
+            # that a new goal enters at 1/N of the new set; additions first only where the
+            # removals would leave fewer goals than the recogniser needs.
+            needs = int(getattr(self.stream.recognizer, "min_goals", 2))
+            removals_first = len(old) - len(removed) >= needs
             try:
+                if removals_first:
+                    for name in removed:
+                        self.stream.remove_goal(name, t, observe=self._observe)
                 for goal in added:
                     self.stream.add_goal(goal, t, observe=self._observe)
-                for name in removed:
-                    self.stream.remove_goal(name, t, observe=self._observe)
+                if not removals_first:
+                    for name in removed:
+                        self.stream.remove_goal(name, t, observe=self._observe)
             except BoirError as err:
                 self.log.error(f"goal set from {source}: {err}; resetting to it")
                 self._goals = goals
