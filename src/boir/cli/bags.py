@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.common import (
+    InputPaths,
     add_field_memory_option,
     add_subcommand,
     field_memory_limit,
@@ -57,13 +58,10 @@ __all__ = [
 ]
 
 
+_BAG_INPUT = InputPaths("bag", "BAG", "a ROS 1 .bag file or a ROS 2 bag folder (sqlite3 or MCAP)")
+
+
 def _add_input_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "bag",
-        type=Path,
-        metavar="BAG",
-        help="a ROS 1 .bag file or a ROS 2 bag folder (sqlite3 or MCAP)",
-    )
     parser.add_argument(
         "--goals",
         required=True,
@@ -162,7 +160,7 @@ def _add_bag_command(
     out_help: str,
 ) -> argparse.ArgumentParser:
     """A subcommand reading a bag: the input options, then what ``--out`` (required) writes."""
-    parser = add_subcommand(sub, name, run_command, summary)
+    parser = add_subcommand(sub, name, run_command, summary, _BAG_INPUT)
     _add_input_options(parser)
     parser.add_argument("--out", required=True, type=Path, metavar=out_metavar, help=out_help)
     return parser

@@ -29,6 +29,7 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 __all__ = [
     "FIGURE_FORMATS",
     "EvaluationRequest",
+    "InputPaths",
     "add_evaluation_options",
     "add_figure_format_option",
     "add_output_options",
@@ -169,21 +170,47 @@ def add_figure_format_option(parser: argparse.ArgumentParser) -> None:
     )
 
 
+@dataclass(frozen=True)
+class InputPaths:
+    """A command's positional argument: the files or folders it reads.
+
+    ``args.<dest>`` is a Path, or with ``many`` a list of one or more; ``metavar`` names them
+    in the usage line and ``help`` says what they are.
+    """
+
+    dest: str
+    metavar: str
+    help: str
+    many: bool = False
+
+
 def add_subcommand(
-    sub: Any, name: str, run: Callable[[argparse.Namespace], int], summary: str
+    sub: Any,
+    name: str,
+    run: Callable[[argparse.Namespace], int],
+    summary: str,
+    inputs: InputPaths | None = None,
 ) -> argparse.ArgumentParser:
     """Register subcommand ``name`` on ``sub`` (what ``add_subparsers()`` returned).
 
     ``summary`` is its line in ``boir --help``; ``run(args)`` runs it and returns the exit code,
     and the paragraphs of ``run``'s docstring after its first line are the description its own
-    ``--help`` shows, so the command is documented in one place. Returns the subcommand's
-    parser, for its options.
+    ``--help`` shows, so the command is documented in one place. ``inputs`` is its positional
+    argument, if it takes one. Returns the subcommand's parser, for its options.
     """
     description = inspect.cleandoc(run.__doc__ or "").partition("\n\n")[2]
     parser: argparse.ArgumentParser = sub.add_parser(
         name, help=summary, description=description or None
     )
     parser.set_defaults(func=run)
+    if inputs is not None:
+        parser.add_argument(
+            inputs.dest,
+            type=Path,
+            nargs="+" if inputs.many else None,
+            metavar=inputs.metavar,
+            help=inputs.help,
+        )
     return parser
 
 

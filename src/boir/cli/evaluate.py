@@ -9,6 +9,7 @@ from typing import Any
 
 from boir.cli.common import (
     EvaluationRequest,
+    InputPaths,
     add_evaluation_options,
     add_subcommand,
     evaluation_request,
@@ -33,17 +34,14 @@ PLOT_EXTRA_NOTE = (
 
 _SUMMARY = "evaluate the recognisers on a boir trial folder"
 
+_INPUTS = InputPaths(
+    "trials_dir", "DIR", "boir trial folders (their scenario names must not clash)", many=True
+)
+
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "evaluate", run, _SUMMARY)
-    parser.add_argument(
-        "trials_dir",
-        type=Path,
-        nargs="+",
-        metavar="DIR",
-        help="boir trial folders (their scenario names must not clash)",
-    )
+    parser = add_subcommand(sub, "evaluate", run, _SUMMARY, _INPUTS)
     add_evaluation_options(parser)
     parser.add_argument(
         "--report",

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from boir.cli.common import (
+    InputPaths,
     add_evaluation_options,
     add_field_memory_option,
     add_subcommand,
@@ -50,17 +51,17 @@ OBSERVATIONS_HEADER = ("scenario", "trial", "step", "goal", "angle_deg", "path_m
 
 _SUMMARY = "recompute observations from robot poses on the map and evaluate them"
 
+_INPUTS = InputPaths(
+    "trajectories",
+    "TRAJ_CSV",
+    "pose tables with columns scenario,trial,step,t,x,y,yaw (also boir's own steps.csv)",
+    many=True,
+)
+
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "replay", run, _SUMMARY)
-    parser.add_argument(
-        "trajectories",
-        nargs="+",
-        type=Path,
-        metavar="TRAJ_CSV",
-        help="pose tables with columns scenario,trial,step,t,x,y,yaw (also boir's own steps.csv)",
-    )
+    parser = add_subcommand(sub, "replay", run, _SUMMARY, _INPUTS)
     parser.add_argument(
         "--map", required=True, type=Path, metavar="MAP.yaml", help="map_server map (YAML + PGM)"
     )

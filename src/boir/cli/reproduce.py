@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.common import (
+    InputPaths,
     add_evaluation_options,
     add_subcommand,
     evaluation_request,
@@ -22,16 +23,14 @@ __all__ = ["add_parser", "run"]
 
 _SUMMARY = "reproduce the paper's Table I and II from the published recordings"
 
+_INPUTS = InputPaths(
+    "data_dir", "DATA_DIR", "the authors' data_collection folder (data1 .. data4 inside)"
+)
+
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "reproduce", run, _SUMMARY)
-    parser.add_argument(
-        "data_dir",
-        type=Path,
-        metavar="DATA_DIR",
-        help="the authors' data_collection folder (data1 .. data4 inside)",
-    )
+    parser = add_subcommand(sub, "reproduce", run, _SUMMARY, _INPUTS)
     parser.add_argument(
         "--truth",
         type=Path,

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from boir.cli.common import add_subcommand, output_folder, parse_methods
+from boir.cli.common import InputPaths, add_subcommand, output_folder, parse_methods
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
 from boir.errors import MissingExtraError, ParameterError
 from boir.fit import SweepRow, sweep
@@ -24,8 +24,9 @@ _SUMMARY = "score a grid of parameter settings (accuracy, log-loss, earliness)"
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "sweep", run, _SUMMARY)
-    parser.add_argument("data", nargs="+", type=Path, metavar="DATA", help="trial folders")
+    parser = add_subcommand(
+        sub, "sweep", run, _SUMMARY, InputPaths("data", "DATA", "trial folders", many=True)
+    )
     parser.add_argument(
         "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
     )

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from boir.errors import RecordingError, TruthError, short_repr
-from boir.io.files import read_regular_text
+from boir.io.files import parse_finite, read_regular_text
 from boir.trial import Click, IntArray, Observations, Trial
 
 __all__ = [
@@ -101,6 +101,38 @@ _SCENARIO_DIR = re.compile(r"^data(\d+)$")
 _MAX_STAMP_NS = 2**63 - 1
 
 
+def _parse_value_line(path: Path, number: int, line: str) -> tuple[int, float]:
+    """One ``ROS_time_ns,value`` line of a recording file; RecordingError names the line."""
+
+    def malformed() -> RecordingError:
+        return RecordingError(
+            f"{path}, line {number}: expected 'ROS_time_ns,value' with "
+            f"numbers, got {short_repr(line.strip())}"
+        )
+
+    parts = line.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError(line)
+        stamp = int(parts[0])
+    except ValueError as err:
+        raise malformed() from err
+    value = parse_finite(
+        parts[1],
+        bad=malformed,
+        not_finite=lambda: RecordingError(
+            f"{path}, line {number}: value {short_repr(parts[1].strip())} is not a finite number"
+        ),
+    )
+    if not 0 <= stamp <= _MAX_STAMP_NS:
+        # ROS times are unsigned nanoseconds; numpy keeps them as int64
+        raise RecordingError(
+            f"{path}, line {number}: time {short_repr(parts[0].strip())} ns is outside "
+            f"0..{_MAX_STAMP_NS} (a ROS time in nanoseconds)"
+        )
+    return stamp, value
+
+
 def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
     """Read one recording file: ``(times_ns, values)``.
 
@@ -113,27 +145,7 @@ def read_value_file(path: Path) -> tuple[IntArray, np.ndarray]:
     for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip():
             continue
-        parts = line.split(",")
-        try:
-            if len(parts) != 2:
-                raise ValueError(line)
-            stamp, value = int(parts[0]), float(parts[1])
-        except ValueError as err:
-            raise RecordingError(
-                f"{path}, line {number}: expected 'ROS_time_ns,value' with "
-                f"numbers, got {short_repr(line.strip())}"
-            ) from err
-        if not math.isfinite(value):
-            raise RecordingError(
-                f"{path}, line {number}: value {short_repr(parts[1].strip())} "
-                "is not a finite number"
-            )
-        if not 0 <= stamp <= _MAX_STAMP_NS:
-            # ROS times are unsigned nanoseconds; numpy keeps them as int64
-            raise RecordingError(
-                f"{path}, line {number}: time {short_repr(parts[0].strip())} ns is outside "
-                f"0..{_MAX_STAMP_NS} (a ROS time in nanoseconds)"
-            )
+        stamp, value = _parse_value_line(path, number, line)
         times.append(stamp)
         values.append(value)
     if not times:

@@ -23,14 +23,21 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 import stat
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from boir.errors import BoirError
 
-__all__ = ["MAX_INPUT_FILE_BYTES", "read_csv_rows", "read_regular_file", "read_regular_text"]
+__all__ = [
+    "MAX_INPUT_FILE_BYTES",
+    "parse_finite",
+    "read_csv_rows",
+    "read_regular_file",
+    "read_regular_text",
+]
 
 #: The largest input file boir reads whole by default (256 MiB): far above any map image,
 #: goal set or recording of the paper's experiment, far below what would exhaust memory.
@@ -154,3 +161,36 @@ def read_csv_rows(
             return list(reader)
     except csv.Error as err:
         raise error(f"{path}: cannot read ({err})") from err
+
+
+def parse_finite(
+    text: str | None,
+    *,
+    bad: Callable[[], BoirError],
+    not_finite: Callable[[], BoirError],
+) -> float:
+    """A field of an input file as a finite float: ``bad()`` if it is not a number (or missing),
+    ``not_finite()`` if it is NaN or infinite.
+
+    The two callables build the errors, so a reader's messages (naming its file, line and
+    field) cost nothing until a value is refused.
+
+    Examples
+    --------
+    >>> from boir.errors import RecordingError
+    >>> def refuse(message):
+    ...     return lambda: RecordingError(message)
+    >>> parse_finite(" 2.5", bad=refuse("not a number"), not_finite=refuse("not finite"))
+    2.5
+    >>> parse_finite("nan", bad=refuse("not a number"), not_finite=refuse("not finite"))
+    Traceback (most recent call last):
+    ...
+    boir.errors.RecordingError: not finite
+    """
+    try:
+        value = float(text or "")
+    except ValueError as err:
+        raise bad() from err
+    if not math.isfinite(value):
+        raise not_finite()
+    return value

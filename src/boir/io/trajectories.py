@@ -18,14 +18,13 @@ Examples
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from boir.errors import TrajectoryError, short_repr
-from boir.io.files import read_csv_rows
+from boir.io.files import parse_finite, read_csv_rows
 from boir.trial import FloatArray
 
 __all__ = ["TRAJECTORY_COLUMNS", "TrajectoryTable", "read_trajectory_csv"]
@@ -54,6 +53,19 @@ class TrajectoryTable:
     time_s: FloatArray
     poses: FloatArray
     source: str = ""
+
+
+def _pose_value(path: Path, line: int, column: str, text: str | None) -> float:
+    """One of a pose row's t, x, y, yaw: a finite number, or TrajectoryError naming the cell."""
+    return parse_finite(
+        text,
+        bad=lambda: TrajectoryError(
+            f"{path}, line {line}, column {column}: expected a number, got {short_repr(text)}"
+        ),
+        not_finite=lambda: TrajectoryError(
+            f"{path}, line {line}, column {column}: {short_repr(text)} is not a finite number"
+        ),
+    )
 
 
 def read_trajectory_csv(path: Path | str, *, scenario_names: bool = False) -> list[TrajectoryTable]:
@@ -85,22 +97,7 @@ def read_trajectory_csv(path: Path | str, *, scenario_names: bool = False) -> li
                 f"{short_repr(row.get('scenario'))}, {short_repr(row.get('trial'))}, "
                 f"{short_repr(row.get('step'))}"
             ) from err
-        values = []
-        for column in ("t", "x", "y", "yaw"):
-            text = row.get(column)
-            try:
-                value = float(text or "")
-            except ValueError as err:
-                raise TrajectoryError(
-                    f"{path}, line {line}, column {column}: expected a number, "
-                    f"got {short_repr(text)}"
-                ) from err
-            if not math.isfinite(value):
-                raise TrajectoryError(
-                    f"{path}, line {line}, column {column}: {short_repr(text)} "
-                    "is not a finite number"
-                )
-            values.append(value)
+        values = [_pose_value(path, line, c, row.get(c)) for c in ("t", "x", "y", "yaw")]
         groups.setdefault(key, []).append((step, values))
     out = []
     for (scenario, trial), items in groups.items():
