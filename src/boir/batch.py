@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -134,6 +134,16 @@ class TrialBatch:
     mask: BoolArray
     time_s: FloatArray
     click_goal: IntArray
+    #: B, T and N, from the observation arrays.
+    n_trials: int = field(init=False, repr=False, compare=False)
+    n_steps: int = field(init=False, repr=False, compare=False)
+    n_goals: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for name, size in zip(
+            ("n_trials", "n_steps", "n_goals"), self.angle_deg.shape, strict=True
+        ):
+            object.__setattr__(self, name, int(size))
 
     @classmethod
     def from_trials(cls, trials: Sequence[Trial]) -> TrialBatch:
@@ -172,21 +182,6 @@ class TrialBatch:
             for c in trial.clicks:
                 click[b, c.step] = c.goal
         return cls(tuple(trials), angle, path, euclid, term, truth, mask, time_s, click)
-
-    @property
-    def n_trials(self) -> int:
-        """B."""
-        return len(self.trials)
-
-    @property
-    def n_steps(self) -> int:
-        """T, the longest trial's step count."""
-        return int(self.mask.shape[1])
-
-    @property
-    def n_goals(self) -> int:
-        """N."""
-        return int(self.angle_deg.shape[2])
 
     @property
     def steps_per_trial(self) -> IntArray:

@@ -33,19 +33,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
+import boir.params as parameters
 import boir.recognizers as recognizers
 from boir.errors import ParameterError
-from boir.params import (
-    AIRMParams,
-    BOIRAIRMParams,
-    BOIRCTGParams,
-    BOIRParams,
-    CTGParams,
-    ECFParams,
-    MethodParams,
-    RBII1Params,
-    TimeBasedParams,
-)
+from boir.params import MethodParams, TimeBasedParams
 from boir.recognizers import Recognizer
 from boir.trial import FloatArray, Trial
 
@@ -290,15 +281,20 @@ def make_recognizer(
     ``timing`` gives a filtered method time-based transitions and evidence.
     """
     method = get_method(name)
-    if isinstance(params, BOIRParams) and method.params_type is BOIRAIRMParams:
+    if (
+        isinstance(params, parameters.BOIRParams)
+        and method.params_type is parameters.BOIRAIRMParams
+    ):
         airm = fields.pop("airm", None)
-        params = BOIRAIRMParams.of(params, airm if isinstance(airm, AIRMParams) else AIRMParams())
-    elif "airm" in fields and method.params_type is BOIRAIRMParams:
+        params = parameters.BOIRAIRMParams.of(
+            params, airm if isinstance(airm, parameters.AIRMParams) else parameters.AIRMParams()
+        )
+    elif "airm" in fields and method.params_type is parameters.BOIRAIRMParams:
         airm = fields.pop("airm")
         if airm is not None:
-            if not isinstance(airm, AIRMParams):
+            if not isinstance(airm, parameters.AIRMParams):
                 raise ParameterError(f"method {name}: airm: expected AIRMParams")
-            params = BOIRAIRMParams.of(BOIRParams(), airm)
+            params = parameters.BOIRAIRMParams.of(parameters.BOIRParams(), airm)
     if fields:
         base = method.params(params).to_dict()
         params = {**base, **fields}
@@ -308,11 +304,11 @@ def make_recognizer(
 # ---- the built-in methods ------------------------------------------------------------------
 
 
-def _boir_beliefs(trial: Trial, p: BOIRParams) -> FloatArray:
+def _boir_beliefs(trial: Trial, p: parameters.BOIRParams) -> FloatArray:
     return recognizers.boir_log_beliefs(trial.observations, params=p)
 
 
-def _boir_airm_beliefs(trial: Trial, p: BOIRAIRMParams) -> FloatArray:
+def _boir_airm_beliefs(trial: Trial, p: parameters.BOIRAIRMParams) -> FloatArray:
     return recognizers.boir_log_beliefs(
         trial.observations,
         trial.click_goal_per_step,
@@ -322,7 +318,7 @@ def _boir_airm_beliefs(trial: Trial, p: BOIRAIRMParams) -> FloatArray:
     )
 
 
-def _rbii1_beliefs(trial: Trial, p: RBII1Params) -> FloatArray:
+def _rbii1_beliefs(trial: Trial, p: parameters.RBII1Params) -> FloatArray:
     return recognizers.rbii1_log_beliefs(
         trial.observations, rate_per_m=p.rate_per_m, switch_probability=p.switch_probability
     )
@@ -331,7 +327,7 @@ def _rbii1_beliefs(trial: Trial, p: RBII1Params) -> FloatArray:
 register(
     Method(
         "BOIR",
-        BOIRParams,
+        parameters.BOIRParams,
         make=lambda p: recognizers.BOIR(p),
         log_beliefs=_boir_beliefs,
         colour="#1f77b4",
@@ -342,7 +338,7 @@ register(
 register(
     Method(
         "BOIR-AIRM",
-        BOIRAIRMParams,
+        parameters.BOIRAIRMParams,
         make=lambda p: recognizers.BOIR(p.boir, p.airm),
         log_beliefs=_boir_airm_beliefs,
         needs_clicks=True,
@@ -354,7 +350,7 @@ register(
 register(
     Method(
         "RBII-1",
-        RBII1Params,
+        parameters.RBII1Params,
         make=lambda p: recognizers.RBII1(p.rate_per_m, p.switch_probability),
         log_beliefs=_rbii1_beliefs,
         colour="#d62728",
@@ -376,7 +372,7 @@ def _ecf_method(
     # ECF and ECF-geometric: one parameter (the heading gain), passed the same way to both forms.
     return Method(
         name,
-        ECFParams,
+        parameters.ECFParams,
         make=lambda p: recognizer(p.heading_gain),
         log_beliefs=lambda trial, p: log_beliefs(trial.observations, heading_gain=p.heading_gain),
         needs_term=needs_term,
@@ -410,7 +406,7 @@ register(
 register(
     Method(
         "CTG",
-        CTGParams,
+        parameters.CTGParams,
         make=lambda p: recognizers.CTG(p),
         log_beliefs=lambda trial, p: recognizers.ctg_log_beliefs(trial.observations, params=p),
         colour="#8c564b",
@@ -420,7 +416,7 @@ register(
 register(
     Method(
         "BOIR-CTG",
-        BOIRCTGParams,
+        parameters.BOIRCTGParams,
         make=lambda p: recognizers.BOIRCTG(p),
         log_beliefs=lambda trial, p: recognizers.boir_ctg_log_beliefs(trial.observations, params=p),
         colour="#17becf",
