@@ -22,6 +22,7 @@ from tests.test_ros1_node import (  # the fixtures and helpers of the node's tes
     _belief_recorder,
     _node_cmd,
     _pose_msg,
+    _run_driver,
     _small_map,
     _until_beliefs,
     _wait,
@@ -73,22 +74,7 @@ def _run_driver_here(
         **env,
         "PYTHONPATH": os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p),
     }
-    driver = subprocess.Popen(
-        [sys.executable, __file__, "driver-goals"],
-        env=driver_env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    started.append(driver)
-    try:
-        out, err = driver.communicate(timeout=60)
-    except subprocess.TimeoutExpired:
-        from tests.test_ros1_node import _stop
-
-        _stop(driver)
-        out, err = driver.communicate()
-    return driver.returncode, out, err
+    return _run_driver("driver-goals", driver_env, started, 60, script=__file__)
 
 
 def _driver_goals() -> int:

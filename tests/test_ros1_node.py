@@ -139,22 +139,10 @@ def test_node_converges_to_the_driven_goal_and_follows_the_click(
             stderr=subprocess.STDOUT,
         )
     )
-    driver = subprocess.Popen(
-        [sys.executable, __file__, "driver"],
-        env=ros_env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    started.append(driver)
-    try:
-        out, err = driver.communicate(timeout=45)
-    except subprocess.TimeoutExpired:
-        _stop(driver)
-        out, err = driver.communicate()
+    rc, out, err = _run_driver("driver", ros_env, started, 45)
     node_log.close()
     context = f"driver stderr:\n{err}\nnode log:\n{(tmp_path / 'node.log').read_text()}"
-    assert driver.returncode == 0, context
+    assert rc == 0, context
     result = json.loads(out.strip().splitlines()[-1])
 
     drive = result["drive"]
@@ -258,9 +246,11 @@ def _run_driver(
     started: list[subprocess.Popen[Any]],
     timeout_s: float,
     *args: str,
+    script: str = __file__,
 ) -> tuple[int, str, str]:
+    """Run ``script``'s driver ``mode`` against the node; returns (exit code, stdout, stderr)."""
     driver = subprocess.Popen(
-        [sys.executable, __file__, mode, *args],
+        [sys.executable, script, mode, *args],
         env=env,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
