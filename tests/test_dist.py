@@ -146,6 +146,24 @@ def test_local_cluster_gives_the_local_result() -> None:
     assert remote == local
 
 
+def test_local_cluster_starts_while_another_program_holds_the_dashboard_port() -> None:
+    # Dask's default HTTP port (8787) taken by another cluster or program must not stop a fit.
+    holder = socket.socket()
+    try:
+        holder.bind(("0.0.0.0", 8787))
+    except OSError:
+        pass  # already held by something else: the case under test anyway
+    else:
+        holder.listen()
+    try:
+        trials = _trials()[:2]
+        local = fit(trials, ["BOIR"], starts=1, seed=3)
+        with dask_runner(workers=1) as runner:
+            assert fit(trials, ["BOIR"], starts=1, seed=3, runner=runner) == local
+    finally:
+        holder.close()
+
+
 def test_runner_options_are_checked() -> None:
     with pytest.raises(ParameterError, match="exactly one"), dask_runner():
         pass

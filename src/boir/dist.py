@@ -98,7 +98,9 @@ def dask_runner(
                 threads_per_worker=1,
                 processes=True,
                 host="127.0.0.1",
-                dashboard_address=None,
+                # ":0", not None: with None the scheduler still serves HTTP on 8787 and fails
+                # to start when anything else (another cluster, another run) holds that port.
+                dashboard_address=":0",
                 silence_logs=logging.ERROR,
             )
             client = Client(cluster)
