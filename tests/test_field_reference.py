@@ -63,29 +63,3 @@ def test_reference_covers_unreachable_cells(reference: dict[str, Any]) -> None:
     """The rooms map's closed pocket is traversable but unreachable: inf in the reference."""
     length = reference["arrays"]["rooms/g0/length_m"]
     assert np.isinf(length[8:12, 56:62]).all()
-
-
-@pytest.mark.parametrize("dtype", [np.int32, np.int64])
-def test_merge_slots_orders_each_row_by_column(dtype: type[np.signedinteger[Any]]) -> None:
-    """The solver's merge of two sorted (column, value) pairs per row, both code paths."""
-    from boir.fields import _merge_slots
-
-    rng = np.random.default_rng(3)
-    rows = 500
-    cols = np.array([rng.choice(10_000, size=4, replace=False) for _ in range(rows)])
-    a = np.sort(cols[:, :2], axis=1)
-    c = np.sort(cols[:, 2:], axis=1)
-    values = rng.normal(size=(rows, 4)).astype(np.float32)
-    row_indices = np.zeros((rows, 5), dtype=dtype)
-    row_data = np.zeros((rows, 5), dtype=np.float32)
-    ranks = (a[:, 0], a[:, 1], c[:, 0], c[:, 1])
-    _merge_slots(
-        row_indices,
-        row_data,
-        tuple(r.astype(dtype) for r in ranks),
-        tuple(values[:, k].astype(np.float64) for k in range(4)),
-    )
-    stacked = np.column_stack(ranks)
-    order = np.argsort(stacked, axis=1)
-    np.testing.assert_array_equal(row_indices[:, 1:], np.take_along_axis(stacked, order, axis=1))
-    np.testing.assert_array_equal(row_data[:, 1:], np.take_along_axis(values, order, axis=1))

@@ -540,3 +540,40 @@ def test_store_all_fills_the_cache_without_the_nearest_cell_table(
     monkeypatch.undo()
     fresh = GoalFields.build(grid, goals, NO_INFLATION)
     np.testing.assert_array_equal(loaded.stack, fresh.stack)
+
+
+@pytest.mark.parametrize("metric", ["cost", "geodesic"])
+def test_the_solver_keeps_no_float64_grid_and_its_cost_is_the_planners(metric: str) -> None:
+    from boir.grid import inflate, planner_costs
+
+    grid = ascii_grid(ROOMS)
+    params = CostmapParams(inscribed_radius=0.15, inflation_radius=0.4, cost_factor=0.55)
+    solver = FieldSolver(grid, params, metric=metric)
+    want = planner_costs(inflate(grid, params), params)
+    if metric == "geodesic":
+        want = np.where(np.isfinite(want), 1.0, np.inf)
+    np.testing.assert_array_equal(solver.cost, want)
+    kept = [v for v in vars(solver).values() if isinstance(v, np.ndarray) and v.shape == grid.shape]
+    assert kept  # the costmap and the traversable mask
+    assert all(v.itemsize == 1 for v in kept)
+    # the speed of a box is 1 / cost exactly where the planner may go
+    box = (slice(2, 9), slice(3, 40))
+    ok = np.isfinite(want[box])
+    np.testing.assert_array_equal(solver._speed_of(*box)[ok], 1.0 / want[box][ok])
+
+
+def test_labels_take_the_smallest_unsigned_type_that_holds_their_count() -> None:
+    few = FieldSolver(ascii_grid(ROOMS), CostmapParams(inscribed_radius=0.0, inflation_radius=0.0))
+    assert few.labels.dtype == np.uint8
+    # a chequerboard of 1-cell islands between walls: 300 components, more than uint8 holds
+    occupancy = np.full((3, 601), 100, dtype=np.int8)
+    occupancy[1, 1::2] = 0
+    many = FieldSolver(
+        OccupancyGrid(occupancy, resolution_m=RES),
+        CostmapParams(inscribed_radius=0.0, inflation_radius=0.0),
+    )
+    assert int(many.labels.max()) == 300
+    assert many.labels.dtype == np.uint16
+    reference, count = ndimage.label(many.traversable)
+    assert count == 300
+    np.testing.assert_array_equal(many.labels, reference)

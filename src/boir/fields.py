@@ -19,13 +19,12 @@ of the cost-optimal path:
 
        a · D_x L + b · D_y L = h · √(a² + b²)
 
-   Every cell depends only on neighbours with smaller ``T``, so in decreasing-``T`` order the
-   system is upper triangular; scipy's sparse triangular solver (SuperLU) solves it for the
-   whole grid at once — no per-cell Python loop. The unknown is the excess ``L − |p − goal|``
-   (small, so float32 coefficients keep lengths to a few µm; docs/performance.md gives the
-   memory per cell). On an open map the result equals the
-   Euclidean distance to within 0.3 cell; against the traced gradient-descent path it agrees
-   to about 1 % at 0.025 m (tests/test_fields.py).
+   Every cell depends only on neighbours with smaller ``T``, so one pass over the cells in
+   increasing ``T`` (numpy's argsort) solves it: each cell's row gives its ``L`` from lengths
+   already known. The pass is compiled with numba (``_sweep_lengths``, float64 arithmetic,
+   lengths stored as float32; docs/performance.md gives the memory per cell). On an open
+   map the result equals the Euclidean distance to within 0.3 cell; against the traced
+   gradient-descent path it agrees to about 1 % at 0.025 m (tests/test_fields.py).
 3. Lookups interpolate the *excess* ``L − |p − goal|`` bilinearly and add the exact distance of
    the pose, so they are exact at the goal and wherever the path is straight.
 
@@ -52,22 +51,20 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import logging
 import math
-import sys
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Literal, Protocol, cast
 
 import numpy as np
 import numpy.typing as npt
-import scipy.sparse as sps
 import skfmm
 from scipy import ndimage
-from scipy.sparse.linalg import spsolve_triangular
 
 from boir.errors import GoalError, MapError, ParameterError
 from boir.grid import CostmapParams, OccupancyGrid, inflate, planner_costs
@@ -94,8 +91,7 @@ IntArray = npt.NDArray[np.int64]
 
 Metric = Literal["cost", "geodesic", "euclidean"]
 METRICS: tuple[str, ...] = ("cost", "geodesic", "euclidean")
-_CACHE_VERSION = "boir-field-v1"
-_LITTLE = sys.byteorder == "little"
+_CACHE_VERSION = "boir-field-v2"  # v2: the arrival-order sweep (float64; v1: float32 SuperLU)
 _CELL_BLOCK = 1 << 15  # cells per block of the vectorised loops (temporaries in cache)
 
 
@@ -107,8 +103,8 @@ MAX_FIELD_MEMORY_BYTES = 4 * 1024**3
 # Peak memory per map cell, with margin: benchmarks/bench_fields.py measures a process that
 # builds the costmap, the planner costs and the nearest-cell table of a 4000² map and solves one
 # field at 1.11 GiB RSS (about 68 bytes per cell beyond the interpreter); one solve's own arrays
-# are about 50 bytes per cell (190 MiB traced at 2000², docs/performance.md), so each further
-# solving thread adds that much; each goal keeps two float32 fields.
+# peak at about 40 bytes per cell (155 MiB traced at 2000², docs/performance.md), so each
+# further solving thread adds that much; each goal keeps two float32 fields.
 _BYTES_PER_CELL = 96
 _BYTES_PER_CELL_PER_EXTRA_WORKER = 64
 _BYTES_PER_CELL_PER_GOAL = 12
@@ -166,115 +162,85 @@ def _check_metric(metric: str) -> Metric:
     return cast(Metric, metric)
 
 
-def _upwind_coefficients(
-    t: FloatArray,
-    g_x: Float32Array,
-    code_x: npt.NDArray[np.int8],
-    g_y: Float32Array,
-    code_y: npt.NDArray[np.int8],
-) -> None:
-    """Per axis (x, then y) the upwind difference ``g`` ≥ 0 of ``T`` and its stencil code.
+def _sweep_lengths(t: FloatArray, order: npt.NDArray[np.intp], h: float, out: Float32Array) -> None:
+    """Solve the upwind transport equation (module notes, 2.) cell by cell in arrival order.
 
-    Fills the four outputs (shape of ``t``). ``code`` is 0 (no upwind neighbour), ±1 (first
-    order, ``g = T − T₁``) or ±2 (second order, ``g = 1.5 T − 2 T₁ + 0.5 T₂``), negative when
-    the upwind neighbour is on the minus side. Works on blocks of rows copied into a small
-    ``inf``-padded buffer, so the float64 temporaries stay in cache.
+    ``order`` lists the cells (flat indices into ``t``) by increasing ``T``: every cell's upwind
+    neighbours have a smaller ``T``, so their lengths are known when it is reached. Cells with
+    ``T < 0`` are the start circle's, whose lengths ``out`` already holds. A cell whose length
+    is not finite (no downhill neighbour, or downstream of such a cell) gets ``inf``.
+
+    This is the plain-Python form; :func:`_length_sweep` compiles it (numba) for real maps, and
+    the tests check that the two agree.
     """
     rows, cols = t.shape
-    block = max(1, _CELL_BLOCK // max(cols, 1))
-    tp = np.full((min(block, rows) + 4, cols + 4), np.inf)
-    with np.errstate(invalid="ignore"):
-        for r0 in range(0, rows, block):
-            r1 = min(r0 + block, rows)
-            m = r1 - r0
-            lo, hi = max(r0 - 2, 0), min(r1 + 2, rows)
-            tp[: m + 4, 2:-2] = np.inf
-            tp[lo - r0 + 2 : hi - r0 + 2, 2:-2] = t[lo:hi]
-            centre = tp[2 : m + 2, 2:-2]
-            for g_out, code_out, m1, p1, m2, p2 in (
-                (
-                    g_x,
-                    code_x,
-                    tp[2 : m + 2, 1:-3],
-                    tp[2 : m + 2, 3:-1],
-                    tp[2 : m + 2, :-4],
-                    tp[2 : m + 2, 4:],
-                ),
-                (
-                    g_y,
-                    code_y,
-                    tp[1 : m + 1, 2:-2],
-                    tp[3 : m + 3, 2:-2],
-                    tp[0:m, 2:-2],
-                    tp[4 : m + 4, 2:-2],
-                ),
-            ):
-                minus = m1 <= p1
-                t1 = np.minimum(m1, p1)
-                t2 = np.where(minus, m2, p2)
-                g1 = centre - t1
-                g2 = 1.5 * centre - 2.0 * t1 + 0.5 * t2
-                # first order where T decreases one cell out, second where it keeps decreasing
-                first = g1 > 0
-                second = (t2 < t1) & (g2 > 0) & first
-                g_out[r0:r1] = np.where(second, g2, np.where(first, g1, 0.0))
-                code = first.view(np.int8) + second.view(np.int8)
-                code_out[r0:r1] = np.where(minus, -code, code)
+    flat_t = t.ravel()
+    flat_out = out.ravel()
+    inf = math.inf
+    for k in range(order.size):
+        i = order[k]
+        centre = flat_t[i]
+        if centre < 0.0:  # in the start circle: exact straight-line length, already set
+            continue
+        r = i // cols
+        c = i - r * cols
+        diag = 0.0  # the coefficient of L at the cell
+        upwind = 0.0  # the upwind neighbours' lengths, weighted
+        grad_sq = 0.0  # a² + b²
+        for axis in range(2):
+            if axis == 0:
+                step, here, size = 1, c, cols
+            else:
+                step, here, size = cols, r, rows
+            t_minus = flat_t[i - step] if here >= 1 else inf
+            t_plus = flat_t[i + step] if here + 1 < size else inf
+            if t_minus <= t_plus:
+                t1, n1 = t_minus, i - step
+                t2 = flat_t[i - 2 * step] if here >= 2 else inf
+                n2 = i - 2 * step
+            else:
+                t1, n1 = t_plus, i + step
+                t2 = flat_t[i + 2 * step] if here + 2 < size else inf
+                n2 = i + 2 * step
+            g1 = centre - t1
+            if not g1 > 0.0:  # T does not decrease on this axis: no upwind neighbour
+                continue
+            g2 = 1.5 * centre - 2.0 * t1 + 0.5 * t2
+            if t2 < t1 and g2 > 0.0:  # second order: D f = 1.5 f − 2 f₁ + 0.5 f₂
+                diag += 1.5 * g2
+                upwind += g2 * (2.0 * float(flat_out[n1]) - 0.5 * float(flat_out[n2]))
+                grad_sq += g2 * g2
+            else:  # first order: D f = f − f₁
+                diag += g1
+                upwind += g1 * float(flat_out[n1])
+                grad_sq += g1 * g1
+        # a · D_x L + b · D_y L = h √(a² + b²), solved for the cell's L
+        length = (h * math.sqrt(grad_sq) + upwind) / diag if diag > 0.0 else inf
+        flat_out[i] = length if math.isfinite(length) else inf
 
 
-def _merge_slots(
-    row_indices: npt.NDArray[np.integer],
-    row_data: Float32Array,
-    ranks: tuple[npt.NDArray[np.integer], ...],
-    values: tuple[FloatArray, ...],
-) -> None:
-    """Write rows' four off-diagonal entries, two sorted pairs, in increasing column order.
+_Sweep = Callable[[FloatArray, npt.NDArray[np.intp], float, Float32Array], None]
 
-    ``ranks`` = ``(a1, a2, c1, c2)`` with ``a1 < a2`` and ``c1 < c2`` per row, all distinct;
-    ``values`` the coefficients in the same order. Merging two sorted pairs: the first is
-    ``min(a1, c1)``, the last ``max(a2, c2)``, the middle two ``max(a1, c1)`` and
-    ``min(a2, c2)`` in order. For int32 ranks each (rank, float32 value) pair is packed into
-    one int64 whose order is the rank's, so min/max move both at once.
+
+@functools.cache
+def _length_sweep() -> _Sweep:
+    """:func:`_sweep_lengths` compiled by numba (on first use; cached on disk by numba).
+
+    Imported here, not at the top, so that ``import boir`` and a run that only loads cached
+    fields do not pay numba's import (about 0.4 s).
     """
-    a1, a2, c1, c2 = ranks
-    if row_indices.dtype == np.int32:
-        keys = []
-        for rank, value in zip(ranks, values, strict=True):
-            key = rank.astype(np.int64)
-            key <<= 32
-            key |= value.astype(np.float32).view(np.uint32)
-            keys.append(key)
-        ka1, ka2, kc1, kc2 = keys
-        lo = np.maximum(ka1, kc1)
-        hi = np.minimum(ka2, kc2)
-        for column, key in (
-            (1, np.minimum(ka1, kc1)),
-            (2, np.minimum(lo, hi)),
-            (3, np.maximum(lo, hi)),
-            (4, np.maximum(ka2, kc2)),
-        ):
-            words = key.view(np.int32).reshape(-1, 2)  # little-endian: (value, rank)
-            row_indices[:, column] = words[:, 1] if _LITTLE else words[:, 0]
-            row_data[:, column] = (words[:, 0] if _LITTLE else words[:, 1]).view(np.float32)
-        return
-    da1, da2, dc1, dc2 = values
-    first = a1 < c1
-    last = a2 < c2
-    m1, dm1 = np.where(first, c1, a1), np.where(first, dc1, da1)
-    m2, dm2 = np.where(last, a2, c2), np.where(last, da2, dc2)
-    middle = m1 < m2
-    row_indices[:, 1] = np.where(first, a1, c1)
-    row_data[:, 1] = np.where(first, da1, dc1)
-    row_indices[:, 2] = np.where(middle, m1, m2)
-    row_data[:, 2] = np.where(middle, dm1, dm2)
-    row_indices[:, 3] = np.where(middle, m2, m1)
-    row_data[:, 3] = np.where(middle, dm2, dm1)
-    row_indices[:, 4] = np.where(last, c2, a2)
-    row_data[:, 4] = np.where(last, dc2, da2)
+    import numba
+
+    try:
+        compiled = numba.njit(cache=True, nogil=True)(_sweep_lengths)
+    except RuntimeError as err:  # no writable cache folder anywhere: compile in memory
+        log.debug("numba cannot cache the length sweep (%s); compiling in memory", err)
+        compiled = numba.njit(nogil=True)(_sweep_lengths)
+    return cast(_Sweep, compiled)
 
 
 def _solve_cost_length(
-    cost: FloatArray,
+    speed: FloatArray,
     reach: npt.NDArray[np.bool_],
     xs: FloatArray,
     ys: FloatArray,
@@ -286,176 +252,46 @@ def _solve_cost_length(
 ) -> Float32Array:
     """Geometric length of the cost-optimal path on a (cropped) grid; see the module notes.
 
-    ``xs``, ``ys`` are the cell-centre coordinates of the crop; ``reach`` is consumed (it
-    becomes the mask of blocked cells). Only what the next step needs is alive at any time,
-    and dead buffers take the next step's arrays (docs/performance.md: bytes per cell).
-    ``area_radius_m`` > 0 measures from a disc of that radius instead of the point (goal
-    areas, :func:`_solve_area`; lengths inside the disc come out negative and are clipped there).
+    ``speed`` is ``1 / cell cost`` on the crop (a new array, consumed: its blocked cells are
+    set to 1); ``xs``, ``ys`` are the cell-centre coordinates of the crop; ``reach`` is
+    consumed too (it becomes the mask of blocked cells). Only what the next step needs is
+    alive at any time (docs/performance.md: bytes per cell). ``area_radius_m`` > 0 measures
+    from a disc of that radius instead of the point (goal areas, :func:`_solve_area`; lengths
+    inside the disc come out negative and are clipped there).
     """
-    rows, cols = cost.shape
-    size = rows * cols
     phi = np.hypot(xs[None, :] - gx, ys[:, None] - gy)  # distance to the goal, then φ
     if area_radius_m > 0.0:
         phi -= area_radius_m  # the signed distance to the goal's disc
     seed_cells = np.flatnonzero(reach & (phi < radius))
-    seed_dist = phi.ravel()[seed_cells]
+    seed_length = phi.ravel()[seed_cells]  # exact: the straight line (to the disc)
     phi -= radius
-    speed = np.ones(cost.shape)
-    np.divide(1.0, cost, out=speed, where=reach)
+    seed_cost = 1.0 / speed.ravel()[seed_cells]
     blocked = np.logical_not(reach, out=reach)
+    speed[blocked] = 1.0  # masked for fast marching; any positive speed
     del reach
     try:
         t_ma = skfmm.travel_time(np.ma.MaskedArray(phi, mask=blocked), speed, dx=h, order=2)
     except ValueError:  # no zero contour: the reachable region lies inside the seed circle
-        out = np.full(cost.shape, np.inf, dtype=np.float32)
-        out.ravel()[seed_cells] = seed_dist
+        t_ma = None
+    del phi, speed  # (the lengths' buffer comes after them: the peak is fast marching's)
+    out = np.full(blocked.shape, np.inf, dtype=np.float32)
+    out.ravel()[seed_cells] = seed_length
+    if t_ma is None:
         return out
     t = np.ascontiguousarray(np.ma.getdata(t_ma), dtype=np.float64)
     t[np.ma.getmaskarray(t_ma)] = np.inf
     del t_ma
     t[blocked] = np.inf
     del blocked
-    # inside the start circle: travel time from the goal, minus the circle's (monotone, < 0)
-    t.ravel()[seed_cells] = (seed_dist - radius) * cost.ravel()[seed_cells]
-
-    # The float64 buffers of φ and the speed are dead now: the speed's 8 bytes per cell take
-    # the two float32 differences, φ's the two int8 codes.
-    g_buf = speed.reshape(-1).view(np.float32)
-    g_x, g_y = g_buf[:size].reshape(rows, cols), g_buf[size:].reshape(rows, cols)
-    code_buf = phi.reshape(-1).view(np.int8)
-    code_x, code_y = (
-        code_buf[:size].reshape(rows, cols),
-        code_buf[size : 2 * size].reshape(rows, cols),
-    )
-    del phi, speed
-    _upwind_coefficients(t, g_x, code_x, g_y, code_y)
-    for seed_free in (g_x, code_x, g_y, code_y):
-        seed_free.ravel()[seed_cells] = 0  # seeds have known lengths: no upwind entries
-    del seed_free
-
-    # Rows of the system in decreasing-T order: every cell depends only on cells of smaller T,
-    # i.e. on later rows, so the matrix is upper triangular (scipy then solves it as the
-    # transpose of a lower-triangular CSC matrix, without an identity factor).
-    flat_t = t.reshape(-1)
-    n = int(np.count_nonzero(np.isfinite(flat_t)))
-    index = np.int32 if 5 * n + 8 < 2**31 else np.int64  # SuperLU wants C int indices
-    order = np.argsort(flat_t)  # ties carry no weight, so any order among them
-    cells = order[:n][::-1].astype(index)
-    del order
-    # The coefficients in row order (10 bytes per row), so the grids and φ's and the speed's
-    # buffers can go; T's buffer takes the rank of every cell.
-    rows_g = np.empty((2, n), dtype=np.float32)
-    rows_code = np.empty((2, n), dtype=np.int8)
-    for b0 in range(0, n, _CELL_BLOCK):
-        here = cells[b0 : b0 + _CELL_BLOCK]
-        for k, (g_grid, code_grid) in enumerate(((g_x, code_x), (g_y, code_y))):
-            rows_g[k, b0 : b0 + here.size] = g_grid.ravel().take(here.astype(np.intp))
-            rows_code[k, b0 : b0 + here.size] = code_grid.ravel().take(here.astype(np.intp))
-    del g_x, code_x, g_y, code_y, g_buf, code_buf, g_grid, code_grid  # (loop names too)
-    rank = flat_t.view(index)[:size] if index is np.int32 else np.empty(size, index)
-    del flat_t, t
-    rank[cells] = np.arange(n, dtype=index)
-    seed_rows = rank.take(seed_cells)
-    rhs = np.empty(n + 4, dtype=np.float32)
-
-    # The unknown is the excess E = L − D over the straight-line distance D (float64, from the
-    # coordinates): it stays small, so float32 coefficients and a float32 solve keep the
-    # lengths to well under 1 mm, where L itself in float32 would drift by more on long paths.
-    # Each row: the diagonal, then four slots (x: the upwind neighbour and the one beyond it;
-    # y: the same); a slot without a neighbour points at one of four dummy unknowns n..n+3
-    # with coefficient 0. Every row then has five distinct columns, and merging the x and y
-    # pairs (each already in increasing rank) puts them in canonical order without a sort.
-    # Built in blocks of rows so that every temporary stays in cache.
-    dx = xs - gx
-    dy = ys - gy
-    indices: npt.NDArray[np.integer] = np.empty(5 * n + 4, dtype=index)
-    data = np.empty(5 * n + 4, dtype=np.float32)
-    indices[5 * n :] = np.arange(n, n + 4, dtype=index)
-    data[5 * n :] = 1.0
-    rhs[n:] = 0.0
-    row_indices = indices[: 5 * n].reshape(n, 5)
-    row_data = data[: 5 * n].reshape(n, 5)
-    degenerate = 0
-    for b0 in range(0, n, _CELL_BLOCK):
-        b1 = min(b0 + _CELL_BLOCK, n)
-        here = cells[b0:b1].astype(np.intp)
-        row, col = np.divmod(here, cols)
-        dx0 = dx.take(col)
-        dy0 = dy.take(row)
-        dy0 *= dy0
-        dist0 = np.sqrt(dx0 * dx0 + dy0)
-        slots = []
-        for k, step in enumerate((1, cols)):
-            code = rows_code[k, b0:b1].astype(np.intp)
-            g = rows_g[k, b0:b1].astype(np.float64)
-            width = np.abs(code)  # 0 none, 1 first order, 2 second order
-            far = width == 2
-            sign = np.sign(code)
-            r1 = rank.take(here + sign * step)
-            r1[width == 0] = n + 2 * k
-            r2 = rank.take(here + code * step)
-            r2[~far] = n + 2 * k + 1
-            # the distances of the two neighbours (sqrt(x² + y²), as for the row's own cell)
-            if k == 0:
-                d1 = np.sqrt(np.square(dx.take(col + sign)) + dy0)
-                d2 = np.sqrt(np.square(dx.take(col + code)) + dy0)
-            else:
-                d1 = np.sqrt(dx0 * dx0 + np.square(dy.take(row + sign)))
-                d2 = np.sqrt(dx0 * dx0 + np.square(dy.take(row + code)))
-            slots.append((r1, r2, g, width, far, d1, d2))
-        (a1, a2, ga, wa, fa, da1_m, da2_m), (c1, c2, gc, wc, fc, dc1_m, dc2_m) = slots
-        del slots
-        # a · D_x L + b · D_y L = h √(a² + b²), scaled to a unit diagonal (module notes, 2.)
-        diag = ga + gc
-        diag += 0.5 * (ga * fa + gc * fc)
-        flat = diag <= 0  # a cell with no smaller neighbour (ties): no direction
-        degenerate += int(np.count_nonzero(flat))
-        diag[flat] = 1.0
-        inv = 1.0 / diag
-        ga *= inv
-        gc *= inv
-        da1 = -wa * ga
-        da2 = 0.5 * fa * ga
-        dc1 = -wc * gc
-        dc2 = 0.5 * fc * gc
-        # the same row for E: its right-hand side loses the row applied to D
-        rhs_here = np.sqrt(ga * ga + gc * gc)  # = √(a² + b²) / diag
-        rhs_here *= h
-        rhs_here -= dist0
-        rhs_here -= da1 * da1_m + da2 * da2_m + dc1 * dc1_m + dc2 * dc2_m
-        rhs_here[flat] = np.inf
-        rhs[b0:b1] = rhs_here
-        ri = row_indices[b0:b1]
-        rd = row_data[b0:b1]
-        ri[:, 0] = np.arange(b0, b1, dtype=index)
-        rd[:, 0] = 1.0
-        _merge_slots(ri, rd, (a1, a2, c1, c2), (da1, da2, dc1, dc2))
-    del rows_g, rows_code, rank
-    rhs[seed_rows] = 0.0  # seeds: no upwind entries, a unit diagonal, L = D exactly
-    if area_radius_m > 0.0:
-        rhs[seed_rows] = -area_radius_m  # a goal area's seeds: L = D − R (to the disc)
-    degenerate -= seed_rows.size
-    if degenerate:
-        log.debug("path-length field: %d cells without a downhill neighbour", degenerate)
-    indptr = np.empty(n + 5, dtype=index)
-    indptr[: n + 1] = np.arange(0, 5 * n + 1, 5, dtype=index)
-    indptr[n + 1 :] = 5 * n + np.arange(1, 5, dtype=index)
-    matrix = sps.csr_matrix((data, indices, indptr), shape=(n + 4, n + 4))
-    del data, indices, indptr, row_indices, row_data
-    with np.errstate(invalid="ignore"):
-        excess = spsolve_triangular(
-            matrix, rhs, lower=False, unit_diagonal=True, overwrite_A=True, overwrite_b=True
-        )
-    del matrix, rhs
-    out = np.full(cost.shape, np.inf, dtype=np.float32)
-    flat_out = out.reshape(-1)
-    for b0 in range(0, n, _CELL_BLOCK):  # L = E + D
-        here = cells[b0 : b0 + _CELL_BLOCK].astype(np.intp)
-        row, col = np.divmod(here, cols)
-        dist = np.sqrt(np.square(dx.take(col)) + np.square(dy.take(row)))
-        flat_out[here] = excess[b0 : b0 + here.size] + dist
-    del excess, cells
-    flat_out[np.isnan(flat_out)] = np.inf  # a NaN arises only downstream of a degenerate cell
+    # Inside the start circle: travel time from the goal minus the circle's (monotone, < 0),
+    # which puts the seeds first in arrival order and marks them for the sweep.
+    t.ravel()[seed_cells] = (seed_length - radius) * seed_cost
+    # Every cell depends only on neighbours of smaller T: one pass in increasing T solves the
+    # whole grid (ties carry no weight, so any order among them). Unreachable cells (T = inf)
+    # sort last and are left out.
+    order = np.argsort(t, axis=None)
+    n = int(np.count_nonzero(np.isfinite(t)))
+    _length_sweep()(t, order[:n], h, out)
     return out
 
 
@@ -523,14 +359,25 @@ def length_field(
     labels, _ = ndimage.label(ok)
     label = int(labels[gr, gc])
     box = ndimage.find_objects(labels)[label - 1]
+
+    def speed_of(rs: slice, cs: slice) -> FloatArray:
+        speed = np.ones(c[rs, cs].shape)
+        np.divide(1.0, c[rs, cs], out=speed, where=ok[rs, cs])
+        return speed
+
     return _solve_component(
-        c, labels, label, box, goal_x_m, goal_y_m, h, origin_x_m, origin_y_m, m
+        speed_of, labels, label, box, goal_x_m, goal_y_m, h, origin_x_m, origin_y_m, m
     ).astype(np.float64)
 
 
+#: The speed ``1 / cell cost`` of a box ``(rows, cols)`` of a grid, as a new float64 array
+#: (the solver consumes it; its value on blocked cells does not matter).
+_SpeedOf = Callable[[slice, slice], FloatArray]
+
+
 def _solve_component(
-    cost: FloatArray,
-    labels: npt.NDArray[np.int32],
+    speed_of: _SpeedOf,
+    labels: npt.NDArray[np.integer],
     label: int,
     box: tuple[slice, slice],
     gx: float,
@@ -541,15 +388,16 @@ def _solve_component(
     metric: Metric,
 ) -> Float32Array:
     """Solve on the bounding box ``box`` of the goal's 4-connected component + one cell."""
-    rows, cols = cost.shape
+    rows, cols = labels.shape
     r0, r1 = max(box[0].start - 1, 0), min(box[0].stop + 1, rows)
     c0, c1 = max(box[1].start - 1, 0), min(box[1].stop + 1, cols)
     xs = ox + (np.arange(c0, c1) + 0.5) * h
     ys = oy + (np.arange(r0, r1) + 0.5) * h
     radius = 2.0 * h  # start circle: holds the goal's cell; exact Euclidean lengths inside
     if metric == "cost":  # (the solver consumes the reach mask: no second reference here)
+        rs, cs = slice(r0, r1), slice(c0, c1)
         sub = _solve_cost_length(
-            cost[r0:r1, c0:c1], labels[r0:r1, c0:c1] == label, xs, ys, gx, gy, h, radius
+            speed_of(rs, cs), labels[rs, cs] == label, xs, ys, gx, gy, h, radius
         )
     else:
         reach = labels[r0:r1, c0:c1] == label
@@ -572,8 +420,8 @@ def _solve_component(
 
 
 def _solve_area(
-    cost: FloatArray,
-    labels: npt.NDArray[np.int32],
+    speed_of: _SpeedOf,
+    labels: npt.NDArray[np.integer],
     boxes: Sequence[tuple[slice, slice]],
     gx: float,
     gy: float,
@@ -595,7 +443,7 @@ def _solve_area(
     GoalError
         No traversable cell centre lies within the disc.
     """
-    rows, cols = cost.shape
+    rows, cols = labels.shape
     reach_cells = math.ceil(radius_m / h) + 1
     gr = math.floor((gy - oy) / h)
     gc = math.floor((gx - ox) / h)
@@ -621,7 +469,15 @@ def _solve_area(
     ring = 2.0 * h  # as for point goals: exact Euclidean lengths within two cells
     if metric == "cost":
         sub = _solve_cost_length(
-            cost[r0:r1, c0:c1], reach, xs, ys, gx, gy, h, ring, area_radius_m=radius_m
+            speed_of(slice(r0, r1), slice(c0, c1)),
+            reach,
+            xs,
+            ys,
+            gx,
+            gy,
+            h,
+            ring,
+            area_radius_m=radius_m,
         )
     else:
         sub = np.full(reach.shape, np.inf, dtype=np.float32)
@@ -869,19 +725,45 @@ class FieldSolver:
         self.pose_tolerance_m = float(pose_tolerance_m)
         self.cache = cache
         self.costmap = inflate(grid, self.params)
-        self.cost = planner_costs(self.costmap, self.params)
+        # The planner's cost depends on the costmap value alone (0–255) besides the lethal map
+        # border, which ``traversable`` holds: a table of 256 speeds gives each field its speed
+        # grid, and no float64 grid of the map's size is kept (8 bytes per cell, issue 14).
+        table = planner_costs(np.arange(256, dtype=np.uint8)[None, :], self.params, False)[0]
         if self.metric == "geodesic":
-            self.cost = np.where(np.isfinite(self.cost), 1.0, np.inf)
+            table = np.where(np.isfinite(table), 1.0, np.inf)
+        self._speed_table = 1.0 / table
         self.traversable = np.isfinite(self.cost)
-        self._labels: npt.NDArray[np.int32] | None = None
+        self._labels: npt.NDArray[np.integer] | None = None
         self._boxes: list[tuple[slice, slice]] = []
         self._nearest: IntArray | None = None
 
     @property
-    def labels(self) -> npt.NDArray[np.int32]:
-        """4-connected components of the traversable cells (0 = blocked)."""
+    def cost(self) -> FloatArray:
+        """The planner's cell costs, ``inf`` where it may not go (:func:`boir.grid.planner_costs`;
+        unit costs for the ``"geodesic"`` metric).
+
+        Computed on each access (8 bytes per cell): the solver itself keeps the uint8
+        costmap and a table of the 256 costs.
+        """
+        cost = planner_costs(self.costmap, self.params)
+        if self.metric == "geodesic":
+            cost = np.where(np.isfinite(cost), 1.0, np.inf)
+        return cost
+
+    def _speed_of(self, rows: slice, cols: slice) -> FloatArray:
+        """``1 / cost`` on a box of the map, a new float64 array (0 on lethal costmap cells)."""
+        return np.asarray(self._speed_table.take(self.costmap[rows, cols]), dtype=np.float64)
+
+    @property
+    def labels(self) -> npt.NDArray[np.integer]:
+        """4-connected components of the traversable cells (0 = blocked), in the smallest
+        unsigned integer type that holds their number (one byte per cell on most maps)."""
         if self._labels is None:
-            labels = ndimage.label(self.traversable)[0].astype(np.int32)
+            labels, count = ndimage.label(self.traversable)
+            for small in (np.uint8, np.uint16):
+                if count <= np.iinfo(small).max:
+                    labels = labels.astype(small)
+                    break
             self._boxes = list(ndimage.find_objects(labels))
             self._labels = labels
         return self._labels
@@ -1025,7 +907,7 @@ class FieldSolver:
             if self.metric == "euclidean":
                 # One solve from the goal's centre; an area subtracts its radius (clipped at 0).
                 euclid = length_field(
-                    self.cost,
+                    self.costmap,
                     sx,
                     sy,
                     resolution_m=g.resolution_m,
@@ -1038,7 +920,7 @@ class FieldSolver:
                 full = euclid.astype(np.float32)
             elif goal.radius_m > 0:
                 full = _solve_area(
-                    self.cost,
+                    self._speed_of,
                     self.labels,
                     self._boxes,
                     sx,
@@ -1053,7 +935,7 @@ class FieldSolver:
                 row, col = g.world_to_cell(sx, sy)
                 label = int(self.labels[row, col])
                 full = _solve_component(
-                    self.cost,
+                    self._speed_of,
                     self.labels,
                     label,
                     self._boxes[label - 1],
