@@ -344,7 +344,7 @@ def test_io_check_finds_io() -> None:
 def test_import_boir_stays_light() -> None:
     code = (
         "import sys, boir; heavy = [m for m in ('matplotlib', 'rosbags', 'rospy', 'rclpy', "
-        "'tqdm', 'boir.cli') if m in sys.modules]; print(','.join(heavy))"
+        "'tqdm', 'numba', 'llvmlite', 'boir.cli') if m in sys.modules]; print(','.join(heavy))"
     )
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True

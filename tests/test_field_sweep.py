@@ -7,12 +7,17 @@ the compiled form (numba) against the plain-Python form on real fields.
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 import pytest
 
+import boir
 from boir.fields import FieldSolver, _length_sweep, _sweep_lengths
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.trial import Goal
@@ -122,7 +127,9 @@ def test_a_machine_without_a_writable_cache_folder_compiles_in_memory(
     real_njit = numba.njit
     calls: list[bool] = []
 
-    def njit(**options: object) -> object:
+    def njit(*args: object, **options: object) -> object:
+        if args:  # numba's own uses (@njit on a function) while it compiles
+            return real_njit(*args, **options)
         calls.append(bool(options.get("cache")))
         if options.get("cache"):
             raise RuntimeError("cannot cache function: no locator available")
@@ -139,3 +146,28 @@ def test_a_machine_without_a_writable_cache_folder_compiles_in_memory(
         _length_sweep.cache_clear()  # the next caller compiles with the real numba again
     assert calls == [True, False]
     np.testing.assert_allclose(out, [[1.0, 3.0, (2.0 + 6.0 - 0.5) / 1.5]])
+
+
+def test_fields_from_the_cache_never_import_numba(tmp_path: Path) -> None:
+    # numba costs ~0.3 s and ~135 MB to import: a run whose fields are all cached skips it
+    code = (
+        "import sys, warnings, numpy as np\n"
+        "from boir.fields import GoalFields\n"
+        "from boir.grid import CostmapParams, OccupancyGrid\n"
+        "from boir.io.fieldcache import FieldCache\n"
+        "from boir.trial import Goal\n"
+        "grid = OccupancyGrid(np.zeros((20, 30), dtype=np.int8), resolution_m=0.1)\n"
+        "goals = [Goal('a', 0.55, 1.05), Goal('b', 2.45, 1.05)]\n"
+        "params = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)\n"
+        f"fields = GoalFields.build(grid, goals, params, cache=FieldCache({str(tmp_path)!r}))\n"
+        "print(round(fields.path_m(1.55, 1.05)[0], 3), 'numba' in sys.modules)\n"
+    )
+    env = {**os.environ, "PYTHONPATH": str(Path(boir.__file__).resolve().parents[1])}
+    first, second = (
+        subprocess.run(
+            [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+        ).stdout.split()
+        for _ in range(2)
+    )
+    assert first == ["1.0", "True"]  # solved: compiled (or loaded from numba's cache)
+    assert second == ["1.0", "False"]  # loaded from the field cache
