@@ -101,8 +101,8 @@ _CELL_BLOCK = 1 << 15  # cells per block of the vectorised loops (temporaries in
 MAX_FIELD_MEMORY_BYTES = 4 * 1024**3
 
 # Peak memory per map cell, with margin: benchmarks/bench_fields.py measures a process that
-# builds the costmap, the planner costs and the nearest-cell table of a 4000² map and solves one
-# field at 1.11 GiB RSS (about 68 bytes per cell beyond the interpreter); one solve's own arrays
+# builds the costmap and the nearest-cell table of a 4000² map and solves one field at 0.94 GiB
+# RSS (about 58 bytes per cell beyond the interpreter and numba); one solve's own arrays
 # peak at about 40 bytes per cell (155 MiB traced at 2000², docs/performance.md), so each
 # further solving thread adds that much; each goal keeps two float32 fields.
 _BYTES_PER_CELL = 96
