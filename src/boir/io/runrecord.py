@@ -119,6 +119,7 @@ DEPENDENCIES = (
     "numpy",
     "scipy",
     "scikit-fmm",
+    "numba",
     "PyYAML",
     "tqdm",
     "matplotlib",
