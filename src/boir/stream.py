@@ -397,17 +397,21 @@ class StreamingRecognizer:
                 yaw_rad, "pose yaw_rad", error=TrajectoryError, limit=_MAX_YAW_RAD
             )
             t = self._check_time(t_s)
-        if self._pending:
+        pending: tuple[str, ...] = ()
+        if self._pending:  # goals whose fields were solving (issue 12); none in the usual case
             self._include_ready()
-        click, self._pending_click = self._pending_click, None
+            pending = self.pending_goals
+        click = self._pending_click
+        self._pending_click = None
         fast = self._fast_step
-        if fast is not None and self._values is not None:
+        observe_values = self._values
+        if fast is not None and observe_values is not None:
             # Plain lists from the observer straight into the filter kernel: no arrays in
             # between (this keeps an update in the tens of microseconds).
-            values = self._values(x_m, y_m, yaw_rad)
+            values = observe_values(x_m, y_m, yaw_rad)
             check_step_values(*values)  # StepObservation's rules and messages, on plain floats
-            log_belief = fast(*values, click=click, time_s=t)
-            probabilities = np.exp(np.array(log_belief, dtype=np.float64))
+            # one ufunc call on the kernel's list (or array), converted to float64 on the way
+            probabilities = np.exp(fast(*values, click=click, time_s=t), dtype=np.float64)
             self._last_values = values
             self._last_observation = None
         else:
@@ -421,14 +425,9 @@ class StreamingRecognizer:
                 "t=%.3f s: every goal is unreachable from (%.2f, %.2f); belief kept", t, x_m, y_m
             )
         self._last_t = t
-        self._belief = Belief(
-            t_s=t,
-            goal_names=self.goal_names,
-            probabilities=probabilities,
-            updated=updated,
-            pending_goals=self.pending_goals,
-        )
-        return self._belief
+        # positional: t_s, goal_names, probabilities, updated, pending_goals
+        belief = self._belief = Belief(t, self._names, probabilities, updated, pending)
+        return belief
 
     def select_goal(self, target: str | tuple[float, float]) -> int | None:
         """The goal index a click on ``target`` selects, or None if no goal is near enough."""
