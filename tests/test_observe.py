@@ -13,7 +13,7 @@ from boir.errors import ParameterError, TrajectoryError
 from boir.fields import GoalFields
 from boir.grid import CostmapParams, OccupancyGrid
 from boir.observe import Observer, observe_pose, observe_trajectory, wrap_deg
-from boir.trial import Goal, Observations, StepObservation
+from boir.trial import VECTOR_MIN_GOALS, Goal, Observations, StepObservation
 
 GOALS = [Goal("a", 3.0, 0.0), Goal("b", 0.0, 2.0), Goal("c", -1.0, -1.0)]
 
@@ -106,6 +106,36 @@ def test_with_fields() -> None:
     np.testing.assert_allclose(traj.path_m[0], step.path_m, rtol=1e-6)
     with pytest.raises(ParameterError, match="fields are for goals"):
         Observer([Goal("x", 1.0, 1.0), Goal("y", 2.0, 2.0)], fields)
+
+
+@pytest.mark.parametrize("n_goals", [3, VECTOR_MIN_GOALS + 2])
+def test_path_lengths_are_the_fields_own_with_a_moved_goal(n_goals: int) -> None:
+    # The observer hands the fields its straight-line distances (the fields add them to the
+    # stored excess); a goal moved off the inflated zone has its field start elsewhere, so its
+    # distance is not the goal's. Both forms (plain loop, numpy over goals) give exactly the
+    # fields' own numbers.
+    occ = np.zeros((40, 60), dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
+    occ[5:40, 30] = 100
+    grid = OccupancyGrid(occ, 0.1)
+    moved = Goal("moved", 2.95, 2.05)  # next to the wall, within its inscribed radius
+    goals = [moved] + [Goal(f"g{k}", 0.55 + 0.2 * k, 0.35 + 0.1 * k) for k in range(n_goals - 1)]
+    with pytest.warns(UserWarning, match="inflated zone"):
+        fields = GoalFields.build(
+            grid, goals, CostmapParams(inscribed_radius=0.1, inflation_radius=0.3)
+        )
+    assert fields.snaps_m[0] > 0.05
+    observer = Observer(goals, fields)
+    assert observer.vectorised == (n_goals >= VECTOR_MIN_GOALS)
+    rng = np.random.default_rng(2)
+    for x, y, yaw in zip(
+        rng.uniform(-0.2, 6.2, 200),
+        rng.uniform(-0.2, 4.2, 200),
+        rng.uniform(-3, 3, 200),
+        strict=True,
+    ):
+        path = np.asarray(observer.values(float(x), float(y), float(yaw))[1])
+        np.testing.assert_array_equal(path, fields.path_m(float(x), float(y)))
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])

@@ -1249,28 +1249,46 @@ class GoalFields:
                     for (gx, gy), r in zip(self._src, self._radii, strict=True)
                 ]
             return [hypot(gx - x_m, gy - y_m) for gx, gy in self._src]
-        cell = self._cell_weights(x_m, y_m)
-        if cell is None:
+        if self.vectorised:
+            out_array: list[float] = self.path_m_array(x_m, y_m).tolist()
+            return out_array
+        return self._path_m_plus(x_m, y_m, [hypot(sx - x_m, sy - y_m) for sx, sy in self._src])
+
+    def _path_m_plus(self, x_m: float, y_m: float, source_m: list[float]) -> list[float]:
+        """:meth:`path_m` (not the straight-line metric) from the straight-line distances
+        ``source_m`` of the pose to every goal's source (:attr:`sources_m`), which the caller
+        may have already (:class:`boir.observe.Observer` has): the interpolated excess over
+        them, plus them."""
+        # _cell_weights, inlined: this runs at every streaming update, for every pose
+        u = (x_m - self.origin_x_m) * self._inv_h - 0.5
+        v = (y_m - self.origin_y_m) * self._inv_h - 0.5
+        if not (-1.0 <= v < self.rows and -1.0 <= u < self.cols):
             return [math.inf] * self.n_goals
-        i0, j0, (w00, w01, w10, w11) = cell
+        j0 = math.floor(u)
+        i0 = math.floor(v)
+        fx = u - j0
+        fy = v - i0
+        gx = 1.0 - fx
+        gy = 1.0 - fy
+        w00 = gx * gy
+        w01 = fx * gy
+        w10 = gx * fy
+        w11 = fx * fy
         flat = self._flat
         n = self.n_goals
-        if self.vectorised:
-            out_array: list[float] = self._path_m_array(x_m, y_m, i0, j0, cell[2]).tolist()
-            return out_array
         b00 = ((i0 + 1) * (self.cols + 2) + (j0 + 1)) * n
         b10 = b00 + self._row_stride
         out = []
         inf = math.inf
         k = 0
-        for sx, sy in self._src:
+        for dist in source_m:
             a = flat[b00 + k]
             b = flat[b00 + n + k]
             c = flat[b10 + k]
             d = flat[b10 + n + k]
             k += 1
             if a + b + c + d < inf:
-                out.append(w00 * a + w01 * b + w10 * c + w11 * d + hypot(sx - x_m, sy - y_m))
+                out.append(w00 * a + w01 * b + w10 * c + w11 * d + dist)
                 continue
             total = 0.0
             weight = 0.0
@@ -1279,28 +1297,7 @@ class GoalFields:
                     w = w if w > 1e-12 else 1e-12
                     total += w * val
                     weight += w
-            out.append(total / weight + hypot(sx - x_m, sy - y_m) if weight > 0 else inf)
-        return out
-
-    def _path_m_array(
-        self, x_m: float, y_m: float, i0: int, j0: int, weights: tuple[float, float, float, float]
-    ) -> FloatArray:
-        """:meth:`path_m` with numpy over the goals (the same rules)."""
-        corners = self.stack[i0 + 1 : i0 + 3, j0 + 1 : j0 + 3].reshape(4, -1)
-        w = np.array(weights)
-        total = np.asarray(w @ corners, dtype=np.float64)  # w00·a + w01·b + w10·c + w11·d
-        dist = np.hypot(self._src_x - x_m, self._src_y - y_m)
-        if not math.isfinite(total.sum()):  # some corners unreachable: renormalise the rest
-            missing = ~np.isfinite(total)
-            vals = corners[:, missing].astype(np.float64)
-            floors = np.maximum(w[:, None], 1e-12)
-            finite = np.isfinite(vals)
-            weight = np.where(finite, floors, 0.0).sum(axis=0)
-            part = np.where(finite, vals, 0.0) * floors
-            with np.errstate(invalid="ignore", divide="ignore"):
-                total[missing] = np.where(weight > 0, part.sum(axis=0) / weight, np.inf)
-        total += dist
-        out: FloatArray = total
+            out.append(total / weight + dist if weight > 0 else inf)
         return out
 
     def path_m_array(self, x_m: float, y_m: float) -> FloatArray:
@@ -1312,10 +1309,32 @@ class GoalFields:
         if self.metric == "euclidean":
             out: FloatArray = np.hypot(self._src_x - x_m, self._src_y - y_m)
             return out
+        return self._path_m_array_plus(x_m, y_m, None)
+
+    def _path_m_array_plus(self, x_m: float, y_m: float, source_m: FloatArray | None) -> FloatArray:
+        """:meth:`path_m_array` (not the straight-line metric) from the straight-line distances
+        ``source_m`` to the goals' sources if the caller has them (see :meth:`_path_m_plus`)."""
         cell = self._cell_weights(x_m, y_m)
         if cell is None:
             return np.full(self.n_goals, np.inf)
-        return self._path_m_array(x_m, y_m, *cell)
+        i0, j0, weights = cell
+        corners = self.stack[i0 + 1 : i0 + 3, j0 + 1 : j0 + 3].reshape(4, -1)
+        # w00·a + w01·b + w10·c + w11·d, in float64 (np.dot converts the weights and corners)
+        total: FloatArray = np.dot(weights, corners)
+        if not math.isfinite(np.add.reduce(total)):  # some corners unreachable: renormalise
+            w = np.array(weights)
+            missing = ~np.isfinite(total)
+            vals = corners[:, missing].astype(np.float64)
+            floors = np.maximum(w[:, None], 1e-12)
+            finite = np.isfinite(vals)
+            weight = np.where(finite, floors, 0.0).sum(axis=0)
+            part = np.where(finite, vals, 0.0) * floors
+            with np.errstate(invalid="ignore", divide="ignore"):
+                total[missing] = np.where(weight > 0, part.sum(axis=0) / weight, np.inf)
+        if source_m is None:
+            source_m = np.hypot(self._src_x - x_m, self._src_y - y_m)
+        total += source_m
+        return total
 
     def _cell_weights(
         self, x_m: float, y_m: float

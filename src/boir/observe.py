@@ -150,6 +150,23 @@ class Observer:
         self._gx_array = np.asarray(self._gx, dtype=np.float64)
         self._gy_array = np.asarray(self._gy, dtype=np.float64)
         self.vectorised = self.n_goals >= VECTOR_MIN_GOALS
+        # The fields add the straight-line distance from the pose to each goal's source, which
+        # is the goal itself unless it was moved off the inflated zone: those distances are
+        # ``euclid_m`` here, computed once; only moved goals' are computed again (index, x, y).
+        # For these fields only (fields assigned later take the fields' own path_m).
+        self._shared: GoalFields | None = None if self._straight_paths else fields
+        self._moved: list[tuple[int, float, float]] = []
+        if fields is not None and not self._straight_paths:
+            self._moved = [
+                (k, float(sx), float(sy))
+                for k, ((gx, gy), (sx, sy)) in enumerate(
+                    zip(self._gxy, fields.sources_m, strict=True)
+                )
+                if (gx, gy) != (sx, sy)
+            ]
+        self._moved_index = np.array([k for k, _, _ in self._moved], dtype=np.intp)
+        self._moved_x = np.array([x for _, x, _ in self._moved], dtype=np.float64)
+        self._moved_y = np.array([y for _, _, y in self._moved], dtype=np.float64)
 
     def values(
         self, x_m: float, y_m: float, yaw_rad: float
@@ -183,7 +200,18 @@ class Observer:
             angles.append(a)
             dists.append(hypot(dx, dy))
             terms.append(180.0 - abs(rot - a))
-        path = dists if self.fields is None else self.fields.path_m(x_m, y_m)
+        fields = self.fields
+        if fields is None:
+            path = dists
+        elif fields is self._shared:
+            source = dists
+            if self._moved:
+                source = dists.copy()
+                for k, sx, sy in self._moved:
+                    source[k] = hypot(sx - x_m, sy - y_m)
+            path = fields._path_m_plus(x_m, y_m, source)
+        else:
+            path = fields.path_m(x_m, y_m)
         if self._areas:
             path = list(path)
             for k, radius in self._areas:
@@ -207,7 +235,17 @@ class Observer:
         np.abs(angle, out=angle)
         euclid = np.hypot(dx, dy)
         term = 180.0 - np.abs(rot - angle)
-        path = euclid if self.fields is None else self.fields.path_m_array(x_m, y_m)
+        fields = self.fields
+        if fields is None:
+            path = euclid
+        elif fields is self._shared:
+            source = euclid
+            if self._moved:
+                source = euclid.copy()
+                source[self._moved_index] = np.hypot(self._moved_x - x_m, self._moved_y - y_m)
+            path = fields._path_m_array_plus(x_m, y_m, source)
+        else:
+            path = fields.path_m_array(x_m, y_m)
         if self._areas:
             path = np.array(path, dtype=np.float64)
             for k, radius in self._areas:
