@@ -200,11 +200,13 @@ degrees, got 5.0..400.0
     if isinstance(angle_deg, np.ndarray):
         # numpy's min and max propagate NaN, so five extrema (and a sum of the optional
         # term) decide: no sums of the three others
-        paths, euclids = np.asarray(path_m), np.asarray(euclid_m)
-        a_lo, a_hi = float(angle_deg.min()), float(angle_deg.max())
-        p_lo = float(paths.min())
-        e_lo, e_hi = float(euclids.min()), float(euclids.max())
-        term_sum = 0.0 if term_deg is None else float(np.sum(term_deg))
+        # (the ufuncs' own reductions: the methods and np.sum add a Python layer each)
+        lowest, highest = np.minimum.reduce, np.maximum.reduce
+        a_lo, a_hi = float(lowest(angle_deg)), float(highest(angle_deg))
+        p_lo = float(lowest(np.asarray(path_m)))
+        euclids = np.asarray(euclid_m)
+        e_lo, e_hi = float(lowest(euclids)), float(highest(euclids))
+        term_sum = 0.0 if term_deg is None else float(np.add.reduce(np.asarray(term_deg)))
         sums = (a_lo, p_lo, e_lo, term_sum)
     else:
         a_lo, a_hi = min(angle_deg), max(angle_deg)
