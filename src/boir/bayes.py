@@ -228,7 +228,18 @@ def predict_sticky(log_prior: Floats, switch_probability: float) -> Floats:
         if n >= VECTOR_MIN_GOALS:  # numpy over the goals (the same log-add)
             prior = np.asarray(log_prior, dtype=np.float64)
             return _predict_sticky_array(prior, log_move, log_gain)
-        return [_log_add(log_move, log_gain + v) for v in log_prior]
+        # _log_add(log_move, log_gain + v), inlined as a plain loop (this runs for every goal
+        # at every step); log_move is finite here, and b = -inf gives log_move + log1p(0).
+        exp, log1p = math.exp, math.log1p
+        predicted: list[float] = []
+        append = predicted.append
+        for v in log_prior:
+            b = log_gain + v
+            if b <= log_move:
+                append(log_move + log1p(exp(b - log_move)))
+            else:
+                append(b + log1p(exp(log_move - b)))
+        return predicted
     if gain == 0.0:
         return [log_move] * n
     # Δ above (N-1)/N moves mass away from the current goal: sum the others explicitly.
@@ -280,7 +291,7 @@ def log_normalize_values(log_weights: Floats) -> Floats:
 
 def _normalized(shifted: FloatArray, given: Floats) -> FloatArray:
     """``shifted − log Σ exp(shifted)`` as a list (numpy over the goals; peak already 0)."""
-    total = math.log(float(np.exp(shifted).sum()))
+    total = math.log(float(np.add.reduce(np.exp(shifted))))
     if total != total:
         raise DataError(f"log-weights: contains NaN: {list(given)}")
     out: FloatArray = shifted - total
@@ -318,25 +329,32 @@ def sticky_filter_step(
     """
     if len(log_prior) >= VECTOR_MIN_GOALS:
         return _sticky_filter_step_array(log_prior, switch_probability, log_likelihood, log_action)
-    joint = [
-        p + lik
-        for p, lik in zip(
-            predict_sticky(log_prior, switch_probability), log_likelihood, strict=True
-        )
-    ]
-    if log_action is not None:
-        joint = [v + a for v, a in zip(joint, log_action, strict=True)]
+    predicted = predict_sticky(log_prior, switch_probability)
+    if log_action is None:
+        joint = [p + lik for p, lik in zip(predicted, log_likelihood, strict=True)]
+    else:
+        joint = [
+            p + lik + a for p, lik, a in zip(predicted, log_likelihood, log_action, strict=True)
+        ]
     peak = max(joint)
-    if _no_evidence(peak, log_likelihood):
+    if not -math.inf < peak < math.inf and _no_evidence(peak, log_likelihood):
         return list(log_prior), False
-    # Subtract the peak first: see _shifted_log_normalize.
-    shifted = [v - peak for v in joint]
-    total = math.log(math.fsum(math.exp(v) for v in shifted))
+    # Subtract the peak first: see _shifted_log_normalize. (Plain loops: a comprehension is
+    # a function call of its own, which counts at a few goals.)
+    shifted: list[float] = []
+    append = shifted.append
+    for v in joint:
+        append(v - peak)
+    total = math.log(math.fsum(map(math.exp, shifted)))
     if total != total:
         raise DataError(
             f"log-likelihood: contains NaN: {list(log_likelihood)} (an observation contains NaN?)"
         )
-    return [v - total for v in shifted], True
+    posterior: list[float] = []
+    append = posterior.append
+    for v in shifted:
+        append(v - total)
+    return posterior, True
 
 
 def _sticky_filter_step_array(
@@ -360,8 +378,8 @@ def _sticky_filter_step_array(
     joint += likelihood
     if log_action is not None:
         joint += np.asarray(log_action, dtype=np.float64)
-    peak = float(joint.max())
-    if _no_evidence(peak, log_likelihood):
+    peak = float(np.maximum.reduce(joint))  # the ufunc's own reduction: no Python layer
+    if not -math.inf < peak < math.inf and _no_evidence(peak, log_likelihood):
         return list(log_prior), False
     joint -= peak
     try:

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from itertools import repeat
 from typing import Any
 
 import numpy as np
@@ -122,8 +123,10 @@ def boir_log_likelihood(
 
 
 def _boir_term(angle: Any, path: Any, a_max: float, w_a: float, p_max: float, w_p: float) -> Any:
-    # The one expression of BOIR's observation model, for arrays and plain floats alike.
-    return -(angle / a_max) / w_a - (path / p_max) / w_p
+    # The one expression of BOIR's observation model, for arrays and plain floats alike:
+    # -(angle / a_max) / w_a - (path / p_max) / w_p, with the sign moved onto the weight (the
+    # same number: IEEE division is sign-symmetric), one operation fewer per array.
+    return (angle / a_max) / -w_a - (path / p_max) / w_p
 
 
 def _per_goal(term: Any, first: Floats, second: Floats, *params: float) -> Floats:
@@ -139,7 +142,10 @@ def _per_goal(term: Any, first: Floats, second: Floats, *params: float) -> Float
             raise ValueError(f"per-goal values: lengths {a.shape} and {b.shape} differ")
         out: FloatArray = term(a, b, *params)
         return out
-    return [term(x, y, *params) for x, y in zip(first, second, strict=True)]
+    if len(first) != len(second):
+        raise ValueError(f"per-goal values: lengths {len(first)} and {len(second)} differ")
+    # map with the parameters repeated: no argument tuple built per goal
+    return list(map(term, first, second, *map(repeat, params)))
 
 
 def boir_log_likelihood_values(

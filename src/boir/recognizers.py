@@ -397,8 +397,8 @@ class _Recursive(_ListStepper):
         if airm is None:
             return None
         if (
-            airm.in_seconds
-            and time_s is None
+            time_s is None  # first: a stream always gives the time
+            and airm.in_seconds
             and (click is not None or self._click_goal is not None)
         ):
             # Only a click and its window need the clock; AIRM without them is BOIR.
@@ -483,7 +483,15 @@ class BOIR(_Recursive):
         return "BOIR" if self._airm is None else "BOIR-AIRM"
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        return boir_log_likelihood_values(angle_deg, path_m, **_boir_terms(self.params))
+        p = self.params  # the fields one by one: no dictionary built at every step
+        return boir_log_likelihood_values(
+            angle_deg,
+            path_m,
+            weight_angle=p.weight_angle,
+            weight_path=p.weight_path,
+            angle_max_deg=p.angle_max_deg,
+            path_max_m=p.path_max_m,
+        )
 
 
 class RBII1(_Recursive):
