@@ -379,18 +379,21 @@ class Simulator:
         """``dt`` seconds of driving: the operator's joystick command, then the robot moves."""
         p = self.params
         # Slowly varying operator errors (Ornstein-Uhlenbeck, exact discretisation).
+        # (standard_normal() and random() are the numbers normal() and uniform() give, at a
+        # fraction of the cost of a call.)
         a_speed = math.exp(-dt / p.speed_tau_s)
         state.speed_dev = (
-            a_speed * state.speed_dev + p.speed_noise_mps * math.sqrt(1 - a_speed**2) * rng.normal()
+            a_speed * state.speed_dev
+            + p.speed_noise_mps * math.sqrt(1 - a_speed**2) * rng.standard_normal()
         )
         a_head = math.exp(-dt / p.heading_noise_tau_s)
         state.heading_dev = (
             a_head * state.heading_dev
-            + math.radians(p.heading_noise_deg) * math.sqrt(1 - a_head**2) * rng.normal()
+            + math.radians(p.heading_noise_deg) * math.sqrt(1 - a_head**2) * rng.standard_normal()
         )
         # Every draw below happens at every step, used or not, so the stream of random numbers
         # does not depend on the branch taken (the same seed gives the same trials).
-        u_pause, u_hesitate = rng.uniform(), rng.uniform()
+        u_pause, u_hesitate = rng.random(), rng.random()
         pause_len = rng.uniform(*p.pause_s)
         hesitate_len = rng.uniform(*p.hesitation_s)
         hesitate_pick = int(rng.integers(0, max(n_goals - 1, 1)))

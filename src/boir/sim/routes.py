@@ -23,11 +23,13 @@ Examples
 from __future__ import annotations
 
 import math
+from array import array
 from collections import deque
 from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
+from scipy import ndimage
 
 from boir.fields import PathField
 from boir.trial import IntArray
@@ -79,17 +81,23 @@ def descent_pointers(length: npt.NDArray[np.floating], resolution_m: float) -> I
     finite = np.isfinite(values)
     padded = np.pad(np.where(finite, values, np.inf), 1, constant_values=np.inf)
     index = np.arange(rows * cols, dtype=np.int64).reshape(rows, cols)
-    pointer = index.copy()
     best = np.zeros((rows, cols))
     steps = _allowed_steps(finite)
     safe = np.where(finite, values, 0.0)
-    for dr, dc, ok in steps:
+    # The steepest neighbour, the first in _NEIGHBOURS of equal slopes; -1: none is lower.
+    # (Where a step is not allowed, the slope is not looked at.)
+    choice = np.full((rows, cols), -1, dtype=np.int8)
+    slope = np.empty((rows, cols))
+    for k, (dr, dc, ok) in enumerate(steps):
         neighbour = padded[1 + dr : 1 + dr + rows, 1 + dc : 1 + dc + cols]
-        slope = np.where(ok, safe - np.where(ok, neighbour, 0.0), 0.0) / math.hypot(dr, dc)
-        better = ok & (slope > best)
-        best = np.where(better, slope, best)
-        pointer = np.where(better, index + dr * cols + dc, pointer)
-    flat = pointer.ravel()
+        with np.errstate(invalid="ignore"):
+            np.subtract(safe, neighbour, out=slope)
+            slope /= math.hypot(dr, dc)
+            better = ok & (slope > best)
+        np.copyto(best, slope, where=better)
+        choice[better] = k
+    offsets = np.array([dr * cols + dc for dr, dc, _ in steps] + [0], dtype=np.int64)
+    flat = (index + offsets[choice]).ravel()  # choice -1 picks the last offset, 0: itself
     flat_values = values.ravel()
     sinks = flat == index.ravel()
     goal_cells = sinks & finite.ravel() & (flat_values <= 1.5 * resolution_m)
@@ -124,6 +132,39 @@ def descent_pointers(length: npt.NDArray[np.floating], resolution_m: float) -> I
                 leads_home[nxt] = True
                 queue.append(nxt)
     return flat
+
+
+#: Slack (cells) of the clearance against rounding in the cell walk (which is exact to ~1e-12).
+_CLEARANCE_SLACK = 1e-6
+
+
+def _clearance_sq(free: npt.NDArray[np.bool_]) -> list[array[float]]:
+    """Per cell, the squared length (cells²) below which a segment from it touches free cells only.
+
+    A segment of length ``l`` (in cells) from a point of cell A stays within ``l`` of that
+    point; every point of A is within √2/2 of A's centre, and every point of a blocked cell B
+    within √2/2 of B's centre. So if ``l`` is less than the distance between A's centre and
+    the nearest centre of a blocked or off-map cell, less √2, no cell the segment touches
+    (corners included) is blocked or off the map, and :meth:`RouteFollower.clear` is True
+    without walking it. Rows of ``array('d')``: fast to index from Python, 8 bytes a cell.
+    """
+    inside = np.pad(free, 1, constant_values=False)  # off the map counts as blocked
+    centres = ndimage.distance_transform_edt(inside)[1:-1, 1:-1]
+    clearance = np.maximum(centres - math.sqrt(2.0) - _CLEARANCE_SLACK, 0.0)
+    return [array("d", row) for row in (clearance * clearance).tolist()]
+
+
+def _halving_powers(pointer: IntArray, ks: Sequence[int]) -> list[IntArray]:
+    """``pointer_power(pointer, k)`` for each of ``ks`` (descending, each half the one before,
+    rounded down), each from the next smaller one: ``p^2m = p^m[p^m]``, ``p^(2m+1) = p[p^2m]``.
+    """
+    powers: dict[int, IntArray] = {1: pointer}
+    for k in sorted(ks):
+        if k not in powers:
+            half = powers[k // 2] if k // 2 in powers else pointer_power(pointer, k // 2)
+            double = half[half]
+            powers[k] = pointer[double] if k % 2 else double
+    return [powers[k] for k in ks]
 
 
 def pointer_power(pointer: IntArray, k: int) -> IntArray:
@@ -168,6 +209,7 @@ class RouteFollower:
         self._y0 = first.origin_y_m
         self._rows, self._cols = free.shape
         self._free_rows: list[list[bool]] = free.tolist()
+        self._clear_sq = _clearance_sq(free)
         self._lengths = [f.length_m for f in path_fields]
         # Per goal, per look-ahead k (farthest first): the cell k cells down the route.
         k_max = max(1, round(lookahead_m / self._h))
@@ -175,7 +217,7 @@ class RouteFollower:
         self._lookahead: list[list[npt.NDArray[np.int32]]] = []
         for f in path_fields:
             pointer = descent_pointers(f.length_m, self._h)
-            self._lookahead.append([pointer_power(pointer, k).astype(np.int32) for k in ks])
+            self._lookahead.append([p.astype(np.int32) for p in _halving_powers(pointer, ks)])
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
         """``(row, col)`` of the cell holding ``(x, y)`` (may be off the grid)."""
@@ -190,7 +232,8 @@ class RouteFollower:
         """Whether the segment from ``(x0, y0)`` to ``(x1, y1)`` crosses free cells only.
 
         Walks every cell the segment touches (Amanatides & Woo); through a cell corner both
-        cells beside it must be free.
+        cells beside it must be free. A segment shorter than its start cell's clearance
+        (:func:`_clearance_sq`) touches free cells only, and is not walked.
         """
         inv = 1.0 / self._h
         u0 = (x0 - self._x0) * inv
@@ -202,9 +245,11 @@ class RouteFollower:
         rows, cols, free = self._rows, self._cols, self._free_rows
         if not (0 <= row < rows and 0 <= col < cols and free[row][col]):
             return False
+        du, dv = u1 - u0, v1 - v0
+        if du * du + dv * dv < self._clear_sq[row][col]:
+            return True  # shorter than the start cell's clearance: every cell it touches is free
         if not (0 <= end_row < rows and 0 <= end_col < cols and free[end_row][end_col]):
             return False
-        du, dv = u1 - u0, v1 - v0
         step_c = 1 if du > 0 else -1
         step_r = 1 if dv > 0 else -1
         inf = math.inf
