@@ -81,3 +81,34 @@ def test_one_figure_object_is_reused(tmp_path: Path) -> None:
     assert len(canvas.axes) == 1  # cleared between plots: only the belief panel is left
     assert (tmp_path / "a.png").stat().st_size > 1000
     assert (tmp_path / "b.png").stat().st_size > 1000
+
+
+def test_a_reused_figure_draws_as_a_new_one(tmp_path: Path) -> None:
+    # A chart on axes that showed another chart before looks as on new axes: a log-loss chart
+    # after an accuracy chart keeps no limits of it, an earliness chart no log-loss grid.
+    from PIL import Image
+
+    from boir.report.plots import figure, metric_charts
+    from boir.stats import Table1Row
+
+    rows = [
+        Table1Row(s, m, 10, acc, 5.0, ll, 0.1, earliness_mean=e, earliness_sd=0.1)
+        for s, m, acc, ll, e in (
+            ("1", "BOIR", 90.0, 0.2, 0.1),
+            ("1", "ECF", 70.0, 0.9, 0.4),
+            ("2", "BOIR", 85.0, 0.4, 0.2),
+            ("2", "ECF", 60.0, 1.5, 0.6),
+        )
+    ]
+    (tmp_path / "seq").mkdir()
+    (tmp_path / "new").mkdir()
+    canvas = figure(7.5, 4.0, 100)
+    all_three = ("accuracy", "logloss", "earliness")
+    metric_charts(rows, tmp_path / "seq", metrics=all_three, reuse=canvas)
+    for metric in ("logloss", "earliness"):
+        metric_charts(rows, tmp_path / "new", metrics=(metric,), reuse=figure(7.5, 4.0, 100))
+        with (
+            Image.open(tmp_path / "seq" / f"{metric}.png") as a,
+            Image.open(tmp_path / "new" / f"{metric}.png") as b,
+        ):
+            assert a.tobytes() == b.tobytes(), metric

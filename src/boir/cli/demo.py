@@ -40,7 +40,8 @@ from boir.cli.simulate import (
 )
 from boir.evaluation import evaluate
 from boir.io.outdir import check_output_folder
-from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena, builtin_arenas
+from boir.report.pool import FigurePool, figure_pool
+from boir.sim.arenas import GOAL_EVENT_ARENA, Arena, builtin_arena, builtin_arenas
 from boir.sim.operator import OperatorParams
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
@@ -110,6 +111,20 @@ def run(args: argparse.Namespace) -> int:
     cache_dir = None
     if not args.no_cache:
         cache_dir = args.cache_dir or usable_cache_dir(default_cache_dir())
+    # The figures' helper process starts now: it imports matplotlib on the other core while
+    # the trials are simulated, and draws half the figures while this process draws the rest.
+    with figure_pool() as pool:
+        return _run(args, arenas, cache_dir, formats, pool, started)
+
+
+def _run(
+    args: argparse.Namespace,
+    arenas: list[Arena],
+    cache_dir: Path | None,
+    formats: tuple[str, ...],
+    pool: FigurePool | None,
+    started: float,
+) -> int:
     with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
         trials = simulate_arenas(
             arenas, args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
@@ -129,7 +144,6 @@ def run(args: argparse.Namespace) -> int:
         },
     ) as staging:
         written = write_outputs(staging, result, plots=False)
-        write_trial_folder(staging / "trials", arenas, trials)
         if not args.quiet:
             print("writing the report ...", file=sys.stderr)
         intro = (
@@ -157,6 +171,9 @@ def run(args: argparse.Namespace) -> int:
             intro=intro,
             files=files,
             formats=formats,
+            drawer=pool,
+            # written while the helper draws its first figures
+            meanwhile=lambda: write_trial_folder(staging / "trials", arenas, trials),
         )
     if not args.quiet:
         print(format_table1(result.table1, result.effect_sizes))

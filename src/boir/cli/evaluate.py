@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from boir.cli.common import (
     EvaluationRequest,
@@ -22,6 +22,9 @@ from boir.io.outdir import check_output_folder
 from boir.io.trials import TrialSet, load_trials
 from boir.stats import all_pairs
 from boir.trial import Goal, Trial
+
+if TYPE_CHECKING:
+    from boir.report.figures import FigureDrawer
 
 __all__ = ["PLOT_EXTRA_NOTE", "add_parser", "run", "trial_set_maps", "write_report"]
 
@@ -72,15 +75,26 @@ def write_report(
     files: Sequence[str],
     formats: Sequence[str] = ("png",),
     error_bars: str = "ci",
+    drawer: FigureDrawer | None = None,
+    meanwhile: Callable[[], object] | None = None,
 ) -> list[str]:
     """Figures and index.html into ``folder``; returns notes (empty if all went well).
 
     Without matplotlib the page still shows the tables, and says how to get the figures.
+    ``drawer`` (:func:`boir.report.pool.figure_pool`) draws the figures with a helper
+    process; ``meanwhile`` is other work for this process, run once while the helper draws
+    (figures or not).
     """
     from boir.report.html import write_index
 
     notes: list[str] = []
     figures = []
+    todo = [meanwhile] if meanwhile is not None else []
+
+    def run_meanwhile() -> None:
+        while todo:
+            todo.pop()()
+
     try:
         from boir.report.figures import write_figures
 
@@ -96,9 +110,12 @@ def write_report(
             error_bars=error_bars,
             segments=result.segments,
             metrics=("accuracy", "logloss", "earliness"),
+            drawer=drawer,
+            meanwhile=run_meanwhile,
         )
     except MissingExtraError:
         notes.append(PLOT_EXTRA_NOTE)
+    run_meanwhile()
     write_index(
         folder,
         title=title,

@@ -4,7 +4,9 @@ The functions take plain data — grids, goals, trials, traces, tables — never
 matplotlib is imported lazily (:func:`boir.report.plots.figure`, a ``matplotlib.figure.Figure``
 without pyplot, so the caller's backend is never switched); without the ``plot`` extra a
 :class:`~boir.errors.MissingExtraError` says what to install. :func:`write_figures` draws
-every figure of a report on one reused Figure.
+every figure of a report, on one reused Figure per layout; each figure is a
+:class:`FigureJob` (plain data), so a helper process (:mod:`boir.report.pool`) can draw some
+of them, with the same files as a result.
 
 Examples
 --------
@@ -28,13 +30,14 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
+from boir.errors import ParameterError
 from boir.grid import OccupancyGrid
 from boir.metrics import SegmentRow, TrialScore
 from boir.report.plots import (
@@ -54,7 +57,12 @@ __all__ = [
     "GOAL_COLOURS",
     "GOAL_MARKERS",
     "Figure",
+    "FigureDrawer",
+    "FigureJob",
     "belief_figure",
+    "canvas_for",
+    "draw_job",
+    "figure_jobs",
     "map_figure",
     "representative_trial",
     "write_figures",
@@ -81,15 +89,18 @@ def _goal_colour(index: int) -> str:
 
 
 def _draw_map(ax: Any, grid: OccupancyGrid) -> None:
+    from matplotlib import colormaps
+
     x0, x1, y0, y1 = grid.extent_m
-    shade = np.where(grid.occupied, 0.15, np.where(grid.unknown, 0.7, 1.0))
+    # Grey levels of occupied, unknown and free cells, as the colours the "gray" colour map
+    # gives them, so that matplotlib draws an RGBA image without normalising and colour
+    # mapping the map's cells at every draw.
+    levels = colormaps["gray"](np.array([0.15, 0.7, 1.0]), bytes=True)
+    shade = levels[np.where(grid.occupied, 0, np.where(grid.unknown, 1, 2))]
     ax.imshow(
         shade,
         origin="lower",
         extent=(x0, x1, y0, y1),
-        cmap="gray",
-        vmin=0.0,
-        vmax=1.0,
         interpolation="nearest",
     )
     ax.set_xlim(x0, x1)
@@ -312,20 +323,34 @@ def belief_figure(
             )
         for step in trial.change_steps:
             ax.axvline(t[step], color="black", ls="--", lw=0.9)
+        # Markers of one kind as one artist each (an artist costs more to draw than a point).
         starts = [0, *trial.change_steps]
-        for k, settle in enumerate((settle_s or {}).get(method, ())):
-            if settle is not None and k < len(starts):
-                ax.plot(
-                    t[starts[k]] + settle,
-                    1.075,
-                    marker="D",
-                    color="black",
-                    markersize=5,
-                    zorder=6,
-                    clip_on=False,
-                )
-        for click in trial.clicks:
-            ax.plot(t[click.step], 1.0, marker="v", color="black", markersize=8, zorder=5)
+        settled = [
+            t[starts[k]] + settle
+            for k, settle in enumerate((settle_s or {}).get(method, ()))
+            if settle is not None and k < len(starts)
+        ]
+        if settled:
+            ax.plot(
+                settled,
+                [1.075] * len(settled),
+                ls="none",
+                marker="D",
+                color="black",
+                markersize=5,
+                zorder=6,
+                clip_on=False,
+            )
+        if trial.clicks:
+            ax.plot(
+                [t[click.step] for click in trial.clicks],
+                [1.0] * len(trial.clicks),
+                ls="none",
+                marker="v",
+                color="black",
+                markersize=8,
+                zorder=5,
+            )
         for event in trial.goal_events:
             # A goal joining (+) or leaving (−) the set: a dotted line in the goal's colour.
             ax.axvline(t[event.step], color=_goal_colour(event.goal), ls=":", lw=1.4)
@@ -386,6 +411,185 @@ def representative_trial(
     return ranked[(len(ranked) - 1) // 2]
 
 
+@dataclass(frozen=True)
+class FigureJob:
+    """One figure of a report to draw: which kind, with which arguments, and its caption.
+
+    Plain data (picklable), so that another process can draw it (:mod:`boir.report.pool`):
+    :func:`draw_job` draws it there or here alike.
+
+    Attributes
+    ----------
+    kind : str
+        ``"bars"`` (:func:`boir.report.plots.bar_charts`, one metric), ``"map"``
+        (:func:`map_figure`) or ``"belief"`` (:func:`belief_figure`); also the layout whose
+        canvas it is drawn on.
+    arguments : dict
+        The drawing function's arguments, but ``reuse``.
+    caption : str
+        What the report says under it (bar charts: empty, their captions go by metric).
+    section : str
+        The report's section: ``"summary"`` or the scenario.
+    """
+
+    kind: str
+    arguments: dict[str, Any]
+    caption: str = ""
+    section: str = "summary"
+
+
+#: Size (inches) and resolution of each layout's canvas when it is made; each plot sets its
+#: own size. The bar charts keep the 100 dpi they have always been saved at (a reused
+#: Figure saves at the resolution it was made with).
+_CANVASES = {"bars": (7.5, 4.0, 100), "map": (7.5, 4.0, 100), "belief": (8.0, 4.0, 100)}
+
+
+def canvas_for(canvases: dict[str, Any], kind: str) -> Any:
+    """The Figure that plots of layout ``kind`` are drawn on, made at its first use.
+
+    MissingExtraError without matplotlib.
+    """
+    if kind not in canvases:
+        canvases[kind] = figure(*_CANVASES[kind])
+    return canvases[kind]
+
+
+def draw_job(job: FigureJob, canvases: dict[str, Any]) -> list[Path]:
+    """Draw ``job`` on its layout's Figure in ``canvases``; returns the files written.
+
+    A plot on a reused Figure looks as on a new one (:func:`boir.report.plots.layout`), so a
+    figure's files do not depend on what the Figure showed before, nor on which process drew
+    it.
+    """
+    if job.kind not in _CANVASES:
+        raise ParameterError(f"figure job: unknown kind {job.kind!r}; expected bars, map or belief")
+    reuse = canvas_for(canvases, job.kind)
+    if job.kind == "bars":
+        return bar_charts(**job.arguments, reuse=reuse)
+    if job.kind == "map":
+        return [map_figure(**job.arguments, reuse=reuse)]
+    return [belief_figure(**job.arguments, reuse=reuse)]
+
+
+class FigureDrawer(Protocol):
+    """Draws figure jobs, possibly in another process too (:class:`boir.report.pool.FigurePool`)."""
+
+    def run(
+        self,
+        jobs: Sequence[FigureJob],
+        draw_here: Callable[[FigureJob], list[Path]],
+        meanwhile: Callable[[], object] | None = None,
+    ) -> list[list[Path]]:
+        """Draw every job (some with ``draw_here``), running ``meanwhile`` once; their files."""
+        ...
+
+
+def figure_jobs(
+    folder: Path,
+    trials: Sequence[Trial],
+    traces: Mapping[tuple[str, int, str], Trace],
+    table1: Sequence[Table1Row],
+    scores: Sequence[TrialScore],
+    maps: Mapping[str, tuple[OccupancyGrid, Sequence[Goal]]],
+    titles: Mapping[str, str] | None = None,
+    *,
+    formats: Sequence[str] = ("png",),
+    error_bars: str = "ci",
+    segments: Sequence[SegmentRow] = (),
+    metrics: Sequence[str] = ("accuracy", "logloss"),
+    colours: Mapping[str, str] | None = None,
+) -> list[FigureJob]:
+    """The figures of a report as jobs, in the report's order (see :func:`write_figures`).
+
+    Each job carries only the data its figure shows: a map the scenario's trials and their
+    ``BOIR`` traces, a belief plot its trial's traces.
+    """
+    names = dict(titles or {})
+    shown = next((f for f in ("png", "svg") if f in formats), "png")
+    extra = [f for f in formats if f != shown]
+    jobs = [
+        FigureJob(
+            "bars",
+            {
+                "table1": table1,
+                "folder": folder,
+                "formats": [shown, *extra],
+                "error_bars": error_bars,
+                "metrics": (metric,),
+                "colours": colours,
+            },
+        )
+        for metric in dict.fromkeys(metrics)
+    ]
+    settle: dict[tuple[str, int, str], list[float | None]] = {}
+    for row in segments:
+        seg = row.segment
+        settle.setdefault((row.scenario, row.trial, row.method), []).append(
+            seg.settle_s if seg.settled else None
+        )
+    scenarios = list(dict.fromkeys(t.scenario for t in trials))
+    for scenario in scenarios:
+        mine = [t for t in trials if t.scenario == scenario]
+        label = f"scenario {scenario}" + (f" ({names[scenario]})" if names.get(scenario) else "")
+        if scenario in maps:
+            grid, goals = maps[scenario]
+            boir = {
+                key: traces[key]
+                for t in mine
+                if (key := (scenario, t.trial, "BOIR")) in traces  # what the map shows
+            }
+            jobs.append(
+                FigureJob(
+                    "map",
+                    {
+                        "path": folder / f"map_{scenario}.{shown}",
+                        "grid": grid,
+                        "goals": tuple(goals),
+                        "trials": mine,
+                        "traces": boir,
+                        "title": f"scenario {scenario}: trajectories coloured by BOIR's estimate",
+                        "formats": extra,
+                    },
+                    f"{label}: the map, the goals (stars) and the "
+                    f"{len(mine)} trajectories, each step coloured by the "
+                    "goal BOIR recognised there.",
+                    scenario,
+                )
+            )
+        chosen = representative_trial(mine, scores)
+        methods = list(
+            dict.fromkeys(m for (s, k, m) in traces if s == scenario and k == chosen.trial)
+        )
+        mine_traces = {m: traces[(scenario, chosen.trial, m)] for m in methods}
+        jobs.append(
+            FigureJob(
+                "belief",
+                {
+                    "path": folder / f"belief_{scenario}.{shown}",
+                    "trial": chosen,
+                    "traces": mine_traces,
+                    "title": f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
+                    "dashed = intent change, ▼ = click" + (", ◆ = settled" if segments else ""),
+                    "settle_s": {
+                        m: settle.get((scenario, chosen.trial, m), []) for m in mine_traces
+                    },
+                    "formats": extra,
+                    "colours": colours,
+                },
+                f"{label}, trial {chosen.trial} (median BOIR log-loss): the "
+                "belief of each method over time; the band on top is the "
+                "true goal, dashed lines are intent changes, ▼ clicks.",
+                scenario,
+            )
+        )
+    return jobs
+
+
+#: The order jobs are handed out in, costliest first (a belief plot has a panel per method),
+#: so that two processes drawing them finish at about the same time.
+_COST_ORDER = {"belief": 0, "map": 1, "bars": 2}
+
+
 def write_figures(
     folder: Path,
     trials: Sequence[Trial],
@@ -400,11 +604,13 @@ def write_figures(
     segments: Sequence[SegmentRow] = (),
     metrics: Sequence[str] = ("accuracy", "logloss"),
     colours: Mapping[str, str] | None = None,
+    drawer: FigureDrawer | None = None,
+    meanwhile: Callable[[], object] | None = None,
 ) -> list[Figure]:
     """Every figure of a report: bars, and per scenario a map and a belief plot.
 
-    They are drawn on one matplotlib Figure per layout (bars and maps; beliefs), whose axes
-    are kept from one scenario to the next (:func:`boir.report.plots.layout`).
+    They are drawn on one matplotlib Figure per layout (bars, maps, beliefs), whose axes
+    are kept from one plot to the next (:func:`boir.report.plots.layout`).
 
     Parameters
     ----------
@@ -427,27 +633,49 @@ def write_figures(
         The bar charts: ``accuracy``, ``logloss`` and, if asked, ``earliness``.
     colours : mapping, optional
         Method name → colour, where not the registry's (:func:`boir.methods.method_colour`).
+    drawer : FigureDrawer, optional
+        Draws the figures with a helper process (:class:`boir.report.pool.FigurePool`);
+        the files are the same as without it. Default: all drawn here, one after the other.
+    meanwhile : callable, optional
+        Other work for this process, run once while the drawer's helper draws (without a
+        drawer: before the figures).
 
     Returns
     -------
     list of Figure
     """
-    names = dict(titles or {})
-    figures: list[Figure] = []
-    # One Figure per layout, reused from scenario to scenario with its axes and their ticks.
-    map_canvas = figure(7.5, 4.0, 100)
-    belief_canvas = figure(8.0, 4.0, 100)
-    shown = next((f for f in ("png", "svg") if f in formats), "png")
-    extra = [f for f in formats if f != shown]
-    bars = bar_charts(
-        table1,
+    jobs = figure_jobs(
         folder,
-        formats=[shown, *extra],
+        trials,
+        traces,
+        table1,
+        scores,
+        maps,
+        titles,
+        formats=formats,
         error_bars=error_bars,
+        segments=segments,
         metrics=metrics,
         colours=colours,
-        reuse=map_canvas,
     )
+    shown = next((f for f in ("png", "svg") if f in formats), "png")
+    canvases: dict[str, Any] = {}
+    # matplotlib is needed here first: without it (MissingExtraError) nothing is drawn anywhere.
+    order = sorted(range(len(jobs)), key=lambda i: _COST_ORDER.get(jobs[i].kind, 0))
+    if order:
+        canvas_for(canvases, jobs[order[-1]].kind)
+
+    def draw_here(job: FigureJob) -> list[Path]:
+        return draw_job(job, canvases)
+
+    ordered = [jobs[i] for i in order]
+    if drawer is None:
+        if meanwhile is not None:
+            meanwhile()
+        drawn = [draw_here(job) for job in ordered]
+    else:
+        drawn = drawer.run(ordered, draw_here, meanwhile)
+    written = dict(zip(order, drawn, strict=True))
     spread = "95 % bootstrap interval" if error_bars == "ci" else "± SD"
     captions = {
         "accuracy": f"Accuracy per scenario and method, mean and {spread} over trials "
@@ -459,63 +687,10 @@ def write_figures(
         "fraction of each segment that passed before the method settled on the true goal "
         f"(0 = at once, 1 = never), with {spread}.",
     }
-    for path in bars:
-        if path.suffix == f".{shown}":
-            figures.append(Figure(path, captions.get(path.stem, path.stem), "summary"))
-    settle: dict[tuple[str, int, str], list[float | None]] = {}
-    for row in segments:
-        seg = row.segment
-        settle.setdefault((row.scenario, row.trial, row.method), []).append(
-            seg.settle_s if seg.settled else None
-        )
-    scenarios = list(dict.fromkeys(t.scenario for t in trials))
-    for scenario in scenarios:
-        mine = [t for t in trials if t.scenario == scenario]
-        label = f"scenario {scenario}" + (f" ({names[scenario]})" if names.get(scenario) else "")
-        if scenario in maps:
-            grid, goals = maps[scenario]
-            path = map_figure(
-                folder / f"map_{scenario}.{shown}",
-                grid,
-                goals,
-                mine,
-                traces,
-                title=f"scenario {scenario}: trajectories coloured by BOIR's estimate",
-                formats=extra,
-                reuse=map_canvas,
-            )
-            figures.append(
-                Figure(
-                    path,
-                    f"{label}: the map, the goals (stars) and the "
-                    f"{len(mine)} trajectories, each step coloured by the "
-                    "goal BOIR recognised there.",
-                    scenario,
-                )
-            )
-        chosen = representative_trial(mine, scores)
-        methods = list(
-            dict.fromkeys(m for (s, k, m) in traces if s == scenario and k == chosen.trial)
-        )
-        mine_traces = {m: traces[(scenario, chosen.trial, m)] for m in methods}
-        path = belief_figure(
-            folder / f"belief_{scenario}.{shown}",
-            chosen,
-            mine_traces,
-            title=f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
-            "dashed = intent change, ▼ = click" + (", ◆ = settled" if segments else ""),
-            settle_s={m: settle.get((scenario, chosen.trial, m), []) for m in mine_traces},
-            formats=extra,
-            colours=colours,
-            reuse=belief_canvas,
-        )
-        figures.append(
-            Figure(
-                path,
-                f"{label}, trial {chosen.trial} (median BOIR log-loss): the "
-                "belief of each method over time; the band on top is the "
-                "true goal, dashed lines are intent changes, ▼ clicks.",
-                scenario,
-            )
-        )
+    figures: list[Figure] = []
+    for i, job in enumerate(jobs):
+        for path in written[i]:
+            if path.suffix == f".{shown}":
+                caption = job.caption or captions.get(path.stem, path.stem)
+                figures.append(Figure(path, caption, job.section))
     return figures

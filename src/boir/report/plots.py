@@ -197,9 +197,13 @@ def set_margins(
 
 def _bars_axes(reuse: Any, height_in: float) -> tuple[Any, Any]:
     # One layout for every bar chart: the axes (and their ticks) are kept between charts, the
-    # scale and limits reset (a log-loss chart leaves a log scale and fixed limits behind).
+    # scale, limits and grid reset (a log-loss chart leaves a log scale, fixed limits and a
+    # grid behind; the previous chart's data limits would widen the next one's), so a chart
+    # looks the same whichever chart the axes last showed.
     fig, ax = layout(reuse, "bars", 7.5, height_in, 110, lambda f: f.subplots())
     ax.set_yscale("linear")
+    ax.grid(False)
+    ax.relim()
     ax.autoscale(enable=True, axis="y")
     return fig, ax
 

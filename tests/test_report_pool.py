@@ -1,0 +1,188 @@
+"""Report figures drawn by a helper process (boir.report.pool): the same files, errors raised
+here, the helper stopped by its PID and gone when its parent dies."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from boir.errors import ParameterError
+from boir.evaluation import Evaluation, evaluate
+from boir.report.figures import FigureJob, draw_job, figure_jobs, write_figures
+from boir.report.pool import FigurePool, figure_pool
+from boir.sim.arenas import builtin_arena
+from boir.sim.operator import simulate_trials
+from boir.trial import Trial
+
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="the helper process is POSIX only")
+
+
+@pytest.fixture(scope="module")
+def evaluated() -> tuple[list[Trial], Evaluation]:
+    trials = simulate_trials(builtin_arena("1"), 2, np.random.default_rng(4)) + simulate_trials(
+        builtin_arena("3"), 2, np.random.default_rng(4)
+    )
+    return trials, evaluate(trials)
+
+
+def _maps() -> dict[str, tuple[object, object]]:
+    return {s: (builtin_arena(s).grid, builtin_arena(s).goals) for s in ("1", "3")}
+
+
+@contextlib.contextmanager
+def _ready_pool() -> Iterator[FigurePool]:
+    with figure_pool() as pool:
+        if pool is None or not pool.wait_ready(120.0):
+            pytest.skip("no helper process here (one CPU?)")
+        yield pool
+
+
+def _write(folder: Path, evaluated: tuple[list[Trial], Evaluation], **kwargs: object) -> list[str]:
+    trials, result = evaluated
+    folder.mkdir()
+    figures = write_figures(
+        folder,
+        trials,
+        result.traces,
+        result.table1,
+        result.scores,
+        _maps(),  # type: ignore[arg-type]
+        formats=("png", "svg"),
+        segments=result.segments,
+        metrics=("accuracy", "logloss", "earliness"),
+        **kwargs,  # type: ignore[arg-type]
+    )
+    return [f.path.name for f in figures]
+
+
+def _png_pixels(path: Path) -> bytes:
+    from PIL import Image
+
+    with Image.open(path) as image:
+        return image.tobytes()
+
+
+def test_the_helper_draws_the_same_figures(
+    tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
+) -> None:
+    alone = _write(tmp_path / "alone", evaluated)
+    here: list[str] = []
+    with _ready_pool() as pool:
+        import boir.report.figures as figures
+
+        original = figures.draw_job
+
+        def counted(job: FigureJob, canvases: dict[str, object]) -> list[Path]:
+            here.append(job.kind)
+            time.sleep(0.3)  # the helper takes its share meanwhile
+            return original(job, canvases)
+
+        figures.draw_job = counted
+        try:
+            shared = _write(tmp_path / "shared", evaluated, drawer=pool)
+        finally:
+            figures.draw_job = original
+    assert shared == alone  # the same figures, in the same order, with the same captions
+    n_files = len(list((tmp_path / "alone").iterdir()))
+    assert n_files == 2 * len(alone)  # each in PNG and SVG
+    assert 0 < len(here) < len(alone)  # both processes drew some
+    for name in alone:
+        assert _png_pixels(tmp_path / "shared" / name) == _png_pixels(tmp_path / "alone" / name)
+
+
+def test_an_error_in_the_helper_is_raised_here(tmp_path: Path) -> None:
+    bad = FigureJob("pie", {})
+    with _ready_pool() as pool:
+        with pytest.raises(ParameterError, match="pie"):
+            # this process takes from the back and is busy meanwhile: the helper gets "pie"
+            pool.run([bad, bad], lambda job: [], meanwhile=lambda: time.sleep(0.5))
+        # and it keeps drawing afterwards
+        assert pool.run([], lambda job: []) == []
+
+
+def test_what_a_stopped_helper_leaves_is_drawn_here(
+    tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
+) -> None:
+    trials, result = evaluated
+    jobs = figure_jobs(
+        tmp_path,
+        trials,
+        result.traces,
+        result.table1,
+        result.scores,
+        _maps(),  # type: ignore[arg-type]
+    )
+    canvases: dict[str, object] = {}
+    with _ready_pool() as pool:
+        os.kill(pool.pid, signal.SIGKILL)
+        written = pool.run(jobs, lambda job: draw_job(job, canvases))
+    assert [len(paths) for paths in written] == [1] * len(jobs)
+    assert all(p.exists() for paths in written for p in paths)
+
+
+def _gone(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as handle:
+            return handle.read().rsplit(")", 1)[1].split()[0] == "Z"  # exited, not reaped
+    except FileNotFoundError:
+        return True
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_the_helper_stops_with_the_pool_and_with_an_error() -> None:
+    with figure_pool() as pool:
+        if pool is None:
+            pytest.skip("no helper process here (one CPU?)")
+        pid = pool.pid
+    assert _gone(pid)
+    pids = []
+
+    def fail_inside() -> None:
+        with figure_pool() as pool:
+            assert pool is not None
+            pids.append(pool.pid)
+            raise ZeroDivisionError
+
+    with pytest.raises(ZeroDivisionError):
+        fail_inside()
+    assert _gone(pids[0])
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_the_helper_exits_when_its_parent_is_killed() -> None:
+    script = (
+        "import sys, time\n"
+        "from boir.report.pool import figure_pool\n"
+        "with figure_pool() as pool:\n"
+        "    print(pool.pid if pool else 0, flush=True)\n"
+        "    time.sleep(600)\n"
+    )
+    with subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, env=os.environ
+    ) as parent:
+        try:
+            assert parent.stdout is not None
+            pid = int(parent.stdout.readline())
+            if pid == 0:
+                pytest.skip("no helper process here (one CPU?)")
+            os.kill(parent.pid, signal.SIGKILL)
+            parent.wait(30)
+            deadline = time.monotonic() + 60
+            while not _gone(pid):
+                assert time.monotonic() < deadline, f"helper {pid} outlived its parent"
+                time.sleep(0.05)
+        finally:
+            if parent.poll() is None:
+                parent.kill()
+                parent.wait()
