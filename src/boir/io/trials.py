@@ -146,6 +146,11 @@ def _num(value: float) -> str:
     return repr(float(value))
 
 
+def _floats(values: npt.ArrayLike) -> Any:
+    """``values`` as (nested) lists of Python floats, whose repr :func:`_num` writes."""
+    return np.asarray(values, dtype=np.float64).tolist()
+
+
 def _writer(handle: TextIO) -> Any:
     return csv.writer(handle, lineterminator="\n")
 
@@ -209,36 +214,45 @@ def save_trials(
                         t.source,
                     ]
                 )
+        # The arrays as Python floats first (tolist), whose repr is what _num writes: the same
+        # text as the values one by one, at a fraction of the cost.
         with paths[2].open("w", newline="", encoding="utf-8") as handle:
             w = _writer(handle)
             w.writerow(STEPS_HEADER)
             for t in trials:
-                for k in range(t.n_steps):
-                    pose = ["", "", ""] if t.poses is None else [_num(v) for v in t.poses[k]]
-                    w.writerow([t.scenario, t.trial, k, _num(t.time_s[k]), *pose])
+                times = _floats(t.time_s)
+                if t.poses is None:
+                    w.writerows(
+                        [t.scenario, t.trial, k, repr(s), "", "", ""] for k, s in enumerate(times)
+                    )
+                    continue
+                w.writerows(
+                    [t.scenario, t.trial, k, repr(s), repr(x), repr(y), repr(yaw)]
+                    for k, (s, (x, y, yaw)) in enumerate(zip(times, _floats(t.poses), strict=True))
+                )
         with paths[3].open("w", newline="", encoding="utf-8") as handle:
             w = _writer(handle)
             w.writerow(OBSERVATIONS_HEADER)
             for t in trials:
                 o = t.observations
-                present = t.present_per_step
-                for k in range(t.n_steps):
-                    for g in range(t.n_goals):
-                        if not present[k, g]:
-                            continue
-                        term = "" if o.term_deg is None else _num(o.term_deg[k, g])
-                        w.writerow(
-                            [
-                                t.scenario,
-                                t.trial,
-                                k,
-                                g + 1,
-                                _num(o.angle_deg[k, g]),
-                                _num(o.path_m[k, g]),
-                                _num(o.euclid_m[k, g]),
-                                term,
-                            ]
-                        )
+                present = t.present_per_step.tolist()
+                angle, path, euclid = (_floats(a) for a in (o.angle_deg, o.path_m, o.euclid_m))
+                term = None if o.term_deg is None else _floats(o.term_deg)
+                w.writerows(
+                    [
+                        t.scenario,
+                        t.trial,
+                        k,
+                        g + 1,
+                        repr(angle[k][g]),
+                        repr(path[k][g]),
+                        repr(euclid[k][g]),
+                        "" if term is None else repr(term[k][g]),
+                    ]
+                    for k in range(t.n_steps)
+                    for g in range(t.n_goals)
+                    if present[k][g]
+                )
         with paths[4].open("w", newline="", encoding="utf-8") as handle:
             w = _writer(handle)
             w.writerow(EVENTS_HEADER)
