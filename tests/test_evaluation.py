@@ -119,3 +119,24 @@ def test_a_true_goal_with_probability_zero_is_a_clear_error() -> None:
     ):
         evaluate([trial], methods=("BOIR",))
     assert evaluate([trial], methods=("RBII-1",)).scores[0].n_steps == 5
+
+
+def test_scenario_by_scenario_then_summarized_is_the_whole_evaluation() -> None:
+    from boir.evaluation import TrialResults, evaluate_trials, summarize
+
+    by_scenario = [_trials("1", 4, False), _trials("3", 4, True, seed=10)]
+    whole = evaluate([t for part in by_scenario for t in part])
+    cfg = MethodConfig()
+    parts = [evaluate_trials(trials, config=cfg) for trials in by_scenario]
+    joined = summarize(TrialResults.join(parts))
+    assert joined.scores == whole.scores
+    assert joined.table1 == whole.table1
+    assert joined.table2 == whole.table2
+    assert joined.effect_sizes == whole.effect_sizes
+    assert joined.segments == whole.segments
+    assert list(joined.traces) == list(whole.traces)
+    for key, trace in whole.traces.items():
+        assert np.array_equal(joined.traces[key].log_belief, trace.log_belief)
+    assert parts[1].with_clicks == {"3"}  # scenario 3 has clicks: BOIR-AIRM ran there only
+    with pytest.raises(ParameterError, match="two parts"):
+        TrialResults.join([parts[0], parts[0]])

@@ -60,10 +60,13 @@ __all__ = [
     "Evaluation",
     "MethodConfig",
     "SegmentRow",
+    "TrialResults",
     "Variant",
     "check_methods",
     "evaluate",
+    "evaluate_trials",
     "methods_for_trial",
+    "summarize",
 ]
 
 ParamsLike = MethodParams | Mapping[str, object]
@@ -460,58 +463,93 @@ def methods_for_trial(
     return out
 
 
-def evaluate(
+@dataclass(frozen=True)
+class TrialResults:
+    """What an evaluation computes trial by trial, before its tables (:func:`evaluate_trials`).
+
+    Results of disjoint sets of scenarios concatenate (:meth:`join`); :func:`summarize` makes
+    the tables, so that evaluating scenario by scenario and summarizing once gives what
+    :func:`evaluate` gives for all the trials at once.
+
+    Attributes
+    ----------
+    scores, traces, segments
+        As :class:`Evaluation`'s, in the trials' order.
+    methods : tuple of str
+        The methods run (checked names).
+    scenarios : tuple of str
+        The trials' scenarios, in order of first appearance.
+    with_clicks : frozenset of str
+        The scenarios in which some trial has clicks (BOIR-AIRM runs there).
+    config : MethodConfig
+    """
+
+    scores: list[TrialScore]
+    traces: dict[tuple[str, int, str], Trace]
+    segments: list[SegmentRow]
+    methods: tuple[str, ...]
+    scenarios: tuple[str, ...]
+    with_clicks: frozenset[str]
+    config: MethodConfig = field(default_factory=MethodConfig)
+
+    @staticmethod
+    def join(parts: Sequence[TrialResults]) -> TrialResults:
+        """The results of ``parts`` (of distinct scenarios, the same methods) as one."""
+        if not parts:
+            raise ParameterError("TrialResults.join: expected at least one part")
+        first = parts[0]
+        seen: set[str] = set()
+        for part in parts:
+            if part.methods != first.methods or part.config != first.config:
+                raise ParameterError(
+                    "TrialResults.join: every part must come from the same methods and config"
+                )
+            if seen & set(part.scenarios):
+                raise ParameterError(
+                    f"TrialResults.join: scenario(s) {sorted(seen & set(part.scenarios))} in "
+                    "two parts"
+                )
+            seen |= set(part.scenarios)
+        return TrialResults(
+            scores=[s for part in parts for s in part.scores],
+            traces={k: v for part in parts for k, v in part.traces.items()},
+            segments=[s for part in parts for s in part.segments],
+            methods=first.methods,
+            scenarios=tuple(s for part in parts for s in part.scenarios),
+            with_clicks=frozenset().union(*(part.with_clicks for part in parts)),
+            config=first.config,
+        )
+
+
+def _check_compare(
+    cfg: MethodConfig, chosen: Sequence[str], compare: Sequence[tuple[str, str]] | None
+) -> None:
+    for a, b in compare or ():
+        cfg.check_methods([a, b])
+        for name in (a, b):
+            if name not in chosen:
+                raise ParameterError(
+                    f"--compare {a}:{b}: {name!r} is not among the methods run "
+                    f"({', '.join(chosen)})"
+                )
+
+
+def evaluate_trials(
     trials: Sequence[Trial],
     methods: Sequence[str] | None = None,
     *,
     config: MethodConfig | None = None,
     paper_rounding: bool = False,
-    alpha: float = 0.05,
     progress: Callable[[Trial], object] | None = None,
-    compare: Sequence[tuple[str, str]] | None = None,
-    ci_resamples: int | None = BOOTSTRAP_RESAMPLES,
-    seed: int = 0,
-) -> Evaluation:
-    """Run ``methods`` over ``trials`` and compute the paper's tables.
+) -> TrialResults:
+    """Run ``methods`` over ``trials``: their traces, scores and segments, no tables yet.
 
-    Parameters
-    ----------
-    trials : sequence of Trial
-    methods : sequence of str, optional
-        Registry or variant names (default every registered method, then ``config``'s
-        variants); a method is skipped on trials without the data it needs (ECF without
-        ``term``); a click-using method (BOIR-AIRM) runs on every trial of a scenario in which
-        any trial has clicks, and on none of the others.
-    config : MethodConfig, optional
-        Parameters per method and named variants (the registry defaults otherwise;
-        :meth:`MethodConfig.paper` for the authors' recordings).
-    paper_rounding : bool
-        Round each trial's accuracy to a whole percent and log-loss to 2 decimals (half up)
-        before every aggregate, as the paper did (docs/methods.md §8).
-    alpha : float
-        Significance level of the Shapiro–Wilk normality check.
-    progress : callable, optional
-        Called with each trial once it is done (for progress bars).
-    compare : sequence of (str, str), optional
-        The pairs of Table II; Bonferroni's family is the number of them compared in a
-        scenario. Default: the paper's pairs, with the paper's family (3, or 6 where
-        BOIR-AIRM applies), whichever methods were run.
-    ci_resamples : int or None
-        Bootstrap resamples of Table I's intervals (None: none).
-    seed : int
-        Seed of the bootstrap.
+    The parameters are :func:`evaluate`'s; a scenario's trials must all be in ``trials``
+    (whether BOIR-AIRM runs in a scenario depends on all of them). :func:`summarize` makes
+    the tables.
     """
     cfg = config or MethodConfig()
     chosen = cfg.check_methods(cfg.method_names() if methods is None else methods)
-    if compare is not None:
-        for a, b in compare:
-            cfg.check_methods([a, b])
-            for name in (a, b):
-                if name not in chosen:
-                    raise ParameterError(
-                        f"--compare {a}:{b}: {name!r} is not among the methods run "
-                        f"({', '.join(chosen)})"
-                    )
     with_clicks = {t.scenario for t in trials if t.clicks}
     scores: list[TrialScore] = []
     traces: dict[tuple[str, int, str], Trace] = {}
@@ -553,14 +591,41 @@ def evaluate(
             ]
         if progress is not None:
             progress(trial)
+    return TrialResults(
+        scores=scores,
+        traces=traces,
+        segments=segments,
+        methods=tuple(chosen),
+        scenarios=tuple(dict.fromkeys(t.scenario for t in trials)),
+        with_clicks=frozenset(with_clicks),
+        config=cfg,
+    )
+
+
+def summarize(
+    results: TrialResults,
+    *,
+    alpha: float = 0.05,
+    compare: Sequence[tuple[str, str]] | None = None,
+    ci_resamples: int | None = BOOTSTRAP_RESAMPLES,
+    seed: int = 0,
+) -> Evaluation:
+    """The :class:`Evaluation` of ``results``: Table I, Table II and η² of their scores.
+
+    The parameters are :func:`evaluate`'s.
+    """
+    _check_compare(results.config, results.methods, compare)
+    scores = results.scores
     if compare is None:
         # Bonferroni's family is the paper's set of comparisons in the scenario (3, or 6 where
         # BOIR-AIRM applies), whichever methods were asked for, so p-values do not depend on it.
         family: dict[str, int] | None = {
-            t.scenario: sum(
-                1 for pair in PAPER_PAIRS if t.scenario in with_clicks or "BOIR-AIRM" not in pair
+            scenario: sum(
+                1
+                for pair in PAPER_PAIRS
+                if scenario in results.with_clicks or "BOIR-AIRM" not in pair
             )
-            for t in trials
+            for scenario in results.scenarios
         }
         pairs: Sequence[tuple[str, str]] = PAPER_PAIRS
     else:
@@ -570,7 +635,60 @@ def evaluate(
         table1=describe(scores, ci_resamples=ci_resamples, seed=seed),
         table2=paired_comparisons(scores, alpha=alpha, comparisons=family, pairs=pairs),
         effect_sizes=eta_squared(scores),
-        traces=traces,
-        segments=segments,
-        config=cfg,
+        traces=results.traces,
+        segments=results.segments,
+        config=results.config,
     )
+
+
+def evaluate(
+    trials: Sequence[Trial],
+    methods: Sequence[str] | None = None,
+    *,
+    config: MethodConfig | None = None,
+    paper_rounding: bool = False,
+    alpha: float = 0.05,
+    progress: Callable[[Trial], object] | None = None,
+    compare: Sequence[tuple[str, str]] | None = None,
+    ci_resamples: int | None = BOOTSTRAP_RESAMPLES,
+    seed: int = 0,
+) -> Evaluation:
+    """Run ``methods`` over ``trials`` and compute the paper's tables.
+
+    :func:`evaluate_trials` then :func:`summarize`, which a caller may also call scenario by
+    scenario and once.
+
+    Parameters
+    ----------
+    trials : sequence of Trial
+    methods : sequence of str, optional
+        Registry or variant names (default every registered method, then ``config``'s
+        variants); a method is skipped on trials without the data it needs (ECF without
+        ``term``); a click-using method (BOIR-AIRM) runs on every trial of a scenario in which
+        any trial has clicks, and on none of the others.
+    config : MethodConfig, optional
+        Parameters per method and named variants (the registry defaults otherwise;
+        :meth:`MethodConfig.paper` for the authors' recordings).
+    paper_rounding : bool
+        Round each trial's accuracy to a whole percent and log-loss to 2 decimals (half up)
+        before every aggregate, as the paper did (docs/methods.md §8).
+    alpha : float
+        Significance level of the Shapiro–Wilk normality check.
+    progress : callable, optional
+        Called with each trial once it is done (for progress bars).
+    compare : sequence of (str, str), optional
+        The pairs of Table II; Bonferroni's family is the number of them compared in a
+        scenario. Default: the paper's pairs, with the paper's family (3, or 6 where
+        BOIR-AIRM applies), whichever methods were run.
+    ci_resamples : int or None
+        Bootstrap resamples of Table I's intervals (None: none).
+    seed : int
+        Seed of the bootstrap.
+    """
+    cfg = config or MethodConfig()
+    chosen = cfg.check_methods(cfg.method_names() if methods is None else methods)
+    _check_compare(cfg, chosen, compare)  # before any work
+    results = evaluate_trials(
+        trials, chosen, config=cfg, paper_rounding=paper_rounding, progress=progress
+    )
+    return summarize(results, alpha=alpha, compare=compare, ci_resamples=ci_resamples, seed=seed)
