@@ -59,6 +59,7 @@ __all__ = [
     "Figure",
     "FigureDrawer",
     "FigureJob",
+    "ReportFigures",
     "belief_figure",
     "canvas_for",
     "draw_job",
@@ -472,7 +473,11 @@ def draw_job(job: FigureJob, canvases: dict[str, Any]) -> list[Path]:
 
 
 class FigureDrawer(Protocol):
-    """Draws figure jobs, possibly in another process too (:class:`boir.report.pool.FigurePool`)."""
+    """Draws figure jobs, in another process too (:class:`boir.report.pool.FigurePool`)."""
+
+    def add(self, jobs: Sequence[FigureJob]) -> None:
+        """Start on ``jobs`` while the caller goes on (their files come with the next run)."""
+        ...
 
     def run(
         self,
@@ -480,8 +485,233 @@ class FigureDrawer(Protocol):
         draw_here: Callable[[FigureJob], list[Path]],
         meanwhile: Callable[[], object] | None = None,
     ) -> list[list[Path]]:
-        """Draw every job (some with ``draw_here``), running ``meanwhile`` once; their files."""
+        """Draw ``jobs`` and those added since the last run (some with ``draw_here``),
+        running ``meanwhile`` once; the files of each, added ones first."""
         ...
+
+
+_CAPTIONS = {
+    "accuracy": "Accuracy per scenario and method, mean and {spread} over trials "
+    "(the paper's Fig. 4).",
+    "logloss": "Log-loss (−log10 of the probability given to the true goal) per "
+    "scenario and method, mean and {spread} over trials (the paper's Fig. 5); log axis.",
+    "earliness": "Earliness per scenario and method: the mean over trials of the "
+    "fraction of each segment that passed before the method settled on the true goal "
+    "(0 = at once, 1 = never), with {spread}.",
+}
+
+#: The order jobs are handed out in, costliest first (a belief plot has a panel per method),
+#: so that two processes drawing them finish at about the same time.
+_COST_ORDER = {"belief": 0, "map": 1, "bars": 2}
+
+
+class ReportFigures:
+    """The figures of a report, drawn scenario by scenario as their data are ready.
+
+    :meth:`add_scenario` plans a scenario's map and belief plot as soon as its trials are
+    evaluated (a :class:`FigureDrawer`'s helper starts on them at once); :meth:`finish` adds
+    the bar charts (which need every scenario's Table I rows) and whatever scenario was not
+    added, draws what is left and returns the figures in the report's order: bars, then
+    per scenario its map and belief plot. :func:`write_figures` is all of it at once.
+
+    Parameters
+    ----------
+    folder : Path
+        Where the figures go.
+    maps : mapping
+        ``scenario -> (grid, goals)``; scenarios without a map get no map figure.
+    titles : mapping, optional
+        ``scenario -> title`` for captions.
+    formats, error_bars, metrics, colours
+        As :func:`write_figures`'s.
+    drawer : FigureDrawer, optional
+        Draws with a helper process (:class:`boir.report.pool.FigurePool`).
+
+    Raises
+    ------
+    MissingExtraError
+        Without matplotlib: here, before any figure is drawn anywhere.
+    """
+
+    def __init__(
+        self,
+        folder: Path,
+        maps: Mapping[str, tuple[OccupancyGrid, Sequence[Goal]]],
+        titles: Mapping[str, str] | None = None,
+        *,
+        formats: Sequence[str] = ("png",),
+        error_bars: str = "ci",
+        metrics: Sequence[str] = ("accuracy", "logloss"),
+        colours: Mapping[str, str] | None = None,
+        drawer: FigureDrawer | None = None,
+    ) -> None:
+        self.folder = Path(folder)
+        self._maps = dict(maps)
+        self._titles = dict(titles or {})
+        self._formats = tuple(formats)
+        self._shown = next((f for f in ("png", "svg") if f in formats), "png")
+        self._error_bars = error_bars
+        self._metrics = tuple(dict.fromkeys(metrics))
+        self._colours = colours
+        self._drawer = drawer
+        self._canvases: dict[str, Any] = {}
+        canvas_for(self._canvases, "bars")  # matplotlib, or MissingExtraError, here and now
+        self._added: dict[str, list[FigureJob]] = {}  # scenario -> its jobs
+        self._early: list[FigureJob] = []  # those of add_scenario, in the order handed out
+
+    def add_scenario(
+        self,
+        trials: Sequence[Trial],
+        traces: Mapping[tuple[str, int, str], Trace],
+        scores: Sequence[TrialScore],
+        segments: Sequence[SegmentRow] = (),
+    ) -> None:
+        """Plan (and with a drawer, start drawing) the figures of ``trials``' scenario.
+
+        ``trials`` are all the trials of one scenario; ``traces``, ``scores`` and
+        ``segments`` may hold other scenarios' too.
+        """
+        scenarios = list(dict.fromkeys(t.scenario for t in trials))
+        if len(scenarios) != 1 or scenarios[0] in self._added:
+            raise ParameterError(
+                f"add_scenario: expected the trials of one scenario not added before, got "
+                f"scenarios {scenarios}"
+            )
+        jobs = self._scenario_jobs(scenarios[0], trials, traces, scores, segments)
+        self._added[scenarios[0]] = jobs
+        self._early += _costliest_first(jobs)
+        if self._drawer is not None:
+            self._drawer.add(_costliest_first(jobs))
+
+    def finish(
+        self,
+        trials: Sequence[Trial],
+        traces: Mapping[tuple[str, int, str], Trace],
+        table1: Sequence[Table1Row],
+        scores: Sequence[TrialScore],
+        segments: Sequence[SegmentRow] = (),
+        meanwhile: Callable[[], object] | None = None,
+    ) -> list[Figure]:
+        """Draw what is left (bars; scenarios not added) and return every figure.
+
+        ``meanwhile`` is other work for this process, run once while the drawer's helper
+        draws (without a drawer: before the figures).
+        """
+        bars = [self._bars_job(table1, metric) for metric in self._metrics]
+        order = list(dict.fromkeys(t.scenario for t in trials))
+        late: list[FigureJob] = []
+        for scenario in order:
+            if scenario not in self._added:
+                mine = [t for t in trials if t.scenario == scenario]
+                self._added[scenario] = self._scenario_jobs(
+                    scenario, mine, traces, scores, segments
+                )
+                late += self._added[scenario]
+        early, self._early = self._early, []
+        if self._drawer is None:
+            todo = _costliest_first([*early, *late, *bars])
+            if meanwhile is not None:
+                meanwhile()
+            drawn = [self._draw_here(job) for job in todo]
+        else:
+            todo = [*_costliest_first(early), *_costliest_first([*late, *bars])]
+            drawn = self._drawer.run(todo[len(early) :], self._draw_here, meanwhile)
+        written = {id(job): paths for job, paths in zip(todo, drawn, strict=True)}
+        spread = "95 % bootstrap interval" if self._error_bars == "ci" else "± SD"
+        figures: list[Figure] = []
+        for job in [*bars, *(j for s in order if s in self._added for j in self._added[s])]:
+            for path in written[id(job)]:
+                if path.suffix == f".{self._shown}":
+                    caption = job.caption or _CAPTIONS.get(path.stem, path.stem).format(
+                        spread=spread
+                    )
+                    figures.append(Figure(path, caption, job.section))
+        return figures
+
+    def _draw_here(self, job: FigureJob) -> list[Path]:
+        return draw_job(job, self._canvases)
+
+    def _bars_job(self, table1: Sequence[Table1Row], metric: str) -> FigureJob:
+        arguments = {
+            "table1": list(table1),
+            "folder": self.folder,
+            "formats": [self._shown, *(f for f in self._formats if f != self._shown)],
+            "error_bars": self._error_bars,
+            "metrics": (metric,),
+            "colours": self._colours,
+        }
+        return FigureJob("bars", arguments)
+
+    def _scenario_jobs(
+        self,
+        scenario: str,
+        mine: Sequence[Trial],
+        traces: Mapping[tuple[str, int, str], Trace],
+        scores: Sequence[TrialScore],
+        segments: Sequence[SegmentRow],
+    ) -> list[FigureJob]:
+        """The map (if the scenario has one) and belief plot of ``scenario``, in that order.
+
+        Each job carries only the data its figure shows: a map the scenario's trials and
+        their ``BOIR`` traces, a belief plot its trial's traces.
+        """
+        extra = [f for f in self._formats if f != self._shown]
+        label = f"scenario {scenario}" + (
+            f" ({self._titles[scenario]})" if self._titles.get(scenario) else ""
+        )
+        jobs: list[FigureJob] = []
+        if scenario in self._maps:
+            grid, goals = self._maps[scenario]
+            boir = {
+                key: traces[key]
+                for t in mine
+                if (key := (scenario, t.trial, "BOIR")) in traces  # what the map shows
+            }
+            arguments: dict[str, Any] = {
+                "path": self.folder / f"map_{scenario}.{self._shown}",
+                "grid": grid,
+                "goals": tuple(goals),
+                "trials": list(mine),
+                "traces": boir,
+                "title": f"scenario {scenario}: trajectories coloured by BOIR's estimate",
+                "formats": extra,
+            }
+            caption = (
+                f"{label}: the map, the goals (stars) and the {len(mine)} trajectories, each "
+                "step coloured by the goal BOIR recognised there."
+            )
+            jobs.append(FigureJob("map", arguments, caption, scenario))
+        chosen = representative_trial(mine, scores)
+        methods = list(
+            dict.fromkeys(m for (s, k, m) in traces if s == scenario and k == chosen.trial)
+        )
+        mine_traces = {m: traces[(scenario, chosen.trial, m)] for m in methods}
+        settle: dict[str, list[float | None]] = {m: [] for m in mine_traces}
+        for row in segments:
+            if row.scenario == scenario and row.trial == chosen.trial and row.method in settle:
+                seg = row.segment
+                settle[row.method].append(seg.settle_s if seg.settled else None)
+        arguments = {
+            "path": self.folder / f"belief_{scenario}.{self._shown}",
+            "trial": chosen,
+            "traces": mine_traces,
+            "title": f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
+            "dashed = intent change, ▼ = click" + (", ◆ = settled" if segments else ""),
+            "settle_s": settle,
+            "formats": extra,
+            "colours": self._colours,
+        }
+        caption = (
+            f"{label}, trial {chosen.trial} (median BOIR log-loss): the belief of each method "
+            "over time; the band on top is the true goal, dashed lines are intent changes, "
+            "▼ clicks."
+        )
+        jobs.append(FigureJob("belief", arguments, caption, scenario))
+        return jobs
+
+
+def _costliest_first(jobs: Sequence[FigureJob]) -> list[FigureJob]:
+    return sorted(jobs, key=lambda job: _COST_ORDER.get(job.kind, 0))
 
 
 def figure_jobs(
@@ -499,95 +729,21 @@ def figure_jobs(
     metrics: Sequence[str] = ("accuracy", "logloss"),
     colours: Mapping[str, str] | None = None,
 ) -> list[FigureJob]:
-    """The figures of a report as jobs, in the report's order (see :func:`write_figures`).
-
-    Each job carries only the data its figure shows: a map the scenario's trials and their
-    ``BOIR`` traces, a belief plot its trial's traces.
-    """
-    names = dict(titles or {})
-    shown = next((f for f in ("png", "svg") if f in formats), "png")
-    extra = [f for f in formats if f != shown]
-    jobs = [
-        FigureJob(
-            "bars",
-            {
-                "table1": table1,
-                "folder": folder,
-                "formats": [shown, *extra],
-                "error_bars": error_bars,
-                "metrics": (metric,),
-                "colours": colours,
-            },
-        )
-        for metric in dict.fromkeys(metrics)
-    ]
-    settle: dict[tuple[str, int, str], list[float | None]] = {}
-    for row in segments:
-        seg = row.segment
-        settle.setdefault((row.scenario, row.trial, row.method), []).append(
-            seg.settle_s if seg.settled else None
-        )
-    scenarios = list(dict.fromkeys(t.scenario for t in trials))
-    for scenario in scenarios:
+    """The figures of a report as jobs, in the report's order (see :func:`write_figures`)."""
+    plan = ReportFigures(
+        folder,
+        maps,
+        titles,
+        formats=formats,
+        error_bars=error_bars,
+        metrics=metrics,
+        colours=colours,
+    )
+    jobs = [plan._bars_job(table1, metric) for metric in plan._metrics]
+    for scenario in dict.fromkeys(t.scenario for t in trials):
         mine = [t for t in trials if t.scenario == scenario]
-        label = f"scenario {scenario}" + (f" ({names[scenario]})" if names.get(scenario) else "")
-        if scenario in maps:
-            grid, goals = maps[scenario]
-            boir = {
-                key: traces[key]
-                for t in mine
-                if (key := (scenario, t.trial, "BOIR")) in traces  # what the map shows
-            }
-            jobs.append(
-                FigureJob(
-                    "map",
-                    {
-                        "path": folder / f"map_{scenario}.{shown}",
-                        "grid": grid,
-                        "goals": tuple(goals),
-                        "trials": mine,
-                        "traces": boir,
-                        "title": f"scenario {scenario}: trajectories coloured by BOIR's estimate",
-                        "formats": extra,
-                    },
-                    f"{label}: the map, the goals (stars) and the "
-                    f"{len(mine)} trajectories, each step coloured by the "
-                    "goal BOIR recognised there.",
-                    scenario,
-                )
-            )
-        chosen = representative_trial(mine, scores)
-        methods = list(
-            dict.fromkeys(m for (s, k, m) in traces if s == scenario and k == chosen.trial)
-        )
-        mine_traces = {m: traces[(scenario, chosen.trial, m)] for m in methods}
-        jobs.append(
-            FigureJob(
-                "belief",
-                {
-                    "path": folder / f"belief_{scenario}.{shown}",
-                    "trial": chosen,
-                    "traces": mine_traces,
-                    "title": f"scenario {scenario}, trial {chosen.trial}: band = true goal, "
-                    "dashed = intent change, ▼ = click" + (", ◆ = settled" if segments else ""),
-                    "settle_s": {
-                        m: settle.get((scenario, chosen.trial, m), []) for m in mine_traces
-                    },
-                    "formats": extra,
-                    "colours": colours,
-                },
-                f"{label}, trial {chosen.trial} (median BOIR log-loss): the "
-                "belief of each method over time; the band on top is the "
-                "true goal, dashed lines are intent changes, ▼ clicks.",
-                scenario,
-            )
-        )
+        jobs += plan._scenario_jobs(scenario, mine, traces, scores, segments)
     return jobs
-
-
-#: The order jobs are handed out in, costliest first (a belief plot has a panel per method),
-#: so that two processes drawing them finish at about the same time.
-_COST_ORDER = {"belief": 0, "map": 1, "bars": 2}
 
 
 def write_figures(
@@ -610,7 +766,8 @@ def write_figures(
     """Every figure of a report: bars, and per scenario a map and a belief plot.
 
     They are drawn on one matplotlib Figure per layout (bars, maps, beliefs), whose axes
-    are kept from one plot to the next (:func:`boir.report.plots.layout`).
+    are kept from one plot to the next (:func:`boir.report.plots.layout`);
+    :class:`ReportFigures` draws them scenario by scenario instead.
 
     Parameters
     ----------
@@ -644,53 +801,14 @@ def write_figures(
     -------
     list of Figure
     """
-    jobs = figure_jobs(
+    plan = ReportFigures(
         folder,
-        trials,
-        traces,
-        table1,
-        scores,
         maps,
         titles,
         formats=formats,
         error_bars=error_bars,
-        segments=segments,
         metrics=metrics,
         colours=colours,
+        drawer=drawer,
     )
-    shown = next((f for f in ("png", "svg") if f in formats), "png")
-    canvases: dict[str, Any] = {}
-    # matplotlib is needed here first: without it (MissingExtraError) nothing is drawn anywhere.
-    order = sorted(range(len(jobs)), key=lambda i: _COST_ORDER.get(jobs[i].kind, 0))
-    if order:
-        canvas_for(canvases, jobs[order[-1]].kind)
-
-    def draw_here(job: FigureJob) -> list[Path]:
-        return draw_job(job, canvases)
-
-    ordered = [jobs[i] for i in order]
-    if drawer is None:
-        if meanwhile is not None:
-            meanwhile()
-        drawn = [draw_here(job) for job in ordered]
-    else:
-        drawn = drawer.run(ordered, draw_here, meanwhile)
-    written = dict(zip(order, drawn, strict=True))
-    spread = "95 % bootstrap interval" if error_bars == "ci" else "± SD"
-    captions = {
-        "accuracy": f"Accuracy per scenario and method, mean and {spread} over trials "
-        "(the paper's Fig. 4).",
-        "logloss": "Log-loss (−log10 of the probability given to the true goal) per "
-        f"scenario and method, mean and {spread} over trials (the paper's Fig. 5); "
-        "log axis.",
-        "earliness": "Earliness per scenario and method: the mean over trials of the "
-        "fraction of each segment that passed before the method settled on the true goal "
-        f"(0 = at once, 1 = never), with {spread}.",
-    }
-    figures: list[Figure] = []
-    for i, job in enumerate(jobs):
-        for path in written[i]:
-            if path.suffix == f".{shown}":
-                caption = job.caption or captions.get(path.stem, path.stem)
-                figures.append(Figure(path, caption, job.section))
-    return figures
+    return plan.finish(trials, traces, table1, scores, segments, meanwhile)

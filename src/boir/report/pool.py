@@ -31,7 +31,6 @@ import importlib.util
 import os
 import pickle
 import queue
-import select
 import struct
 import subprocess
 import sys
@@ -91,7 +90,10 @@ class _HelperGoneError(Exception):
 class FigurePool:
     """One helper process drawing figure jobs; see the module's docstring.
 
-    Made by :func:`figure_pool`; a :class:`boir.report.figures.FigureDrawer`.
+    Made by :func:`figure_pool`; a :class:`boir.report.figures.FigureDrawer`. Jobs given to
+    :meth:`add` are drawn by the helper as soon as it is ready, one after the other, by a
+    thread here that hands it the next as soon as it sends back the last; :meth:`run` adds
+    the last jobs and draws, here, whatever the helper has not taken yet.
     """
 
     def __init__(self, process: subprocess.Popen[bytes]) -> None:
@@ -106,16 +108,28 @@ class FigurePool:
             for fd in (self._to_helper, self._from_helper):
                 with contextlib.suppress(OSError):
                     fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, _PIPE_BYTES)
-        self._ready = False  # the helper said it has imported what it draws with
-        self._gone = False
-        self._feeder: threading.Thread | None = None  # the thread that talks to the helper
+        self._greeted = threading.Event()  # the helper has said it is ready (or has gone)
+        self._ready = False
+        self._closed = False
+        # The jobs of the current batch (since the last run) and what became of them; all
+        # guarded by the condition, which the feeder and run() wait on.
+        self._changed = threading.Condition()
+        self._jobs: list[Any] = []
+        self._pending: deque[int] = deque()
+        self._results: dict[int, list[Path]] = {}
+        self._in_flight: int | None = None
+        self._failure: BaseException | None = None
+        self._abandoned = False  # run() failed: the helper gets nothing more of this batch
+        self._caught: list[tuple[str, type[Warning]]] = []
+        self._feeder = threading.Thread(target=self._feed, name="boir-figures", daemon=True)
+        self._feeder.start()
 
     @property
     def pid(self) -> int:
         """The helper process's PID."""
         return self._process.pid
 
-    # -- talking to the helper ---------------------------------------------------------------
+    # -- the feeder thread -------------------------------------------------------------------
     def _receive(self) -> Any:
         try:
             frame = _receive_frame(self._from_helper)
@@ -125,126 +139,124 @@ class FigurePool:
             raise _HelperGoneError
         return pickle.loads(frame)
 
-    def _wait_ready(self) -> None:
-        """Read the helper's greeting (once): it has imported what it draws with."""
-        if self._gone:
-            raise _HelperGoneError
-        if not self._ready:
-            status, message = self._receive()
-            if status != "ready":
-                raise _HelperGoneError(message)
-            self._ready = True
+    def _feed(self) -> None:
+        """Hand the helper job after job, for as long as the pool lives and the helper too."""
+        changed = self._changed
+        try:
+            try:
+                status, _message = self._receive()
+                self._ready = status == "ready"
+            finally:
+                self._greeted.set()
+            if not self._ready:
+                return
+            while True:
+                with changed:
+                    while not self._closed and not self._can_take():
+                        changed.wait()
+                    if self._closed:
+                        return
+                    index = self._pending.popleft()
+                    self._in_flight = index
+                    job = self._jobs[index]
+                try:
+                    _send(self._to_helper, (index, job))
+                except OSError as err:
+                    raise _HelperGoneError from err
+                got, ok, payload, issued = self._receive()
+                with changed:
+                    self._in_flight = None
+                    self._caught.extend(issued)
+                    if ok:
+                        self._results[got] = payload
+                    elif self._failure is None:
+                        self._failure = payload
+                    changed.notify_all()
+        except _HelperGoneError:
+            pass
+        except BaseException as err:  # raised in run(), in the caller's thread
+            with changed:
+                if self._failure is None:
+                    self._failure = err
+        with changed:  # the helper's job in flight, if any, is drawn here instead
+            self._ready = False
+            if self._in_flight is not None:
+                self._pending.appendleft(self._in_flight)
+                self._in_flight = None
+            changed.notify_all()
 
+    def _can_take(self) -> bool:
+        return bool(self._pending) and self._failure is None and not self._abandoned
+
+    # -- the work ----------------------------------------------------------------------------
     def wait_ready(self, timeout_s: float | None = None) -> bool:
         """Whether the helper can draw, waiting up to ``timeout_s`` (None: for good) for it.
 
         :meth:`run` does not need this (it draws here until the helper is ready); a caller
         that wants the helper's share from the first job on may wait first.
         """
-        if self._feeder is not None:  # a run's feeder may be reading the greeting
-            self._feeder.join(timeout_s)
-            if self._feeder.is_alive():
-                return self._ready
-        if not (self._ready or self._gone):
-            readable, _, _ = select.select([self._from_helper], [], [], timeout_s)
-            if readable:
-                try:
-                    self._wait_ready()
-                except _HelperGoneError:
-                    self._gone = True
+        self._greeted.wait(timeout_s)
         return self._ready
 
-    # -- the work ----------------------------------------------------------------------------
+    def add(self, jobs: Sequence[Any]) -> None:
+        """Queue ``jobs``: the helper draws them (once ready) while this process goes on."""
+        with self._changed:
+            start = len(self._jobs)
+            self._jobs.extend(jobs)
+            self._pending.extend(range(start, len(self._jobs)))
+            self._changed.notify_all()
+
     def run(
         self,
         jobs: Sequence[Any],
         draw_here: Callable[[Any], list[Path]],
         meanwhile: Callable[[], object] | None = None,
     ) -> list[list[Path]]:
-        """Draw every job, the helper from the front, ``draw_here`` from the back.
+        """Draw ``jobs`` and those added before: the helper from the front, here from the back.
 
-        A thread here hands the helper its next job as soon as it has sent back the last
-        (once it is ready), while this thread runs ``meanwhile`` (once) and then draws from
-        the back, until no job is left. Returns each job's files, in the jobs' order. An
-        error raised drawing a job is raised here; a job the helper could not draw (it
-        stopped) is drawn here.
+        ``meanwhile`` runs once, here, first (while the helper draws). Returns the files of
+        every job since the last run, :meth:`add`'s first, in order. An error raised drawing
+        a job, here or in the helper, is raised here (after the helper's job in flight is
+        done: no file of this batch is written after this returns); a job the helper could
+        not draw (it stopped) is drawn here.
         """
-        if self._feeder is not None:  # the last run's, still waiting for the greeting
-            self._feeder.join()
-        results: dict[int, list[Path]] = {}
-        pending = deque(range(len(jobs)))
-        lock = threading.Lock()
-        failures: list[BaseException] = []
-        caught: list[tuple[str, type[Warning]]] = []
-        in_flight: list[int] = []  # the job the helper is drawing
-        stop = threading.Event()  # this thread failed: hand out nothing more
-
-        def feed_helper() -> None:
-            try:
-                self._wait_ready()
-                while True:
-                    with lock:
-                        if failures or stop.is_set() or not pending:
-                            return
-                        in_flight.append(pending.popleft())
-                    try:
-                        _send(self._to_helper, (in_flight[0], jobs[in_flight[0]]))
-                    except OSError as err:
-                        raise _HelperGoneError from err
-                    index, ok, payload, issued = self._receive()
-                    caught.extend(issued)
-                    with lock:
-                        in_flight.clear()
-                        if ok:
-                            results[index] = payload
-                        else:
-                            failures.append(payload)
-            except _HelperGoneError:
-                self._gone = True
-                with lock:  # its job is drawn here instead
-                    pending.extendleft(in_flight)
-                    in_flight.clear()
-            except BaseException as err:  # raised in the caller's thread
-                with lock:
-                    failures.append(err)
-                    in_flight.clear()
-
-        def settle() -> None:
-            # Wait for the helper's job in flight, if any: none of its files comes after this.
-            # A helper not ready yet is not waited for (the feeder then finds nothing to do).
-            with lock:
-                busy = bool(in_flight)
-            if busy:
-                feeder.join()
-
-        feeder = threading.Thread(target=feed_helper, name="boir-figures-feeder", daemon=True)
-        self._feeder = feeder
-        feeder.start()
+        changed = self._changed
+        self.add(jobs)
         try:
             if meanwhile is not None:
                 meanwhile()
             while True:
-                with lock:
-                    if failures or not pending:
+                with changed:
+                    if self._failure is not None:
                         break
-                    index = pending.pop()
-                results[index] = draw_here(jobs[index])
-            settle()
-            while True:  # a job the helper gave back after this thread had finished
-                with lock:
-                    if failures or not pending:
-                        break
-                    index = pending.pop()
-                results[index] = draw_here(jobs[index])
+                    if not self._pending:
+                        if self._in_flight is None:
+                            break
+                        changed.wait()  # the helper's last job (or it gives it back)
+                        continue
+                    index = self._pending.pop()
+                    job = self._jobs[index]
+                drawn = draw_here(job)
+                with changed:
+                    self._results[index] = drawn
         except BaseException:
-            stop.set()  # an error here: the helper gets nothing more
-            settle()
+            with changed:
+                self._abandoned = True
             raise
+        finally:
+            with changed:
+                while self._in_flight is not None:
+                    changed.wait()
+                results, failure, caught = self._results, self._failure, self._caught
+                n_jobs = len(self._jobs)
+                self._jobs, self._results, self._caught = [], {}, []
+                self._pending.clear()
+                self._failure, self._abandoned = None, False
         for text, category in caught:
             warnings.warn(text, category, stacklevel=2)
-        if failures:
-            raise failures[0]
-        return [results[i] for i in range(len(jobs))]
+        if failure is not None:
+            raise failure
+        return [results[i] for i in range(n_jobs)]
 
     # -- the end -----------------------------------------------------------------------------
     def close(self, *, now: bool = False) -> None:
@@ -252,6 +264,9 @@ class FigurePool:
 
         ``now``: terminate it at once (on an error, nothing more is to be drawn).
         """
+        with self._changed:
+            self._closed = True
+            self._changed.notify_all()
         process = self._process
         with contextlib.suppress(OSError):
             assert process.stdin is not None
@@ -266,13 +281,9 @@ class FigurePool:
                 stop()
             with contextlib.suppress(subprocess.TimeoutExpired):
                 process.wait(1.0)
-        if self._feeder is not None:  # it reads from the helper: done once the helper is
-            self._feeder.join()
-            self._feeder = None
+        self._feeder.join()  # it ends once the helper has gone (its pipe at its end)
         assert process.stdout is not None
         process.stdout.close()
-        self._gone = True
-        self._ready = False
 
 
 def _usable_cpus() -> int:
