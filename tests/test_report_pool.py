@@ -101,6 +101,48 @@ def test_the_helper_draws_the_same_figures(
         assert _png_pixels(tmp_path / "shared" / name) == _png_pixels(tmp_path / "alone" / name)
 
 
+def test_figures_begun_scenario_by_scenario_are_the_report_s(
+    tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
+) -> None:
+    from boir.report.figures import Figure, ReportFigures
+
+    trials, result = evaluated
+    alone = _write(tmp_path / "alone", evaluated)
+    (tmp_path / "early").mkdir()
+
+    def captions(figures: list[Figure]) -> list[tuple[str, str, str]]:
+        return [(f.path.name, f.caption, f.section) for f in figures]
+
+    with _ready_pool() as pool:
+        plan = ReportFigures(
+            tmp_path / "early",
+            _maps(),  # type: ignore[arg-type]
+            formats=("png", "svg"),
+            metrics=("accuracy", "logloss", "earliness"),
+            drawer=pool,
+        )
+        for scenario in ("1", "3"):
+            mine = [t for t in trials if t.scenario == scenario]
+            plan.add_scenario(mine, result.traces, result.scores, result.segments)
+        time.sleep(1.0)  # the helper draws meanwhile
+        early = plan.finish(trials, result.traces, result.table1, result.scores, result.segments)
+    assert [f.path.name for f in early] == alone
+    plain = write_figures(
+        tmp_path / "alone",
+        trials,
+        result.traces,
+        result.table1,
+        result.scores,
+        _maps(),  # type: ignore[arg-type]
+        formats=("png", "svg"),
+        segments=result.segments,
+        metrics=("accuracy", "logloss", "earliness"),
+    )
+    assert [c[1:] for c in captions(early)] == [c[1:] for c in captions(plain)]
+    for name in alone:
+        assert _png_pixels(tmp_path / "early" / name) == _png_pixels(tmp_path / "alone" / name)
+
+
 def test_an_error_in_the_helper_is_raised_here(tmp_path: Path) -> None:
     bad = FigureJob("pie", {})
     with _ready_pool() as pool:

@@ -15,7 +15,7 @@ import dataclasses
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from boir.cli.common import (
     DEFAULT_CLI_METHODS,
@@ -30,7 +30,7 @@ from boir.cli.common import (
     usable_cache_dir,
     write_outputs,
 )
-from boir.cli.evaluate import write_report
+from boir.cli.evaluate import REPORT_METRICS, write_report
 from boir.cli.simulate import (
     add_trial_options,
     check_seed,
@@ -38,11 +38,17 @@ from boir.cli.simulate import (
     simulate_arenas,
     write_trial_folder,
 )
-from boir.evaluation import evaluate
+from boir.errors import MissingExtraError
+from boir.evaluation import MethodConfig, TrialResults, evaluate_trials, summarize
+from boir.grid import OccupancyGrid
 from boir.io.outdir import check_output_folder
 from boir.report.pool import FigurePool, figure_pool
 from boir.sim.arenas import GOAL_EVENT_ARENA, Arena, builtin_arena, builtin_arenas
 from boir.sim.operator import OperatorParams
+from boir.trial import Goal, Trial
+
+if TYPE_CHECKING:
+    from boir.report.figures import ReportFigures
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
@@ -125,17 +131,12 @@ def _run(
     pool: FigurePool | None,
     started: float,
 ) -> int:
-    with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
-        trials = simulate_arenas(
-            arenas, args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
-        )
-    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
-        result = evaluate(trials, DEMO_METHODS, progress=lambda _trial: bar.update(1))
+    config = MethodConfig()
     maps = {a.name: (a.grid, a.goals) for a in arenas}
     titles = {a.name: a.title for a in arenas}
     with output_folder(
         args,
-        config=result.config,
+        config=config,
         methods=DEMO_METHODS,
         seeds={"simulation": args.seed, "bootstrap": 0},
         extra={
@@ -143,6 +144,25 @@ def _run(
             "operator": dataclasses.asdict(OperatorParams()),
         },
     ) as staging:
+        figures = _start_figures(staging, maps, titles, formats, pool)
+        # One scenario after the other, simulated then evaluated: the helper process draws
+        # a scenario's map and belief plot while the next one is simulated.
+        trials: list[Trial] = []
+        parts: list[TrialResults] = []
+        n_trials = args.trials * len(arenas)
+        with progress_bar(2 * n_trials, "simulating, evaluating", quiet=args.quiet) as bar:
+            for arena in arenas:
+                mine = simulate_arenas(
+                    [arena], args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
+                )
+                part = evaluate_trials(
+                    mine, DEMO_METHODS, config=config, progress=lambda _trial: bar.update(1)
+                )
+                if figures is not None:
+                    figures.add_scenario(mine, part.traces, part.scores, part.segments)
+                trials += mine
+                parts.append(part)
+        result = summarize(TrialResults.join(parts))
         written = write_outputs(staging, result, plots=False)
         if not args.quiet:
             print("writing the report ...", file=sys.stderr)
@@ -172,7 +192,8 @@ def _run(
             files=files,
             formats=formats,
             drawer=pool,
-            # written while the helper draws its first figures
+            figures=figures,
+            # written while the helper draws
             meanwhile=lambda: write_trial_folder(staging / "trials", arenas, trials),
         )
     if not args.quiet:
@@ -183,3 +204,27 @@ def _run(
         elapsed = time.perf_counter() - started
         print(f"\nwrote {args.out} in {elapsed:.1f} s; open {args.out / 'index.html'}")
     return 0
+
+
+def _start_figures(
+    staging: Path,
+    maps: dict[str, tuple[OccupancyGrid, tuple[Goal, ...]]],
+    titles: dict[str, str],
+    formats: tuple[str, ...],
+    pool: FigurePool | None,
+) -> ReportFigures | None:
+    """The report's figures, to be drawn scenario by scenario; None without matplotlib
+    (write_report then says how to get them)."""
+    from boir.report.figures import ReportFigures
+
+    try:
+        return ReportFigures(
+            staging,
+            maps,
+            titles,
+            formats=formats,
+            metrics=REPORT_METRICS,
+            drawer=pool,
+        )
+    except MissingExtraError:
+        return None

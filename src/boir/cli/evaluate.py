@@ -24,9 +24,16 @@ from boir.stats import all_pairs
 from boir.trial import Goal, Trial
 
 if TYPE_CHECKING:
-    from boir.report.figures import FigureDrawer
+    from boir.report.figures import Figure, FigureDrawer, ReportFigures
 
-__all__ = ["PLOT_EXTRA_NOTE", "add_parser", "run", "trial_set_maps", "write_report"]
+__all__ = [
+    "PLOT_EXTRA_NOTE",
+    "REPORT_METRICS",
+    "add_parser",
+    "run",
+    "trial_set_maps",
+    "write_report",
+]
 
 #: What the report says when matplotlib is missing.
 PLOT_EXTRA_NOTE = (
@@ -34,6 +41,9 @@ PLOT_EXTRA_NOTE = (
     "and run again to get the maps, belief plots and bar charts."
 )
 
+
+#: The bar charts of a report.
+REPORT_METRICS = ("accuracy", "logloss", "earliness")
 
 _SUMMARY = "evaluate the recognisers on a boir trial folder"
 
@@ -76,19 +86,21 @@ def write_report(
     formats: Sequence[str] = ("png",),
     error_bars: str = "ci",
     drawer: FigureDrawer | None = None,
+    figures: ReportFigures | None = None,
     meanwhile: Callable[[], object] | None = None,
 ) -> list[str]:
     """Figures and index.html into ``folder``; returns notes (empty if all went well).
 
     Without matplotlib the page still shows the tables, and says how to get the figures.
     ``drawer`` (:func:`boir.report.pool.figure_pool`) draws the figures with a helper
-    process; ``meanwhile`` is other work for this process, run once while the helper draws
-    (figures or not).
+    process; ``figures``: the figures begun already, scenario by scenario (with ``drawer``);
+    ``meanwhile`` is other work for this process, run once while the helper draws (figures
+    or not).
     """
     from boir.report.html import write_index
 
     notes: list[str] = []
-    figures = []
+    shown: list[Figure] = []
     todo = [meanwhile] if meanwhile is not None else []
 
     def run_meanwhile() -> None:
@@ -96,22 +108,20 @@ def write_report(
             todo.pop()()
 
     try:
-        from boir.report.figures import write_figures
+        from boir.report.figures import ReportFigures
 
-        figures = write_figures(
-            folder,
-            trials,
-            result.traces,
-            result.table1,
-            result.scores,
-            maps,
-            titles,
-            formats=formats,
-            error_bars=error_bars,
-            segments=result.segments,
-            metrics=("accuracy", "logloss", "earliness"),
-            drawer=drawer,
-            meanwhile=run_meanwhile,
+        if figures is None:
+            figures = ReportFigures(
+                folder,
+                maps,
+                titles,
+                formats=formats,
+                error_bars=error_bars,
+                metrics=REPORT_METRICS,
+                drawer=drawer,
+            )
+        shown = figures.finish(
+            trials, result.traces, result.table1, result.scores, result.segments, run_meanwhile
         )
     except MissingExtraError:
         notes.append(PLOT_EXTRA_NOTE)
@@ -123,7 +133,7 @@ def write_report(
         table1=result.table1,
         table2=result.table2,
         effect_sizes=result.effect_sizes,
-        figures=figures,
+        figures=shown,
         notes=notes,
         files=files,
     )

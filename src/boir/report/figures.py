@@ -614,7 +614,7 @@ class ReportFigures:
                 meanwhile()
             drawn = [self._draw_here(job) for job in todo]
         else:
-            todo = [*_costliest_first(early), *_costliest_first([*late, *bars])]
+            todo = [*early, *_costliest_first([*late, *bars])]  # the drawer's order
             drawn = self._drawer.run(todo[len(early) :], self._draw_here, meanwhile)
         written = {id(job): paths for job, paths in zip(todo, drawn, strict=True)}
         spread = "95 % bootstrap interval" if self._error_bars == "ci" else "± SD"
