@@ -366,3 +366,30 @@ def test_public_api_is_complete() -> None:
         "StreamingRecognizer",
     ):
         assert required in boir.__all__
+
+
+def test_public_names_are_imported_on_first_use() -> None:
+    # boir/__init__.py names each public name's module twice: for type checkers (an import
+    # under TYPE_CHECKING) and for the lazy lookup (_HOMES); they must agree.
+    tree = ast.parse((SRC / "__init__.py").read_text(encoding="utf-8"))
+    typed: dict[str, str] = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and getattr(node.test, "id", "") == "TYPE_CHECKING":
+            for stmt in node.body:
+                assert isinstance(stmt, ast.ImportFrom)
+                assert stmt.module
+                typed.update({a.name: stmt.module for a in stmt.names})
+    assert typed == boir._HOMES
+    assert set(typed) == set(boir.__all__) - {"__version__"}
+    alone = "import sys, boir; "
+    used = "import sys, boir; assert boir.OccupancyGrid and boir.evaluate; "
+    for code, heavy in (
+        (alone, ("numpy", "scipy", "matplotlib")),
+        (used, ("scipy.sparse", "skfmm")),
+    ):
+        loaded = f"print(','.join(m for m in {heavy!r} if m in sys.modules))"
+        result = subprocess.run(
+            [sys.executable, "-c", code + loaded], capture_output=True, text=True, check=True
+        )
+        # `import boir` loads nothing heavy, nor do the grid and the evaluation the field solver
+        assert result.stdout.strip() == "", code

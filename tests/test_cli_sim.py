@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 from pathlib import Path
@@ -265,6 +266,7 @@ def test_demo_small(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
 def test_demo_without_matplotlib_still_writes_tables(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    import boir.cli.demo as demo
     import boir.report.figures as figures
     from boir.errors import MissingExtraError
 
@@ -273,6 +275,8 @@ def test_demo_without_matplotlib_still_writes_tables(
 
     monkeypatch.setattr(figures, "figure", lambda *a, **k: missing())
     monkeypatch.setattr(figures, "bar_charts", lambda *a, **k: missing())
+    # Without matplotlib no helper process draws either (figure_pool gives None).
+    monkeypatch.setattr(demo, "figure_pool", lambda: contextlib.nullcontext(None))
     out = tmp_path / "demo"
     assert main(["demo", "--out", str(out), "--trials", "2"]) == 0
     assert "boir[plot]" in capsys.readouterr().out

@@ -173,6 +173,33 @@ def test_what_a_stopped_helper_leaves_is_drawn_here(
     assert all(p.exists() for paths in written for p in paths)
 
 
+def test_without_share_the_helper_draws_everything(
+    tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
+) -> None:
+    trials, result = evaluated
+    jobs = figure_jobs(
+        tmp_path,
+        trials,
+        result.traces,
+        result.table1,
+        result.scores,
+        _maps(),  # type: ignore[arg-type]
+    )
+    here: list[FigureJob] = []
+
+    def draw_here(job: FigureJob) -> list[Path]:
+        here.append(job)
+        return []
+
+    with figure_pool() as pool:  # not waited for: run() waits for it
+        if pool is None:
+            pytest.skip("no helper process here (one CPU?)")
+        written = pool.run(jobs, draw_here, share=False)
+    assert here == []
+    assert all(p.exists() for paths in written for p in paths)
+    assert sum(len(paths) for paths in written) == len(jobs)
+
+
 def _gone(pid: int) -> bool:
     try:
         with open(f"/proc/{pid}/stat", encoding="ascii") as handle:

@@ -35,61 +35,66 @@ Examples
 
 from __future__ import annotations
 
-from boir.errors import (
-    BagError,
-    BoirError,
-    DataError,
-    GoalError,
-    MapError,
-    MissingExtraError,
-    OutputError,
-    ParameterError,
-    RecordingError,
-    TrajectoryError,
-    TrialFileError,
-    TruthError,
-)
-from boir.evaluation import Evaluation, MethodConfig, evaluate
-from boir.fields import GoalFields
-from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
-from boir.io.erl import read_recordings
-from boir.io.goals import GoalSet, read_goals, write_goals
-from boir.io.mapfile import read_map, write_map
-from boir.io.trials import load_trials, save_trials
-from boir.methods import Method, get_method, make_recognizer, method_names, register
-from boir.metrics import TrialScore
-from boir.observe import Observer
-from boir.params import (
-    DEFAULT_AIRM_WINDOW_S,
-    AIRMParams,
-    BOIRAIRMParams,
-    BOIRCTGParams,
-    BOIRParams,
-    CTGParams,
-    ECFParams,
-    MethodParams,
-    RBII1Params,
-    TimeBasedParams,
-)
-from boir.recognizers import (
-    BOIR,
-    BOIRCTG,
-    CTG,
-    ECF,
-    RBII1,
-    ECFGeometric,
-    Recognizer,
-    boir_ctg_log_beliefs,
-    boir_log_beliefs,
-    ctg_log_beliefs,
-    ecf_geometric_log_beliefs,
-    ecf_log_beliefs,
-    rbii1_log_beliefs,
-    run,
-)
-from boir.sim import simulate_trials
-from boir.stream import Belief, StreamingRecognizer
-from boir.trial import Click, Goal, GoalEvent, Observations, StepObservation, Trace, Trial
+import importlib
+import importlib.util
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from boir.errors import (
+        BagError,
+        BoirError,
+        DataError,
+        GoalError,
+        MapError,
+        MissingExtraError,
+        OutputError,
+        ParameterError,
+        RecordingError,
+        TrajectoryError,
+        TrialFileError,
+        TruthError,
+    )
+    from boir.evaluation import Evaluation, MethodConfig, evaluate
+    from boir.fields import GoalFields
+    from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+    from boir.io.erl import read_recordings
+    from boir.io.goals import GoalSet, read_goals, write_goals
+    from boir.io.mapfile import read_map, write_map
+    from boir.io.trials import load_trials, save_trials
+    from boir.methods import Method, get_method, make_recognizer, method_names, register
+    from boir.metrics import TrialScore
+    from boir.observe import Observer
+    from boir.params import (
+        DEFAULT_AIRM_WINDOW_S,
+        AIRMParams,
+        BOIRAIRMParams,
+        BOIRCTGParams,
+        BOIRParams,
+        CTGParams,
+        ECFParams,
+        MethodParams,
+        RBII1Params,
+        TimeBasedParams,
+    )
+    from boir.recognizers import (
+        BOIR,
+        BOIRCTG,
+        CTG,
+        ECF,
+        RBII1,
+        ECFGeometric,
+        Recognizer,
+        boir_ctg_log_beliefs,
+        boir_log_beliefs,
+        ctg_log_beliefs,
+        ecf_geometric_log_beliefs,
+        ecf_log_beliefs,
+        rbii1_log_beliefs,
+        run,
+    )
+    from boir.sim import simulate_trials
+    from boir.stream import Belief, StreamingRecognizer
+    from boir.trial import Click, Goal, GoalEvent, Observations, StepObservation, Trace, Trial
 
 __version__ = "0.1.0"
 
@@ -164,3 +169,93 @@ __all__ = [
     "write_goals",
     "write_map",
 ]
+
+# Where each public name lives. The modules are imported on first use (PEP 562), so that
+# `import boir` costs next to nothing (numpy and scipy come with what needs them) and a
+# process that draws figures only (boir.report.pool) does not load the field solver.
+_HOMES: dict[str, str] = {
+    "BagError": "boir.errors",
+    "BoirError": "boir.errors",
+    "DataError": "boir.errors",
+    "GoalError": "boir.errors",
+    "MapError": "boir.errors",
+    "MissingExtraError": "boir.errors",
+    "OutputError": "boir.errors",
+    "ParameterError": "boir.errors",
+    "RecordingError": "boir.errors",
+    "TrajectoryError": "boir.errors",
+    "TrialFileError": "boir.errors",
+    "TruthError": "boir.errors",
+    "Evaluation": "boir.evaluation",
+    "MethodConfig": "boir.evaluation",
+    "evaluate": "boir.evaluation",
+    "GoalFields": "boir.fields",
+    "ERL_COSTMAP": "boir.grid",
+    "CostmapParams": "boir.grid",
+    "OccupancyGrid": "boir.grid",
+    "read_recordings": "boir.io.erl",
+    "GoalSet": "boir.io.goals",
+    "read_goals": "boir.io.goals",
+    "write_goals": "boir.io.goals",
+    "read_map": "boir.io.mapfile",
+    "write_map": "boir.io.mapfile",
+    "load_trials": "boir.io.trials",
+    "save_trials": "boir.io.trials",
+    "Method": "boir.methods",
+    "get_method": "boir.methods",
+    "make_recognizer": "boir.methods",
+    "method_names": "boir.methods",
+    "register": "boir.methods",
+    "TrialScore": "boir.metrics",
+    "Observer": "boir.observe",
+    "DEFAULT_AIRM_WINDOW_S": "boir.params",
+    "AIRMParams": "boir.params",
+    "BOIRAIRMParams": "boir.params",
+    "BOIRCTGParams": "boir.params",
+    "BOIRParams": "boir.params",
+    "CTGParams": "boir.params",
+    "ECFParams": "boir.params",
+    "MethodParams": "boir.params",
+    "RBII1Params": "boir.params",
+    "TimeBasedParams": "boir.params",
+    "BOIR": "boir.recognizers",
+    "BOIRCTG": "boir.recognizers",
+    "CTG": "boir.recognizers",
+    "ECF": "boir.recognizers",
+    "RBII1": "boir.recognizers",
+    "ECFGeometric": "boir.recognizers",
+    "Recognizer": "boir.recognizers",
+    "boir_ctg_log_beliefs": "boir.recognizers",
+    "boir_log_beliefs": "boir.recognizers",
+    "ctg_log_beliefs": "boir.recognizers",
+    "ecf_geometric_log_beliefs": "boir.recognizers",
+    "ecf_log_beliefs": "boir.recognizers",
+    "rbii1_log_beliefs": "boir.recognizers",
+    "run": "boir.recognizers",
+    "simulate_trials": "boir.sim",
+    "Belief": "boir.stream",
+    "StreamingRecognizer": "boir.stream",
+    "Click": "boir.trial",
+    "Goal": "boir.trial",
+    "GoalEvent": "boir.trial",
+    "Observations": "boir.trial",
+    "StepObservation": "boir.trial",
+    "Trace": "boir.trial",
+    "Trial": "boir.trial",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """A public name (imported from its module on first use), or a submodule."""
+    home = _HOMES.get(name)
+    if home is not None:
+        value = getattr(importlib.import_module(home), name)
+        globals()[name] = value  # found here from now on
+        return value
+    if not name.startswith("_") and importlib.util.find_spec(f"boir.{name}") is not None:
+        return importlib.import_module(f"boir.{name}")
+    raise AttributeError(f"module 'boir' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

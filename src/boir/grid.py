@@ -34,7 +34,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from scipy import ndimage
 
 from boir.errors import MapError, ParameterError, short_repr
 from boir.trial import MAX_COORDINATE_M, BoolArray, FloatArray, Int8Array, UInt8Array
@@ -514,6 +513,8 @@ def inflate(grid: OccupancyGrid, params: CostmapParams | None = None) -> UInt8Ar
     costs = np.zeros(grid.shape, dtype=np.uint8)
     costs[grid.unknown] = NO_INFORMATION
     if occupied.any():
+        from scipy import ndimage  # here: a grid alone (a figure's map) needs no scipy
+
         dist_cells = ndimage.distance_transform_edt(~occupied)
         dist_m = dist_cells * grid.resolution_m
         # costmap_2d compares ``distance * resolution <= inscribed_radius`` in metres, but limits

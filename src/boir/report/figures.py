@@ -30,6 +30,7 @@ Examples
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -484,9 +485,12 @@ class FigureDrawer(Protocol):
         jobs: Sequence[FigureJob],
         draw_here: Callable[[FigureJob], list[Path]],
         meanwhile: Callable[[], object] | None = None,
+        *,
+        share: bool = True,
     ) -> list[list[Path]]:
-        """Draw ``jobs`` and those added since the last run (some with ``draw_here``),
-        running ``meanwhile`` once; the files of each, added ones first."""
+        """Draw ``jobs`` and those added since the last run (some with ``draw_here``; with
+        ``share`` false only what the helper cannot), running ``meanwhile`` once; the files
+        of each, added ones first."""
         ...
 
 
@@ -530,7 +534,8 @@ class ReportFigures:
     Raises
     ------
     MissingExtraError
-        Without matplotlib: here, before any figure is drawn anywhere.
+        Without matplotlib: here, before any figure is drawn (with a drawer, whose helper
+        imports matplotlib, when one would be drawn here).
     """
 
     def __init__(
@@ -555,7 +560,8 @@ class ReportFigures:
         self._colours = colours
         self._drawer = drawer
         self._canvases: dict[str, Any] = {}
-        canvas_for(self._canvases, "bars")  # matplotlib, or MissingExtraError, here and now
+        if drawer is None:  # matplotlib, or MissingExtraError, here and now
+            canvas_for(self._canvases, "bars")
         self._added: dict[str, list[FigureJob]] = {}  # scenario -> its jobs
         self._early: list[FigureJob] = []  # those of add_scenario, in the order handed out
 
@@ -615,7 +621,14 @@ class ReportFigures:
             drawn = [self._draw_here(job) for job in todo]
         else:
             todo = [*early, *_costliest_first([*late, *bars])]  # the drawer's order
-            drawn = self._drawer.run(todo[len(early) :], self._draw_here, meanwhile)
+            # This process draws too where matplotlib is loaded here already: importing it
+            # would cost more than the few figures it would take from the helper.
+            drawn = self._drawer.run(
+                todo[len(early) :],
+                self._draw_here,
+                meanwhile,
+                share="matplotlib.figure" in sys.modules,
+            )
         written = {id(job): paths for job, paths in zip(todo, drawn, strict=True)}
         spread = "95 % bootstrap interval" if self._error_bars == "ci" else "± SD"
         figures: list[Figure] = []

@@ -49,6 +49,8 @@ __all__ = ["FigurePool", "figure_pool", "serve"]
 _HEADER = struct.Struct(">Q")
 #: Bytes each pipe to and from the helper holds (Linux; at most /proc/sys/fs/pipe-max-size).
 _PIPE_BYTES = 1 << 20
+#: Seconds run() waits for the helper to be ready before drawing everything itself.
+_READY_S = 60.0
 #: Seconds the helper has to exit after its input closes, before it is terminated.
 _STOP_S = 5.0
 
@@ -211,29 +213,36 @@ class FigurePool:
         jobs: Sequence[Any],
         draw_here: Callable[[Any], list[Path]],
         meanwhile: Callable[[], object] | None = None,
+        *,
+        share: bool = True,
     ) -> list[list[Path]]:
         """Draw ``jobs`` and those added before: the helper from the front, here from the back.
 
-        ``meanwhile`` runs once, here, first (while the helper draws). Returns the files of
-        every job since the last run, :meth:`add`'s first, in order. An error raised drawing
-        a job, here or in the helper, is raised here (after the helper's job in flight is
-        done: no file of this batch is written after this returns); a job the helper could
-        not draw (it stopped) is drawn here.
+        ``meanwhile`` runs once, here, first (while the helper draws). With ``share`` false,
+        this process leaves every job to the helper, and draws only what the helper cannot
+        (it stopped, or is not ready after a minute): for a caller that has not imported
+        matplotlib, importing it costs more than the few figures it would draw. Returns the
+        files of every job since the last run, :meth:`add`'s first, in order. An error raised
+        drawing a job, here or in the helper, is raised here (after the helper's job in
+        flight is done: no file of this batch is written after this returns).
         """
         changed = self._changed
         self.add(jobs)
         try:
             if meanwhile is not None:
                 meanwhile()
+            if not share and not self.wait_ready(_READY_S):
+                share = True
             while True:
                 with changed:
                     if self._failure is not None:
                         break
-                    if not self._pending:
-                        if self._in_flight is None:
-                            break
-                        changed.wait()  # the helper's last job (or it gives it back)
-                        continue
+                    here = share or not self._ready  # not ready: the helper has stopped
+                    if not (self._pending and here):
+                        if self._pending or self._in_flight is not None:
+                            changed.wait()  # for the helper's jobs (or one it gives back)
+                            continue
+                        break
                     index = self._pending.pop()
                     job = self._jobs[index]
                 drawn = draw_here(job)
