@@ -173,7 +173,7 @@ def test_what_a_stopped_helper_leaves_is_drawn_here(
     assert all(p.exists() for paths in written for p in paths)
 
 
-def test_without_share_the_helper_draws_everything(
+def test_with_few_jobs_waiting_the_helper_draws_them_all(
     tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
 ) -> None:
     trials, result = evaluated
@@ -194,7 +194,7 @@ def test_without_share_the_helper_draws_everything(
     with figure_pool() as pool:  # not waited for: run() waits for it
         if pool is None:
             pytest.skip("no helper process here (one CPU?)")
-        written = pool.run(jobs, draw_here, share=False)
+        written = pool.run(jobs, draw_here, share_from=len(jobs) + 1)
     assert here == []
     assert all(p.exists() for paths in written for p in paths)
     assert sum(len(paths) for paths in written) == len(jobs)

@@ -486,11 +486,11 @@ class FigureDrawer(Protocol):
         draw_here: Callable[[FigureJob], list[Path]],
         meanwhile: Callable[[], object] | None = None,
         *,
-        share: bool = True,
+        share_from: int = 0,
     ) -> list[list[Path]]:
-        """Draw ``jobs`` and those added since the last run (some with ``draw_here``; with
-        ``share`` false only what the helper cannot), running ``meanwhile`` once; the files
-        of each, added ones first."""
+        """Draw ``jobs`` and those added since the last run (some with ``draw_here``, once
+        ``share_from`` are waiting), running ``meanwhile`` once; the files of each, added
+        ones first."""
         ...
 
 
@@ -503,6 +503,9 @@ _CAPTIONS = {
     "fraction of each segment that passed before the method settled on the true goal "
     "(0 = at once, 1 = never), with {spread}.",
 }
+
+#: Figures waiting from which a process without matplotlib loaded imports it to draw too.
+_SHARE_FROM = 4
 
 #: The order jobs are handed out in, costliest first (a belief plot has a panel per method),
 #: so that two processes drawing them finish at about the same time.
@@ -621,13 +624,13 @@ class ReportFigures:
             drawn = [self._draw_here(job) for job in todo]
         else:
             todo = [*early, *_costliest_first([*late, *bars])]  # the drawer's order
-            # This process draws too where matplotlib is loaded here already: importing it
-            # would cost more than the few figures it would take from the helper.
+            # This process draws too, at once where matplotlib is loaded here already, else
+            # only if more figures are waiting than importing it costs (about three).
             drawn = self._drawer.run(
                 todo[len(early) :],
                 self._draw_here,
                 meanwhile,
-                share="matplotlib.figure" in sys.modules,
+                share_from=0 if "matplotlib.figure" in sys.modules else _SHARE_FROM,
             )
         written = {id(job): paths for job, paths in zip(todo, drawn, strict=True)}
         spread = "95 % bootstrap interval" if self._error_bars == "ci" else "± SD"

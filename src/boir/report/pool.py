@@ -214,30 +214,32 @@ class FigurePool:
         draw_here: Callable[[Any], list[Path]],
         meanwhile: Callable[[], object] | None = None,
         *,
-        share: bool = True,
+        share_from: int = 0,
     ) -> list[list[Path]]:
         """Draw ``jobs`` and those added before: the helper from the front, here from the back.
 
-        ``meanwhile`` runs once, here, first (while the helper draws). With ``share`` false,
-        this process leaves every job to the helper, and draws only what the helper cannot
-        (it stopped, or is not ready after a minute): for a caller that has not imported
-        matplotlib, importing it costs more than the few figures it would draw. Returns the
-        files of every job since the last run, :meth:`add`'s first, in order. An error raised
-        drawing a job, here or in the helper, is raised here (after the helper's job in
-        flight is done: no file of this batch is written after this returns).
+        ``meanwhile`` runs once, here, first (while the helper draws). This process joins in
+        once ``share_from`` jobs at least are waiting (0: at once), and draws what the helper
+        cannot (it stopped, or is not ready after a minute): a caller that has not imported
+        matplotlib leaves the last few figures to the helper, as importing it costs about
+        as much as drawing three. Returns the files of every job since the last run,
+        :meth:`add`'s first, in order. An error raised drawing a job, here or in the helper,
+        is raised here (after the helper's job in flight is done: no file of this batch is
+        written after this returns).
         """
         changed = self._changed
         self.add(jobs)
         try:
             if meanwhile is not None:
                 meanwhile()
-            if not share and not self.wait_ready(_READY_S):
-                share = True
+            if share_from > 0 and not self.wait_ready(_READY_S):
+                share_from = 0
             while True:
                 with changed:
                     if self._failure is not None:
                         break
-                    here = share or not self._ready  # not ready: the helper has stopped
+                    # not ready: the helper has stopped
+                    here = len(self._pending) >= share_from or not self._ready
                     if not (self._pending and here):
                         if self._pending or self._in_flight is not None:
                             changed.wait()  # for the helper's jobs (or one it gives back)
@@ -245,6 +247,7 @@ class FigurePool:
                         break
                     index = self._pending.pop()
                     job = self._jobs[index]
+                share_from = 0  # drawing here from now on
                 drawn = draw_here(job)
                 with changed:
                     self._results[index] = drawn
