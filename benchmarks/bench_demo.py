@@ -9,8 +9,10 @@ Prints, in one run:
 - as baselines, the same run's two halves timed alone — the simulation of the trials
   (:func:`boir.cli.simulate.simulate_arenas`, fields from the cache) and the evaluation of the
   recognisers on them (:func:`boir.evaluation.evaluate`). What a demo spends beyond their sum is
-  the report (CSV files, trial files, figures, ``index.html``); its share of the second demo is
-  printed against the target of at most 35 %;
+  the report (CSV files, trial files, figures, ``index.html``): what it adds to the demo's wall
+  time, as a helper process draws the figures while the trials are simulated
+  (:mod:`boir.report.pool`); its share of the second demo is printed against the target of at
+  most 35 %;
 - the same first and second demo as a user runs them: two ``python -m boir demo`` processes
   (imports included), the second's wall time against the first's (``--repeat`` pairs, each
   with a fresh cache; the medians of the walls and of the pairs' ratios).
