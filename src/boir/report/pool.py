@@ -4,18 +4,21 @@ Drawing a report's figures with matplotlib takes longer than anything else a ``b
 does after its evaluation, and it runs on one core. :func:`figure_pool` starts one helper
 process (``python -P -c ...``, so it imports this very boir) as early as the caller likes —
 the demo starts it before simulating, so it imports matplotlib on the otherwise idle core.
-:meth:`FigurePool.run` then shares the figure jobs (:class:`boir.report.figures.FigureJob`)
+Figure jobs (:class:`boir.report.figures.FigureJob`) given to :meth:`FigurePool.add` are
+drawn by the helper at once (the demo hands it each scenario's figures as soon as the
+scenario is evaluated); :meth:`FigurePool.run` adds the last ones and shares what is left
 between the helper and the calling process: the helper takes the costliest from the front
-of the list, this process the cheapest from the back, until they meet. Every figure is
-drawn by :func:`boir.report.figures.draw_job`, which gives the same files whichever process
-draws it, so the report does not depend on how the jobs were shared.
+of the list, this process the cheapest from the back (once enough are waiting to repay
+importing matplotlib here, if it has not), until they meet. Every figure is drawn by
+:func:`boir.report.figures.draw_job`, which gives the same files whichever process draws
+it, so the report does not depend on how the jobs were shared.
 
 How it behaves:
 
 * Nothing is printed: the helper's results come back through a pipe, its warnings are
   re-issued here (:func:`warnings.warn`), and an error raised while drawing a figure is
   raised here, as if the figure had been drawn here (a :class:`~boir.errors.BoirError` stays
-  one).
+  one); only a crash of the helper itself would reach its standard error, this process's.
 * The helper is optional: where it cannot help (one CPU, no matplotlib, not POSIX) or cannot
   start, :func:`figure_pool` gives None and the figures are drawn here; if it stops or is
   not ready yet, this process draws what it has not.
