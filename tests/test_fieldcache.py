@@ -64,3 +64,58 @@ def test_solver_uses_any_store_without_touching_files() -> None:
     again = FieldSolver(grid, NONE, cache=store).solve(goal)
     assert float(again.length_m[0, 0]) == 7.0  # came from the store
     assert float(first.length_m[0, 0]) != 7.0
+
+
+def test_other_arrays_round_trip(tmp_path: Path) -> None:
+    cache = FieldCache(tmp_path)
+    arrays: dict[str, np.ndarray] = {"a": np.arange(4, dtype=np.int32), "b": np.eye(2)}
+    cache.save_arrays("routes", "ab12", arrays)
+    loaded = cache.load_arrays("routes", "ab12")
+    assert loaded is not None
+    assert sorted(loaded) == ["a", "b"]
+    np.testing.assert_array_equal(loaded["a"], arrays["a"])
+    assert loaded["a"].dtype == np.int32
+    assert cache.load_arrays("routes", "cd34") is None
+    assert cache.load("ab12", (2, 2)) is None  # not a field
+    (tmp_path / "routes-ab12.npz").write_bytes(b"not a zip")
+    assert cache.load_arrays("routes", "ab12") is None  # unreadable: absent
+    for kind in ("field", "../x", "Routes"):
+        with pytest.raises(ParameterError, match="cache kind"):
+            cache.save_arrays(kind, "ab12", arrays)
+
+
+def test_route_tables_come_from_the_cache_the_second_time(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from boir.sim import routes
+
+    occupancy = np.zeros((20, 30), dtype=np.int8)
+    occupancy[5:15, 14] = 100  # a wall: the routes bend round it
+    grid = OccupancyGrid(occupancy, resolution_m=0.1)
+    solver = FieldSolver(grid, NONE)
+    fields = [solver.solve(Goal("a", 2.75, 1.05)), solver.solve(Goal("b", 0.35, 0.45))]
+    sources = [(f.source_x_m, f.source_y_m) for f in fields]
+    fresh = routes.RouteFollower(solver.traversable, fields, sources, 1.0)
+    cache = FieldCache(tmp_path)
+    first = routes.RouteFollower(solver.traversable, fields, sources, 1.0, store=cache)
+    assert len(list(tmp_path.glob("routes-*.npz"))) == 1
+
+    def no_descent(*_args: object) -> np.ndarray:
+        raise AssertionError("the descent tables were computed although they are cached")
+
+    monkeypatch.setattr(routes, "descent_pointers", no_descent)
+    second = routes.RouteFollower(solver.traversable, fields, sources, 1.0, store=cache)
+    for built in (first, second):
+        for mine, theirs in zip(built._lookahead, fresh._lookahead, strict=True):
+            for a, b in zip(mine, theirs, strict=True):
+                np.testing.assert_array_equal(a, b)
+        assert [list(r) for r in built._clear_sq] == [list(r) for r in fresh._clear_sq]
+    # Another field on the same cells is another key; a table of the wrong size is not used.
+    other = [fields[1], fields[0]]
+    assert routes.routes_key(solver.traversable, other, 0.1) != routes.routes_key(
+        solver.traversable, fields, 0.1
+    )
+    key = routes.routes_key(solver.traversable, fields, 0.1)
+    cache.save_arrays("routes", key, {"clearance_sq": np.zeros((2, 2))})
+    with pytest.raises(AssertionError, match="computed"):
+        routes.RouteFollower(solver.traversable, fields, sources, 1.0, store=cache)

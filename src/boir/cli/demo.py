@@ -83,8 +83,9 @@ def add_parser(sub: Any) -> None:
         type=Path,
         default=None,
         metavar="DIR",
-        help="where the scenarios' path-length fields are kept between runs (default "
-        "$BOIR_CACHE_DIR, else $XDG_CACHE_HOME/boir/fields or ~/.cache/boir/fields)",
+        help="where the scenarios' path-length fields (and route tables) are kept between "
+        "runs (default $BOIR_CACHE_DIR, else $XDG_CACHE_HOME/boir/fields or "
+        "~/.cache/boir/fields)",
     )
     parser.add_argument(
         "--no-cache", action="store_true", help="solve the fields afresh and keep nothing"

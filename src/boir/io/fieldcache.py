@@ -25,7 +25,9 @@ from __future__ import annotations
 import logging
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +38,7 @@ __all__ = ["FieldCache"]
 
 _log = logging.getLogger(__name__)
 _KEY = re.compile(r"^[0-9a-f]{1,64}$")
+_KIND = re.compile(r"^[a-z]{1,32}$")
 
 
 class FieldCache:
@@ -86,6 +89,38 @@ class FieldCache:
             )
             return None
         return loaded
+
+    def load_arrays(self, kind: str, key: str) -> dict[str, npt.NDArray[Any]] | None:
+        """The arrays stored as ``kind`` under ``key`` (``<kind>-<key>.npz``), or None.
+
+        Other tables derived from a map and its fields (:class:`boir.sim.routes.RouteStore`);
+        a file that cannot be read counts as absent.
+        """
+        path = self._arrays_path(kind, key)
+        if not path.is_file():
+            return None
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                return {name: np.asarray(data[name]) for name in data.files}
+        except (OSError, ValueError, KeyError, EOFError) as err:
+            _log.warning("cache %s unreadable (%s); recomputing", path, err)
+            return None
+
+    def save_arrays(self, kind: str, key: str, arrays: Mapping[str, npt.NDArray[Any]]) -> None:
+        """Store ``arrays`` as ``kind`` under ``key`` (written beside, then moved into place)."""
+        path = self._arrays_path(kind, key)
+        tmp = path.with_name(path.stem + f".tmp-{os.getpid()}.npz")
+        try:
+            np.savez(tmp, **arrays)  # type: ignore[arg-type]
+            tmp.replace(path)
+        except OSError as err:
+            _log.warning("cannot write cache %s: %s", path, err)
+            tmp.unlink(missing_ok=True)
+
+    def _arrays_path(self, kind: str, key: str) -> Path:
+        if not _KIND.match(kind) or kind == "field":
+            raise ParameterError(f"cache kind {kind!r}: expected lower-case letters, not 'field'")
+        return self.path(key).with_name(f"{kind}-{key}.npz")
 
     def save(self, key: str, length_m: npt.NDArray[np.float32]) -> None:
         """Store ``length_m`` under ``key`` (written beside, then moved into place)."""

@@ -47,7 +47,7 @@ from boir.fields import FieldSolver, FieldStore, GoalFields, PathField, check_fi
 from boir.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
 from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
-from boir.sim.routes import RouteFollower
+from boir.sim.routes import RouteFollower, RouteStore
 from boir.trial import Click, FloatArray, GoalEvent, Observations, Trial, goal_presence
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
@@ -315,7 +315,11 @@ class Simulator:
         self._observer = Observer(arena.goals, self.goal_fields)
         self.free = solver.traversable
         self.routes = RouteFollower(
-            self.free, self.path_fields, self.goal_fields.sources_m, self.params.lookahead_m
+            self.free,
+            self.path_fields,
+            self.goal_fields.sources_m,
+            self.params.lookahead_m,
+            store=cache if isinstance(cache, RouteStore) else None,  # the tables beside the fields
         )
         start_lengths = self.goal_fields.path_m(arena.start.x_m, arena.start.y_m)
         for goal, length in zip(arena.goals, start_lengths, strict=True):

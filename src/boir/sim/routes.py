@@ -22,10 +22,12 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
 import math
 from array import array
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import numpy.typing as npt
@@ -34,7 +36,14 @@ from scipy import ndimage
 from boir.fields import PathField
 from boir.trial import IntArray
 
-__all__ = ["RouteFollower", "descent_pointers", "pointer_power", "roots"]
+__all__ = [
+    "RouteFollower",
+    "RouteStore",
+    "descent_pointers",
+    "pointer_power",
+    "roots",
+    "routes_key",
+]
 
 #: Neighbour offsets (row, column) examined for the descent, orthogonal ones first.
 _NEIGHBOURS = ((0, 1), (1, 0), (0, -1), (-1, 0), (1, 1), (1, -1), (-1, 1), (-1, -1))
@@ -138,7 +147,7 @@ def descent_pointers(length: npt.NDArray[np.floating], resolution_m: float) -> I
 _CLEARANCE_SLACK = 1e-6
 
 
-def _clearance_sq(free: npt.NDArray[np.bool_]) -> list[array[float]]:
+def _clearance_sq(free: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
     """Per cell, the squared length (cells²) below which a segment from it touches free cells only.
 
     A segment of length ``l`` (in cells) from a point of cell A stays within ``l`` of that
@@ -146,12 +155,93 @@ def _clearance_sq(free: npt.NDArray[np.bool_]) -> list[array[float]]:
     within √2/2 of B's centre. So if ``l`` is less than the distance between A's centre and
     the nearest centre of a blocked or off-map cell, less √2, no cell the segment touches
     (corners included) is blocked or off the map, and :meth:`RouteFollower.clear` is True
-    without walking it. Rows of ``array('d')``: fast to index from Python, 8 bytes a cell.
+    without walking it.
     """
     inside = np.pad(free, 1, constant_values=False)  # off the map counts as blocked
     centres = ndimage.distance_transform_edt(inside)[1:-1, 1:-1]
     clearance = np.maximum(centres - math.sqrt(2.0) - _CLEARANCE_SLACK, 0.0)
-    return [array("d", row) for row in (clearance * clearance).tolist()]
+    return np.asarray(clearance * clearance, dtype=np.float64)
+
+
+@runtime_checkable
+class RouteStore(Protocol):
+    """Keeps arrays between runs under a kind and a key (:class:`boir.io.fieldcache.FieldCache`).
+
+    ``load_arrays`` returns what was stored (None if nothing, or nothing readable);
+    ``save_arrays`` never raises for a store that cannot be written (a cache is an
+    optimisation).
+    """
+
+    def load_arrays(self, kind: str, key: str) -> dict[str, npt.NDArray[Any]] | None:
+        """The arrays stored as ``kind`` under ``key``, or None."""
+
+    def save_arrays(self, kind: str, key: str, arrays: Mapping[str, npt.NDArray[Any]]) -> None:
+        """Store ``arrays`` as ``kind`` under ``key``."""
+
+
+#: Part of every route table key: changes whenever the tables are computed differently.
+_ROUTES_VERSION = "boir-routes-1"
+
+
+def routes_key(
+    free: npt.NDArray[np.bool_], path_fields: Sequence[PathField], resolution_m: float
+) -> str:
+    """A key naming a map's route tables: a hash of its free cells and its fields' values."""
+    digest = hashlib.sha256(_ROUTES_VERSION.encode())
+    digest.update(repr((free.shape, float(resolution_m), len(path_fields))).encode())
+    digest.update(np.ascontiguousarray(free, dtype=np.bool_).tobytes())
+    for f in path_fields:
+        length = np.ascontiguousarray(f.length_m)
+        digest.update(f"|{length.dtype.str}{length.shape}".encode())
+        digest.update(length.tobytes())
+    return digest.hexdigest()[:32]
+
+
+def _route_tables(
+    free: npt.NDArray[np.bool_],
+    path_fields: Sequence[PathField],
+    resolution_m: float,
+    store: RouteStore | None,
+) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.signedinteger[Any]]]]:
+    """The clearance (:func:`_clearance_sq`) and each field's :func:`descent_pointers`.
+
+    From ``store`` where it holds them for these very cells and fields, else computed (and
+    stored).
+    """
+    if store is None:
+        pointers = [descent_pointers(f.length_m, resolution_m) for f in path_fields]
+        return _clearance_sq(free), pointers
+    key = routes_key(free, path_fields, resolution_m)
+    loaded = _valid_tables(store.load_arrays("routes", key), free, len(path_fields))
+    if loaded is not None:
+        return loaded
+    clearance = _clearance_sq(free)
+    index = np.int32 if free.size < 2**31 else np.int64  # half the bytes on disk
+    pointers = [descent_pointers(f.length_m, resolution_m).astype(index) for f in path_fields]
+    arrays: dict[str, npt.NDArray[Any]] = {"clearance_sq": clearance}
+    arrays |= {f"descent_{k}": p for k, p in enumerate(pointers)}
+    store.save_arrays("routes", key, arrays)
+    return clearance, pointers
+
+
+def _valid_tables(
+    loaded: Mapping[str, npt.NDArray[Any]] | None, free: npt.NDArray[np.bool_], n_fields: int
+) -> tuple[npt.NDArray[np.float64], list[npt.NDArray[np.signedinteger[Any]]]] | None:
+    """The stored tables if they have the expected names, shapes, types and ranges; else None."""
+    if loaded is None:
+        return None
+    clearance = loaded.get("clearance_sq")
+    if clearance is None or clearance.shape != free.shape or clearance.dtype != np.float64:
+        return None
+    pointers = []
+    for k in range(n_fields):
+        p = loaded.get(f"descent_{k}")
+        if p is None or p.shape != (free.size,) or p.dtype.kind != "i":
+            return None
+        if p.size and (int(p.min()) < 0 or int(p.max()) >= free.size):
+            return None
+        pointers.append(p)
+    return clearance, pointers
 
 
 def _halving_powers(pointer: IntArray, ks: Sequence[int]) -> list[IntArray]:
@@ -192,6 +282,9 @@ class RouteFollower:
         Each goal's position on the map (snapped to a traversable cell).
     lookahead_m : float
         How far along the route the driver looks ahead.
+    store : RouteStore, optional
+        Where the map's clearance and descent tables are kept between runs, keyed by the
+        free cells and the fields' values (:func:`routes_key`); e.g. the field cache.
     """
 
     def __init__(
@@ -200,6 +293,8 @@ class RouteFollower:
         path_fields: Sequence[PathField],
         sources_m: Sequence[tuple[float, float]],
         lookahead_m: float,
+        *,
+        store: RouteStore | None = None,
     ) -> None:
         first = path_fields[0]
         self.sources_m = tuple(sources_m)
@@ -209,15 +304,17 @@ class RouteFollower:
         self._y0 = first.origin_y_m
         self._rows, self._cols = free.shape
         self._free_rows: list[list[bool]] = free.tolist()
-        self._clear_sq = _clearance_sq(free)
+        clearance, pointers = _route_tables(free, path_fields, self._h, store)
+        # Rows of array('d'): fast to index from Python, 8 bytes a cell.
+        self._clear_sq = [array("d", row) for row in clearance.tolist()]
         self._lengths = [f.length_m for f in path_fields]
         # Per goal, per look-ahead k (farthest first): the cell k cells down the route.
         k_max = max(1, round(lookahead_m / self._h))
         ks = sorted({max(1, k_max >> i) for i in range(k_max.bit_length())}, reverse=True)
-        self._lookahead: list[list[npt.NDArray[np.int32]]] = []
-        for f in path_fields:
-            pointer = descent_pointers(f.length_m, self._h)
-            self._lookahead.append([p.astype(np.int32) for p in _halving_powers(pointer, ks)])
+        self._lookahead: list[list[npt.NDArray[np.int32]]] = [
+            [p.astype(np.int32, copy=False) for p in _halving_powers(pointer, ks)]
+            for pointer in pointers
+        ]
 
     def cell(self, x: float, y: float) -> tuple[int, int]:
         """``(row, col)`` of the cell holding ``(x, y)`` (may be off the grid)."""
