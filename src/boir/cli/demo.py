@@ -15,7 +15,7 @@ import dataclasses
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from boir.cli.common import (
     DEFAULT_CLI_METHODS,
@@ -30,7 +30,7 @@ from boir.cli.common import (
     usable_cache_dir,
     write_outputs,
 )
-from boir.cli.evaluate import write_report
+from boir.cli.evaluate import REPORT_METRICS, write_report
 from boir.cli.simulate import (
     add_trial_options,
     check_seed,
@@ -38,10 +38,17 @@ from boir.cli.simulate import (
     simulate_arenas,
     write_trial_folder,
 )
-from boir.evaluation import evaluate
+from boir.errors import MissingExtraError
+from boir.evaluation import MethodConfig, TrialResults, evaluate_trials, summarize
+from boir.grid import OccupancyGrid
 from boir.io.outdir import check_output_folder
-from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena, builtin_arenas
+from boir.report.pool import FigurePool, figure_pool
+from boir.sim.arenas import GOAL_EVENT_ARENA, Arena, builtin_arena, builtin_arenas
 from boir.sim.operator import OperatorParams
+from boir.trial import Goal, Trial
+
+if TYPE_CHECKING:
+    from boir.report.figures import ReportFigures
 
 __all__ = ["DEMO_METHODS", "add_parser", "run"]
 
@@ -76,8 +83,9 @@ def add_parser(sub: Any) -> None:
         type=Path,
         default=None,
         metavar="DIR",
-        help="where the scenarios' path-length fields are kept between runs (default "
-        "$BOIR_CACHE_DIR, else $XDG_CACHE_HOME/boir/fields or ~/.cache/boir/fields)",
+        help="where the scenarios' path-length fields (and route tables) are kept between "
+        "runs (default $BOIR_CACHE_DIR, else $XDG_CACHE_HOME/boir/fields or "
+        "~/.cache/boir/fields)",
     )
     parser.add_argument(
         "--no-cache", action="store_true", help="solve the fields afresh and keep nothing"
@@ -110,17 +118,26 @@ def run(args: argparse.Namespace) -> int:
     cache_dir = None
     if not args.no_cache:
         cache_dir = args.cache_dir or usable_cache_dir(default_cache_dir())
-    with progress_bar(args.trials * len(arenas), "simulating", quiet=args.quiet) as bar:
-        trials = simulate_arenas(
-            arenas, args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
-        )
-    with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
-        result = evaluate(trials, DEMO_METHODS, progress=lambda _trial: bar.update(1))
+    # The figures' helper process starts now: it imports matplotlib on the other core while
+    # the trials are simulated, and draws half the figures while this process draws the rest.
+    with figure_pool() as pool:
+        return _run(args, arenas, cache_dir, formats, pool, started)
+
+
+def _run(
+    args: argparse.Namespace,
+    arenas: list[Arena],
+    cache_dir: Path | None,
+    formats: tuple[str, ...],
+    pool: FigurePool | None,
+    started: float,
+) -> int:
+    config = MethodConfig()
     maps = {a.name: (a.grid, a.goals) for a in arenas}
     titles = {a.name: a.title for a in arenas}
     with output_folder(
         args,
-        config=result.config,
+        config=config,
         methods=DEMO_METHODS,
         seeds={"simulation": args.seed, "bootstrap": 0},
         extra={
@@ -128,8 +145,26 @@ def run(args: argparse.Namespace) -> int:
             "operator": dataclasses.asdict(OperatorParams()),
         },
     ) as staging:
+        figures = _start_figures(staging, maps, titles, formats, pool)
+        # One scenario after the other, simulated then evaluated: the helper process draws
+        # a scenario's map and belief plot while the next one is simulated.
+        trials: list[Trial] = []
+        parts: list[TrialResults] = []
+        n_trials = args.trials * len(arenas)
+        with progress_bar(2 * n_trials, "simulating, evaluating", quiet=args.quiet) as bar:
+            for arena in arenas:
+                mine = simulate_arenas(
+                    [arena], args.trials, args.seed, progress=bar.update, cache_dir=cache_dir
+                )
+                part = evaluate_trials(
+                    mine, DEMO_METHODS, config=config, progress=lambda _trial: bar.update(1)
+                )
+                if figures is not None:
+                    figures.add_scenario(mine, part.traces, part.scores, part.segments)
+                trials += mine
+                parts.append(part)
+        result = summarize(TrialResults.join(parts))
         written = write_outputs(staging, result, plots=False)
-        write_trial_folder(staging / "trials", arenas, trials)
         if not args.quiet:
             print("writing the report ...", file=sys.stderr)
         intro = (
@@ -157,6 +192,10 @@ def run(args: argparse.Namespace) -> int:
             intro=intro,
             files=files,
             formats=formats,
+            drawer=pool,
+            figures=figures,
+            # written while the helper draws
+            meanwhile=lambda: write_trial_folder(staging / "trials", arenas, trials),
         )
     if not args.quiet:
         print(format_table1(result.table1, result.effect_sizes))
@@ -166,3 +205,27 @@ def run(args: argparse.Namespace) -> int:
         elapsed = time.perf_counter() - started
         print(f"\nwrote {args.out} in {elapsed:.1f} s; open {args.out / 'index.html'}")
     return 0
+
+
+def _start_figures(
+    staging: Path,
+    maps: dict[str, tuple[OccupancyGrid, tuple[Goal, ...]]],
+    titles: dict[str, str],
+    formats: tuple[str, ...],
+    pool: FigurePool | None,
+) -> ReportFigures | None:
+    """The report's figures, to be drawn scenario by scenario; None without matplotlib
+    (write_report then says how to get them)."""
+    from boir.report.figures import ReportFigures
+
+    try:
+        return ReportFigures(
+            staging,
+            maps,
+            titles,
+            formats=formats,
+            metrics=REPORT_METRICS,
+            drawer=pool,
+        )
+    except MissingExtraError:
+        return None

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from boir.cli.common import (
     EvaluationRequest,
@@ -23,7 +23,17 @@ from boir.io.trials import TrialSet, load_trials
 from boir.stats import all_pairs
 from boir.trial import Goal, Trial
 
-__all__ = ["PLOT_EXTRA_NOTE", "add_parser", "run", "trial_set_maps", "write_report"]
+if TYPE_CHECKING:
+    from boir.report.figures import Figure, FigureDrawer, ReportFigures
+
+__all__ = [
+    "PLOT_EXTRA_NOTE",
+    "REPORT_METRICS",
+    "add_parser",
+    "run",
+    "trial_set_maps",
+    "write_report",
+]
 
 #: What the report says when matplotlib is missing.
 PLOT_EXTRA_NOTE = (
@@ -31,6 +41,9 @@ PLOT_EXTRA_NOTE = (
     "and run again to get the maps, belief plots and bar charts."
 )
 
+
+#: The bar charts of a report.
+REPORT_METRICS = ("accuracy", "logloss", "earliness")
 
 _SUMMARY = "evaluate the recognisers on a boir trial folder"
 
@@ -72,33 +85,47 @@ def write_report(
     files: Sequence[str],
     formats: Sequence[str] = ("png",),
     error_bars: str = "ci",
+    drawer: FigureDrawer | None = None,
+    figures: ReportFigures | None = None,
+    meanwhile: Callable[[], object] | None = None,
 ) -> list[str]:
     """Figures and index.html into ``folder``; returns notes (empty if all went well).
 
     Without matplotlib the page still shows the tables, and says how to get the figures.
+    ``drawer`` (:func:`boir.report.pool.figure_pool`) draws the figures with a helper
+    process; ``figures``: the figures begun already, scenario by scenario (with ``drawer``);
+    ``meanwhile`` is other work for this process, run once while the helper draws (figures
+    or not).
     """
     from boir.report.html import write_index
 
     notes: list[str] = []
-    figures = []
-    try:
-        from boir.report.figures import write_figures
+    shown: list[Figure] = []
+    todo = [meanwhile] if meanwhile is not None else []
 
-        figures = write_figures(
-            folder,
-            trials,
-            result.traces,
-            result.table1,
-            result.scores,
-            maps,
-            titles,
-            formats=formats,
-            error_bars=error_bars,
-            segments=result.segments,
-            metrics=("accuracy", "logloss", "earliness"),
+    def run_meanwhile() -> None:
+        while todo:
+            todo.pop()()
+
+    try:
+        from boir.report.figures import ReportFigures
+
+        if figures is None:
+            figures = ReportFigures(
+                folder,
+                maps,
+                titles,
+                formats=formats,
+                error_bars=error_bars,
+                metrics=REPORT_METRICS,
+                drawer=drawer,
+            )
+        shown = figures.finish(
+            trials, result.traces, result.table1, result.scores, result.segments, run_meanwhile
         )
     except MissingExtraError:
         notes.append(PLOT_EXTRA_NOTE)
+    run_meanwhile()
     write_index(
         folder,
         title=title,
@@ -106,7 +133,7 @@ def write_report(
         table1=result.table1,
         table2=result.table2,
         effect_sizes=result.effect_sizes,
-        figures=figures,
+        figures=shown,
         notes=notes,
         files=files,
     )

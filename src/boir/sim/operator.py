@@ -47,7 +47,7 @@ from boir.fields import FieldSolver, FieldStore, GoalFields, PathField, check_fi
 from boir.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
 from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
-from boir.sim.routes import RouteFollower
+from boir.sim.routes import RouteFollower, RouteStore
 from boir.trial import Click, FloatArray, GoalEvent, Observations, Trial, goal_presence
 
 __all__ = ["OperatorParams", "SimulatedEvent", "Simulator", "simulate_trials"]
@@ -315,7 +315,11 @@ class Simulator:
         self._observer = Observer(arena.goals, self.goal_fields)
         self.free = solver.traversable
         self.routes = RouteFollower(
-            self.free, self.path_fields, self.goal_fields.sources_m, self.params.lookahead_m
+            self.free,
+            self.path_fields,
+            self.goal_fields.sources_m,
+            self.params.lookahead_m,
+            store=cache if isinstance(cache, RouteStore) else None,  # the tables beside the fields
         )
         start_lengths = self.goal_fields.path_m(arena.start.x_m, arena.start.y_m)
         for goal, length in zip(arena.goals, start_lengths, strict=True):
@@ -379,18 +383,21 @@ class Simulator:
         """``dt`` seconds of driving: the operator's joystick command, then the robot moves."""
         p = self.params
         # Slowly varying operator errors (Ornstein-Uhlenbeck, exact discretisation).
+        # (standard_normal() and random() are the numbers normal() and uniform() give, at a
+        # fraction of the cost of a call.)
         a_speed = math.exp(-dt / p.speed_tau_s)
         state.speed_dev = (
-            a_speed * state.speed_dev + p.speed_noise_mps * math.sqrt(1 - a_speed**2) * rng.normal()
+            a_speed * state.speed_dev
+            + p.speed_noise_mps * math.sqrt(1 - a_speed**2) * rng.standard_normal()
         )
         a_head = math.exp(-dt / p.heading_noise_tau_s)
         state.heading_dev = (
             a_head * state.heading_dev
-            + math.radians(p.heading_noise_deg) * math.sqrt(1 - a_head**2) * rng.normal()
+            + math.radians(p.heading_noise_deg) * math.sqrt(1 - a_head**2) * rng.standard_normal()
         )
         # Every draw below happens at every step, used or not, so the stream of random numbers
         # does not depend on the branch taken (the same seed gives the same trials).
-        u_pause, u_hesitate = rng.uniform(), rng.uniform()
+        u_pause, u_hesitate = rng.random(), rng.random()
         pause_len = rng.uniform(*p.pause_s)
         hesitate_len = rng.uniform(*p.hesitation_s)
         hesitate_pick = int(rng.integers(0, max(n_goals - 1, 1)))
