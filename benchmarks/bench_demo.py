@@ -12,7 +12,9 @@ Prints, in one run:
   the report (CSV files, trial files, figures, ``index.html``): what it adds to the demo's wall
   time, as a helper process draws the figures while the trials are simulated
   (:mod:`boir.report.pool`); its share of the second demo is printed against the target of at
-  most 35 %;
+  most 35 %. The same in CPU time (this process's and the figure helper's, best of
+  ``--repeat``), since the helper's drawing on the other core costs CPU that the wall time
+  does not show;
 - the same first and second demo as a user runs them: two ``python -m boir demo`` processes
   (imports included), the second's wall time against the first's (``--repeat`` pairs, each
   with a fresh cache; the medians of the walls and of the pairs' ratios).
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -49,6 +52,19 @@ def _best_of(repeat: int, work: Callable[[], object]) -> float:
         work()
         best = min(best, time.perf_counter() - start)
     return best
+
+
+def _cpu_s(work: Callable[[], object]) -> float:
+    """CPU seconds of ``work``: this process's and its ended children's (the figure helper)."""
+
+    def total() -> float:
+        own = resource.getrusage(resource.RUSAGE_SELF)
+        kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+    start = total()
+    work()
+    return total() - start
 
 
 def run(trials: int, seed: int, repeat: int) -> None:
@@ -77,7 +93,12 @@ def run(trials: int, seed: int, repeat: int) -> None:
             simulated[:] = simulate_arenas(arenas, trials, seed, cache_dir=Path(caches) / "cold0")
 
         simulation_s = _best_of(repeat, simulation)
+        # CPU time as well: the figures are drawn by a helper process on the other core, so
+        # the report costs more CPU than it adds to the wall time
+        warm_cpu_s = min(_cpu_s(lambda: demo(Path(caches) / "cold0")) for _ in range(repeat))
+        simulation_cpu_s = min(_cpu_s(simulation) for _ in range(repeat))
     evaluation_s = _best_of(repeat, lambda: evaluate(simulated, DEMO_METHODS))
+    evaluation_cpu_s = min(_cpu_s(lambda: evaluate(simulated, DEMO_METHODS)) for _ in range(repeat))
     steps = sum(t.n_steps for t in simulated)
     report_s = warm_s - simulation_s - evaluation_s
     print(
@@ -95,6 +116,16 @@ def run(trials: int, seed: int, repeat: int) -> None:
         ),
         ("baseline: evaluation alone / second", evaluation_s, evaluation_s / warm_s),
         ("report (second demo − simulation − evaluation) / second", report_s, report_s / warm_s),
+    ):
+        print(f"{name:52s} {seconds:8.2f} {ratio:8.2f}")
+    report_cpu_s = warm_cpu_s - simulation_cpu_s - evaluation_cpu_s
+    for name, seconds, ratio in (
+        ("CPU time: second demo (this process + figure helper)", warm_cpu_s, 1.0),
+        (
+            "CPU time: report (second − simulation − evaluation)",
+            report_cpu_s,
+            report_cpu_s / warm_cpu_s,
+        ),
     ):
         print(f"{name:52s} {seconds:8.2f} {ratio:8.2f}")
     firsts, seconds_, ratios = [], [], []
@@ -132,7 +163,11 @@ def run(trials: int, seed: int, repeat: int) -> None:
         f"{'second python -m boir demo / first':40s}{label:>12s} {med(seconds_):8.2f} "
         f"{med(ratios):8.2f}"
     )
-    print("targets: second / first ≤ 0.80; report share of the demo ≤ 0.35")
+    print(
+        f"target second / first ≤ 0.80: {warm_s / cold_s:.2f} in process, {med(ratios):.2f} as "
+        f"processes; target report share of the demo (wall) ≤ 0.35: {report_s / warm_s:.2f} "
+        f"(of its CPU time: {report_cpu_s / warm_cpu_s:.2f})"
+    )
 
 
 def _parse() -> argparse.Namespace:
