@@ -66,6 +66,18 @@ def _write(folder: Path, evaluated: tuple[list[Trial], Evaluation], **kwargs: ob
     return [f.path.name for f in figures]
 
 
+def _jobs(folder: Path, evaluated: tuple[list[Trial], Evaluation]) -> list[FigureJob]:
+    trials, result = evaluated
+    return figure_jobs(
+        folder,
+        trials,
+        result.traces,
+        result.table1,
+        result.scores,
+        _maps(),  # type: ignore[arg-type]
+    )
+
+
 def _png_pixels(path: Path) -> bytes:
     from PIL import Image
 
@@ -156,15 +168,7 @@ def test_an_error_in_the_helper_is_raised_here(tmp_path: Path) -> None:
 def test_what_a_stopped_helper_leaves_is_drawn_here(
     tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
 ) -> None:
-    trials, result = evaluated
-    jobs = figure_jobs(
-        tmp_path,
-        trials,
-        result.traces,
-        result.table1,
-        result.scores,
-        _maps(),  # type: ignore[arg-type]
-    )
+    jobs = _jobs(tmp_path, evaluated)
     canvases: dict[str, object] = {}
     with _ready_pool() as pool:
         os.kill(pool.pid, signal.SIGKILL)
@@ -176,15 +180,7 @@ def test_what_a_stopped_helper_leaves_is_drawn_here(
 def test_with_few_jobs_waiting_the_helper_draws_them_all(
     tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
 ) -> None:
-    trials, result = evaluated
-    jobs = figure_jobs(
-        tmp_path,
-        trials,
-        result.traces,
-        result.table1,
-        result.scores,
-        _maps(),  # type: ignore[arg-type]
-    )
+    jobs = _jobs(tmp_path, evaluated)
     here: list[FigureJob] = []
 
     def draw_here(job: FigureJob) -> list[Path]:
