@@ -7,8 +7,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, settings
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
+
+# No wall-clock limits in tests (CONTRIBUTING): hypothesis's per-example deadline and its
+# "input generation is slow" check both fail on a loaded 2-core CI machine for reasons that
+# are not the code's (a one-second stall in one draw failed test_stats once). Tests that set
+# their own settings keep them; these are the defaults underneath.
+settings.register_profile("boir", deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("boir")
 
 
 def write_value_file(path: Path, times_ns: Iterable[int], values: Iterable[float]) -> None:
