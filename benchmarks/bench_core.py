@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 from boir.cli.main import main
+from boir.filters.recognizers import BOIR, boir_log_beliefs
 from boir.io.erl import read_recordings
-from boir.recognizers import BOIR, boir_log_beliefs
 from boir.trial import Trial
 
 RECORDINGS = Path("shared") / "erl" / "data_collection"

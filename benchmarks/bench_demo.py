@@ -8,9 +8,9 @@ Prints, in one run:
   at most 0.8×);
 - as baselines, the same run's two halves timed alone — the simulation of the trials
   (:func:`boir.cli.simulate.simulate_arenas`, fields from the cache) and the evaluation of the
-  recognisers on them (:func:`boir.evaluation.evaluate`). What a demo spends beyond their sum is
-  the report (CSV files, trial files, figures, ``index.html``): what it adds to the demo's wall
-  time, as a helper process draws the figures while the trials are simulated
+  recognisers on them (:func:`boir.scoring.evaluation.evaluate`). What a demo spends beyond their
+  sum is the report (CSV files, trial files, figures, ``index.html``): what it adds to the demo's
+  wall time, as a helper process draws the figures while the trials are simulated
   (:mod:`boir.report.pool`); its share of the second demo is printed against the target of at
   most 35 %. The same in CPU time (this process's and the figure helper's, best of
   ``--repeat``), since the helper's drawing on the other core costs CPU that the wall time
@@ -39,7 +39,7 @@ from pathlib import Path
 from boir.cli.demo import DEMO_METHODS
 from boir.cli.main import main
 from boir.cli.simulate import simulate_arenas
-from boir.evaluation import evaluate
+from boir.scoring.evaluation import evaluate
 from boir.sim.arenas import builtin_arenas
 from boir.trial import Trial
 

@@ -3,8 +3,8 @@
 On the synthetic map of ``bench_geometry.py`` (a walled arena with random boxes, 0.025 m,
 the experiment's costmap settings) measure, in one run:
 
-- the wall time of solving one goal's field (:meth:`boir.fields.FieldSolver.solve`, no cache)
-  and, as its baseline, a bare ``skfmm.travel_time`` on the same speed grid (the first step
+- the wall time of solving one goal's field (:meth:`boir.geometry.fields.FieldSolver.solve`, no
+  cache) and, as its baseline, a bare ``skfmm.travel_time`` on the same speed grid (the first step
   of the solve), alternating the two ``--repeat`` times; the medians and their ratio (the
   issue's target: at most 1.5×). The CPU time of both is printed too: the machine is shared,
   and CPU time is what contention leaves least disturbed;
@@ -40,8 +40,8 @@ import skfmm
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_geometry import free_points, synthetic_grid
-from boir.fields import FieldSolver
-from boir.grid import ERL_COSTMAP
+from boir.geometry.fields import FieldSolver
+from boir.geometry.grid import ERL_COSTMAP
 from boir.trial import Goal
 
 Row = tuple[str, float, str]

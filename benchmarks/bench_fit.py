@@ -3,10 +3,10 @@
 Prints, in one run:
 
 * evaluations per second (one evaluation = one BOIR setting scored on one trial) of 1,000
-  random BOIR settings over every shared trial, through the batched engine (:mod:`boir.batch`)
-  and through the per-trial function form (``boir_log_beliefs`` + ``boir.metrics.logloss``,
-  the hand-written loop a user would write), the latter timed on the first settings only, and
-  the ratio (target >= 50);
+  random BOIR settings over every shared trial, through the batched engine
+  (:mod:`boir.fitting.batch`) and through the per-trial function form (``boir_log_beliefs`` +
+  ``boir.scoring.metrics.logloss``, the hand-written loop a user would write), the latter timed on
+  the first settings only, and the ratio (target >= 50);
 * the wall time of the acceptance fit — ``boir fit DATA --methods BOIR --by scenario --groups``
   with trials 1-5 and 6-10 as two groups — locally and with ``--workers 2`` (target <= 30 s on
   the 2-core machine).
@@ -24,11 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from boir.batch import batch_trials, score_settings
 from boir.cli.main import main
+from boir.filters.recognizers import BOIRParams, boir_log_beliefs
+from boir.fitting.batch import batch_trials, score_settings
 from boir.io.erl import read_recordings
-from boir.metrics import logloss
-from boir.recognizers import BOIRParams, boir_log_beliefs
+from boir.scoring.metrics import logloss
 
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "erl" / "data_collection"
 N_SETTINGS = 1000

@@ -3,9 +3,10 @@
 On a synthetic map of about 2000 × 2000 cells (0.025 m, random boxes inside a walled arena) with
 5 goals, measure
 
-- the path-length field precomputation per goal (:class:`boir.fields.FieldSolver`);
+- the path-length field precomputation per goal (:class:`boir.geometry.fields.FieldSolver`);
 - the median latency of one per-pose observation of all goals
-  (:meth:`boir.observe.Observer.values` — the fast path — and :meth:`~boir.observe.Observer.step`);
+  (:meth:`boir.geometry.observe.Observer.values` — the fast path — and
+  :meth:`~boir.geometry.observe.Observer.step`);
 - the median latency of one streaming update through the public API
   (:meth:`boir.stream.StreamingRecognizer.update`: observation and filter step), per recogniser
   (the issue's target for BOIR-AIRM: at most 15 µs at 5 goals);
@@ -44,11 +45,12 @@ import scipy.sparse as sps
 import skfmm
 from scipy.sparse.csgraph import dijkstra
 
-from boir import bayes, models, observe
-from boir import fields as fields_module
-from boir.fields import FieldSolver, GoalFields
-from boir.grid import ERL_COSTMAP, OccupancyGrid
-from boir.observe import Observer
+from boir.filters import bayes, models
+from boir.geometry import fields as fields_module
+from boir.geometry import observe
+from boir.geometry.fields import FieldSolver, GoalFields
+from boir.geometry.grid import ERL_COSTMAP, OccupancyGrid
+from boir.geometry.observe import Observer
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal
 

@@ -1,11 +1,11 @@
 """Peak memory of the ROS node's map processing on the authors' lab map (2800 × 2000 cells).
 
-Runs :class:`boir.ros.core.NodeCore` as a node does — the path-length fields solved in the
+Runs :class:`boir.ros.node.NodeCore` as a node does — the path-length fields solved in the
 child process (:mod:`boir.ros.fieldsolver`), then loaded by the node — and prints the peak
 resident memory of the node process and of the solver process, the peak of their sum (sampled
 every 10 ms from /proc while both run), with the time it took, and, as
 the baseline measured in the same run, the same map solved in one process the way the node did
-before (:meth:`boir.fields.GoalFields.build` in the node itself).
+before (:meth:`boir.geometry.fields.GoalFields.build` in the node itself).
 
 Run: ``python benchmarks/bench_ros_memory.py [MAP.yaml GOALS.yaml]`` (default: the lab map and
 scenario 1's goals in ../shared). It asserts nothing; each measurement runs in a fresh process.
@@ -53,14 +53,15 @@ def sample():  # the node's and its solver's resident memory summed, every 10 ms
 threading.Thread(target=sample, daemon=True).start()
 start = time.perf_counter()
 if mode == "node":
-    from boir.ros.core import NodeConfig, NodeCore
+    from boir.ros.config import NodeConfig
+    from boir.ros.node import NodeCore
     core = NodeCore(NodeConfig(goals=goals))
     core.set_grid(grid)
     ok = core.wait_for_map(600)
     core.close()
 else:
-    from boir.fields import GoalFields
-    from boir.grid import CostmapParams
+    from boir.geometry.fields import GoalFields
+    from boir.geometry.grid import CostmapParams
     GoalFields.build(grid, goals, CostmapParams())
     ok = True
 took = time.perf_counter() - start

@@ -1,8 +1,8 @@
 """Generate the README's table of every method on the shared recordings.
 
 Runs every registered method (the paper's five, CTG and BOIR-CTG) through the same evaluation
-as ``boir reproduce`` (:meth:`boir.evaluation.MethodConfig.paper`) on the authors' recordings
-(trials 01–10 in ``../shared``), and prints two Markdown tables: accuracy / log-loss per
+as ``boir reproduce`` (:meth:`boir.scoring.evaluation.MethodConfig.paper`) on the authors'
+recordings (trials 01–10 in ``../shared``), and prints two Markdown tables: accuracy / log-loss per
 scenario (Table I, unrounded means), and the switches of each method's estimate (the mean
 number of times per trial the most probable goal changes, against the true goal's changes).
 With ``--write README.md`` it replaces the block between the ``<!-- methods-table:start -->``
@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from boir.evaluation import Evaluation, MethodConfig, evaluate
+from boir.filters.methods import method_names
 from boir.io.erl import read_recordings
-from boir.methods import method_names
+from boir.scoring.evaluation import Evaluation, MethodConfig, evaluate
 
 METHOD_NAMES = method_names()
 

@@ -13,76 +13,40 @@ import boir
 
 SRC = Path(boir.__file__).resolve().parent
 
-# Which boir modules each layer may import (prefix match on dotted names).
-CORE = [
-    "boir.errors",
-    "boir.trial",
-    "boir.models",
-    "boir.bayes",
-    "boir.params",
-    "boir.recognizers",
-    "boir.methods",
-    "boir.metrics",
-    "boir.stats",
-]
-GEOMETRY = ["boir.errors", "boir.trial", "boir.grid", "boir.fields", "boir.observe"]
+# Which boir modules each layer may import (prefix match on dotted names). The layers, bottom up:
+# plain data (errors, trial); the numeric core (filters, then scoring and fitting over it);
+# geometry beside the core; the stream over both; the adapters at the edges; the CLI on top.
+DATA = ["boir.errors", "boir.trial"]
+FILTERS = [*DATA, "boir.filters"]
+CORE = [*FILTERS, "boir.scoring"]
+GEOMETRY = [*DATA, "boir.geometry"]
 ALLOWED: dict[str, list[str]] = {
     "boir.errors": [],
     "boir.trial": ["boir.errors"],
-    "boir.models": ["boir.errors", "boir.trial"],
-    "boir.bayes": ["boir.errors", "boir.trial"],
-    "boir.params": ["boir.errors"],
-    "boir.recognizers": ["boir.errors", "boir.trial", "boir.models", "boir.bayes", "boir.params"],
-    "boir.methods": [
-        "boir.errors",
-        "boir.trial",
-        "boir.models",
-        "boir.bayes",
-        "boir.params",
-        "boir.recognizers",
+    "boir.filters": FILTERS,
+    # Within the filters: models and the Bayes step know no method; the registry knows all.
+    "boir.filters.models": DATA,
+    "boir.filters.bayes": DATA,
+    "boir.filters.params": ["boir.errors"],
+    "boir.filters.recognizers": [
+        *DATA,
+        "boir.filters.models",
+        "boir.filters.bayes",
+        "boir.filters.params",
+        "boir.filters.recognizers",
     ],
-    "boir.metrics": ["boir.errors", "boir.trial"],
-    "boir.stats": ["boir.errors", "boir.trial", "boir.metrics", "boir.methods"],
-    "boir.evaluation": CORE,
-    "boir.batch": CORE,
-    "boir.fit": [*CORE, "boir.batch"],
-    "boir.dist": [*CORE, "boir.batch", "boir.fit"],
-    "boir.grid": ["boir.errors", "boir.trial"],
-    "boir.fields": ["boir.errors", "boir.trial", "boir.grid"],
-    "boir.observe": GEOMETRY,
-    "boir.stream": [
-        *GEOMETRY,
-        "boir.models",
-        "boir.bayes",
-        "boir.params",
-        "boir.recognizers",
-        "boir.methods",
-    ],
+    "boir.scoring": CORE,
+    "boir.scoring.metrics": DATA,
+    "boir.fitting": [*CORE, "boir.fitting"],
+    "boir.geometry": GEOMETRY,
+    "boir.geometry.grid": DATA,
+    "boir.stream": [*GEOMETRY, *FILTERS],
     # Adapters list the layers below them and their own package; imports between adapters are
     # allowed only along ADAPTER_EDGES.
-    "boir.io": [
-        "boir.errors",
-        "boir.trial",
-        "boir.params",
-        "boir.grid",
-        "boir.fields",
-        "boir.observe",
-        "boir.io",
-        "boir.metrics",
-        "boir.stats",
-        "boir.evaluation",  # boir.io.paramsfile reads and writes MethodConfig / Variant
-    ],
+    "boir.io": [*CORE, *GEOMETRY, "boir.io"],
     "boir.sim": [*GEOMETRY, "boir.sim"],
-    "boir.report": [
-        "boir.errors",
-        "boir.trial",
-        "boir.methods",
-        "boir.metrics",
-        "boir.stats",
-        "boir.grid",
-        "boir.report",
-    ],
-    "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.evaluation", "boir.ros"],
+    "boir.report": [*CORE, "boir.geometry.grid", "boir.report"],
+    "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.ros"],
     "boir.cli": ["boir"],
     "boir.__main__": ["boir.cli"],
     "boir": [],  # the package's __init__ is checked separately
@@ -95,10 +59,11 @@ ADAPTERS = ("boir.io", "boir.report", "boir.cli", "boir.sim", "boir.ros")
 ADAPTER_EDGES: tuple[tuple[str, str], ...] = (
     ("boir.io.bags", "boir.ros.messages"),  # the message table and duck-typed parsing
     ("boir.io.bags", "boir.ros.limits"),  # sampling rate and click radius limits
-    ("boir.ros.core", "boir.io.goals"),  # the goals parameter is a goal file or list
-    ("boir.ros.core", "boir.io.yamlfile"),  # ROS 2 --params-file, with the YAML limits
+    ("boir.ros.config", "boir.io.goals"),  # the goals parameter is a goal file or list
+    ("boir.ros.node", "boir.io.goals"),  # a goal set received on ~goals
+    ("boir.ros.config", "boir.io.yamlfile"),  # ROS 2 --params-file, with the YAML limits
     ("boir.ros.fieldsolver", "boir.io.fieldcache"),  # the solver process hands over fields
-    ("boir.ros.core", "boir.io.paramsfile"),  # the params_file parameter
+    ("boir.ros.config", "boir.io.paramsfile"),  # the params_file parameter
     ("boir.ros.ros1", "boir.io.mapfile"),  # the map_file parameter
     ("boir.ros.ros2", "boir.io.mapfile"),
     ("boir.sim.arenas", "boir.io.goals"),  # the packaged arenas are map + goal files
@@ -110,18 +75,21 @@ ADAPTER_EDGES: tuple[tuple[str, str], ...] = (
 )
 # Numeric core modules must not touch files, print or import heavy/optional libraries.
 PURE = [
-    "boir.models",
-    "boir.bayes",
-    "boir.params",
-    "boir.recognizers",
-    "boir.methods",
-    "boir.metrics",
-    "boir.stats",
-    "boir.evaluation",
-    "boir.batch",
-    "boir.fit",
-    "boir.grid",
-    "boir.fields",
+    "boir.filters.models",
+    "boir.filters.bayes",
+    "boir.filters.params",
+    "boir.filters.methods",
+    "boir.scoring.metrics",
+    "boir.scoring.stats",
+    "boir.scoring.evaluation",
+    "boir.fitting.batch",
+    "boir.fitting.space",
+    "boir.fitting.objective",
+    "boir.fitting.plan",
+    "boir.fitting.cv",
+    "boir.fitting.sweep",
+    "boir.geometry.grid",
+    "boir.geometry.fields",
 ]
 
 
@@ -338,7 +306,11 @@ def test_io_check_finds_io() -> None:
         "calls print()",
         "imports pathlib",
     ]
-    assert {m for m, _ in _core_modules()} >= {"boir.fields", "boir.grid", "boir.stream"}
+    assert {m for m, _ in _core_modules()} >= {
+        "boir.geometry.fields",
+        "boir.geometry.grid",
+        "boir.stream",
+    }
 
 
 def test_import_boir_stays_light() -> None:

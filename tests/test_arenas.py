@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from boir.errors import GoalError, ParameterError
-from boir.fields import GoalFields
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.io.goals import read_goals
 from boir.io.mapfile import read_map
 from boir.sim.arenas import (

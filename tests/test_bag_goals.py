@@ -17,13 +17,13 @@ pytest.importorskip("rosbags")
 
 import boir.cli.bags as cli_bags
 from boir.cli.main import main
-from boir.evaluation import evaluate
-from boir.fields import GoalFields
-from boir.grid import CostmapParams
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import CostmapParams
+from boir.geometry.observe import Observer
 from boir.io.bags import read_bag, read_beliefs
 from boir.io.goals import GoalSet, write_goals
 from boir.io.trials import load_trials
-from boir.observe import Observer
+from boir.scoring.evaluation import evaluate
 from boir.stream import StreamingRecognizer
 from boir.trial import Click, Goal, GoalEvent
 from tests.test_bags import (

@@ -23,8 +23,10 @@ from rosbags.typesys import Stores, get_typestore
 from boir.cli.bags import make_bag_recognizer
 from boir.cli.main import main
 from boir.errors import BagError, MissingExtraError, OutputError, ParameterError
-from boir.fields import GoalFields
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.filters.recognizers import run
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.observe import Observer
 from boir.io.bags import (
     MAX_RATE_HZ,
     MAX_SAMPLED_STEPS,
@@ -39,8 +41,6 @@ from boir.io.bags import (
 from boir.io.goals import GoalSet, write_goals
 from boir.io.mapfile import write_map
 from boir.io.trials import load_trials
-from boir.observe import Observer
-from boir.recognizers import run
 from boir.trial import Goal
 
 KINDS = ["ros1", "sqlite3", "mcap"]
@@ -756,7 +756,7 @@ def test_write_belief_bag_refuses_to_overwrite(tmp_path: Path) -> None:
 def test_import_boir_io_bags_does_not_import_rosbags() -> None:
     import subprocess
 
-    code = "import sys, boir.io.bags, boir.ros.core; print('rosbags' in sys.modules)"
+    code = "import sys, boir.io.bags, boir.ros.node; print('rosbags' in sys.modules)"
     result = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     )

@@ -9,18 +9,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from boir.batch import (
-    BATCHED_METHODS,
-    TrialBatch,
-    batch_trials,
-    earliness_from_correct,
-    log_beliefs,
-    score_settings,
-)
 from boir.errors import DataError, ParameterError
-from boir.metrics import earliness, logloss, score_trial, settle_segments
-from boir.params import BOIRCTGParams, CTGParams
-from boir.recognizers import (
+from boir.filters.params import BOIRCTGParams, CTGParams
+from boir.filters.recognizers import (
     AIRMParams,
     BOIRParams,
     boir_ctg_log_beliefs,
@@ -30,6 +21,15 @@ from boir.recognizers import (
     ecf_log_beliefs,
     rbii1_log_beliefs,
 )
+from boir.fitting.batch import (
+    BATCHED_METHODS,
+    TrialBatch,
+    batch_trials,
+    earliness_from_correct,
+    log_beliefs,
+    score_settings,
+)
+from boir.scoring.metrics import earliness, logloss, score_trial, settle_segments
 from boir.trial import Click, Observations, Trial
 
 
@@ -152,7 +152,7 @@ def test_batch_equals_function_form(method: str, seed: int, n_goals: int, second
             assert np.array_equal(np.isneginf(got), np.isneginf(expected))
             finite = np.isfinite(expected)
             np.testing.assert_allclose(got[finite], expected[finite], rtol=0, atol=1e-12)
-    # Scores equal those of boir.metrics on the function form.
+    # Scores equal those of boir.scoring.metrics on the function form.
     scores = score_settings(method, batch, stacked, chunk_size=3)
     for i, s in enumerate(setting_list):
         for b, trial in enumerate(trials):
@@ -248,9 +248,9 @@ def test_ties_go_to_the_lowest_goal_index_as_in_accuracy() -> None:
 
 
 def test_driven_by_the_registry() -> None:
-    from boir.batch import batched_methods, default_settings
-    from boir.fit import fit
-    from boir.methods import get_method, method_names, registered
+    from boir.filters.methods import get_method, method_names, registered
+    from boir.fitting.batch import batched_methods, default_settings
+    from boir.fitting.plan import fit
     from tests.test_methods import NEAREST
 
     assert batched_methods() == method_names()

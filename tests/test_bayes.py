@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from boir.bayes import filter_step, log_normalize, log_uniform, predict, run_filter, update
 from boir.errors import ParameterError
+from boir.filters.bayes import filter_step, log_normalize, log_uniform, predict, run_filter, update
 
 
 def test_predict_orientation_with_an_asymmetric_matrix() -> None:
@@ -90,8 +90,8 @@ def test_run_filter_resets_and_actions() -> None:
 @pytest.mark.parametrize("delta", [0.0, 0.2, 0.5, 0.75, 0.9, 1.0])
 @pytest.mark.parametrize("n_goals", [2, 3, 5])
 def test_sticky_kernel_matches_the_general_matrix_form(delta: float, n_goals: int) -> None:
-    from boir.bayes import predict_sticky, run_sticky_filter
-    from boir.models import sticky_transition
+    from boir.filters.bayes import predict_sticky, run_sticky_filter
+    from boir.filters.models import sticky_transition
 
     rng = np.random.default_rng(n_goals)
     with np.errstate(divide="ignore"):
@@ -107,8 +107,8 @@ def test_sticky_kernel_matches_the_general_matrix_form(delta: float, n_goals: in
 
 
 def test_sticky_kernel_rejects_nan() -> None:
-    from boir.bayes import sticky_filter_step
     from boir.errors import DataError
+    from boir.filters.bayes import sticky_filter_step
 
     with pytest.raises(DataError, match="NaN"):
         sticky_filter_step([math.log(0.5)] * 2, 0.2, [0.0, math.nan])

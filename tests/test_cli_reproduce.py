@@ -180,8 +180,8 @@ def test_usage_errors_are_one_line_and_exit_1(capsys: pytest.CaptureFixture[str]
 
 
 def test_terminal_table_rounds_half_up_like_the_paper() -> None:
-    from boir.cli.common import format_table1
-    from boir.stats import EffectSize, Table1Row
+    from boir.cli.output import format_table1
+    from boir.scoring.stats import EffectSize, Table1Row
 
     row = Table1Row("2", "ECF", 20, 54.005, 5.42, 0.4635, 0.1236)
     text = format_table1([row], [EffectSize("2", "accuracy", 0.9683)])

@@ -13,8 +13,8 @@ import pytest
 from boir.cli.main import main
 from boir.cli.simulate import arena_seed, simulate_arenas
 from boir.errors import ParameterError
-from boir.fields import GoalFields
-from boir.grid import ERL_COSTMAP, OccupancyGrid
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import ERL_COSTMAP, OccupancyGrid
 from boir.io.goals import GoalSet, write_goals
 from boir.io.mapfile import write_map
 from boir.io.trials import load_trials

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
-from boir.methods import make_recognizer, method_names
-from boir.models import progress_log_likelihood, progress_m
-from boir.recognizers import (
+from boir.filters.methods import make_recognizer, method_names
+from boir.filters.models import progress_log_likelihood, progress_m
+from boir.filters.recognizers import (
     BOIRCTG,
     CTG,
     BOIRCTGParams,

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from boir import fields as fields_module
-from boir.cli.common import default_cache_dir
 from boir.cli.main import main
+from boir.cli.options import default_cache_dir
+from boir.geometry import fields as fields_module
 from boir.sim.arenas import builtin_arenas
 
 

@@ -16,13 +16,14 @@ import pytest
 
 import boir
 from boir.errors import ParameterError
-from boir.fit import Fold, fit, sweep
+from boir.fitting.plan import Fold, fit
+from boir.fitting.sweep import sweep
 from boir.trial import Trial
 from tests.test_fit import simulate_boir_trials
 
 distributed = pytest.importorskip("distributed")
 
-from boir.dist import dask_runner  # noqa: E402
+from boir.fitting.cluster import dask_runner  # noqa: E402
 
 
 def _trials() -> list[Trial]:

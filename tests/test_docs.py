@@ -22,7 +22,7 @@ NOT_IMPORTABLE = {"boir.__main__"}
 OPTIONAL = {"matplotlib", "rosbags", "rospy", "rclpy", "rosgraph", "geometry_msgs", "nav_msgs"}
 OPTIONAL |= {"std_msgs", "visualization_msgs", "builtin_interfaces"}
 #: Modules whose docstrings must keep runnable examples.
-HAS_EXAMPLES = {"boir.metrics", "boir.stats", "boir.report.tables"}
+HAS_EXAMPLES = {"boir.scoring.metrics", "boir.scoring.stats", "boir.report.tables"}
 
 
 def _module_names() -> list[str]:

@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from boir.errors import DataError, ParameterError
-from boir.evaluation import MethodConfig, check_methods, evaluate, methods_for_trial
-from boir.metrics import TrialScore
-from boir.params import RBII1Params
-from boir.recognizers import RBII1
-from boir.stats import paired_comparisons
+from boir.filters.params import RBII1Params
+from boir.filters.recognizers import RBII1
+from boir.scoring.evaluation import MethodConfig, check_methods, evaluate, methods_for_trial
+from boir.scoring.metrics import TrialScore
+from boir.scoring.stats import paired_comparisons
 from boir.trial import Click, Observations, Trial
 from tests.conftest import toy_observations
 
@@ -122,7 +122,7 @@ def test_a_true_goal_with_probability_zero_is_a_clear_error() -> None:
 
 
 def test_scenario_by_scenario_then_summarized_is_the_whole_evaluation() -> None:
-    from boir.evaluation import TrialResults, evaluate_trials, summarize
+    from boir.scoring.evaluation import TrialResults, evaluate_trials, summarize
 
     by_scenario = [_trials("1", 4, False), _trials("3", 4, True, seed=10)]
     whole = evaluate([t for part in by_scenario for t in part])

@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from boir.fields import FieldSolver
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry.fields import FieldSolver
+from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.trial import Goal
 
 REFERENCE = Path(__file__).resolve().parent / "data" / "field_reference.npz"

@@ -1,4 +1,5 @@
-"""The arrival-order sweep that solves the path-length transport equation (boir.fields, 2.).
+"""The arrival-order sweep that solves the path-length transport equation (boir.geometry.fields,
+2.).
 
 Hand-computed rows of the upwind scheme on tiny travel-time grids, the degenerate cases, and
 the compiled form (numba) against the plain-Python form on real fields.
@@ -18,8 +19,8 @@ import numpy.typing as npt
 import pytest
 
 import boir
-from boir.fields import FieldSolver, _length_sweep, _sweep_lengths
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry.fields import FieldSolver, _length_sweep, _sweep_lengths
+from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.trial import Goal
 
 
@@ -152,8 +153,8 @@ def test_fields_from_the_cache_never_import_numba(tmp_path: Path) -> None:
     # numba costs ~0.3 s and ~135 MB to import: a run whose fields are all cached skips it
     code = (
         "import sys, warnings, numpy as np\n"
-        "from boir.fields import GoalFields\n"
-        "from boir.grid import CostmapParams, OccupancyGrid\n"
+        "from boir.geometry.fields import GoalFields\n"
+        "from boir.geometry.grid import CostmapParams, OccupancyGrid\n"
         "from boir.io.fieldcache import FieldCache\n"
         "from boir.trial import Goal\n"
         "grid = OccupancyGrid(np.zeros((20, 30), dtype=np.int8), resolution_m=0.1)\n"

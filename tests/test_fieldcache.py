@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
-from boir.fields import FieldSolver
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry.fields import FieldSolver
+from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.io.fieldcache import FieldCache
 from boir.trial import Goal
 

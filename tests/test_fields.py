@@ -1,4 +1,4 @@
-"""Tests of boir.fields on small maps drawn as ASCII art, against brute-force oracles."""
+"""Tests of boir.geometry.fields on small maps drawn as ASCII art, against brute-force oracles."""
 
 from __future__ import annotations
 
@@ -16,10 +16,10 @@ from scipy import ndimage
 from scipy.optimize import minimize_scalar
 from scipy.sparse.csgraph import dijkstra
 
-from boir import fields as fields_module
 from boir.errors import GoalError, ParameterError
-from boir.fields import FieldSolver, GoalFields, PathField, length_field
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry import fields as fields_module
+from boir.geometry.fields import FieldSolver, GoalFields, PathField, length_field
+from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.io.fieldcache import FieldCache
 from boir.trial import Goal
 
@@ -452,8 +452,8 @@ def test_cost_length_equals_traced_gradient_descent_path() -> None:
 
 def test_unusable_cache_dir_is_one_clear_error(tmp_path: Path) -> None:
     from boir.errors import ParameterError
-    from boir.fields import FieldSolver
-    from boir.grid import OccupancyGrid
+    from boir.geometry.fields import FieldSolver
+    from boir.geometry.grid import OccupancyGrid
 
     grid = OccupancyGrid(np.zeros((5, 5), dtype=np.int8), resolution_m=1.0)
     blocker = tmp_path / "file.txt"
@@ -544,7 +544,7 @@ def test_store_all_fills_the_cache_without_the_nearest_cell_table(
 
 @pytest.mark.parametrize("metric", ["cost", "geodesic"])
 def test_the_solver_keeps_no_float64_grid_and_its_cost_is_the_planners(metric: str) -> None:
-    from boir.grid import inflate, planner_costs
+    from boir.geometry.grid import inflate, planner_costs
 
     grid = ascii_grid(ROOMS)
     params = CostmapParams(inscribed_radius=0.15, inflation_radius=0.4, cost_factor=0.55)

@@ -7,23 +7,15 @@ import math
 import numpy as np
 import pytest
 
-from boir.batch import TrialBatch, score_settings
 from boir.errors import DataError, ParameterError
-from boir.fit import (
-    FitProblem,
-    Fold,
-    cross_validate,
-    fit,
-    fit_space,
-    group_folds,
-    kfold_folds,
-    objective_profile,
-    plan_fit,
-    start_points,
-    sweep_settings,
-)
-from boir.metrics import logloss
-from boir.recognizers import BOIRParams, boir_log_beliefs
+from boir.filters.recognizers import BOIRParams, boir_log_beliefs
+from boir.fitting.batch import TrialBatch, score_settings
+from boir.fitting.cv import cross_validate, group_folds, kfold_folds, objective_profile
+from boir.fitting.objective import FitProblem
+from boir.fitting.plan import Fold, fit, plan_fit, start_points
+from boir.fitting.space import fit_space
+from boir.fitting.sweep import sweep_settings
+from boir.scoring.metrics import logloss
 from boir.trial import Click, Observations, Trial
 
 
@@ -91,7 +83,8 @@ def test_synthetic_recovery() -> None:
     assert result.bounds_hit == ()
     assert result.objective < result.default_objective
     assert all(s.converged for s in result.starts)
-    # The objective is the log-loss of boir.metrics, pooled over steps, at the fitted params.
+    # The objective is the log-loss of boir.scoring.metrics, pooled over steps, at the fitted
+    # params.
     params = BOIRParams(**result.params)
     per_step = [
         logloss(boir_log_beliefs(t.observations, params=params), t.truth_per_step) * t.n_steps
@@ -273,8 +266,8 @@ def test_by_scenario_skips_click_methods_where_a_scenario_has_no_clicks() -> Non
 
 
 def test_in_sample_figures_are_those_of_evaluate_with_the_fitted_parameters() -> None:
-    from boir.evaluation import MethodConfig, evaluate
-    from boir.fit import in_sample_rows
+    from boir.fitting.cv import in_sample_rows
+    from boir.scoring.evaluation import MethodConfig, evaluate
 
     trials = simulate_boir_trials(0.02, 0.1, 0.1, n_trials=4, n_steps=30, seed=15, scenario="x")
     trials += simulate_boir_trials(0.06, 0.2, 0.2, n_trials=3, n_steps=25, seed=16, scenario="y")

@@ -153,7 +153,7 @@ def _goal_item() -> st.SearchStrategy[Any]:
 
 @cache
 def map_seed() -> Path:
-    from boir.grid import OccupancyGrid
+    from boir.geometry.grid import OccupancyGrid
     from boir.io.mapfile import write_map
 
     folder = _seed_dir() / "map"

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from boir.errors import DataError, GoalError
-from boir.fields import FieldSolver, GoalFields
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry.fields import FieldSolver, GoalFields
+from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.observe import Observer, area_view
 from boir.io.goals import parse_goals, read_goals, write_goals
-from boir.observe import Observer, area_view
 from boir.trial import Goal
 
 _OPEN = CostmapParams(inscribed_radius=0, inflation_radius=0)

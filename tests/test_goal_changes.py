@@ -9,14 +9,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from boir.bayes import add_goal_log_belief, remove_goal_log_belief
 from boir.errors import GoalError, ParameterError
-from boir.grid import CostmapParams, OccupancyGrid
-from boir.methods import make_recognizer, method_names
-from boir.observe import Observer
-from boir.recognizers import (
+from boir.filters.bayes import add_goal_log_belief, remove_goal_log_belief
+from boir.filters.methods import make_recognizer, method_names
+from boir.filters.recognizers import (
     TimeBasedParams,
 )
+from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.observe import Observer
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal
 

@@ -10,15 +10,15 @@ import numpy as np
 import pytest
 
 from boir.errors import DataError, TrialFileError, TruthError
-from boir.evaluation import evaluate
-from boir.io.trials import load_trials, save_trials
-from boir.methods import make_recognizer, method_names
-from boir.metrics import score
-from boir.recognizers import (
+from boir.filters.methods import make_recognizer, method_names
+from boir.filters.recognizers import (
     BOIR,
     BOIRParams,
     run,
 )
+from boir.io.trials import load_trials, save_trials
+from boir.scoring.evaluation import evaluate
+from boir.scoring.metrics import score
 from boir.trial import Click, GoalEvent, Observations, StepObservation, Trial, goal_presence
 
 METHOD_NAMES = method_names()

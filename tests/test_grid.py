@@ -1,4 +1,4 @@
-"""Tests of boir.grid: occupancy grids, world ↔ cell, costmap inflation, planner costs."""
+"""Tests of boir.geometry.grid: occupancy grids, world ↔ cell, costmap inflation, planner costs."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from boir.errors import MapError, ParameterError
-from boir.grid import (
+from boir.geometry.grid import (
     ERL_COSTMAP,
     INSCRIBED_INFLATED_OBSTACLE,
     LETHAL_OBSTACLE,
@@ -188,7 +188,7 @@ def test_bad_costmap_params(kwargs: dict[str, object]) -> None:
 
 
 def test_costmap_names_are_one_table() -> None:
-    from boir.grid import COSTMAPS, costmap_named
+    from boir.geometry.grid import COSTMAPS, costmap_named
 
     assert costmap_named("erl") is ERL_COSTMAP
     assert costmap_named("ros") == CostmapParams()

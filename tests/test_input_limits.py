@@ -358,8 +358,8 @@ def test_trial_folder_round_trip_and_missing_observation(tmp_path: Path) -> None
 
 
 def test_issue9_p7_huge_coordinates_never_overflow_the_geometry() -> None:
-    from boir.fields import GoalFields
-    from boir.grid import CostmapParams, OccupancyGrid
+    from boir.geometry.fields import GoalFields
+    from boir.geometry.grid import CostmapParams, OccupancyGrid
     from boir.trial import Goal
 
     grid = OccupancyGrid(np.zeros((10, 20), dtype=np.int8), resolution_m=0.5)
@@ -377,7 +377,7 @@ def test_issue9_p7_huge_coordinates_never_overflow_the_geometry() -> None:
 
 
 def test_issue9_p7_map_origin_near_the_float_limit_is_a_map_error(tmp_path: Path) -> None:
-    from boir.grid import OccupancyGrid
+    from boir.geometry.grid import OccupancyGrid
 
     for origin in (1.7e308, 10**400, -1e10):
         with pytest.raises(MapError, match="origin_x_m: expected a"):
@@ -549,14 +549,14 @@ def test_issue9_p8_damaged_sqlite3_time_stamp_is_a_bag_error(tmp_path: Path) -> 
 
 
 def test_issue9_p11_map_memory_is_estimated_before_allocating() -> None:
-    from boir.fields import (
+    from boir.geometry.fields import (
         MAX_FIELD_MEMORY_BYTES,
         FieldSolver,
         GoalFields,
         check_field_memory,
         field_memory_bytes,
     )
-    from boir.grid import OccupancyGrid
+    from boir.geometry.grid import OccupancyGrid
     from boir.trial import Goal
 
     # a 10⁸-cell map: refused by the estimate, before any field array exists

@@ -12,11 +12,12 @@ import warnings
 import numpy as np
 import pytest
 
-from boir import bayes, fields, models, observe
 from boir.errors import DataError
-from boir.fields import GoalFields
-from boir.grid import CostmapParams, OccupancyGrid
-from boir.observe import Observer
+from boir.filters import bayes, models
+from boir.geometry import fields, observe
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.observe import Observer
 from boir.stream import StreamingRecognizer
 from boir.trial import VECTOR_MIN_GOALS, Goal
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from boir.errors import MapError
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.io.mapfile import read_map, read_pgm, write_map
 
 # A 3 × 4 image, first row = top of the map. 0 black (occupied), 254 white (free),

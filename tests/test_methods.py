@@ -12,12 +12,10 @@ from typing import ClassVar
 import numpy as np
 import pytest
 
-from boir.bayes import log_normalize_values
 from boir.cli.main import build_parser, main
 from boir.errors import ParameterError
-from boir.evaluation import MethodConfig, evaluate, methods_for_trial
-from boir.io.trials import ScenarioInfo, save_trials
-from boir.methods import (
+from boir.filters.bayes import log_normalize_values
+from boir.filters.methods import (
     Method,
     check_methods,
     get_method,
@@ -27,8 +25,10 @@ from boir.methods import (
     register,
     registered,
 )
-from boir.params import BOIRAIRMParams, MethodParams, RBII1Params, param
-from boir.recognizers import BOIR, RBII1, run
+from boir.filters.params import BOIRAIRMParams, MethodParams, RBII1Params, param
+from boir.filters.recognizers import BOIR, RBII1, run
+from boir.io.trials import ScenarioInfo, save_trials
+from boir.scoring.evaluation import MethodConfig, evaluate, methods_for_trial
 from boir.stream import StreamingRecognizer
 from boir.trial import Click, FloatArray, Goal, Observations, StepObservation, Trial
 from tests.conftest import toy_observations

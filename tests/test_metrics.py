@@ -1,4 +1,4 @@
-"""Tests of boir.metrics: accuracy, log-loss, half-up rounding and trial scores."""
+"""Tests of boir.scoring.metrics: accuracy, log-loss, half-up rounding and trial scores."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from hypothesis.extra import numpy as hnp
 from scipy.special import logsumexp
 
 from boir.errors import DataError, ParameterError, TruthError
-from boir.metrics import (
+from boir.scoring.metrics import (
     TrialScore,
     accuracy,
     logloss,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
-from boir.models import (
+from boir.filters.models import (
     airm_action,
     airm_log_action,
     airm_log_prior,

@@ -1,4 +1,4 @@
-"""Tests of boir.observe: pose + goals (+ fields) → observations."""
+"""Tests of boir.geometry.observe: pose + goals (+ fields) → observations."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from boir.errors import ParameterError, TrajectoryError
-from boir.fields import GoalFields
-from boir.grid import CostmapParams, OccupancyGrid
-from boir.observe import Observer, observe_pose, observe_trajectory, wrap_deg
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.observe import Observer, observe_pose, observe_trajectory, wrap_deg
 from boir.trial import VECTOR_MIN_GOALS, Goal, Observations, StepObservation
 
 GOALS = [Goal("a", 3.0, 0.0), Goal("b", 0.0, 2.0), Goal("c", -1.0, -1.0)]
@@ -163,7 +163,7 @@ def test_bad_trajectory_shapes_and_setup() -> None:
 
 
 def test_nearest_goal_within_radius_hand_values() -> None:
-    from boir.observe import nearest_goal
+    from boir.geometry.observe import nearest_goal
 
     goals = [Goal("a", 0.0, 0.0), Goal("b", 10.0, 0.0), Goal("c", 0.0, 3.0)]
     # distances from (0, 1): a 1, b √101, c 2

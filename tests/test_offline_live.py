@@ -16,11 +16,11 @@ pytest.importorskip("rosbags")
 
 import boir.cli.bags as cli_bags
 from boir.cli.main import main
-from boir.evaluation import evaluate
+from boir.filters.methods import method_names
 from boir.io.goals import GoalSet, write_goals
 from boir.io.trials import load_trials
-from boir.methods import method_names
-from boir.metrics import accuracy
+from boir.scoring.evaluation import evaluate
+from boir.scoring.metrics import accuracy
 from tests.test_bags import GOALS, N_POSES, standard_messages, write_bag
 
 

@@ -12,9 +12,9 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 from boir.errors import GoalError, ParameterError
-from boir.evaluation import evaluate
-from boir.fields import FieldSolver
-from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+from boir.geometry.fields import FieldSolver
+from boir.geometry.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+from boir.scoring.evaluation import evaluate
 from boir.sim.arenas import Arena, IntentScript, StartPose, builtin_arena, builtin_arenas
 from boir.sim.operator import (
     OperatorParams,

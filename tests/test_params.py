@@ -14,10 +14,8 @@ from hypothesis import strategies as st
 
 from boir.cli.main import main
 from boir.errors import ParameterError
-from boir.evaluation import MethodConfig, evaluate
-from boir.io.trials import ScenarioInfo, save_trials
-from boir.methods import get_method, method_names
-from boir.params import (
+from boir.filters.methods import get_method, method_names
+from boir.filters.params import (
     DEFAULT_AIRM_WINDOW_S,
     PAPER_AIRM_WINDOW_STEPS,
     AIRMParams,
@@ -28,7 +26,9 @@ from boir.params import (
     ParamSpec,
     RBII1Params,
 )
-from boir.recognizers import PAPER_AIRM
+from boir.filters.recognizers import PAPER_AIRM
+from boir.io.trials import ScenarioInfo, save_trials
+from boir.scoring.evaluation import MethodConfig, evaluate
 from boir.trial import Goal, Observations, Trial
 from tests.conftest import toy_observations
 

@@ -6,10 +6,10 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from boir.bayes import predict
-from boir.methods import make_recognizer
-from boir.models import airm_action
-from boir.recognizers import (
+from boir.filters.bayes import predict
+from boir.filters.methods import make_recognizer
+from boir.filters.models import airm_action
+from boir.filters.recognizers import (
     PAPER_AIRM,
     boir_log_beliefs,
     ecf_geometric_log_beliefs,
@@ -129,8 +129,8 @@ def test_airm_matches_boir_before_the_first_click_and_after_its_window(trial: Tr
         # After the last click's window, one AIRM step is one plain BOIR step from its belief.
         end = trial.clicks[-1].step + PAPER_AIRM.window_steps  # type: ignore[operator]
         if end + 1 < trial.n_steps:
-            from boir.bayes import filter_step
-            from boir.models import boir_log_likelihood, sticky_transition
+            from boir.filters.bayes import filter_step
+            from boir.filters.models import boir_log_likelihood, sticky_transition
 
             obs = trial.observations
             log_t = np.log(sticky_transition(trial.n_goals))

@@ -17,13 +17,13 @@ import yaml
 
 from boir.cli.main import main
 from boir.errors import ParameterError, TrajectoryError
-from boir.evaluation import MethodConfig, Variant, evaluate
+from boir.filters.params import BOIRParams
 from boir.io.paramsfile import read_params_file, read_variants, write_variants
 from boir.io.results import write_evaluation
 from boir.io.trials import load_trials
-from boir.metrics import TrialScore, earliness, settle_segments, switches
-from boir.params import BOIRParams
-from boir.stats import bootstrap_ci, describe, paired_comparisons
+from boir.scoring.evaluation import MethodConfig, Variant, evaluate
+from boir.scoring.metrics import TrialScore, earliness, settle_segments, switches
+from boir.scoring.stats import bootstrap_ci, describe, paired_comparisons
 
 SHARED = Path(__file__).resolve().parents[2] / "shared" / "erl" / "data_collection"
 
@@ -510,7 +510,7 @@ def test_variants_file_round_trips_and_refuses_bad_entries(tmp_path: Path) -> No
 
 def test_params_file_reaches_the_live_node_and_recognize(tmp_path: Path) -> None:
     from boir.cli.bags import make_bag_recognizer
-    from boir.ros.core import NodeConfig
+    from boir.ros.config import NodeConfig
 
     path = _sharp_file(tmp_path)
     goals = [{"name": "a", "x": 1.0, "y": 2.0}, {"name": "b", "x": 3.0, "y": 4.0}]

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from boir.errors import DataError, ParameterError
-from boir.methods import make_recognizer, method_names
-from boir.recognizers import (
+from boir.filters.methods import make_recognizer, method_names
+from boir.filters.recognizers import (
     BOIR,
     ECF,
     PAPER_AIRM,

@@ -12,7 +12,7 @@ import pytest
 from boir.cli.main import main
 from boir.cli.replay import goal_files
 from boir.errors import GoalError, TrajectoryError
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.io.goals import GoalSet, write_goals
 from boir.io.mapfile import write_map
 from boir.io.trajectories import read_trajectory_csv

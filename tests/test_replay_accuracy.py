@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 from boir.cli.main import main
-from boir.fields import FieldSolver
-from boir.grid import ERL_COSTMAP
+from boir.geometry.fields import FieldSolver
+from boir.geometry.grid import ERL_COSTMAP
 from boir.io.fieldcache import FieldCache
 from boir.io.goals import read_goals
 from boir.io.mapfile import read_map

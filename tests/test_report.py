@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 
 from boir.errors import MissingExtraError
-from boir.evaluation import Evaluation, evaluate
-from boir.metrics import TrialScore
 from boir.report.figures import Figure, representative_trial, write_figures
 from boir.report.html import render_index, write_index
+from boir.scoring.evaluation import Evaluation, evaluate
+from boir.scoring.metrics import TrialScore
+from boir.scoring.stats import EffectSize, Table1Row, Table2Row
 from boir.sim.arenas import builtin_arena
 from boir.sim.operator import simulate_trials
-from boir.stats import EffectSize, Table1Row, Table2Row
 from boir.trial import Trial
 
 
@@ -118,7 +118,7 @@ def test_missing_matplotlib_is_a_missing_extra_error(
 
 
 def test_terminal_and_page_show_the_same_numbers(tmp_path: Path) -> None:
-    from boir.cli.common import format_table1, format_table2
+    from boir.cli.output import format_table1, format_table2
 
     row = Table1Row("2", "ECF", 20, 54.005, 5.42, 0.4635, 0.1236)
     effects = [EffectSize("2", "accuracy", 0.9683)]

@@ -11,7 +11,7 @@ import pytest
 
 pytest.importorskip("matplotlib")
 
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.report.figures import belief_figure, map_figure
 from boir.trial import Goal, Observations, Trace, Trial
 
@@ -20,7 +20,7 @@ import sys, tempfile, pathlib
 import matplotlib
 matplotlib.use("svg")
 import numpy as np
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.report.figures import belief_figure, map_figure
 from boir.trial import Goal, Observations, Trace, Trial
 grid = OccupancyGrid(np.zeros((20, 30), dtype=np.int8), resolution_m=0.1)
@@ -89,7 +89,7 @@ def test_a_reused_figure_draws_as_a_new_one(tmp_path: Path) -> None:
     from PIL import Image
 
     from boir.report.plots import figure, metric_charts
-    from boir.stats import Table1Row
+    from boir.scoring.stats import Table1Row
 
     rows = [
         Table1Row(s, m, 10, acc, 5.0, ll, 0.1, earliness_mean=e, earliness_sd=0.1)

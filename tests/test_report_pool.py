@@ -18,9 +18,9 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from boir.errors import ParameterError
-from boir.evaluation import Evaluation, evaluate
 from boir.report.figures import FigureJob, draw_job, figure_jobs, write_figures
 from boir.report.pool import FigurePool, figure_pool
+from boir.scoring.evaluation import Evaluation, evaluate
 from boir.sim.arenas import builtin_arena
 from boir.sim.operator import simulate_trials
 from boir.trial import Trial

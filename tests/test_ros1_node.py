@@ -166,7 +166,7 @@ def test_map_file_fixed_rate_and_bad_parameters(
 ) -> None:
     import numpy as np
 
-    from boir.grid import OccupancyGrid
+    from boir.geometry.grid import OccupancyGrid
     from boir.io.mapfile import write_map
 
     occ = np.zeros((32, 40), dtype=np.int8)
@@ -286,7 +286,7 @@ def _has_param(env: dict[str, str], name: str) -> bool:
 def _small_map(tmp_path: Path) -> Path:
     import numpy as np
 
-    from boir.grid import OccupancyGrid
+    from boir.geometry.grid import OccupancyGrid
     from boir.io.mapfile import write_map
 
     occ = np.zeros((32, 40), dtype=np.int8)
@@ -404,7 +404,7 @@ def test_a_signal_during_map_processing_ends_the_node_at_once(
 ) -> None:
     import numpy as np
 
-    from boir.grid import OccupancyGrid
+    from boir.geometry.grid import OccupancyGrid
     from boir.io.mapfile import write_map
 
     occ = np.zeros((1400, 1400), dtype=np.int8)  # 70 m × 70 m: seconds of field solving

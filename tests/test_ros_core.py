@@ -12,24 +12,21 @@ import numpy as np
 import pytest
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.grid import OccupancyGrid
+from boir.filters.methods import get_method, registered
+from boir.filters.params import BOIRAIRMParams, BOIRParams, ECFParams, RBII1Params
+from boir.geometry.grid import OccupancyGrid
 from boir.io.goals import GoalSet, write_goals
-from boir.methods import get_method, registered
-from boir.params import BOIRAIRMParams, BOIRParams, ECFParams, RBII1Params
-from boir.ros.core import (
-    BeliefOut,
-    ClickIn,
-    MapIn,
+from boir.ros.config import (
     NodeConfig,
-    NodeCore,
-    PoseIn,
     UnknownParameterError,
     describe_parameter_sources,
-    goal_markers,
     read_ros2_params_file,
     ros2_topic_name,
-    transform_pose_2d,
 )
+from boir.ros.markers import goal_markers
+from boir.ros.messages import transform_pose_2d
+from boir.ros.node import NodeCore
+from boir.ros.records import BeliefOut, ClickIn, MapIn, PoseIn
 from boir.stream import Observe
 from boir.trial import Goal, StepObservation
 

@@ -9,8 +9,10 @@ from collections.abc import Sequence
 import numpy as np
 import pytest
 
-from boir.grid import OccupancyGrid
-from boir.ros.core import MapIn, NodeConfig, NodeCore, PoseIn
+from boir.geometry.grid import OccupancyGrid
+from boir.ros.config import NodeConfig
+from boir.ros.node import NodeCore
+from boir.ros.records import MapIn, PoseIn
 from boir.stream import Observe
 from boir.trial import Goal, StepObservation
 

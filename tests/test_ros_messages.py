@@ -74,10 +74,10 @@ def test_yaw_from_quaternion_hand_values() -> None:
 
 def test_one_pose_table_for_bags_and_nodes() -> None:
     from boir.io import bags
-    from boir.ros import core
+    from boir.ros import records
 
     assert (
-        core.POSE_TYPES
+        records.POSE_TYPES
         == tuple(POSE_TYPE_NAMES)
         == (
             "PoseWithCovarianceStamped",
@@ -112,7 +112,7 @@ def test_point_of_both_click_types() -> None:
 
 def test_live_node_does_not_load_the_bag_module() -> None:
     code = (
-        "import sys, boir.ros.core, boir.ros.messages; "
+        "import sys, boir.ros.node, boir.ros.messages; "
         "print([m for m in sys.modules if m.startswith('boir.io.bags') or "
         "m.split('.')[0] in ('rospy', 'rclpy', 'rosbags')])"
     )
@@ -158,7 +158,7 @@ def test_message_class_gives_the_generated_classes_of_the_table() -> None:
 
 def test_markers_filled_from_the_core_and_deleted_all() -> None:
     viz = pytest.importorskip("visualization_msgs.msg")
-    from boir.ros.core import goal_markers
+    from boir.ros.markers import goal_markers
     from boir.trial import Goal
 
     sphere, _, text, _ = goal_markers([Goal("a", 1.0, 2.0), Goal("b", 3.0, 4.0)], [1.0, 0.0])

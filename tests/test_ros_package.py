@@ -13,7 +13,7 @@ from pathlib import Path
 import yaml
 
 import boir
-from boir.ros.core import NodeConfig
+from boir.ros.config import NodeConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -11,11 +11,11 @@ import pytest
 from boir.cli.main import main
 from boir.cli.simulate import arena_seed
 from boir.errors import GoalError, ParameterError
-from boir.io.trials import load_trials
-from boir.methods import make_recognizer
-from boir.recognizers import (
+from boir.filters.methods import make_recognizer
+from boir.filters.recognizers import (
     run,
 )
+from boir.io.trials import load_trials
 from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena
 from boir.sim.goal_events import GoalEventSpec, parse_goal_events
 from boir.sim.operator import OperatorParams, Simulator, simulate_trials

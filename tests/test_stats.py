@@ -1,4 +1,4 @@
-"""Tests of boir.stats: Table I, Table II and η², against values computed by hand."""
+"""Tests of boir.scoring.stats: Table I, Table II and η², against values computed by hand."""
 
 from __future__ import annotations
 
@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from boir.errors import DataError, ParameterError
-from boir.metrics import TrialScore, paper_rounded
-from boir.stats import (
+from boir.scoring.metrics import TrialScore, paper_rounded
+from boir.scoring.stats import (
     METHOD_ORDER,
     PAPER_METHODS,
     PAPER_PAIRS,

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.grid import OccupancyGrid
-from boir.recognizers import BOIR, boir_log_beliefs
+from boir.filters.recognizers import BOIR, boir_log_beliefs
+from boir.geometry.grid import OccupancyGrid
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal, Observations, StepObservation
 
@@ -166,7 +166,7 @@ def _grid(art: str, resolution_m: float) -> OccupancyGrid:
 def test_from_map_uses_path_lengths_and_keeps_belief_when_all_unreachable(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
-    from boir.grid import CostmapParams
+    from boir.geometry.grid import CostmapParams
 
     grid = _grid(MAP, 1.0)
     free = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)
@@ -187,9 +187,9 @@ def test_from_map_uses_path_lengths_and_keeps_belief_when_all_unreachable(
 
 @pytest.mark.parametrize("method", ["BOIR-AIRM", "RBII-1", "ECF"])
 def test_fast_path_and_array_path_agree(method: str) -> None:
-    from boir.fields import GoalFields
-    from boir.grid import CostmapParams
-    from boir.observe import Observer
+    from boir.geometry.fields import GoalFields
+    from boir.geometry.grid import CostmapParams
+    from boir.geometry.observe import Observer
 
     grid = _grid(MAP, 1.0)
     free = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)

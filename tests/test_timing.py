@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
-from boir.methods import make_recognizer
-from boir.models import time_based_switch_probability
-from boir.recognizers import (
+from boir.filters.methods import make_recognizer
+from boir.filters.models import time_based_switch_probability
+from boir.filters.recognizers import (
     BOIR,
     RBII1,
     BOIRParams,
@@ -169,7 +169,7 @@ def test_timing_is_for_filtered_methods_only() -> None:
 
 
 def test_method_config_carries_timing() -> None:
-    from boir.evaluation import MethodConfig, evaluate
+    from boir.scoring.evaluation import MethodConfig, evaluate
     from boir.trial import Trial
 
     timing = TimeBasedParams(switch_rate_per_s=0.5, evidence_time_s=1.0)
@@ -196,8 +196,8 @@ def test_method_config_carries_timing() -> None:
 
 @pytest.mark.parametrize("method", ["BOIR", "BOIR-AIRM", "RBII-1"])
 def test_class_and_function_forms_agree_with_timing(method: str) -> None:
-    from boir.methods import get_method
-    from boir.recognizers import rbii1_log_beliefs, run
+    from boir.filters.methods import get_method
+    from boir.filters.recognizers import rbii1_log_beliefs, run
     from boir.trial import Click, Trial
     from tests.conftest import toy_observations
 

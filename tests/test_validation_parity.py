@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from boir.errors import BoirError, DataError
-from boir.recognizers import BOIR
+from boir.filters.recognizers import BOIR
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal, Observations, StepObservation, check_step_values
 

@@ -16,10 +16,10 @@ Which entry point for what:
 * an evaluation (Table I, II, η²): :func:`evaluate` on trials from :func:`load_trials`,
   :func:`read_recordings` or :func:`simulate_trials`, with a :class:`MethodConfig`.
 
-Methods and their parameters are the registry's (:mod:`boir.methods`, :mod:`boir.params`).
-Optional features (plots, bags, ROS) live in their own modules and extras, so ``import boir``
-loads no matplotlib, rosbags or ROS — only boir's own dependencies (numpy, scipy,
-scikit-fmm, PyYAML).
+Methods and their parameters are the registry's (:mod:`boir.filters.methods`,
+:mod:`boir.filters.params`). Optional features (plots, bags, ROS) live in their own modules and
+extras, so ``import boir`` loads no matplotlib, rosbags or ROS — only boir's own dependencies
+(numpy, scipy, scikit-fmm, PyYAML).
 
 Examples
 --------
@@ -54,17 +54,8 @@ if TYPE_CHECKING:
         TrialFileError,
         TruthError,
     )
-    from boir.evaluation import Evaluation, MethodConfig, evaluate
-    from boir.fields import GoalFields
-    from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
-    from boir.io.erl import read_recordings
-    from boir.io.goals import GoalSet, read_goals, write_goals
-    from boir.io.mapfile import read_map, write_map
-    from boir.io.trials import load_trials, save_trials
-    from boir.methods import Method, get_method, make_recognizer, method_names, register
-    from boir.metrics import TrialScore
-    from boir.observe import Observer
-    from boir.params import (
+    from boir.filters.methods import Method, get_method, make_recognizer, method_names, register
+    from boir.filters.params import (
         DEFAULT_AIRM_WINDOW_S,
         AIRMParams,
         BOIRAIRMParams,
@@ -76,7 +67,7 @@ if TYPE_CHECKING:
         RBII1Params,
         TimeBasedParams,
     )
-    from boir.recognizers import (
+    from boir.filters.recognizers import (
         BOIR,
         BOIRCTG,
         CTG,
@@ -92,6 +83,15 @@ if TYPE_CHECKING:
         rbii1_log_beliefs,
         run,
     )
+    from boir.geometry.fields import GoalFields
+    from boir.geometry.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
+    from boir.geometry.observe import Observer
+    from boir.io.erl import read_recordings
+    from boir.io.goals import GoalSet, read_goals, write_goals
+    from boir.io.mapfile import read_map, write_map
+    from boir.io.trials import load_trials, save_trials
+    from boir.scoring.evaluation import Evaluation, MethodConfig, evaluate
+    from boir.scoring.metrics import TrialScore
     from boir.sim import simulate_trials
     from boir.stream import Belief, StreamingRecognizer
     from boir.trial import Click, Goal, GoalEvent, Observations, StepObservation, Trace, Trial
@@ -186,13 +186,13 @@ _HOMES: dict[str, str] = {
     "TrajectoryError": "boir.errors",
     "TrialFileError": "boir.errors",
     "TruthError": "boir.errors",
-    "Evaluation": "boir.evaluation",
-    "MethodConfig": "boir.evaluation",
-    "evaluate": "boir.evaluation",
-    "GoalFields": "boir.fields",
-    "ERL_COSTMAP": "boir.grid",
-    "CostmapParams": "boir.grid",
-    "OccupancyGrid": "boir.grid",
+    "Evaluation": "boir.scoring.evaluation",
+    "MethodConfig": "boir.scoring.evaluation",
+    "evaluate": "boir.scoring.evaluation",
+    "GoalFields": "boir.geometry.fields",
+    "ERL_COSTMAP": "boir.geometry.grid",
+    "CostmapParams": "boir.geometry.grid",
+    "OccupancyGrid": "boir.geometry.grid",
     "read_recordings": "boir.io.erl",
     "GoalSet": "boir.io.goals",
     "read_goals": "boir.io.goals",
@@ -201,37 +201,37 @@ _HOMES: dict[str, str] = {
     "write_map": "boir.io.mapfile",
     "load_trials": "boir.io.trials",
     "save_trials": "boir.io.trials",
-    "Method": "boir.methods",
-    "get_method": "boir.methods",
-    "make_recognizer": "boir.methods",
-    "method_names": "boir.methods",
-    "register": "boir.methods",
-    "TrialScore": "boir.metrics",
-    "Observer": "boir.observe",
-    "DEFAULT_AIRM_WINDOW_S": "boir.params",
-    "AIRMParams": "boir.params",
-    "BOIRAIRMParams": "boir.params",
-    "BOIRCTGParams": "boir.params",
-    "BOIRParams": "boir.params",
-    "CTGParams": "boir.params",
-    "ECFParams": "boir.params",
-    "MethodParams": "boir.params",
-    "RBII1Params": "boir.params",
-    "TimeBasedParams": "boir.params",
-    "BOIR": "boir.recognizers",
-    "BOIRCTG": "boir.recognizers",
-    "CTG": "boir.recognizers",
-    "ECF": "boir.recognizers",
-    "RBII1": "boir.recognizers",
-    "ECFGeometric": "boir.recognizers",
-    "Recognizer": "boir.recognizers",
-    "boir_ctg_log_beliefs": "boir.recognizers",
-    "boir_log_beliefs": "boir.recognizers",
-    "ctg_log_beliefs": "boir.recognizers",
-    "ecf_geometric_log_beliefs": "boir.recognizers",
-    "ecf_log_beliefs": "boir.recognizers",
-    "rbii1_log_beliefs": "boir.recognizers",
-    "run": "boir.recognizers",
+    "Method": "boir.filters.methods",
+    "get_method": "boir.filters.methods",
+    "make_recognizer": "boir.filters.methods",
+    "method_names": "boir.filters.methods",
+    "register": "boir.filters.methods",
+    "TrialScore": "boir.scoring.metrics",
+    "Observer": "boir.geometry.observe",
+    "DEFAULT_AIRM_WINDOW_S": "boir.filters.params",
+    "AIRMParams": "boir.filters.params",
+    "BOIRAIRMParams": "boir.filters.params",
+    "BOIRCTGParams": "boir.filters.params",
+    "BOIRParams": "boir.filters.params",
+    "CTGParams": "boir.filters.params",
+    "ECFParams": "boir.filters.params",
+    "MethodParams": "boir.filters.params",
+    "RBII1Params": "boir.filters.params",
+    "TimeBasedParams": "boir.filters.params",
+    "BOIR": "boir.filters.recognizers",
+    "BOIRCTG": "boir.filters.recognizers",
+    "CTG": "boir.filters.recognizers",
+    "ECF": "boir.filters.recognizers",
+    "RBII1": "boir.filters.recognizers",
+    "ECFGeometric": "boir.filters.recognizers",
+    "Recognizer": "boir.filters.recognizers",
+    "boir_ctg_log_beliefs": "boir.filters.recognizers",
+    "boir_log_beliefs": "boir.filters.recognizers",
+    "ctg_log_beliefs": "boir.filters.recognizers",
+    "ecf_geometric_log_beliefs": "boir.filters.recognizers",
+    "ecf_log_beliefs": "boir.filters.recognizers",
+    "rbii1_log_beliefs": "boir.filters.recognizers",
+    "run": "boir.filters.recognizers",
     "simulate_trials": "boir.sim",
     "Belief": "boir.stream",
     "StreamingRecognizer": "boir.stream",

@@ -2,15 +2,16 @@
 
 On a robot nobody hands boir angles and path lengths: it gets a pose stream, a map, a goal set
 and operator clicks. :class:`StreamingRecognizer` joins an *observer* (anything that turns a
-pose into a :class:`~boir.trial.StepObservation`; normally :class:`boir.observe.Observer`
-built on the map's path-length fields) with any recogniser of :mod:`boir.recognizers`.
+pose into a :class:`~boir.trial.StepObservation`; normally :class:`boir.geometry.observe.Observer`
+built on the map's path-length fields) with any recogniser of :mod:`boir.filters.recognizers`.
 
 * ``update(x_m, y_m, yaw_rad, t_s)`` observes the pose and advances the filter one step;
 * ``click(target)`` records an explicit statement of intent — a goal name, or a map point
   that selects the nearest goal within ``click_radius_m`` (4 m, as the authors' node) — which
   takes effect at the next update whatever its stamp (AIRM's window starts there);
-* any registered method (:mod:`boir.methods`) with its parameter object (:mod:`boir.params`);
-  AIRM's window counts seconds by default (10 s, as the paper states, and as in ``evaluate``);
+* any registered method (:mod:`boir.filters.methods`) with its parameter object
+  (:mod:`boir.filters.params`); AIRM's window counts seconds by default (10 s, as the paper states,
+  and as in ``evaluate``);
 * ``add_goal(goal, t_s)`` and ``remove_goal(name, t_s)`` change the goal set while the operator
   drives: a new goal enters with probability 1/N_new (the others scaled by (N_new − 1)/N_new), a
   removed goal's mass is renormalised over the rest. A new goal's path-length field is solved
@@ -51,12 +52,12 @@ from typing import Any, Literal
 import numpy as np
 
 from boir.errors import GoalError, ParameterError, TrajectoryError, short_repr
-from boir.fields import FieldSolver, FieldStore, GoalFields, PathField
-from boir.grid import CostmapParams, OccupancyGrid
-from boir.methods import get_method, make_recognizer
-from boir.observe import Observer, nearest_goal
-from boir.params import BOIRParams, MethodParams, TimeBasedParams
-from boir.recognizers import Recognizer
+from boir.filters.methods import get_method, make_recognizer
+from boir.filters.params import BOIRParams, MethodParams, TimeBasedParams
+from boir.filters.recognizers import Recognizer
+from boir.geometry.fields import FieldSolver, FieldStore, GoalFields, PathField
+from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.observe import Observer, nearest_goal
 from boir.trial import (
     MAX_COORDINATE_M,
     MAX_TIME_S,
@@ -160,10 +161,10 @@ class StreamingRecognizer:
     goals : sequence of Goal
         The goal set, N >= 2, unique names.
     method : str or Recognizer
-        A registry name (:func:`boir.methods.method_names`; default ``"BOIR-AIRM"``) or a
+        A registry name (:func:`boir.filters.methods.method_names`; default ``"BOIR-AIRM"``) or a
         ready recogniser.
     params : parameter object or mapping, optional
-        The method's parameters (:mod:`boir.params`; its registry defaults otherwise). The
+        The method's parameters (:mod:`boir.filters.params`; its registry defaults otherwise). The
         keyword arguments below override single fields of it.
     boir : BOIRParams, optional
         Parameters for BOIR / BOIR-AIRM built by name.
@@ -180,7 +181,7 @@ class StreamingRecognizer:
         Parameters of the baselines built by name.
     observe_values : callable, optional
         The same observation as plain lists ``(angle_deg, path_m, euclid_m, term_deg)``
-        (:meth:`boir.observe.Observer.values`): the fast path, used when the recogniser has
+        (:meth:`boir.geometry.observe.Observer.values`): the fast path, used when the recogniser has
         ``step_values`` (every built-in one does).
     timing : TimeBasedParams, optional
         Time-based transitions and evidence for a filtered method built by name.
@@ -218,7 +219,8 @@ class StreamingRecognizer:
         if on_time_jump not in ("raise", "reset"):
             raise ParameterError(f"on_time_jump: expected 'raise' or 'reset', got {on_time_jump!r}")
         self._observe = observe
-        # The fast path: an observer that hands out plain lists (boir.observe.Observer does).
+        # The fast path: an observer that hands out plain lists (boir.geometry.observe.Observer
+        # does).
         self._values = observe_values
         self.click_radius_m = float(click_radius_m)
         self.on_time_jump = on_time_jump
@@ -293,7 +295,7 @@ class StreamingRecognizer:
             (:class:`boir.io.fieldcache.FieldCache` for a folder).
         max_field_memory_bytes : int, optional
             Refuse a map whose fields would need more memory than this (MapError), estimated
-            before anything is allocated (:func:`boir.fields.check_field_memory`).
+            before anything is allocated (:func:`boir.geometry.fields.check_field_memory`).
         **options
             Passed to the constructor (``method``, ``airm_window_s``, ``click_radius_m`` ...).
         """

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from boir.fields import FieldSolver
-from boir.grid import CostmapParams, OccupancyGrid
+from boir.geometry.fields import FieldSolver
+from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.trial import Goal
 
 HERE = Path(__file__).resolve().parent

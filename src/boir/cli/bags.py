@@ -4,7 +4,7 @@ Both read poses, maps, clicks and goal sets (the goals topic, ``--goals-topic``)
 :mod:`boir.io.bags` (extra ``bag``); a goal-set change becomes the trial's goal events, which
 ``recognize`` replays through the recogniser's ``add_goal`` / ``remove_goal``. ``recognize``
 is where bags meet recognisers: it runs one recogniser over the bag's trial, step by step
-exactly as :func:`boir.recognizers.run` does, and writes the beliefs into a copy of the bag.
+exactly as :func:`boir.filters.recognizers.run` does, and writes the beliefs into a copy of the bag.
 
 Numeric options and ``--transform`` are read as text and checked by :func:`check_options`, so
 a bad value ends, like every other bad input, with one line naming the option and exit code 1.
@@ -18,17 +18,19 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import (
+from boir.cli.options import (
     InputPaths,
     add_field_memory_option,
     add_subcommand,
     field_memory_limit,
-    output_folder,
     read_params_file,
 )
+from boir.cli.output import output_folder
 from boir.errors import OutputError, ParameterError
-from boir.evaluation import MethodConfig
-from boir.grid import COSTMAPS
+from boir.filters.methods import get_method, method_names
+from boir.filters.params import DEFAULT_AIRM_WINDOW_S
+from boir.filters.recognizers import Recognizer, run
+from boir.geometry.grid import COSTMAPS
 from boir.io.bags import (
     DEFAULT_CLICK_TOPICS,
     DEFAULT_GOALS_TOPIC,
@@ -45,9 +47,7 @@ from boir.io.bags import (
 )
 from boir.io.goals import read_goals
 from boir.io.outdir import check_output_folder
-from boir.methods import get_method, method_names
-from boir.params import DEFAULT_AIRM_WINDOW_S
-from boir.recognizers import Recognizer, run
+from boir.scoring.evaluation import MethodConfig
 
 __all__ = [
     "add_parser",

@@ -17,20 +17,17 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from boir.cli.common import (
+from boir.cli.evaluate import REPORT_METRICS, write_report
+from boir.cli.options import (
     DEFAULT_CLI_METHODS,
     add_figure_format_option,
     add_output_options,
     add_subcommand,
     default_cache_dir,
-    format_table1,
-    output_folder,
     parse_figure_formats,
-    progress_bar,
     usable_cache_dir,
-    write_outputs,
 )
-from boir.cli.evaluate import REPORT_METRICS, write_report
+from boir.cli.output import format_table1, output_folder, progress_bar, write_outputs
 from boir.cli.simulate import (
     add_trial_options,
     check_seed,
@@ -39,10 +36,10 @@ from boir.cli.simulate import (
     write_trial_folder,
 )
 from boir.errors import MissingExtraError
-from boir.evaluation import MethodConfig, TrialResults, evaluate_trials, summarize
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.io.outdir import check_output_folder
 from boir.report.pool import FigurePool, figure_pool
+from boir.scoring.evaluation import MethodConfig, TrialResults, evaluate_trials, summarize
 from boir.sim.arenas import GOAL_EVENT_ARENA, Arena, builtin_arena, builtin_arenas
 from boir.sim.operator import OperatorParams
 from boir.trial import Goal, Trial

@@ -7,20 +7,14 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from boir.cli.common import (
-    EvaluationRequest,
-    InputPaths,
-    add_evaluation_options,
-    add_subcommand,
-    evaluation_request,
-    finish_evaluation,
-)
+from boir.cli.options import InputPaths, add_evaluation_options, add_subcommand
+from boir.cli.pipeline import EvaluationRequest, evaluation_request, finish_evaluation
 from boir.errors import BoirError, DataError, MissingExtraError
-from boir.evaluation import Evaluation
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.io.outdir import check_output_folder
 from boir.io.trials import TrialSet, load_trials
-from boir.stats import all_pairs
+from boir.scoring.evaluation import Evaluation
+from boir.scoring.stats import all_pairs
 from boir.trial import Goal, Trial
 
 if TYPE_CHECKING:

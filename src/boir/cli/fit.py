@@ -11,25 +11,23 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import format_table, output_folder, parse_methods
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
+from boir.cli.options import parse_methods
+from boir.cli.output import format_table, output_folder
 from boir.errors import DataError, MissingExtraError, ParameterError
-from boir.evaluation import MethodConfig, Variant
-from boir.fit import (
-    WEIGHTINGS,
+from boir.fitting.cv import (
     CVRow,
-    Fold,
-    MethodFit,
     cross_validate,
-    fit,
-    fit_space,
     group_folds,
     in_sample_rows,
     kfold_folds,
     objective_profile,
 )
+from boir.fitting.plan import Fold, MethodFit, fit
+from boir.fitting.space import WEIGHTINGS, fit_space
 from boir.io.outdir import check_output_folder
 from boir.io.paramsfile import write_variants
+from boir.scoring.evaluation import MethodConfig, Variant
 from boir.trial import Trial
 
 __all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from boir.errors import DataError
-from boir.fit import Runner
+from boir.fitting.plan import Runner
 from boir.io.erl import read_recordings, read_truth_csv
 from boir.io.trials import load_trials
 from boir.trial import Trial
@@ -37,7 +37,7 @@ def load_data(paths: Sequence[Path], truth: Path | None = None) -> LoadedData:
 
     A folder with ``manifest.json`` is a boir trial folder; any other is read as the authors'
     layout (with ``truth``, or the published table). In the authors' recordings the clicked
-    goal is the truth label, which :func:`boir.fit.check_fittable` needs to know.
+    goal is the truth label, which :func:`boir.fitting.space.check_fittable` needs to know.
 
     Raises
     ------
@@ -89,7 +89,7 @@ def runner_from_args(args: argparse.Namespace) -> Iterator[Runner | None]:
     if args.workers is None and args.scheduler is None:
         yield None
         return
-    from boir.dist import dask_runner
+    from boir.fitting.cluster import dask_runner
 
     with dask_runner(workers=args.workers, scheduler=args.scheduler) as runner:
         yield runner

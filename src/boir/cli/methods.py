@@ -6,9 +6,9 @@ import argparse
 import math
 from typing import Any
 
-from boir.cli.common import format_table
-from boir.methods import Method, methods
-from boir.params import ParamSpec
+from boir.cli.output import format_table
+from boir.filters.methods import Method, methods
+from boir.filters.params import ParamSpec
 
 __all__ = ["add_parser", "describe_method", "run"]
 

@@ -12,20 +12,19 @@ from typing import Any
 
 import numpy as np
 
-from boir.cli.common import (
+from boir.cli.options import (
     InputPaths,
     add_evaluation_options,
     add_field_memory_option,
     add_subcommand,
-    evaluation_request,
     field_memory_limit,
-    finish_evaluation,
-    progress_bar,
 )
+from boir.cli.output import progress_bar
+from boir.cli.pipeline import evaluation_request, finish_evaluation
 from boir.errors import GoalError, ParameterError, TrajectoryError, TruthError
-from boir.evaluation import Evaluation, MethodConfig
-from boir.fields import GoalFields
-from boir.grid import COSTMAPS, OccupancyGrid
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import COSTMAPS, OccupancyGrid
+from boir.geometry.observe import Observer
 from boir.io.erl import (
     PUBLISHED_TRUTH,
     TruthTable,
@@ -39,7 +38,7 @@ from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
 from boir.io.outdir import check_output_folder
 from boir.io.trajectories import TrajectoryTable, read_trajectory_csv
-from boir.observe import Observer
+from boir.scoring.evaluation import Evaluation, MethodConfig
 from boir.trial import Click, Trial
 
 __all__ = ["add_parser", "goal_files", "run"]

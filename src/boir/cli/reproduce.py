@@ -6,17 +6,12 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from boir.cli.common import (
-    InputPaths,
-    add_evaluation_options,
-    add_subcommand,
-    evaluation_request,
-    finish_evaluation,
-    progress_bar,
-)
-from boir.evaluation import MethodConfig
+from boir.cli.options import InputPaths, add_evaluation_options, add_subcommand
+from boir.cli.output import progress_bar
+from boir.cli.pipeline import evaluation_request, finish_evaluation
 from boir.io.erl import discover, read_recordings, read_truth_csv
 from boir.io.outdir import check_output_folder
+from boir.scoring.evaluation import MethodConfig
 
 __all__ = ["add_parser", "run"]
 

@@ -11,14 +11,13 @@ from typing import Any
 import numpy as np
 
 import boir.sim.arenas as sim_arenas
-from boir.cli.common import (
+from boir.cli.options import (
     add_field_memory_option,
     add_output_options,
     add_subcommand,
     field_memory_limit,
-    output_folder,
-    progress_bar,
 )
+from boir.cli.output import output_folder, progress_bar
 from boir.errors import BoirError, ParameterError
 from boir.io.fieldcache import FieldCache
 from boir.io.outdir import check_output_folder
@@ -266,7 +265,7 @@ def simulate_arenas(
     """Simulate ``n_trials`` trials in each arena (``progress`` gets each arena's count).
 
     ``max_field_memory_bytes`` limits the memory of each arena's path-length fields
-    (:func:`boir.fields.check_field_memory`). ``cache_dir``: the field cache folder
+    (:func:`boir.geometry.fields.check_field_memory`). ``cache_dir``: the field cache folder
     (:class:`boir.io.fieldcache.FieldCache`), so a second run loads the arenas' fields.
     ``goal_events`` make goals appear and disappear in every trial of every arena.
 

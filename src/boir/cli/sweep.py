@@ -10,10 +10,11 @@ from typing import Any
 
 import numpy as np
 
-from boir.cli.common import InputPaths, add_subcommand, output_folder, parse_methods
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
+from boir.cli.options import InputPaths, add_subcommand, parse_methods
+from boir.cli.output import output_folder
 from boir.errors import MissingExtraError, ParameterError
-from boir.fit import SweepRow, sweep
+from boir.fitting.sweep import SweepRow, sweep
 from boir.io.outdir import check_output_folder
 
 __all__ = ["add_parser", "parse_grid", "run"]

@@ -1,15 +1,15 @@
 """A folder of solved path-length fields, so a map's fields are computed once across runs.
 
-:class:`FieldCache` is the on-disk :class:`boir.fields.FieldStore`: one ``field-<key>.npz``
-per goal, where the key (:meth:`boir.fields.FieldSolver.cache_key`) hashes the map, the costmap
-parameters, the metric and the goal. A file that cannot be read, or holds a field of another
+:class:`FieldCache` is the on-disk :class:`boir.geometry.fields.FieldStore`: one ``field-<key>.npz``
+per goal, where the key (:meth:`boir.geometry.fields.FieldSolver.cache_key`) hashes the map, the
+costmap parameters, the metric and the goal. A file that cannot be read, or holds a field of another
 shape, is recomputed rather than trusted; one that cannot be written is logged and skipped.
 
 Examples
 --------
 >>> import tempfile, numpy as np
->>> from boir.fields import GoalFields
->>> from boir.grid import CostmapParams, OccupancyGrid
+>>> from boir.geometry.fields import GoalFields
+>>> from boir.geometry.grid import CostmapParams, OccupancyGrid
 >>> from boir.trial import Goal
 >>> cache = FieldCache(tempfile.mkdtemp())
 >>> grid = OccupancyGrid(np.zeros((10, 30), dtype=np.int8), resolution_m=0.1)
@@ -67,7 +67,8 @@ class FieldCache:
             raise ParameterError(f"cache_dir {self.folder}: the folder is not writable")
 
     def path(self, key: str) -> Path:
-        """The file of ``key`` (hex digits, as :meth:`boir.fields.FieldSolver.cache_key`)."""
+        """The file of ``key`` (hex digits, as
+        :meth:`boir.geometry.fields.FieldSolver.cache_key`)."""
         if not _KEY.match(key):
             raise ParameterError(f"field cache key {key!r}: expected hex digits")
         return self.folder / f"field-{key}.npz"

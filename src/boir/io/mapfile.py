@@ -1,4 +1,4 @@
-"""Read and write ROS map_server maps (YAML + PGM) as :class:`~boir.grid.OccupancyGrid`.
+"""Read and write ROS map_server maps (YAML + PGM) as :class:`~boir.geometry.grid.OccupancyGrid`.
 
 The YAML holds ``image`` (relative to the YAML's folder, or absolute), ``resolution``,
 ``origin: [x, y, yaw]``, and optionally ``negate`` (0), ``occupied_thresh`` (0.65),
@@ -14,7 +14,7 @@ convention), so rows are flipped on reading and writing.
 Examples
 --------
 >>> import tempfile, pathlib, numpy as np
->>> from boir.grid import OccupancyGrid
+>>> from boir.geometry.grid import OccupancyGrid
 >>> folder = pathlib.Path(tempfile.mkdtemp())
 >>> grid = OccupancyGrid([[0, 100, -1]], resolution_m=0.05, origin_x_m=-1.0)
 >>> path = write_map(grid, folder / "tiny.yaml")
@@ -34,7 +34,7 @@ import numpy.typing as npt
 import yaml
 
 from boir.errors import MapError, short_repr
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.io.files import MAX_INPUT_FILE_BYTES, read_regular_file
 from boir.io.yamlfile import load_yaml_file
 
@@ -145,7 +145,7 @@ def _number(value: Any, key: str, where: Path) -> float:
 
 
 def read_map(path: str | Path) -> OccupancyGrid:
-    """Read a map_server YAML and its image into an :class:`~boir.grid.OccupancyGrid`.
+    """Read a map_server YAML and its image into an :class:`~boir.geometry.grid.OccupancyGrid`.
 
     Parameters
     ----------

@@ -9,7 +9,7 @@ computed (earliness of scores made without step times, intervals with ``ci_resam
 Examples
 --------
 >>> import io
->>> from boir.metrics import TrialScore
+>>> from boir.scoring.metrics import TrialScore
 >>> buffer = io.StringIO()
 >>> write_per_trial(buffer, [TrialScore("1", 1, "BOIR", 10, 90.0, 0.2)])
 >>> print(buffer.getvalue().strip())
@@ -24,8 +24,8 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TextIO
 
-from boir.metrics import Segment, TrialScore
-from boir.stats import EffectSize, Table1Row, Table2Row
+from boir.scoring.metrics import Segment, TrialScore
+from boir.scoring.stats import EffectSize, Table1Row, Table2Row
 
 __all__ = [
     "EFFECT_SIZES_HEADER",

@@ -207,7 +207,7 @@ def describe_run(
     methods : mapping, optional
         ``name -> {method, params, scenarios}``: every method's full parameters.
     config : mapping, optional
-        The parameter file form (:meth:`boir.evaluation.MethodConfig.to_dict`) that rebuilds
+        The parameter file form (:meth:`boir.scoring.evaluation.MethodConfig.to_dict`) that rebuilds
         the run's parameters.
     seeds : mapping, optional
         Every seed the run used.

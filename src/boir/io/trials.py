@@ -64,7 +64,7 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, TrialFileError, short_repr
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.io.files import read_regular_text
 from boir.trial import Click, Goal, GoalEvent, Observations, Trial, goal_presence
 

@@ -11,7 +11,7 @@ of them, with the same files as a result.
 Examples
 --------
 >>> import tempfile, pathlib, numpy as np
->>> from boir.grid import OccupancyGrid
+>>> from boir.geometry.grid import OccupancyGrid
 >>> from boir.trial import Goal, Observations, Trace, Trial
 >>> grid = OccupancyGrid(np.zeros((40, 60), dtype=np.int8), resolution_m=0.1)
 >>> goals = (Goal("a", 1.0, 3.0), Goal("b", 5.0, 3.0))
@@ -39,8 +39,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from boir.errors import ParameterError
-from boir.grid import OccupancyGrid
-from boir.metrics import SegmentRow, TrialScore
+from boir.geometry.grid import OccupancyGrid
 from boir.report.plots import (
     GOAL_PALETTE,
     bar_charts,
@@ -51,7 +50,8 @@ from boir.report.plots import (
     save_figure,
     set_margins,
 )
-from boir.stats import Table1Row
+from boir.scoring.metrics import SegmentRow, TrialScore
+from boir.scoring.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
 __all__ = [
@@ -160,7 +160,7 @@ def map_figure(
     goals : sequence of Goal
     trials : sequence of Trial
     traces : mapping
-        ``(scenario, trial, method) -> Trace``, as :class:`boir.evaluation.Evaluation` has.
+        ``(scenario, trial, method) -> Trace``, as :class:`boir.scoring.evaluation.Evaluation` has.
     method : str
     title : str
     formats : sequence of str
@@ -269,7 +269,7 @@ def belief_figure(
         Also save the figure in these formats, beside ``path``.
     colours : mapping, optional
         Method name → colour of its panel title (the registry's,
-        :func:`boir.methods.method_colour`, where not given).
+        :func:`boir.filters.methods.method_colour`, where not given).
     reuse : matplotlib Figure, optional
         Drawn on (cleared) instead of a new Figure.
 
@@ -805,7 +805,7 @@ def write_figures(
     metrics : sequence of str
         The bar charts: ``accuracy``, ``logloss`` and, if asked, ``earliness``.
     colours : mapping, optional
-        Method name → colour, where not the registry's (:func:`boir.methods.method_colour`).
+        Method name → colour, where not the registry's (:func:`boir.filters.methods.method_colour`).
     drawer : FigureDrawer, optional
         Draws the figures with a helper process (:class:`boir.report.pool.FigurePool`);
         the files are the same as without it. Default: all drawn here, one after the other.

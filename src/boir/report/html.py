@@ -7,7 +7,7 @@ USB stick.
 Examples
 --------
 >>> import tempfile, pathlib
->>> from boir.stats import Table1Row
+>>> from boir.scoring.stats import Table1Row
 >>> folder = pathlib.Path(tempfile.mkdtemp())
 >>> rows = [Table1Row("1", "BOIR", 20, 85.3, 3.8, 0.22, 0.03)]
 >>> page = write_index(folder, table1=rows)
@@ -30,7 +30,7 @@ from boir.report.tables import (
     table2_cells,
     table2_extra_cells,
 )
-from boir.stats import EffectSize, Table1Row, Table2Row
+from boir.scoring.stats import EffectSize, Table1Row, Table2Row
 
 __all__ = ["PageContent", "render_index", "write_index"]
 
@@ -204,7 +204,7 @@ def write_index(folder: Path, **content: Unpack[PageContent]) -> Path:
     title, intro : str
         The heading (default "boir report") and a paragraph under it.
     table1, table2, effect_sizes : sequences of rows
-        As :func:`boir.evaluation.evaluate` computes them.
+        As :func:`boir.scoring.evaluation.evaluate` computes them.
     figures : sequence of Figure
         ``section == "summary"`` goes beside Table I, the others under a heading per section.
     notes : sequence of str

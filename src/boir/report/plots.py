@@ -4,7 +4,7 @@ matplotlib is imported inside the functions, so ``import boir`` stays light; wit
 extra, a :class:`~boir.errors.MissingExtraError` says what to install. Figures are
 ``matplotlib.figure.Figure`` objects drawn without pyplot, so the caller's backend and
 pyplot state are left alone; one Figure can be reused for many plots (:func:`figure`).
-Method colours and labels come from the registry (:func:`boir.methods.method_colour`).
+Method colours and labels come from the registry (:func:`boir.filters.methods.method_colour`).
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Any
 
 from boir.errors import MissingExtraError, ParameterError
-from boir.methods import method_colour, method_label
-from boir.stats import Table1Row
+from boir.filters.methods import method_colour, method_label
+from boir.scoring.stats import Table1Row
 
 __all__ = [
     "GOAL_PALETTE",
@@ -74,7 +74,7 @@ def method_colours(
     methods: Sequence[str], colours: Mapping[str, str] | None = None
 ) -> dict[str, str]:
     """The colour of each of ``methods``: ``colours`` where it names one, else the registry's
-    (:func:`boir.methods.method_colour`); variants (unregistered names) take
+    (:func:`boir.filters.methods.method_colour`); variants (unregistered names) take
     ``_VARIANT_COLOURS`` in order."""
     given = colours or {}
     out: dict[str, str] = {}

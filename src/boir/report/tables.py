@@ -1,6 +1,6 @@
 """Table I and Table II as cells of text: the one formatter of the terminal and the report page.
 
-``boir``'s terminal tables (:mod:`boir.cli.common`) and ``index.html`` (:mod:`boir.report.html`)
+``boir``'s terminal tables (:mod:`boir.cli.output`) and ``index.html`` (:mod:`boir.report.html`)
 lay the cells out differently, but every number in them is written here, so the two always
 show the same digits. The CSV files keep full precision and do not use this module.
 
@@ -10,7 +10,7 @@ value would give ``0.463``.
 
 Examples
 --------
->>> from boir.stats import EffectSize, Table1Row, Table2Row
+>>> from boir.scoring.stats import EffectSize, Table1Row, Table2Row
 >>> table1_cells([Table1Row("2", "ECF", 20, 54.005, 5.42, 0.4635, 0.1236)],
 ...              [EffectSize("2", "accuracy", 0.9683)])
 [['2', 'ECF', '20', '54.01 (5.42)', '0.464 (0.124)', '0.968', '']]
@@ -25,8 +25,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from boir.metrics import round_half_up
-from boir.stats import EffectSize, Table1Row, Table2Row
+from boir.scoring.metrics import round_half_up
+from boir.scoring.stats import EffectSize, Table1Row, Table2Row
 
 __all__ = [
     "format_interval",
@@ -71,7 +71,7 @@ def format_statistic(row: Table2Row) -> str:
 
     Examples
     --------
-    >>> from boir.stats import Table2Row
+    >>> from boir.scoring.stats import Table2Row
     >>> format_statistic(Table2Row("1", "BOIR", "ECF", "logloss", "wilcoxon", -3.9, 4e-4, 20))
     'Z = -3.90'
     """
@@ -143,7 +143,7 @@ def table1_extra_cells(rows: Sequence[Table1Row]) -> list[list[str]]:
 
     Examples
     --------
-    >>> from boir.stats import Table1Row
+    >>> from boir.scoring.stats import Table1Row
     >>> row = Table1Row("1", "BOIR", 9, 80.0, 5.0, 0.2, 0.1, 0.25, 0.1, 1.5,
     ...                 76.0, 83.0, 0.15, 0.26, 0.19, 0.31)
     >>> table1_extra_cells([row])
@@ -173,7 +173,7 @@ def table2_extra_cells(rows: Sequence[Table2Row]) -> list[list[str]]:
 
     Examples
     --------
-    >>> from boir.stats import Table2Row
+    >>> from boir.scoring.stats import Table2Row
     >>> table2_extra_cells([Table2Row("1", "BOIR", "ECF", "accuracy", "t", 4.2, 0.003, 20,
     ...                               0.001, 3, "BOIR", 0.94, "cohen_dz")])
     [['.001', '3', 'BOIR', 'd_z = 0.94']]

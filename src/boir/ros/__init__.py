@@ -1,6 +1,10 @@
 """ROS interop: live nodes for ROS 1 (rospy) and ROS 2 (rclpy) over one ROS-independent core.
 
-* :mod:`boir.ros.core` — all node logic with plain data in and out (tested without ROS);
+* :mod:`boir.ros.node` — :class:`~boir.ros.node.NodeCore`, all node logic with plain data in
+  and out (tested without ROS), over :mod:`boir.ros.records` (what goes in and out),
+  :mod:`boir.ros.config` (the parameters) and :mod:`boir.ros.markers` (RViz markers);
+* :mod:`boir.ros.messages` — ROS messages ⇄ plain data; :mod:`boir.ros.limits` — input limits;
+* :mod:`boir.ros.fieldsolver` — the child process that solves a map's path-length fields;
 * :mod:`boir.ros.ros1` — the ``boir-ros1`` node, a thin rospy binding (tested against a real
   ROS master where Debian's ROS 1 packages are installed);
 * :mod:`boir.ros.ros2` — the ``boir-ros2`` node, a thin rclpy binding (not tested: rclpy is not

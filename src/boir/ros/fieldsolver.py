@@ -1,7 +1,7 @@
 """The node's field solver as its own process: ``python -m boir.ros.fieldsolver FOLDER``.
 
 Solving the path-length fields of a large map takes tens of seconds and most of the memory a
-node ever uses (:mod:`boir.fields`). :class:`boir.ros.core.NodeCore` runs it in this child
+node ever uses (:mod:`boir.geometry.fields`). :class:`boir.ros.node.NodeCore` runs it in this child
 process so that the node can stop it at any moment by its PID (a prompt, clean shutdown) and
 the node process itself only loads the solved fields from the cache folder.
 
@@ -20,7 +20,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.stream import Observe
 from boir.trial import Goal
 
@@ -36,10 +36,10 @@ def build_observer(
     grid: OccupancyGrid, goals: Sequence[Goal], costmap: str, metric: str, cache_dir: str | Path
 ) -> Observe:
     """The pose observer of a map: fields solved, or loaded from ``cache_dir`` if solved there."""
-    from boir.fields import GoalFields
-    from boir.grid import costmap_named
+    from boir.geometry.fields import GoalFields
+    from boir.geometry.grid import costmap_named
+    from boir.geometry.observe import Observer
     from boir.io.fieldcache import FieldCache
-    from boir.observe import Observer
 
     fields = GoalFields.build(
         grid, goals, costmap_named(costmap), metric=metric, cache=FieldCache(cache_dir)
@@ -56,8 +56,8 @@ def solve_into(
     is built: the node builds those when it loads the fields (:func:`build_observer`), after
     this process has ended.
     """
-    from boir.fields import FieldSolver
-    from boir.grid import costmap_named
+    from boir.geometry.fields import FieldSolver
+    from boir.geometry.grid import costmap_named
     from boir.io.fieldcache import FieldCache
 
     solver = FieldSolver(grid, costmap_named(costmap), metric=metric, cache=FieldCache(cache_dir))

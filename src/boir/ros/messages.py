@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from boir.errors import GoalError, MapError
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 
 __all__ = [
     "CLICK_TYPES",
@@ -269,7 +269,7 @@ def map_info_of(msg: Any) -> tuple[int, int, float, float, float, float]:
 
 
 def fill_marker(marker: Any, spec: Any, frame_id: str) -> Any:
-    """Fill a new ``visualization_msgs/Marker`` from a :class:`boir.ros.core.MarkerOut`.
+    """Fill a new ``visualization_msgs/Marker`` from a :class:`boir.ros.records.MarkerOut`.
 
     An ``ADD`` of a sphere (``spec.kind == "sphere"``) or a text facing the viewer in
     ``frame_id``, namespace :data:`MARKER_NAMESPACE`. The stamp and the lifetime, whose types
@@ -299,7 +299,7 @@ def delete_all_markers(marker: Any, frame_id: str) -> Any:
 
 
 def grid_from_msg(msg: Any, source: str = "") -> OccupancyGrid:
-    """An :class:`~boir.grid.OccupancyGrid` from a ``nav_msgs/OccupancyGrid``-like object.
+    """An :class:`~boir.geometry.grid.OccupancyGrid` from a ``nav_msgs/OccupancyGrid``-like object.
 
     The object needs ``info.width``, ``info.height``, ``info.resolution``,
     ``info.origin.position.{x,y}``, ``info.origin.orientation.{x,y,z,w}`` and ``data``.

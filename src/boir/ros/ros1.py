@@ -5,9 +5,9 @@ publishes the belief (``std_msgs/Float32MultiArray``, goal names in the layout l
 belief stamped (``sensor_msgs/JointState``: goal names in ``name``, probabilities in
 ``position``), the most probable goal (``std_msgs/String``) and
 ``visualization_msgs/MarkerArray`` for RViz. Everything it decides is decided by
-:class:`boir.ros.core.NodeCore`; this file only converts messages and wires ROS.
+:class:`boir.ros.node.NodeCore`; this file only converts messages and wires ROS.
 
-Parameters are private ROS parameters named as :class:`boir.ros.core.NodeConfig`'s fields::
+Parameters are private ROS parameters named as :class:`boir.ros.config.NodeConfig`'s fields::
 
     boir-ros1 _goals:=goals.yaml _method:=BOIR-AIRM _rate_hz:=4
 
@@ -24,9 +24,11 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-import boir.ros.core as core
 import boir.ros.messages as messages
 from boir.errors import BoirError
+from boir.ros.config import NodeConfig, describe_parameter_sources, topic_enabled
+from boir.ros.node import NodeCore
+from boir.ros.records import BeliefOut, ClickIn, FunctionLog, MapIn, PoseIn, TransformLookup
 
 __all__ = ["RospyLog", "command_line_params", "main"]
 
@@ -34,7 +36,7 @@ __all__ = ["RospyLog", "command_line_params", "main"]
 _POINT_TYPE, _NAV_GOAL_TYPE = messages.CLICK_TYPES
 
 
-class RospyLog(core.FunctionLog):
+class RospyLog(FunctionLog):
     """The core's log lines, through rospy's logger (so they reach /rosout)."""
 
     def __init__(self, rospy: Any) -> None:
@@ -49,7 +51,7 @@ def _stamp_s(rospy: Any, header: Any) -> float:
     return float(stamp.to_sec())
 
 
-def _tf_lookup(rospy: Any) -> core.TransformLookup | None:
+def _tf_lookup(rospy: Any) -> TransformLookup | None:
     """A tf2 lookup of frame origins, or None (with a warning) where tf2_ros is missing."""
     try:
         import tf2_ros
@@ -80,22 +82,22 @@ def _tf_lookup(rospy: Any) -> core.TransformLookup | None:
 class Ros1Node:
     """The rospy wiring of one :class:`NodeCore`."""
 
-    def __init__(self, rospy: Any, config: core.NodeConfig) -> None:
+    def __init__(self, rospy: Any, config: NodeConfig) -> None:
         from std_msgs.msg import Float32MultiArray, MultiArrayDimension, String
         from visualization_msgs.msg import Marker, MarkerArray
 
         self.rospy = rospy
         self.config = config
-        self.core = core.NodeCore(config, log=RospyLog(rospy), transform=_tf_lookup(rospy))
+        self.core = NodeCore(config, log=RospyLog(rospy), transform=_tf_lookup(rospy))
         self._Float32MultiArray = Float32MultiArray
         self._Dim = MultiArrayDimension
         self._String = String
         self._Marker = Marker
         self._MarkerArray = MarkerArray
         self.belief_pub = self.goal_pub = self.marker_pub = self.stamped_pub = None
-        if core.topic_enabled(config.belief_topic):
+        if topic_enabled(config.belief_topic):
             self.belief_pub = rospy.Publisher(config.belief_topic, Float32MultiArray, queue_size=10)
-        if core.topic_enabled(config.belief_stamped_topic):
+        if topic_enabled(config.belief_stamped_topic):
             try:
                 from sensor_msgs.msg import JointState
             except ImportError:
@@ -108,9 +110,9 @@ class Ros1Node:
                 self.stamped_pub = rospy.Publisher(
                     config.belief_stamped_topic, JointState, queue_size=10
                 )
-        if core.topic_enabled(config.goal_topic):
+        if topic_enabled(config.goal_topic):
             self.goal_pub = rospy.Publisher(config.goal_topic, String, queue_size=10, latch=True)
-        if core.topic_enabled(config.marker_topic):
+        if topic_enabled(config.marker_topic):
             self.marker_pub = rospy.Publisher(config.marker_topic, MarkerArray, queue_size=2)
         pose_class = messages.message_class(config.pose_type)
         self.subs = [rospy.Subscriber(config.pose_topic, pose_class, self._on_pose, queue_size=10)]
@@ -132,13 +134,13 @@ class Ros1Node:
             (config.clicked_point_topic, _POINT_TYPE, self._on_point),
             (config.nav_goal_topic, _NAV_GOAL_TYPE, self._on_nav_goal),
         ):
-            if core.topic_enabled(topic):
+            if topic_enabled(topic):
                 self.subs.append(
                     rospy.Subscriber(
                         topic, messages.message_class(msgtype), on_click, queue_size=10
                     )
                 )
-        if core.topic_enabled(config.goals_topic):
+        if topic_enabled(config.goals_topic):
             # Latched by its publisher: the subscription gets the current goal set at once.
             self.subs.append(
                 rospy.Subscriber(config.goals_topic, String, self._on_goals, queue_size=1)
@@ -166,7 +168,7 @@ class Ros1Node:
         outputs = [
             resolve(t)
             for t in (c.belief_topic, c.belief_stamped_topic, c.goal_topic, c.marker_topic)
-            if core.topic_enabled(t)
+            if topic_enabled(t)
         ]
         return (
             f"boir: {c.describe_method()} over goals {', '.join(g.name for g in c.goals)}; pose "
@@ -179,7 +181,7 @@ class Ros1Node:
     def _on_pose(self, msg: Any) -> None:
         try:
             frame_id, x_m, y_m, yaw_rad = messages.pose_of(msg, self.config.pose_type)
-            data = core.PoseIn(
+            data = PoseIn(
                 t_s=_stamp_s(self.rospy, msg.header),
                 x_m=x_m,
                 y_m=y_m,
@@ -201,7 +203,7 @@ class Ros1Node:
 
     def _on_map(self, msg: Any) -> None:
         try:
-            data = core.MapIn(
+            data = MapIn(
                 msg.data,
                 *messages.map_info_of(msg),
                 frame_id=str(msg.header.frame_id),
@@ -215,7 +217,7 @@ class Ros1Node:
     def _click(self, msg: Any, msgtype: str) -> None:
         try:
             frame_id, x_m, y_m = messages.point_of(msg, msgtype)
-            data = core.ClickIn(
+            data = ClickIn(
                 t_s=_stamp_s(self.rospy, msg.header), x_m=x_m, y_m=y_m, frame_id=frame_id
             )
         except (AttributeError, TypeError, ValueError) as err:
@@ -229,7 +231,7 @@ class Ros1Node:
     def _on_nav_goal(self, msg: Any) -> None:
         self._click(msg, _NAV_GOAL_TYPE)
 
-    def _publish(self, out: core.BeliefOut | None) -> None:
+    def _publish(self, out: BeliefOut | None) -> None:
         if out is None:
             return
         n = len(out.goal_names)
@@ -251,7 +253,7 @@ class Ros1Node:
         if self.marker_pub is not None:
             self.marker_pub.publish(self._markers(out))
 
-    def _markers(self, out: core.BeliefOut) -> Any:
+    def _markers(self, out: BeliefOut) -> Any:
         rospy, marker_t = self.rospy, self._Marker
         array = self._MarkerArray()
         now = rospy.Time.now()
@@ -297,7 +299,7 @@ def command_line_params(argv: Sequence[str]) -> list[str]:
 
 
 def _private_params(rospy: Any) -> dict[str, Any]:
-    names = core.NodeConfig.parameter_names()
+    names = NodeConfig.parameter_names()
     out = {n: rospy.get_param("~" + n) for n in names if rospy.has_param("~" + n)}
     # Report misspelt parameters instead of silently ignoring them.
     try:
@@ -352,9 +354,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         hint = "clear them with: " + " && ".join(
             f"rosparam delete {node_name.rstrip('/')}/{n}"
             for n in sorted(set(params))
-            if n not in core.NodeConfig.parameter_names()
+            if n not in NodeConfig.parameter_names()
         )
-        config = core.NodeConfig.from_params(params, unknown_hint=hint)
+        config = NodeConfig.from_params(params, unknown_hint=hint)
         node = Ros1Node(rospy, config)
     except BoirError as err:
         rospy.logfatal(f"boir: {' '.join(str(err).split())}")
@@ -364,7 +366,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rospy.loginfo(node.describe())
     rospy.loginfo(
         "boir: "
-        + core.describe_parameter_sources(
+        + describe_parameter_sources(
             config, command_line=from_cli, server=[n for n in params if n not in from_cli]
         )
     )

@@ -1,13 +1,13 @@
 """``boir-ros2``: the live intent-recognition node for ROS 2 (rclpy), a thin binding over core.
 
 The same node as :mod:`boir.ros.ros1`, for ROS 2: all logic is in
-:class:`boir.ros.core.NodeCore` (tested without ROS, including the parameter handling this node
-uses: :meth:`boir.ros.core.NodeConfig.from_ros2_params` and
-:meth:`~boir.ros.core.NodeConfig.runtime_change_rejection`); this file only converts messages
+:class:`boir.ros.node.NodeCore` (tested without ROS, including the parameter handling this node
+uses: :meth:`boir.ros.config.NodeConfig.from_ros2_params` and
+:meth:`~boir.ros.config.NodeConfig.runtime_change_rejection`); this file only converts messages
 and wires topics, QoS, timers and the logger. **It is not run in CI**: rclpy cannot be
 installed on the machines boir is tested on. Keep it thin.
 
-Parameters are node parameters named as :class:`boir.ros.core.NodeConfig`'s fields. ROS 2
+Parameters are node parameters named as :class:`boir.ros.config.NodeConfig`'s fields. ROS 2
 parameters cannot hold lists of mappings, so ``goals`` is a goal YAML file (or that list as a
 YAML string); a ``--params-file`` holds them best (``launch/boir.ros2.yaml``)::
 
@@ -31,19 +31,7 @@ from functools import partial
 from typing import Any
 
 from boir.errors import BoirError
-from boir.ros.core import (
-    BeliefOut,
-    ClickIn,
-    FunctionLog,
-    MapIn,
-    NodeConfig,
-    NodeCore,
-    PoseIn,
-    TransformLookup,
-    describe_parameter_sources,
-    ros2_topic_name,
-    topic_enabled,
-)
+from boir.ros.config import NodeConfig, describe_parameter_sources, ros2_topic_name, topic_enabled
 from boir.ros.messages import (
     CLICK_TYPES,
     MAP_TYPE,
@@ -55,6 +43,8 @@ from boir.ros.messages import (
     point_of,
     pose_of,
 )
+from boir.ros.node import NodeCore
+from boir.ros.records import BeliefOut, ClickIn, FunctionLog, MapIn, PoseIn, TransformLookup
 
 __all__ = ["RclpyLog", "main"]
 

@@ -46,7 +46,7 @@ import numpy.typing as npt
 import yaml
 
 from boir.errors import BoirError, GoalError, MapError, ParameterError
-from boir.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid, inflate, planner_costs
+from boir.geometry.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid, inflate, planner_costs
 from boir.io.yamlfile import load_yaml_file
 from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
 from boir.trial import Goal
@@ -512,7 +512,7 @@ def arena_from_files(
 
     ``max_field_memory_bytes`` limits the memory of the map's path-length fields; a map that
     would need more is refused before anything of its size is computed
-    (:func:`boir.fields.check_field_memory`).
+    (:func:`boir.geometry.fields.check_field_memory`).
 
     Raises
     ------
@@ -520,7 +520,7 @@ def arena_from_files(
         An unreadable map or one too large for the memory limit, goals off the map or in
         obstacles, a start pose in an obstacle.
     """
-    from boir.fields import check_field_memory
+    from boir.geometry.fields import check_field_memory
     from boir.io.mapfile import read_map
 
     grid = read_map(map_path)

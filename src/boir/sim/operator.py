@@ -1,8 +1,8 @@
 """A simulated operator teleoperating a differential-drive robot towards intended goals.
 
-The operator follows the route the planner finds optimal (:mod:`boir.fields`): the path traced
-cell by cell down the current goal's path-length field. Like a driver looking a little ahead, the
-operator steers towards a look-ahead point on that path — the farthest one, up to
+The operator follows the route the planner finds optimal (:mod:`boir.geometry.fields`): the path
+traced cell by cell down the current goal's path-length field. Like a driver looking a little ahead,
+the operator steers towards a look-ahead point on that path — the farthest one, up to
 ``lookahead_m`` along it, that the robot can drive to in a straight line without touching a
 cell the planner considers lethal — so corners are rounded inside free space, never cut. The
 way people drive with a joypad is on top: a cruise speed that drifts, heading noise, pauses,
@@ -43,8 +43,8 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import GoalError, ParameterError, TrajectoryError
-from boir.fields import FieldSolver, FieldStore, GoalFields, PathField, check_field_memory
-from boir.observe import Observer, nearest_goal
+from boir.geometry.fields import FieldSolver, FieldStore, GoalFields, PathField, check_field_memory
+from boir.geometry.observe import Observer, nearest_goal
 from boir.sim.arenas import Arena, check_start
 from boir.sim.goal_events import GoalEventPlan, GoalEventSpec
 from boir.sim.routes import RouteFollower, RouteStore
@@ -278,7 +278,7 @@ class Simulator:
     arena : Arena
     params : OperatorParams, optional
     max_field_memory_bytes : int, optional
-        Memory limit of the path-length fields (:func:`boir.fields.check_field_memory`).
+        Memory limit of the path-length fields (:func:`boir.geometry.fields.check_field_memory`).
     cache : FieldStore, optional
         Where solved fields are kept between runs (e.g. :class:`boir.io.fieldcache.FieldCache`
         for a folder): a second simulator of the same arena loads the fields instead of

@@ -9,8 +9,8 @@ free cells (:meth:`RouteFollower.clear`), so corners are rounded inside free spa
 Examples
 --------
 >>> import numpy as np
->>> from boir.fields import FieldSolver
->>> from boir.grid import CostmapParams, OccupancyGrid
+>>> from boir.geometry.fields import FieldSolver
+>>> from boir.geometry.grid import CostmapParams, OccupancyGrid
 >>> from boir.trial import Goal
 >>> grid = OccupancyGrid(np.zeros((10, 30), dtype=np.int8), resolution_m=0.1)
 >>> solver = FieldSolver(grid, CostmapParams(inscribed_radius=0, inflation_radius=0))
@@ -33,7 +33,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from boir.fields import PathField
+from boir.geometry.fields import PathField
 from boir.trial import IntArray
 
 __all__ = [

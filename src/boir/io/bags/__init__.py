@@ -50,6 +50,7 @@ Examples
 
 from __future__ import annotations
 
+from boir.geometry.observe import make_observer_factory
 from boir.io.bags.beliefs import (
     check_belief_bag_target,
     check_topic_names,
@@ -67,7 +68,6 @@ from boir.io.bags.records import (
     RecordedBeliefs,
 )
 from boir.io.bags.trial import ObserverFactory, bag_to_trial, sample_poses
-from boir.observe import make_observer_factory
 from boir.ros.limits import MAX_RATE_HZ, MAX_SAMPLED_STEPS, check_click_radius, check_rate
 from boir.ros.messages import CLICK_TYPES, DEFAULT_CLICK_TOPICS, MAP_TYPE, POSE_TYPES
 

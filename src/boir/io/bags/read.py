@@ -354,7 +354,7 @@ def read_bag(
 
 def _goal_set(text: str, topic: str, stamp_ns: int, map_frame: str) -> BagGoalSet | None:
     """A goals-topic message as a goal set, or None (logged) where the live node drops it
-    (:meth:`boir.ros.core.NodeCore.on_goals`)."""
+    (:meth:`boir.ros.node.NodeCore.on_goals`)."""
     source = f"{topic}@{stamp_ns}"
     try:
         goal_set = parse_goals(text, source=source)

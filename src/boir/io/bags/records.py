@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from boir.errors import ParameterError
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
 from boir.ros.messages import norm_frame, transform_pose_2d
 from boir.trial import FloatArray, Goal, IntArray, Trial
 

@@ -14,9 +14,9 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import BagError, ParameterError, TruthError
-from boir.grid import OccupancyGrid
+from boir.geometry.grid import OccupancyGrid
+from boir.geometry.observe import make_observer_factory, nearest_goal
 from boir.io.bags.records import BagMap, BagRecording, BagTrial
-from boir.observe import make_observer_factory, nearest_goal
 from boir.ros.limits import MAX_SAMPLED_STEPS, check_click_radius, check_rate
 from boir.trial import (
     Click,

@@ -40,7 +40,7 @@ that its lengths are ``+inf``.
 Examples
 --------
 >>> import numpy as np
->>> from boir.grid import OccupancyGrid, CostmapParams
+>>> from boir.geometry.grid import OccupancyGrid, CostmapParams
 >>> from boir.trial import VECTOR_MIN_GOALS, Goal
 >>> grid = OccupancyGrid(np.zeros((20, 40), dtype=np.int8), resolution_m=0.1)
 >>> fields = GoalFields.build(grid, [Goal("a", 0.55, 1.05), Goal("b", 3.45, 1.05)],
@@ -67,7 +67,7 @@ import skfmm
 from scipy import ndimage
 
 from boir.errors import GoalError, MapError, ParameterError
-from boir.grid import CostmapParams, OccupancyGrid, inflate, planner_costs
+from boir.geometry.grid import CostmapParams, OccupancyGrid, inflate, planner_costs
 from boir.trial import VECTOR_MIN_GOALS, Goal
 
 __all__ = [
@@ -310,12 +310,12 @@ def length_field(
     Parameters
     ----------
     cost : array_like, shape (rows, cols)
-        Positive cell costs (:func:`boir.grid.planner_costs`); ``inf`` (or ≤ 0 / NaN) where the
-        path may not go. Row 0 is the lowest-y row.
+        Positive cell costs (:func:`boir.geometry.grid.planner_costs`); ``inf`` (or ≤ 0 / NaN) where
+        the path may not go. Row 0 is the lowest-y row.
     goal_x_m, goal_y_m : float
         The goal, which must lie in a traversable cell.
     resolution_m, origin_x_m, origin_y_m : float
-        Grid geometry as in :class:`boir.grid.OccupancyGrid`.
+        Grid geometry as in :class:`boir.geometry.grid.OccupancyGrid`.
     metric : {"cost", "geodesic", "euclidean"}
         ``"cost"``: geometric length of the cost-optimal path; ``"geodesic"``: shortest path
         length around blocked cells; ``"euclidean"``: straight-line distance everywhere.
@@ -589,7 +589,7 @@ class PathField:
         Examples
         --------
         >>> import numpy as np
-        >>> from boir.grid import OccupancyGrid, CostmapParams
+        >>> from boir.geometry.grid import OccupancyGrid, CostmapParams
         >>> from boir.trial import Goal
         >>> grid = OccupancyGrid(np.zeros((10, 10), dtype=np.int8), resolution_m=0.1)
         >>> f = FieldSolver(grid, CostmapParams(inscribed_radius=0, inflation_radius=0),
@@ -683,7 +683,7 @@ class FieldSolver:
     grid : OccupancyGrid
     params : CostmapParams, optional
         Costmap and planner settings; defaults to ``CostmapParams()`` (ROS defaults). Use
-        :data:`boir.grid.ERL_COSTMAP` for the paper's experiment.
+        :data:`boir.geometry.grid.ERL_COSTMAP` for the paper's experiment.
     metric : {"cost", "geodesic", "euclidean"}
     snap_tolerance_m : float
         How far a goal in the inflated zone may be moved to a traversable cell (0.5 m).
@@ -739,8 +739,8 @@ class FieldSolver:
 
     @property
     def cost(self) -> FloatArray:
-        """The planner's cell costs, ``inf`` where it may not go (:func:`boir.grid.planner_costs`;
-        unit costs for the ``"geodesic"`` metric).
+        """The planner's cell costs, ``inf`` where it may not go
+        (:func:`boir.geometry.grid.planner_costs`; unit costs for the ``"geodesic"`` metric).
 
         Computed on each access (8 bytes per cell): the solver itself keeps the uint8
         costmap and a table of the 256 costs.
@@ -1007,7 +1007,7 @@ class GoalFields:
     An empty 3 m × 1 m map, no inflation, goals at either end:
 
     >>> import numpy as np
-    >>> from boir.grid import OccupancyGrid, CostmapParams
+    >>> from boir.geometry.grid import OccupancyGrid, CostmapParams
     >>> from boir.trial import Goal
     >>> free = OccupancyGrid(np.zeros((10, 30), dtype=np.int8), resolution_m=0.1)
     >>> no_inflation = CostmapParams(inscribed_radius=0, inflation_radius=0)
@@ -1139,7 +1139,7 @@ class GoalFields:
     def _path_m_plus(self, x_m: float, y_m: float, source_m: list[float]) -> list[float]:
         """:meth:`path_m` (not the straight-line metric) from the straight-line distances
         ``source_m`` of the pose to every goal's source (:attr:`sources_m`), which the caller
-        may have already (:class:`boir.observe.Observer` has): the interpolated excess over
+        may have already (:class:`boir.geometry.observe.Observer` has): the interpolated excess over
         them, plus them."""
         # _cell_weights, inlined: this runs at every streaming update, for every pose
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
@@ -1185,7 +1185,7 @@ class GoalFields:
     def path_m_array(self, x_m: float, y_m: float) -> FloatArray:
         """:meth:`path_m` as a float64 array, computed with numpy over the goals.
 
-        The form for many goals (:class:`boir.observe.Observer` uses it from
+        The form for many goals (:class:`boir.geometry.observe.Observer` uses it from
         :data:`boir.trial.VECTOR_MIN_GOALS` goals on); the same values as :meth:`path_m`.
         """
         if self.metric == "euclidean":

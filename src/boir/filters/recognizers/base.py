@@ -1,33 +1,5 @@
-"""Intent recognisers: BOIR (with or without AIRM) and the paper's baselines.
-
-Each recogniser comes twice, and the two forms agree (a test runs them side by side):
-
-* a class with one protocol, :class:`Recognizer` — ``reset(n_goals)``, then
-  ``step(observation, click=..., time_s=...)`` returning the posterior — for streaming use;
-* a function over a whole trial's arrays (``boir_log_beliefs`` ...) returning the
-  log-posterior of every step, for batch evaluation.
-
-Which recognisers exist, under which names and with which parameters, is the registry's
-business (:mod:`boir.methods`); the parameter objects are in :mod:`boir.params`. Beyond the
-paper's: ``CTG`` (progress along the cost-to-go) and ``BOIR-CTG`` (BOIR's model times that
-progress term).
-
-Every recursive (filtered) recogniser takes ``timing=TimeBasedParams(...)``: a switch rate per
-second instead of Δ per step, and evidence weighted by the time each step stands for, so that
-beliefs do not depend on how often poses arrive (``docs/methods.md``).
-
-Examples
---------
->>> import numpy as np
->>> from boir.trial import StepObservation
->>> boir = BOIR()
->>> boir.reset(2)
->>> obs = StepObservation(angle_deg=np.array([5.0, 120.0]), path_m=np.array([3.0, 4.0]),
-...                       euclid_m=np.array([3.0, 4.0]))
->>> belief = boir.step(obs)
->>> int(np.argmax(belief)), round(float(belief.sum()), 12)
-(0, 1.0)
-"""
+"""What every recogniser shares: the :class:`Recognizer` protocol, step checks, the
+recursive filter's step in plain floats, time-based transitions, and running a whole trial."""
 
 from __future__ import annotations
 
@@ -36,7 +8,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from boir.bayes import (
+from boir.errors import DataError, ParameterError
+from boir.filters.bayes import (
     add_goal_log_belief,
     log_normalize_values,
     log_uniform,
@@ -45,58 +18,19 @@ from boir.bayes import (
     run_sticky_filter,
     sticky_filter_step,
 )
-from boir.errors import DataError, ParameterError
-from boir.models import (
+from boir.filters.models import (
     airm_log_action,
     airm_log_prior,
-    boir_log_likelihood,
-    boir_log_likelihood_values,
     check_probability,
-    distance_log_likelihood,
-    distance_log_likelihood_values,
-    ecf_geometric_log_confidence,
-    ecf_geometric_log_confidence_values,
-    ecf_log_confidence,
-    ecf_log_confidence_values,
-    progress_log_likelihood,
-    progress_log_likelihood_values,
     sticky_transition,
     time_based_switch_probability,
 )
-from boir.params import (
+from boir.filters.params import (
     PAPER_AIRM_WINDOW_STEPS,
     AIRMParams,
-    BOIRCTGParams,
-    BOIRParams,
-    CTGParams,
     TimeBasedParams,
 )
-from boir.trial import FloatArray, Floats, Observations, StepObservation, Trace, Trial
-
-__all__ = [
-    "BOIR",
-    "BOIRCTG",
-    "CTG",
-    "ECF",
-    "PAPER_AIRM",
-    "RBII1",
-    "AIRMParams",
-    "BOIRCTGParams",
-    "BOIRParams",
-    "CTGParams",
-    "ECFGeometric",
-    "Recognizer",
-    "TimeBasedParams",
-    "airm_schedule",
-    "boir_ctg_log_beliefs",
-    "boir_log_beliefs",
-    "ctg_log_beliefs",
-    "ecf_geometric_log_beliefs",
-    "ecf_log_beliefs",
-    "rbii1_log_beliefs",
-    "run",
-]
-
+from boir.trial import FloatArray, Floats, StepObservation, Trace, Trial
 
 #: The paper's AIRM, window counted in steps as in its evaluation of the authors' recordings.
 PAPER_AIRM = AIRMParams(window_steps=PAPER_AIRM_WINDOW_STEPS)
@@ -197,7 +131,7 @@ class _ListStepper:
 
     def add_goal(self) -> None:
         """A goal joins the set, last: it enters with ``1/N_new``, the others are scaled by
-        ``(N_new - 1)/N_new`` (:func:`boir.bayes.add_goal_log_belief`)."""
+        ``(N_new - 1)/N_new`` (:func:`boir.filters.bayes.add_goal_log_belief`)."""
         if self._n == 0:
             raise ParameterError("add_goal: call reset(n_goals) first")
         self._log_belief = add_goal_log_belief(_as_list(self._log_belief))
@@ -205,7 +139,8 @@ class _ListStepper:
 
     def remove_goal(self, index: int) -> None:
         """Goal ``index`` leaves the set; its mass is renormalised over the rest
-        (:func:`boir.bayes.remove_goal_log_belief`). At least :attr:`min_goals` must remain."""
+        (:func:`boir.filters.bayes.remove_goal_log_belief`). At least :attr:`min_goals` must
+        remain."""
         if self._n == 0:
             raise ParameterError("remove_goal: call reset(n_goals) first")
         if self._n - 1 < self.min_goals:
@@ -457,253 +392,6 @@ class _Recursive(_ListStepper):
         return log_belief
 
 
-class BOIR(_Recursive):
-    """Bayesian Operator Intent Recognition: angle and path length, sticky transition, AIRM.
-
-    Parameters
-    ----------
-    params : BOIRParams
-        Observation and transition parameters (paper defaults).
-    airm : AIRMParams or None
-        The action model; ``None`` for plain BOIR (clicks are then ignored).
-    """
-
-    def __init__(
-        self,
-        params: BOIRParams | None = None,
-        airm: AIRMParams | None = None,
-        *,
-        timing: TimeBasedParams | None = None,
-    ) -> None:
-        self.params = params or BOIRParams()
-        super().__init__(self.params.switch_probability, airm, timing)
-
-    @property
-    def name(self) -> str:
-        return "BOIR" if self._airm is None else "BOIR-AIRM"
-
-    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        p = self.params  # the fields one by one: no dictionary built at every step
-        return boir_log_likelihood_values(
-            angle_deg,
-            path_m,
-            weight_angle=p.weight_angle,
-            weight_path=p.weight_path,
-            angle_max_deg=p.angle_max_deg,
-            path_max_m=p.path_max_m,
-        )
-
-
-class RBII1(_Recursive):
-    """Recursive Bayesian intent inference, observation scheme 1 (Jain & Argall).
-
-    The same recursive filter as BOIR with ``L_i = exp(-k d_i)`` on the Euclidean distance.
-
-    Parameters
-    ----------
-    rate_per_m : float
-        k, per metre; the paper's values per scenario are in
-        :data:`boir.methods.RBII1_PAPER_RATE_PER_M`.
-    switch_probability : float
-        Δ of the sticky transition (0.2).
-    """
-
-    def __init__(
-        self,
-        rate_per_m: float = 5.5,
-        switch_probability: float = 0.2,
-        *,
-        timing: TimeBasedParams | None = None,
-    ) -> None:
-        distance_log_likelihood(0.0, rate_per_m=rate_per_m)
-        self.rate_per_m = float(rate_per_m)
-        super().__init__(switch_probability, None, timing)
-
-    @property
-    def name(self) -> str:
-        return "RBII-1"
-
-    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        return distance_log_likelihood_values(euclid_m, rate_per_m=self.rate_per_m)
-
-
-class _Progress(_Recursive):
-    """A recursive recogniser with CTG's progress term: remembers the last path lengths."""
-
-    _has_progress = True
-    _prev_path: list[float] | None = None
-
-    def __init__(self, params: CTGParams | BOIRCTGParams, timing: TimeBasedParams | None) -> None:
-        self.progress_rate_per_m = params.progress_rate_per_m
-        super().__init__(params.switch_probability, None, timing)
-
-    def reset(self, n_goals: int) -> None:
-        super().reset(n_goals)
-        self._prev_path = None
-
-    def add_goal(self) -> None:
-        super().add_goal()
-        if self._prev_path is not None:
-            self._prev_path.append(np.inf)  # no progress towards the new goal yet
-
-    def remove_goal(self, index: int) -> None:
-        super().remove_goal(index)
-        if self._prev_path is not None:
-            del self._prev_path[index]
-
-    def _log_progress(self, path_m: list[float]) -> list[float] | None:
-        out = progress_log_likelihood_values(
-            self._prev_path, path_m, rate_per_m=self.progress_rate_per_m
-        )
-        self._prev_path = list(path_m)
-        return out
-
-
-class CTG(_Progress):
-    """Goal inference from progress along the cost-to-go, run recursively.
-
-    Per step, ``log L_g = β (l_g(t-1) - l_g(t))`` with ``l_g`` the path length to goal g
-    (0 at the first step), and BOIR's sticky transition (after Dragan & Srinivasa 2012 and
-    Ziebart et al. 2009; see :func:`boir.models.progress_log_likelihood`).
-
-    Parameters
-    ----------
-    params : CTGParams
-        β and Δ (fitted defaults).
-    timing : TimeBasedParams, optional
-        Time-based transitions instead of Δ per step.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from boir.trial import StepObservation
-    >>> ctg = CTG(CTGParams(progress_rate_per_m=1.0, switch_probability=0.0))
-    >>> ctg.reset(2)
-    >>> def at(a, b):
-    ...     return StepObservation(angle_deg=np.zeros(2), path_m=np.array([a, b]),
-    ...                            euclid_m=np.array([a, b]))
-    >>> ctg.step(at(5.0, 5.0)).tolist()
-    [0.5, 0.5]
-    >>> ctg.step(at(4.0, 5.0)).round(6).tolist()  # 1 m of progress towards a: e^1 : 1
-    [0.731059, 0.268941]
-    """
-
-    def __init__(
-        self, params: CTGParams | None = None, *, timing: TimeBasedParams | None = None
-    ) -> None:
-        self.params = params or CTGParams()
-        super().__init__(self.params, timing)
-
-    @property
-    def name(self) -> str:
-        return "CTG"
-
-    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        return [0.0] * len(path_m)
-
-
-class BOIRCTG(_Progress):
-    """BOIR's observation model times CTG's progress term, with the sticky transition.
-
-    ``log L_g = -(φ_g/φ_max)/w_φ - (l_g/l_max)/w_l + β (l_g(t-1) - l_g(t))``.
-
-    Parameters
-    ----------
-    params : BOIRCTGParams
-        BOIR's weights and maxima, β and Δ (fitted defaults).
-    timing : TimeBasedParams, optional
-        Time-based transitions; BOIR's terms are weighted by ``dt / τ``, progress is not.
-    """
-
-    def __init__(
-        self, params: BOIRCTGParams | None = None, *, timing: TimeBasedParams | None = None
-    ) -> None:
-        self.params = params or BOIRCTGParams()
-        super().__init__(self.params, timing)
-
-    @property
-    def name(self) -> str:
-        return "BOIR-CTG"
-
-    def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
-        return boir_log_likelihood_values(angle_deg, path_m, **_boir_terms(self.params))
-
-
-class _Memoryless(_ListStepper):
-    """Shared state of ECF-style recognisers: a confidence normalised over goals each step."""
-
-    def __init__(self, heading_gain: float = 10.0) -> None:
-        ecf_log_confidence(0.0, 0.0, heading_gain=heading_gain)
-        self.heading_gain = float(heading_gain)
-        self._n = 0
-        self._log_belief = []
-        self.last_step_updated = True
-
-    def reset(self, n_goals: int) -> None:
-        sticky_transition(n_goals)  # validates n_goals (an integer >= 2)
-        self._n = int(n_goals)
-        self._log_belief = log_uniform(self._n).tolist()
-
-    def _log_confidence(
-        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        raise NotImplementedError
-
-    def _log_values(
-        self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        if self._need_term and term_deg is None:
-            raise DataError("observation.term_deg: required by this recogniser but missing")
-        confidence = _per_goal(self._log_confidence(angle_deg, euclid_m, term_deg), self._n)
-        if _has_nan(confidence):
-            for name, values in (
-                ("euclid_m", euclid_m),
-                ("angle_deg", angle_deg),
-                ("term_deg", term_deg if term_deg is not None else []),
-            ):
-                if _has_nan(values):
-                    raise DataError(f"observation.{name}: contains NaN")
-        return confidence
-
-    def _next_log_belief(self, values: Floats, log_action: Floats | None) -> Floats:
-        return log_normalize_values(values)
-
-
-class ECF(_Memoryless):
-    """Exponential confidence function (after Carlson & Demiris), as the authors computed it.
-
-    ``P_i ∝ exp(-d_i) · exp(k·term_i/180 - k)`` with the authors' ``term`` (docs/methods.md §4.4);
-    memoryless, normalised over goals at each step.
-    """
-
-    _need_term = True
-
-    @property
-    def name(self) -> str:
-        return "ECF"
-
-    def _log_confidence(
-        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        assert term_deg is not None
-        return ecf_log_confidence_values(euclid_m, term_deg, heading_gain=self.heading_gain)
-
-
-class ECFGeometric(_Memoryless):
-    """ECF with the heading factor taken from the angle: ``exp(-d_i)·exp(-k·angle_i/180)``."""
-
-    @property
-    def name(self) -> str:
-        return "ECF-geometric"
-
-    def _log_confidence(
-        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        return ecf_geometric_log_confidence_values(
-            euclid_m, angle_deg, heading_gain=self.heading_gain
-        )
-
-
 def run(recognizer: Recognizer, trial: Trial) -> Trace:
     """Run a recogniser over a trial, step by step; clicks and times as the trial has them.
 
@@ -769,9 +457,6 @@ def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
     return Trace(method=recognizer.name, log_belief=out)
 
 
-# ---- function forms -------------------------------------------------------------------------
-
-
 def airm_schedule(
     click_goal_per_step: Sequence[int | None],
     n_goals: int,
@@ -807,40 +492,6 @@ def airm_schedule(
                 threshold_belief=airm.threshold_belief,
             )
     return resets, actions
-
-
-def boir_log_beliefs(
-    observations: Observations,
-    click_goal_per_step: Sequence[int | None] | None = None,
-    *,
-    params: BOIRParams | None = None,
-    airm: AIRMParams | None = None,
-    time_s: FloatArray | None = None,
-    timing: TimeBasedParams | None = None,
-) -> FloatArray:
-    """BOIR (or BOIR-AIRM when ``airm`` is given) over a whole trial; log-posterior (T, N).
-
-    With ``timing`` (and ``time_s``), transitions and evidence are time-based.
-    """
-    p = params or BOIRParams()
-    log_lik = boir_log_likelihood(observations.angle_deg, observations.path_m, **_boir_terms(p))
-    resets = actions = None
-    if airm is not None:
-        clicks = click_goal_per_step or [None] * observations.n_steps
-        resets, actions = airm_schedule(clicks, observations.n_goals, airm, time_s)
-    return _run_timed_filter(
-        log_lik, observations.n_goals, p.switch_probability, timing, time_s, resets, actions
-    )
-
-
-def _boir_terms(params: BOIRParams | BOIRCTGParams) -> dict[str, float]:
-    """BOIR's observation-model parameters (Eq. 1), as keywords of the likelihood functions."""
-    return {
-        "weight_angle": params.weight_angle,
-        "weight_path": params.weight_path,
-        "angle_max_deg": params.angle_max_deg,
-        "path_max_m": params.path_max_m,
-    }
 
 
 def _run_timed_filter(
@@ -892,97 +543,8 @@ def _apply_timing(
     return weighted, halves
 
 
-def ctg_log_beliefs(
-    observations: Observations,
-    *,
-    params: CTGParams | None = None,
-    time_s: FloatArray | None = None,
-    timing: TimeBasedParams | None = None,
-) -> FloatArray:
-    """CTG over a whole trial; log-posterior (T, N).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> obs = Observations(angle_deg=np.zeros((2, 2)), path_m=np.array([[5.0, 5.0], [4.0, 5.0]]),
-    ...                    euclid_m=np.zeros((2, 2)))
-    >>> p = CTGParams(progress_rate_per_m=1.0, switch_probability=0.0)
-    >>> np.exp(ctg_log_beliefs(obs, params=p)).round(6).tolist()
-    [[0.5, 0.5], [0.731059, 0.268941]]
-    """
-    p = params or CTGParams()
-    state = np.where(np.isinf(observations.path_m), -np.inf, 0.0)
-    return _progress_log_beliefs(observations, state, p, time_s, timing)
-
-
-def _progress_log_beliefs(
-    observations: Observations,
-    state: FloatArray,
-    params: CTGParams | BOIRCTGParams,
-    time_s: FloatArray | None,
-    timing: TimeBasedParams | None,
-) -> FloatArray:
-    """The sticky filter on ``state`` (time-weighted) plus CTG's progress term (not weighted)."""
-    n_goals = observations.n_goals
-    sticky_transition(n_goals, switch_probability=params.switch_probability)
-    state, halves = _apply_timing(state, n_goals, timing, time_s)
-    progress = progress_log_likelihood(observations.path_m, rate_per_m=params.progress_rate_per_m)
-    return run_sticky_filter(
-        state + progress,
-        params.switch_probability,
-        switch_probabilities=halves,
-        post_switch_probabilities=halves,
-    )
-
-
-def boir_ctg_log_beliefs(
-    observations: Observations,
-    *,
-    params: BOIRCTGParams | None = None,
-    time_s: FloatArray | None = None,
-    timing: TimeBasedParams | None = None,
-) -> FloatArray:
-    """BOIR-CTG over a whole trial; log-posterior (T, N)."""
-    p = params or BOIRCTGParams()
-    state = boir_log_likelihood(observations.angle_deg, observations.path_m, **_boir_terms(p))
-    return _progress_log_beliefs(observations, state, p, time_s, timing)
-
-
-def rbii1_log_beliefs(
-    observations: Observations,
-    *,
-    rate_per_m: float = 5.5,
-    switch_probability: float = 0.2,
-    time_s: FloatArray | None = None,
-    timing: TimeBasedParams | None = None,
-) -> FloatArray:
-    """RBII-1 over a whole trial; log-posterior (T, N)."""
-    log_lik = distance_log_likelihood(observations.euclid_m, rate_per_m=rate_per_m)
-    return _run_timed_filter(log_lik, observations.n_goals, switch_probability, timing, time_s)
-
-
 def _normalize_rows(log_conf: FloatArray) -> FloatArray:
     # The plain-float normaliser of the class form, row by row: both forms give the same bits.
     if not len(log_conf):
         return log_conf
     return np.array([log_normalize_values(row) for row in log_conf.tolist()], dtype=np.float64)
-
-
-def ecf_log_beliefs(observations: Observations, *, heading_gain: float = 10.0) -> FloatArray:
-    """ECF as published over a whole trial (needs ``term_deg``); log-belief (T, N)."""
-    if observations.term_deg is None:
-        raise DataError("observations.term_deg: required by ECF but missing")
-    return _normalize_rows(
-        ecf_log_confidence(observations.euclid_m, observations.term_deg, heading_gain=heading_gain)
-    )
-
-
-def ecf_geometric_log_beliefs(
-    observations: Observations, *, heading_gain: float = 10.0
-) -> FloatArray:
-    """ECF-geometric over a whole trial; log-belief (T, N)."""
-    return _normalize_rows(
-        ecf_geometric_log_confidence(
-            observations.euclid_m, observations.angle_deg, heading_gain=heading_gain
-        )
-    )

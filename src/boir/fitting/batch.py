@@ -1,6 +1,6 @@
 """The batched engine: every method's filter over many parameter settings × trials at once.
 
-The function forms of :mod:`boir.recognizers` (``boir_log_beliefs`` ...) run one parameter
+The function forms of :mod:`boir.filters.recognizers` (``boir_log_beliefs`` ...) run one parameter
 setting over one trial, step by step on plain floats. A parameter fit or a sweep needs the same
 numbers for hundreds of settings over every trial, which this module computes with numpy arrays
 of shape ``(S, B, T, N)`` — settings, trials, steps, goals — in natural-log space, looping over
@@ -15,7 +15,7 @@ A *setting* is one value per parameter of a method, by the names of its paramete
 (BOIR); the same plus ``activated_belief``, ``threshold_belief`` and ``window_steps`` or
 ``window_s`` (BOIR-AIRM); ``rate_per_m``, ``switch_probability`` (RBII-1); ``heading_gain``
 (ECF, ECF-geometric) — the names, defaults and ranges of the method registry
-(:mod:`boir.methods`). Each is a scalar (shared by all settings) or an array of shape (S,);
+(:mod:`boir.filters.methods`). Each is a scalar (shared by all settings) or an array of shape (S,);
 missing ones take the registry's defaults.
 
 Examples
@@ -43,7 +43,7 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
-from boir.methods import get_method, method_names
+from boir.filters.methods import get_method, method_names
 from boir.trial import BoolArray, FloatArray, IntArray, Trial
 
 __all__ = [
@@ -62,7 +62,7 @@ __all__ = [
 _LN10 = math.log(10.0)
 
 #: The batched kernel of each registered method: (observation model, recursive filter, AIRM).
-#: Parameters, defaults and ranges come from the method registry (:mod:`boir.methods`).
+#: Parameters, defaults and ranges come from the method registry (:mod:`boir.filters.methods`).
 _KERNELS: Mapping[str, tuple[str, bool, bool]] = {
     "BOIR": ("boir", True, False),
     "BOIR-AIRM": ("boir", True, True),
@@ -553,7 +553,7 @@ def log_beliefs(
 
 @dataclass(frozen=True)
 class BatchScores:
-    """Per setting and trial: the metrics of :mod:`boir.metrics`, shapes (S, B).
+    """Per setting and trial: the metrics of :mod:`boir.scoring.metrics`, shapes (S, B).
 
     Attributes
     ----------

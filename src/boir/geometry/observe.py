@@ -5,8 +5,8 @@ x axis) and each goal ``i`` (docs/methods.md §1):
 
 - ``angle_deg`` = |bearing of the goal in the robot frame| in degrees, 0..180 (the recordings'
   ``angle``: ``|atan2(y, x)|`` of the goal expressed in ``base_link``);
-- ``path_m`` = planner path length from the pose to the goal (:mod:`boir.fields`; ``inf`` if
-  unreachable); the Euclidean distance if no fields are given;
+- ``path_m`` = planner path length from the pose to the goal (:mod:`boir.geometry.fields`; ``inf``
+  if unreachable); the Euclidean distance if no fields are given;
 - ``euclid_m`` = straight-line distance (the recordings' ``dis``);
 - ``term_deg`` = ``180 − |rot − angle_deg|`` with ``rot = −yaw`` in degrees wrapped to
   (−180, 180] (the authors' ECF heading term).
@@ -14,8 +14,8 @@ x axis) and each goal ``i`` (docs/methods.md §1):
 A goal with an area (``Goal.radius_m = R > 0``, a disc) is seen as the disc: ``euclid_m`` is the
 distance to the disc, ``max(d − R, 0)``; ``angle_deg`` is 0 when the heading points into the
 disc, else the angle to the nearer tangent direction, ``angle to the centre − asin(R / d)``;
-``path_m`` is the field's length to the disc (:mod:`boir.fields` starts it from every free cell
-of the disc); a pose inside the disc sees length 0 and angle 0 (:func:`area_view`).
+``path_m`` is the field's length to the disc (:mod:`boir.geometry.fields` starts it from every free
+cell of the disc); a pose inside the disc sees length 0 and angle 0 (:func:`area_view`).
 
 Examples
 --------
@@ -38,8 +38,8 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import ParameterError, TrajectoryError
-from boir.fields import GoalFields
-from boir.grid import OccupancyGrid, costmap_named
+from boir.geometry.fields import GoalFields
+from boir.geometry.grid import OccupancyGrid, costmap_named
 from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats, Goal, Observations, StepObservation
 
 __all__ = [
@@ -354,11 +354,11 @@ def make_observer_factory(
     Parameters
     ----------
     costmap : {"ros", "erl"}
-        ``costmap_2d`` defaults, or the paper's experiment (:data:`boir.grid.COSTMAPS`).
+        ``costmap_2d`` defaults, or the paper's experiment (:data:`boir.geometry.grid.COSTMAPS`).
     metric : str
-        Path metric (``"cost"``, ``"geodesic"``, ``"euclidean"``; see :mod:`boir.fields`).
+        Path metric (``"cost"``, ``"geodesic"``, ``"euclidean"``; see :mod:`boir.geometry.fields`).
     max_memory_bytes : int, optional
-        Memory limit of the path-length fields (:func:`boir.fields.check_field_memory`).
+        Memory limit of the path-length fields (:func:`boir.geometry.fields.check_field_memory`).
     """
     params = costmap_named(costmap)
 

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from boir.errors import DataError, ParameterError
-from boir.methods import (
+from boir.filters.methods import (
     PAPER_PAIRS,
     RBII1_PAPER_RATE_PER_M,
     Method,
@@ -36,16 +36,16 @@ from boir.methods import (
     get_method,
     method_names,
 )
-from boir.metrics import SegmentRow, TrialScore, paper_rounded, score, settle_segments
-from boir.params import (
+from boir.filters.params import (
     PAPER_AIRM_WINDOW_STEPS,
     BOIRAIRMParams,
     MethodParams,
     RBII1Params,
     TimeBasedParams,
 )
-from boir.recognizers import Recognizer, run
-from boir.stats import (
+from boir.filters.recognizers import Recognizer, run
+from boir.scoring.metrics import SegmentRow, TrialScore, paper_rounded, score, settle_segments
+from boir.scoring.stats import (
     BOOTSTRAP_RESAMPLES,
     EffectSize,
     Table1Row,
@@ -214,7 +214,7 @@ name (a built-in's parameters go under 'methods')
 class MethodConfig:
     """Which parameters each method runs with: method name -> parameter object.
 
-    A method not named takes its registry defaults (:mod:`boir.params`); ``per_scenario``
+    A method not named takes its registry defaults (:mod:`boir.filters.params`); ``per_scenario``
     overrides them in the scenarios it names. Values may be parameter objects or their dict
     form (the form of a parameter file); both are checked when the config is built.
 
@@ -270,7 +270,7 @@ class MethodConfig:
     @classmethod
     def paper(cls) -> MethodConfig:
         """The authors' evaluation of their recordings: AIRM's window of 10 steps and RBII-1's
-        rate per scenario (:data:`boir.methods.RBII1_PAPER_RATE_PER_M`).
+        rate per scenario (:data:`boir.filters.methods.RBII1_PAPER_RATE_PER_M`).
 
         For ``boir reproduce`` and ``boir replay`` on the authors' recordings only: scenario
         names of other trials mean nothing to it.

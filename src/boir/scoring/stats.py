@@ -1,9 +1,9 @@
 """Aggregate statistics of trial scores: Table I, Table II and η² (docs/methods.md §6).
 
-All functions take :class:`boir.metrics.TrialScore` values as given. For the paper's numbers
+All functions take :class:`boir.scoring.metrics.TrialScore` values as given. For the paper's numbers
 (``--paper-rounding``) the caller first rounds every score with
-:func:`boir.metrics.paper_rounded`, because the paper rounded each trial before every aggregate
-(Table I, Table II and η² alike).
+:func:`boir.scoring.metrics.paper_rounded`, because the paper rounded each trial before every
+aggregate (Table I, Table II and η² alike).
 
 * :func:`describe` -- Table I: mean and sample SD (``ddof=1``) per scenario and method.
 * :func:`paired_comparisons` -- Table II: per pair of methods and metric, a paired t-test when
@@ -18,7 +18,7 @@ alphabetically (ignoring case).
 
 Examples
 --------
->>> from boir.metrics import TrialScore
+>>> from boir.scoring.metrics import TrialScore
 >>> scores = [TrialScore("1", t, m, 100, acc, ll)
 ...           for t, (a, b) in enumerate([(80.0, 60.0), (90.0, 62.0), (85.0, 67.0)], start=1)
 ...           for m, acc, ll in (("BOIR", a, 0.2), ("RBII-1", b, 1.5))]
@@ -41,9 +41,9 @@ import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
-from boir.methods import PAPER_METHOD_ORDER, PAPER_PAIRS, method_names
-from boir.methods import methods as registered_methods
-from boir.metrics import TrialScore
+from boir.filters.methods import PAPER_METHOD_ORDER, PAPER_PAIRS, method_names
+from boir.filters.methods import methods as registered_methods
+from boir.scoring.metrics import TrialScore
 from boir.trial import FloatArray
 
 __all__ = [
@@ -69,14 +69,15 @@ __all__ = [
 ]
 
 METHOD_ORDER: tuple[str, ...] = PAPER_METHOD_ORDER
-"""Order of the paper's methods in every output (:data:`boir.methods.PAPER_METHOD_ORDER`);
+"""Order of the paper's methods in every output (:data:`boir.filters.methods.PAPER_METHOD_ORDER`);
 the other registered methods follow in registration order, unregistered names alphabetically."""
 
 PAPER_METHODS: tuple[str, ...] = tuple(m.name for m in registered_methods() if m.in_paper)
 """The methods of the paper's Table I; η² is computed over those present in a scenario."""
 
 METRICS: tuple[str, ...] = ("accuracy", "logloss")
-"""The paper's metrics, as :class:`boir.metrics.TrialScore` attribute names (η² is of these)."""
+"""The paper's metrics, as :class:`boir.scoring.metrics.TrialScore` attribute names (η² is of
+these)."""
 
 COMPARED_METRICS: tuple[str, ...] = ("accuracy", "logloss", "earliness")
 """The metrics of Table II; earliness only where every score of the pair has it."""
@@ -300,7 +301,7 @@ def describe(
 
     Examples
     --------
-    >>> from boir.metrics import TrialScore
+    >>> from boir.scoring.metrics import TrialScore
     >>> rows = describe([TrialScore("1", 1, "ECF", 50, 80.0, 0.3),
     ...                  TrialScore("1", 2, "ECF", 60, 90.0, 0.1)])
     >>> rows[0].n_trials, rows[0].accuracy_mean, round(rows[0].accuracy_sd, 4)
@@ -600,7 +601,7 @@ def paired_comparisons(
     :data:`TIE_SIGNIFICANT_DIGITS` significant digits), the Wilcoxon
     signed-rank test (:func:`wilcoxon_z`). All-zero differences give ``Z = 0.0``, ``p = 1.0``.
     Bonferroni: ``p_corrected = min(1, p * c)``, with c from ``comparisons`` for the scenario
-    (the size of the family of comparisons; :func:`boir.evaluation.evaluate` passes the
+    (the size of the family of comparisons; :func:`boir.scoring.evaluation.evaluate` passes the
     paper's: 3, or 6 where BOIR-AIRM applies, for the paper's pairs) or, by default, the
     number of pairs compared in the scenario for the metric. Each row also says which method
     has the better mean and an effect size (Cohen's d_z for t, rank-biserial for Wilcoxon).
@@ -608,7 +609,7 @@ def paired_comparisons(
     Parameters
     ----------
     scores : sequence of TrialScore
-        Rounded by the caller if wanted (:func:`boir.metrics.paper_rounded`).
+        Rounded by the caller if wanted (:func:`boir.scoring.metrics.paper_rounded`).
     alpha : float
         Significance level of the Shapiro–Wilk normality checks, in (0, 1).
     comparisons : mapping, optional
@@ -631,7 +632,7 @@ def paired_comparisons(
 
     Examples
     --------
-    >>> from boir.metrics import TrialScore
+    >>> from boir.scoring.metrics import TrialScore
     >>> scores = [TrialScore("1", t, m, 100, acc, 0.5)
     ...           for t in range(1, 21)
     ...           for m, acc in (("BOIR", 60.0 + t), ("ECF", 50.0))]
@@ -716,7 +717,7 @@ def eta_squared(scores: Sequence[TrialScore]) -> list[EffectSize]:
     Parameters
     ----------
     scores : sequence of TrialScore
-        Rounded by the caller if wanted (:func:`boir.metrics.paper_rounded`).
+        Rounded by the caller if wanted (:func:`boir.scoring.metrics.paper_rounded`).
 
     Returns
     -------
@@ -733,7 +734,7 @@ def eta_squared(scores: Sequence[TrialScore]) -> list[EffectSize]:
 
     Examples
     --------
-    >>> from boir.metrics import TrialScore
+    >>> from boir.scoring.metrics import TrialScore
     >>> scores = [TrialScore("1", 1, "BOIR", 9, 90.0, 0.2),
     ...           TrialScore("1", 2, "BOIR", 9, 80.0, 0.2),
     ...           TrialScore("1", 1, "ECF", 9, 70.0, 0.4), TrialScore("1", 2, "ECF", 9, 60.0, 0.4)]

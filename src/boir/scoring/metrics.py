@@ -7,8 +7,8 @@ exponentiated first: RBII-1's ``P(true)`` falls to 1e-73 and below.
 
 For ``--paper-rounding`` the paper rounded each trial's accuracy to a whole percent and each
 trial's log-loss to 2 decimals, both half up, before every aggregate. :func:`paper_rounded` does
-that to a :class:`TrialScore`. The functions in :mod:`boir.stats` take the scores as given, so
-the caller rounds first.
+that to a :class:`TrialScore`. The functions in :mod:`boir.scoring.stats` take the scores as given,
+so the caller rounds first.
 
 Examples
 --------
@@ -580,7 +580,7 @@ def paper_rounded(score: TrialScore) -> TrialScore:
     """The score with accuracy rounded to a whole percent and log-loss to 2 decimals.
 
     Both round half up (:func:`round_half_up`), as the paper did for each trial before every
-    aggregate (docs/methods.md §8). Apply it to every score before :mod:`boir.stats`.
+    aggregate (docs/methods.md §8). Apply it to every score before :mod:`boir.scoring.stats`.
 
     Examples
     --------

@@ -402,7 +402,7 @@ def run_sticky_filter(
     """:func:`run_filter` for the sticky transition of Eq. 3, on the fast per-step kernel.
 
     ``switch_probabilities``, one Δ per step, replaces the constant ``switch_probability``
-    (time-based transitions, :func:`boir.models.time_based_switch_probability`);
+    (time-based transitions, :func:`boir.filters.models.time_based_switch_probability`);
     ``post_switch_probabilities``, one Δ per step, is a further prediction after each update
     (the second half of a step split around its update).
 

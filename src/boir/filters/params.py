@@ -1,9 +1,9 @@
 """Parameter objects: one frozen, validated value per method, with a plain-dict form.
 
-Every method of the registry (:mod:`boir.methods`) takes exactly one parameter object. Each is a
-frozen dataclass validated when built, whose fields are described by a :class:`ParamSpec` (name,
-unit, default, allowed range, whether fitting may change it). :meth:`MethodParams.to_dict` and
-:meth:`MethodParams.from_dict` convert to and from the plain mapping a YAML or JSON parameter
+Every method of the registry (:mod:`boir.filters.methods`) takes exactly one parameter object. Each
+is a frozen dataclass validated when built, whose fields are described by a :class:`ParamSpec`
+(name, unit, default, allowed range, whether fitting may change it). :meth:`MethodParams.to_dict`
+and :meth:`MethodParams.from_dict` convert to and from the plain mapping a YAML or JSON parameter
 file holds; a round trip gives back an equal object.
 
 AIRM's window T always carries its unit: ``window_s`` (seconds) or ``window_steps`` (steps).
@@ -342,7 +342,7 @@ class RBII1Params(MethodParams):
     ----------
     rate_per_m : float
         k, per metre (5.5; the paper's values per scenario of the authors' recordings are in
-        :data:`boir.methods.RBII1_PAPER_RATE_PER_M`).
+        :data:`boir.filters.methods.RBII1_PAPER_RATE_PER_M`).
     switch_probability : float
         Δ of the sticky transition (0.2).
     """

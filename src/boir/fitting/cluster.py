@@ -1,19 +1,20 @@
 """Fits and sweeps beyond one process: Dask (``pip install 'boir[dask]'``).
 
-:func:`dask_runner` gives a runner for :func:`boir.fit.fit` and :func:`boir.fit.sweep`: with
-``workers=N`` it starts a ``dask.distributed.LocalCluster`` of N single-threaded worker
-processes (stopped afterwards); with ``scheduler="tcp://host:8786"`` it uses an existing cluster
-(``dask scheduler`` and ``dask worker`` on other machines, each with boir installed).
+:func:`dask_runner` gives a runner for :func:`boir.fitting.plan.fit` and
+:func:`boir.fitting.sweep.sweep`: with ``workers=N`` it starts a ``dask.distributed.LocalCluster``
+of N single-threaded worker processes (stopped afterwards); with ``scheduler="tcp://host:8786"`` it
+uses an existing cluster (``dask scheduler`` and ``dask worker`` on other machines, each with boir
+installed).
 
 The work is already split into independent tasks — one L-BFGS-B start on one fold's training
-trials (:class:`boir.fit.FitTask`), or one chunk of settings on one batch of trials
-(:class:`boir.fit.SweepTask`) — and each task is a pure function of the trials and itself, so
-the results are identical to a local run. The trials are shipped to each worker once
+trials (:class:`boir.fitting.plan.FitTask`), or one chunk of settings on one batch of trials
+(:class:`boir.fitting.sweep.SweepTask`) — and each task is a pure function of the trials and itself,
+so the results are identical to a local run. The trials are shipped to each worker once
 (scattered with ``broadcast=True``), and each task carries only indices into them.
 
 Examples
 --------
->>> from boir.fit import fit
+>>> from boir.fitting.plan import fit
 >>> with dask_runner(workers=2) as runner:  # doctest: +SKIP
 ...     fits = fit(trials, ["BOIR"], starts=8, runner=runner)
 """
@@ -26,7 +27,7 @@ from contextlib import contextmanager
 from typing import Any
 
 from boir.errors import MissingExtraError, ParameterError
-from boir.fit import Runner
+from boir.fitting.plan import Runner
 from boir.trial import Trial
 
 __all__ = ["DASK_EXTRA_NOTE", "dask_runner", "run_on_client"]

@@ -1,10 +1,10 @@
 """The method registry: the one place that knows which recognisers exist.
 
 A :class:`Method` says everything the rest of boir needs about one recogniser: its name (as the
-paper's tables spell it), its parameter type (:mod:`boir.params`), its class form (a
-:class:`~boir.recognizers.Recognizer` for streaming), its function form (log-beliefs of a whole
-trial, for evaluation), which data it needs (clicks, the authors' ``term``), and its colour and
-label in reports. ``evaluate``, :class:`~boir.stream.StreamingRecognizer`, the CLI, the report,
+paper's tables spell it), its parameter type (:mod:`boir.filters.params`), its class form (a
+:class:`~boir.filters.recognizers.Recognizer` for streaming), its function form (log-beliefs of a
+whole trial, for evaluation), which data it needs (clicks, the authors' ``term``), and its colour
+and label in reports. ``evaluate``, :class:`~boir.stream.StreamingRecognizer`, the CLI, the report,
 the ROS core and the statistics all ask this module; adding a method is one :func:`register`
 call plus its model code.
 
@@ -33,11 +33,11 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any
 
-import boir.params as parameters
-import boir.recognizers as recognizers
+import boir.filters.params as parameters
+import boir.filters.recognizers as recognizers
 from boir.errors import ParameterError
-from boir.params import MethodParams, TimeBasedParams
-from boir.recognizers import Recognizer
+from boir.filters.params import MethodParams, TimeBasedParams
+from boir.filters.recognizers import Recognizer
 from boir.trial import FloatArray, Trial
 
 __all__ = [
@@ -60,7 +60,7 @@ __all__ = [
 
 #: RBII-1's distance rate k (1/m) per scenario of the authors' recordings, as they ran it.
 #: Used only for those recordings (``boir reproduce``, ``boir replay``) or when a parameter
-#: file asks for it (:meth:`boir.evaluation.MethodConfig.paper`), never because of a name.
+#: file asks for it (:meth:`boir.scoring.evaluation.MethodConfig.paper`), never because of a name.
 RBII1_PAPER_RATE_PER_M: Mapping[str, float] = {"1": 5.5, "2": 5.5, "3": 10.0, "4": 9.0}
 
 #: The methods of the paper's evaluation (with ECF-geometric, the heading ECF meant), in its
@@ -103,7 +103,7 @@ class Method:
         One of the methods of the paper's Table I (η² is computed over those).
     filtered : bool
         A recursive filter: takes time-based transitions and evidence
-        (:class:`~boir.params.TimeBasedParams`).
+        (:class:`~boir.filters.params.TimeBasedParams`).
     """
 
     name: str
@@ -122,7 +122,8 @@ class Method:
             raise ParameterError(f"method name: expected a non-empty string, got {self.name!r}")
         if not (isinstance(self.params_type, type) and issubclass(self.params_type, MethodParams)):
             raise ParameterError(
-                f"method {self.name}: params_type must be a boir.params.MethodParams subclass"
+                f"method {self.name}: params_type must be a subclass of "
+                "boir.filters.params.MethodParams"
             )
         if not self.label:
             object.__setattr__(self, "label", self.name)

@@ -159,7 +159,7 @@ def boir_log_likelihood_values(
 ) -> Floats:
     """:func:`boir_log_likelihood` on plain floats, for per-step loops.
 
-    The parameters are not validated here (build a :class:`boir.params.BOIRParams`, which
+    The parameters are not validated here (build a :class:`boir.filters.params.BOIRParams`, which
     validates them once); the numbers are those of :func:`boir_log_likelihood`.
 
     Examples

@@ -1,0 +1,231 @@
+"""Learn a recogniser's parameters from trials, and validate them on trials the fit has not seen.
+
+Pure: trials in, numbers out; no files, no printing (``boir fit`` and ``boir sweep`` are the
+adapters). Every evaluation goes through the batched engine (:mod:`boir.fitting.batch`).
+
+What is fitted
+--------------
+The objective is the log-loss of :mod:`boir.scoring.metrics`: the mean over steps of
+``-log10 P(true goal)``, pooled over every step of the training trials (``weighting="step"``)
+or averaged per trial first (``weighting="trial"``, each trial counts equally). It is minimised
+by L-BFGS-B (scipy) in log-parameter space from several starts — the method's defaults first,
+then points drawn uniformly in the log-box from a seeded generator — so a fit is deterministic.
+Gradients are central differences in log space, all ``2d`` points of one gradient evaluated in
+one batched call.
+
+The fitted parameters are those the data can identify (:func:`fit_space`). BOIR's likelihood
+``-(angle/angle_max)/w_angle - (path/path_max)/w_path`` (Eq. 1) depends on its weights and
+maxima only through the two rates ``angle_rate = 1/(angle_max·w_angle)`` (per degree) and
+``path_rate = 1/(path_max·w_path)`` (per metre): fitting weights *and* maxima would leave a
+ridge of equal optima. So BOIR is fitted in ``angle_rate``, ``path_rate`` and Δ
+(``switch_probability``), and reported also in the paper's terms (the weights that give those
+rates with the paper's maxima, 180° and 25 m). Δ is bounded above by the memoryless point
+``(N-1)/N``, where the sticky transition of Eq. 3 forgets the prior entirely.
+
+Cross-validation folds (:func:`kfold_folds`, :func:`group_folds`) name the trials held out; the
+fit runs on the rest and :func:`cross_validate` scores the default and the fitted parameters on
+the held-out trials side by side.
+
+Examples
+--------
+>>> space = fit_space("BOIR", n_goals=3)
+>>> [p.name for p in space.parameters]
+['angle_rate', 'path_rate', 'switch_probability']
+>>> round(space.defaults["angle_rate"], 6), space.defaults["path_rate"]  # 1/(180·0.6), 1/(25·0.4)
+(0.009259, 0.1)
+>>> space.to_method_params({"angle_rate": 0.01, "path_rate": 0.2, "switch_probability": 0.1})
+{'weight_angle': 0.5555555555555556, 'weight_path': 0.2, 'angle_max_deg': 180.0, \
+'path_max_m': 25.0, 'switch_probability': 0.1}
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from boir.errors import DataError, ParameterError
+from boir.filters.methods import get_method
+from boir.fitting.batch import (
+    default_settings,
+    kernel_of,
+)
+from boir.trial import FloatArray, Trial
+
+#: How the objective weighs trials: every step equally, or every trial equally.
+WEIGHTINGS = ("step", "trial")
+
+_FD_STEP = 1e-5  # central-difference step in log-parameter space
+_BOUND_TOL = 1e-3  # a fitted value this close (in log space) to a bound has hit it
+
+
+@dataclass(frozen=True)
+class FitParameter:
+    """One fitted parameter: name, unit, box bounds (positive) and the method's default."""
+
+    name: str
+    unit: str
+    low: float
+    high: float
+    default: float
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class FitSpace:
+    """The identifiable parameters of one method, and their map to the method's parameters."""
+
+    method: str
+    parameters: tuple[FitParameter, ...]
+    fixed: Mapping[str, float] = field(default_factory=dict)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Fitted parameter names, in order."""
+        return tuple(p.name for p in self.parameters)
+
+    @property
+    def defaults(self) -> dict[str, float]:
+        """The method's default parameters in this space."""
+        return {p.name: p.default for p in self.parameters}
+
+    @property
+    def log_bounds(self) -> list[tuple[float, float]]:
+        """L-BFGS-B's bounds in log space."""
+        return [(math.log(p.low), math.log(p.high)) for p in self.parameters]
+
+    def to_settings(self, values: Mapping[str, npt.ArrayLike]) -> dict[str, FloatArray]:
+        """Settings for :mod:`boir.fitting.batch` (the method's parameter names) from values here.
+
+        Values may be arrays (one per setting); names this space does not know are passed on
+        as the method's own parameters (``weight_angle`` ...).
+        """
+        arrays = {k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in values.items()}
+        out: dict[str, FloatArray] = {
+            k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in self.fixed.items()
+        }
+        for name, arr in arrays.items():
+            if name == "angle_rate":
+                out["weight_angle"] = 1.0 / (self.fixed["angle_max_deg"] * arr)
+            elif name == "path_rate":
+                out["weight_path"] = 1.0 / (self.fixed["path_max_m"] * arr)
+            elif name == "threshold_fraction":
+                lam = arrays.get("activated_belief", np.array([self._default_of("activated")]))
+                out["threshold_belief"] = arr * lam
+            else:
+                out[name] = arr
+        return out
+
+    def _default_of(self, prefix: str) -> float:
+        return next(p.default for p in self.parameters if p.name.startswith(prefix))
+
+    def to_method_params(self, values: Mapping[str, float]) -> dict[str, float]:
+        """The method's parameters (paper's terms) for one point of this space."""
+        settings = self.to_settings(values)
+        out = default_settings(self.method)
+        out.update({k: float(v[0]) for k, v in settings.items()})
+        return out
+
+
+#: Search box of a fittable parameter without a finite range: its default × 10^±3.
+_BOX_DECADES = 3.0
+#: How close a probability's box comes to 0 and 1.
+_PROBABILITY_MARGIN = 1e-6
+
+
+def _generic_parameters(method: str, n_goals: int, skip: Iterable[str]) -> list[FitParameter]:
+    """The registry's fittable parameters of ``method`` with a positive box for each."""
+    defaults = default_settings(method)
+    out = []
+    for spec in get_method(method).params_type.spec():
+        if not spec.fittable or spec.optional or spec.integer or spec.name in skip:
+            continue
+        default = defaults[spec.name]
+        if spec.name == "switch_probability":
+            # Δ above the memoryless point (N-1)/N would move belief away from the current goal.
+            low, high = _PROBABILITY_MARGIN, (n_goals - 1) / n_goals
+            doc = "Δ of Eq. 3, at most the memoryless point (N-1)/N"
+        elif spec.high <= 1.0:
+            low = max(spec.low, _PROBABILITY_MARGIN)
+            high = min(spec.high, 1.0 - _PROBABILITY_MARGIN)
+            doc = spec.doc
+        else:
+            low = max(default / 10**_BOX_DECADES, spec.low, 1e-12)
+            high = min(default * 10**_BOX_DECADES, spec.high)
+            doc = spec.doc
+        out.append(FitParameter(spec.name, spec.unit, low, high, default, doc))
+    return out
+
+
+def fit_space(method: str, *, n_goals: int) -> FitSpace:
+    """The identifiable parameters of ``method`` on trials of at least ``n_goals`` goals.
+
+    The registry says which parameters are fittable and their ranges. BOIR's weights are
+    replaced by the two rates its likelihood depends on (the maxima stay at their defaults);
+    AIRM's tB is fitted as the fraction tB/λ, so that tB <= λ holds in the whole box; AIRM's
+    window (a count of steps or seconds) is not fitted.
+
+    Raises
+    ------
+    ParameterError
+        For a method the registry does not know or the batched engine cannot run.
+    """
+    if n_goals < 2:
+        raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
+    defaults = default_settings(method)  # ParameterError for unknown or unbatched methods
+    kind, _, airm = kernel_of(method)
+    if kind != "boir":
+        return FitSpace(method, tuple(_generic_parameters(method, n_goals, ())))
+    maxima = {"angle_max_deg": defaults["angle_max_deg"], "path_max_m": defaults["path_max_m"]}
+    angle_rate = 1.0 / (maxima["angle_max_deg"] * defaults["weight_angle"])
+    path_rate = 1.0 / (maxima["path_max_m"] * defaults["weight_path"])
+    rates = [
+        FitParameter("angle_rate", "1/deg", 1e-5, 1.0, angle_rate, "1/(angle_max·w_angle)"),
+        FitParameter("path_rate", "1/m", 1e-4, 10.0, path_rate, "1/(path_max·w_path)"),
+    ]
+    skip = {"weight_angle", "weight_path", "threshold_belief"}
+    rest = _generic_parameters(method, n_goals, skip)
+    if airm:
+        rest.append(
+            FitParameter(
+                "threshold_fraction",
+                "1",
+                1e-3,
+                1.0,
+                defaults["threshold_belief"] / defaults["activated_belief"],
+                "tB / λ",
+            )
+        )
+    return FitSpace(method, tuple(rates + rest), maxima)
+
+
+def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: bool) -> None:
+    """Refuse a fit that cannot learn anything true.
+
+    Raises
+    ------
+    ParameterError
+        For a click-using method where the clicked goal is the truth label (the authors'
+        recordings): the fit would learn to copy the label — λ and tB to their upper bounds,
+        the window to the longest segment — so it is refused. Also when such a method meets
+        no trial with clicks, or ECF no trial with ``term``.
+    """
+    registered = get_method(method)
+    if registered.needs_clicks:
+        if clicks_from_truth:
+            raise ParameterError(
+                f"{method}: cannot be fitted on these trials: their clicked goal is the truth "
+                "label itself (the authors' recordings), so a fit would learn to copy the label "
+                "(λ and tB to their upper bounds, the window to the longest segment); fit it on "
+                "trials whose clicks are recorded independently (as boir simulate records them)"
+            )
+        if not any(t.clicks for t in trials):
+            raise ParameterError(f"{method}: needs trials with clicks; these have none")
+    if registered.needs_term and all(t.observations.term_deg is None for t in trials):
+        raise ParameterError(
+            f"{method}: needs the recorded term (term_deg); these trials have none"
+        )
+    kernel_of(method)  # ParameterError for a method without a batched kernel
