@@ -43,7 +43,13 @@ ALLOWED: dict[str, list[str]] = {
     "boir.stream": [*GEOMETRY, *FILTERS],
     # Adapters list the layers below them and their own package; imports between adapters are
     # allowed only along ADAPTER_EDGES.
-    "boir.io": [*CORE, *GEOMETRY, "boir.io"],
+    "boir.io": [
+        *FILTERS,
+        "boir.scoring.metrics",
+        "boir.scoring.stats",
+        *GEOMETRY,
+        "boir.io",
+    ],
     "boir.sim": [*GEOMETRY, "boir.sim"],
     "boir.report": [*CORE, "boir.geometry.grid", "boir.report"],
     "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.ros"],

@@ -272,9 +272,16 @@ def test_driven_by_the_registry() -> None:
     # Ranges are the registry's.
     with pytest.raises(ParameterError, match=r"RBII-1.rate_per_m: expected a number in \(0.0"):
         log_beliefs("RBII-1", batch, {"rate_per_m": 0.0})
+    # A method without a batched kernel runs through its function form, setting by setting.
     with registered(NEAREST):
         assert "Nearest" not in batched_methods()
-        with pytest.raises(ParameterError, match="no batched kernel"):
-            log_beliefs("Nearest", batch)
-        with pytest.raises(ParameterError, match="no batched kernel"):
-            fit(trials, ["Nearest"])
+        lb = log_beliefs("Nearest", batch, {"length_scale_m": [1.0, 3.0]})
+        for s, scale in enumerate((1.0, 3.0)):
+            for b, trial in enumerate(trials):
+                want = NEAREST.log_beliefs(trial, NEAREST.params({"length_scale_m": scale}))
+                np.testing.assert_array_equal(lb[s, b, : trial.n_steps], want)
+        with pytest.raises(ParameterError, match=r"Nearest\.length_scale_m: expected a number"):
+            log_beliefs("Nearest", batch, {"length_scale_m": -1.0})
+        [fitted] = fit(trials, ["Nearest"], starts=1)
+        assert list(fitted.values) == ["length_scale_m"]
+        assert fitted.objective <= fitted.default_objective

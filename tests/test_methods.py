@@ -7,7 +7,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 import pytest
@@ -154,7 +154,7 @@ NEAREST = Method(
 
 
 @pytest.fixture
-def toy() -> Iterator[Method]:
+def toy() -> Iterator[Method[Any]]:
     with registered(NEAREST) as method:
         yield method
     assert "Nearest" not in method_names()
@@ -173,7 +173,7 @@ def _trial(clicks: tuple[Click, ...] = (), scenario: str = "t", number: int = 1)
     )
 
 
-def test_toy_method_is_listed_with_its_parameters(toy: Method) -> None:
+def test_toy_method_is_listed_with_its_parameters(toy: Method[Any]) -> None:
     assert method_names()[-1] == "Nearest"
     [spec] = get_method("Nearest").params_type.spec()
     assert (spec.name, spec.unit, spec.default, spec.fittable) == ("length_scale_m", "m", 2.0, True)
@@ -183,7 +183,7 @@ def test_toy_method_is_listed_with_its_parameters(toy: Method) -> None:
         register(NEAREST)
 
 
-def test_toy_method_runs_in_evaluate(toy: Method) -> None:
+def test_toy_method_runs_in_evaluate(toy: Method[Any]) -> None:
     trials = [_trial(number=k) for k in (1, 2, 3)]
     cfg = MethodConfig({"Nearest": {"length_scale_m": 1.0}})
     result = evaluate(trials, ("BOIR", "Nearest"), config=cfg)
@@ -196,7 +196,7 @@ def test_toy_method_runs_in_evaluate(toy: Method) -> None:
     assert [r.method for r in result.table1] == ["BOIR", "Nearest"]
 
 
-def test_toy_method_runs_in_the_streaming_api(toy: Method) -> None:
+def test_toy_method_runs_in_the_streaming_api(toy: Method[Any]) -> None:
     def straight_line(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
         d = np.array([math.hypot(g.x - x_m, g.y - y_m) for g in GOALS])
         return StepObservation(angle_deg=np.array([0.0, 90.0]), path_m=d, euclid_m=d)
@@ -214,7 +214,7 @@ def test_toy_method_runs_in_the_streaming_api(toy: Method) -> None:
 
 
 def test_toy_method_in_the_cli(
-    toy: Method, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    toy: Method[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     trials = [_trial(number=k) for k in (1, 2, 3)]
     folder = tmp_path / "trials"

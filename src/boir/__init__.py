@@ -54,6 +54,7 @@ if TYPE_CHECKING:
         TrialFileError,
         TruthError,
     )
+    from boir.filters.config import MethodConfig
     from boir.filters.methods import Method, get_method, make_recognizer, method_names, register
     from boir.filters.params import (
         DEFAULT_AIRM_WINDOW_S,
@@ -90,7 +91,7 @@ if TYPE_CHECKING:
     from boir.io.goals import GoalSet, read_goals, write_goals
     from boir.io.mapfile import read_map, write_map
     from boir.io.trials import load_trials, save_trials
-    from boir.scoring.evaluation import Evaluation, MethodConfig, evaluate
+    from boir.scoring.evaluation import Evaluation, evaluate
     from boir.scoring.metrics import TrialScore
     from boir.sim import simulate_trials
     from boir.stream import Belief, StreamingRecognizer
@@ -187,7 +188,7 @@ _HOMES: dict[str, str] = {
     "TrialFileError": "boir.errors",
     "TruthError": "boir.errors",
     "Evaluation": "boir.scoring.evaluation",
-    "MethodConfig": "boir.scoring.evaluation",
+    "MethodConfig": "boir.filters.config",
     "evaluate": "boir.scoring.evaluation",
     "GoalFields": "boir.geometry.fields",
     "ERL_COSTMAP": "boir.geometry.grid",

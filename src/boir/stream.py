@@ -54,7 +54,13 @@ import numpy as np
 from boir.errors import GoalError, ParameterError, TrajectoryError, short_repr
 from boir.filters.methods import get_method, make_recognizer
 from boir.filters.params import BOIRParams, MethodParams, TimeBasedParams
-from boir.filters.recognizers import Recognizer
+from boir.filters.recognizers import (
+    FastStepper,
+    GoalSetChanger,
+    Recognizer,
+    ReportsUpdate,
+    min_goals_of,
+)
 from boir.geometry.fields import FieldSolver, FieldStore, GoalFields, PathField
 from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.geometry.observe import Observer, nearest_goal
@@ -118,37 +124,40 @@ class Belief:
         return {n: float(p) for n, p in zip(self.goal_names, self.probabilities, strict=True)}
 
 
-def _legacy_params(
+def _keyword_params(
     method: str,
     params: MethodParams | Mapping[str, object] | None,
     *,
     boir: BOIRParams | None,
-    **fields: float | None,
+    **keywords: float | None,
 ) -> MethodParams:
     """The method's parameter object: ``params`` with single fields overridden by keywords.
 
-    The keyword names are the constructor's (``airm_window_s``, ``rbii1_rate_per_m`` ...); one
-    that does not belong to the method is ignored, as it always was.
+    The keywords are the node's names of the fields (:attr:`Method.node_names
+    <boir.filters.methods.Method.node_names>`: ``airm_window_s``, ``rbii1_rate_per_m`` ...)
+    and ``airm_window_steps``. One the method does not take is refused with the registry's
+    ParameterError, as :func:`boir.filters.methods.make_recognizer` refuses it.
     """
-    names = {
-        "airm_window_s": "window_s",
-        "airm_window_steps": "window_steps",
-        "activated_belief": "activated_belief",
-        "threshold_belief": "threshold_belief",
-        "rbii1_rate_per_m": "rate_per_m",
-        "ecf_heading_gain": "heading_gain",
-    }
     spec = get_method(method)
-    known = {p.name for p in spec.params_type.spec()}
-    base = spec.params(params).to_dict()
-    given: dict[str, float | int | None] = {names[k]: v for k, v in fields.items() if v is not None}
-    if boir is not None:
-        given = {**boir.to_dict(), **given}
-    given = {k: v for k, v in given.items() if k in known}
+    names = spec.node_names
+    if "window_steps" in {s.name for s in spec.params_type.spec()}:
+        names["airm_window_steps"] = "window_steps"
+    given: dict[str, object] = {} if boir is None else dict(boir.to_dict())
+    for keyword, value in keywords.items():
+        if value is None:
+            continue
+        if keyword not in names:
+            raise ParameterError(
+                f"{spec.name}: unknown parameter {keyword!r}; expected some of "
+                f"{', '.join(names) or '(none: give params=)'}"
+            )
+        given[names[keyword]] = value
     if "window_s" in given or "window_steps" in given:
         # A window given in one unit replaces the default in the other.
+        base = spec.params(params).to_dict()
         base["window_s"] = base["window_steps"] = None
-    return spec.params({**base, **given})
+        return spec.params({**base, **given})
+    return spec.params({**spec.params(params).to_dict(), **given})
 
 
 class StreamingRecognizer:
@@ -224,33 +233,38 @@ class StreamingRecognizer:
         self._values = observe_values
         self.click_radius_m = float(click_radius_m)
         self.on_time_jump = on_time_jump
+        keywords = {
+            "airm_window_s": airm_window_s,
+            "airm_window_steps": airm_window_steps,
+            "activated_belief": activated_belief,
+            "threshold_belief": threshold_belief,
+            "rbii1_rate_per_m": rbii1_rate_per_m,
+            "ecf_heading_gain": ecf_heading_gain,
+        }
         if isinstance(method, str):
             self.recognizer = make_recognizer(
-                method,
-                _legacy_params(
-                    method,
-                    params,
-                    boir=boir,
-                    airm_window_s=airm_window_s,
-                    airm_window_steps=airm_window_steps,
-                    activated_belief=activated_belief,
-                    threshold_belief=threshold_belief,
-                    rbii1_rate_per_m=rbii1_rate_per_m,
-                    ecf_heading_gain=ecf_heading_gain,
-                ),
-                timing=timing,
+                method, _keyword_params(method, params, boir=boir, **keywords), timing=timing
             )
         else:
-            if params is not None:
-                raise ParameterError("params: only for a method given by name")
+            given = [
+                k for k, v in {"params": params, "boir": boir, **keywords}.items() if v is not None
+            ]
+            if given:
+                raise ParameterError(
+                    f"{given[0]}: only for a method given by name (a ready recogniser has its "
+                    "parameters)"
+                )
             if timing is not None:
                 raise ParameterError(
                     "timing: only for a method given by name (call use_timing on a recogniser)"
                 )
             self.recognizer = method
-        step_values = getattr(self.recognizer, "step_values", None)
+        recognizer = self.recognizer
         self._fast_step: Callable[..., Floats] | None = (
-            step_values if callable(step_values) else None
+            recognizer.step_values if isinstance(recognizer, FastStepper) else None
+        )
+        self._reports: ReportsUpdate | None = (
+            recognizer if isinstance(recognizer, ReportsUpdate) else None
         )
         self._names = tuple(g.name for g in self.goals)
         # What changing the goal set needs: the Observer behind ``observe`` (if it is one) and,
@@ -421,7 +435,8 @@ class StreamingRecognizer:
             probabilities = self.recognizer.step(observation, click=click, time_s=t)
             self._last_values = None
             self._last_observation = observation
-        updated = bool(getattr(self.recognizer, "last_step_updated", True))
+        reports = self._reports
+        updated = reports is None or bool(reports.last_step_updated)
         if not updated:
             _log.warning(
                 "t=%.3f s: every goal is unreachable from (%.2f, %.2f); belief kept", t, x_m, y_m
@@ -486,14 +501,14 @@ class StreamingRecognizer:
         return tuple(g.name for g, _ in getattr(self, "_pending", ()))
 
     def _min_goals(self) -> int:
-        return int(getattr(self.recognizer, "min_goals", 2))
+        return min_goals_of(self.recognizer)
 
     def _check_new_goal(self, goal: Goal) -> None:
         if not isinstance(goal, Goal):
             raise GoalError(f"add_goal: expected a Goal, got {type(goal).__name__}")
         if goal.name in self.goal_names or goal.name in self.pending_goals:
             raise GoalError(f"add_goal: a goal named {goal.name!r} is already in the set")
-        if not callable(getattr(self.recognizer, "add_goal", None)):
+        if not isinstance(self.recognizer, GoalSetChanger):
             raise GoalError(f"add_goal: recogniser {self.method} cannot change its goal set")
 
     def add_goal(
@@ -594,8 +609,9 @@ class StreamingRecognizer:
             observe, observe_values = observer.step, observer.values
         else:
             self._observer = None
-        add = getattr(self.recognizer, "add_goal")  # noqa: B009 - checked in _check_new_goal
-        add()
+        recognizer = self.recognizer
+        assert isinstance(recognizer, GoalSetChanger)  # checked in _check_new_goal
+        recognizer.add_goal()
         self._set_goals(goals, observe, observe_values)
         self._belief = self._changed_belief(t)
 
@@ -630,8 +646,8 @@ class StreamingRecognizer:
                 f"remove_goal {name!r}: {self.method} needs at least {self._min_goals()} goals; "
                 f"{len(self.goals)} are in the set"
             )
-        remove = getattr(self.recognizer, "remove_goal", None)
-        if not callable(remove):
+        recognizer = self.recognizer
+        if not isinstance(recognizer, GoalSetChanger):
             raise GoalError(f"remove_goal: recogniser {self.method} cannot change its goal set")
         index = self.goal_names.index(name)
         goals = tuple(g for g in self.goals if g.name != name)
@@ -653,7 +669,7 @@ class StreamingRecognizer:
             observer = Observer(goals, fields)
             self._observer = observer
             observe, observe_values = observer.step, observer.values
-        remove(index)
+        recognizer.remove_goal(index)
         if self._pending_click is not None:
             if self._pending_click == index:
                 self._pending_click = None

@@ -8,14 +8,16 @@ from typing import Any
 
 from boir.cli.output import format_table
 from boir.filters.methods import Method, methods
-from boir.filters.params import ParamSpec
+from boir.filters.params import MethodParams, ParamSpec
 
 __all__ = ["add_parser", "describe_method", "run"]
 
 _SUMMARY = "list the recognisers and their parameters"
 _DESCRIPTION = (
     "List every registered recogniser (the names --methods and --method accept), the data it "
-    "needs and its parameters: unit, default, allowed range and whether a fit may change it."
+    "needs and its parameters: unit, default, allowed range and the name under which boir fit "
+    "fits it and boir sweep --grid sweeps it (no: not fitted), and the node parameter that "
+    "sets it."
 )
 
 
@@ -36,22 +38,38 @@ def _range(spec: ParamSpec) -> str:
     return f"{lo}{end(spec.low)}, {end(spec.high)}{hi}"
 
 
-def describe_method(method: Method) -> str:
-    """One method as text: its name, what it needs, and a table of its parameters."""
+def describe_method(method: Method[MethodParams]) -> str:
+    """One method as text: its name, what it needs, a table of its parameters, and the names
+    a fit gives the fitted ones (those of ``boir fit`` and ``boir sweep --grid``)."""
     needs = [n for n, on in (("clicks", method.needs_clicks), ("term", method.needs_term)) if on]
     head = f"{method.name}" + (f" (needs {', '.join(needs)})" if needs else "")
+    fitted = dict(method.fitted_names())
     rows = [
         [
             s.name,
             s.unit,
             "none" if s.default is None else f"{s.default:g}",
             _range(s) + (" or none" if s.optional else ""),
-            "yes" if s.fittable else "no",
+            _fitted_as(method, s.name, fitted),
+            s.node_name or "-",
         ]
         for s in method.params_type.spec()
     ]
-    table = format_table(["parameter", "unit", "default", "range", "fittable"], rows)
-    return f"{head}\n{table}"
+    table = format_table(
+        ["parameter", "unit", "default", "range", "fitted as", "node parameter"], rows
+    )
+    names = ", ".join(fitted.values()) or "(none)"
+    return f"{head}\n{table}\nfitted: {names}"
+
+
+def _fitted_as(method: Method[MethodParams], field: str, fitted: dict[str, str]) -> str:
+    name = fitted.get(field)
+    if name is None:
+        return "no"
+    if name == field:
+        return name
+    coordinate = method.fit_rules.coordinate(name)
+    return f"{name} = {coordinate.doc} ({coordinate.unit})"
 
 
 def run(args: argparse.Namespace) -> int:

@@ -30,17 +30,21 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Generic, TypeVar
 
+import boir.filters.kernels as kernels
 import boir.filters.params as parameters
 import boir.filters.recognizers as recognizers
 from boir.errors import ParameterError
+from boir.filters.fitrules import AIRM_RULES, BOIR_RULES, FitRules, fitted_names
+from boir.filters.kernels import BatchKernel
 from boir.filters.params import MethodParams, TimeBasedParams
-from boir.filters.recognizers import Recognizer
+from boir.filters.recognizers import Recognizer, Timed
 from boir.trial import FloatArray, Trial
 
 __all__ = [
+    "BUILT_IN_METHODS",
     "PAPER_METHOD_ORDER",
     "PAPER_PAIRS",
     "RBII1_PAPER_RATE_PER_M",
@@ -53,6 +57,7 @@ __all__ = [
     "method_label",
     "method_names",
     "methods",
+    "node_parameter_defaults",
     "register",
     "registered",
     "unregister",
@@ -60,7 +65,7 @@ __all__ = [
 
 #: RBII-1's distance rate k (1/m) per scenario of the authors' recordings, as they ran it.
 #: Used only for those recordings (``boir reproduce``, ``boir replay``) or when a parameter
-#: file asks for it (:meth:`boir.scoring.evaluation.MethodConfig.paper`), never because of a name.
+#: file asks for it (:meth:`boir.filters.config.MethodConfig.paper`), never because of a name.
 RBII1_PAPER_RATE_PER_M: Mapping[str, float] = {"1": 5.5, "2": 5.5, "3": 10.0, "4": 9.0}
 
 #: The methods of the paper's evaluation (with ECF-geometric, the heading ECF meant), in its
@@ -78,17 +83,21 @@ PAPER_PAIRS: tuple[tuple[str, str], ...] = (
     ("BOIR-AIRM", "ECF"),
 )
 
+P = TypeVar("P", bound=MethodParams)
+
 
 @dataclass(frozen=True)
-class Method:
-    """One registered recogniser.
+class Method(Generic[P]):
+    """One registered recogniser, and everything it can do.
 
     Attributes
     ----------
     name : str
         Registry name, as tables and the CLI spell it.
     params_type : type of MethodParams
-        Its parameter object; ``params_type()`` holds the defaults.
+        Its parameter object: ``params_type()`` holds the defaults (the only copy), its
+        :meth:`~boir.filters.params.MethodParams.spec` the units, ranges, which fields a fit
+        may change and the names a node takes them under (:attr:`node_names`).
     make : callable
         Class form: ``make(params) -> Recognizer`` (a fresh recogniser, for streaming).
     log_beliefs : callable
@@ -103,19 +112,28 @@ class Method:
         One of the methods of the paper's Table I (η² is computed over those).
     filtered : bool
         A recursive filter: takes time-based transitions and evidence
-        (:class:`~boir.filters.params.TimeBasedParams`).
+        (:class:`~boir.filters.params.TimeBasedParams`; its class form is then
+        :class:`~boir.filters.recognizers.Timed`).
+    kernel : BatchKernel or None
+        Its batched kernel (:mod:`boir.filters.kernels`), which fits and sweeps run; None:
+        they run its function form, setting by setting (slower, the same numbers).
+    fit_rules : FitRules
+        The coordinates it is fitted in, where they are not its fields
+        (:mod:`boir.filters.fitrules`; BOIR's rates).
     """
 
     name: str
-    params_type: type[MethodParams]
-    make: Callable[[Any], Recognizer]
-    log_beliefs: Callable[[Trial, Any], FloatArray]
+    params_type: type[P]
+    make: Callable[[P], Recognizer]
+    log_beliefs: Callable[[Trial, P], FloatArray]
     needs_clicks: bool = False
     needs_term: bool = False
     colour: str = "#7f7f7f"
     label: str = ""
     in_paper: bool = False
     filtered: bool = False
+    kernel: BatchKernel | None = None
+    fit_rules: FitRules = field(default_factory=FitRules)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name.strip():
@@ -125,11 +143,26 @@ class Method:
                 f"method {self.name}: params_type must be a subclass of "
                 "boir.filters.params.MethodParams"
             )
+        if self.kernel is not None and not isinstance(self.kernel, BatchKernel):
+            raise ParameterError(
+                f"method {self.name}: kernel: expected a boir.filters.kernels.BatchKernel or "
+                f"None, got {type(self.kernel).__name__}"
+            )
+        if not isinstance(self.fit_rules, FitRules):
+            raise ParameterError(
+                f"method {self.name}: fit_rules: expected a boir.filters.fitrules.FitRules, "
+                f"got {type(self.fit_rules).__name__}"
+            )
+        self.fit_rules.check(self.params_type, self.name)
         if not self.label:
             object.__setattr__(self, "label", self.name)
 
-    def params(self, value: MethodParams | Mapping[str, object] | None = None) -> MethodParams:
-        """``value`` as this method's parameter object (defaults for None, a dict is parsed)."""
+    def params(self, value: MethodParams | Mapping[str, object] | None = None) -> P:
+        """``value`` as this method's parameter object (defaults for None, a dict is parsed).
+
+        The one check of a method's parameters: a field the method does not have, or a value
+        out of its range, is a ParameterError naming the method, the field and the range.
+        """
         if value is None:
             return self.params_type()
         if isinstance(value, self.params_type):
@@ -141,6 +174,20 @@ class Method:
             f"got {type(value).__name__}"
         )
 
+    def defaults(self) -> dict[str, float]:
+        """The default parameters that are set, as floats (AIRM's unused window left out)."""
+        return {k: float(v) for k, v in self.params_type().to_dict().items() if v is not None}
+
+    @property
+    def node_names(self) -> dict[str, str]:
+        """``{node parameter name: field}`` (:attr:`~boir.filters.params.ParamSpec.node_name`)."""
+        return {s.node_name: s.name for s in self.params_type.spec() if s.node_name}
+
+    def fitted_names(self) -> tuple[tuple[str, str], ...]:
+        """``(field, name in the fit space)`` of every field a fit changes, in the fit's order:
+        what ``boir methods`` lists and ``boir fit`` fits."""
+        return fitted_names(self.params_type, self.fit_rules)
+
     def recognizer(
         self,
         params: MethodParams | Mapping[str, object] | None = None,
@@ -150,14 +197,13 @@ class Method:
         """A fresh recogniser (class form) with ``params`` (and time-based transitions)."""
         recognizer = self.make(self.params(params))
         if timing is not None:
-            use = getattr(recognizer, "use_timing", None)
-            if not self.filtered or not callable(use):
+            if not self.filtered or not isinstance(recognizer, Timed):
                 raise ParameterError(
                     f"timing: {self.name} is memoryless (not a filtered method); time-based "
                     "transitions apply to filtered methods only (BOIR, BOIR-AIRM, RBII-1, CTG, "
                     "BOIR-CTG)"
                 )
-            use(timing)
+            recognizer.use_timing(timing)
         return recognizer
 
     def applies_to(self, trial: Trial) -> bool:
@@ -171,21 +217,21 @@ class _Registry:
     """Name -> Method, in registration order."""
 
     def __init__(self) -> None:
-        self._methods: dict[str, Method] = {}
+        self._methods: dict[str, Method[MethodParams]] = {}
 
-    def register(self, method: Method, *, replace: bool = False) -> Method:
+    def register(self, method: Method[Any], *, replace: bool = False) -> None:
         if not isinstance(method, Method):
             raise ParameterError(f"register: expected a Method, got {type(method).__name__}")
         if method.name in self._methods and not replace:
             raise ParameterError(f"method {method.name!r} is already registered")
+        # Held by the base parameter type: a caller of get_method knows the name, not the type.
         self._methods[method.name] = method
-        return method
 
     def unregister(self, name: str) -> None:
         self.get(name)
         del self._methods[name]
 
-    def get(self, name: str) -> Method:
+    def get(self, name: str) -> Method[MethodParams]:
         try:
             return self._methods[name]
         except (KeyError, TypeError):
@@ -201,9 +247,10 @@ class _Registry:
 _REGISTRY = _Registry()
 
 
-def register(method: Method, *, replace: bool = False) -> Method:
+def register(method: Method[P], *, replace: bool = False) -> Method[P]:
     """Add ``method`` to the registry (ParameterError if its name is taken, unless ``replace``)."""
-    return _REGISTRY.register(method, replace=replace)
+    _REGISTRY.register(method, replace=replace)
+    return method
 
 
 def unregister(name: str) -> None:
@@ -212,7 +259,7 @@ def unregister(name: str) -> None:
 
 
 @contextmanager
-def registered(method: Method) -> Iterator[Method]:
+def registered(method: Method[P]) -> Iterator[Method[P]]:
     """Register ``method`` for the duration of a ``with`` block (tests, experiments)."""
     register(method)
     try:
@@ -221,7 +268,7 @@ def registered(method: Method) -> Iterator[Method]:
         unregister(method.name)
 
 
-def get_method(name: str) -> Method:
+def get_method(name: str) -> Method[MethodParams]:
     """The registered method called ``name``; ParameterError listing the known names."""
     return _REGISTRY.get(name)
 
@@ -231,7 +278,7 @@ def method_names() -> tuple[str, ...]:
     return _REGISTRY.names()
 
 
-def methods() -> tuple[Method, ...]:
+def methods() -> tuple[Method[MethodParams], ...]:
     """Registered methods, in registration order."""
     return tuple(_REGISTRY.get(n) for n in _REGISTRY.names())
 
@@ -334,6 +381,8 @@ register(
         colour="#1f77b4",
         in_paper=True,
         filtered=True,
+        kernel=kernels.BOIR_KERNEL,
+        fit_rules=BOIR_RULES,
     )
 )
 register(
@@ -346,6 +395,8 @@ register(
         colour="#2ca02c",
         in_paper=True,
         filtered=True,
+        kernel=kernels.BOIR_AIRM_KERNEL,
+        fit_rules=AIRM_RULES,
     )
 )
 register(
@@ -357,6 +408,7 @@ register(
         colour="#d62728",
         in_paper=True,
         filtered=True,
+        kernel=kernels.DISTANCE_KERNEL,
     )
 )
 
@@ -365,11 +417,12 @@ def _ecf_method(
     name: str,
     recognizer: Callable[[float], Recognizer],
     log_beliefs: Callable[..., FloatArray],
+    kernel: BatchKernel,
     *,
     colour: str,
     needs_term: bool = False,
     in_paper: bool = False,
-) -> Method:
+) -> Method[parameters.ECFParams]:
     # ECF and ECF-geometric: one parameter (the heading gain), passed the same way to both forms.
     return Method(
         name,
@@ -379,6 +432,7 @@ def _ecf_method(
         needs_term=needs_term,
         colour=colour,
         in_paper=in_paper,
+        kernel=kernel,
     )
 
 
@@ -387,6 +441,7 @@ register(
         "ECF",
         recognizers.ECF,
         recognizers.ecf_log_beliefs,
+        kernels.ECF_KERNEL,
         needs_term=True,
         colour="#ff7f0e",
         in_paper=True,
@@ -397,6 +452,7 @@ register(
         "ECF-geometric",
         recognizers.ECFGeometric,
         recognizers.ecf_geometric_log_beliefs,
+        kernels.ECF_GEOMETRIC_KERNEL,
         colour="#9467bd",
     )
 )
@@ -412,6 +468,7 @@ register(
         log_beliefs=lambda trial, p: recognizers.ctg_log_beliefs(trial.observations, params=p),
         colour="#8c564b",
         filtered=True,
+        kernel=kernels.CTG_KERNEL,
     )
 )
 register(
@@ -422,5 +479,29 @@ register(
         log_beliefs=lambda trial, p: recognizers.boir_ctg_log_beliefs(trial.observations, params=p),
         colour="#17becf",
         filtered=True,
+        kernel=kernels.BOIR_CTG_KERNEL,
     )
 )
+
+#: The built-in methods, whose node parameters a node offers (:func:`node_parameter_defaults`).
+BUILT_IN_METHODS: tuple[str, ...] = method_names()
+
+
+def node_parameter_defaults() -> dict[str, float]:
+    """Every node parameter of the built-in methods with its default, in declaration order.
+
+    A node parameter (:attr:`boir.filters.params.ParamSpec.node_name`) sets the field of that
+    name in every method that declares it; its default is the field's default in the first
+    built-in method that has it (BOIR's ``weight_angle`` = 0.6), read from the parameter class.
+
+    Examples
+    --------
+    >>> node_parameter_defaults()["rbii1_rate_per_m"], node_parameter_defaults()["airm_window_s"]
+    (5.5, 10.0)
+    """
+    out: dict[str, float] = {}
+    for name in BUILT_IN_METHODS:
+        for spec in get_method(name).params_type.spec():
+            if spec.node_name and spec.node_name not in out and spec.default is not None:
+                out[spec.node_name] = float(spec.default)
+    return out

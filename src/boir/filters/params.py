@@ -78,6 +78,11 @@ class ParamSpec:
         Only whole numbers.
     doc : str
         One line for people.
+    node_name : str or None
+        The name a node (:class:`boir.ros.config.NodeConfig`) and the keyword arguments of
+        :class:`boir.stream.StreamingRecognizer` take it under (``rbii1_rate_per_m``); one node
+        parameter sets the field of every method that declares that name. None: set only
+        through the parameter object, a parameter file or ``params_file``.
     """
 
     name: str
@@ -91,6 +96,7 @@ class ParamSpec:
     optional: bool = False
     integer: bool = False
     doc: str = ""
+    node_name: str | None = None
 
     def check(self, value: object, owner: str) -> float | int | None:
         """``value`` as this parameter's type, or a ParameterError naming it and the range."""
@@ -122,23 +128,38 @@ def param(
     low: float,
     high: float,
     *,
-    fittable: bool = True,
+    fittable: bool | None = None,
     doc: str = "",
     shown_default: float | None = None,
+    node_name: str | None = None,
     **flags: bool,
 ) -> Any:
     """Declare one field of a :class:`MethodParams` dataclass with its :class:`ParamSpec`.
 
     ``flags`` are ``low_open``, ``high_open``, ``optional`` and ``integer``;
     ``shown_default`` is the default a spec reports when the field's own is ``None`` but
-    another rule fills it in (AIRM's ``window_s``).
+    another rule fills it in (AIRM's ``window_s``); ``node_name`` is
+    :attr:`ParamSpec.node_name`. A field is fittable unless ``fittable=False`` or it is
+    optional or an integer (a fit moves continuous values in log space; those it cannot).
+
+    Raises
+    ------
+    ParameterError
+        For ``fittable=True`` on an optional or integer field.
     """
+    discrete = bool(flags.get("optional") or flags.get("integer"))
+    if fittable and discrete:
+        raise ParameterError(
+            "param: fittable=True: expected a continuous field (an optional or integer one "
+            "cannot be fitted)"
+        )
     spec: dict[str, Any] = {
         "unit": unit,
         "low": low,
         "high": high,
-        "fittable": fittable,
+        "fittable": (not discrete) if fittable is None else fittable,
         "doc": doc,
+        "node_name": node_name,
         **flags,
     }
     if shown_default is not None:
@@ -204,19 +225,28 @@ class MethodParams:
 # flat BOIRAIRMParams are built on them (without BOIR-AIRM's object being a BOIRParams).
 
 
+def _switch(default: float) -> Any:
+    """Δ of the sticky transition (Eq. 3), the node's ``switch_probability``."""
+    return param(default, "1", 0.0, 1.0, node_name="switch_probability")
+
+
 @dataclass(frozen=True)
 class _BOIRFields(MethodParams):
-    weight_angle: float = _positive(0.6, "1")
-    weight_path: float = _positive(0.4, "1")
+    weight_angle: float = _positive(0.6, "1", node_name="weight_angle")
+    weight_path: float = _positive(0.4, "1", node_name="weight_path")
     angle_max_deg: float = _positive(180.0, "deg", fittable=False)
-    path_max_m: float = _positive(25.0, "m", fittable=False)
-    switch_probability: float = param(0.2, "1", 0.0, 1.0)
+    path_max_m: float = _positive(25.0, "m", fittable=False, node_name="path_max_m")
+    switch_probability: float = _switch(0.2)
 
 
 @dataclass(frozen=True)
 class _AIRMFields(MethodParams):
-    activated_belief: float = param(0.95, "1", 0.0, 1.0, low_open=True, high_open=True)
-    threshold_belief: float = param(0.35, "1", 0.0, 1.0, low_open=True, high_open=True)
+    activated_belief: float = param(
+        0.95, "1", 0.0, 1.0, low_open=True, high_open=True, node_name="activated_belief"
+    )
+    threshold_belief: float = param(
+        0.35, "1", 0.0, 1.0, low_open=True, high_open=True, node_name="threshold_belief"
+    )
     window_steps: int | None = param(
         None, "steps", 1, math.inf, optional=True, integer=True, high_open=True
     )
@@ -229,6 +259,7 @@ class _AIRMFields(MethodParams):
         low_open=True,
         high_open=True,
         shown_default=DEFAULT_AIRM_WINDOW_S,
+        node_name="airm_window_s",
     )
 
 
@@ -349,8 +380,8 @@ class RBII1Params(MethodParams):
 
     owner: ClassVar[str] = "RBII-1"
 
-    rate_per_m: float = _positive(5.5, "1/m")
-    switch_probability: float = param(0.2, "1", 0.0, 1.0)
+    rate_per_m: float = _positive(5.5, "1/m", node_name="rbii1_rate_per_m")
+    switch_probability: float = _switch(0.2)
 
 
 @dataclass(frozen=True)
@@ -359,7 +390,7 @@ class ECFParams(MethodParams):
 
     owner: ClassVar[str] = "ECF"
 
-    heading_gain: float = _positive(10.0, "1")
+    heading_gain: float = _positive(10.0, "1", node_name="ecf_heading_gain")
 
 
 @dataclass(frozen=True)
@@ -379,7 +410,7 @@ class CTGParams(MethodParams):
     owner: ClassVar[str] = "CTG"
 
     progress_rate_per_m: float = _positive(3.87, "1/m", doc="β, per metre of progress")
-    switch_probability: float = param(0.25, "1", 0.0, 1.0)
+    switch_probability: float = _switch(0.25)
 
 
 @dataclass(frozen=True)
@@ -402,12 +433,12 @@ class BOIRCTGParams(MethodParams):
 
     owner: ClassVar[str] = "BOIR-CTG"
 
-    weight_angle: float = _positive(0.668, "1")
-    weight_path: float = _positive(0.640, "1")
+    weight_angle: float = _positive(0.668, "1", node_name="weight_angle")
+    weight_path: float = _positive(0.640, "1", node_name="weight_path")
     angle_max_deg: float = _positive(180.0, "deg", fittable=False)
-    path_max_m: float = _positive(25.0, "m", fittable=False)
+    path_max_m: float = _positive(25.0, "m", fittable=False, node_name="path_max_m")
     progress_rate_per_m: float = _positive(2.76, "1/m", doc="β, per metre of progress")
-    switch_probability: float = param(0.374, "1", 0.0, 1.0)
+    switch_probability: float = _switch(0.374)
 
     @property
     def boir(self) -> BOIRParams:

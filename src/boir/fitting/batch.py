@@ -18,6 +18,12 @@ A *setting* is one value per parameter of a method, by the names of its paramete
 (:mod:`boir.filters.methods`). Each is a scalar (shared by all settings) or an array of shape (S,);
 missing ones take the registry's defaults.
 
+What differs between methods is the log-likelihood of a step, which the registry entry carries
+as its batched kernel (:mod:`boir.filters.kernels`); this module is the engine around it (the
+sticky prediction, AIRM's action term, the normalisation, the scores). A method registered
+without a kernel is run through its function form, setting by setting: the same numbers,
+slower.
+
 Examples
 --------
 >>> import numpy as np
@@ -38,12 +44,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
-from boir.filters.methods import get_method, method_names
+from boir.filters.kernels import BatchKernel, KernelInputs
+from boir.filters.methods import Method, get_method, methods
 from boir.trial import BoolArray, FloatArray, IntArray, Trial
 
 __all__ = [
@@ -61,46 +69,26 @@ __all__ = [
 
 _LN10 = math.log(10.0)
 
-#: The batched kernel of each registered method: (observation model, recursive filter, AIRM).
-#: Parameters, defaults and ranges come from the method registry (:mod:`boir.filters.methods`).
-_KERNELS: Mapping[str, tuple[str, bool, bool]] = {
-    "BOIR": ("boir", True, False),
-    "BOIR-AIRM": ("boir", True, True),
-    "RBII-1": ("distance", True, False),
-    "ECF": ("ecf", False, False),
-    "ECF-geometric": ("ecf-geometric", False, False),
-    "CTG": ("ctg", True, False),
-    "BOIR-CTG": ("boir-ctg", True, False),
-}
-
 
 def batched_methods() -> tuple[str, ...]:
-    """The registered methods the batched engine runs, in registry order."""
-    return tuple(name for name in method_names() if name in _KERNELS)
+    """The registered methods with a batched kernel of their own, in registry order (the
+    others run through their function form, setting by setting)."""
+    return tuple(m.name for m in methods() if m.kernel is not None)
 
 
-#: The built-in batched methods (registry names).
-BATCHED_METHODS: tuple[str, ...] = tuple(_KERNELS)
+#: The built-in methods with a batched kernel (registry names).
+BATCHED_METHODS: tuple[str, ...] = batched_methods()
 
 
 def default_settings(method: str) -> dict[str, float]:
     """The registry's default parameters of ``method`` (those that are set)."""
-    kernel_of(method)
-    defaults = get_method(method).params_type().to_dict()
-    return {k: float(v) for k, v in defaults.items() if v is not None}
+    return get_method(method).defaults()
 
 
-def kernel_of(method: str) -> tuple[str, bool, bool]:
-    """``(observation model, recursive, uses AIRM)`` of a method; ParameterError if the
-    registry does not know it or it has no batched kernel."""
-    get_method(method)  # ParameterError for a name the registry does not know
-    try:
-        return _KERNELS[method]
-    except KeyError:
-        raise ParameterError(
-            f"method {method!r} has no batched kernel; batched methods: "
-            f"{', '.join(batched_methods())}"
-        ) from None
+def kernel_of(method: str) -> BatchKernel | None:
+    """The batched kernel the registry entry of ``method`` carries (None: the engine runs its
+    function form); ParameterError if the registry does not know the method."""
+    return get_method(method).kernel
 
 
 @dataclass(frozen=True)
@@ -206,7 +194,6 @@ def _settings(
 ) -> tuple[int, dict[str, FloatArray]]:
     """The method's parameters as arrays of one common length S, validated by the ranges of
     the registry's parameter specs (ParameterError naming the parameter and value)."""
-    kernel_of(method)
     params_type = get_method(method).params_type
     specs = {spec.name: spec for spec in params_type.spec()}
     defaults = default_settings(method)
@@ -263,85 +250,54 @@ def _settings(
 # goals are then elementwise operations between N slices, not N-long reductions per row.
 
 
-class _Likelihood:
-    """log L (or ECF's log-confidence) of step t for every setting, (N, S, B), into one buffer
-    (computed step by step: a (T, N, S, B) array would cost more in memory traffic)."""
+def _kernel_inputs(
+    method: Method[Any], batch: TrialBatch, p: Mapping[str, FloatArray], n_settings: int
+) -> KernelInputs:
+    """What the method's likelihood kernel reads (:mod:`boir.filters.kernels`), built once per
+    run: the observations goal-major, the parameters as floats or (1, S, 1) columns."""
+    if method.needs_term and batch.term_deg is None:
+        raise DataError(f"observations.term_deg: required by {method.name} but missing")
 
-    def __init__(self, kind: str, batch: TrialBatch, p: Mapping[str, FloatArray]) -> None:
-        if kind == "ecf" and batch.term_deg is None:
-            raise DataError("observations.term_deg: required by ECF but missing")
-        self.kind = kind
-        n_settings = next(iter(p.values())).shape[0]
-        self.out = np.empty((batch.n_goals, n_settings, batch.n_trials))
-        self.scratch = np.empty_like(self.out)
-
-        def col(name: str) -> FloatArray | float:
-            # A parameter shared by every setting stays a scalar, so the operations it takes
-            # part in run on the small observation array (the same arithmetic, value for value).
-            values = p.get(name)
-            if values is None:
-                return 0.0
-            if (values == values[0]).all():
-                return float(values[0])
-            out: FloatArray = values[None, :, None]  # (1, S, 1) against (N, 1, B)
-            return out
-
-        def obs(values: FloatArray | None) -> FloatArray:
-            out: FloatArray = (
-                np.zeros(0) if values is None else values.transpose(1, 2, 0)[:, :, None, :].copy()
-            )
-            return out  # (T, N, 1, B)
-
-        self.angle, self.path = obs(batch.angle_deg), obs(batch.path_m)
-        self.euclid, self.term = obs(batch.euclid_m), obs(batch.term_deg)
-        self.a_max, self.w_a = col("angle_max_deg"), col("weight_angle")
-        self.p_max, self.w_p = col("path_max_m"), col("weight_path")
-        self.rate, self.gain = col("rate_per_m"), col("heading_gain")
-        self.beta = col("progress_rate_per_m")
-
-    def _progress(self, t: int) -> FloatArray:
-        # models._progress_term over the batch: l(t-1) - l(t); 0 at the first step and from
-        # an unreachable goal, -inf to an unreachable one.
-        cur = self.path[t]
-        if t == 0:
-            out: FloatArray = np.where(np.isinf(cur), -np.inf, 0.0)
-            return out
-        prev = self.path[t - 1]
-        with np.errstate(invalid="ignore"):
-            step = np.where(np.isinf(prev), 0.0, prev - cur)
-        result: FloatArray = np.where(np.isinf(cur), -np.inf, step)
-        return result
-
-    def __call__(self, t: int) -> FloatArray:
-        out, kind = self.out, self.kind
-        if kind in ("ctg", "boir-ctg"):
-            # CTG: β (l(t-1) - l(t)); BOIR-CTG adds BOIR's term (models, recognizers.BOIRCTG).
-            if kind == "boir-ctg":
-                np.divide(-(self.angle[t] / self.a_max), self.w_a, out=out)
-                np.divide(self.path[t] / self.p_max, self.w_p, out=self.scratch)
-                np.subtract(out, self.scratch, out=out)
-            else:
-                out.fill(0.0)
-            np.add(out, self.beta * self._progress(t), out=out)
-            return out
-        if kind == "boir":
-            # The expression of models._boir_term, literally (Eq. 1, first term):
-            # -(angle / a_max) / w_a - (path / p_max) / w_p.
-            np.divide(-(self.angle[t] / self.a_max), self.w_a, out=out)
-            np.divide(self.path[t] / self.p_max, self.w_p, out=self.scratch)
-            np.subtract(out, self.scratch, out=out)
-        elif kind == "distance":
-            np.multiply(-self.rate, self.euclid[t], out=out)
-        elif kind == "ecf":
-            np.multiply(self.gain, self.term[t], out=out)
-            np.divide(out, 180.0, out=out)
-            np.add(-self.euclid[t], out, out=out)
-            np.subtract(out, self.gain, out=out)
-        else:  # ECF-geometric
-            np.multiply(self.gain, self.angle[t], out=out)
-            np.divide(out, 180.0, out=out)
-            np.subtract(-self.euclid[t], out, out=out)
+    def col(values: FloatArray) -> FloatArray | float:
+        # A parameter shared by every setting stays a scalar, so the operations it takes
+        # part in run on the small observation array (the same arithmetic, value for value).
+        if (values == values[0]).all():
+            return float(values[0])
+        out: FloatArray = values[None, :, None]  # (1, S, 1) against (N, 1, B)
         return out
+
+    def obs(values: FloatArray) -> FloatArray:
+        out: FloatArray = values.transpose(1, 2, 0)[:, :, None, :].copy()
+        return out  # (T, N, 1, B)
+
+    return KernelInputs(
+        obs(batch.angle_deg),
+        obs(batch.path_m),
+        obs(batch.euclid_m),
+        None if batch.term_deg is None else obs(batch.term_deg),
+        {name: col(values) for name, values in p.items()},
+        n_settings=n_settings,
+    )
+
+
+def _function_form_beliefs(
+    method: Method[Any], batch: TrialBatch, p: Mapping[str, FloatArray], n_settings: int
+) -> FloatArray:
+    """The log-beliefs of a method without a batched kernel, (T, N, S, B): its function form
+    run setting by setting and trial by trial (padded steps hold the uniform belief)."""
+    specs = {spec.name: spec for spec in method.params_type.spec()}
+    out = np.full(
+        (batch.n_steps, batch.n_goals, n_settings, batch.n_trials),
+        -math.log(float(batch.n_goals)),
+    )
+    for s in range(n_settings):
+        values = {
+            name: int(arr[s]) if specs[name].integer else float(arr[s]) for name, arr in p.items()
+        }
+        params = method.params(values)
+        for b, trial in enumerate(batch.trials):
+            out[: trial.n_steps, :, s, b] = method.log_beliefs(trial, params)
+    return out
 
 
 def _normalize_goals(values: FloatArray) -> FloatArray:
@@ -449,15 +405,22 @@ def _run(
     visit: Callable[[int, FloatArray], None],
 ) -> None:
     """Run the filter; ``visit(t, log_belief)`` sees each step's posterior, (N, S, B)."""
-    kind, recursive, airm = kernel_of(method)
-    lik = _Likelihood(kind, batch, p)
-    n_goals = batch.n_goals
-    if not recursive:
+    registered = get_method(method)
+    kernel = registered.kernel
+    if kernel is None:
+        beliefs = _function_form_beliefs(registered, batch, p, n_settings)
         for t in range(batch.n_steps):
-            visit(t, _normalize_goals(lik(t)))
+            visit(t, beliefs[t])
+        return
+    inputs = _kernel_inputs(registered, batch, p, n_settings)
+    n_goals = batch.n_goals
+    if not kernel.recursive:
+        for t in range(batch.n_steps):
+            visit(t, _normalize_goals(kernel.likelihood(inputs, t)))
         return
     if n_goals < 2:
         raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
+    airm = kernel.airm
     predict = _Predictor(p["switch_probability"], n_goals)
     if airm:
         lam = p["activated_belief"][:, None]  # (S, 1)
@@ -496,7 +459,7 @@ def _run(
                         hit, np.log(a_y)[None], np.log((1.0 - a_y) / (n_goals - 1))[None]
                     )
                 joint += np.where(active[None], action, 0.0)
-        joint += lik(t)
+        joint += kernel.likelihood(inputs, t)
         np.max(joint, axis=0, out=peak)
         dead = np.isneginf(peak)  # every goal has zero evidence: keep the belief
         if dead.any():
@@ -528,7 +491,7 @@ def log_beliefs(
     Parameters
     ----------
     method : str
-        ``BOIR``, ``BOIR-AIRM``, ``RBII-1``, ``ECF`` or ``ECF-geometric``.
+        A registered method (``BOIR``, ``BOIR-AIRM``, ``RBII-1`` ...).
     batch : TrialBatch
     settings : mapping, optional
         Parameter name -> scalar or (S,) array (see the module docstring).

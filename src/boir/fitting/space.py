@@ -41,7 +41,7 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -49,10 +49,7 @@ import numpy.typing as npt
 
 from boir.errors import DataError, ParameterError
 from boir.filters.methods import get_method
-from boir.fitting.batch import (
-    default_settings,
-    kernel_of,
-)
+from boir.fitting.batch import default_settings
 from boir.trial import FloatArray, Trial
 
 #: How the objective weighs trials: every step equally, or every trial equally.
@@ -101,26 +98,28 @@ class FitSpace:
         """Settings for :mod:`boir.fitting.batch` (the method's parameter names) from values here.
 
         Values may be arrays (one per setting); names this space does not know are passed on
-        as the method's own parameters (``weight_angle`` ...).
+        as the method's own parameters (``weight_angle`` ...). A coordinate of the method's fit
+        rules (:mod:`boir.filters.fitrules`, BOIR's ``angle_rate``) gives the field it stands
+        for, from the other values or their defaults.
         """
         arrays = {k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in values.items()}
         out: dict[str, FloatArray] = {
             k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in self.fixed.items()
         }
+        rules = get_method(self.method).fit_rules
+        known = {c.name for c in rules.coordinates}
+        context: dict[str, FloatArray] = {
+            p.name: np.array([p.default]) for p in self.parameters if p.name not in known
+        }
+        context.update(out)
+        context.update(arrays)
         for name, arr in arrays.items():
-            if name == "angle_rate":
-                out["weight_angle"] = 1.0 / (self.fixed["angle_max_deg"] * arr)
-            elif name == "path_rate":
-                out["weight_path"] = 1.0 / (self.fixed["path_max_m"] * arr)
-            elif name == "threshold_fraction":
-                lam = arrays.get("activated_belief", np.array([self._default_of("activated")]))
-                out["threshold_belief"] = arr * lam
+            if name in known:
+                coordinate = rules.coordinate(name)
+                out[coordinate.replaces] = coordinate.to_field(context)
             else:
                 out[name] = arr
         return out
-
-    def _default_of(self, prefix: str) -> float:
-        return next(p.default for p in self.parameters if p.name.startswith(prefix))
 
     def to_method_params(self, values: Mapping[str, float]) -> dict[str, float]:
         """The method's parameters (paper's terms) for one point of this space."""
@@ -136,12 +135,12 @@ _BOX_DECADES = 3.0
 _PROBABILITY_MARGIN = 1e-6
 
 
-def _generic_parameters(method: str, n_goals: int, skip: Iterable[str]) -> list[FitParameter]:
+def _generic_parameters(method: str, n_goals: int) -> list[FitParameter]:
     """The registry's fittable parameters of ``method`` with a positive box for each."""
     defaults = default_settings(method)
     out = []
     for spec in get_method(method).params_type.spec():
-        if not spec.fittable or spec.optional or spec.integer or spec.name in skip:
+        if not spec.fittable:
             continue
         default = defaults[spec.name]
         if spec.name == "switch_probability":
@@ -163,43 +162,42 @@ def _generic_parameters(method: str, n_goals: int, skip: Iterable[str]) -> list[
 def fit_space(method: str, *, n_goals: int) -> FitSpace:
     """The identifiable parameters of ``method`` on trials of at least ``n_goals`` goals.
 
-    The registry says which parameters are fittable and their ranges. BOIR's weights are
-    replaced by the two rates its likelihood depends on (the maxima stay at their defaults);
-    AIRM's tB is fitted as the fraction tB/λ, so that tB <= λ holds in the whole box; AIRM's
-    window (a count of steps or seconds) is not fitted.
+    The registry says which parameters are fittable, their ranges and the coordinates of the
+    method's fit rules (:mod:`boir.filters.fitrules`): BOIR's weights are replaced by the two
+    rates its likelihood depends on (the maxima stay at their defaults); AIRM's tB is fitted
+    as the fraction tB/λ, so that tB <= λ holds in the whole box; AIRM's window (a count of
+    steps or seconds) is not fittable. The names are those of
+    :meth:`boir.filters.methods.Method.fitted_names`, in its order (what ``boir methods``
+    lists).
 
     Raises
     ------
     ParameterError
-        For a method the registry does not know or the batched engine cannot run.
+        For a method the registry does not know.
     """
     if n_goals < 2:
         raise DataError(f"trials: expected at least 2 goals, got {n_goals}")
-    defaults = default_settings(method)  # ParameterError for unknown or unbatched methods
-    kind, _, airm = kernel_of(method)
-    if kind != "boir":
-        return FitSpace(method, tuple(_generic_parameters(method, n_goals, ())))
-    maxima = {"angle_max_deg": defaults["angle_max_deg"], "path_max_m": defaults["path_max_m"]}
-    angle_rate = 1.0 / (maxima["angle_max_deg"] * defaults["weight_angle"])
-    path_rate = 1.0 / (maxima["path_max_m"] * defaults["weight_path"])
-    rates = [
-        FitParameter("angle_rate", "1/deg", 1e-5, 1.0, angle_rate, "1/(angle_max·w_angle)"),
-        FitParameter("path_rate", "1/m", 1e-4, 10.0, path_rate, "1/(path_max·w_path)"),
-    ]
-    skip = {"weight_angle", "weight_path", "threshold_belief"}
-    rest = _generic_parameters(method, n_goals, skip)
-    if airm:
-        rest.append(
-            FitParameter(
-                "threshold_fraction",
-                "1",
-                1e-3,
-                1.0,
-                defaults["threshold_belief"] / defaults["activated_belief"],
-                "tB / λ",
+    registered = get_method(method)  # ParameterError for an unknown method
+    defaults = registered.defaults()
+    rules = registered.fit_rules
+    generic = {p.name: p for p in _generic_parameters(method, n_goals)}
+    fitted = []
+    for field_name, name in registered.fitted_names():
+        coordinate = rules.for_field(field_name)
+        if coordinate is None:
+            fitted.append(generic[field_name])
+        else:
+            fitted.append(
+                FitParameter(
+                    name,
+                    coordinate.unit,
+                    coordinate.low,
+                    coordinate.high,
+                    coordinate.of_params(defaults),
+                    coordinate.doc,
+                )
             )
-        )
-    return FitSpace(method, tuple(rates + rest), maxima)
+    return FitSpace(method, tuple(fitted), {name: defaults[name] for name in rules.fixed})
 
 
 def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: bool) -> None:
@@ -228,4 +226,3 @@ def check_fittable(method: str, trials: Sequence[Trial], *, clicks_from_truth: b
         raise ParameterError(
             f"{method}: needs the recorded term (term_deg); these trials have none"
         )
-    kernel_of(method)  # ParameterError for a method without a batched kernel

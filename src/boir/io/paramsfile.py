@@ -15,14 +15,14 @@ fit). Every key is optional::
     scenarios:                     # optional: built-ins' parameters per scenario
       "4": {RBII-1: {rate_per_m: 9.0}}
 
-It is :meth:`boir.scoring.evaluation.MethodConfig.to_dict`; files of the earlier form (``methods``
+It is :meth:`boir.filters.config.MethodConfig.to_dict`; files of the earlier form (``methods``
 and ``scenarios`` only) read unchanged. :func:`write_variants` writes every parameter of every
 variant, so a file read back gives the same recognisers whatever the defaults become.
 
 Examples
 --------
 >>> import tempfile, pathlib
->>> from boir.scoring.evaluation import Variant
+>>> from boir.filters.config import Variant
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "params.yaml"
 >>> _ = write_variants(path, [Variant("BOIR-sharp", "BOIR", {"switch_probability": 0.05})])
 >>> [(v.name, v.base, v.params["switch_probability"]) for v in read_variants(path)]
@@ -40,14 +40,14 @@ from pathlib import Path
 import yaml
 
 from boir.errors import DataError, OutputError, ParameterError
+from boir.filters.config import MethodConfig, Variant
 from boir.io.yamlfile import load_yaml_file
-from boir.scoring.evaluation import MethodConfig, Variant
 
 __all__ = ["read_params_file", "read_variants", "write_params_file", "write_variants"]
 
 
 def read_params_file(path: str | Path) -> MethodConfig:
-    """A parameter file as a :class:`~boir.scoring.evaluation.MethodConfig` (variants included).
+    """A parameter file as a :class:`~boir.filters.config.MethodConfig` (variants included).
 
     Raises
     ------

@@ -11,8 +11,14 @@ from pathlib import Path
 from typing import Any
 
 from boir.errors import BoirError, GoalError, ParameterError
-from boir.filters.methods import get_method, method_names
-from boir.filters.params import DEFAULT_AIRM_WINDOW_S, MethodParams
+from boir.filters.config import MethodConfig
+from boir.filters.methods import (
+    BUILT_IN_METHODS,
+    get_method,
+    method_names,
+    node_parameter_defaults,
+)
+from boir.filters.params import MethodParams
 from boir.geometry.fields import METRICS
 from boir.geometry.grid import costmap_named
 from boir.io.goals import goals_from
@@ -22,7 +28,6 @@ from boir.ros.messages import (
     check_goal_names,
 )
 from boir.ros.records import POSE_TYPES, ObserverFactory
-from boir.scoring.evaluation import MethodConfig
 from boir.stream import Observe, StreamingRecognizer
 from boir.trial import Goal
 
@@ -144,6 +149,10 @@ def describe_parameter_sources(
     return "parameters " + "; ".join(parts)
 
 
+#: The node parameters of the built-in methods and their defaults, from the parameter classes.
+_METHOD_DEFAULTS: Mapping[str, float] = node_parameter_defaults()
+
+
 @dataclass(frozen=True)
 class NodeConfig:
     """Parameters of a boir node (the ROS parameters of the same names).
@@ -162,7 +171,10 @@ class NodeConfig:
         BOIR's parameters (:class:`boir.filters.params.BOIRParams`); every method takes the
         parameters it has (:meth:`method_params`).
     rbii1_rate_per_m, ecf_heading_gain : float
-        Baselines' parameters.
+        Baselines' parameters. These nine are the node names the built-in methods' parameter
+        classes declare (:attr:`boir.filters.params.ParamSpec.node_name`), with those classes'
+        defaults (the first built-in method's that has the name: BOIR's, AIRM's, RBII-1's,
+        ECF's); ``boir methods`` lists them.
     click_radius_m : float
         A click selects the nearest goal within this distance (4 m; positive, finite).
     time_jump_tolerance_s : float
@@ -201,15 +213,17 @@ class NodeConfig:
 
     goals: tuple[Goal, ...]
     method: str = "BOIR-AIRM"
-    airm_window_s: float = DEFAULT_AIRM_WINDOW_S
-    activated_belief: float = 0.95
-    threshold_belief: float = 0.35
-    weight_angle: float = 0.6
-    weight_path: float = 0.4
-    path_max_m: float = 25.0
-    switch_probability: float = 0.2
-    rbii1_rate_per_m: float = 5.5
-    ecf_heading_gain: float = 10.0
+    # The methods' parameters, as the registry names them for nodes (ParamSpec.node_name),
+    # with the defaults of their parameter classes (node_parameter_defaults).
+    airm_window_s: float = _METHOD_DEFAULTS["airm_window_s"]
+    activated_belief: float = _METHOD_DEFAULTS["activated_belief"]
+    threshold_belief: float = _METHOD_DEFAULTS["threshold_belief"]
+    weight_angle: float = _METHOD_DEFAULTS["weight_angle"]
+    weight_path: float = _METHOD_DEFAULTS["weight_path"]
+    path_max_m: float = _METHOD_DEFAULTS["path_max_m"]
+    switch_probability: float = _METHOD_DEFAULTS["switch_probability"]
+    rbii1_rate_per_m: float = _METHOD_DEFAULTS["rbii1_rate_per_m"]
+    ecf_heading_gain: float = _METHOD_DEFAULTS["ecf_heading_gain"]
     click_radius_m: float = 4.0
     time_jump_tolerance_s: float = 1.0
     map_frame: str = "map"
@@ -406,7 +420,7 @@ class NodeConfig:
 
         The node's parameters give every registered method's (:data:`METHOD_PARAMETERS`);
         a method ``params_file`` names takes the file's instead
-        (:meth:`boir.scoring.evaluation.MethodConfig.with_file`, as ``boir evaluate --params``).
+        (:meth:`boir.filters.config.MethodConfig.with_file`, as ``boir evaluate --params``).
         """
         return self._methods
 
@@ -445,14 +459,16 @@ class NodeConfig:
         return own.with_file(self._file_methods)
 
     def _node_method_params(self, method: str) -> MethodParams:
-        """A registered method's parameter object from the node's single parameters."""
+        """A registered method's parameter object from the node's single parameters (those of
+        its node names the node has: a method registered beyond the built-ins takes its own
+        parameters through ``params_file``)."""
         spec = get_method(method)
-        known = {p.name for p in spec.params_type.spec()}
+        own = self.parameter_names()
         return spec.params(
             {
                 field_name: getattr(self, node_name)
-                for node_name, field_name in METHOD_PARAMETERS.items()
-                if field_name in known
+                for node_name, field_name in spec.node_names.items()
+                if node_name in own
             }
         )
 
@@ -464,7 +480,7 @@ class NodeConfig:
         return StreamingRecognizer(
             observe,
             self.goals if goals is None else goals,
-            # A variant runs its base's model under its own name (boir.scoring.evaluation.Variant).
+            # A variant runs its base's model under its own name (boir.filters.config.Variant).
             method=self.method_config().recognizer(self.method),
             click_radius_m=self.click_radius_m,
             # The core orders time itself (NodeCore._clock), so the stream never sees a jump.
@@ -472,18 +488,13 @@ class NodeConfig:
         )
 
 
-#: Node parameter → the field of the same meaning in the methods' parameter objects
-#: (:mod:`boir.filters.params`); a method takes the ones it has.
+#: Node parameter → the field of the same meaning in the methods' parameter objects, as the
+#: built-in methods declare them (:attr:`boir.filters.methods.Method.node_names`); a method
+#: takes the ones it has.
 METHOD_PARAMETERS: Mapping[str, str] = {
-    "weight_angle": "weight_angle",
-    "weight_path": "weight_path",
-    "path_max_m": "path_max_m",
-    "switch_probability": "switch_probability",
-    "activated_belief": "activated_belief",
-    "threshold_belief": "threshold_belief",
-    "airm_window_s": "window_s",
-    "rbii1_rate_per_m": "rate_per_m",
-    "ecf_heading_gain": "heading_gain",
+    node_name: field_name
+    for name in BUILT_IN_METHODS
+    for node_name, field_name in get_method(name).node_names.items()
 }
 
 #: The ROS 2 node's defaults where they differ from ROS 1's.

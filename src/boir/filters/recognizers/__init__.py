@@ -7,6 +7,12 @@ Each recogniser comes twice, and the two forms agree (a test runs them side by s
 * a function over a whole trial's arrays (``boir_log_beliefs`` ...) returning the
   log-posterior of every step, for batch evaluation.
 
+What a recogniser may offer beyond :class:`Recognizer` is a protocol of its own, checked with
+``isinstance``: :class:`FastStepper` (a step on plain lists, the streaming fast path),
+:class:`GoalSetChanger` (goals join and leave), :class:`Timed` (time-based transitions),
+:class:`ReportsUpdate` (whether the last step used its observation). Every built-in recogniser
+offers the first, second and fourth; the filtered ones the third.
+
 Which recognisers exist, under which names and with which parameters, is the registry's
 business (:mod:`boir.filters.methods`); the parameter objects are in :mod:`boir.filters.params`.
 Beyond the paper's: ``CTG`` (progress along the cost-to-go) and ``BOIR-CTG`` (BOIR's model times
@@ -32,7 +38,17 @@ Examples
 from __future__ import annotations
 
 from boir.filters.params import AIRMParams, BOIRCTGParams, BOIRParams, CTGParams, TimeBasedParams
-from boir.filters.recognizers.base import PAPER_AIRM, Recognizer, airm_schedule, run
+from boir.filters.recognizers.base import (
+    PAPER_AIRM,
+    FastStepper,
+    GoalSetChanger,
+    Recognizer,
+    ReportsUpdate,
+    Timed,
+    airm_schedule,
+    min_goals_of,
+    run,
+)
 from boir.filters.recognizers.boir import BOIR, boir_log_beliefs
 from boir.filters.recognizers.ctg import BOIRCTG, CTG, boir_ctg_log_beliefs, ctg_log_beliefs
 from boir.filters.recognizers.ecf import (
@@ -55,14 +71,19 @@ __all__ = [
     "BOIRParams",
     "CTGParams",
     "ECFGeometric",
+    "FastStepper",
+    "GoalSetChanger",
     "Recognizer",
+    "ReportsUpdate",
     "TimeBasedParams",
+    "Timed",
     "airm_schedule",
     "boir_ctg_log_beliefs",
     "boir_log_beliefs",
     "ctg_log_beliefs",
     "ecf_geometric_log_beliefs",
     "ecf_log_beliefs",
+    "min_goals_of",
     "rbii1_log_beliefs",
     "run",
 ]

@@ -61,6 +61,63 @@ class Recognizer(Protocol):
         ...
 
 
+@runtime_checkable
+class FastStepper(Protocol):
+    """A recogniser with a step on plain lists of floats: the streaming fast path
+    (:class:`boir.stream.StreamingRecognizer` uses it with an observer's ``values``)."""
+
+    def step_values(
+        self,
+        angle_deg: Floats,
+        path_m: Floats,
+        euclid_m: Floats,
+        term_deg: Floats | None = None,
+        *,
+        click: int | None = None,
+        time_s: float | None = None,
+    ) -> Floats:
+        """:meth:`Recognizer.step` on one value per goal; returns the log-belief."""
+        ...
+
+
+@runtime_checkable
+class GoalSetChanger(Protocol):
+    """A recogniser whose goal set may change while it runs (goals join last, leave by index)."""
+
+    #: The fewest goals it works with.
+    min_goals: int
+
+    def add_goal(self) -> None:
+        """A goal joins the set, last, with probability ``1/N_new``."""
+        ...
+
+    def remove_goal(self, index: int) -> None:
+        """Goal ``index`` leaves the set; its mass is renormalised over the rest."""
+        ...
+
+
+@runtime_checkable
+class Timed(Protocol):
+    """A recogniser that takes time-based transitions and evidence (every filtered one)."""
+
+    def use_timing(self, timing: TimeBasedParams | None) -> None:
+        """Switch time-based transitions and evidence on (or off with None)."""
+        ...
+
+
+@runtime_checkable
+class ReportsUpdate(Protocol):
+    """A recogniser that says whether its last step used its observation (False when every
+    goal was unreachable and the belief was carried over)."""
+
+    last_step_updated: bool
+
+
+def min_goals_of(recognizer: Recognizer) -> int:
+    """The fewest goals ``recognizer`` works with (2 unless it changes goal sets and says so)."""
+    return int(recognizer.min_goals) if isinstance(recognizer, GoalSetChanger) else 2
+
+
 def _check_observation(obs: StepObservation, n_goals: int, need_term: bool = False) -> None:
     # Shapes only, and cheaply (this runs at every streaming step): NaN is caught by the filter
     # kernel at no extra cost.
@@ -411,9 +468,7 @@ def run(recognizer: Recognizer, trial: Trial) -> Trace:
 
 
 def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
-    add = getattr(recognizer, "add_goal", None)
-    remove = getattr(recognizer, "remove_goal", None)
-    if not (callable(add) and callable(remove)):
+    if not isinstance(recognizer, GoalSetChanger):
         raise ParameterError(
             f"method {recognizer.name}: cannot change its goal set (trial {trial.trial} of "
             f"scenario {trial.scenario} has goal events)"
@@ -431,15 +486,15 @@ def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
         joining = [j for j in np.flatnonzero(now).tolist() if j not in order]
         # Removals first; additions first only where the removals would leave fewer goals than
         # the recogniser needs (a set replaced by one that shares fewer than two goals).
-        enough = len(order) - len(leaving) >= int(getattr(recognizer, "min_goals", 2))
+        enough = len(order) - len(leaving) >= recognizer.min_goals
         for k in leaving if enough else ():
-            remove(order.index(k))
+            recognizer.remove_goal(order.index(k))
             order.remove(k)
         for j in joining:
-            add()
+            recognizer.add_goal()
             order.append(j)
         for k in () if enough else leaving:
-            remove(order.index(k))
+            recognizer.remove_goal(order.index(k))
             order.remove(k)
         step = StepObservation(
             angle_deg=obs.angle_deg[t, order],
