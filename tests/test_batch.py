@@ -251,7 +251,9 @@ def test_driven_by_the_registry() -> None:
     from boir.filters.methods import get_method, method_names, registered
     from boir.fitting.batch import batched_methods, default_settings
     from boir.fitting.plan import fit
-    from tests.test_methods import NEAREST
+    from tests.builders import toy_method
+
+    toy = toy_method()
 
     assert batched_methods() == method_names()
     for name in method_names():
@@ -273,12 +275,12 @@ def test_driven_by_the_registry() -> None:
     with pytest.raises(ParameterError, match=r"RBII-1.rate_per_m: expected a number in \(0.0"):
         log_beliefs("RBII-1", batch, {"rate_per_m": 0.0})
     # A method without a batched kernel runs through its function form, setting by setting.
-    with registered(NEAREST):
+    with registered(toy):
         assert "Nearest" not in batched_methods()
         lb = log_beliefs("Nearest", batch, {"length_scale_m": [1.0, 3.0]})
         for s, scale in enumerate((1.0, 3.0)):
             for b, trial in enumerate(trials):
-                want = NEAREST.log_beliefs(trial, NEAREST.params({"length_scale_m": scale}))
+                want = toy.log_beliefs(trial, toy.params({"length_scale_m": scale}))
                 np.testing.assert_array_equal(lb[s, b, : trial.n_steps], want)
         with pytest.raises(ParameterError, match=r"Nearest\.length_scale_m: expected a number"):
             log_beliefs("Nearest", batch, {"length_scale_m": -1.0})

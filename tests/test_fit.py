@@ -248,7 +248,7 @@ def test_sweep_settings_grid() -> None:
     assert len(points) == 6
     assert points[1] == {"angle_rate": 0.01, "switch_probability": 0.2}
     assert settings["weight_angle"][0] == pytest.approx(1 / (180 * 0.01))
-    with pytest.raises(ParameterError, match="no parameter 'speed'"):
+    with pytest.raises(ParameterError, match="BOIR: unknown parameter 'speed'"):
         sweep_settings("BOIR", {"speed": [1.0]}, n_goals=3)
 
 

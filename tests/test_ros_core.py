@@ -706,9 +706,11 @@ def test_the_node_builds_its_recogniser_through_the_registry() -> None:
 
 
 def test_a_registered_toy_method_runs_in_the_node() -> None:
-    from tests.test_methods import NEAREST, Nearest, NearestParams
+    from tests.builders import Nearest, NearestParams, toy_method
 
-    with registered(NEAREST):
+    toy = toy_method()
+
+    with registered(toy):
         c = config(method="Nearest")
         assert c.method_params() == NearestParams()  # none of the node's parameters is its
         core = NodeCore(c, observer_factory=straight_line, synchronous=True)

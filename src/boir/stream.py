@@ -124,40 +124,67 @@ class Belief:
         return {n: float(p) for n, p in zip(self.goal_names, self.probabilities, strict=True)}
 
 
-def _keyword_params(
-    method: str,
-    params: MethodParams | Mapping[str, object] | None,
-    *,
-    boir: BOIRParams | None,
-    **keywords: float | None,
-) -> MethodParams:
-    """The method's parameter object: ``params`` with single fields overridden by keywords.
+#: The constructor's keywords for single parameters: node names of the methods' fields
+#: (:attr:`boir.filters.methods.Method.node_names`), and AIRM's window in steps.
+_KEYWORDS = (
+    "airm_window_s",
+    "airm_window_steps",
+    "activated_belief",
+    "threshold_belief",
+    "rbii1_rate_per_m",
+    "ecf_heading_gain",
+)
 
-    The keywords are the node's names of the fields (:attr:`Method.node_names
-    <boir.filters.methods.Method.node_names>`: ``airm_window_s``, ``rbii1_rate_per_m`` ...)
-    and ``airm_window_steps``. One the method does not take is refused with the registry's
-    ParameterError, as :func:`boir.filters.methods.make_recognizer` refuses it.
+
+def _build_recognizer(
+    method: str | Recognizer,
+    params: MethodParams | Mapping[str, object] | None,
+    boir: BOIRParams | None,
+    timing: TimeBasedParams | None,
+    keywords: Mapping[str, float | None],
+) -> Recognizer:
+    """The recogniser the constructor's arguments describe.
+
+    ``params`` with single fields overridden by ``keywords`` (by their node names,
+    ``airm_window_s``, ``rbii1_rate_per_m`` ...). A keyword the method does not take, or a value
+    out of range, is refused with the registry's ParameterError, as
+    :func:`boir.filters.methods.make_recognizer` refuses it.
     """
-    spec = get_method(method)
-    names = spec.node_names
-    if "window_steps" in {s.name for s in spec.params_type.spec()}:
-        names["airm_window_steps"] = "window_steps"
-    given: dict[str, object] = {} if boir is None else dict(boir.to_dict())
-    for keyword, value in keywords.items():
-        if value is None:
-            continue
-        if keyword not in names:
+    given = {k: v for k, v in keywords.items() if v is not None}
+    if not isinstance(method, str):
+        extra = [k for k, v in {"params": params, "boir": boir, **given}.items() if v is not None]
+        if extra:
             raise ParameterError(
-                f"{spec.name}: unknown parameter {keyword!r}; expected some of "
-                f"{', '.join(names) or '(none: give params=)'}"
+                f"{extra[0]}: only for a method given by name (a ready recogniser has its "
+                "parameters)"
             )
-        given[names[keyword]] = value
-    if "window_s" in given or "window_steps" in given:
+        if timing is not None:
+            raise ParameterError(
+                "timing: only for a method given by name (call use_timing on a recogniser)"
+            )
+        return method
+    spec = get_method(method)
+    fields = {s.name for s in spec.params_type.spec()}
+    names = {k: v for k, v in spec.node_names.items() if k in _KEYWORDS}
+    if "window_steps" in fields:
+        names["airm_window_steps"] = "window_steps"
+    unknown = [k for k in given if k not in names]
+    if unknown:
+        expected = (
+            f"expected some of {', '.join(names)}"
+            if names
+            else f"{spec.name} takes its parameters through params= only"
+        )
+        raise ParameterError(
+            f"{spec.name}: unknown parameter {', '.join(map(repr, unknown))}; {expected}"
+        )
+    values: dict[str, object] = {} if boir is None else dict(boir.to_dict())
+    values.update({names[k]: v for k, v in given.items()})
+    base = spec.params(params).to_dict()
+    if "window_s" in values or "window_steps" in values:
         # A window given in one unit replaces the default in the other.
-        base = spec.params(params).to_dict()
         base["window_s"] = base["window_steps"] = None
-        return spec.params({**base, **given})
-    return spec.params({**spec.params(params).to_dict(), **given})
+    return make_recognizer(method, {**base, **values}, timing=timing)
 
 
 class StreamingRecognizer:
@@ -241,24 +268,7 @@ class StreamingRecognizer:
             "rbii1_rate_per_m": rbii1_rate_per_m,
             "ecf_heading_gain": ecf_heading_gain,
         }
-        if isinstance(method, str):
-            self.recognizer = make_recognizer(
-                method, _keyword_params(method, params, boir=boir, **keywords), timing=timing
-            )
-        else:
-            given = [
-                k for k, v in {"params": params, "boir": boir, **keywords}.items() if v is not None
-            ]
-            if given:
-                raise ParameterError(
-                    f"{given[0]}: only for a method given by name (a ready recogniser has its "
-                    "parameters)"
-                )
-            if timing is not None:
-                raise ParameterError(
-                    "timing: only for a method given by name (call use_timing on a recogniser)"
-                )
-            self.recognizer = method
+        self.recognizer = _build_recognizer(method, params, boir, timing, keywords)
         recognizer = self.recognizer
         self._fast_step: Callable[..., Floats] | None = (
             recognizer.step_values if isinstance(recognizer, FastStepper) else None
@@ -317,6 +327,14 @@ class StreamingRecognizer:
             raise GoalError(f"goals: expected at least 2 goals, got {len(goals)}")
         if not isinstance(grid, OccupancyGrid):
             raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
+        # The method and its parameters are checked before any field is solved.
+        options["method"] = _build_recognizer(
+            options.get("method", "BOIR-AIRM"),
+            options.pop("params", None),
+            options.pop("boir", None),
+            options.pop("timing", None),
+            {k: options.pop(k) for k in _KEYWORDS if k in options},
+        )
         solver = FieldSolver(
             grid, costmap, metric=metric, cache=cache, max_memory_bytes=max_field_memory_bytes
         )

@@ -14,6 +14,7 @@ from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
 from boir.cli.options import InputPaths, add_subcommand, parse_methods
 from boir.cli.output import output_folder
 from boir.errors import MissingExtraError, ParameterError
+from boir.filters.methods import get_method
 from boir.fitting.sweep import SweepRow, sweep
 from boir.io.outdir import check_output_folder
 
@@ -158,9 +159,9 @@ def run(args: argparse.Namespace) -> int:
     rows: list[SweepRow] = []
     with runner_from_args(args) as runner:
         for method in methods:
-            if method == "BOIR-AIRM" and data.clicks_from_truth:
+            if get_method(method).needs_clicks and data.clicks_from_truth:
                 raise ParameterError(
-                    "BOIR-AIRM: not swept on these trials: their clicked goal is the truth label "
+                    f"{method}: not swept on these trials: their clicked goal is the truth label "
                     "(the authors' recordings)"
                 )
             rows += sweep(

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, TypeVar
 
@@ -98,13 +98,18 @@ class ParamSpec:
     doc: str = ""
     node_name: str | None = None
 
+    @property
+    def expected(self) -> str:
+        """What a value must be, for messages: ``a number in (0.0, inf)``."""
+        lo = "(" if self.low_open else "["
+        hi = ")" if self.high_open else "]"
+        return f"{'an integer' if self.integer else 'a number'} in {lo}{self.low}, {self.high}{hi}"
+
     def check(self, value: object, owner: str) -> float | int | None:
         """``value`` as this parameter's type, or a ParameterError naming it and the range."""
         if value is None and self.optional:
             return None
-        lo = "(" if self.low_open else "["
-        hi = ")" if self.high_open else "]"
-        what = f"{'an integer' if self.integer else 'a number'} in {lo}{self.low}, {self.high}{hi}"
+        what = self.expected
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             try:
                 number = float(value)  # type: ignore[arg-type]
@@ -211,14 +216,20 @@ class MethodParams:
             raise ParameterError(
                 f"{cls.owner}: expected a mapping of parameters, got {type(data).__name__}"
             )
-        known = [s.name for s in cls.spec()]
-        unknown = [str(k) for k in data if k not in known]
+        cls.check_names(data)
+        return cls(**{str(k): v for k, v in data.items()})
+
+    @classmethod
+    def check_names(cls, names: Iterable[object], *, also: Sequence[str] = ()) -> None:
+        """Refuse names that are not fields (nor in ``also``): the one message every entry
+        point gives for a parameter the method does not have."""
+        known = [*(s.name for s in cls.spec()), *also]
+        unknown = [str(k) for k in names if k not in known]
         if unknown:
             raise ParameterError(
                 f"{cls.owner}: unknown parameter {', '.join(map(repr, unknown))}; "
                 f"expected some of {', '.join(known)}"
             )
-        return cls(**{str(k): v for k, v in data.items()})
 
 
 # The fields of BOIR and of AIRM are declared once, here; BOIRParams, AIRMParams and the

@@ -60,6 +60,7 @@ __all__ = [
     "TrialBatch",
     "batch_trials",
     "batched_methods",
+    "check_settings",
     "default_settings",
     "earliness_from_correct",
     "kernel_of",
@@ -189,6 +190,12 @@ def batch_trials(trials: Sequence[Trial]) -> list[tuple[list[int], TrialBatch]]:
 # ---- settings ---------------------------------------------------------------------------------
 
 
+def check_settings(method: str, values: Mapping[str, npt.ArrayLike]) -> int:
+    """The number of settings in ``values``; ParameterError, as the parameter objects give it,
+    for a parameter ``method`` does not have or a value out of its range."""
+    return _settings(method, values)[0]
+
+
 def _settings(
     method: str, values: Mapping[str, npt.ArrayLike]
 ) -> tuple[int, dict[str, FloatArray]]:
@@ -197,11 +204,7 @@ def _settings(
     params_type = get_method(method).params_type
     specs = {spec.name: spec for spec in params_type.spec()}
     defaults = default_settings(method)
-    unknown = sorted(set(values) - set(specs))
-    if unknown:
-        raise ParameterError(
-            f"{method}: unknown parameter {unknown[0]!r}; expected one of {', '.join(specs)}"
-        )
+    params_type.check_names(values)
     windows = [n for n in ("window_steps", "window_s") if n in values]
     if len(windows) > 1:
         raise ParameterError(f"{method}: set one of window_steps and window_s, not both")
@@ -229,12 +232,9 @@ def _settings(
         whole = arr == np.round(arr) if spec.integer else True
         bad = ~(np.isfinite(arr) & low_ok & high_ok & whole)
         if bad.any():
-            lo = "(" if spec.low_open else "["
-            hi = ")" if spec.high_open else "]"
-            kind = "an integer" if spec.integer else "a number"
+            # ParamSpec.check's message, as every entry point gives it.
             raise ParameterError(
-                f"{method}.{name}: expected {kind} in {lo}{spec.low}, {spec.high}{hi}, "
-                f"got {arr[bad][0]!r}"
+                f"{params_type.owner}.{name}: expected {spec.expected}, got {float(arr[bad][0])!r}"
             )
     airm = "threshold_belief" in out and "activated_belief" in out
     if airm and (out["threshold_belief"] > out["activated_belief"]).any():

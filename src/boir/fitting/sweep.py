@@ -13,6 +13,7 @@ from boir.errors import DataError, ParameterError
 from boir.filters.methods import get_method
 from boir.fitting.batch import (
     TrialBatch,
+    check_settings,
     score_settings,
 )
 from boir.fitting.plan import Runner, _groups_of, run_locally
@@ -31,13 +32,11 @@ def sweep_settings(
     or the method's own parameter names (``weight_angle`` ...).
     """
     space = fit_space(method, n_goals=n_goals)
-    known = set(space.names) | {spec.name for spec in get_method(method).params_type.spec()}
+    params_type = get_method(method).params_type
+    # The fit's names first (angle_rate ...), then the method's own: one vocabulary.
+    own = {spec.name for spec in params_type.spec()}
+    params_type.check_names(grid, also=[n for n in space.names if n not in own])
     for name, values in grid.items():
-        if name not in known:
-            raise ParameterError(
-                f"grid: {method} has no parameter {name!r}; expected one of "
-                f"{', '.join(sorted(known))}"
-            )
         if len(values) == 0:
             raise ParameterError(f"grid: {name} has no values")
     names = list(grid)
@@ -53,6 +52,7 @@ def sweep_settings(
             settings[n] = columns[n]
     n_points = len(points)
     settings = {k: np.broadcast_to(v, (n_points,)).copy() for k, v in settings.items()}
+    check_settings(method, settings)  # every point in range, before any task runs
     return points, settings
 
 
