@@ -83,9 +83,10 @@ TWO_GOALS = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
 
 
 def straight_line_observer(
-    goals: Sequence[Goal],
+    goals: Sequence[Goal], *, with_term: bool = False
 ) -> Callable[[float, float, float], StepObservation]:
-    """Straight-line observations of ``goals``: heading angles, distances as path lengths."""
+    """Straight-line observations of ``goals`` on an empty plane: heading angles, distances as
+    path lengths (and ECF's ``term`` = 180° - angle, ``with_term``)."""
 
     def observe(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
         dx = np.array([g.x - x_m for g in goals])
@@ -93,7 +94,8 @@ def straight_line_observer(
         bearing = np.degrees(np.arctan2(dy, dx) - yaw_rad)
         angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
         dist = np.hypot(dx, dy)
-        return StepObservation(angle_deg=angle, path_m=dist, euclid_m=dist)
+        term = 180.0 - angle if with_term else None
+        return StepObservation(angle_deg=angle, path_m=dist, euclid_m=dist, term_deg=term)
 
     return observe
 

@@ -130,26 +130,23 @@ def fitted_names(params_type: type[MethodParams], rules: FitRules) -> tuple[tupl
     return tuple(out)
 
 
-_ANGLE_RATE = FitCoordinate(
-    "angle_rate",
-    "1/deg",
-    1e-5,
-    1.0,
-    replaces="weight_angle",
-    to_field=lambda v: 1.0 / (v["angle_max_deg"] * v["angle_rate"]),
-    of_params=lambda p: 1.0 / (p["angle_max_deg"] * p["weight_angle"]),
-    doc="1/(angle_max·w_angle)",
-)
-_PATH_RATE = FitCoordinate(
-    "path_rate",
-    "1/m",
-    1e-4,
-    10.0,
-    replaces="weight_path",
-    to_field=lambda v: 1.0 / (v["path_max_m"] * v["path_rate"]),
-    of_params=lambda p: 1.0 / (p["path_max_m"] * p["weight_path"]),
-    doc="1/(path_max·w_path)",
-)
+def _rate(
+    name: str, unit: str, box: tuple[float, float], weight: str, maximum: str
+) -> FitCoordinate:
+    """BOIR's rate ``1/(maximum·weight)``, standing for ``weight`` (Eq. 1's two terms)."""
+    return FitCoordinate(
+        name,
+        unit,
+        *box,
+        replaces=weight,
+        to_field=lambda v: 1.0 / (v[maximum] * v[name]),
+        of_params=lambda p: 1.0 / (p[maximum] * p[weight]),
+        doc=f"1/({maximum.rsplit('_', 1)[0]}·w_{weight.removeprefix('weight_')})",
+    )
+
+
+_ANGLE_RATE = _rate("angle_rate", "1/deg", (1e-5, 1.0), "weight_angle", "angle_max_deg")
+_PATH_RATE = _rate("path_rate", "1/m", (1e-4, 10.0), "weight_path", "path_max_m")
 _THRESHOLD_FRACTION = FitCoordinate(
     "threshold_fraction",
     "1",

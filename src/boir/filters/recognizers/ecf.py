@@ -14,6 +14,7 @@ from boir.filters.models import (
     ecf_log_confidence_values,
     sticky_transition,
 )
+from boir.filters.params import ECFParams
 from boir.filters.recognizers.base import _has_nan, _ListStepper, _normalize_rows, _per_goal
 from boir.trial import FloatArray, Floats, Observations
 
@@ -21,7 +22,7 @@ from boir.trial import FloatArray, Floats, Observations
 class _Memoryless(_ListStepper):
     """Shared state of ECF-style recognisers: a confidence normalised over goals each step."""
 
-    def __init__(self, heading_gain: float = 10.0) -> None:
+    def __init__(self, heading_gain: float = ECFParams.heading_gain) -> None:
         ecf_log_confidence(0.0, 0.0, heading_gain=heading_gain)
         self.heading_gain = float(heading_gain)
         self._n = 0
@@ -93,7 +94,9 @@ class ECFGeometric(_Memoryless):
         )
 
 
-def ecf_log_beliefs(observations: Observations, *, heading_gain: float = 10.0) -> FloatArray:
+def ecf_log_beliefs(
+    observations: Observations, *, heading_gain: float = ECFParams.heading_gain
+) -> FloatArray:
     """ECF as published over a whole trial (needs ``term_deg``); log-belief (T, N)."""
     if observations.term_deg is None:
         raise DataError("observations.term_deg: required by ECF but missing")
@@ -103,7 +106,7 @@ def ecf_log_beliefs(observations: Observations, *, heading_gain: float = 10.0) -
 
 
 def ecf_geometric_log_beliefs(
-    observations: Observations, *, heading_gain: float = 10.0
+    observations: Observations, *, heading_gain: float = ECFParams.heading_gain
 ) -> FloatArray:
     """ECF-geometric over a whole trial; log-belief (T, N)."""
     return _normalize_rows(

@@ -6,9 +6,7 @@ from boir.filters.models import (
     distance_log_likelihood,
     distance_log_likelihood_values,
 )
-from boir.filters.params import (
-    TimeBasedParams,
-)
+from boir.filters.params import RBII1Params, TimeBasedParams
 from boir.filters.recognizers.base import _Recursive, _run_timed_filter
 from boir.trial import FloatArray, Floats, Observations
 
@@ -29,8 +27,8 @@ class RBII1(_Recursive):
 
     def __init__(
         self,
-        rate_per_m: float = 5.5,
-        switch_probability: float = 0.2,
+        rate_per_m: float = RBII1Params.rate_per_m,
+        switch_probability: float = RBII1Params.switch_probability,
         *,
         timing: TimeBasedParams | None = None,
     ) -> None:
@@ -49,8 +47,8 @@ class RBII1(_Recursive):
 def rbii1_log_beliefs(
     observations: Observations,
     *,
-    rate_per_m: float = 5.5,
-    switch_probability: float = 0.2,
+    rate_per_m: float = RBII1Params.rate_per_m,
+    switch_probability: float = RBII1Params.switch_probability,
     time_s: FloatArray | None = None,
     timing: TimeBasedParams | None = None,
 ) -> FloatArray:
