@@ -346,6 +346,94 @@ def test_fuzz_trajectories(edits: list[tuple[Any, ...]], names: bool) -> None:
         check(lambda: read_trajectory_csv(damaged, scenario_names=names))
 
 
+# ---- the files of fit, sweep and replay ------------------------------------------------------
+
+
+@cache
+def fit_files_seed() -> Path:
+    from types import SimpleNamespace
+
+    from boir.io.fitfiles import fit_record, write_cv_csv, write_fit_json
+    from boir.io.groupsfile import write_groups_csv
+    from boir.io.observationsfile import write_observations_csv
+    from boir.io.sweepfile import write_sweep_csv
+    from boir.trial import Observations
+
+    folder = _seed_dir() / "fit-files"
+    folder.mkdir()
+    write_groups_csv(folder / "groups.csv", {("1", 1): "A", ("1", 2): "B", ("2", 1): "A"})
+    cv: dict[str, Any] = {
+        "fold": "1", "held_out": "0 1", "scenario": "1", "method": "BOIR", "n_trials": 2,
+        "accuracy": 81.5, "logloss": 0.25, "earliness": 0.375,
+    }  # fmt: skip
+    rows = [SimpleNamespace(**cv, variant=v) for v in ("BOIR", "BOIR-fit")]
+    write_cv_csv(folder / "cv.csv", rows)
+    fold = SimpleNamespace(name="1", held_out=(0, 1))
+    record = fit_record([], [fold], weighting="step", by=None, starts=2, seed=0)
+    record["fits"] = [{"method": "BOIR", "scenario": "*", "fold": "all", "objective": 0.2,
+                       "default_objective": float("inf"), "values": {"angle_rate": 0.02},
+                       "params": {"weight_angle": 0.9}}]  # fmt: skip
+    record["in_sample"] = [{**cv, "variant": "BOIR-fit"}]
+    write_fit_json(folder / "fit.json", record)
+    sweep = [SimpleNamespace(setting=k, point={"angle_rate": 0.01 * k, "switch_probability": 0.1},
+                             scenario="1", method="BOIR", n_trials=3, accuracy=70.0 + k,
+                             logloss=0.3, earliness=0.5) for k in range(3)]  # fmt: skip
+    write_sweep_csv(folder / "sweep.csv", ["angle_rate", "switch_probability"], sweep)
+    rng = np.random.default_rng(3)
+    euclid = rng.uniform(1, 5, (4, 3))
+    obs = Observations(angle_deg=rng.uniform(0, 180, (4, 3)), path_m=euclid * 1.5,
+                       euclid_m=euclid)  # fmt: skip
+    write_observations_csv(folder / "observations.csv", [("1", 1, obs), ("2", 7, obs)])
+    return folder
+
+
+def _fit_file_readers() -> dict[str, Callable[[Path], object]]:
+    from boir.io.fitfiles import read_cv_csv, read_fit_json
+    from boir.io.groupsfile import read_groups_csv
+    from boir.io.observationsfile import read_observations_csv
+    from boir.io.sweepfile import read_sweep_csv
+
+    return {
+        "groups.csv": read_groups_csv,
+        "cv.csv": read_cv_csv,
+        "fit.json": read_fit_json,
+        "sweep.csv": read_sweep_csv,
+        "observations.csv": read_observations_csv,
+    }
+
+
+_FIT_FILES = ["groups.csv", "cv.csv", "fit.json", "sweep.csv", "observations.csv"]
+
+
+def test_fit_file_seeds_read_back() -> None:
+    # The undamaged seeds are valid: the fuzzing starts from files the readers accept.
+    for name, read in _fit_file_readers().items():
+        assert read(fit_files_seed() / name), name
+
+
+@FUZZ
+@given(edits=EDITS, which=st.sampled_from(_FIT_FILES))
+def test_fuzz_fit_sweep_and_replay_files(edits: list[tuple[Any, ...]], which: str) -> None:
+    read = _fit_file_readers()[which]
+    with copy_of(fit_files_seed() / which) as damaged:
+        _edit_file(damaged, edits)
+        check(lambda: read(damaged))
+
+
+@FUZZ
+@given(doc=st.one_of(_VALUES, st.fixed_dictionaries({"objective": _SCALARS,
+       "folds": st.lists(_VALUES, max_size=3), "fits": st.lists(_VALUES, max_size=3),
+       "in_sample": st.lists(_VALUES, max_size=3)})))  # fmt: skip
+def test_fuzz_fit_json_documents(doc: Any) -> None:
+    import json
+
+    from boir.io.fitfiles import read_fit_json
+
+    with copy_of(fit_files_seed() / "fit.json") as damaged:
+        damaged.write_text(json.dumps(doc), "utf-8")
+        check(lambda: read_fit_json(damaged))
+
+
 # ---- ROS bags ----------------------------------------------------------------------------------
 
 

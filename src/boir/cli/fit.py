@@ -3,9 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import dataclasses
-import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -14,7 +11,7 @@ from typing import Any
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
 from boir.cli.options import parse_methods
 from boir.cli.output import format_table, output_folder
-from boir.errors import DataError, MissingExtraError, ParameterError
+from boir.errors import MissingExtraError, ParameterError
 from boir.fitting.cv import (
     CVRow,
     cross_validate,
@@ -23,26 +20,16 @@ from boir.fitting.cv import (
     kfold_folds,
     objective_profile,
 )
-from boir.fitting.plan import Fold, MethodFit, fit
+from boir.fitting.plan import MethodFit, fit
 from boir.fitting.space import WEIGHTINGS, fit_space
+from boir.io.fitfiles import fit_record, write_cv_csv, write_fit_json
+from boir.io.groupsfile import read_groups_csv
 from boir.io.outdir import check_output_folder
 from boir.io.paramsfile import write_variants
 from boir.scoring.evaluation import MethodConfig, Variant
 from boir.trial import Trial
 
-__all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]
-
-CV_HEADER = (
-    "fold",
-    "held_out",
-    "scenario",
-    "method",
-    "variant",
-    "n_trials",
-    "accuracy",
-    "logloss",
-    "earliness",
-)
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: Any) -> None:
@@ -107,39 +94,6 @@ def add_parser(sub: Any) -> None:
     parser.set_defaults(func=run)
 
 
-def read_groups_csv(path: Path) -> dict[tuple[str, int], str]:
-    """``(scenario, trial) -> group`` from a CSV with columns ``scenario,trial,group``.
-
-    Raises
-    ------
-    DataError
-        Naming the file and line of a missing column, bad trial number or duplicate.
-    """
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        raise DataError(f"{path}: cannot read the groups file ({err})") from err
-    reader = csv.DictReader(text.splitlines())
-    missing = {"scenario", "trial", "group"} - set(reader.fieldnames or [])
-    if missing:
-        raise DataError(f"{path}: expected columns scenario,trial,group; missing {sorted(missing)}")
-    out: dict[tuple[str, int], str] = {}
-    for line, row in enumerate(reader, start=2):
-        try:
-            key = (row["scenario"].strip(), int(row["trial"]))
-        except (TypeError, ValueError):
-            raise DataError(
-                f"{path}, line {line}: trial: expected an integer, got {row['trial']!r}"
-            ) from None
-        group = (row["group"] or "").strip()
-        if not group:
-            raise DataError(f"{path}, line {line}: group: expected a name, got nothing")
-        if key in out:
-            raise DataError(f"{path}, line {line}: scenario {key[0]} trial {key[1]} appears twice")
-        out[key] = group
-    return out
-
-
 def _defaults_for(authors: bool) -> Any:
     # The paper's per-scenario RBII-1 rates and AIRM's 10-step window belong to the authors'
     # recordings only (MethodConfig.paper); elsewhere the registry's defaults.
@@ -181,28 +135,6 @@ def variants_of(
         Variant(name, method, params.get(name, {}), per_scenario.get(name, {}))
         for name, method in base.items()
     ]
-
-
-def _fit_json(fits: Sequence[MethodFit], args: argparse.Namespace, folds: Sequence[Fold]) -> Any:
-    return {
-        "objective": "logloss (mean -log10 P(true goal))",
-        "weighting": args.weighting,
-        "by": args.by,
-        "starts": args.starts,
-        "seed": args.seed,
-        "folds": [{"name": f.name, "held_out": list(f.held_out)} for f in folds],
-        "fits": [dataclasses.asdict(f) for f in fits],
-    }
-
-
-def write_cv_csv(path: Path, rows: Sequence[CVRow]) -> Path:
-    """``cv.csv``: one row per fold, scenario, method and variant (default, fitted)."""
-    with path.open("w", encoding="utf-8", newline="") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(CV_HEADER)
-        for r in rows:
-            writer.writerow([getattr(r, k) for k in CV_HEADER])
-    return path
 
 
 def _num(value: float) -> str:
@@ -317,10 +249,11 @@ def run(args: argparse.Namespace) -> int:
     methods = parse_methods(args.methods)
     names = variant_names(methods, args.name)
     check_output_folder(args.out, force=args.force)
+    groups = None if args.groups is None else read_groups_csv(args.groups)
     data = load_data(args.data, args.truth)
     trials = data.trials
-    if args.groups is not None:
-        folds = group_folds(trials, read_groups_csv(args.groups))
+    if groups is not None:
+        folds = group_folds(trials, groups)
     else:
         folds = kfold_folds(trials, 5 if args.cv is None else args.cv, seed=args.seed)
     by_scenario = args.by == "scenario"
@@ -373,9 +306,16 @@ def run(args: argparse.Namespace) -> int:
     ) as staging:
         write_variants(staging / "params.yaml", variants)
         write_cv_csv(staging / "cv.csv", cv_rows)
-        record = _fit_json(fits, args, folds)
-        record["in_sample"] = [dataclasses.asdict(r) for r in in_sample]
-        (staging / "fit.json").write_text(json.dumps(record, indent=2) + "\n", "utf-8")
+        record = fit_record(
+            fits,
+            folds,
+            weighting=args.weighting,
+            by=args.by,
+            starts=args.starts,
+            seed=args.seed,
+            in_sample=in_sample,
+        )
+        write_fit_json(staging / "fit.json", record)
         _report(
             staging,
             trials,

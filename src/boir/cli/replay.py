@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import logging
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -36,6 +34,7 @@ from boir.io.events import Event, events_for, read_events_csv
 from boir.io.fieldcache import FieldCache
 from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
+from boir.io.observationsfile import write_observations_csv
 from boir.io.outdir import check_output_folder
 from boir.io.trajectories import TrajectoryTable, read_trajectory_csv
 from boir.scoring.evaluation import Evaluation, MethodConfig
@@ -44,9 +43,6 @@ from boir.trial import Click, Trial
 __all__ = ["add_parser", "goal_files", "run"]
 
 _log = logging.getLogger(__name__)
-
-OBSERVATIONS_HEADER = ("scenario", "trial", "step", "goal", "angle_deg", "path_m", "euclid_m")
-
 
 _SUMMARY = "recompute observations from robot poses on the map and evaluate them"
 
@@ -246,28 +242,6 @@ def _trial(
     )
 
 
-def _write_observations(path: Path, trials: list[Trial]) -> None:
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(OBSERVATIONS_HEADER)
-        for trial in trials:
-            obs = trial.observations
-            for step in range(trial.n_steps):
-                for goal in range(trial.n_goals):
-                    path_m = float(obs.path_m[step, goal])
-                    writer.writerow(
-                        [
-                            trial.scenario,
-                            trial.trial,
-                            step,
-                            goal + 1,
-                            repr(float(obs.angle_deg[step, goal])),
-                            "inf" if math.isinf(path_m) else repr(path_m),
-                            repr(float(obs.euclid_m[step, goal])),
-                        ]
-                    )
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``boir replay``.
 
@@ -336,7 +310,9 @@ def run(args: argparse.Namespace) -> int:
     inputs += [p for p in (args.truth, args.params, args.events) if p is not None]
 
     def observations(staging: Path, _result: Evaluation, _written: list[Path]) -> list[str]:
-        _write_observations(staging / "observations.csv", trials)
+        write_observations_csv(
+            staging / "observations.csv", [(t.scenario, t.trial, t.observations) for t in trials]
+        )
         return []
 
     return finish_evaluation(args, request, trials, inputs=inputs, also_write=observations)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -16,6 +15,7 @@ from boir.cli.output import output_folder
 from boir.errors import MissingExtraError, ParameterError
 from boir.fitting.sweep import SweepRow, sweep
 from boir.io.outdir import check_output_folder
+from boir.io.sweepfile import write_sweep_csv
 
 __all__ = ["add_parser", "parse_grid", "run"]
 
@@ -83,38 +83,6 @@ def parse_grid(specs: Sequence[str]) -> dict[str, list[float]]:
             ) from None
         out[name] = [float(v) for v in values]
     return out
-
-
-def write_sweep_csv(path: Path, names: Sequence[str], rows: Sequence[SweepRow]) -> Path:
-    """``sweep.csv``: setting, swept values, scenario, method, n_trials, the three means."""
-    with path.open("w", encoding="utf-8", newline="") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(
-            [
-                "setting",
-                *names,
-                "scenario",
-                "method",
-                "n_trials",
-                "accuracy",
-                "logloss",
-                "earliness",
-            ]
-        )
-        for r in rows:
-            writer.writerow(
-                [
-                    r.setting,
-                    *(repr(r.point[n]) for n in names),
-                    r.scenario,
-                    r.method,
-                    r.n_trials,
-                    repr(r.accuracy),
-                    repr(r.logloss),
-                    repr(r.earliness),
-                ]
-            )
-    return path
 
 
 def _heatmaps(folder: Path, grid: dict[str, list[float]], rows: Sequence[SweepRow]) -> list[Path]:

@@ -29,7 +29,7 @@ import stat
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from boir.errors import BoirError
+from boir.errors import BoirError, short_repr
 
 __all__ = [
     "MAX_INPUT_FILE_BYTES",
@@ -37,6 +37,7 @@ __all__ = [
     "read_csv_rows",
     "read_regular_file",
     "read_regular_text",
+    "read_typed_csv",
 ]
 
 #: The largest input file boir reads whole by default (256 MiB): far above any map image,
@@ -142,13 +143,15 @@ def read_csv_rows(
     error: type[BoirError],
     what: str,
     expected: str | None = None,
+    encoding: str = "utf-8",
 ) -> list[dict[str, str]]:
     """The rows of a CSV file with a header row, as dicts; ``error`` if a column is missing.
 
     ``expected`` is how the message describes the header (default: ``columns`` joined by
-    commas). The file is read as :func:`read_regular_text` reads it.
+    commas). The file is read as :func:`read_regular_text` reads it. A field missing from a
+    short row is None.
     """
-    content = read_regular_text(path, error=error, what=what)
+    content = read_regular_text(path, error=error, what=what, encoding=encoding)
     try:
         with io.StringIO(content, newline="") as handle:
             reader = csv.DictReader(handle)
@@ -161,6 +164,61 @@ def read_csv_rows(
             return list(reader)
     except csv.Error as err:
         raise error(f"{path}: cannot read ({err})") from err
+
+
+#: What each column type of :func:`read_typed_csv` expects, for its messages.
+_EXPECTED = {str: "text", int: "an integer", float: "a number"}
+
+
+def read_typed_csv(
+    path: Path,
+    columns: Sequence[tuple[str, type[str] | type[int] | type[float]]],
+    *,
+    error: type[BoirError],
+    what: str,
+    encoding: str = "utf-8",
+) -> list[dict[str, str | int | float]]:
+    """The rows of a CSV file with a header row, each field converted to its column's type.
+
+    ``columns`` are ``(name, str | int | float)`` pairs; other columns are left out, and a
+    float column accepts ``inf`` and ``nan`` as Python writes them. The file is read as
+    :func:`read_csv_rows` reads it (a regular file within the size limit).
+
+    Raises
+    ------
+    BoirError
+        Of class ``error``: a column is missing, a row is short, or a field is not of its
+        column's type, naming the file, line and column.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from boir.errors import DataError
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
+    >>> _ = path.write_text("name,n,x\\na,2,inf\\nb,x,1\\n")
+    >>> read_typed_csv(path, [("name", str), ("n", int)], error=DataError, what="table")
+    Traceback (most recent call last):
+    ...
+    boir.errors.DataError: ...t.csv, line 3, column n: expected an integer, got 'x'
+    """
+    names = [name for name, _ in columns]
+    rows = read_csv_rows(path, names, error=error, what=what, encoding=encoding)
+    out: list[dict[str, str | int | float]] = []
+    for line, row in enumerate(rows, start=2):
+        typed: dict[str, str | int | float] = {}
+        for name, kind in columns:
+            text = row.get(name)
+            if text is None:
+                raise error(f"{path}, line {line}: no field {name!r} (the row is short)")
+            try:
+                typed[name] = kind(text)
+            except ValueError:
+                raise error(
+                    f"{path}, line {line}, column {name}: expected {_EXPECTED[kind]}, got "
+                    f"{short_repr(text)}"
+                ) from None
+        out.append(typed)
+    return out
 
 
 def parse_finite(
