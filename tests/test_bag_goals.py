@@ -132,7 +132,7 @@ def test_recognize_equals_bag2trial_and_evaluate_with_goal_changes(
 
     monkeypatch.setattr(cli_bags, "write_belief_bag", spy)
     argv = ["recognize", str(bag), "--goals", str(goals_path), "--out", str(tmp_path / "o.bag")]
-    assert main([*argv, "--method", method]) == 0
+    assert main([*argv, "--methods", method]) == 0
     folder = tmp_path / "trial"
     argv = ["bag2trial", str(bag), "--goals", str(goals_path), "--out", str(folder)]
     assert main([*argv, "--truth", "a>b"]) == 0

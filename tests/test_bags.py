@@ -357,7 +357,7 @@ def test_recognize_writes_the_in_memory_beliefs(
                 str(goals_file),
                 "--out",
                 str(out),
-                "--method",
+                "--methods",
                 "BOIR",
                 "--force",
             ]
@@ -429,7 +429,7 @@ def test_fixed_rate_sampling_and_map_file(tmp_path: Path, goals_file: Path) -> N
                 "4",
                 "--out",
                 str(out),
-                "--method",
+                "--methods",
                 "RBII-1",
             ]
         )

@@ -82,7 +82,7 @@ def test_methods_option_and_paper_rounding(recordings: Callable[..., Path], tmp_
         assert round(float(row[5]), 2) == float(row[5])
 
 
-def test_unknown_method_is_one_line_error(
+def test_unknown_method_is_a_one_line_usage_error(
     recordings: Callable[..., Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     code = main(
@@ -97,7 +97,7 @@ def test_unknown_method_is_one_line_error(
         ]
     )
     err = capsys.readouterr().err
-    assert code == 1
+    assert code == 2
     assert err.count("\n") == 1
     assert "unknown method 'Kalman'" in err
     assert not (tmp_path / "o").exists()
@@ -168,11 +168,11 @@ def test_help_of_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:
         assert "usage: boir" in capsys.readouterr().out
 
 
-def test_usage_errors_are_one_line_and_exit_1(capsys: pytest.CaptureFixture[str]) -> None:
+def test_usage_errors_are_one_line_and_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
     for argv in (["reproduce"], ["nope"], ["reproduce", "x", "--out", "y", "--bogus"]):
         with pytest.raises(SystemExit) as exit_info:
             main(argv)
-        assert exit_info.value.code == 1
+        assert exit_info.value.code == 2
         err = capsys.readouterr().err
         assert err.count("\n") == 1
         assert "error:" in err

@@ -232,9 +232,9 @@ def test_toy_method_in_the_cli(
     assert "Nearest" in listing
     assert "length_scale_m" in listing
     args = build_parser().parse_args(
-        ["recognize", "x.bag", "--goals", "g.yaml", "--out", "o.bag", "--method", "Nearest"]
+        ["recognize", "x.bag", "--goals", "g.yaml", "--out", "o.bag", "--methods", "Nearest"]
     )
-    assert args.method == "Nearest"
+    assert args.methods == ["Nearest"]
 
 
 def test_after_unregistering_the_toy_method_is_unknown() -> None:

@@ -43,7 +43,7 @@ def test_recognize_and_bag2trial_evaluate_give_the_same_beliefs(
     monkeypatch.setattr(cli_bags, "write_belief_bag", spy)
     out_bag = tmp_path / "out.bag"
     argv = ["recognize", str(bag), "--goals", str(goals), "--out", str(out_bag)]
-    assert main([*argv, "--method", method]) == 0
+    assert main([*argv, "--methods", method]) == 0
 
     folder = tmp_path / "trial"
     argv = ["bag2trial", str(bag), "--goals", str(goals), "--out", str(folder), "--truth", "a>b>c"]

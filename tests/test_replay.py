@@ -150,7 +150,7 @@ def test_replay_in_two_threads_writes_the_same_files(
 ) -> None:
     one, two = open_arena["root"] / "one", open_arena["root"] / "two"
     assert _replay(open_arena, "--quiet", "--out", str(one)) == 0
-    assert _replay(open_arena, "--quiet", "--out", str(two), "--workers", "2") == 0
+    assert _replay(open_arena, "--quiet", "--out", str(two), "--threads", "2") == 0
     names = sorted(p.name for p in one.iterdir())
     assert names == sorted(p.name for p in two.iterdir())
     assert "observations.csv" in names
@@ -158,8 +158,8 @@ def test_replay_in_two_threads_writes_the_same_files(
         if name == "boir-run.json":
             continue  # the run record holds the command line and the time: it differs
         assert (one / name).read_bytes() == (two / name).read_bytes(), name
-    assert _replay(open_arena, "--out", str(open_arena["root"] / "bad"), "--workers", "0") == 1
-    assert "--workers: expected an integer >= 1, got 0" in capsys.readouterr().err
+    assert _replay(open_arena, "--out", str(open_arena["root"] / "bad"), "--threads", "0") == 1
+    assert "--threads: expected an integer >= 1, got 0" in capsys.readouterr().err
 
 
 def test_replay_needs_events_for_goal_changes(

@@ -79,7 +79,7 @@ def replayed(tmp_path_factory: pytest.TempPathFactory, field_cache: Path) -> Pat
             "BOIR",
             "--cache-dir",
             str(field_cache),
-            "--workers",
+            "--threads",
             "2",
         ]
     )

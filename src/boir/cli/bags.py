@@ -23,6 +23,7 @@ from boir.cli.options import (
     add_field_memory_option,
     add_subcommand,
     field_memory_limit,
+    parse_methods,
     read_params_file,
 )
 from boir.cli.output import output_folder
@@ -50,7 +51,8 @@ from boir.io.outdir import check_output_folder
 from boir.scoring.evaluation import MethodConfig
 
 __all__ = [
-    "add_parser",
+    "add_bag2trial_parser",
+    "add_recognize_parser",
     "check_options",
     "make_bag_recognizer",
     "run_bag2trial",
@@ -145,34 +147,27 @@ def _add_input_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace an existing output")
 
 
-_BAG2TRIAL_SUMMARY = "make a boir trial from a ROS 1 or ROS 2 bag"
-
-_RECOGNIZE_SUMMARY = "run a recogniser over a ROS bag and write the belief into a copy"
-
-
 def _add_bag_command(
     sub: Any,
     name: str,
     run_command: Callable[[argparse.Namespace], int],
-    summary: str,
     *,
     out_metavar: str,
     out_help: str,
 ) -> argparse.ArgumentParser:
     """A subcommand reading a bag: the input options, then what ``--out`` (required) writes."""
-    parser = add_subcommand(sub, name, run_command, summary, _BAG_INPUT)
+    parser = add_subcommand(sub, name, run_command, _BAG_INPUT, quiet="no summary line")
     _add_input_options(parser)
     parser.add_argument("--out", required=True, type=Path, metavar=out_metavar, help=out_help)
     return parser
 
 
-def add_parser(sub: Any) -> None:
-    """Register ``bag2trial`` and ``recognize``."""
+def add_bag2trial_parser(sub: Any) -> None:
+    """Register ``bag2trial``."""
     p = _add_bag_command(
         sub,
         "bag2trial",
         run_bag2trial,
-        _BAG2TRIAL_SUMMARY,
         out_metavar="TRIAL",
         out_help="the trial folder to write (boir's trial files; refused if it exists "
         "and is not empty, unless --force)",
@@ -186,20 +181,23 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--scenario", default="bag", help="scenario label (default bag)")
     p.add_argument("--trial", default="1", help="trial number, >= 1 (default 1)")
 
+
+def add_recognize_parser(sub: Any) -> None:
+    """Register ``recognize``."""
     r = _add_bag_command(
         sub,
         "recognize",
         run_recognize,
-        _RECOGNIZE_SUMMARY,
         out_metavar="OUT_BAG",
         out_help="the bag to write, same format as BAG: a .bag file for a ROS 1 BAG, a folder "
         "(not named .bag, .mcap or .db3) for a ROS 2 BAG; refused if it exists, unless --force",
     )
     r.add_argument(
-        "--method",
-        default="BOIR-AIRM",
+        "--methods",
+        nargs="+",
+        default=["BOIR-AIRM"],
         metavar="METHOD",
-        help=f"the recogniser: {', '.join(method_names())} or a --params variant "
+        help=f"the recogniser, one: {', '.join(method_names())} or a --params variant "
         "(default BOIR-AIRM)",
     )
     r.add_argument(
@@ -317,11 +315,12 @@ def run_bag2trial(args: argparse.Namespace) -> int:
             name=trial.scenario, goals=goals, map_path="map.yaml", title=f"from {args.bag}"
         )
         save_trials(staging, [trial], {trial.scenario: info})
-    print(
-        f"wrote {args.out}: {trial.n_steps} steps, {trial.n_goals} goals, "
-        f"{len(trial.clicks)} clicks, {trial.time_s[-1]:.1f} s"
-        + (f", {len(trial.goal_events)} goal events" if trial.goal_events else "")
-    )
+    if not args.quiet:
+        print(
+            f"wrote {args.out}: {trial.n_steps} steps, {trial.n_goals} goals, "
+            f"{len(trial.clicks)} clicks, {trial.time_s[-1]:.1f} s"
+            + (f", {len(trial.goal_events)} goal events" if trial.goal_events else "")
+        )
     return 0
 
 
@@ -365,7 +364,13 @@ def run_recognize(args: argparse.Namespace) -> int:
     if (out.exists() or out.is_symlink()) and not args.force:
         raise OutputError(f"{out}: exists; pass --force to replace it")
     config = None if args.params is None else read_params_file(args.params)
-    recognizer = make_bag_recognizer(args.method, args.airm_window, config)
+    chosen = parse_methods(args.methods, config, default=["BOIR-AIRM"])
+    if len(chosen) != 1:
+        raise ParameterError(
+            f"--methods: recognize runs one method, got {len(chosen)} ({', '.join(chosen)})"
+        )
+    method = chosen[0]
+    recognizer = make_bag_recognizer(method, args.airm_window, config)
     made = _bag_trial(args)
     trace = run(recognizer, made.trial)
     write_belief_bag(
@@ -380,10 +385,10 @@ def run_recognize(args: argparse.Namespace) -> int:
         # After a goal-set change each belief names the goals present then, as the node's does.
         present=made.trial.present_per_step if made.trial.goal_events else None,
     )
-    names = made.trial.goal_names
-    final = names[int(trace.estimate[-1])]
-    print(
-        f"wrote {out}: {made.trial.n_steps} beliefs on {args.belief_topic} "
-        f"({args.method}); final most probable goal {final!r}"
-    )
+    if not args.quiet:
+        final = made.trial.goal_names[int(trace.estimate[-1])]
+        print(
+            f"wrote {out}: {made.trial.n_steps} beliefs on {args.belief_topic} "
+            f"({method}); final most probable goal {final!r}"
+        )
     return 0

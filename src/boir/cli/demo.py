@@ -54,13 +54,12 @@ __all__ = ["DEMO_METHODS", "add_parser", "run"]
 DEMO_METHODS = DEFAULT_CLI_METHODS
 
 
-_SUMMARY = "simulate the built-in scenarios, compare every method, write a report"
 _TITLE = "boir demo: intent recognition on simulated teleoperation"
 
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "demo", run, _SUMMARY)
+    parser = add_subcommand(sub, "demo", run, quiet="no progress bar, no tables")
     add_output_options(parser, "report folder", metavar="DIR", default=Path("boir-demo"))
     add_trial_options(
         parser, seed_help="random seed (default 0); the same seed gives the same report"
@@ -87,7 +86,6 @@ def add_parser(sub: Any) -> None:
     parser.add_argument(
         "--no-cache", action="store_true", help="solve the fields afresh and keep nothing"
     )
-    parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -39,8 +39,6 @@ PLOT_EXTRA_NOTE = (
 #: The bar charts of a report.
 REPORT_METRICS = ("accuracy", "logloss", "earliness")
 
-_SUMMARY = "evaluate the recognisers on a boir trial folder"
-
 _INPUTS = InputPaths(
     "trials_dir", "DIR", "boir trial folders (their scenario names must not clash)", many=True
 )
@@ -48,7 +46,7 @@ _INPUTS = InputPaths(
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "evaluate", run, _SUMMARY, _INPUTS)
+    parser = add_subcommand(sub, "evaluate", run, _INPUTS)
     add_evaluation_options(parser)
     parser.add_argument(
         "--report",

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
-from boir.cli.options import parse_methods
+from boir.cli.options import InputPaths, add_subcommand, parse_methods
 from boir.cli.output import format_table, output_folder
 from boir.errors import MissingExtraError, ParameterError
 from boir.fitting.cv import (
@@ -34,21 +34,17 @@ __all__ = ["add_parser", "run"]
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
+    parser = add_subcommand(
+        sub,
         "fit",
-        help="learn recognisers' parameters from trials, validated on held-out trials",
-        description="Fit each method's identifiable parameters (BOIR: angle rate per degree, "
-        "path rate per metre and the switch probability Δ) by minimising the log-loss of the "
-        "true goal with multi-start L-BFGS-B, on anything evaluate or reproduce reads. "
-        "Writes params.yaml (a variant per method, usable with --params), fit.json, cv.csv "
-        "(default and fitted variant on each held-out fold), boir-run.json and index.html.",
-    )
-    parser.add_argument(
-        "data",
-        nargs="+",
-        type=Path,
-        metavar="DATA",
-        help="boir trial folders and/or the authors' data_collection folder",
+        run,
+        InputPaths(
+            "data",
+            "DATA",
+            "boir trial folders and/or the authors' data_collection folder",
+            many=True,
+        ),
+        quiet="print nothing but errors and warnings",
     )
     parser.add_argument(
         "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
@@ -90,8 +86,6 @@ def add_parser(sub: Any) -> None:
     )
     parser.add_argument("--out", required=True, type=Path, metavar="FIT_DIR", help="output folder")
     parser.add_argument("--force", action="store_true", help="write into a non-empty FIT_DIR")
-    parser.add_argument("--quiet", action="store_true", help="print nothing")
-    parser.set_defaults(func=run)
 
 
 def _defaults_for(authors: bool) -> Any:
@@ -245,7 +239,14 @@ def _report(
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir fit``."""
+    """Run ``boir fit``.
+
+    Fit each method's identifiable parameters (BOIR: angle rate per degree, path rate per
+    metre and the switch probability Δ) by minimising the log-loss of the true goal with
+    multi-start L-BFGS-B, on anything evaluate or reproduce reads. Writes params.yaml (a
+    variant per method, usable with --params), fit.json, cv.csv (default and fitted variant
+    on each held-out fold), boir-run.json and index.html.
+    """
     methods = parse_methods(args.methods)
     names = variant_names(methods, args.name)
     check_output_folder(args.out, force=args.force)

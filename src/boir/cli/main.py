@@ -1,4 +1,9 @@
-"""Entry point of the ``boir`` command."""
+"""Entry point of the ``boir`` command.
+
+The parser of a command is built only when that command runs (or its ``--help`` is asked for):
+``boir --help`` and ``boir --version`` list the commands from :mod:`boir.cli.commands` and
+import no subcommand module, so neither numpy nor scipy.
+"""
 
 from __future__ import annotations
 
@@ -6,18 +11,17 @@ import argparse
 import logging
 import sys
 import time
+import traceback
 import warnings
-from collections.abc import Sequence
-from typing import NoReturn
+from collections.abc import Callable, Collection, Sequence
+from typing import Any
 
 from boir import __version__
-from boir.cli import bags, demo, evaluate, fit, methods, replay, reproduce, simulate, sweep
+from boir.cli.commands import COMMANDS
+from boir.cli.usage import USAGE_EXIT_CODE, Parser, UsageError, unknown_options_message
 from boir.errors import BoirError
 
 __all__ = ["build_parser", "main"]
-
-#: Subcommand modules, in the order ``boir --help`` lists them.
-_SUBCOMMANDS = [demo, reproduce, replay, simulate, evaluate, fit, sweep, bags, methods]
 
 
 def _show_warning(
@@ -32,54 +36,177 @@ def _show_warning(
     logging.getLogger("boir").warning("%s", " ".join(str(message).split()))
 
 
-class _Parser(argparse.ArgumentParser):
-    """Usage errors, like every other error, as one line on stderr and exit code 1."""
+# Each command's options, added by its own module, imported only when the command is built.
+def _demo(sub: Any) -> None:
+    from boir.cli import demo
 
-    def error(self, message: str) -> NoReturn:
-        self.exit(1, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+    demo.add_parser(sub)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``boir`` with every subcommand."""
-    parser = _Parser(
+def _reproduce(sub: Any) -> None:
+    from boir.cli import reproduce
+
+    reproduce.add_parser(sub)
+
+
+def _replay(sub: Any) -> None:
+    from boir.cli import replay
+
+    replay.add_parser(sub)
+
+
+def _simulate(sub: Any) -> None:
+    from boir.cli import simulate
+
+    simulate.add_parser(sub)
+
+
+def _evaluate(sub: Any) -> None:
+    from boir.cli import evaluate
+
+    evaluate.add_parser(sub)
+
+
+def _fit(sub: Any) -> None:
+    from boir.cli import fit
+
+    fit.add_parser(sub)
+
+
+def _sweep(sub: Any) -> None:
+    from boir.cli import sweep
+
+    sweep.add_parser(sub)
+
+
+def _bag2trial(sub: Any) -> None:
+    from boir.cli import bags
+
+    bags.add_bag2trial_parser(sub)
+
+
+def _recognize(sub: Any) -> None:
+    from boir.cli import bags
+
+    bags.add_recognize_parser(sub)
+
+
+def _methods(sub: Any) -> None:
+    from boir.cli import methods
+
+    methods.add_parser(sub)
+
+
+def _completion(sub: Any) -> None:
+    from boir.cli.options import add_subcommand
+
+    parser = add_subcommand(sub, "completion", _run_completion)
+    parser.add_argument("shell", choices=("bash", "zsh"), help="the shell: bash or zsh")
+
+
+def _run_completion(args: argparse.Namespace) -> int:
+    """Run ``boir completion``.
+
+    Print a completion script for bash or zsh, generated from boir's own argument parser:
+    every command, its options, and the values of options with a fixed set (method names
+    after --methods). Load it with eval "$(boir completion bash)" in ~/.bashrc, or
+    eval "$(boir completion zsh)" in ~/.zshrc (after compinit).
+    """
+    from boir.cli.completion import completion_script
+
+    sys.stdout.write(completion_script(build_parser(), args.shell))
+    return 0
+
+
+_BUILDERS: dict[str, Callable[[Any], None]] = {
+    "demo": _demo,
+    "reproduce": _reproduce,
+    "replay": _replay,
+    "simulate": _simulate,
+    "evaluate": _evaluate,
+    "fit": _fit,
+    "sweep": _sweep,
+    "bag2trial": _bag2trial,
+    "recognize": _recognize,
+    "methods": _methods,
+    "completion": _completion,
+}
+
+
+def build_parser(commands: Collection[str] | None = None) -> argparse.ArgumentParser:
+    """The argument parser of ``boir``, with the options of every subcommand.
+
+    With ``commands``, only those subcommands get their options (the others are listed, with
+    their summaries, and import nothing): what :func:`main` parses with.
+    """
+    parser = Parser(
         prog="boir",
         description="Bayesian Operator Intent Recognition: which goal is the operator of a "
-        "teleoperated robot driving towards?",
+        "teleoperated robot driving towards? Exit codes: 0 done, 1 bad input (one line on "
+        "stderr), 2 a usage error, 130 interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"boir {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for module in _SUBCOMMANDS:
-        module.add_parser(sub)
+    for name, summary in COMMANDS.items():
+        if commands is None or name in commands:
+            _BUILDERS[name](sub)
+        else:
+            sub.add_parser(name, help=summary)
     for name, subparser in sub.choices.items():
         # So that an unknown option is reported by the subcommand it was given to.
         subparser.set_defaults(_subparser=subparser, command=name)
     return parser
 
 
+def _verbosity(args: argparse.Namespace) -> int:
+    return int(getattr(args, "verbose", 0) or 0)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``boir`` with ``argv`` (default: ``sys.argv[1:]``); returns the exit code."""
     started_s = time.time()
-    parser = build_parser()
-    args, extras = parser.parse_known_args(argv)
+    arguments = list(sys.argv[1:] if argv is None else argv)
+    command = arguments[0] if arguments and arguments[0] in COMMANDS else None
+    parser = build_parser(() if command is None else (command,))
+    args, extras = parser.parse_known_args(arguments)
     # For the run record (boir-run.json): when the command started and how it was called.
     args.started_s = started_s
-    args.argv = ["boir", *(sys.argv[1:] if argv is None else argv)]
+    args.argv = ["boir", *arguments]
     if extras:
-        args._subparser.error(f"unrecognized arguments: {' '.join(extras)}")
+        args._subparser.error(unknown_options_message(args._subparser, extras))
     logging.basicConfig(level=logging.WARNING, format="boir: %(levelname)s: %(message)s")
+    verbosity = _verbosity(args)
+    logger = logging.getLogger("boir")
+    level = logger.level
+    if verbosity:
+        logger.setLevel(logging.INFO if verbosity == 1 else logging.DEBUG)
     # The command line, not the library, decides how warnings look; restored on return, so a
-    # program that calls main() keeps its own warning settings.
-    with warnings.catch_warnings():
-        warnings.showwarning = _show_warning
-        try:
-            code: int = args.func(args)
-        except BoirError as err:
-            message = " ".join(str(err).split())
-            print(f"boir {args.command}: error: {message}", file=sys.stderr)
-            return 1
-        except KeyboardInterrupt:
-            print(f"boir {args.command}: interrupted", file=sys.stderr)
-            return 130
+    # program that calls main() keeps its own warning settings (and its log levels).
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return _run(args, verbosity)
+    finally:
+        logger.setLevel(level)
+
+
+def _run(args: argparse.Namespace, verbosity: int) -> int:
+    log = logging.getLogger("boir.cli")
+    log.info("%s", " ".join(args.argv))
+    try:
+        code: int = args.func(args)
+    except BoirError as err:
+        message = " ".join(str(err).split())
+        usage = isinstance(err, UsageError)
+        hint = f" (see 'boir {args.command} --help')" if usage else ""
+        print(f"boir {args.command}: error: {message}{hint}", file=sys.stderr)
+        if verbosity:
+            traceback.print_exc(file=sys.stderr)
+        return USAGE_EXIT_CODE if usage else 1
+    except KeyboardInterrupt:
+        print(f"boir {args.command}: interrupted", file=sys.stderr)
+        return 130
+    log.info("boir %s: done in %.1f s", args.command, time.time() - args.started_s)
     return code
 
 

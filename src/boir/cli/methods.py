@@ -6,25 +6,17 @@ import argparse
 import math
 from typing import Any
 
+from boir.cli.options import add_subcommand
 from boir.cli.output import format_table
 from boir.filters.methods import Method, methods
 from boir.filters.params import ParamSpec
 
 __all__ = ["add_parser", "describe_method", "run"]
 
-_SUMMARY = "list the recognisers and their parameters"
-_DESCRIPTION = (
-    "List every registered recogniser (the names --methods and --method accept), the data it "
-    "needs and its parameters: unit, default, allowed range and whether a fit may change it."
-)
-
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
-        "methods", help=_SUMMARY, description=_DESCRIPTION
-    )
-    parser.set_defaults(func=run)
+    add_subcommand(sub, "methods", run, quiet="only the methods' names, one a line")
 
 
 def _range(spec: ParamSpec) -> str:
@@ -55,6 +47,13 @@ def describe_method(method: Method) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir methods``."""
+    """Run ``boir methods``.
+
+    List every registered recogniser (the names --methods accepts), the data it needs and its
+    parameters: unit, default, allowed range and whether a fit may change it.
+    """
+    if args.quiet:
+        print("\n".join(m.name for m in methods()))
+        return 0
     print("\n\n".join(describe_method(m) for m in methods()))
     return 0

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from boir.cli.commands import COMMANDS
+from boir.cli.usage import UsageError, did_you_mean
 from boir.errors import ParameterError
 from boir.filters.methods import PAPER_METHOD_ORDER, check_methods, method_names
 from boir.scoring.evaluation import MethodConfig
@@ -59,6 +61,13 @@ def parse_methods(
     names = [part.strip() for value in values for part in value.split(",") if part.strip()]
     if any(n.lower() == "all" for n in names):
         return (*method_names(), *variants)
+    known = (*method_names(), *variants)
+    for name in names:
+        if name not in known:
+            raise UsageError(
+                f"--methods: unknown method {name!r}{did_you_mean(name, known)} (expected "
+                f"{', '.join(known)} or all; 'boir methods' lists them)"
+            )
     return check_methods(names) if config is None else config.check_methods(names)
 
 
@@ -131,23 +140,36 @@ class InputPaths:
     many: bool = False
 
 
+#: What ``--quiet`` leaves out unless a command says otherwise.
+QUIET_HELP = "print nothing but errors and warnings: no progress bar, no tables, no summary"
+
+#: What ``-v/--verbose`` adds, in every command.
+VERBOSE_HELP = (
+    "say on stderr what is done (the command line, inputs read, files written, the time "
+    "taken) and show an error's traceback after its line; -vv adds debugging detail"
+)
+
+
 def add_subcommand(
     sub: Any,
     name: str,
     run: Callable[[argparse.Namespace], int],
-    summary: str,
     inputs: InputPaths | None = None,
+    *,
+    quiet: str = QUIET_HELP,
 ) -> argparse.ArgumentParser:
     """Register subcommand ``name`` on ``sub`` (what ``add_subparsers()`` returned).
 
-    ``summary`` is its line in ``boir --help``; ``run(args)`` runs it and returns the exit code,
-    and the paragraphs of ``run``'s docstring after its first line are the description its own
-    ``--help`` shows, so the command is documented in one place. ``inputs`` is its positional
-    argument, if it takes one. Returns the subcommand's parser, for its options.
+    Its line in ``boir --help`` is its summary in :data:`boir.cli.commands.COMMANDS`;
+    ``run(args)`` runs it and returns the exit code, and the paragraphs of ``run``'s docstring
+    after its first line are the description its own ``--help`` shows, so the command is
+    documented in one place. ``inputs`` is its positional argument, if it takes one. Every
+    command takes ``--quiet`` (``quiet`` says what it leaves out) and ``-v/--verbose``.
+    Returns the subcommand's parser, for its options.
     """
     description = inspect.cleandoc(run.__doc__ or "").partition("\n\n")[2]
     parser: argparse.ArgumentParser = sub.add_parser(
-        name, help=summary, description=description or None
+        name, help=COMMANDS[name], description=description or None
     )
     parser.set_defaults(func=run)
     if inputs is not None:
@@ -158,6 +180,8 @@ def add_subcommand(
             metavar=inputs.metavar,
             help=inputs.help,
         )
+    parser.add_argument("--quiet", action="store_true", help=quiet)
+    parser.add_argument("-v", "--verbose", action="count", default=0, help=VERBOSE_HELP)
     return parser
 
 
@@ -249,7 +273,6 @@ def add_evaluation_options(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="also write the bar charts accuracy, logloss and earliness (needs boir[plot])",
     )
-    parser.add_argument("--quiet", action="store_true", help="no progress bar, no tables")
 
 
 def read_params_file(path: Path) -> MethodConfig:

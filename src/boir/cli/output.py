@@ -4,6 +4,7 @@ folders."""
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -17,6 +18,8 @@ from boir.io.results import write_evaluation
 from boir.report.tables import table1_cells, table2_cells
 from boir.scoring.evaluation import Evaluation, MethodConfig
 from boir.scoring.stats import EffectSize, Table1Row, Table2Row
+
+_log = logging.getLogger(__name__)
 
 
 def progress_bar(
@@ -140,6 +143,9 @@ def output_folder(
     folder = OutputFolder(args.out, force=args.force)
     with folder as staging:
         yield staging
+        written = sorted(p for p in staging.rglob("*") if p.is_file())
+        for path in written:
+            _log.debug("wrote %s (%d bytes)", path.relative_to(staging), path.stat().st_size)
         cfg = config or MethodConfig()
         params: dict[str, object] = {}
         for name in methods:
@@ -166,3 +172,4 @@ def output_folder(
                 extra=dict(extra or {}),
             )
         )
+    _log.info("wrote %s: %d files and the run record", args.out, len(written))

@@ -4,6 +4,7 @@ evaluation, its files and its run record."""
 from __future__ import annotations
 
 import argparse
+import logging
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,6 +15,8 @@ from boir.errors import ParameterError
 from boir.scoring.evaluation import Evaluation, MethodConfig, evaluate
 from boir.scoring.stats import BOOTSTRAP_RESAMPLES
 from boir.trial import Trial
+
+_log = logging.getLogger(__name__)
 
 
 def run_evaluation(
@@ -31,6 +34,7 @@ def run_evaluation(
     resamples = getattr(args, "bootstrap_resamples", BOOTSTRAP_RESAMPLES)
     if resamples < 0:
         raise ParameterError(f"--bootstrap-resamples: expected >= 0, got {resamples}")
+    _log.info("evaluating %d trials with %s", len(trials), ", ".join(methods))
     with progress_bar(len(trials), "evaluating", quiet=args.quiet) as bar:
         return evaluate(
             trials,

@@ -44,8 +44,6 @@ __all__ = ["add_parser", "goal_files", "run"]
 
 _log = logging.getLogger(__name__)
 
-_SUMMARY = "recompute observations from robot poses on the map and evaluate them"
-
 _INPUTS = InputPaths(
     "trajectories",
     "TRAJ_CSV",
@@ -56,7 +54,7 @@ _INPUTS = InputPaths(
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "replay", run, _SUMMARY, _INPUTS)
+    parser = add_subcommand(sub, "replay", run, _INPUTS)
     parser.add_argument(
         "--map", required=True, type=Path, metavar="MAP.yaml", help="map_server map (YAML + PGM)"
     )
@@ -108,11 +106,11 @@ def add_parser(sub: Any) -> None:
         help="keep solved path-length fields here between runs",
     )
     parser.add_argument(
-        "--workers",
+        "--threads",
         type=int,
         default=1,
         metavar="N",
-        help="solve the goals' path-length fields in N threads (default 1)",
+        help="solve the goals' path-length fields in N threads of this process (default 1)",
     )
     add_field_memory_option(parser)
     add_evaluation_options(parser)
@@ -254,8 +252,8 @@ def run(args: argparse.Namespace) -> int:
     # with a --params file on top.
     # Your own recordings (--events) run with the registry defaults.
     request = evaluation_request(args, MethodConfig() if args.events else MethodConfig.paper())
-    if args.workers < 1:
-        raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
+    if args.threads < 1:
+        raise ParameterError(f"--threads: expected an integer >= 1, got {args.threads}")
     check_output_folder(args.out, force=args.force)
     truth: TruthTable = PUBLISHED_TRUTH if args.truth is None else read_truth_csv(args.truth)
     events = None if args.events is None else read_events_csv(args.events)
@@ -287,7 +285,7 @@ def run(args: argparse.Namespace) -> int:
                 costmap,
                 metric=args.metric,
                 cache=cache,
-                workers=args.workers,
+                workers=args.threads,
                 max_memory_bytes=field_memory_limit(args),
             )
             bar.update(len(goals))

@@ -16,8 +16,6 @@ from boir.scoring.evaluation import MethodConfig
 __all__ = ["add_parser", "run"]
 
 
-_SUMMARY = "reproduce the paper's Table I and II from the published recordings"
-
 _INPUTS = InputPaths(
     "data_dir", "DATA_DIR", "the authors' data_collection folder (data1 .. data4 inside)"
 )
@@ -25,7 +23,7 @@ _INPUTS = InputPaths(
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "reproduce", run, _SUMMARY, _INPUTS)
+    parser = add_subcommand(sub, "reproduce", run, _INPUTS)
     parser.add_argument(
         "--truth",
         type=Path,

@@ -38,9 +38,6 @@ __all__ = [
 ]
 
 
-_SUMMARY = "simulate teleoperation trials in a built-in scenario or on your map"
-
-
 def add_trial_options(parser: argparse.ArgumentParser, *, seed_help: str) -> None:
     """``--trials N`` (per scenario, default 20) and ``--seed K`` (default 0), as ``boir
     simulate`` and ``boir demo`` take them."""
@@ -52,7 +49,7 @@ def add_trial_options(parser: argparse.ArgumentParser, *, seed_help: str) -> Non
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "simulate", run, _SUMMARY)
+    parser = add_subcommand(sub, "simulate", run, quiet="no progress bar, no summary")
     parser.add_argument(
         "--scenario",
         nargs="+",
@@ -121,7 +118,6 @@ def add_parser(sub: Any) -> None:
         "'add:d@20,remove:b@35' (goal names, seconds since the start); a goal first added is "
         "absent before; the operator may turn to a goal that has just appeared",
     )
-    parser.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
 
 
 def _parse_start(text: str) -> tuple[StartPose, dict[str, Any]]:

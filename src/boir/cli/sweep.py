@@ -20,18 +20,17 @@ from boir.io.sweepfile import write_sweep_csv
 __all__ = ["add_parser", "parse_grid", "run"]
 
 
-_SUMMARY = "score a grid of parameter settings (accuracy, log-loss, earliness)"
-
-
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser = add_subcommand(
-        sub, "sweep", run, _SUMMARY, InputPaths("data", "DATA", "trial folders", many=True)
+        sub, "sweep", run, InputPaths("data", "DATA", "trial folders", many=True)
     )
     parser.add_argument(
         "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
     )
-    parser.add_argument("--methods", nargs="+", metavar="METHOD", default=["BOIR"])
+    parser.add_argument(
+        "--methods", nargs="+", metavar="METHOD", default=["BOIR"], help="methods to sweep (BOIR)"
+    )
     parser.add_argument(
         "--grid",
         action="append",
@@ -49,7 +48,6 @@ def add_parser(sub: Any) -> None:
     add_dist_options(parser)
     parser.add_argument("--out", required=True, type=Path, metavar="OUT_DIR", help="output folder")
     parser.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")
-    parser.add_argument("--quiet", action="store_true", help="print nothing")
 
 
 def parse_grid(specs: Sequence[str]) -> dict[str, list[float]]:
