@@ -307,16 +307,10 @@ def run(args: argparse.Namespace) -> int:
     ) as staging:
         write_variants(staging / "params.yaml", variants)
         write_cv_csv(staging / "cv.csv", cv_rows)
-        record = fit_record(
-            fits,
-            folds,
-            weighting=args.weighting,
-            by=args.by,
-            starts=args.starts,
-            seed=args.seed,
-            in_sample=in_sample,
+        recorded = {k: getattr(args, k) for k in ("weighting", "by", "starts", "seed")}
+        write_fit_json(
+            staging / "fit.json", fit_record(fits, folds, in_sample=in_sample, **recorded)
         )
-        write_fit_json(staging / "fit.json", record)
         _report(
             staging,
             trials,

@@ -33,6 +33,7 @@ from boir.errors import BoirError, short_repr
 
 __all__ = [
     "MAX_INPUT_FILE_BYTES",
+    "Columns",
     "parse_finite",
     "read_csv_rows",
     "read_regular_file",
@@ -166,13 +167,16 @@ def read_csv_rows(
         raise error(f"{path}: cannot read ({err})") from err
 
 
+#: The columns :func:`read_typed_csv` reads: name and type, in order.
+Columns = Sequence[tuple[str, type[str] | type[int] | type[float]]]
+
 #: What each column type of :func:`read_typed_csv` expects, for its messages.
 _EXPECTED = {str: "text", int: "an integer", float: "a number"}
 
 
 def read_typed_csv(
     path: Path,
-    columns: Sequence[tuple[str, type[str] | type[int] | type[float]]],
+    columns: Columns,
     *,
     error: type[BoirError],
     what: str,

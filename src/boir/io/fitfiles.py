@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
 
 from boir.errors import DataError, short_repr
-from boir.io.files import read_regular_text, read_typed_csv
+from boir.io.files import Columns, read_regular_text, read_typed_csv
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -48,6 +48,7 @@ __all__ = [
     "CV_COLUMNS",
     "CV_HEADER",
     "MAX_FIT_RECORD_BYTES",
+    "SCORE_COLUMNS",
     "fit_record",
     "read_cv_csv",
     "read_fit_json",
@@ -55,17 +56,22 @@ __all__ = [
     "write_fit_json",
 ]
 
+#: The mean scores of some trials, the last columns of ``cv.csv`` and ``sweep.csv``.
+SCORE_COLUMNS: Columns = (
+    ("n_trials", int),
+    ("accuracy", float),
+    ("logloss", float),
+    ("earliness", float),
+)
+
 #: The columns of ``cv.csv`` and their types, in order.
-CV_COLUMNS: tuple[tuple[str, type[str] | type[int] | type[float]], ...] = (
+CV_COLUMNS: Columns = (
     ("fold", str),
     ("held_out", str),
     ("scenario", str),
     ("method", str),
     ("variant", str),
-    ("n_trials", int),
-    ("accuracy", float),
-    ("logloss", float),
-    ("earliness", float),
+    *SCORE_COLUMNS,
 )
 #: The header row of ``cv.csv``.
 CV_HEADER = tuple(name for name, _ in CV_COLUMNS)

@@ -30,13 +30,13 @@ from pathlib import Path
 import numpy as np
 
 from boir.errors import DataError
-from boir.io.files import read_typed_csv
+from boir.io.files import Columns, read_typed_csv
 from boir.trial import Observations
 
 __all__ = ["OBSERVATIONS_COLUMNS", "read_observations_csv", "write_observations_csv"]
 
 #: The columns of ``observations.csv`` and their types, in order.
-OBSERVATIONS_COLUMNS: tuple[tuple[str, type[str] | type[int] | type[float]], ...] = (
+OBSERVATIONS_COLUMNS: Columns = (
     ("scenario", str),
     ("trial", int),
     ("step", int),

@@ -27,19 +27,13 @@ from pathlib import Path
 from typing import Any
 
 from boir.errors import DataError
-from boir.io.files import read_regular_text, read_typed_csv
+from boir.io.files import Columns, read_regular_text, read_typed_csv
+from boir.io.fitfiles import SCORE_COLUMNS
 
 __all__ = ["SWEEP_SCORE_COLUMNS", "read_sweep_csv", "write_sweep_csv"]
 
 #: The columns after the swept parameters', and their types.
-SWEEP_SCORE_COLUMNS: tuple[tuple[str, type[str] | type[int] | type[float]], ...] = (
-    ("scenario", str),
-    ("method", str),
-    ("n_trials", int),
-    ("accuracy", float),
-    ("logloss", float),
-    ("earliness", float),
-)
+SWEEP_SCORE_COLUMNS: Columns = (("scenario", str), ("method", str), *SCORE_COLUMNS)
 
 
 def write_sweep_csv(path: Path, names: Sequence[str], rows: Iterable[Any]) -> Path:
