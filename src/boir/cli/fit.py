@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import argparse
-import csv
-import dataclasses
-import json
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
-from boir.cli.options import parse_methods
+from boir.cli.options import InputPaths, add_subcommand, parse_methods
 from boir.cli.output import format_table, output_folder
-from boir.errors import DataError, MissingExtraError, ParameterError
+from boir.errors import MissingExtraError, ParameterError
 from boir.fitting.cv import (
     CVRow,
     cross_validate,
@@ -23,45 +20,31 @@ from boir.fitting.cv import (
     kfold_folds,
     objective_profile,
 )
-from boir.fitting.plan import Fold, MethodFit, fit
+from boir.fitting.plan import MethodFit, fit
 from boir.fitting.space import WEIGHTINGS, fit_space
+from boir.io.fitfiles import fit_record, write_cv_csv, write_fit_json
+from boir.io.groupsfile import read_groups_csv
 from boir.io.outdir import check_output_folder
 from boir.io.paramsfile import write_variants
 from boir.scoring.evaluation import MethodConfig, Variant
 from boir.trial import Trial
 
-__all__ = ["CV_HEADER", "add_parser", "read_groups_csv", "run"]
-
-CV_HEADER = (
-    "fold",
-    "held_out",
-    "scenario",
-    "method",
-    "variant",
-    "n_trials",
-    "accuracy",
-    "logloss",
-    "earliness",
-)
+__all__ = ["add_parser", "run"]
 
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser: argparse.ArgumentParser = sub.add_parser(
+    parser = add_subcommand(
+        sub,
         "fit",
-        help="learn recognisers' parameters from trials, validated on held-out trials",
-        description="Fit each method's identifiable parameters (BOIR: angle rate per degree, "
-        "path rate per metre and the switch probability Δ) by minimising the log-loss of the "
-        "true goal with multi-start L-BFGS-B, on anything evaluate or reproduce reads. "
-        "Writes params.yaml (a variant per method, usable with --params), fit.json, cv.csv "
-        "(default and fitted variant on each held-out fold), boir-run.json and index.html.",
-    )
-    parser.add_argument(
-        "data",
-        nargs="+",
-        type=Path,
-        metavar="DATA",
-        help="boir trial folders and/or the authors' data_collection folder",
+        run,
+        InputPaths(
+            "data",
+            "DATA",
+            "boir trial folders and/or the authors' data_collection folder",
+            many=True,
+        ),
+        quiet="print nothing but errors and warnings",
     )
     parser.add_argument(
         "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
@@ -103,41 +86,6 @@ def add_parser(sub: Any) -> None:
     )
     parser.add_argument("--out", required=True, type=Path, metavar="FIT_DIR", help="output folder")
     parser.add_argument("--force", action="store_true", help="write into a non-empty FIT_DIR")
-    parser.add_argument("--quiet", action="store_true", help="print nothing")
-    parser.set_defaults(func=run)
-
-
-def read_groups_csv(path: Path) -> dict[tuple[str, int], str]:
-    """``(scenario, trial) -> group`` from a CSV with columns ``scenario,trial,group``.
-
-    Raises
-    ------
-    DataError
-        Naming the file and line of a missing column, bad trial number or duplicate.
-    """
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except OSError as err:
-        raise DataError(f"{path}: cannot read the groups file ({err})") from err
-    reader = csv.DictReader(text.splitlines())
-    missing = {"scenario", "trial", "group"} - set(reader.fieldnames or [])
-    if missing:
-        raise DataError(f"{path}: expected columns scenario,trial,group; missing {sorted(missing)}")
-    out: dict[tuple[str, int], str] = {}
-    for line, row in enumerate(reader, start=2):
-        try:
-            key = (row["scenario"].strip(), int(row["trial"]))
-        except (TypeError, ValueError):
-            raise DataError(
-                f"{path}, line {line}: trial: expected an integer, got {row['trial']!r}"
-            ) from None
-        group = (row["group"] or "").strip()
-        if not group:
-            raise DataError(f"{path}, line {line}: group: expected a name, got nothing")
-        if key in out:
-            raise DataError(f"{path}, line {line}: scenario {key[0]} trial {key[1]} appears twice")
-        out[key] = group
-    return out
 
 
 def _defaults_for(authors: bool) -> Any:
@@ -181,28 +129,6 @@ def variants_of(
         Variant(name, method, params.get(name, {}), per_scenario.get(name, {}))
         for name, method in base.items()
     ]
-
-
-def _fit_json(fits: Sequence[MethodFit], args: argparse.Namespace, folds: Sequence[Fold]) -> Any:
-    return {
-        "objective": "logloss (mean -log10 P(true goal))",
-        "weighting": args.weighting,
-        "by": args.by,
-        "starts": args.starts,
-        "seed": args.seed,
-        "folds": [{"name": f.name, "held_out": list(f.held_out)} for f in folds],
-        "fits": [dataclasses.asdict(f) for f in fits],
-    }
-
-
-def write_cv_csv(path: Path, rows: Sequence[CVRow]) -> Path:
-    """``cv.csv``: one row per fold, scenario, method and variant (default, fitted)."""
-    with path.open("w", encoding="utf-8", newline="") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(CV_HEADER)
-        for r in rows:
-            writer.writerow([getattr(r, k) for k in CV_HEADER])
-    return path
 
 
 def _num(value: float) -> str:
@@ -313,14 +239,22 @@ def _report(
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``boir fit``."""
+    """Run ``boir fit``.
+
+    Fit each method's identifiable parameters (BOIR: angle rate per degree, path rate per
+    metre and the switch probability Δ) by minimising the log-loss of the true goal with
+    multi-start L-BFGS-B, on anything evaluate or reproduce reads. Writes params.yaml (a
+    variant per method, usable with --params), fit.json, cv.csv (default and fitted variant
+    on each held-out fold), boir-run.json and index.html.
+    """
     methods = parse_methods(args.methods)
     names = variant_names(methods, args.name)
     check_output_folder(args.out, force=args.force)
+    groups = None if args.groups is None else read_groups_csv(args.groups)
     data = load_data(args.data, args.truth)
     trials = data.trials
-    if args.groups is not None:
-        folds = group_folds(trials, read_groups_csv(args.groups))
+    if groups is not None:
+        folds = group_folds(trials, groups)
     else:
         folds = kfold_folds(trials, 5 if args.cv is None else args.cv, seed=args.seed)
     by_scenario = args.by == "scenario"
@@ -373,9 +307,10 @@ def run(args: argparse.Namespace) -> int:
     ) as staging:
         write_variants(staging / "params.yaml", variants)
         write_cv_csv(staging / "cv.csv", cv_rows)
-        record = _fit_json(fits, args, folds)
-        record["in_sample"] = [dataclasses.asdict(r) for r in in_sample]
-        (staging / "fit.json").write_text(json.dumps(record, indent=2) + "\n", "utf-8")
+        recorded = {k: getattr(args, k) for k in ("weighting", "by", "starts", "seed")}
+        write_fit_json(
+            staging / "fit.json", fit_record(fits, folds, in_sample=in_sample, **recorded)
+        )
         _report(
             staging,
             trials,

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import logging
-import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -36,6 +34,7 @@ from boir.io.events import Event, events_for, read_events_csv
 from boir.io.fieldcache import FieldCache
 from boir.io.goals import GoalSet, read_goals
 from boir.io.mapfile import read_map
+from boir.io.observationsfile import write_observations_csv
 from boir.io.outdir import check_output_folder
 from boir.io.trajectories import TrajectoryTable, read_trajectory_csv
 from boir.scoring.evaluation import Evaluation, MethodConfig
@@ -44,11 +43,6 @@ from boir.trial import Click, Trial
 __all__ = ["add_parser", "goal_files", "run"]
 
 _log = logging.getLogger(__name__)
-
-OBSERVATIONS_HEADER = ("scenario", "trial", "step", "goal", "angle_deg", "path_m", "euclid_m")
-
-
-_SUMMARY = "recompute observations from robot poses on the map and evaluate them"
 
 _INPUTS = InputPaths(
     "trajectories",
@@ -60,7 +54,7 @@ _INPUTS = InputPaths(
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
-    parser = add_subcommand(sub, "replay", run, _SUMMARY, _INPUTS)
+    parser = add_subcommand(sub, "replay", run, _INPUTS)
     parser.add_argument(
         "--map", required=True, type=Path, metavar="MAP.yaml", help="map_server map (YAML + PGM)"
     )
@@ -112,11 +106,11 @@ def add_parser(sub: Any) -> None:
         help="keep solved path-length fields here between runs",
     )
     parser.add_argument(
-        "--workers",
+        "--threads",
         type=int,
         default=1,
         metavar="N",
-        help="solve the goals' path-length fields in N threads (default 1)",
+        help="solve the goals' path-length fields in N threads of this process (default 1)",
     )
     add_field_memory_option(parser)
     add_evaluation_options(parser)
@@ -246,28 +240,6 @@ def _trial(
     )
 
 
-def _write_observations(path: Path, trials: list[Trial]) -> None:
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(OBSERVATIONS_HEADER)
-        for trial in trials:
-            obs = trial.observations
-            for step in range(trial.n_steps):
-                for goal in range(trial.n_goals):
-                    path_m = float(obs.path_m[step, goal])
-                    writer.writerow(
-                        [
-                            trial.scenario,
-                            trial.trial,
-                            step,
-                            goal + 1,
-                            repr(float(obs.angle_deg[step, goal])),
-                            "inf" if math.isinf(path_m) else repr(path_m),
-                            repr(float(obs.euclid_m[step, goal])),
-                        ]
-                    )
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``boir replay``.
 
@@ -280,8 +252,8 @@ def run(args: argparse.Namespace) -> int:
     # with a --params file on top.
     # Your own recordings (--events) run with the registry defaults.
     request = evaluation_request(args, MethodConfig() if args.events else MethodConfig.paper())
-    if args.workers < 1:
-        raise ParameterError(f"--workers: expected an integer >= 1, got {args.workers}")
+    if args.threads < 1:
+        raise ParameterError(f"--threads: expected an integer >= 1, got {args.threads}")
     check_output_folder(args.out, force=args.force)
     truth: TruthTable = PUBLISHED_TRUTH if args.truth is None else read_truth_csv(args.truth)
     events = None if args.events is None else read_events_csv(args.events)
@@ -313,7 +285,7 @@ def run(args: argparse.Namespace) -> int:
                 costmap,
                 metric=args.metric,
                 cache=cache,
-                workers=args.workers,
+                workers=args.threads,
                 max_memory_bytes=field_memory_limit(args),
             )
             bar.update(len(goals))
@@ -336,7 +308,9 @@ def run(args: argparse.Namespace) -> int:
     inputs += [p for p in (args.truth, args.params, args.events) if p is not None]
 
     def observations(staging: Path, _result: Evaluation, _written: list[Path]) -> list[str]:
-        _write_observations(staging / "observations.csv", trials)
+        write_observations_csv(
+            staging / "observations.csv", [(t.scenario, t.trial, t.observations) for t in trials]
+        )
         return []
 
     return finish_evaluation(args, request, trials, inputs=inputs, also_write=observations)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -17,22 +16,22 @@ from boir.errors import MissingExtraError, ParameterError
 from boir.filters.methods import get_method
 from boir.fitting.sweep import SweepRow, sweep
 from boir.io.outdir import check_output_folder
+from boir.io.sweepfile import write_sweep_csv
 
 __all__ = ["add_parser", "parse_grid", "run"]
-
-
-_SUMMARY = "score a grid of parameter settings (accuracy, log-loss, earliness)"
 
 
 def add_parser(sub: Any) -> None:
     """Register the subcommand."""
     parser = add_subcommand(
-        sub, "sweep", run, _SUMMARY, InputPaths("data", "DATA", "trial folders", many=True)
+        sub, "sweep", run, InputPaths("data", "DATA", "trial folders", many=True)
     )
     parser.add_argument(
         "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
     )
-    parser.add_argument("--methods", nargs="+", metavar="METHOD", default=["BOIR"])
+    parser.add_argument(
+        "--methods", nargs="+", metavar="METHOD", default=["BOIR"], help="methods to sweep (BOIR)"
+    )
     parser.add_argument(
         "--grid",
         action="append",
@@ -50,7 +49,6 @@ def add_parser(sub: Any) -> None:
     add_dist_options(parser)
     parser.add_argument("--out", required=True, type=Path, metavar="OUT_DIR", help="output folder")
     parser.add_argument("--force", action="store_true", help="write into a non-empty OUT_DIR")
-    parser.add_argument("--quiet", action="store_true", help="print nothing")
 
 
 def parse_grid(specs: Sequence[str]) -> dict[str, list[float]]:
@@ -84,38 +82,6 @@ def parse_grid(specs: Sequence[str]) -> dict[str, list[float]]:
             ) from None
         out[name] = [float(v) for v in values]
     return out
-
-
-def write_sweep_csv(path: Path, names: Sequence[str], rows: Sequence[SweepRow]) -> Path:
-    """``sweep.csv``: setting, swept values, scenario, method, n_trials, the three means."""
-    with path.open("w", encoding="utf-8", newline="") as handle:
-        writer = csv.writer(handle, lineterminator="\n")
-        writer.writerow(
-            [
-                "setting",
-                *names,
-                "scenario",
-                "method",
-                "n_trials",
-                "accuracy",
-                "logloss",
-                "earliness",
-            ]
-        )
-        for r in rows:
-            writer.writerow(
-                [
-                    r.setting,
-                    *(repr(r.point[n]) for n in names),
-                    r.scenario,
-                    r.method,
-                    r.n_trials,
-                    repr(r.accuracy),
-                    repr(r.logloss),
-                    repr(r.earliness),
-                ]
-            )
-    return path
 
 
 def _heatmaps(folder: Path, grid: dict[str, list[float]], rows: Sequence[SweepRow]) -> list[Path]:
