@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import time
 import traceback
@@ -190,6 +191,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         logger.setLevel(level)
 
 
+#: What a shell reports for a process ended by SIGPIPE (128 + 13).
+_BROKEN_PIPE_EXIT_CODE = 141
+
+
 def _run(args: argparse.Namespace, verbosity: int) -> int:
     log = logging.getLogger("boir.cli")
     log.info("%s", " ".join(args.argv))
@@ -206,6 +211,11 @@ def _run(args: argparse.Namespace, verbosity: int) -> int:
     except KeyboardInterrupt:
         print(f"boir {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader of stdout went away (``boir methods | head``): nothing more to say, and
+        # the interpreter's own flush at exit must not fail again on the closed pipe.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return _BROKEN_PIPE_EXIT_CODE
     log.info("boir %s: done in %.1f s", args.command, time.time() - args.started_s)
     return code
 
