@@ -7,6 +7,14 @@ Each recogniser comes twice, and the two forms agree (a test runs them side by s
 * a function over a whole trial's arrays (``boir_log_beliefs`` ...) returning the
   log-posterior of every step, for batch evaluation.
 
+=================  ==============================================================================
+``base``           the :class:`Recognizer` protocol, step checks, the filter's step, :func:`run`
+``boir``           BOIR (paper Eq. 1-8): angle and path-length evidence, sticky transition, AIRM
+``rbii1``          RBII-1, the paper's baseline: decay of the straight-line distance
+``ecf``            ECF and ECF-geometric, the paper's memoryless baselines
+``ctg``            CTG and BOIR-CTG (beyond the paper): progress along the cost-to-go
+=================  ==============================================================================
+
 Which recognisers exist, under which names and with which parameters, is the registry's
 business (:mod:`boir.filters.methods`); the parameter objects are in :mod:`boir.filters.params`.
 Beyond the paper's: ``CTG`` (progress along the cost-to-go) and ``BOIR-CTG`` (BOIR's model times
