@@ -122,13 +122,27 @@ class Module:
     """One module of a source tree: its dotted name, its file and its syntax tree."""
 
     name: str
-    path: Path
+    is_package: bool  # an __init__.py
     tree: ast.Module
+    known: frozenset[str]  # every module of the tree (``from pkg import mod`` imports pkg.mod)
+    lines: int
 
     @property
     def package(self) -> str:
         """The package relative imports start from."""
-        return self.name if self.path.name == "__init__.py" else self.name.rpartition(".")[0]
+        return self.name if self.is_package else self.name.rpartition(".")[0]
+
+    @functools.cached_property
+    def aliases(self) -> dict[str, str]:
+        return _aliases(self)
+
+    @functools.cached_property
+    def imports(self) -> list[tuple[str, int]]:
+        return imports(self)
+
+    @functools.cached_property
+    def findings(self) -> list[Finding]:
+        return core_findings_of(self)
 
 
 @dataclass(frozen=True)
@@ -149,16 +163,26 @@ def _within(name: str, prefix: str) -> bool:
     return name == prefix or name.startswith(prefix + ".")
 
 
-@functools.cache
+@functools.lru_cache(maxsize=8)
 def modules(root: Path) -> tuple[Module, ...]:
     """Every module under ``root`` (a package folder named ``boir``), parsed."""
-    out = []
+    named = {}
     for path in sorted(root.rglob("*.py")):
         parts = list(path.relative_to(root.parent).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts.pop()
-        out.append(Module(".".join(parts), path, ast.parse(path.read_text(encoding="utf-8"))))
-    return tuple(out)
+        named[".".join(parts)] = path
+    known = frozenset(named)
+    return tuple(
+        _module(name, path.name == "__init__.py", path.read_text(encoding="utf-8"), known)
+        for name, path in named.items()
+    )
+
+
+@functools.lru_cache(maxsize=1024)
+def _module(name: str, is_package: bool, text: str, known: frozenset[str]) -> Module:
+    # By content: the copies of the tree the self-tests make share the unchanged modules.
+    return Module(name, is_package, ast.parse(text), known, len(text.splitlines()))
 
 
 def _names(root: Path) -> frozenset[str]:
@@ -194,13 +218,13 @@ def _constant_import(module: Module, call: ast.Call, aliases: dict[str, str]) ->
     return name
 
 
-def imports(module: Module, known: frozenset[str]) -> list[tuple[str, int]]:
+def imports(module: Module) -> list[tuple[str, int]]:
     """Every module ``module`` imports, with its line: statements anywhere and dynamic imports
     (``importlib.import_module``, ``__import__``) of a constant name.
 
-    ``from pkg import name`` imports ``pkg.name`` when that is one of the ``known`` modules.
+    ``from pkg import name`` imports ``pkg.name`` when that is a module of the tree.
     """
-    aliases = _aliases(module)
+    aliases, known = module.aliases, module.known
     out: list[tuple[str, int]] = []
     for node in ast.walk(module.tree):
         if isinstance(node, ast.Import):
@@ -218,8 +242,8 @@ def imports(module: Module, known: frozenset[str]) -> list[tuple[str, int]]:
     return out
 
 
-def boir_imports(module: Module, known: frozenset[str]) -> set[str]:
-    return {n for n, _ in imports(module, known) if _within(n, "boir")}
+def boir_imports(module: Module) -> set[str]:
+    return {n for n, _ in module.imports if _within(n, "boir")}
 
 
 def _rule_for(module: str) -> list[str]:
@@ -234,20 +258,20 @@ def _adapter_of(module: str) -> str | None:
 # -- the layers ----------------------------------------------------------------------------------
 
 
-def layer_violations_of(module: Module, known: frozenset[str]) -> list[str]:
+def layer_violations_of(module: Module) -> list[str]:
     """The imports of ``module`` its layer does not allow (ALLOWED and ADAPTER_EDGES)."""
     if module.name == "boir":
         return []
     allowed = _rule_for(module.name)
     return [
         f"{module.name} imports {name}; allowed: {allowed}"
-        for name in sorted(boir_imports(module, known))
+        for name in sorted(boir_imports(module))
         if name != module.name and not any(_within(name, a) for a in allowed)
     ]
 
 
 def layer_violations(root: Path) -> list[str]:
-    return [v for m in modules(root) for v in layer_violations_of(m, _names(root))]
+    return [v for m in modules(root) for v in layer_violations_of(m)]
 
 
 def cli_import_violations(root: Path) -> list[str]:
@@ -256,7 +280,7 @@ def cli_import_violations(root: Path) -> list[str]:
         f"{m.name} imports {name}: nothing but the CLI and __main__ imports the CLI"
         for m in modules(root)
         if not _within(m.name, "boir.cli") and m.name != "boir.__main__"
-        for name in sorted(boir_imports(m, _names(root)))
+        for name in sorted(boir_imports(m))
         if _within(name, "boir.cli")
     ]
 
@@ -267,7 +291,7 @@ def _cross_adapter_imports(root: Path) -> list[tuple[str, str]]:
         source = _adapter_of(module.name)
         if source is None:
             continue
-        for name in sorted(boir_imports(module, _names(root))):
+        for name in sorted(boir_imports(module)):
             target = _adapter_of(name)
             if target is not None and target != source:
                 out.append((module.name, name))
@@ -295,7 +319,7 @@ def cycle_violations(root: Path) -> list[str]:
     """An import cycle between modules (the package ``boir`` itself re-exports: left out)."""
     known = _names(root)
     graph = {
-        m.name: {n for n, _ in imports(m, known) if n in known and n not in (m.name, "boir")}
+        m.name: {n for n, _ in m.imports if n in known and n not in (m.name, "boir")}
         for m in modules(root)
     }
     state: dict[str, int] = {}  # 1 on the path, 2 done
@@ -478,15 +502,15 @@ def _walk_scoped(
         yield from _walk_scoped(child, aliases, restored)
 
 
-def core_findings_of(module: Module, known: frozenset[str]) -> list[Finding]:
+def core_findings_of(module: Module) -> list[Finding]:
     """Everything ``module`` does that only an adapter may do (exemptions not applied)."""
-    aliases = _aliases(module)
+    aliases = module.aliases
     found: list[Finding] = []
 
     def add(node: ast.AST, kind: str, subject: str, what: str) -> None:
         found.append(Finding(module.name, getattr(node, "lineno", 0), kind, subject, what))
 
-    for name, line in imports(module, known):
+    for name, line in module.imports:
         for kind, prefixes in _REFUSED_IMPORTS.items():
             if any(_within(name, p) for p in prefixes):
                 found.append(Finding(module.name, line, kind, name, f"imports {name}"))
@@ -534,26 +558,33 @@ def _core_modules(root: Path) -> list[Module]:
     return [m for m in modules(root) if _adapter_of(m.name) is None and m.name != "boir.__main__"]
 
 
+def _exempts(exemption: tuple[str, str], finding: Finding) -> bool:
+    module, used = exemption
+    return finding.module == module and _within(finding.subject, used)
+
+
 def _exempt(finding: Finding) -> bool:
-    return any(
-        finding.module == module and (finding.subject == used or _within(finding.subject, used))
+    return any(_exempts(e, finding) for e in CORE_EXEMPTIONS)
+
+
+def _core_findings(root: Path) -> list[Finding]:
+    return [f for m in _core_modules(root) for f in m.findings]
+
+
+def stale_exemptions(root: Path) -> list[str]:
+    """Exemptions that nothing uses: the table describes the code as it is."""
+    found = _core_findings(root)
+    return [
+        f"CORE_EXEMPTIONS exempts {used} in {module}, which does not use it"
         for module, used in CORE_EXEMPTIONS
-    )
+        if not any(_exempts((module, used), f) for f in found)
+    ]
 
 
 def core_violations(root: Path) -> list[str]:
     """What the modules below the adapters do that only an adapter may (exemptions applied),
     and exemptions nothing uses."""
-    known = _names(root)
-    found = [f for m in _core_modules(root) for f in core_findings_of(m, known)]
-    stale = [
-        f"CORE_EXEMPTIONS exempts {used} in {module}, which does not use it"
-        for module, used in CORE_EXEMPTIONS
-        if not any(
-            f.module == module and (f.subject == used or _within(f.subject, used)) for f in found
-        )
-    ]
-    return [str(f) for f in found if not _exempt(f)] + stale
+    return [str(f) for f in _core_findings(root) if not _exempt(f)] + stale_exemptions(root)
 
 
 # -- the tree's shape ----------------------------------------------------------------------------
@@ -569,9 +600,8 @@ def structure_violations(root: Path) -> list[str]:
             f"{len(top)} modules directly in {root.name}/ (at most {MAX_TOP_MODULES}): {top}"
         )
     for module in modules(root):
-        lines = len(module.path.read_text(encoding="utf-8").splitlines())
-        if lines > MAX_MODULE_LINES and module.name not in LONG_MODULES:
-            out.append(f"{module.name}: {lines} lines (at most {MAX_MODULE_LINES})")
+        if module.lines > MAX_MODULE_LINES and module.name not in LONG_MODULES:
+            out.append(f"{module.name}: {module.lines} lines (at most {MAX_MODULE_LINES})")
     for init in sorted(root.rglob("__init__.py")):
         if init.parent == root:
             continue
@@ -611,7 +641,7 @@ def violations(root: Path) -> list[str]:
 
 @pytest.mark.parametrize("module", modules(SRC), ids=lambda m: m.name)
 def test_imports_point_down(module: Module) -> None:
-    assert layer_violations_of(module, _names(SRC)) == []
+    assert layer_violations_of(module) == []
 
 
 def test_nothing_imports_the_cli() -> None:
@@ -628,12 +658,12 @@ def test_no_import_cycles() -> None:
 
 @pytest.mark.parametrize("module", _core_modules(SRC), ids=lambda m: m.name)
 def test_core_modules_do_no_io_start_no_process_and_change_no_global_state(module: Module) -> None:
-    found = [str(f) for f in core_findings_of(module, _names(SRC)) if not _exempt(f)]
+    found = [str(f) for f in module.findings if not _exempt(f)]
     assert found == [], "only an adapter may do this (boir.io for files; the CLI for the rest)"
 
 
 def test_every_core_exemption_is_used() -> None:
-    assert core_violations(SRC) == []
+    assert stale_exemptions(SRC) == []
 
 
 def test_the_tree_has_few_top_modules_short_modules_and_indexed_packages() -> None:
@@ -651,8 +681,8 @@ def test_the_core_is_every_layer_below_the_adapters() -> None:
 
 
 def _findings(code: str, name: str = "boir.filters.models") -> list[str]:
-    module = Module(name, Path("models.py"), ast.parse(code))
-    return [f.what for f in core_findings_of(module, frozenset({name}))]
+    module = Module(name, False, ast.parse(code), frozenset({name}), code.count("\n") + 1)
+    return [f.what for f in module.findings]
 
 
 @pytest.mark.parametrize(
@@ -661,6 +691,8 @@ def _findings(code: str, name: str = "boir.filters.models") -> list[str]:
         ("import os\nos.replace('a', 'b')", ["uses os.replace"]),
         ("import os.path\nos.path.exists('a')", ["uses os.path.exists"]),
         ("from os import makedirs as md\nmd('d')", ["uses os.makedirs"]),
+        ("from os import remove\nremove('a')", ["uses os.remove"]),
+        ("import os\nos.open('a', 0)", ["uses os.open"]),
         ("import os\nos.environ['X'] = '1'", ["uses os.environ"]),
         ("import os\nos.system('true')", ["uses os.system"]),
         ("from numpy import save as keep\nkeep('x', 1)", ["uses numpy.save"]),
@@ -681,6 +713,7 @@ def _findings(code: str, name: str = "boir.filters.models") -> list[str]:
             ["uses importlib.import_module (a dynamic import whose name is not a constant)"],
         ),
         ("__import__(name)", ["uses __import__ (a dynamic import whose name is not a constant)"]),
+        ("__import__('subprocess')", ["imports subprocess"]),
         ("import sys\nsys.modules['boir.cli']", ["uses sys.modules"]),
         ("import warnings\nwarnings.simplefilter('ignore')", ["uses warnings.simplefilter"]),
         ("import warnings as w\nw.filterwarnings('ignore')", ["uses warnings.filterwarnings"]),
@@ -706,11 +739,13 @@ def test_the_core_rules_refuse_what_only_adapters_may_do(code: str, found: list[
 def test_a_constant_dynamic_import_is_an_import_for_the_layer_rules() -> None:
     module = Module(
         "boir.filters.models",
-        Path("models.py"),
+        False,
         ast.parse("import importlib\nimportlib.import_module('.cli.main', package='boir')"),
+        frozenset(),
+        2,
     )
-    assert boir_imports(module, frozenset()) == {"boir.cli.main"}
-    assert layer_violations_of(module, frozenset()) != []
+    assert boir_imports(module) == {"boir.cli.main"}
+    assert layer_violations_of(module) != []
 
 
 # Each of the five kinds of violation, appended to a core module of a copy of the tree, and
@@ -751,13 +786,13 @@ MUTATIONS = {
         "import logging\nlogging.basicConfig(level=logging.DEBUG)\n",
         "uses logging.basicConfig (global state)",
     ),
-    "logging-setlevel": (
-        "import logging\nlogging.getLogger('boir').setLevel(logging.DEBUG)\n",
-        "calls .setLevel() (global state)",
-    ),
     "logging-disable": (
         "import logging\nlogging.disable(logging.CRITICAL)\n",
         "uses logging.disable (global state)",
+    ),
+    "logging-setlevel": (
+        "import logging\nlogging.getLogger('boir').setLevel(logging.DEBUG)\n",
+        "calls .setLevel() (global state)",
     ),
 }
 
