@@ -119,7 +119,7 @@ LONG_MODULES = {"boir.geometry.fields"}
 
 @dataclass(frozen=True)
 class Module:
-    """One module of a source tree: its dotted name, its file and its syntax tree."""
+    """One module of a source tree: its dotted name, its syntax tree and what is derived from it."""
 
     name: str
     is_package: bool  # an __init__.py
@@ -554,7 +554,7 @@ def core_findings_of(module: Module) -> list[Finding]:
 
 def _core_modules(root: Path) -> list[Module]:
     """Everything below the adapters: plain data, the numeric core, geometry, the stream, and
-    the package's ``__init__``."""
+    the package's ``__init__`` (``__main__`` is the CLI's entry point, one of the adapters)."""
     return [m for m in modules(root) if _adapter_of(m.name) is None and m.name != "boir.__main__"]
 
 
