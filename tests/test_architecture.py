@@ -47,12 +47,13 @@ ALLOWED: dict[str, list[str]] = {
     "boir.sim": [*GEOMETRY, "boir.sim"],
     "boir.report": [*CORE, "boir.geometry.grid", "boir.report"],
     "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.ros"],
+    "boir.helper": ["boir.errors"],
     "boir.cli": ["boir"],
     "boir.__main__": ["boir.cli"],
     "boir": [],  # the package's __init__ is checked separately
 }
 # The adapters, at the edges; they import each other only along ADAPTER_EDGES.
-ADAPTERS = ("boir.io", "boir.report", "boir.cli", "boir.sim", "boir.ros")
+ADAPTERS = ("boir.io", "boir.report", "boir.cli", "boir.sim", "boir.ros", "boir.helper")
 # (importing module or package, imported module or package): every edge between two adapters.
 # boir.ros.messages and boir.ros.limits import no adapter, so the bag reader may share them
 # with the live nodes without an import cycle (test_no_import_cycles).
@@ -63,6 +64,8 @@ ADAPTER_EDGES: tuple[tuple[str, str], ...] = (
     ("boir.ros.node", "boir.io.goals"),  # a goal set received on ~goals
     ("boir.ros.config", "boir.io.yamlfile"),  # ROS 2 --params-file, with the YAML limits
     ("boir.ros.fieldsolver", "boir.io.fieldcache"),  # the solver process hands over fields
+    ("boir.ros.node", "boir.helper"),  # the field solver runs in a helper process
+    ("boir.report.pool", "boir.helper"),  # so do some of the report's figures
     ("boir.ros.config", "boir.io.paramsfile"),  # the params_file parameter
     ("boir.ros.ros1", "boir.io.mapfile"),  # the map_file parameter
     ("boir.ros.ros2", "boir.io.mapfile"),

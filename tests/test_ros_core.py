@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import re
+import signal
 import threading
 from collections.abc import Sequence
 from pathlib import Path
@@ -651,19 +652,21 @@ def test_the_field_solver_process_is_stopped_at_once_by_close() -> None:
     goals = (Goal("a", 5.0, 5.0), Goal("b", 60.0, 60.0), Goal("c", 5.0, 60.0))
     core = NodeCore(NodeConfig(goals=goals), log=log)
     core.set_grid(_big_map(1400))  # several seconds of solving
-    child = None
-    for _ in range(400):
-        child = core._child
-        if child is not None:
+    helper = None
+    for _ in range(6000):  # a hang guard: the solver process starts at once
+        helper = core._helper
+        if helper is not None:
             break
         threading.Event().wait(0.01)
-    assert child is not None, log.text()
-    assert child.poll() is None  # solving
+    assert helper is not None, log.text()
+    assert helper.returncode is None  # solving
     core.close()
-    assert child.poll() is not None  # stopped by its PID, not left running
-    assert not core.map_ready
     assert core._worker is not None
+    core._worker.join(60)  # a hang guard only
     assert not core._worker.is_alive()
+    assert helper.returncode == -signal.SIGKILL  # killed by close(), not left to finish
+    assert "stopped before it finished" in log.text()
+    assert not core.map_ready
     assert "cannot be used" not in log.text()  # a cancelled solve is not an error
 
 

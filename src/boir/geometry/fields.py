@@ -800,7 +800,7 @@ class FieldSolver:
         return self._nearest
 
     def snap_goal(self, goal: Goal) -> tuple[float, float, float]:
-        """Where the field of ``goal`` starts: ``(x, y, distance moved)``.
+        """Where the field of ``goal`` starts: ``(x, y, distance moved)``; a move is warned of.
 
         Raises
         ------
@@ -808,6 +808,9 @@ class FieldSolver:
             The goal is off the map, in an occupied cell, or farther than the snap tolerance
             from every traversable cell.
         """
+        return self._snap(goal, warn=True)
+
+    def _snap(self, goal: Goal, *, warn: bool) -> tuple[float, float, float]:
         grid = self.grid
         row, col = grid.world_to_cell(goal.x, goal.y)
         if not grid.contains_cell(row, col):
@@ -845,11 +848,12 @@ class FieldSolver:
             )
         sr, sc = divmod(k, c1 - c0)
         sx, sy = float(xs[sc]), float(ys[sr])
-        warnings.warn(
-            f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated zone; "
-            f"moved {dk:.3f} m to the nearest traversable cell ({sx:.3f}, {sy:.3f})",
-            stacklevel=2,
-        )
+        if warn:
+            warnings.warn(
+                f"goal {goal.name!r} at ({goal.x}, {goal.y}) lies in the inflated zone; "
+                f"moved {dk:.3f} m to the nearest traversable cell ({sx:.3f}, {sy:.3f})",
+                stacklevel=3,
+            )
         return sx, sy, dk
 
     def cache_key(self, goal: Goal) -> str:
@@ -865,7 +869,10 @@ class FieldSolver:
 
     def solve(self, goal: Goal) -> PathField:
         """The :class:`PathField` of one goal (from the cache if one is set and holds it)."""
-        sx, sy, snap, length = self._solve_length(goal)
+        return self._solve(goal, warn=True)
+
+    def _solve(self, goal: Goal, *, warn: bool) -> PathField:
+        sx, sy, snap, length = self._solve_length(goal, warn=warn)
         nearest = None if self.metric == "euclidean" else self.nearest_cell
         return PathField(
             goal=goal,
@@ -898,8 +905,10 @@ class FieldSolver:
         for goal in goals:
             self._solve_length(goal)
 
-    def _solve_length(self, goal: Goal) -> tuple[float, float, float, Float32Array]:
-        sx, sy, snap = self.snap_goal(goal)
+    def _solve_length(
+        self, goal: Goal, *, warn: bool = True
+    ) -> tuple[float, float, float, Float32Array]:
+        sx, sy, snap = self._snap(goal, warn=warn)
         key = self.cache_key(goal) if self.cache is not None else ""
         length = self.cache.load(key, self.grid.shape) if self.cache is not None else None
         if length is None:
@@ -960,10 +969,8 @@ class FieldSolver:
         self._prepare(goals, workers)
         if workers == 1 or len(goals) < 2:
             return [self.solve(g) for g in goals]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # the snapping warnings were given above
-            with ThreadPoolExecutor(max_workers=workers) as pool:
-                return list(pool.map(self.solve, goals))
+        with ThreadPoolExecutor(max_workers=workers) as pool:  # snapping was warned of above
+            return list(pool.map(functools.partial(self._solve, warn=False), goals))
 
     def iter_solve(self, goals: Sequence[Goal]) -> Iterator[PathField]:
         """:meth:`solve_all` one goal at a time (one field alive if the caller drops each).

@@ -2,29 +2,28 @@
 
 Drawing a report's figures with matplotlib takes longer than anything else a ``boir demo``
 does after its evaluation, and it runs on one core. :func:`figure_pool` starts one helper
-process (``python -P -c ...``, so it imports this very boir) as early as the caller likes —
-the demo starts it before simulating, so it imports matplotlib on the otherwise idle core.
-Figure jobs (:class:`boir.report.figures.FigureJob`) given to :meth:`FigurePool.add` are
-drawn by the helper at once (the demo hands it each scenario's figures as soon as the
-scenario is evaluated); :meth:`FigurePool.run` adds the last ones and shares what is left
-between the helper and the calling process: the helper takes the costliest from the front
-of the list, this process the cheapest from the back (once enough are waiting to repay
-importing matplotlib here, if it has not), until they meet. Every figure is drawn by
+process (:class:`boir.helper.HelperProcess`) as early as the caller likes — the demo starts
+it before simulating, so it imports matplotlib on the otherwise idle core. Figure jobs
+(:class:`boir.report.figures.FigureJob`) given to :meth:`FigurePool.add` are drawn by the
+helper at once (the demo hands it each scenario's figures as soon as the scenario is
+evaluated); :meth:`FigurePool.run` adds the last ones and shares what is left between the
+helper and the calling process: the helper takes the costliest from the front of the list,
+this process the cheapest from the back (once enough are waiting to repay importing
+matplotlib here, if it has not), until they meet. Every figure is drawn by
 :func:`boir.report.figures.draw_job`, which gives the same files whichever process draws
 it, so the report does not depend on how the jobs were shared.
 
 How it behaves:
 
-* Nothing is printed: the helper's results come back through a pipe, its warnings are
-  re-issued here (:func:`warnings.warn`), and an error raised while drawing a figure is
-  raised here, as if the figure had been drawn here (a :class:`~boir.errors.BoirError` stays
-  one); only a crash of the helper itself would reach its standard error, this process's.
+* Nothing is printed: the helper's warnings are re-issued here (:func:`warnings.warn`), and
+  an error raised while drawing a figure is raised here, as if the figure had been drawn
+  here (a :class:`~boir.errors.BoirError` stays one).
 * The helper is optional: where it cannot help (one CPU, no matplotlib, not POSIX) or cannot
   start, :func:`figure_pool` gives None and the figures are drawn here; if it stops or is
   not ready yet, this process draws what it has not.
-* It stops with the pool (:meth:`FigurePool.close`, the ``with`` block's end: by its PID,
-  SIGTERM then SIGKILL), ignores Ctrl-C (this process handles it and stops it), and exits
-  by itself when this process dies, since its input pipe then closes.
+* It stops with the pool (:meth:`FigurePool.close`, the ``with`` block's end: killed by its
+  PID), ignores Ctrl-C (this process handles it and stops it), and dies with this process
+  (:mod:`boir.helper`).
 """
 
 from __future__ import annotations
@@ -32,10 +31,6 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import os
-import pickle
-import queue
-import struct
-import subprocess
 import sys
 import threading
 import warnings
@@ -44,52 +39,12 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from boir.errors import BoirError
+from boir.helper import HelperGoneError, HelperProcess
 
-__all__ = ["FigurePool", "figure_pool", "serve"]
+__all__ = ["FigurePool", "figure_pool"]
 
-#: Each message is a pickle after its length, as 8 bytes (big-endian).
-_HEADER = struct.Struct(">Q")
-#: Bytes each pipe to and from the helper holds (Linux; at most /proc/sys/fs/pipe-max-size).
-_PIPE_BYTES = 1 << 20
 #: Seconds run() waits for the helper to be ready before drawing everything itself.
 _READY_S = 60.0
-#: Seconds the helper has to exit after its input closes, before it is terminated.
-_STOP_S = 5.0
-
-
-def _write_all(fd: int, data: bytes) -> None:
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view) :]
-
-
-def _read_exactly(fd: int, size: int) -> bytes | None:
-    """``size`` bytes from ``fd``, or None at the end of the stream."""
-    chunks = []
-    while size:
-        chunk = os.read(fd, min(size, 1 << 20))
-        if not chunk:
-            return None
-        chunks.append(chunk)
-        size -= len(chunk)
-    return b"".join(chunks)
-
-
-def _send(fd: int, message: object) -> None:
-    data = pickle.dumps(message, protocol=pickle.HIGHEST_PROTOCOL)
-    _write_all(fd, _HEADER.pack(len(data)) + data)
-
-
-def _receive_frame(fd: int) -> bytes | None:
-    header = _read_exactly(fd, _HEADER.size)
-    if header is None:
-        return None
-    return _read_exactly(fd, _HEADER.unpack(header)[0])
-
-
-class _HelperGoneError(Exception):
-    """The helper process stopped or its pipe closed."""
 
 
 class FigurePool:
@@ -97,23 +52,13 @@ class FigurePool:
 
     Made by :func:`figure_pool`; a :class:`boir.report.figures.FigureDrawer`. Jobs given to
     :meth:`add` are drawn by the helper as soon as it is ready, one after the other, by a
-    thread here that hands it the next as soon as it sends back the last; :meth:`run` adds
-    the last jobs and draws, here, whatever the helper has not taken yet.
+    thread here that hands it the next as soon as it is done with the last; :meth:`run`
+    adds the last jobs and draws, here, whatever the helper has not taken yet.
     """
 
-    def __init__(self, process: subprocess.Popen[bytes]) -> None:
-        assert process.stdin is not None
-        assert process.stdout is not None
-        self._process = process
-        self._to_helper = process.stdin.fileno()
-        self._from_helper = process.stdout.fileno()
-        import fcntl  # POSIX only, as the pool (figure_pool)
-
-        if hasattr(fcntl, "F_SETPIPE_SZ"):  # Linux: a map's job fits the pipe, sent at once
-            for fd in (self._to_helper, self._from_helper):
-                with contextlib.suppress(OSError):
-                    fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, _PIPE_BYTES)
-        self._greeted = threading.Event()  # the helper has said it is ready (or has gone)
+    def __init__(self, helper: HelperProcess) -> None:
+        self._helper = helper
+        self._greeted = threading.Event()  # the helper is ready (or has gone)
         self._ready = False
         self._closed = False
         # The jobs of the current batch (since the last run) and what became of them; all
@@ -132,29 +77,20 @@ class FigurePool:
     @property
     def pid(self) -> int:
         """The helper process's PID."""
-        return self._process.pid
+        return self._helper.pid
 
     # -- the feeder thread -------------------------------------------------------------------
-    def _receive(self) -> Any:
-        try:
-            frame = _receive_frame(self._from_helper)
-        except OSError as err:
-            raise _HelperGoneError from err
-        if frame is None:
-            raise _HelperGoneError
-        return pickle.loads(frame)
-
     def _feed(self) -> None:
         """Hand the helper job after job, for as long as the pool lives and the helper too."""
         changed = self._changed
         try:
             try:
-                status, _message = self._receive()
-                self._ready = status == "ready"
+                self._helper.call(_warm_up)
+                self._ready = True
+            except Exception:  # no matplotlib there, or no helper: figures are drawn here
+                return
             finally:
                 self._greeted.set()
-            if not self._ready:
-                return
             while True:
                 with changed:
                     while not self._closed and not self._can_take():
@@ -164,31 +100,30 @@ class FigurePool:
                     index = self._pending.popleft()
                     self._in_flight = index
                     job = self._jobs[index]
+                drawn: list[Path] | Exception
                 try:
-                    _send(self._to_helper, (index, job))
-                except OSError as err:
-                    raise _HelperGoneError from err
-                got, ok, payload, issued = self._receive()
+                    drawn, issued = self._helper.call(_draw, job)
+                except HelperGoneError:
+                    raise
+                except Exception as err:  # raised in run(), in the caller's thread
+                    drawn, issued = err, []
                 with changed:
                     self._in_flight = None
                     self._caught.extend(issued)
-                    if ok:
-                        self._results[got] = payload
+                    if not isinstance(drawn, Exception):
+                        self._results[index] = drawn
                     elif self._failure is None:
-                        self._failure = payload
+                        self._failure = drawn
                     changed.notify_all()
-        except _HelperGoneError:
+        except HelperGoneError:
             pass
-        except BaseException as err:  # raised in run(), in the caller's thread
-            with changed:
-                if self._failure is None:
-                    self._failure = err
-        with changed:  # the helper's job in flight, if any, is drawn here instead
-            self._ready = False
-            if self._in_flight is not None:
-                self._pending.appendleft(self._in_flight)
-                self._in_flight = None
-            changed.notify_all()
+        finally:
+            with changed:  # the helper's job in flight, if any, is drawn here instead
+                self._ready = False
+                if self._in_flight is not None:
+                    self._pending.appendleft(self._in_flight)
+                    self._in_flight = None
+                changed.notify_all()
 
     def _can_take(self) -> bool:
         return bool(self._pending) and self._failure is None and not self._abandoned
@@ -274,31 +209,13 @@ class FigurePool:
         return [results[i] for i in range(n_jobs)]
 
     # -- the end -----------------------------------------------------------------------------
-    def close(self, *, now: bool = False) -> None:
-        """Stop the helper: its input closes and it exits; terminated if it does not.
-
-        ``now``: terminate it at once (on an error, nothing more is to be drawn).
-        """
+    def close(self) -> None:
+        """Stop the helper (killed by its PID) and the thread feeding it."""
         with self._changed:
             self._closed = True
             self._changed.notify_all()
-        process = self._process
-        with contextlib.suppress(OSError):
-            assert process.stdin is not None
-            process.stdin.close()
-        if not now:
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                process.wait(_STOP_S)
-        for stop in (process.terminate, process.kill):
-            if process.poll() is not None:
-                break
-            with contextlib.suppress(ProcessLookupError):
-                stop()
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                process.wait(1.0)
-        self._feeder.join()  # it ends once the helper has gone (its pipe at its end)
-        assert process.stdout is not None
-        process.stdout.close()
+        self._helper.close()
+        self._feeder.join()  # it ends once the helper has gone, or at once if idle
 
 
 def _usable_cpus() -> int:
@@ -308,31 +225,13 @@ def _usable_cpus() -> int:
         return os.cpu_count() or 1
 
 
-def _bootstrap() -> str:
-    # The helper must import this very boir, wherever it came from: its folder goes first on
-    # the helper's path, unless it is a site folder (which must not shadow the standard
-    # library; the helper finds boir there anyway). Ctrl-C is for this process to handle.
-    here = str(Path(__file__).resolve().parents[2])
-    add = (
-        f"sys.path.append({here!r})"
-        if Path(here).name.endswith("-packages")
-        else f"sys.path.insert(0, {here!r})"
-    )
-    # It leaves with os._exit: it has nothing to flush, and tearing matplotlib down costs a
-    # fifth of a second that the caller would wait for.
-    return (
-        "import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
-        f"import os, sys; {add}; from boir.report.pool import serve; os._exit(serve())"
-    )
-
-
 @contextlib.contextmanager
 def figure_pool(enabled: bool = True) -> Iterator[FigurePool | None]:
     """A :class:`FigurePool` for the ``with`` block, or None where it would not help.
 
     None when ``enabled`` is false, on fewer than 2 usable CPUs, without matplotlib, on a
     platform that is not POSIX, or when the helper cannot be started. The helper is stopped
-    when the block ends (at once if it ends with an exception).
+    when the block ends.
     """
     if (
         not enabled
@@ -344,33 +243,20 @@ def figure_pool(enabled: bool = True) -> Iterator[FigurePool | None]:
         yield None
         return
     try:
-        process = subprocess.Popen(
-            [sys.executable, "-P", "-c", _bootstrap()],
-            stdin=subprocess.PIPE,
-            stdout=subprocess.PIPE,
-        )
-    except OSError:
+        helper = HelperProcess()
+    except HelperGoneError:
         yield None
         return
-    pool = FigurePool(process)
-    failed = True
+    pool = FigurePool(helper)
     try:
         yield pool
-        failed = False
     finally:
-        pool.close(now=failed)
+        pool.close()
 
 
 # -- the helper's side -------------------------------------------------------------------------
-def _read_jobs(fd: int, inbox: queue.Queue[bytes | None]) -> None:
-    """Move every message from ``fd`` to ``inbox`` (None at the end), so the sender never
-    waits for a figure to be finished."""
-    try:
-        while (frame := _receive_frame(fd)) is not None:
-            inbox.put(frame)
-    except OSError:
-        pass
-    inbox.put(None)
+#: The helper's Figures, one per layout, reused from job to job.
+_CANVASES: dict[str, Any] = {}
 
 
 def _warm_up() -> None:
@@ -385,48 +271,8 @@ def _warm_up() -> None:
     FigureCanvasAgg(fig).draw()  # type: ignore[no-untyped-call]
 
 
-def _picklable(category: type[Warning]) -> type[Warning]:
-    """``category``, or UserWarning if it cannot be sent (a class defined in a function)."""
-    try:
-        pickle.dumps(category)
-    except (pickle.PicklingError, TypeError, AttributeError):
-        return UserWarning
-    return category
+def _draw(job: Any) -> list[Path]:
+    """Draw one figure job in the helper (:func:`boir.report.figures.draw_job`)."""
+    from boir.report.figures import draw_job
 
-
-def serve() -> int:
-    """The helper's main loop: draw each job it receives and send back its files.
-
-    Its standard input carries the jobs, its standard output the results; anything printed
-    goes to standard error instead. Returns the exit status: 0 when its input ends.
-    """
-    out = os.dup(1)  # the results' pipe; print() and the like now go to stderr
-    os.dup2(2, 1)
-    inbox: queue.Queue[bytes | None] = queue.Queue()
-    threading.Thread(target=_read_jobs, args=(0, inbox), daemon=True).start()
-    try:
-        try:
-            _warm_up()
-        except Exception as err:
-            _send(out, ("failed", f"{type(err).__name__}: {err}"))
-            return 1
-        _send(out, ("ready", None))
-        from boir.report.figures import draw_job
-
-        canvases: dict[str, Any] = {}
-        while (frame := inbox.get()) is not None:
-            index, job = pickle.loads(frame)
-            with warnings.catch_warnings(record=True) as caught:
-                try:
-                    reply: tuple[Any, ...] = (index, True, draw_job(job, canvases))
-                except Exception as err:
-                    reply = (index, False, err)
-            issued = [(str(w.message), _picklable(w.category)) for w in caught]
-            try:
-                _send(out, (*reply, issued))
-            except (pickle.PicklingError, TypeError, AttributeError):
-                error = BoirError(f"drawing a {job.kind} figure failed: {reply[2]!r}")
-                _send(out, (index, False, error, issued))
-    except BrokenPipeError:  # the parent has gone: nothing is waiting for the figures
-        return 1
-    return 0
+    return draw_job(job, _CANVASES)

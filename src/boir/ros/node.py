@@ -54,15 +54,10 @@ Examples
 
 from __future__ import annotations
 
-import contextlib
 import math
-import pickle
 import shutil
-import subprocess
-import sys
 import tempfile
 import threading
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -71,6 +66,7 @@ import numpy as np
 
 from boir.errors import BoirError, MapError
 from boir.geometry.grid import OccupancyGrid
+from boir.helper import HelperGoneError, HelperProcess
 from boir.ros.config import NodeConfig
 from boir.ros.markers import goal_markers
 from boir.ros.messages import (
@@ -154,9 +150,7 @@ class NodeCore:
         self._pending_goals: tuple[tuple[Goal, ...], float | None, str] | None = None
         self._wake = threading.Condition()
         self._closed = False
-        self._child: subprocess.Popen[bytes] | None = (
-            None  # the field-solving process, while one runs
-        )
+        self._helper: HelperProcess | None = None  # the field solver's process, while one runs
         self._cache_dir: str | None = None
         self._map_ready = threading.Event()
         self._worker: threading.Thread | None = None
@@ -217,7 +211,7 @@ class NodeCore:
 
     def _solve(self, grid: OccupancyGrid, goals: Sequence[Goal] | None = None) -> Observe:
         """The observer of a grid (for ``goals``, the goal set in use by default): the factory
-        here, or the fields from a child process."""
+        here, or the fields from a helper process (:mod:`boir.ros.fieldsolver`)."""
         if goals is None:
             with self._lock:
                 goals = self._goals
@@ -233,49 +227,26 @@ class NodeCore:
         folder = Path(tempfile.mkdtemp(dir=cache))
         job = (grid, tuple(goals), self.config.costmap, self.config.metric)
         try:
-            with (folder / fieldsolver.JOB_FILE).open("wb") as f:
-                pickle.dump(job, f, protocol=pickle.HIGHEST_PROTOCOL)
-            # The child must import this very boir, wherever it came from: its folder goes
-            # first on the child's path, unless it is a site folder (which must not shadow
-            # the standard library; the child finds boir there anyway).
-            here = str(Path(fieldsolver.__file__).resolve().parents[2])
-            add = (
-                f"sys.path.append({here!r})"
-                if Path(here).name.endswith("-packages")
-                else f"sys.path.insert(0, {here!r})"
-            )
-            bootstrap = (
-                f"import sys; {add}; "
-                "from boir.ros.fieldsolver import main; sys.exit(main(sys.argv[1:]))"
-            )
             with self._wake:
                 if self._closed:
                     raise _CancelledError
-                child = subprocess.Popen(
-                    [sys.executable, "-c", bootstrap, str(folder)],
-                    stdin=subprocess.DEVNULL,
-                    stdout=subprocess.DEVNULL,
-                    stderr=subprocess.DEVNULL,
-                )
-                self._child = child
-            self.log.info(f"path-length fields being solved by process {child.pid}")
+                # Started by this thread, so it dies with it (and with the node).
+                helper = self._helper = HelperProcess()
+            self.log.info(f"path-length fields being solved by process {helper.pid}")
             try:
-                while child.poll() is None:
-                    if self._closed:
-                        raise _CancelledError
-                    time.sleep(0.05)
+                # Its warnings (goals snapped) are given again here, by build_observer.
+                helper.call(fieldsolver.solve_into, *job, folder)
+            except HelperGoneError as err:
+                if self._closed:
+                    self.log.info(f"field solver process {helper.pid} stopped before it finished")
+                    raise _CancelledError from None
+                raise MapError(f"the field solver process stopped: {err}") from err
+            except Exception as err:  # the solver's error, named as before
+                raise MapError(f"{type(err).__name__}: {err}") from err
             finally:
                 with self._wake:
-                    self._child = None
-                _stop_child(child)
-            if child.returncode != 0:
-                error = folder / fieldsolver.ERROR_FILE
-                text = (
-                    error.read_text(encoding="utf-8")
-                    if error.exists()
-                    else f"the field solver exited with status {child.returncode}"
-                )
-                raise MapError(text)
+                    self._helper = None
+                helper.close()
             if self._closed:
                 raise _CancelledError
             # Solved: loading the cached fields costs a fraction of solving them.
@@ -629,29 +600,15 @@ class NodeCore:
         self.stream = self.config.make_stream(self._observe, self._goals)
 
     def close(self, timeout_s: float = 1.0) -> None:
-        """Stop at once: the field solver's child process (by its PID), then the worker."""
+        """Stop at once: the field solver's helper process (killed by its PID), then the worker."""
         with self._wake:
             self._closed = True
             self._pending = None
-            child = self._child
+            helper = self._helper
             self._wake.notify_all()
-        if child is not None:
-            _stop_child(child)
+        if helper is not None:
+            helper.kill()
         if self._worker is not None and self._worker is not threading.current_thread():
             self._worker.join(timeout=timeout_s)
         if self._cache_dir is not None:
             shutil.rmtree(self._cache_dir, ignore_errors=True)
-
-
-def _stop_child(child: subprocess.Popen[bytes]) -> None:
-    """Stop one child process by its PID: SIGTERM, then SIGKILL."""
-    if child.poll() is not None:
-        return
-    for stop in (child.terminate, child.kill):
-        with contextlib.suppress(ProcessLookupError):
-            stop()
-        try:
-            child.wait(1.0)
-            return
-        except subprocess.TimeoutExpired:
-            continue
