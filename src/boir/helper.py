@@ -1,36 +1,32 @@
-"""Work run in a helper process: the one way boir runs work in a child process.
+"""Work run in a helper process: the one way boir runs work in a child process (POSIX).
 
-boir runs two kinds of work in a child process: the report's figures, drawn on another core
-while this process goes on (:mod:`boir.report.pool`), and the ROS node's field solve, which
-must stop at any moment (:class:`boir.ros.node.NodeCore`). Both use :class:`HelperProcess`:
-one ``python -P -c ...`` process that imports this very boir (this process's ``sys.path``)
-and runs module-level functions sent to it, one after the other, with pickled arguments,
-over two pipes (:class:`multiprocessing.connection.Connection`). What it guarantees:
+The report's figures are drawn on another core while the demo goes on (:mod:`boir.report.pool`)
+and the ROS node's field solve must stop at any moment (:class:`boir.ros.node.NodeCore`): both
+run in a :class:`HelperProcess`, a ``python -P -c ...`` process that imports this very boir (it
+gets this process's ``sys.path``) and runs the module-level functions sent to it, one after
+the other, over two pipes (:class:`multiprocessing.connection.Connection`). It guarantees:
 
-* **It never outlives this process**, SIGKILL of this process included: on Linux the kernel
-  kills it when the thread that started it ends (``prctl(PR_SET_PDEATHSIG, SIGKILL)``);
-  elsewhere a thread of the helper watches this process's PID and exits when it has gone.
-* **Errors come back**: :meth:`HelperProcess.call` raises here what the work raised there (a
-  :class:`~boir.errors.BoirError` stays the same class; an error that cannot be sent comes
-  as a ``BoirError`` naming it) and returns the warnings it issued with its value. A helper
-  that died (killed, crashed) raises :class:`HelperGoneError`.
+* **it never outlives this process**, SIGKILL included: on Linux the kernel kills it when the
+  thread that started it ends (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); elsewhere a thread of
+  the helper watches this process's PID;
+* **errors come back**: :meth:`HelperProcess.call` raises here what the work raised there (a
+  :class:`~boir.errors.BoirError` stays its class; an error that cannot be sent comes as a
+  ``BoirError`` naming it) and returns the work's warnings with its value; a helper that died
+  raises :class:`HelperGoneError`;
 * **Ctrl-C is this process's**: the helper starts with SIGINT blocked and ignores it, so it
-  prints no traceback; this process stops it.
-* **Stopped at once**: :meth:`HelperProcess.kill` (from any thread, a :meth:`~HelperProcess.call`
-  in progress included) and :meth:`HelperProcess.close` kill it by its PID: it holds nothing
-  that must be written, and the work in progress is abandoned.
+  prints no traceback;
+* **it stops at once**: :meth:`HelperProcess.kill` (any thread, a call in progress included)
+  and :meth:`HelperProcess.close` kill it by its PID; it holds nothing that must be written.
 
-Unlike :class:`concurrent.futures.ProcessPoolExecutor` with the ``spawn`` method, the helper
-does not run this process's main script again (a ROS node started from a script without a
-``__main__`` guard would start a second node), kills its worker with public means, and
-cannot be left with a thread waiting for good on a killed worker (Python 3.11).
+Not :class:`concurrent.futures.ProcessPoolExecutor` with ``spawn``: that runs this process's
+main script again in the worker (a node started by a script without a ``__main__`` guard would
+start a second node) and has no public way to kill its worker before Python 3.14.
 
 Examples
 --------
->>> import math
->>> with HelperProcess() as helper:
-...     value, caught = helper.call(math.sqrt, 16.0)
->>> value, caught
+>>> import contextlib, math
+>>> with contextlib.closing(HelperProcess()) as helper:
+...     helper.call(math.sqrt, 16.0)
 (4.0, [])
 """
 
@@ -45,9 +41,8 @@ import sys
 import threading
 import time
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from multiprocessing.connection import Connection
-from types import TracebackType
 from typing import Any, TypeVar
 
 from boir.errors import BoirError
@@ -60,10 +55,8 @@ Caught = tuple[str, type[Warning]]
 
 #: prctl(2)'s option: the signal this process gets when the thread that started it ends.
 _PR_SET_PDEATHSIG = 1
-#: Seconds between two looks at the parent's PID, where prctl is not available.
-_WATCH_S = 0.5
-#: The helper's program: ``PARENT_PID JOBS_FD RESULTS_FD`` after it. The first message
-#: is the parent's ``sys.path``, so that the helper imports the parent's boir.
+#: The helper's program, with ``PARENT_PID JOBS_FD RESULTS_FD`` after it; the first message
+#: on the jobs' pipe is the parent's ``sys.path``.
 _BOOTSTRAP = (
     "import signal; signal.signal(signal.SIGINT, signal.SIG_IGN); "
     "import sys; from multiprocessing.connection import Connection; "
@@ -77,25 +70,11 @@ class HelperGoneError(BoirError):
     """The helper process stopped (killed, crashed) or cannot start: the work was not done."""
 
 
-@contextlib.contextmanager
-def _sigint_blocked() -> Iterator[None]:
-    """SIGINT blocked in this thread: a process started meanwhile starts with it blocked."""
-    if not hasattr(signal, "pthread_sigmask"):
-        yield
-        return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
-
-
 class HelperProcess:
     """One helper process, started now, running the work given to :meth:`call`.
 
     On Linux it dies with the thread that made it: make it in a thread that lives as long
-    as the helper is wanted. A context manager (:meth:`close` at the block's end). See the
-    module's docstring.
+    as the helper is wanted. See the module's docstring.
 
     Raises
     ------
@@ -107,25 +86,24 @@ class HelperProcess:
         self._lock = threading.Lock()  # one call at a time
         jobs_r, jobs_w = os.pipe()
         results_r, results_w = os.pipe()
-        argv = (str(os.getpid()), str(jobs_r), str(results_w))
+        argv = [sys.executable, "-P", "-c", _BOOTSTRAP, str(os.getpid()), str(jobs_r)]
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})  # inherited
         try:
-            with _sigint_blocked():
-                self._process = subprocess.Popen(
-                    [sys.executable, "-P", "-c", _BOOTSTRAP, *argv],
-                    stdin=subprocess.DEVNULL,
-                    pass_fds=(jobs_r, results_w),
-                )
+            self._process = subprocess.Popen(
+                [*argv, str(results_w)], stdin=subprocess.DEVNULL, pass_fds=(jobs_r, results_w)
+            )
         except OSError as err:
-            for fd in (jobs_w, results_r):
-                os.close(fd)
+            os.close(jobs_w)
+            os.close(results_r)
             raise HelperGoneError(f"the helper process cannot start: {err}") from err
         finally:
-            for fd in (jobs_r, results_w):
-                os.close(fd)
+            signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+            os.close(jobs_r)
+            os.close(results_w)
         self._jobs = Connection(jobs_w, readable=False)
         self._results = Connection(results_r, writable=False)
-        with contextlib.suppress(OSError):  # if it has died already, call() says so
-            self._jobs.send(sys.path)
+        with contextlib.suppress(OSError):  # it has died already: call() will say so
+            self._jobs.send(sys.path)  # the pipe holds it: nothing is waited for
 
     @property
     def pid(self) -> int:
@@ -169,8 +147,7 @@ class HelperProcess:
 
     def kill(self) -> None:
         """Stop the helper at once (SIGKILL), from any thread; its work is abandoned."""
-        with contextlib.suppress(ProcessLookupError):
-            self._process.kill()
+        self._process.kill()  # nothing if it has gone and been waited for
 
     def close(self) -> None:
         """Kill the helper (:meth:`kill`) and wait until it has gone; idempotent."""
@@ -179,53 +156,36 @@ class HelperProcess:
         self._jobs.close()
         self._results.close()
 
-    def __enter__(self) -> HelperProcess:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
-
 
 # -- the helper's side -----------------------------------------------------------------------
-def _die_with_parent() -> bool:
-    """Ask Linux to SIGKILL this process when its parent (thread) ends; whether it will."""
-    if not sys.platform.startswith("linux"):
-        return False
+def _die_with_parent(parent_pid: int) -> None:
+    """Die when the parent does: Linux kills this process, elsewhere a thread watches."""
     try:
         import ctypes
 
         libc = ctypes.CDLL(None, use_errno=True)
-        return int(libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)) == 0
-    except (OSError, AttributeError):
-        return False
+        asked = int(libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)) == 0
+    except (OSError, AttributeError):  # not Linux
+        asked = False
+    if not asked:
+        threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+    if os.getppid() != parent_pid:  # the parent died before the kernel was asked
+        os._exit(1)
 
 
 def _watch_parent(parent_pid: int) -> None:
     while os.getppid() == parent_pid:
-        time.sleep(_WATCH_S)
+        time.sleep(0.5)
     os._exit(1)
 
 
-def _sendable(err: BaseException) -> BaseException:
-    """``err``, or a BoirError naming it if it does not survive pickling."""
+def _sendable(thing: Any, fallback: Any) -> Any:
+    """``thing`` if it survives pickling, else ``fallback``."""
     try:
-        pickle.loads(pickle.dumps(err))
-    except Exception:
-        return BoirError(f"{type(err).__name__}: {err}")
-    return err
-
-
-def _sendable_category(category: type[Warning]) -> type[Warning]:
-    try:
-        pickle.dumps(category)
-    except Exception:  # a class defined in a function
-        return UserWarning
-    return category
+        pickle.loads(pickle.dumps(thing))
+    except Exception:  # a class defined in a function, a lambda in the arguments, ...
+        return fallback
+    return thing
 
 
 def _run(job: bytes) -> tuple[bool, Any, list[Caught]]:
@@ -235,30 +195,25 @@ def _run(job: bytes) -> tuple[bool, Any, list[Caught]]:
             fn, args = pickle.loads(job)
             reply: tuple[bool, Any] = (True, fn(*args))
         except Exception as err:
-            reply = (False, _sendable(err))
-    return (*reply, [(str(w.message), _sendable_category(w.category)) for w in issued])
+            reply = (False, _sendable(err, BoirError(f"{type(err).__name__}: {err}")))
+    caught = [(str(w.message), _sendable(w.category, UserWarning)) for w in issued]
+    return (*reply, caught)
 
 
 def serve(parent_pid: int, jobs: Connection, results: Connection) -> None:
     """The helper's loop: run each job it receives and send back what came of it.
 
-    Leaves the process with :func:`os._exit` when ``jobs`` ends (its parent closed it or
-    has gone): the helper has nothing to flush, and tearing its imports down would only
-    cost time.
+    Leaves with :func:`os._exit` when ``jobs`` ends (the parent closed it or has gone): there
+    is nothing to flush, and tearing the imports down would only cost time.
     """
-    if hasattr(signal, "pthread_sigmask"):  # ignored now: pending Ctrl-Cs are dropped
-        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-    if not _die_with_parent():
-        threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
-    if os.getppid() != parent_pid:  # the parent died before the kernel was asked
-        os._exit(1)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # ignored: pending ones drop
+    _die_with_parent(parent_pid)
     try:
         while True:
             ok, payload, caught = _run(jobs.recv_bytes())
             try:
                 results.send((ok, payload, caught))
             except (pickle.PicklingError, TypeError, AttributeError) as err:
-                results.send((False, BoirError(f"the work's result cannot be sent: {err}"), []))
+                results.send((False, BoirError(f"the work's value cannot be sent: {err}"), []))
     except (EOFError, OSError):
-        pass
-    os._exit(0)
+        os._exit(0)

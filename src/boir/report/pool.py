@@ -100,20 +100,18 @@ class FigurePool:
                     index = self._pending.popleft()
                     self._in_flight = index
                     job = self._jobs[index]
-                drawn: list[Path] | Exception
+                failure: Exception | None = None
                 try:
                     drawn, issued = self._helper.call(_draw, job)
                 except HelperGoneError:
                     raise
                 except Exception as err:  # raised in run(), in the caller's thread
-                    drawn, issued = err, []
+                    drawn, issued, failure = [], [], err
                 with changed:
                     self._in_flight = None
                     self._caught.extend(issued)
-                    if not isinstance(drawn, Exception):
-                        self._results[index] = drawn
-                    elif self._failure is None:
-                        self._failure = drawn
+                    self._results[index] = drawn
+                    self._failure = self._failure or failure
                     changed.notify_all()
         except HelperGoneError:
             pass
