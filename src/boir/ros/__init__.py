@@ -4,7 +4,8 @@
   and out (tested without ROS), over :mod:`boir.ros.records` (what goes in and out),
   :mod:`boir.ros.config` (the parameters) and :mod:`boir.ros.markers` (RViz markers);
 * :mod:`boir.ros.messages` — ROS messages ⇄ plain data; :mod:`boir.ros.limits` — input limits;
-* :mod:`boir.ros.fieldsolver` — the child process that solves a map's path-length fields;
+* :mod:`boir.ros.fieldsolver` — what the node's helper process (:mod:`boir.helper`) runs: a
+  map's path-length fields solved into a cache folder;
 * :mod:`boir.ros.ros1` — the ``boir-ros1`` node, a thin rospy binding (tested against a real
   ROS master where Debian's ROS 1 packages are installed);
 * :mod:`boir.ros.ros2` — the ``boir-ros2`` node, a thin rclpy binding (not tested: rclpy is not
