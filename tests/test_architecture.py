@@ -65,12 +65,13 @@ ALLOWED: dict[str, list[str]] = {
     "boir.sim": [*GEOMETRY, "boir.sim"],
     "boir.report": [*CORE, "boir.geometry.grid", "boir.report"],
     "boir.ros": [*CORE, *GEOMETRY, "boir.stream", "boir.ros"],
+    "boir.helper": ["boir.errors"],
     "boir.cli": ["boir"],
     "boir.__main__": ["boir.cli"],
     "boir": [],  # the package's __init__ is checked separately
 }
 # The adapters, at the edges; they import each other only along ADAPTER_EDGES.
-ADAPTERS = ("boir.io", "boir.report", "boir.cli", "boir.sim", "boir.ros")
+ADAPTERS = ("boir.io", "boir.report", "boir.cli", "boir.sim", "boir.ros", "boir.helper")
 # (importing module or package, imported module or package): every edge between two adapters.
 # boir.ros.messages and boir.ros.limits import no adapter, so the bag reader may share them
 # with the live nodes without an import cycle (test_no_import_cycles).
@@ -81,6 +82,8 @@ ADAPTER_EDGES: tuple[tuple[str, str], ...] = (
     ("boir.ros.node", "boir.io.goals"),  # a goal set received on ~goals
     ("boir.ros.config", "boir.io.yamlfile"),  # ROS 2 --params-file, with the YAML limits
     ("boir.ros.fieldsolver", "boir.io.fieldcache"),  # the solver process hands over fields
+    ("boir.ros.node", "boir.helper"),  # the field solver runs in a helper process
+    ("boir.report.pool", "boir.helper"),  # so do some of the report's figures
     ("boir.ros.config", "boir.io.paramsfile"),  # the params_file parameter
     ("boir.ros.ros1", "boir.io.mapfile"),  # the map_file parameter
     ("boir.ros.ros2", "boir.io.mapfile"),
@@ -834,11 +837,12 @@ def test_a_long_module_a_crowded_package_and_an_unindexed_module_fail(
     root = tmp_path / "boir"
     shutil.copytree(tree_copy, root)
     (root / "scoring" / "extra.py").write_text('"""x."""\n' + "X = 1\n" * MAX_MODULE_LINES)
+    top = [p.stem for p in tree_copy.glob("*.py") if p.stem not in ("__init__", "__main__")]
     for i in range(MAX_TOP_MODULES):
         (root / f"flat{i}.py").write_text('"""x."""\n')
     assert structure_violations(root) == [
-        f"{MAX_TOP_MODULES + 3} modules directly in boir/ (at most {MAX_TOP_MODULES}): "
-        f"{sorted(['errors', 'stream', 'trial', *(f'flat{i}' for i in range(MAX_TOP_MODULES))])}",
+        f"{MAX_TOP_MODULES + len(top)} modules directly in boir/ (at most {MAX_TOP_MODULES}): "
+        f"{sorted([*top, *(f'flat{i}' for i in range(MAX_TOP_MODULES))])}",
         f"boir.scoring.extra: {MAX_MODULE_LINES + 1} lines (at most {MAX_MODULE_LINES})",
         "boir.scoring: the index in its __init__ docstring does not name extra "
         "(as ``extra`` or boir.scoring.extra)",
