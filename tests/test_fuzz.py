@@ -352,7 +352,7 @@ def test_fuzz_trajectories(edits: list[tuple[Any, ...]], names: bool) -> None:
 @cache
 def bag_seed(kind: str) -> Path:
     pytest.importorskip("rosbags")
-    from tests.test_bags import standard_messages, write_bag
+    from tests.cli.test_bags import standard_messages, write_bag
 
     return write_bag(_seed_dir() / f"bag-{kind}", kind, standard_messages())
 
@@ -384,7 +384,7 @@ def test_fuzz_bags(kind: str) -> None:
 def test_fuzz_bags_to_trials(kind: str) -> None:
     """Damaged bags through the whole bag → trial path, as ``boir bag2trial`` runs it."""
     from boir.io.bags import bag_to_trial, make_observer_factory, read_bag
-    from tests.test_bags import GOALS
+    from tests.cli.test_bags import GOALS
 
     seed = bag_seed(kind)
     factory = make_observer_factory("ros", "euclidean")

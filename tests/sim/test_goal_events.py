@@ -20,7 +20,7 @@ from boir.sim.arenas import GOAL_EVENT_ARENA, builtin_arena
 from boir.sim.goal_events import GoalEventSpec, parse_goal_events
 from boir.sim.operator import OperatorParams, Simulator, simulate_trials
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 
 def test_parse_goal_events() -> None:

@@ -20,7 +20,7 @@ from boir.geometry.fields import FieldSolver
 from boir.geometry.grid import CostmapParams, OccupancyGrid
 from boir.trial import Goal
 
-REFERENCE = Path(__file__).resolve().parent / "data" / "field_reference.npz"
+REFERENCE = Path(__file__).resolve().parents[1] / "data" / "field_reference.npz"
 TOLERANCE_M = 1e-3
 
 

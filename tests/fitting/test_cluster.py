@@ -19,7 +19,7 @@ from boir.errors import ParameterError
 from boir.fitting.plan import Fold, fit
 from boir.fitting.sweep import sweep
 from boir.trial import Trial
-from tests.test_fit import simulate_boir_trials
+from tests.fitting.test_plan import simulate_boir_trials
 
 distributed = pytest.importorskip("distributed")
 
@@ -65,7 +65,7 @@ def cluster() -> Iterator[str]:
     address = f"tcp://127.0.0.1:{port}"
     env = dict(os.environ)
     src = str(Path(boir.__file__).resolve().parents[1])
-    root = str(Path(__file__).resolve().parents[1])
+    root = str(Path(__file__).resolve().parents[2])
     env["PYTHONPATH"] = os.pathsep.join([src, root, env.get("PYTHONPATH", "")])
     procs: list[subprocess.Popen[bytes]] = []
     try:

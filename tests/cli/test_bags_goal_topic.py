@@ -1,6 +1,6 @@
 """Bags replay the live node's goals topic: goal sets change during ``bag2trial`` and ``recognize``.
 
-The bag holds the standard drive (tests.test_bags) and, on ``/boir/goals``, a goal-file YAML
+The bag holds the standard drive (tests.cli.test_bags) and, on ``/boir/goals``, a goal-file YAML
 document (``std_msgs/String``) between steps 10 and 11 that keeps a and b, drops c and adds d.
 """
 
@@ -26,7 +26,7 @@ from boir.io.trials import load_trials
 from boir.scoring.evaluation import evaluate
 from boir.stream import StreamingRecognizer
 from boir.trial import Click, Goal, GoalEvent
-from tests.test_bags import (
+from tests.cli.test_bags import (
     GOALS,
     KINDS,
     N_POSES,

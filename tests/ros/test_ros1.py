@@ -233,7 +233,7 @@ def test_map_file_fixed_rate_and_bad_parameters(
     assert result["best"] == "a", context
 
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _node_cmd(*params: str) -> list[str]:

@@ -508,7 +508,7 @@ def test_run_time_parameter_changes_are_refused_with_a_reason(tmp_path: Path) ->
 
 
 def test_the_example_ros2_params_file_gives_a_valid_configuration() -> None:
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     params = read_ros2_params_file(root / "launch" / "boir.ros2.yaml")
     c = NodeConfig.from_ros2_params(params)
     assert [g.name for g in c.goals] == ["a", "b", "c"]
@@ -706,7 +706,7 @@ def test_the_node_builds_its_recogniser_through_the_registry() -> None:
 
 
 def test_a_registered_toy_method_runs_in_the_node() -> None:
-    from tests.test_methods import NEAREST, Nearest, NearestParams
+    from tests.filters.test_methods import NEAREST, Nearest, NearestParams
 
     with registered(NEAREST):
         c = config(method="Nearest")

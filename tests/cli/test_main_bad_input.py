@@ -103,7 +103,7 @@ def _p5(tmp: Path) -> list[str]:
 
 
 def _p6(tmp: Path) -> list[str]:
-    from tests.test_input_limits import _trial_folder
+    from tests.io.test_input_limits import _trial_folder
 
     folder = _trial_folder(tmp / "trials")
     text = (folder / "trials.csv").read_text().splitlines()
@@ -122,7 +122,7 @@ def _p7(tmp: Path) -> list[str]:
 
 def _p7_bag(tmp: Path) -> list[str]:
     pytest.importorskip("rosbags")
-    from tests.test_bags import T0_NS, amcl_msg, map_msg, tiny_grid, write_bag
+    from tests.cli.test_bags import T0_NS, amcl_msg, map_msg, tiny_grid, write_bag
 
     messages = [map_msg(T0_NS - 1, tiny_grid())]
     messages += [amcl_msg(T0_NS + k, 1.7e308, 1.5, 0.0) for k in range(3)]
@@ -132,7 +132,7 @@ def _p7_bag(tmp: Path) -> list[str]:
 
 def _p8(kind: str) -> Callable[[Path], list[str]]:
     def build(tmp: Path) -> list[str]:
-        from tests.test_input_limits import _patch, _ros1_bag_layout
+        from tests.io.test_input_limits import _patch, _ros1_bag_layout
 
         bag, chunk_pos, index_pos, message_pos = _ros1_bag_layout(tmp)
         if kind == "assert":

@@ -15,7 +15,7 @@ import yaml
 import boir
 from boir.ros.config import NodeConfig
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_package_xml_is_format_3_and_names_boir_at_its_version() -> None:

@@ -25,7 +25,7 @@ from boir.scoring.evaluation import MethodConfig, Variant, evaluate
 from boir.scoring.metrics import TrialScore, earliness, settle_segments, switches
 from boir.scoring.stats import bootstrap_ci, describe, paired_comparisons
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "erl" / "data_collection"
+SHARED = Path(__file__).resolve().parents[3] / "shared" / "erl" / "data_collection"
 
 
 def _lines(path: Path) -> list[list[str]]:

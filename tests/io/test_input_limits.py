@@ -392,7 +392,7 @@ def test_issue9_p7_map_origin_near_the_float_limit_is_a_map_error(tmp_path: Path
 def test_issue9_p7_huge_poses_and_clicks_in_bags_are_dropped(tmp_path: Path) -> None:
     pytest.importorskip("rosbags")
     from boir.io.bags import read_bag
-    from tests.test_bags import T0_NS, amcl_msg, map_msg, point_msg, tiny_grid, write_bag
+    from tests.cli.test_bags import T0_NS, amcl_msg, map_msg, point_msg, tiny_grid, write_bag
 
     for kind in ("ros1", "sqlite3"):
         messages = [map_msg(T0_NS - 1, tiny_grid())]
@@ -458,7 +458,7 @@ def _ros1_bag_layout(tmp_path: Path) -> tuple[Path, int, int, int]:
     pytest.importorskip("rosbags")
     from rosbags.rosbag1 import Reader
 
-    from tests.test_bags import standard_messages, write_bag
+    from tests.cli.test_bags import standard_messages, write_bag
 
     bag = write_bag(tmp_path / "run", "ros1", standard_messages())
     with Reader(bag) as reader:
@@ -534,7 +534,7 @@ def test_issue9_p8_damaged_sqlite3_time_stamp_is_a_bag_error(tmp_path: Path) -> 
     import sqlite3
 
     from boir.io.bags import read_bag
-    from tests.test_bags import standard_messages, write_bag
+    from tests.cli.test_bags import standard_messages, write_bag
 
     bag = write_bag(tmp_path / "run", "sqlite3", standard_messages())
     (db,) = bag.glob("*.db3")

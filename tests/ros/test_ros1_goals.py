@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from tests.test_ros1_node import (  # the fixtures and helpers of the node's tests
+from tests.ros.test_ros1 import (  # the fixtures and helpers of the node's tests
     _belief_recorder,
     _node_cmd,
     _pose_msg,
@@ -69,7 +69,7 @@ def _run_driver_here(
     env: dict[str, str], started: list[subprocess.Popen[Any]]
 ) -> tuple[int, str, str]:
     # The driver imports this file's helpers from the test package: the checkout on its path.
-    root = str(Path(__file__).resolve().parents[1])
+    root = str(Path(__file__).resolve().parents[2])
     driver_env = {
         **env,
         "PYTHONPATH": os.pathsep.join(p for p in (root, env.get("PYTHONPATH")) if p),

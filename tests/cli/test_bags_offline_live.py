@@ -21,7 +21,7 @@ from boir.io.goals import GoalSet, write_goals
 from boir.io.trials import load_trials
 from boir.scoring.evaluation import evaluate
 from boir.scoring.metrics import accuracy
-from tests.test_bags import GOALS, N_POSES, standard_messages, write_bag
+from tests.cli.test_bags import GOALS, N_POSES, standard_messages, write_bag
 
 
 @pytest.mark.parametrize("method", ["BOIR-AIRM", "BOIR", "RBII-1", "ECF", "ECF-geometric"])
