@@ -236,7 +236,7 @@ def test_numeric_core_does_no_io(module: str) -> None:
                 )
 
 
-# What counts as file I/O or printing in a core module (issue 8 point 6).
+# What counts as file I/O or printing in a core module.
 _IO_NAMES = {"open", "print", "input"}
 _IO_METHODS = {"read_text", "read_bytes", "write_text", "write_bytes", "open", "tofile"}
 _NUMPY_IO = {

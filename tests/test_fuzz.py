@@ -1,4 +1,4 @@
-"""Fuzzing every loader (issue 9): a damaged input is a BoirError or a valid result, never
+"""Fuzzing every loader: a damaged input is a BoirError or a valid result, never
 anything else — no other exception, no warning, no unbounded memory.
 
 Each loader gets a valid input built here, which hypothesis then damages: bytes overwritten,
@@ -8,8 +8,7 @@ well under three minutes in all on two cores). The long profile, by hand::
 
     BOIR_FUZZ_EXAMPLES=2000 python -m pytest -m fuzz -q
 
-Every case the fuzzing of issue 9 found is also a named regression test in
-tests/test_input_limits.py.
+Every case the fuzzing found is also a named regression test in tests/io/test_input_limits.py.
 """
 
 from __future__ import annotations
@@ -286,7 +285,7 @@ def test_fuzz_trial_folders(edits: list[tuple[Any, ...]], which: str) -> None:
 
 @cache
 def recordings_seed() -> Path:
-    from tests.conftest import make_trial_files, toy_observations
+    from tests.builders import make_trial_files, toy_observations
 
     root = _seed_dir() / "data_collection"
     make_trial_files(root / "data3", 1, toy_observations(8, 3, seed=1), change_steps=[4, 6],
@@ -352,7 +351,7 @@ def test_fuzz_trajectories(edits: list[tuple[Any, ...]], names: bool) -> None:
 @cache
 def bag_seed(kind: str) -> Path:
     pytest.importorskip("rosbags")
-    from tests.cli.test_bags import standard_messages, write_bag
+    from tests.builders import standard_messages, write_bag
 
     return write_bag(_seed_dir() / f"bag-{kind}", kind, standard_messages())
 
@@ -384,13 +383,13 @@ def test_fuzz_bags(kind: str) -> None:
 def test_fuzz_bags_to_trials(kind: str) -> None:
     """Damaged bags through the whole bag → trial path, as ``boir bag2trial`` runs it."""
     from boir.io.bags import bag_to_trial, make_observer_factory, read_bag
-    from tests.cli.test_bags import GOALS
+    from tests.builders import BAG_GOALS
 
     seed = bag_seed(kind)
     factory = make_observer_factory("ros", "euclidean")
 
     def load(bag: Path) -> object:
-        return bag_to_trial(read_bag(bag), GOALS, observer_factory=factory)
+        return bag_to_trial(read_bag(bag), BAG_GOALS, observer_factory=factory)
 
     @settings(FUZZ, max_examples=max(1, EXAMPLES // 2))
     @given(edits=EDITS)

@@ -2,29 +2,18 @@
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Sequence
 from pathlib import Path
-from types import ModuleType
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.builders import REPO, load_benchmark
 
-
-def _generator() -> ModuleType:
-    spec = importlib.util.spec_from_file_location(
-        "readme_performance", ROOT / "benchmarks" / "readme_performance.py"
-    )
-    assert spec is not None
-    assert spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+ROOT = REPO
 
 
 def test_readme_holds_one_generated_block_of_every_benchmark() -> None:
-    gen = _generator()
+    gen = load_benchmark("readme_performance")
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     assert readme.count(gen.START) == 1
     assert readme.count(gen.END) == 1
@@ -39,7 +28,7 @@ def test_readme_holds_one_generated_block_of_every_benchmark() -> None:
 
 
 def test_the_section_is_each_output_verbatim_with_its_target_lines(tmp_path: Path) -> None:
-    gen = _generator()
+    gen = load_benchmark("readme_performance")
     outputs = {
         args: f"{args[0]} says\n  a figure (target ≤ {k})   1.0 ×\n  another   2 s\n"
         for k, args in enumerate(gen.BENCHMARKS)
@@ -64,6 +53,6 @@ def test_the_section_is_each_output_verbatim_with_its_target_lines(tmp_path: Pat
     "text", ["no markers", "<!-- performance:end --> <!-- performance:start -->"]
 )
 def test_a_readme_without_its_markers_is_refused(text: str) -> None:
-    gen = _generator()
+    gen = load_benchmark("readme_performance")
     with pytest.raises(SystemExit, match="expected one"):
         gen.replace_between_markers(text, "body")

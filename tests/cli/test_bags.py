@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -15,10 +14,6 @@ import pytest
 pytest.importorskip("rosbags")
 
 from rosbags.highlevel import AnyReader
-from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin
-from rosbags.rosbag2 import Writer as Writer2
-from rosbags.typesys import Stores, get_typestore
 
 from boir.cli.bags import make_bag_recognizer
 from boir.cli.main import main
@@ -41,207 +36,41 @@ from boir.io.bags import (
 from boir.io.goals import GoalSet, write_goals
 from boir.io.mapfile import write_map
 from boir.io.trials import load_trials
-from boir.trial import Goal
-
-KINDS = ["ros1", "sqlite3", "mcap"]
-GOALS = (Goal("a", 8.5, 1.5), Goal("b", 8.5, 6.0), Goal("c", 1.5, 6.0))
-T0_NS = 1_700_000_000 * 1_000_000_000
-PERIOD_NS = 200_000_000  # poses at 5 Hz
-N_POSES = 30
-
-
-def tiny_grid() -> OccupancyGrid:
-    """10 m × 7.5 m at 0.25 m, walls around and a short wall in the middle."""
-    occ = np.zeros((30, 40), dtype=np.int8)
-    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
-    occ[10:20, 20] = 100
-    return OccupancyGrid(occ, resolution_m=0.25, source="tiny")
-
-
-def driven_poses() -> np.ndarray:
-    """Towards goal a along y = 1.5, then turning up towards b."""
-    xs = np.linspace(1.5, 8.0, N_POSES)
-    ys = np.where(np.arange(N_POSES) < 20, 1.5, 1.5 + 0.3 * (np.arange(N_POSES) - 19))
-    yaw = np.where(np.arange(N_POSES) < 20, 0.0, math.pi / 2)
-    return np.column_stack([xs, ys, yaw])
-
-
-@dataclass
-class Msg:
-    topic: str
-    msgtype: str
-    t_ns: int
-    build: Callable[[Any, bool], Any]  # (typestore, is_ros1) -> message
-
-
-def _header(store: Any, ros1: bool, t_ns: int, frame: str) -> Any:
-    stamp = store.types["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
-    header_t = store.types["std_msgs/msg/Header"]
-    if ros1:
-        return header_t(seq=0, stamp=stamp, frame_id=frame)
-    return header_t(stamp=stamp, frame_id=frame)
-
-
-def _pose(store: Any, x: float, y: float, yaw: float) -> Any:
-    t = store.types
-    return t["geometry_msgs/msg/Pose"](
-        position=t["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
-        orientation=t["geometry_msgs/msg/Quaternion"](
-            x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2)
-        ),
-    )
-
-
-def amcl_msg(
-    t_ns: int, x: float, y: float, yaw: float, frame: str = "map", topic: str = "/amcl_pose"
-) -> Msg:
-    def build(store: Any, ros1: bool) -> Any:
-        t = store.types
-        cov = t["geometry_msgs/msg/PoseWithCovariance"](
-            pose=_pose(store, x, y, yaw), covariance=np.zeros(36)
-        )
-        return t["geometry_msgs/msg/PoseWithCovarianceStamped"](
-            header=_header(store, ros1, t_ns, frame), pose=cov
-        )
-
-    return Msg(topic, "geometry_msgs/msg/PoseWithCovarianceStamped", t_ns, build)
-
-
-def pose_stamped_msg(
-    t_ns: int, x: float, y: float, yaw: float, topic: str, frame: str = "map"
-) -> Msg:
-    def build(store: Any, ros1: bool) -> Any:
-        return store.types["geometry_msgs/msg/PoseStamped"](
-            header=_header(store, ros1, t_ns, frame), pose=_pose(store, x, y, yaw)
-        )
-
-    return Msg(topic, "geometry_msgs/msg/PoseStamped", t_ns, build)
-
-
-def odom_msg(t_ns: int, x: float, y: float, yaw: float, frame: str = "odom") -> Msg:
-    def build(store: Any, ros1: bool) -> Any:
-        t = store.types
-        twist = t["geometry_msgs/msg/TwistWithCovariance"](
-            twist=t["geometry_msgs/msg/Twist"](
-                linear=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
-                angular=t["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0),
-            ),
-            covariance=np.zeros(36),
-        )
-        return t["nav_msgs/msg/Odometry"](
-            header=_header(store, ros1, t_ns, frame),
-            child_frame_id="base_link",
-            pose=t["geometry_msgs/msg/PoseWithCovariance"](
-                pose=_pose(store, x, y, yaw), covariance=np.zeros(36)
-            ),
-            twist=twist,
-        )
-
-    return Msg("/odom", "nav_msgs/msg/Odometry", t_ns, build)
-
-
-def point_msg(t_ns: int, x: float, y: float, frame: str = "map") -> Msg:
-    def build(store: Any, ros1: bool) -> Any:
-        t = store.types
-        return t["geometry_msgs/msg/PointStamped"](
-            header=_header(store, ros1, t_ns, frame),
-            point=t["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
-        )
-
-    return Msg("/clicked_point", "geometry_msgs/msg/PointStamped", t_ns, build)
-
-
-def map_msg(t_ns: int, grid: OccupancyGrid, frame: str = "map", topic: str = "/map") -> Msg:
-    def build(store: Any, ros1: bool) -> Any:
-        t = store.types
-        stamp = t["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
-        info = t["nav_msgs/msg/MapMetaData"](
-            map_load_time=stamp,
-            resolution=grid.resolution_m,
-            width=grid.cols,
-            height=grid.rows,
-            origin=_pose(store, grid.origin_x_m, grid.origin_y_m, 0.0),
-        )
-        return t["nav_msgs/msg/OccupancyGrid"](
-            header=_header(store, ros1, t_ns, frame),
-            info=info,
-            data=np.asarray(grid.to_flat(), dtype=np.int8),
-        )
-
-    return Msg(topic, "nav_msgs/msg/OccupancyGrid", t_ns, build)
-
-
-def string_msg(t_ns: int, text: str, topic: str) -> Msg:
-    def build(store: Any, ros1: bool) -> Any:
-        return store.types["std_msgs/msg/String"](data=text)
-
-    return Msg(topic, "std_msgs/msg/String", t_ns, build)
-
-
-def write_bag(
-    path: Path, kind: str, messages: list[Msg], topics: Sequence[tuple[str, str]] = ()
-) -> Path:
-    """Write ``messages`` (plus empty ``topics``) as a ROS 1, ROS 2 sqlite3 or MCAP bag."""
-    ros1 = kind == "ros1"
-    store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
-    target = path.with_suffix(".bag") if ros1 else path
-    writer: Any = (
-        Writer1(target)
-        if ros1
-        else Writer2(
-            target,
-            version=9,
-            storage_plugin=StoragePlugin.MCAP if kind == "mcap" else StoragePlugin.SQLITE3,
-        )
-    )
-    with writer:
-        conns: dict[str, Any] = {}
-        for topic, msgtype in [*((m.topic, m.msgtype) for m in messages), *topics]:
-            if topic not in conns:
-                conns[topic] = writer.add_connection(topic, msgtype, typestore=store)
-        for m in sorted(messages, key=lambda m: m.t_ns):
-            msg = m.build(store, ros1)
-            data = (
-                store.serialize_ros1(msg, m.msgtype)
-                if ros1
-                else store.serialize_cdr(msg, m.msgtype)
-            )
-            writer.write(conns[m.topic], m.t_ns, data)
-    return target
-
-
-def standard_messages(grid: OccupancyGrid | None = None) -> list[Msg]:
-    """A latched map first, 30 poses at 5 Hz towards a then b, clicks on b and on c."""
-    grid = grid or tiny_grid()
-    poses = driven_poses()
-    out = [map_msg(T0_NS - 1_000_000, grid)]
-    out += [amcl_msg(T0_NS + k * PERIOD_NS, *poses[k]) for k in range(N_POSES)]
-    out.append(point_msg(T0_NS + 18 * PERIOD_NS + 50_000_000, 8.0, 5.5))  # near b
-    out.append(
-        pose_stamped_msg(
-            T0_NS + 25 * PERIOD_NS + 10_000_000, 1.8, 6.2, 0.0, "/move_base_simple/goal"
-        )
-    )  # near c
-    out.append(string_msg(T0_NS + 3 * PERIOD_NS, "unrelated", "/chatter"))
-    return out
-
+from tests.builders import (
+    BAG_GOALS,
+    BAG_KINDS,
+    N_POSES,
+    PERIOD_NS,
+    T0_NS,
+    Msg,
+    amcl_msg,
+    driven_poses,
+    map_msg,
+    odom_msg,
+    point_msg,
+    pose_stamped_msg,
+    standard_messages,
+    string_msg,
+    tiny_grid,
+    write_bag,
+)
 
 NO_INFLATION = CostmapParams(inscribed_radius=0.0, inflation_radius=0.0)
 
 
 @pytest.fixture
 def goals_file(tmp_path: Path) -> Path:
-    return write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
+    return write_goals(GoalSet(BAG_GOALS), tmp_path / "goals.yaml")
 
 
 def expected_observer(grid: OccupancyGrid) -> Observer:
-    return Observer(GOALS, GoalFields.build(grid, GOALS, CostmapParams()))
+    return Observer(BAG_GOALS, GoalFields.build(grid, BAG_GOALS, CostmapParams()))
 
 
 # ---- round trips ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", BAG_KINDS)
 def test_read_bag_and_trial_match_the_in_memory_data(tmp_path: Path, kind: str) -> None:
     bag = write_bag(tmp_path / "run", kind, standard_messages())
     rec = read_bag(bag)
@@ -252,7 +81,7 @@ def test_read_bag_and_trial_match_the_in_memory_data(tmp_path: Path, kind: str) 
     assert rec.maps[0].grid.geometry_key() == tiny_grid().geometry_key()
     assert [c.topic for c in rec.clicks] == ["/clicked_point", "/move_base_simple/goal"]
 
-    made = bag_to_trial(rec, GOALS)
+    made = bag_to_trial(rec, BAG_GOALS)
     trial = made.trial
     assert trial.n_steps == N_POSES
     np.testing.assert_allclose(trial.time_s, np.arange(N_POSES) * 0.2)
@@ -279,11 +108,11 @@ def belief_msg(t_ns: int, label: str, probabilities: Sequence[float]) -> Msg:
     return Msg("/boir/belief", "std_msgs/msg/Float32MultiArray", t_ns, build)
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", BAG_KINDS)
 def test_belief_labels_are_pipe_joined_and_old_comma_labels_still_read(
     tmp_path: Path, kind: str, goals_file: Path
 ) -> None:
-    # Issue 13 point 6: "a|b|c", so that rostopic echo -p keeps the label in one CSV column.
+    # "a|b|c", so that rostopic echo -p keeps the label in one CSV column.
     bag = write_bag(tmp_path / "run", kind, standard_messages())
     out = tmp_path / ("out.bag" if kind == "ros1" else "out")
     assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
@@ -316,7 +145,7 @@ def test_belief_labels_are_pipe_joined_and_old_comma_labels_still_read(
         assert not (tmp_path / ("bad.bag" if kind == "ros1" else "bad")).exists()
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", BAG_KINDS)
 def test_recognize_writes_the_in_memory_beliefs(
     tmp_path: Path, kind: str, goals_file: Path
 ) -> None:
@@ -324,7 +153,7 @@ def test_recognize_writes_the_in_memory_beliefs(
     out = tmp_path / ("out.bag" if kind == "ros1" else "out")
     assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
 
-    trial = bag_to_trial(read_bag(bag), GOALS).trial
+    trial = bag_to_trial(read_bag(bag), BAG_GOALS).trial
     trace = run(make_bag_recognizer("BOIR-AIRM"), trial)
     got = read_beliefs(out)
     assert got.goal_names == ("a", "b", "c")
@@ -367,7 +196,7 @@ def test_recognize_writes_the_in_memory_beliefs(
     assert read_beliefs(out).probabilities.shape == (N_POSES, 3)
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", BAG_KINDS)
 def test_bag2trial_writes_a_trial_file(tmp_path: Path, kind: str, goals_file: Path) -> None:
     bag = write_bag(tmp_path / "run", kind, standard_messages())
     out = tmp_path / "run.trial"
@@ -388,11 +217,11 @@ def test_bag2trial_writes_a_trial_file(tmp_path: Path, kind: str, goals_file: Pa
     )
     loaded = load_trials(out)
     [written] = loaded.trials
-    assert loaded.scenarios["bag"].goals == GOALS
+    assert loaded.scenarios["bag"].goals == BAG_GOALS
     grid = loaded.map_grid("bag")
     assert grid is not None
     assert grid.geometry_key() == tiny_grid().geometry_key()
-    expected = bag_to_trial(read_bag(bag), GOALS, truth=["a", "b", "c"]).trial
+    expected = bag_to_trial(read_bag(bag), BAG_GOALS, truth=["a", "b", "c"]).trial
     assert written.truth_sequence == (0, 1, 2)
     assert written.change_steps == (19, 26)
     np.testing.assert_allclose(written.observations.path_m, expected.observations.path_m, rtol=1e-6)
@@ -413,7 +242,7 @@ def test_fixed_rate_sampling_and_map_file(tmp_path: Path, goals_file: Path) -> N
     stamps, _ = sample_poses(rec, rate_hz=4.0)
     assert stamps[1] - stamps[0] == 250_000_000
     assert len(stamps) == 1 + int(5.8 * 4)  # 5.8 s of poses
-    made = bag_to_trial(rec, GOALS, grid=tiny_grid(), rate_hz=4.0)
+    made = bag_to_trial(rec, BAG_GOALS, grid=tiny_grid(), rate_hz=4.0)
     np.testing.assert_allclose(made.trial.time_s, np.arange(len(stamps)) * 0.25)
     out = tmp_path / "out.bag"
     assert (
@@ -467,7 +296,7 @@ def test_fixed_rate_is_bounded(tmp_path: Path, goals_file: Path) -> None:
     ):
         sample_poses(_recording(span_s), rate_hz=MAX_RATE_HZ)
     with pytest.raises(ParameterError, match="at most 1000 Hz"):
-        bag_to_trial(_recording(5.0), GOALS, grid=tiny_grid(), rate_hz=1e9)
+        bag_to_trial(_recording(5.0), BAG_GOALS, grid=tiny_grid(), rate_hz=1e9)
     # The limits themselves are fine; a rate slower than the recording gives one step.
     stamps, _ = sample_poses(_recording(1.0), rate_hz=MAX_RATE_HZ)
     assert len(stamps) == 1001
@@ -481,7 +310,7 @@ def test_click_radius_must_be_positive_and_finite(tmp_path: Path, radius: float)
     rec = read_bag(write_bag(tmp_path / "run", "ros1", standard_messages()))
     # The same check, and the same message, as boir.stream.StreamingRecognizer's.
     with pytest.raises(ParameterError, match=r"click_radius_m: expected a positive distance"):
-        bag_to_trial(rec, GOALS, click_radius_m=radius)
+        bag_to_trial(rec, BAG_GOALS, click_radius_m=radius)
 
 
 # (input kind, output name): names that ask for another format than the copy's.
@@ -585,7 +414,7 @@ def test_latest_map_before_each_step_is_used(tmp_path: Path) -> None:
     messages = standard_messages()
     messages.append(map_msg(T0_NS + 10 * PERIOD_NS - 1, grid2))
     bag = write_bag(tmp_path / "run", "mcap", messages)
-    trial = bag_to_trial(read_bag(bag), GOALS).trial
+    trial = bag_to_trial(read_bag(bag), BAG_GOALS).trial
     before = expected_observer(tiny_grid()).trajectory(driven_poses()[:10])
     after = expected_observer(grid2).trajectory(driven_poses()[10:])
     np.testing.assert_allclose(trial.observations.path_m[:10], before.path_m, rtol=1e-9)
@@ -596,7 +425,7 @@ def test_poses_before_the_first_map_are_dropped(tmp_path: Path) -> None:
     messages = [m for m in standard_messages() if m.topic != "/map"]
     messages.append(map_msg(T0_NS + 5 * PERIOD_NS, tiny_grid()))
     bag = write_bag(tmp_path / "run", "sqlite3", messages)
-    made = bag_to_trial(read_bag(bag), GOALS)
+    made = bag_to_trial(read_bag(bag), BAG_GOALS)
     assert made.trial.n_steps == N_POSES - 5
     assert made.stamps_ns[0] == T0_NS + 5 * PERIOD_NS
 
@@ -676,7 +505,7 @@ def test_unknown_message_type_on_the_map_topic(tmp_path: Path) -> None:
         read_bag(bag)
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", BAG_KINDS)
 def test_empty_bag(tmp_path: Path, kind: str) -> None:
     bag = write_bag(
         tmp_path / "empty",

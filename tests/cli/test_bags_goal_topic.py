@@ -8,14 +8,12 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 
 pytest.importorskip("rosbags")
 
-import boir.cli.bags as cli_bags
 from boir.cli.main import main
 from boir.geometry.fields import GoalFields
 from boir.geometry.grid import CostmapParams
@@ -26,14 +24,15 @@ from boir.io.trials import load_trials
 from boir.scoring.evaluation import evaluate
 from boir.stream import StreamingRecognizer
 from boir.trial import Click, Goal, GoalEvent
-from tests.cli.test_bags import (
-    GOALS,
-    KINDS,
+from tests.builders import (
+    BAG_GOALS,
+    BAG_KINDS,
     N_POSES,
     PERIOD_NS,
     T0_NS,
     Msg,
     point_msg,
+    recognize_live,
     standard_messages,
     string_msg,
     tiny_grid,
@@ -56,10 +55,10 @@ def changing_messages() -> list[Msg]:
 
 @pytest.fixture
 def goals_path(tmp_path: Path) -> Path:
-    return write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
+    return write_goals(GoalSet(BAG_GOALS), tmp_path / "goals.yaml")
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", BAG_KINDS)
 def test_bag2trial_turns_the_goals_topic_into_goal_events(
     tmp_path: Path, kind: str, goals_path: Path
 ) -> None:
@@ -87,7 +86,10 @@ def test_bag2trial_turns_the_goals_topic_into_goal_events(
     # Steps observe the goals present, computed here by an observer over that set alone.
     grid, poses = tiny_grid(), trial.poses
     assert poses is not None
-    for step, goals, cols in [(5, GOALS, [0, 1, 2]), (20, (GOALS[0], GOALS[1], D), [0, 1, 3])]:
+    for step, goals, cols in [
+        (5, BAG_GOALS, [0, 1, 2]),
+        (20, (BAG_GOALS[0], BAG_GOALS[1], D), [0, 1, 3]),
+    ]:
         want = Observer(goals, GoalFields.build(grid, goals, CostmapParams())).step(*poses[step])
         np.testing.assert_allclose(trial.observations.path_m[step, cols], want.path_m, atol=1e-9)
         np.testing.assert_allclose(
@@ -123,16 +125,8 @@ def test_recognize_equals_bag2trial_and_evaluate_with_goal_changes(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, method: str, goals_path: Path
 ) -> None:
     bag = write_bag(tmp_path / "run", "ros1", changing_messages())
-    live: dict[str, Any] = {}
-    real_write = cli_bags.write_belief_bag  # type: ignore[attr-defined]
-
-    def spy(*args: Any, **kwargs: Any) -> Any:
-        live["probabilities"] = np.array(kwargs["probabilities"], dtype=np.float64)
-        return real_write(*args, **kwargs)
-
-    monkeypatch.setattr(cli_bags, "write_belief_bag", spy)
     argv = ["recognize", str(bag), "--goals", str(goals_path), "--out", str(tmp_path / "o.bag")]
-    assert main([*argv, "--method", method]) == 0
+    live = recognize_live(monkeypatch, [*argv, "--method", method])
     folder = tmp_path / "trial"
     argv = ["bag2trial", str(bag), "--goals", str(goals_path), "--out", str(folder)]
     assert main([*argv, "--truth", "a>b"]) == 0
@@ -204,7 +198,7 @@ def test_goals_topic_of_another_type_is_refused(
 def _stream_beliefs(trial_poses: np.ndarray, times_s: np.ndarray) -> np.ndarray:
     """BOIR-AIRM's StreamingRecognizer over the drive, the goal set changed at CHANGE_STEP:
     c removed then d added, in the order of the trial replay and the live node."""
-    stream = StreamingRecognizer.from_map(tiny_grid(), GOALS, method="BOIR-AIRM")
+    stream = StreamingRecognizer.from_map(tiny_grid(), BAG_GOALS, method="BOIR-AIRM")
     out = np.zeros((len(times_s), 4))
     column = {"a": 0, "b": 1, "c": 2, "d": 3}
     for step, ((x, y, yaw), t) in enumerate(zip(trial_poses, times_s, strict=True)):
@@ -225,18 +219,9 @@ def test_the_streaming_recognizer_replays_recognize(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, goals_path: Path
 ) -> None:
     bag = write_bag(tmp_path / "run", "ros1", changing_messages())
-    live: dict[str, Any] = {}
-    real_write = cli_bags.write_belief_bag  # type: ignore[attr-defined]
-
-    def spy(*args: Any, **kwargs: Any) -> Any:
-        live["probabilities"] = np.array(kwargs["probabilities"], dtype=np.float64)
-        live["stamps"] = np.asarray(kwargs["stamps_ns"])
-        return real_write(*args, **kwargs)
-
-    monkeypatch.setattr(cli_bags, "write_belief_bag", spy)
     argv = ["recognize", str(bag), "--goals", str(goals_path), "--out", str(tmp_path / "o.bag")]
-    assert main(argv) == 0
-    times_s = (live["stamps"] - live["stamps"][0]) / 1e9
+    live = recognize_live(monkeypatch, argv)
+    times_s = (live["stamps_ns"] - live["stamps_ns"][0]) / 1e9
     streamed = _stream_beliefs(read_bag(bag).poses, times_s)
     np.testing.assert_allclose(
         streamed[:CHANGE_STEP], live["probabilities"][:CHANGE_STEP], rtol=0, atol=1e-9

@@ -7,21 +7,19 @@ whichever way they are computed — the window of AIRM included (it is 10 s on b
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 
 pytest.importorskip("rosbags")
 
-import boir.cli.bags as cli_bags
 from boir.cli.main import main
 from boir.filters.methods import method_names
 from boir.io.goals import GoalSet, write_goals
 from boir.io.trials import load_trials
 from boir.scoring.evaluation import evaluate
 from boir.scoring.metrics import accuracy
-from tests.cli.test_bags import GOALS, N_POSES, standard_messages, write_bag
+from tests.builders import BAG_GOALS, N_POSES, recognize_live, standard_messages, write_bag
 
 
 @pytest.mark.parametrize("method", ["BOIR-AIRM", "BOIR", "RBII-1", "ECF", "ECF-geometric"])
@@ -29,21 +27,13 @@ def test_recognize_and_bag2trial_evaluate_give_the_same_beliefs(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, method: str
 ) -> None:
     assert method in method_names()
-    goals = write_goals(GoalSet(GOALS), tmp_path / "goals.yaml")
+    goals = write_goals(GoalSet(BAG_GOALS), tmp_path / "goals.yaml")
     bag = write_bag(tmp_path / "run", "ros1", standard_messages())
 
     # What recognize computes, in float64, before the bag stores it as float32.
-    live: dict[str, Any] = {}
-    real_write = cli_bags.write_belief_bag  # type: ignore[attr-defined]
-
-    def spy(*args: Any, **kwargs: Any) -> Any:
-        live["probabilities"] = np.array(kwargs["probabilities"], dtype=np.float64)
-        return real_write(*args, **kwargs)
-
-    monkeypatch.setattr(cli_bags, "write_belief_bag", spy)
     out_bag = tmp_path / "out.bag"
     argv = ["recognize", str(bag), "--goals", str(goals), "--out", str(out_bag)]
-    assert main([*argv, "--method", method]) == 0
+    live = recognize_live(monkeypatch, [*argv, "--method", method])
 
     folder = tmp_path / "trial"
     argv = ["bag2trial", str(bag), "--goals", str(goals), "--out", str(folder), "--truth", "a>b>c"]
@@ -52,7 +42,7 @@ def test_recognize_and_bag2trial_evaluate_give_the_same_beliefs(
     result = evaluate([trial], (method,))
     offline = result.traces[(trial.scenario, trial.trial, method)].belief
 
-    assert live["probabilities"].shape == offline.shape == (N_POSES, len(GOALS))
+    assert live["probabilities"].shape == offline.shape == (N_POSES, len(BAG_GOALS))
     np.testing.assert_allclose(live["probabilities"], offline, rtol=0, atol=1e-9)
     # Hence the same score: the accuracy of the live beliefs is evaluate's.
     [score] = result.scores

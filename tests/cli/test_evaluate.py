@@ -1,5 +1,5 @@
-"""Issue 10: earliness, confidence intervals, any comparison, named variants, run records,
-vector figures and your own recordings."""
+"""Evaluations to publish: earliness, confidence intervals, any comparison, named variants,
+run records, vector figures and your own recordings."""
 
 from __future__ import annotations
 
@@ -24,8 +24,9 @@ from boir.io.trials import load_trials
 from boir.scoring.evaluation import MethodConfig, Variant, evaluate
 from boir.scoring.metrics import TrialScore, earliness, settle_segments, switches
 from boir.scoring.stats import bootstrap_ci, describe, paired_comparisons
+from tests.builders import SHARED
 
-SHARED = Path(__file__).resolve().parents[3] / "shared" / "erl" / "data_collection"
+AUTHORS = SHARED / "erl" / "data_collection"
 
 
 def _lines(path: Path) -> list[list[str]]:
@@ -588,11 +589,11 @@ def test_events_csv_errors_name_the_file_and_line(tmp_path: Path) -> None:
 # ---- the reference figures on the authors' recordings -----------------------------------------
 
 
-@pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/erl is not here")
+@pytest.mark.skipif(not AUTHORS.is_dir(), reason="../shared/erl is not here")
 def test_earliness_reference_figures_on_the_authors_trials() -> None:
     from boir.io.erl import read_recordings
 
-    result = evaluate(read_recordings(SHARED), config=MethodConfig.paper(), ci_resamples=None)
+    result = evaluate(read_recordings(AUTHORS), config=MethodConfig.paper(), ci_resamples=None)
     mean = {(r.scenario, r.method): r.earliness_mean for r in result.table1}
     expected = {
         "BOIR": (0.149, 0.060, 0.376, 0.325),

@@ -14,8 +14,7 @@ from boir.cli.main import main
 from boir.cli.sweep import parse_grid
 from boir.errors import ParameterError
 from boir.io.trials import save_trials
-from tests.conftest import SHARED
-from tests.fitting.test_plan import simulate_boir_trials
+from tests.builders import SHARED, simulate_boir_trials
 
 
 @pytest.fixture

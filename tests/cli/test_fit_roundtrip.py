@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from boir.cli.main import main
-from tests.conftest import SHARED
+from tests.builders import SHARED
 
 DATA = SHARED / "erl" / "data_collection"
 

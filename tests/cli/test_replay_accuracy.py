@@ -1,7 +1,7 @@
 """boir's geometry against what ROS computed in the paper's experiment (needs ../shared).
 
 One ``boir replay`` of trials 01–10 of every scenario, from the reconstructed poses on the rebuilt
-map erl_test6 with the experiment's costmap settings, then (issue 3 acceptance):
+map erl_test6 with the experiment's costmap settings, then:
 
 - ``path_m`` within 2 % mean relative error of the recorded ``path`` values (ROS global_planner)
   and ``angle_deg`` within 0.5° mean absolute error of the recorded ``angle`` values, per
@@ -26,7 +26,7 @@ from boir.geometry.grid import ERL_COSTMAP
 from boir.io.fieldcache import FieldCache
 from boir.io.goals import read_goals
 from boir.io.mapfile import read_map
-from tests.conftest import SHARED
+from tests.builders import SHARED
 
 ERL = SHARED / "erl"
 MAP = SHARED / "maps" / "erl_test6.yaml"

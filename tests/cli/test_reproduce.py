@@ -34,7 +34,7 @@ def test_writes_exactly_the_documented_files(
         "boir-run.json",
         "effect_sizes.csv",
         "per_trial.csv",
-        "segments.csv",  # issue 10: earliness per segment
+        "segments.csv",  # earliness per segment
         "table1.csv",
         "table2.csv",
     ]
@@ -49,7 +49,7 @@ def test_writes_exactly_the_documented_files(
     table2 = _rows(out / "table2.csv")
     assert tuple(table2[0]) == TABLE2_HEADER
     assert {r[4] for r in table2[1:]} <= {"t", "wilcoxon"}
-    assert {r[3] for r in table2[1:]} == {"accuracy", "logloss", "earliness"}  # issue 10
+    assert {r[3] for r in table2[1:]} == {"accuracy", "logloss", "earliness"}
     assert tuple(_rows(out / "effect_sizes.csv")[0]) == EFFECT_SIZES_HEADER
     printed = capsys.readouterr().out
     assert "Table I" in printed

@@ -5,16 +5,13 @@ from __future__ import annotations
 import csv
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
 
 import numpy as np
 import pytest
 
 from boir.cli.main import build_parser, main
 from boir.errors import ParameterError
-from boir.filters.bayes import log_normalize_values
 from boir.filters.methods import (
     Method,
     check_methods,
@@ -25,13 +22,20 @@ from boir.filters.methods import (
     register,
     registered,
 )
-from boir.filters.params import BOIRAIRMParams, MethodParams, RBII1Params, param
+from boir.filters.params import BOIRAIRMParams, MethodParams, RBII1Params
 from boir.filters.recognizers import BOIR, RBII1, run
 from boir.io.trials import ScenarioInfo, save_trials
 from boir.scoring.evaluation import MethodConfig, evaluate, methods_for_trial
 from boir.stream import StreamingRecognizer
-from boir.trial import Click, FloatArray, Goal, Observations, StepObservation, Trial
-from tests.conftest import toy_observations
+from boir.trial import Click, Goal, Observations, StepObservation, Trial
+from tests.builders import (
+    NEAREST,
+    Nearest,
+    NearestParams,
+    nearest_beliefs,
+    nearest_row,
+    toy_observations,
+)
 
 BUILT_IN = ("BOIR", "BOIR-AIRM", "RBII-1", "ECF", "ECF-geometric")
 
@@ -102,57 +106,6 @@ def _not_default(name: str) -> MethodParams:
 GOALS = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
 
 
-@dataclass(frozen=True)
-class NearestParams(MethodParams):
-    """Softmin over straight-line distances."""
-
-    owner: ClassVar[str] = "Nearest"
-    length_scale_m: float = param(2.0, "m", 0.0, math.inf, low_open=True, high_open=True)
-
-
-def _nearest_row(euclid_m: list[float], scale: float) -> list[float]:
-    return list(log_normalize_values([-d / scale for d in euclid_m]))
-
-
-class Nearest:
-    """P(goal) ∝ exp(-distance / length scale), memoryless."""
-
-    def __init__(self, params: NearestParams) -> None:
-        self.params = params
-        self._log_belief: list[float] = []
-
-    @property
-    def name(self) -> str:
-        return "Nearest"
-
-    @property
-    def log_belief(self) -> FloatArray:
-        return np.array(self._log_belief, dtype=np.float64)
-
-    def reset(self, n_goals: int) -> None:
-        self._log_belief = [-math.log(n_goals)] * n_goals
-
-    def step(
-        self, observation: StepObservation, *, click: int | None = None, time_s: float | None = None
-    ) -> FloatArray:
-        self._log_belief = _nearest_row(observation.euclid_m.tolist(), self.params.length_scale_m)
-        return np.exp(self.log_belief)
-
-
-def _nearest_beliefs(trial: Trial, p: NearestParams) -> FloatArray:
-    rows = [_nearest_row(r, p.length_scale_m) for r in trial.observations.euclid_m.tolist()]
-    return np.array(rows, dtype=np.float64)
-
-
-NEAREST = Method(
-    "Nearest",
-    NearestParams,
-    make=Nearest,
-    log_beliefs=_nearest_beliefs,
-    colour="#000000",
-)
-
-
 @pytest.fixture
 def toy() -> Iterator[Method]:
     with registered(NEAREST) as method:
@@ -188,7 +141,7 @@ def test_toy_method_runs_in_evaluate(toy: Method) -> None:
     cfg = MethodConfig({"Nearest": {"length_scale_m": 1.0}})
     result = evaluate(trials, ("BOIR", "Nearest"), config=cfg)
     assert {s.method for s in result.scores} == {"BOIR", "Nearest"}
-    expected = _nearest_beliefs(trials[0], NearestParams(length_scale_m=1.0))
+    expected = nearest_beliefs(trials[0], NearestParams(length_scale_m=1.0))
     np.testing.assert_allclose(result.traces[("t", 1, "Nearest")].log_belief, expected)
     # With no method list, evaluate runs every registered method, the toy one included.
     assert "Nearest" in {s.method for s in evaluate(trials).scores}
@@ -209,7 +162,7 @@ def test_toy_method_runs_in_the_streaming_api(toy: Method) -> None:
     assert stream.recognizer.params == NearestParams(length_scale_m=0.5)
     belief = stream.update(4.0, 0.0, 0.0, 0.0)
     d = [1.0, math.hypot(4.0, 5.0)]
-    assert belief.probabilities == pytest.approx(np.exp(_nearest_row(d, 0.5)))
+    assert belief.probabilities == pytest.approx(np.exp(nearest_row(d, 0.5)))
     assert stream.most_probable == "a"
 
 

@@ -30,7 +30,7 @@ from boir.filters.recognizers import PAPER_AIRM
 from boir.io.trials import ScenarioInfo, save_trials
 from boir.scoring.evaluation import MethodConfig, evaluate
 from boir.trial import Goal, Observations, Trial
-from tests.conftest import toy_observations
+from tests.builders import toy_observations
 
 FAST = settings(max_examples=60, deadline=None)
 TYPES: list[type[MethodParams]] = [BOIRParams, AIRMParams, BOIRAIRMParams, RBII1Params, ECFParams]

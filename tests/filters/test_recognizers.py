@@ -25,7 +25,7 @@ from boir.filters.recognizers import (
     run,
 )
 from boir.trial import Click, Observations, StepObservation, Trial
-from tests.conftest import toy_observations
+from tests.builders import toy_observations
 
 
 def _trial(

@@ -21,7 +21,7 @@ from boir.filters.recognizers import (
     run,
 )
 from boir.trial import Observations, StepObservation, Trial
-from tests.conftest import toy_observations
+from tests.builders import toy_observations
 
 METHOD_NAMES = method_names()
 

@@ -199,7 +199,7 @@ def test_class_and_function_forms_agree_with_timing(method: str) -> None:
     from boir.filters.methods import get_method
     from boir.filters.recognizers import rbii1_log_beliefs, run
     from boir.trial import Click, Trial
-    from tests.conftest import toy_observations
+    from tests.builders import toy_observations
 
     obs = Observations(**toy_observations(30, 3, 5))
     trial = Trial(

@@ -251,7 +251,7 @@ def test_driven_by_the_registry() -> None:
     from boir.filters.methods import get_method, method_names, registered
     from boir.fitting.batch import batched_methods, default_settings
     from boir.fitting.plan import fit
-    from tests.filters.test_methods import NEAREST
+    from tests.builders import NEAREST
 
     assert batched_methods() == method_names()
     for name in method_names():

@@ -19,7 +19,7 @@ from boir.errors import ParameterError
 from boir.fitting.plan import Fold, fit
 from boir.fitting.sweep import sweep
 from boir.trial import Trial
-from tests.fitting.test_plan import simulate_boir_trials
+from tests.builders import free_port, simulate_boir_trials, stop_process
 
 distributed = pytest.importorskip("distributed")
 
@@ -38,30 +38,13 @@ FOLDS = [Fold("x", (0, 1, 2, 6, 7)), Fold("y", (3, 4, 5, 8, 9))]
 GRID = {"angle_rate": [0.01, 0.03, 0.05], "switch_probability": [0.05, 0.2]}
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port: int = s.getsockname()[1]
-        return port
-
-
-def _stop(proc: subprocess.Popen[bytes]) -> None:
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
-
-
 @pytest.fixture
 def cluster() -> Iterator[str]:
     """``dask scheduler`` and two ``dask worker`` processes on loopback; stopped by PID."""
     dask_cli = shutil.which("dask", path=str(Path(sys.executable).parent)) or shutil.which("dask")
     if dask_cli is None:
         pytest.skip("the dask command is not installed")
-    port = _free_port()
+    port = free_port()
     address = f"tcp://127.0.0.1:{port}"
     env = dict(os.environ)
     src = str(Path(boir.__file__).resolve().parents[1])
@@ -121,7 +104,7 @@ def cluster() -> Iterator[str]:
         yield address
     finally:
         for proc in reversed(procs):
-            _stop(proc)
+            stop_process(proc)
 
 
 def test_scheduler_and_two_workers_give_the_local_result(cluster: str) -> None:
@@ -172,7 +155,7 @@ def test_runner_options_are_checked() -> None:
         pass
     with (
         pytest.raises(ParameterError, match="cannot connect"),
-        dask_runner(scheduler=f"tcp://127.0.0.1:{_free_port()}", connect_timeout_s=1.0),
+        dask_runner(scheduler=f"tcp://127.0.0.1:{free_port()}", connect_timeout_s=1.0),
     ):
         pass
 

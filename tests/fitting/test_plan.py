@@ -16,62 +16,8 @@ from boir.fitting.plan import Fold, fit, plan_fit, start_points
 from boir.fitting.space import fit_space
 from boir.fitting.sweep import sweep_settings
 from boir.scoring.metrics import logloss
-from boir.trial import Click, Observations, Trial
-
-
-def _truncated_exponential(rng: np.random.Generator, rate: float, top: float, n: int) -> np.ndarray:
-    # Inverse CDF of the density ∝ exp(-rate·x) on [0, top].
-    u = rng.uniform(size=n)
-    return -np.log1p(-u * (1.0 - math.exp(-rate * top))) / rate
-
-
-def simulate_boir_trials(
-    angle_rate: float,
-    path_rate: float,
-    switch_probability: float,
-    *,
-    n_trials: int,
-    n_steps: int,
-    n_goals: int = 3,
-    seed: int = 0,
-    scenario: str = "syn",
-) -> list[Trial]:
-    """Trials for which BOIR's filter is the exact Bayes posterior.
-
-    Each goal's (angle, path) is drawn i.i.d. from uniform base densities, except the true
-    goal's, drawn from the base tilted by exp(-angle_rate·angle - path_rate·path). Then
-    p(observation | goal g) = base(observation)·exp(-rates·features_g)/Z with Z the same for
-    every g, so the posterior is BOIR's with these rates; the goal follows Eq. 3's chain.
-    """
-    rng = np.random.default_rng(seed)
-    trials = []
-    for k in range(n_trials):
-        goals = [int(rng.integers(n_goals))]
-        for _ in range(n_steps - 1):
-            g = goals[-1]
-            if rng.uniform() < switch_probability:
-                g = int(rng.choice([j for j in range(n_goals) if j != g]))
-            goals.append(g)
-        angle = rng.uniform(0.0, 180.0, (n_steps, n_goals))
-        path = rng.uniform(0.0, 30.0, (n_steps, n_goals))
-        idx = np.arange(n_steps)
-        angle[idx, goals] = _truncated_exponential(rng, angle_rate, 180.0, n_steps)
-        path[idx, goals] = _truncated_exponential(rng, path_rate, 30.0, n_steps)
-        changes = tuple(t for t in range(1, n_steps) if goals[t] != goals[t - 1])
-        sequence = (goals[0], *(goals[t] for t in changes))
-        obs = Observations(angle_deg=angle, path_m=path, euclid_m=path.copy())
-        trials.append(
-            Trial(
-                scenario,
-                k + 1,
-                tuple(f"g{j}" for j in range(n_goals)),
-                np.arange(float(n_steps)),
-                obs,
-                sequence,
-                changes,
-            )
-        )
-    return trials
+from boir.trial import Click, Trial
+from tests.builders import simulate_boir_trials
 
 
 def test_synthetic_recovery() -> None:

@@ -466,7 +466,7 @@ def test_unusable_cache_dir_is_one_clear_error(tmp_path: Path) -> None:
 def test_nearest_cell_and_excess_in_blocks_equal_whole_array_formulas(
     block: int, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    # the blocked forms (issue 13: the node's peak memory) against the formulas on whole
+    # the blocked forms (they bound the node's peak memory) against the formulas on whole
     # arrays: a block of 64 cells is under one row here, so every row is a block edge
     monkeypatch.setattr(fields_module, "_CELL_BLOCK", block)
     grid = ascii_grid(ROOMS)

@@ -1,4 +1,4 @@
-"""The path-length solver against its own output from before the memory rewrite (issue 14).
+"""The path-length solver against its own output from before its memory rewrite.
 
 ``tests/data/field_reference.npz`` holds the ``"cost"`` fields that the solver of commit
 09ee313 produced on five maps (written by ``tests/data/make_field_reference.py`` before the

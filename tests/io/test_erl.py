@@ -17,7 +17,7 @@ from boir.io.erl import (
     read_truth_csv,
     read_value_file,
 )
-from tests.conftest import make_trial_files, toy_observations, write_value_file
+from tests.builders import make_trial_files, toy_observations, write_value_file
 
 
 def test_reads_trials_events_and_truth(recordings: Callable[..., Path]) -> None:

@@ -1,8 +1,10 @@
-"""Regression tests of issue 9's loader cases: every bad input is one BoirError, quickly.
+"""The loaders' limits: every bad input is one BoirError, read in bounded memory.
 
-Points 1, 2, 3, 4, 9 and 10 of issue 9: a P2 pixel beyond int64, a NUL byte in a map's
-``image:``, YAML nested 5,000 deep, a YAML alias bomb, a ROS 2 ``metadata.yaml`` that is not
-UTF-8, and input files that are symlinks to ``/dev/zero`` (or FIFOs, or too large).
+One named regression test per case found so far: a P2 pixel beyond int64, a NUL byte in a
+map's ``image:``, YAML nested 5,000 deep, a YAML alias bomb, a ROS 2 ``metadata.yaml`` that is
+not UTF-8, input files that are symlinks to ``/dev/zero`` (or FIFOs, or too large), time stamps
+and coordinates beyond the number formats, damaged bags, maps too large for memory and the
+streaming API's arguments.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from boir.io.files import read_regular_file
 from boir.io.goals import goals_from, read_goals
 from boir.io.mapfile import read_map, read_pgm
 from boir.io.yamlfile import MAX_YAML_DEPTH, MAX_YAML_NODES, load_yaml_file, parse_yaml
+from tests.builders import alias_bomb, patch_u32, ros1_bag_layout, trial_folder
 
 GOALS_OK = "goals:\n  - {name: a, x: 1, y: 2}\n  - {name: b, x: 3, y: 4}\n"
 
@@ -30,27 +33,20 @@ def _map_yaml(folder: Path, image: str = "m.pgm") -> Path:
     return path
 
 
-def _alias_bomb(levels: int = 9, fan: int = 9) -> str:
-    lines = ["a0: &a0 [" + ", ".join(["x"] * fan) + "]"]
-    for k in range(1, levels + 1):
-        lines.append(f"a{k}: &a{k} [" + ", ".join([f"*a{k - 1}"] * fan) + "]")
-    return "\n".join(lines) + "\n"
+# ---- a P2 pixel beyond int64 ---------------------------------------------------------------------
 
 
-# ---- point 1: a P2 pixel beyond int64 ------------------------------------------------------
-
-
-def test_issue9_p1_p2_pixel_beyond_int64_is_a_map_error(tmp_path: Path) -> None:
+def test_pixel_beyond_int64_is_a_map_error(tmp_path: Path) -> None:
     image = tmp_path / "big.pgm"
     image.write_bytes(b"P2\n2 1\n255\n0 " + str(2**70).encode() + b"\n")
     with pytest.raises(MapError, match=r"big\.pgm: P2 PGM pixels: expected integers 0\.\.255"):
         read_pgm(image)
 
 
-# ---- point 2: a NUL byte in the map's image field -------------------------------------------
+# ---- a NUL byte in the map's image field ---------------------------------------------------------
 
 
-def test_issue9_p2_nul_byte_in_map_image_is_a_map_error(tmp_path: Path) -> None:
+def test_nul_byte_in_map_image_is_a_map_error(tmp_path: Path) -> None:
     path = _map_yaml(tmp_path, image='"m\\0.pgm"')  # YAML's escape gives a real NUL character
     with pytest.raises(MapError, match=r"m\.yaml: field 'image': .* NUL byte"):
         read_map(path)
@@ -61,11 +57,11 @@ def test_nul_byte_in_a_path_is_a_data_error_not_a_value_error() -> None:
         read_regular_file("goals\0.yaml", error=GoalError, what="goal file")
 
 
-# ---- point 3: deep nesting ------------------------------------------------------------------
+# ---- deep nesting --------------------------------------------------------------------------------
 
 
 @pytest.mark.parametrize("style", ["flow", "block"])
-def test_issue9_p3_yaml_nested_5000_deep_is_refused(tmp_path: Path, style: str) -> None:
+def test_yaml_nested_5000_deep_is_refused(tmp_path: Path, style: str) -> None:
     if style == "flow":
         deep = " " + "[" * 5000 + "]" * 5000 + "\n"
     else:
@@ -92,13 +88,13 @@ def test_nesting_at_the_limit_is_read() -> None:
         parse_yaml("[" + text + "]", where="one more", error=GoalError)
 
 
-# ---- point 4: alias bombs and long quotes ---------------------------------------------------
+# ---- alias bombs and long quotes -----------------------------------------------------------------
 
 
 @pytest.mark.parametrize("reader", [read_goals, read_map])
-def test_issue9_p4_alias_bomb_is_refused_by_node_count(tmp_path: Path, reader: object) -> None:
+def test_alias_bomb_is_refused_by_node_count(tmp_path: Path, reader: object) -> None:
     path = tmp_path / "bomb.yaml"
-    path.write_text(_alias_bomb() + "goals: *a9\nimage: *a9\n", "utf-8")
+    path.write_text(alias_bomb() + "goals: *a9\nimage: *a9\n", "utf-8")
     with pytest.raises(DataError, match=rf"more than {MAX_YAML_NODES} nodes") as info:
         reader(path)  # type: ignore[operator]
     assert isinstance(info.value, (GoalError, MapError))
@@ -114,17 +110,15 @@ def test_alias_counting_is_exact_at_the_limit() -> None:
         parse_yaml(text, where="t", error=GoalError, max_nodes=19)
 
 
-def test_issue9_p4_messages_quote_a_short_repr(tmp_path: Path) -> None:
+def test_messages_quote_a_short_repr(tmp_path: Path) -> None:
     # A value that is enormous once expanded, but within the node limit, is quoted briefly.
     path = tmp_path / "g.yaml"
-    path.write_text(_alias_bomb(levels=4, fan=9) + "goals:\n  - {name: *a4, x: 1, y: 2}\n")
+    path.write_text(alias_bomb(levels=4, fan=9) + "goals:\n  - {name: *a4, x: 1, y: 2}\n")
     with pytest.raises(GoalError, match="field 'name': expected a non-empty string") as info:
         read_goals(path)
     assert len(str(info.value)) < len(str(path)) + 150
     (tmp_path / "m.pgm").write_bytes(b"P2\n1 1\n255\n0\n")
-    path.write_text(
-        _alias_bomb(levels=4, fan=9) + "image: m.pgm\nresolution: *a4\norigin: [0, 0]\n"
-    )
+    path.write_text(alias_bomb(levels=4, fan=9) + "image: m.pgm\nresolution: *a4\norigin: [0, 0]\n")
     with pytest.raises(MapError, match="field 'resolution': expected a finite number") as err:
         read_map(path)
     assert len(str(err.value)) < len(str(path)) + 150
@@ -142,10 +136,10 @@ def test_short_repr_is_bounded_and_cheap() -> None:
     assert len(short_repr("y" * 100, limit=10)) == 10
 
 
-# ---- point 9: a ROS 2 metadata.yaml that is not UTF-8 ---------------------------------------
+# ---- a ROS 2 metadata.yaml that is not UTF-8 -----------------------------------------------------
 
 
-def test_issue9_p9_ros2_metadata_not_utf8_is_a_bag_error(tmp_path: Path) -> None:
+def test_ros2_metadata_not_utf8_is_a_bag_error(tmp_path: Path) -> None:
     from boir.io.bags import read_bag
 
     bag = tmp_path / "bag"
@@ -155,11 +149,11 @@ def test_issue9_p9_ros2_metadata_not_utf8_is_a_bag_error(tmp_path: Path) -> None
         read_bag(bag)
 
 
-# ---- point 10: not regular files, too large -------------------------------------------------
+# ---- not regular files, too large ----------------------------------------------------------------
 
 
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
-def test_issue9_p10_symlinks_to_dev_zero_are_refused(tmp_path: Path) -> None:
+def test_symlinks_to_dev_zero_are_refused(tmp_path: Path) -> None:
     zero = tmp_path / "zero.yaml"
     zero.symlink_to("/dev/zero")
     with pytest.raises(GoalError, match=r"zero\.yaml: cannot read goal file: not a regular file"):
@@ -201,7 +195,7 @@ def test_files_over_the_size_limit_are_refused_before_reading(tmp_path: Path) ->
         read_regular_file(path, error=MapError, what="map image", max_bytes=3)
 
 
-# ---- the command line: one line on stderr, exit 1 -------------------------------------------
+# ---- the command line: one line on stderr, exit 1 ------------------------------------------------
 
 
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
@@ -214,7 +208,7 @@ def test_cli_reports_each_case_in_one_line(tmp_path: Path) -> None:
     cases: dict[str, tuple[str, str]] = {}  # name -> (map file, goal file)
     (tmp_path / "zero.yaml").symlink_to("/dev/zero")
     cases["map is /dev/zero"] = ("zero.yaml", "goals.yaml")
-    (tmp_path / "bomb.yaml").write_text(_alias_bomb() + "goals: *a9\n", "utf-8")
+    (tmp_path / "bomb.yaml").write_text(alias_bomb() + "goals: *a9\n", "utf-8")
     cases["alias bomb"] = ("zero.yaml", "bomb.yaml")
     (tmp_path / "deep.yaml").write_text("goals: " + "[" * 5000 + "]" * 5000 + "\n", "utf-8")
     cases["deep nesting"] = ("zero.yaml", "deep.yaml")
@@ -241,7 +235,7 @@ def test_cli_reports_each_case_in_one_line(tmp_path: Path) -> None:
 
 
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
-def test_issue9_p10_every_file_reader_refuses_dev_zero(tmp_path: Path) -> None:
+def test_every_file_reader_refuses_dev_zero(tmp_path: Path) -> None:
     from boir.errors import (
         ParameterError,
         RecordingError,
@@ -271,10 +265,10 @@ def test_issue9_p10_every_file_reader_refuses_dev_zero(tmp_path: Path) -> None:
             read()  # type: ignore[operator]
 
 
-# ---- point 5: a recording time stamp beyond int64 -------------------------------------------
+# ---- a recording time stamp beyond int64 ---------------------------------------------------------
 
 
-def test_issue9_p5_recording_timestamp_beyond_int64_is_a_recording_error(tmp_path: Path) -> None:
+def test_recording_timestamp_beyond_int64_is_a_recording_error(tmp_path: Path) -> None:
     from boir.errors import RecordingError
     from boir.io.erl import read_value_file
 
@@ -291,38 +285,17 @@ def test_issue9_p5_recording_timestamp_beyond_int64_is_a_recording_error(tmp_pat
     assert values.tolist() == [2.5]
 
 
-# ---- point 6: n_steps in trials.csv is not trusted for allocation ----------------------------
-
-
-def _trial_folder(folder: Path, n_steps: int = 3) -> Path:
-    from boir.io.trials import save_trials
-    from boir.trial import Observations, Trial
-
-    obs = Observations(
-        angle_deg=np.array([[10.0, 90.0]] * n_steps),
-        path_m=np.array([[2.0, 5.0]] * n_steps),
-        euclid_m=np.array([[2.0, 4.0]] * n_steps),
-    )
-    trial = Trial(
-        scenario="1",
-        trial=1,
-        goal_names=("a", "b"),
-        time_s=0.6 * np.arange(n_steps, dtype=np.float64),
-        observations=obs,
-        truth_sequence=(0,),
-    )
-    save_trials(folder, [trial])
-    return folder
+# ---- n_steps in trials.csv is not trusted for allocation -----------------------------------------
 
 
 @pytest.mark.parametrize("n_steps", [10**8, 2**32, 10**30])
-def test_issue9_p6_n_steps_is_not_trusted_for_allocation(tmp_path: Path, n_steps: int) -> None:
+def test_n_steps_is_not_trusted_for_allocation(tmp_path: Path, n_steps: int) -> None:
     import tracemalloc
 
     from boir.errors import TrialFileError
     from boir.io.trials import load_trials
 
-    folder = _trial_folder(tmp_path / "t")
+    folder = trial_folder(tmp_path / "t")
     trials_csv = folder / "trials.csv"
     lines = trials_csv.read_text("utf-8").splitlines()
     header = lines[0].split(",")
@@ -343,7 +316,7 @@ def test_trial_folder_round_trip_and_missing_observation(tmp_path: Path) -> None
     from boir.errors import TrialFileError
     from boir.io.trials import load_trials
 
-    folder = _trial_folder(tmp_path / "t", n_steps=4)
+    folder = trial_folder(tmp_path / "t", n_steps=4)
     (trial,) = load_trials(folder).trials
     assert trial.observations.path_m.tolist() == [[2.0, 5.0]] * 4
     assert trial.observations.angle_deg.tolist() == [[10.0, 90.0]] * 4
@@ -354,10 +327,10 @@ def test_trial_folder_round_trip_and_missing_observation(tmp_path: Path) -> None
         load_trials(folder)
 
 
-# ---- point 7: coordinates near the float limit -----------------------------------------------
+# ---- coordinates near the float limit ------------------------------------------------------------
 
 
-def test_issue9_p7_huge_coordinates_never_overflow_the_geometry() -> None:
+def test_huge_coordinates_never_overflow_the_geometry() -> None:
     from boir.geometry.fields import GoalFields
     from boir.geometry.grid import CostmapParams, OccupancyGrid
     from boir.trial import Goal
@@ -376,7 +349,7 @@ def test_issue9_p7_huge_coordinates_never_overflow_the_geometry() -> None:
         grid.world_to_cell(math.nan, 1.0)
 
 
-def test_issue9_p7_map_origin_near_the_float_limit_is_a_map_error(tmp_path: Path) -> None:
+def test_map_origin_near_the_float_limit_is_a_map_error(tmp_path: Path) -> None:
     from boir.geometry.grid import OccupancyGrid
 
     for origin in (1.7e308, 10**400, -1e10):
@@ -389,10 +362,10 @@ def test_issue9_p7_map_origin_near_the_float_limit_is_a_map_error(tmp_path: Path
         read_map(path)
 
 
-def test_issue9_p7_huge_poses_and_clicks_in_bags_are_dropped(tmp_path: Path) -> None:
+def test_huge_poses_and_clicks_in_bags_are_dropped(tmp_path: Path) -> None:
     pytest.importorskip("rosbags")
     from boir.io.bags import read_bag
-    from tests.cli.test_bags import T0_NS, amcl_msg, map_msg, point_msg, tiny_grid, write_bag
+    from tests.builders import T0_NS, amcl_msg, map_msg, point_msg, tiny_grid, write_bag
 
     for kind in ("ros1", "sqlite3"):
         messages = [map_msg(T0_NS - 1, tiny_grid())]
@@ -424,7 +397,7 @@ def test_issue9_p7_huge_poses_and_clicks_in_bags_are_dropped(tmp_path: Path) -> 
         read_bag(bag)
 
 
-def test_issue9_p7_streaming_api_refuses_huge_poses_and_times() -> None:
+def test_streaming_api_refuses_huge_poses_and_times() -> None:
     from boir.errors import TrajectoryError
     from boir.stream import StreamingRecognizer
     from boir.trial import Goal, StepObservation
@@ -449,47 +422,25 @@ def test_issue9_p7_streaming_api_refuses_huge_poses_and_times() -> None:
     assert stream.update(0.0, 0.0, 0.0, 0.0).probabilities.sum() == pytest.approx(1.0)
 
 
-# ---- point 8: corrupt ROS 1 bags ---------------------------------------------------------------
+# ---- corrupt ROS 1 bags --------------------------------------------------------------------------
 
 
-def _ros1_bag_layout(tmp_path: Path) -> tuple[Path, int, int, int]:
-    """A small ROS 1 bag and, from rosbags' own index, where its first chunk, that chunk's
-    index data and its first message record begin."""
-    pytest.importorskip("rosbags")
-    from rosbags.rosbag1 import Reader
-
-    from tests.cli.test_bags import standard_messages, write_bag
-
-    bag = write_bag(tmp_path / "run", "ros1", standard_messages())
-    with Reader(bag) as reader:
-        chunk_pos = reader.chunk_infos[0].pos
-        chunk = reader.chunks[chunk_pos]
-        first = min(min(entries) for entries in reader.indexes.values() if entries)
-    return bag, chunk_pos, chunk.datapos + chunk.datasize, chunk.datapos + first.offset
-
-
-def _patch(path: Path, offset: int, value: int) -> None:
-    data = bytearray(path.read_bytes())
-    data[offset : offset + 4] = value.to_bytes(4, "little")
-    path.write_bytes(bytes(data))
-
-
-def test_issue9_p8_ros1_assertion_in_rosbags_is_a_bag_error(tmp_path: Path) -> None:
+def test_ros1_assertion_in_rosbags_is_a_bag_error(tmp_path: Path) -> None:
     from boir.io.bags import read_bag
 
-    bag, _, index_pos, _ = _ros1_bag_layout(tmp_path)
-    _patch(bag, index_pos, 48)  # rosbags asserts that an index data header is 47 bytes
+    bag, _, index_pos, _ = ros1_bag_layout(tmp_path)
+    patch_u32(bag, index_pos, 48)  # rosbags asserts that an index data header is 47 bytes
     with pytest.raises(BagError, match=r"run\.bag: cannot open the bag \(AssertionError"):
         read_bag(bag)
 
 
-def test_issue9_p8_ros1_reader_error_while_reading_messages_is_a_bag_error(
+def test_ros1_reader_error_while_reading_messages_is_a_bag_error(
     tmp_path: Path,
 ) -> None:
     from boir.io.bags import read_bag, read_beliefs
 
-    bag, _, _, message_pos = _ros1_bag_layout(tmp_path)
-    _patch(bag, message_pos, 0x00FFFFFF)  # the record's header length runs past the chunk
+    bag, _, _, message_pos = ros1_bag_layout(tmp_path)
+    patch_u32(bag, message_pos, 0x00FFFFFF)  # the record's header length runs past the chunk
     with pytest.raises(BagError, match=r"run\.bag: the bag is damaged; cannot read its messages"):
         read_bag(bag)
     with pytest.raises(BagError, match=r"damaged|no topic"):
@@ -509,14 +460,14 @@ except BagError as err:
 """
 
 
-def test_issue9_p8_ros1_huge_size_field_is_a_bag_error_under_a_memory_cap(
+def test_ros1_huge_size_field_is_a_bag_error_under_a_memory_cap(
     tmp_path: Path,
 ) -> None:
     import subprocess
     import sys
 
-    bag, chunk_pos, _, _ = _ros1_bag_layout(tmp_path)
-    _patch(bag, chunk_pos, 0xF0000000)  # the chunk header claims 3.75 GiB
+    bag, chunk_pos, _, _ = ros1_bag_layout(tmp_path)
+    patch_u32(bag, chunk_pos, 0xF0000000)  # the chunk header claims 3.75 GiB
     result = subprocess.run(
         [sys.executable, "-c", _CAPPED_READ, str(bag)],
         capture_output=True,
@@ -529,12 +480,12 @@ def test_issue9_p8_ros1_huge_size_field_is_a_bag_error_under_a_memory_cap(
     assert "run.bag: cannot open the bag" in result.stdout
 
 
-def test_issue9_p8_damaged_sqlite3_time_stamp_is_a_bag_error(tmp_path: Path) -> None:
+def test_damaged_sqlite3_time_stamp_is_a_bag_error(tmp_path: Path) -> None:
     pytest.importorskip("rosbags")
     import sqlite3
 
     from boir.io.bags import read_bag
-    from tests.cli.test_bags import standard_messages, write_bag
+    from tests.builders import standard_messages, write_bag
 
     bag = write_bag(tmp_path / "run", "sqlite3", standard_messages())
     (db,) = bag.glob("*.db3")
@@ -545,10 +496,10 @@ def test_issue9_p8_damaged_sqlite3_time_stamp_is_a_bag_error(tmp_path: Path) -> 
         read_bag(bag)
 
 
-# ---- point 11: a map too large for memory ------------------------------------------------------
+# ---- a map too large for memory ------------------------------------------------------------------
 
 
-def test_issue9_p11_map_memory_is_estimated_before_allocating() -> None:
+def test_map_memory_is_estimated_before_allocating() -> None:
     from boir.geometry.fields import (
         MAX_FIELD_MEMORY_BYTES,
         FieldSolver,
@@ -584,7 +535,7 @@ def test_issue9_p11_map_memory_is_estimated_before_allocating() -> None:
     assert field_memory_bytes((20, 20), 5, workers=2) > field_memory_bytes((20, 20), 5)
 
 
-def test_issue9_p11_large_maps_are_read_in_little_memory(tmp_path: Path) -> None:
+def test_large_maps_are_read_in_little_memory(tmp_path: Path) -> None:
     import tracemalloc
 
     n = 2000
@@ -603,10 +554,10 @@ def test_issue9_p11_large_maps_are_read_in_little_memory(tmp_path: Path) -> None
     assert peak < 6 * n * n
 
 
-# ---- point 13: streaming-API inputs --------------------------------------------------------------
+# ---- streaming-API inputs ------------------------------------------------------------------------
 
 
-def test_issue9_p13_every_update_and_click_argument_is_checked() -> None:
+def test_every_update_and_click_argument_is_checked() -> None:
     from boir.errors import BoirError
     from boir.stream import StreamingRecognizer
     from boir.trial import Goal, StepObservation

@@ -1,4 +1,4 @@
-"""Output folders (issue 9 point 12): a run record decides what ``--force`` may replace, and the
+"""Output folders: a run record decides what ``--force`` may replace, and the
 staging folders of killed runs neither block nor survive the next run."""
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def test_every_run_records_the_files_it_wrote(tmp_path: Path) -> None:
     assert (out / "table1.csv").read_text() == "b\n"
 
 
-def test_issue9_p12_force_replaces_only_files_a_boir_run_recorded(tmp_path: Path) -> None:
+def test_force_replaces_only_files_a_boir_run_recorded(tmp_path: Path) -> None:
     out = tmp_path / "out"
     out.mkdir()
     (out / "table1.csv").write_text("the user's own table")
@@ -73,11 +73,11 @@ def test_issue9_p12_force_replaces_only_files_a_boir_run_recorded(tmp_path: Path
     assert (other / RUN_RECORD_NAME).read_text() == "[1, 2]"
 
 
-def test_issue9_p12_force_through_the_cli_names_the_users_file(
+def test_force_through_the_cli_names_the_users_file(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     from boir.cli.main import main
-    from tests.conftest import make_trial_files, toy_observations
+    from tests.builders import make_trial_files, toy_observations
 
     root = tmp_path / "data_collection"
     for trial in (1, 2):
@@ -95,7 +95,7 @@ def test_issue9_p12_force_through_the_cli_names_the_users_file(
     assert (out / "table1.csv").read_text() == "mine"
 
 
-def test_issue9_p12_stale_staging_of_a_dead_run_neither_blocks_nor_survives(
+def test_stale_staging_of_a_dead_run_neither_blocks_nor_survives(
     tmp_path: Path,
 ) -> None:
     import socket
@@ -133,7 +133,7 @@ with OutputFolder(sys.argv[1], force=True) as staging:
 
 
 @pytest.mark.parametrize("existing", [False, True])
-def test_issue9_p12_a_run_killed_while_writing_leaves_nothing_the_next_run_trips_on(
+def test_a_run_killed_while_writing_leaves_nothing_the_next_run_trips_on(
     tmp_path: Path, existing: bool
 ) -> None:
     out = tmp_path / "out"
@@ -166,7 +166,7 @@ def test_issue9_p12_a_run_killed_while_writing_leaves_nothing_the_next_run_trips
     assert not list(out.glob("part*.csv"))
 
 
-def test_issue9_p12_sigkill_of_boir_demo_then_run_again(tmp_path: Path) -> None:
+def test_sigkill_of_boir_demo_then_run_again(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     demo = subprocess.Popen(

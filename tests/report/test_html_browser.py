@@ -75,7 +75,7 @@ def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_every_image_loads(report: Path, tmp_path: Path) -> None:
     page = (report / "index.html").read_text(encoding="utf-8")
     n_images = len(re.findall(r"<img ", page))
-    assert n_images == 11  # 3 bar charts (earliness: issue 10) + 4 maps + 4 belief plots
+    assert n_images == 11  # 3 bar charts (accuracy, log-loss, earliness) + 4 maps + 4 belief plots
     check = report / "_check.html"
     check.write_text(page.replace("</body>", CHECK_SCRIPT + "</body>"), encoding="utf-8")
     try:
@@ -113,7 +113,7 @@ def test_screenshot(report: Path, tmp_path: Path) -> None:
 
 
 def test_page_shows_the_new_columns_and_intervals(report: Path, tmp_path: Path) -> None:
-    # Issue 10: earliness, switches, intervals in Table I; raw p, family, better, effect in II.
+    # Earliness, switches, intervals in Table I; raw p, family, better, effect in II.
     result = _chromium(
         "--virtual-time-budget=5000",
         "--dump-dom",

@@ -29,47 +29,9 @@ from boir.ros.node import NodeCore
 from boir.ros.records import BeliefOut, ClickIn, MapIn, PoseIn
 from boir.stream import Observe
 from boir.trial import Goal, StepObservation
+from tests.builders import Recorder, straight_line
 
 GOALS = (Goal("a", 8.0, 1.0), Goal("b", 8.0, 6.0), Goal("c", 1.0, 6.0))
-
-
-class Recorder:
-    """A LogSink that keeps the lines."""
-
-    def __init__(self) -> None:
-        self.lines: list[tuple[str, str]] = []
-        self._lock = threading.Lock()
-
-    def _add(self, level: str, message: str) -> None:
-        with self._lock:
-            self.lines.append((level, message))
-
-    def info(self, message: str) -> None:
-        self._add("info", message)
-
-    def warning(self, message: str) -> None:
-        self._add("warning", message)
-
-    def error(self, message: str) -> None:
-        self._add("error", message)
-
-    def text(self) -> str:
-        with self._lock:
-            return "\n".join(f"{lvl}: {msg}" for lvl, msg in self.lines)
-
-
-def straight_line(grid: OccupancyGrid, goals: Sequence[Goal]) -> Observe:
-    """Euclidean path lengths: enough to drive the recogniser without fields."""
-    gx = np.array([g.x for g in goals])
-    gy = np.array([g.y for g in goals])
-
-    def observe(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
-        d = np.hypot(gx - x_m, gy - y_m)
-        bearing = np.degrees(np.arctan2(gy - y_m, gx - x_m) - yaw_rad)
-        angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
-        return StepObservation(angle_deg=angle, path_m=d, euclid_m=d)
-
-    return observe
 
 
 def a_map(width: int = 10, height: int = 8, frame: str = "map") -> MapIn:
@@ -103,7 +65,7 @@ def test_belief_follows_the_driven_goal_and_the_click() -> None:
     assert out.goal_names == ("a", "b", "c")
     assert out.most_probable == "a"
     assert math.isclose(sum(out.probabilities), 1.0)
-    assert out.layout_label == "a|b|c"  # not commas: rostopic echo -p (issue 13 point 6)
+    assert out.layout_label == "a|b|c"  # not commas: rostopic echo -p splits on them
     assert core.on_click(ClickIn(t_s=2.6, x_m=1.5, y_m=5.5, frame_id="map")) == "c"
     after = core.on_pose(PoseIn(t_s=2.75, x_m=4.0, y_m=1.0, yaw_rad=0.0))
     assert after is not None
@@ -345,7 +307,7 @@ def test_config_rejects_out_of_range_numbers(
     assert NodeConfig.from_params({"goals": str(path), "rate_hz": 1000}).rate_hz == 1000.0
 
 
-# ---- issue 13: time stamps, ROS 2 parameters, topics, frames, the field solver's process ----
+# ---- time stamps, ROS 2 parameters, topics, frames, the field solver's process -------------------
 
 
 def _drive_towards(
@@ -681,7 +643,7 @@ def test_the_field_solver_process_reports_a_bad_map() -> None:
     core.close()
 
 
-# ---- the recogniser through the registry (issue 8), goal names and labels (issue 13) -------
+# ---- the recogniser through the registry, goal names and labels ----------------------------------
 
 
 def test_the_node_builds_its_recogniser_through_the_registry() -> None:
@@ -706,7 +668,7 @@ def test_the_node_builds_its_recogniser_through_the_registry() -> None:
 
 
 def test_a_registered_toy_method_runs_in_the_node() -> None:
-    from tests.filters.test_methods import NEAREST, Nearest, NearestParams
+    from tests.builders import NEAREST, Nearest, NearestParams
 
     with registered(NEAREST):
         c = config(method="Nearest")
@@ -736,7 +698,7 @@ def test_goal_names_that_would_break_the_belief_label_are_refused(bad: str) -> N
     assert spaced.goals[0].name == "door a"
 
 
-# ---- boir's parameter file in the node (issue 10 with issue 13's start-up checks) ----------
+# ---- boir's parameter file in the node, with the start-up checks ---------------------------------
 
 
 def _variants_file(tmp_path: Path) -> Path:
@@ -771,7 +733,7 @@ def test_params_file_variants_run_in_the_node_through_the_registry(tmp_path: Pat
     core = NodeCore(c, observer_factory=straight_line, log=log, synchronous=True)
     assert core.stream.method == "BOIR"  # the base's model, with the variant's parameters
     assert core.stream.recognizer.params == BOIRParams(switch_probability=0.05)  # type: ignore[attr-defined]
-    assert core.stream.on_time_jump == "raise"  # the core orders time (issue 13)
+    assert core.stream.on_time_jump == "raise"  # the core orders time
     core.on_map(a_map())
     out = drive(core)
     assert out is not None

@@ -4,47 +4,16 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Sequence
 
-import numpy as np
 import pytest
 
-from boir.geometry.grid import OccupancyGrid
 from boir.ros.config import NodeConfig
 from boir.ros.node import NodeCore
 from boir.ros.records import MapIn, PoseIn
-from boir.stream import Observe
-from boir.trial import Goal, StepObservation
+from boir.trial import Goal
+from tests.builders import Recorder, straight_line
 
 GOALS = (Goal("a", 8.0, 1.0), Goal("b", 8.0, 6.0))
-
-
-class Recorder:
-    def __init__(self) -> None:
-        self.lines: list[tuple[str, str]] = []
-        self._lock = threading.Lock()
-
-    def info(self, message: str) -> None:
-        with self._lock:
-            self.lines.append(("info", message))
-
-    def warning(self, message: str) -> None:
-        with self._lock:
-            self.lines.append(("warning", message))
-
-    def error(self, message: str) -> None:
-        with self._lock:
-            self.lines.append(("error", message))
-
-
-def straight(grid: OccupancyGrid, goals: Sequence[Goal]) -> Observe:
-    def observe(x: float, y: float, yaw: float) -> StepObservation:
-        d = np.array([math.hypot(g.x - x, g.y - y) for g in goals])
-        b = np.degrees([math.atan2(g.y - y, g.x - x) - yaw for g in goals])
-        a = np.abs((b + 180.0) % 360.0 - 180.0)
-        return StepObservation(angle_deg=a, path_m=d, euclid_m=d)
-
-    return observe
 
 
 _MAP = MapIn(data=[0] * 100, width=10, height=10, resolution_m=1.0)
@@ -54,7 +23,7 @@ def _core(synchronous: bool = True, goals: tuple[Goal, ...] = GOALS) -> tuple[No
     log = Recorder()
     core = NodeCore(
         NodeConfig(goals=goals, method="BOIR"),
-        observer_factory=straight,
+        observer_factory=straight_line,
         log=log,
         synchronous=synchronous,
     )

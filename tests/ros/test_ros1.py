@@ -4,8 +4,9 @@ The test starts ``rosmaster --core`` and the node (``python -m boir.ros.ros1``) 
 subprocesses, then runs this file as a driver in a third process (rospy can be initialised only
 once per process, so the test process itself stays out of ROS): the driver publishes a latched
 map, drives the robot towards goal ``a``, clicks near goal ``c``, then jumps back in time, and
-prints what the node published as JSON. Every process started here is stopped by its PID, also
-when the test fails. Skipped where rospy or rosmaster is missing.
+prints what the node published as JSON. Other drivers publish a new goal set on the latched
+``/boir/goals``, play a bag, send transforms, watch the markers. Every process started here is
+stopped by its PID, also when the test fails. Skipped where rospy or rosmaster is missing.
 """
 
 from __future__ import annotations
@@ -18,7 +19,6 @@ import math
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -28,37 +28,13 @@ from typing import Any
 
 import pytest
 
+from tests.builders import free_port, stop_process
+
 GOALS = [
     {"name": "a", "x": 8.0, "y": 1.5},
     {"name": "b", "x": 8.0, "y": 6.0},
     {"name": "c", "x": 1.5, "y": 6.0},
 ]
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def _stop(proc: subprocess.Popen[Any]) -> None:
-    """SIGINT (rospy shuts down cleanly), then SIGTERM, then SIGKILL — this PID only."""
-    if proc.poll() is not None:
-        return
-    steps: list[tuple[Any, float]] = [
-        (lambda: proc.send_signal(signal.SIGINT), 5.0),
-        (proc.terminate, 3.0),
-        (proc.kill, 3.0),
-    ]
-    for stop, wait_s in steps:
-        try:
-            stop()
-            proc.wait(wait_s)
-            return
-        except subprocess.TimeoutExpired:
-            continue
-        except ProcessLookupError:
-            return
 
 
 @pytest.fixture
@@ -71,7 +47,7 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         pytest.skip("rosmaster is not installed")
     import xmlrpc.client
 
-    port = _free_port()
+    port = free_port()
     env = dict(os.environ)
     env.update(
         ROS_MASTER_URI=f"http://127.0.0.1:{port}",
@@ -80,6 +56,10 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         ROS_HOME=str(tmp_path / "ros_home"),
         ROS_LOG_DIR=str(tmp_path / "ros_log"),
         PYTHONUNBUFFERED="1",
+        # The drivers (this file run as a script) import tests.builders: the checkout on the path.
+        PYTHONPATH=os.pathsep.join(
+            p for p in (str(Path(__file__).resolve().parents[2]), env.get("PYTHONPATH")) if p
+        ),
     )
     env.pop("ROS_NAMESPACE", None)
     procs: list[subprocess.Popen[Any]] = []
@@ -104,7 +84,7 @@ def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
         yield env
     finally:
         for proc in reversed(procs):
-            _stop(proc)
+            stop_process(proc)
         log.close()
 
 
@@ -116,7 +96,7 @@ def started(ros_env: dict[str, str]) -> Iterator[list[subprocess.Popen[Any]]]:
         yield procs
     finally:
         for proc in reversed(procs):
-            _stop(proc)
+            stop_process(proc)
 
 
 def test_node_converges_to_the_driven_goal_and_follows_the_click(
@@ -222,7 +202,7 @@ def test_map_file_fixed_rate_and_bad_parameters(
     try:
         out, err = driver.communicate(timeout=40)
     except subprocess.TimeoutExpired:
-        _stop(driver)
+        stop_process(driver)
         out, err = driver.communicate()
     node_log.close()
     context = f"driver stderr:\n{err}\nnode log:\n{(tmp_path / 'node.log').read_text()}"
@@ -260,7 +240,7 @@ def _run_driver(
     try:
         out, err = driver.communicate(timeout=timeout_s)
     except subprocess.TimeoutExpired:
-        _stop(driver)
+        stop_process(driver)
         out, err = driver.communicate()
     return driver.returncode, out, err
 
@@ -494,7 +474,7 @@ def _wait_for_subscriber(env: dict[str, str], topic: str, prefix: str, timeout_s
 def test_rostopic_echo_p_gives_one_csv_column_per_field(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
-    # Issue 13 point 6: the goal names in the belief's label must not split it into columns.
+    # The goal names in the belief's label must not split it into columns.
     rostopic = shutil.which("rostopic")
     if rostopic is None:
         pytest.skip("rostopic is not installed (Debian: python3-rostopic)")
@@ -574,7 +554,7 @@ def test_roslaunch_starts_the_node_from_the_launch_file(
     goals = tmp_path / "goals.yaml"  # boir's goal file (JSON is YAML)
     goals.write_text(json.dumps({"frame_id": "map", "goals": GOALS}))
     method = ["method:=BOIR"]
-    if variant:  # boir's parameter file (issue 10) through the launch file's params_file
+    if variant:  # boir's parameter file through the launch file's params_file
         variants = tmp_path / "variants.yaml"
         variants.write_text(
             "variants: [{name: BOIR-sharp, method: BOIR, params: {switch_probability: 0.05}}]\n"
@@ -1025,6 +1005,84 @@ def _watch_markers() -> int:
     return 0
 
 
+# ---- the latched ~goals topic --------------------------------------------------------------
+
+NEW_GOALS = """frame_id: map
+goals:
+  - {name: b, x: 8.0, y: 6.0}
+  - {name: d, x: 8.0, y: 4.0}
+"""
+
+
+def test_a_new_goal_set_on_the_goals_topic_changes_the_belief_names(
+    ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
+) -> None:
+    log_path = tmp_path / "node.log"
+    node_log = log_path.open("w")
+    started.append(
+        subprocess.Popen(
+            _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_method:=BOIR"),
+            env=ros_env,
+            stdout=node_log,
+            stderr=subprocess.STDOUT,
+        )
+    )
+    rc, out, err = _run_driver_here(ros_env, started)
+    node_log.close()
+    context = f"driver stderr:\n{err}\nnode log:\n{log_path.read_text()}"
+    assert rc == 0, context
+    result = json.loads(out.strip().splitlines()[-1])
+    assert result["before"]["names"] == ["a", "b", "c"], context
+    assert result["before"]["best"] == "a", context
+    assert result["after"]["names"] == ["b", "d"], context
+    assert abs(sum(result["after"]["p"]) - 1.0) < 1e-5, context
+    assert result["after"]["best"] == "d", context
+    assert "goal set from /boir/goals: b, d (added d) (removed a, c)" in log_path.read_text()
+
+
+def _run_driver_here(
+    env: dict[str, str], started: list[subprocess.Popen[Any]]
+) -> tuple[int, str, str]:
+    return _run_driver("driver-goals", env, started, 60)
+
+
+def _driver_goals() -> int:
+    import rospy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from std_msgs.msg import String
+
+    rospy.init_node("boir_test_driver_goals", disable_signals=True)
+    beliefs = _belief_recorder("/boir/belief")
+    pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
+    goals_pub = rospy.Publisher("/boir/goals", String, queue_size=1, latch=True)
+    if not _until_beliefs(pose_pub, beliefs, lambda: _pose_msg(1.5, 1.5, 0.0, rospy.Time.now())):
+        return 3
+    for k in range(10):  # towards a (8, 1.5)
+        pose_pub.publish(_pose_msg(1.5 + 0.3 * k, 1.5, 0.0, rospy.Time.now()))
+        time.sleep(0.05)
+    _wait(lambda: len(beliefs) >= 10, 5.0)
+    before = beliefs[-1]
+    if not _wait(lambda: goals_pub.get_num_connections() > 0, 20.0):
+        sys.stderr.write("node never subscribed to /boir/goals\n")
+        return 4
+    goals_pub.publish(String(data=NEW_GOALS))
+    # Keep driving, now towards d (8, 4); the node includes the new goals once their fields
+    # are solved, so poll until the belief names change.
+    x, y = 4.2, 1.5
+    end = time.monotonic() + 30.0
+    while time.monotonic() < end and not (beliefs and beliefs[-1]["names"] == ["b", "d"]):
+        pose_pub.publish(_pose_msg(x, y, 0.6, rospy.Time.now()))
+        time.sleep(0.1)
+    for k in range(10):
+        pose_pub.publish(_pose_msg(x + 0.3 * k, y + 0.2 * k, 0.6, rospy.Time.now()))
+        time.sleep(0.05)
+    _wait(lambda: beliefs[-1]["names"] == ["b", "d"], 5.0)
+    time.sleep(0.3)
+    print(json.dumps({"before": before, "after": beliefs[-1]}))
+    rospy.signal_shutdown("done")
+    return 0
+
+
 _DRIVERS: dict[str, Any] = {
     "driver": _driver,
     "driver-rate": _driver_rate,
@@ -1034,6 +1092,7 @@ _DRIVERS: dict[str, Any] = {
     "driver-tf": _driver_tf,
     "driver-ns": _driver_ns,
     "watch-markers": _watch_markers,
+    "driver-goals": _driver_goals,
 }
 
 if __name__ == "__main__" and len(sys.argv) > 1 and sys.argv[1] in _DRIVERS:

@@ -13,7 +13,7 @@ from boir.scoring.evaluation import MethodConfig, check_methods, evaluate, metho
 from boir.scoring.metrics import TrialScore
 from boir.scoring.stats import paired_comparisons
 from boir.trial import Click, Observations, Trial
-from tests.conftest import toy_observations
+from tests.builders import toy_observations
 
 
 def _trials(scenario: str, n: int, clicks: bool, seed: int = 0) -> list[Trial]:
