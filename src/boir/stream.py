@@ -374,7 +374,7 @@ class StreamingRecognizer:
 
     def update(self, x_m: float, y_m: float, yaw_rad: float, t_s: float) -> Belief:
         """Observe the pose at time ``t_s`` and return the posterior over the goals."""
-        # Every argument a finite real number of sane magnitude (issue 9): huge ints, numpy
+        # Every argument a finite real number of sane magnitude: huge ints, numpy
         # scalars near the float limit and strings are refused here, not deep in the geometry.
         # The common case (Python floats in range, time not going back) is decided by one
         # expression; the bounds are finite, so they also refuse NaN and the infinities.
@@ -400,7 +400,7 @@ class StreamingRecognizer:
             )
             t = self._check_time(t_s)
         pending: tuple[str, ...] = ()
-        if self._pending:  # goals whose fields were solving (issue 12); none in the usual case
+        if self._pending:  # goals whose fields were solving; none in the usual case
             self._include_ready()
             pending = self.pending_goals
         click = self._pending_click

@@ -366,7 +366,7 @@ class ECFParams(MethodParams):
 class CTGParams(MethodParams):
     """CTG: goal inference from progress along the cost-to-go, with the sticky transition.
 
-    Defaults fitted on trials 01–10 of the authors' recordings (issue 12).
+    Defaults fitted on trials 01–10 of the authors' recordings.
 
     Attributes
     ----------
@@ -386,7 +386,7 @@ class CTGParams(MethodParams):
 class BOIRCTGParams(MethodParams):
     """BOIR-CTG: BOIR's observation model times CTG's progress term, sticky transition.
 
-    Defaults fitted on trials 01–10 of the authors' recordings (issue 12).
+    Defaults fitted on trials 01–10 of the authors' recordings.
 
     Attributes
     ----------

@@ -24,14 +24,14 @@ of the cost-optimal path:
    already known. The pass is compiled with numba (``_sweep_lengths``, float64 arithmetic,
    lengths stored as float32; docs/performance.md gives the memory per cell). On an open
    map the result equals the Euclidean distance to within 0.3 cell; against the traced
-   gradient-descent path it agrees to about 1 % at 0.025 m (tests/test_fields.py).
+   gradient-descent path it agrees to about 1 % at 0.025 m (tests/geometry/test_fields.py).
 3. Lookups interpolate the *excess* ``L − |p − goal|`` bilinearly and add the exact distance of
    the pose, so they are exact at the goal and wherever the path is straight.
 
 Metrics: ``"cost"`` (default, the above), ``"geodesic"`` (unit cost: ``skfmm.distance`` around
 lethal cells) and ``"euclidean"`` (straight line, obstacles ignored).
 
-Rules (issue 3): a goal off the map or in an occupied cell is a :class:`GoalError`; a goal in
+Rules: a goal off the map or in an occupied cell is a :class:`GoalError`; a goal in
 the inflated (lethal for the planner) zone is moved to the nearest traversable cell within
 ``snap_tolerance_m`` (0.5 m) with a warning; unreachable cells have length ``+inf``; a pose in
 the inflated zone uses the nearest traversable cell within ``pose_tolerance_m`` (1 m), beyond
@@ -625,7 +625,7 @@ def _bilinear(
         u = (xs - ox) / h - 0.5
         v = (ys - oy) / h - 0.5
     # far-off, infinite or NaN points are off the map: clipped to just outside it, so the
-    # integer casts below never overflow (issue 9)
+    # integer casts below never overflow
     u = np.where(np.isnan(u), -2.0, np.clip(u, -2.0, cols + 1.0))
     v = np.where(np.isnan(v), -2.0, np.clip(v, -2.0, rows + 1.0))
     j0 = np.floor(u)
@@ -709,7 +709,7 @@ class FieldSolver:
         cache: FieldStore | None = None,
         max_memory_bytes: int | None = None,
     ) -> None:
-        # before anything of the map's size is allocated (issue 9: a 10⁸-cell map took 9 GiB)
+        # before anything of the map's size is allocated (a 10⁸-cell map once took 9 GiB)
         check_field_memory(grid, 1, max_memory_bytes=max_memory_bytes)
         self.max_memory_bytes = max_memory_bytes
         self.grid = grid
@@ -727,7 +727,7 @@ class FieldSolver:
         self.costmap = inflate(grid, self.params)
         # The planner's cost depends on the costmap value alone (0–255) besides the lethal map
         # border, which ``traversable`` holds: a table of 256 speeds gives each field its speed
-        # grid, and no float64 grid of the map's size is kept (8 bytes per cell, issue 14).
+        # grid, and no float64 grid of the map's size is kept (8 bytes per cell).
         table = planner_costs(np.arange(256, dtype=np.uint8)[None, :], self.params, False)[0]
         if self.metric == "geodesic":
             table = np.where(np.isfinite(table), 1.0, np.inf)
@@ -1024,7 +1024,7 @@ class GoalFields:
 
     def _stack_fields(self, fields: Iterator[PathField], n_goals: int) -> None:
         # Takes one field at a time, so a caller that solves them lazily (build) holds the
-        # stack and one field, not every field as well (issue 13: the node's peak memory).
+        # stack and one field, not every field as well (the node's peak memory).
         first = next(fields)
         grid_key = (
             first.shape,
@@ -1226,7 +1226,7 @@ class GoalFields:
         u = (x_m - self.origin_x_m) * self._inv_h - 0.5
         v = (y_m - self.origin_y_m) * self._inv_h - 0.5
         # compared as floats first: a far-off (or infinite, or NaN) point is off the map,
-        # never an OverflowError from floor (issue 9)
+        # never an OverflowError from floor
         if not (-1.0 <= v < self.rows and -1.0 <= u < self.cols):
             return None
         j0 = math.floor(u)

@@ -201,7 +201,7 @@ def read_map(path: str | Path) -> OccupancyGrid:
         raise MapError(f"{p}: field 'image' ({short_repr(image)}): {err}") from err
     # Every pixel value 0..maxval is converted once, into a table, and the image looked up in
     # it: a few bytes per cell, however large the map (float arrays of the whole image took
-    # 30 bytes per cell; issue 9).
+    # 30 bytes per cell).
     table = _cell_table(maxval, negate=bool(negate), mode=mode, occ_th=occ_th, free_th=free_th)
     if mode == "raw":
         bad_values = np.flatnonzero((table < -1) | (table > 100))

@@ -429,7 +429,7 @@ class _Draft:
     time_s: list[float] = field(default_factory=list)
     poses: list[tuple[float, float, float]] = field(default_factory=list)
     # observations as read, one entry per row (compact arrays, not a dense step x goal table:
-    # its size must come from the data actually read, never from n_steps alone; issue 9)
+    # its size must come from the data actually read, never from n_steps alone)
     obs_index: array[int] = field(default_factory=lambda: array("q"))
     obs_values: dict[str, array[float]] = field(
         default_factory=lambda: {name: array("d") for name in _OBS_NAMES}

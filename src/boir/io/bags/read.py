@@ -180,7 +180,7 @@ def _decoded(bag: Path, reader: Any, wanted: Sequence[Any]) -> Iterator[tuple[An
 
 def _usable(x: float, y: float, yaw: float) -> bool:
     """Finite, and within :data:`~boir.trial.MAX_COORDINATE_M` (a pose near 1.7e308 would
-    overflow the geometry; issue 9)."""
+    overflow the geometry)."""
     return (
         math.isfinite(x)
         and math.isfinite(y)
