@@ -480,8 +480,12 @@ def stop_process(proc: subprocess.Popen[Any]) -> None:
 # ---- the node core's plain-data collaborators -------------------------------------------------
 
 
-def straight_line(grid: OccupancyGrid | None, goals: Sequence[Goal]) -> Observe:
-    """An observer factory with Euclidean path lengths: drives a recogniser without fields."""
+def straight_line(
+    grid: OccupancyGrid | None, goals: Sequence[Goal], *, term: bool = False
+) -> Observe:
+    """An observer on an empty plane (path = Euclidean distance, the angle to each goal's
+    bearing; with ``term`` the terminal angle its supplement): drives a recogniser without
+    fields. Its signature is the node's observer factory's; ``grid`` is not used."""
     gx = np.array([g.x for g in goals])
     gy = np.array([g.y for g in goals])
 
@@ -489,6 +493,8 @@ def straight_line(grid: OccupancyGrid | None, goals: Sequence[Goal]) -> Observe:
         d = np.hypot(gx - x_m, gy - y_m)
         bearing = np.degrees(np.arctan2(gy - y_m, gx - x_m) - yaw_rad)
         angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
+        if term:
+            return StepObservation(angle_deg=angle, path_m=d, euclid_m=d, term_deg=180.0 - angle)
         return StepObservation(angle_deg=angle, path_m=d, euclid_m=d)
 
     return observe

@@ -12,19 +12,14 @@ from boir.errors import GoalError, ParameterError, TrajectoryError
 from boir.filters.recognizers import BOIR, boir_log_beliefs
 from boir.geometry.grid import OccupancyGrid
 from boir.stream import StreamingRecognizer
-from boir.trial import Goal, Observations, StepObservation
+from boir.trial import Goal, Observations
+from tests import builders
 
 GOALS = (Goal("a", 10.0, 0.0), Goal("b", 0.0, 10.0), Goal("c", -10.0, 0.0))
 
 
-def straight_line(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
-    """Observations on an empty plane (path = Euclidean distance)."""
-    dx = np.array([g.x - x_m for g in GOALS])
-    dy = np.array([g.y - y_m for g in GOALS])
-    bearing = np.degrees(np.arctan2(dy, dx) - yaw_rad)
-    angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
-    dist = np.hypot(dx, dy)
-    return StepObservation(angle_deg=angle, path_m=dist, euclid_m=dist, term_deg=180.0 - angle)
+# Observations on an empty plane (path = Euclidean distance).
+straight_line = builders.straight_line(None, GOALS, term=True)
 
 
 def drive(

@@ -148,12 +148,16 @@ def test_on_a_map_the_new_field_is_solved_in_the_background() -> None:
         stream.close()
 
 
-def test_a_pending_goal_can_be_removed() -> None:
-    grid = OccupancyGrid(np.zeros((60, 60), dtype=np.int8), resolution_m=0.1)
-    goals = (Goal("a", 5.0, 1.0), Goal("b", 1.0, 5.0))
-    stream = StreamingRecognizer.from_map(
+def _open_room(cells: int, goals: tuple[Goal, ...]) -> StreamingRecognizer:
+    """A stream on an empty square room of ``cells`` × ``cells`` at 0.1 m, no inflation."""
+    grid = OccupancyGrid(np.zeros((cells, cells), dtype=np.int8), resolution_m=0.1)
+    return StreamingRecognizer.from_map(
         grid, goals, costmap=CostmapParams(inscribed_radius=0, inflation_radius=0)
     )
+
+
+def test_a_pending_goal_can_be_removed() -> None:
+    stream = _open_room(60, (Goal("a", 5.0, 1.0), Goal("b", 1.0, 5.0)))
     try:
         stream.update(1.0, 1.0, 0.0, 0.0)
         stream.add_goal(Goal("c", 3.0, 3.0), t_s=0.1, background=True)
@@ -249,11 +253,7 @@ def test_the_recogniser_keeps_at_least_two_goals() -> None:
 
 
 def test_the_map_size_decides_background_solving() -> None:
-    grid = OccupancyGrid(np.zeros((40, 40), dtype=np.int8), resolution_m=0.1)
-    goals = (Goal("a", 3.0, 1.0), Goal("b", 1.0, 3.0))
-    stream = StreamingRecognizer.from_map(
-        grid, goals, costmap=CostmapParams(inscribed_radius=0, inflation_radius=0)
-    )
+    stream = _open_room(40, (Goal("a", 3.0, 1.0), Goal("b", 1.0, 3.0)))
     try:
         stream.update(1.0, 1.0, 0.0, 0.0)
         assert stream.add_goal(Goal("c", 2.0, 2.0), t_s=0.1).goal_names == ("a", "b", "c")

@@ -62,30 +62,30 @@ def _simulate(map_file: str, goals_file: str = "goals.yaml") -> list[str]:
 
 
 # Each case: (command name, build(tmp) -> argv); all run in tmp with goals.yaml present.
-def _pgm_pixel_beyond_int64(tmp: Path) -> list[str]:
+def _pgm_huge_pixel(tmp: Path) -> list[str]:
     _map(tmp / "p1", b"P2\n2 1\n255\n0 " + str(2**70).encode() + b"\n")
     return _simulate("p1/m.yaml")
 
 
-def _nul_byte_in_map_image(tmp: Path) -> list[str]:
+def _map_nul_byte(tmp: Path) -> list[str]:
     path = _map(tmp / "p2")
     path.write_text(MAP_YAML.replace("m.pgm", '"m\\0.pgm"'), "utf-8")
     return _simulate("p2/m.yaml")
 
 
-def _yaml_nested_too_deep(tmp: Path) -> list[str]:
+def _yaml_deep(tmp: Path) -> list[str]:
     _map(tmp / "p3")
     (tmp / "deep.yaml").write_text("goals: " + "[" * 5000 + "]" * 5000 + "\n", "utf-8")
     return _simulate("p3/m.yaml", "deep.yaml")
 
 
-def _yaml_alias_bomb(tmp: Path) -> list[str]:
+def _yaml_bomb(tmp: Path) -> list[str]:
     _map(tmp / "p4")
     (tmp / "bomb.yaml").write_text(alias_bomb() + "goals: *a9\n", "utf-8")
     return _simulate("p4/m.yaml", "bomb.yaml")
 
 
-def _recording_time_beyond_int64(tmp: Path) -> list[str]:
+def _huge_time(tmp: Path) -> list[str]:
     from tests.builders import make_trial_files, toy_observations
 
     root = tmp / "data_collection"
@@ -98,7 +98,7 @@ def _recording_time_beyond_int64(tmp: Path) -> list[str]:
     return ["reproduce", str(root), "--out", "out", "--quiet"]
 
 
-def _n_steps_not_trusted(tmp: Path) -> list[str]:
+def _huge_n_steps(tmp: Path) -> list[str]:
     from tests.builders import trial_folder
 
     folder = trial_folder(tmp / "trials")
@@ -110,13 +110,13 @@ def _n_steps_not_trusted(tmp: Path) -> list[str]:
     return ["evaluate", str(folder), "--out", "out", "--quiet"]
 
 
-def _map_origin_near_float_limit(tmp: Path) -> list[str]:
+def _huge_origin(tmp: Path) -> list[str]:
     path = _map(tmp / "p7")
     path.write_text(MAP_YAML.replace("[0.0, 0.0, 0.0]", "[1.7e+308, 0.0, 0.0]"), "utf-8")
     return _simulate("p7/m.yaml")
 
 
-def _bag_poses_near_float_limit(tmp: Path) -> list[str]:
+def _huge_bag_poses(tmp: Path) -> list[str]:
     pytest.importorskip("rosbags")
     from tests.builders import T0_NS, amcl_msg, map_msg, tiny_grid, write_bag
 
@@ -126,7 +126,7 @@ def _bag_poses_near_float_limit(tmp: Path) -> list[str]:
     return ["bag2trial", str(bag), "--goals", "goals.yaml", "--out", "out"]
 
 
-def _damaged_ros1_bag(kind: str) -> Callable[[Path], list[str]]:
+def _ros1_bag(kind: str) -> Callable[[Path], list[str]]:
     def build(tmp: Path) -> list[str]:
         from tests.builders import patch_u32, ros1_bag_layout
 
@@ -142,21 +142,21 @@ def _damaged_ros1_bag(kind: str) -> Callable[[Path], list[str]]:
     return build
 
 
-def _ros2_metadata_not_utf8(tmp: Path) -> list[str]:
+def _ros2_latin1(tmp: Path) -> list[str]:
     bag = tmp / "bag2"
     bag.mkdir()
     (bag / "metadata.yaml").write_bytes(b"rosbag2_bagfile_information:\n  x: \xff\xfe\n")
     return ["bag2trial", str(bag), "--goals", "goals.yaml", "--out", "out"]
 
 
-def _map_is_dev_zero(tmp: Path) -> list[str]:
+def _dev_zero(tmp: Path) -> list[str]:
     if not Path("/dev/zero").exists():
         pytest.skip("needs /dev/zero")
     (tmp / "zero.yaml").symlink_to("/dev/zero")
     return _simulate("zero.yaml")
 
 
-def _map_too_large(tmp: Path) -> list[str]:
+def _huge_map(tmp: Path) -> list[str]:
     n = 10_000  # 10⁸ cells, 100 MB of P5
     folder = tmp / "p11"
     folder.mkdir()
@@ -169,7 +169,7 @@ def _map_too_large(tmp: Path) -> list[str]:
     return _simulate("p11/m.yaml")
 
 
-def _force_over_a_users_file(tmp: Path) -> list[str]:
+def _users_file(tmp: Path) -> list[str]:
     from tests.builders import make_trial_files, toy_observations
 
     root = tmp / "data_collection"
@@ -182,7 +182,7 @@ def _force_over_a_users_file(tmp: Path) -> list[str]:
     return ["reproduce", str(root), "--out", "mine", "--quiet", "--force"]
 
 
-def _pose_of_1e400(tmp: Path) -> list[str]:
+def _huge_pose(tmp: Path) -> list[str]:
     _map(tmp / "p13")
     (tmp / "poses.csv").write_text(
         "scenario,trial,step,t,x,y,yaw\n1,1,0,0,1.0,1.0,0\n1,1,1,0.5,1e400,1.0,0\n", "utf-8"
@@ -193,40 +193,22 @@ def _pose_of_1e400(tmp: Path) -> list[str]:
 
 # case -> (build(tmp) -> argv, what the one line must say)
 CASES: dict[str, tuple[Callable[[Path], list[str]], str]] = {
-    "P2 pixel beyond int64": (_pgm_pixel_beyond_int64, "P2 PGM pixels: expected integers 0..255"),
-    "NUL byte in image": (_nul_byte_in_map_image, "holds a NUL byte"),
-    "YAML nested 5000 deep": (_yaml_nested_too_deep, "deep.yaml: YAML nested deeper than"),
-    "YAML alias bomb": (_yaml_alias_bomb, "bomb.yaml: YAML document has more than"),
-    "recording time beyond int64": (_recording_time_beyond_int64, "angle2_02.text, line 8: time"),
-    "n_steps 2**32": (_n_steps_not_trusted, "n_steps is 4294967296 but steps.csv has 3 steps"),
-    "map origin 1.7e308": (
-        _map_origin_near_float_limit,
-        "origin_x_m: expected a number of magnitude at most",
-    ),
-    "bag poses 1.7e308": (_bag_poses_near_float_limit, "holds no usable pose messages (3 dropped"),
-    "ROS 1 assertion": (
-        _damaged_ros1_bag("assert"),
-        "run.bag: cannot open the bag (AssertionError",
-    ),
-    "ROS 1 reader error in messages": (
-        _damaged_ros1_bag("messages"),
-        "run.bag: the bag is damaged",
-    ),
-    "ROS 1 huge size field": (
-        _damaged_ros1_bag("size"),
-        "run.bag: cannot open the bag (MemoryError",
-    ),
-    "ROS 2 metadata not UTF-8": (
-        _ros2_metadata_not_utf8,
-        "metadata.yaml: ROS 2 bag metadata is not UTF-8",
-    ),
-    "map is /dev/zero": (_map_is_dev_zero, "zero.yaml: cannot read map file: not a regular file"),
-    "map of 10**8 cells": (_map_too_large, "10000 x 10000 = 100,000,000 cells at 0.05 m"),
-    "--force over a user's file": (
-        _force_over_a_users_file,
-        "table1.csv: exists and was not written by boir",
-    ),
-    "pose of 1e400": (_pose_of_1e400, "poses.csv"),
+    "P2 pixel beyond int64": (_pgm_huge_pixel, "P2 PGM pixels: expected integers 0..255"),
+    "NUL byte in image": (_map_nul_byte, "holds a NUL byte"),
+    "YAML nested 5000 deep": (_yaml_deep, "deep.yaml: YAML nested deeper than"),
+    "YAML alias bomb": (_yaml_bomb, "bomb.yaml: YAML document has more than"),
+    "recording time beyond int64": (_huge_time, "angle2_02.text, line 8: time"),
+    "n_steps 2**32": (_huge_n_steps, "n_steps is 4294967296 but steps.csv has 3 steps"),
+    "map origin 1.7e308": (_huge_origin, "origin_x_m: expected a number of magnitude at most"),
+    "bag poses 1.7e308": (_huge_bag_poses, "holds no usable pose messages (3 dropped"),
+    "ROS 1 assertion": (_ros1_bag("assert"), "run.bag: cannot open the bag (AssertionError"),
+    "ROS 1 reader error in messages": (_ros1_bag("messages"), "run.bag: the bag is damaged"),
+    "ROS 1 huge size field": (_ros1_bag("size"), "run.bag: cannot open the bag (MemoryError"),
+    "ROS 2 metadata not UTF-8": (_ros2_latin1, "metadata.yaml: ROS 2 bag metadata is not UTF-8"),
+    "map is /dev/zero": (_dev_zero, "zero.yaml: cannot read map file: not a regular file"),
+    "map of 10**8 cells": (_huge_map, "10000 x 10000 = 100,000,000 cells at 0.05 m"),
+    "--force over a user's file": (_users_file, "table1.csv: exists and was not written by boir"),
+    "pose of 1e400": (_huge_pose, "poses.csv"),
 }
 
 

@@ -20,6 +20,7 @@ from boir.filters.recognizers import (
 )
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal, Observations, StepObservation
+from tests.builders import straight_line
 
 
 def test_switch_probability_by_hand() -> None:
@@ -106,13 +107,7 @@ def _pose(t_s: float) -> tuple[float, float, float]:
     return x, y, yaw
 
 
-def _observe(x_m: float, y_m: float, yaw_rad: float) -> StepObservation:
-    dx = np.array([g.x - x_m for g in _GOALS])
-    dy = np.array([g.y - y_m for g in _GOALS])
-    bearing = np.degrees(np.arctan2(dy, dx) - yaw_rad)
-    angle = np.abs((bearing + 180.0) % 360.0 - 180.0)
-    dist = np.hypot(dx, dy)
-    return StepObservation(angle_deg=angle, path_m=dist, euclid_m=dist)
+_observe = straight_line(None, _GOALS)
 
 
 def _beliefs(method: str, rate_hz: int, timing: TimeBasedParams | None) -> dict[int, np.ndarray]:

@@ -132,28 +132,24 @@ def test_trial_without_truth(recordings: Callable[..., Path]) -> None:
         read_recordings(root, truth={})
 
 
-def test_truth_csv_errors(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("scenario,trial\n1,1\n", "no column 'goals' in the header scenario,trial"),
+        ("scenario,trial,goals\n1,1,\n", "line 2: missing field 'goals'"),
+        ("", "empty file"),
+        ("scenario,trial,goals\n", "no rows after the header"),
+        ("scenario,trial,goals\n1,1,b>a\n", "1-based goal numbers"),
+        ("scenario,trial,goals\n1,1,2>1\n1,1,2>1\n", "appears twice"),
+        (None, "file not found"),
+    ],
+)
+def test_truth_csv_errors(tmp_path: Path, text: str | None, message: str) -> None:
     csv = tmp_path / "t.csv"
-    csv.write_text("scenario,trial\n1,1\n")
-    with pytest.raises(TruthError, match="no column 'goals' in the header scenario,trial"):
+    if text is not None:
+        csv.write_text(text)
+    with pytest.raises(TruthError, match=message):
         read_truth_csv(csv)
-    csv.write_text("scenario,trial,goals\n1,1,\n")
-    with pytest.raises(TruthError, match="line 2: missing field 'goals'"):
-        read_truth_csv(csv)
-    csv.write_text("")
-    with pytest.raises(TruthError, match="empty file"):
-        read_truth_csv(csv)
-    csv.write_text("scenario,trial,goals\n")
-    with pytest.raises(TruthError, match="no rows after the header"):
-        read_truth_csv(csv)
-    csv.write_text("scenario,trial,goals\n1,1,b>a\n")
-    with pytest.raises(TruthError, match="1-based goal numbers"):
-        read_truth_csv(csv)
-    csv.write_text("scenario,trial,goals\n1,1,2>1\n1,1,2>1\n")
-    with pytest.raises(TruthError, match="appears twice"):
-        read_truth_csv(csv)
-    with pytest.raises(TruthError, match="file not found"):
-        read_truth_csv(tmp_path / "missing.csv")
 
 
 def test_parse_truth_sequence() -> None:

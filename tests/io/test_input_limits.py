@@ -21,7 +21,7 @@ from boir.io.files import read_regular_file
 from boir.io.goals import goals_from, read_goals
 from boir.io.mapfile import read_map, read_pgm
 from boir.io.yamlfile import MAX_YAML_DEPTH, MAX_YAML_NODES, load_yaml_file, parse_yaml
-from tests.builders import alias_bomb, patch_u32, ros1_bag_layout, trial_folder
+from tests.builders import alias_bomb, patch_u32, ros1_bag_layout, straight_line, trial_folder
 
 GOALS_OK = "goals:\n  - {name: a, x: 1, y: 2}\n  - {name: b, x: 3, y: 4}\n"
 
@@ -400,15 +400,11 @@ def test_huge_poses_and_clicks_in_bags_are_dropped(tmp_path: Path) -> None:
 def test_streaming_api_refuses_huge_poses_and_times() -> None:
     from boir.errors import TrajectoryError
     from boir.stream import StreamingRecognizer
-    from boir.trial import Goal, StepObservation
+    from boir.trial import Goal
 
     goals = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
 
-    def observe(x: float, y: float, yaw: float) -> StepObservation:
-        d = [math.hypot(g.x - x, g.y - y) for g in goals]
-        return StepObservation(
-            angle_deg=np.array([10.0, 90.0]), path_m=np.array(d), euclid_m=np.array(d)
-        )
+    observe = straight_line(None, goals)
 
     stream = StreamingRecognizer(observe, goals, method="BOIR")
     for args in (
@@ -560,15 +556,11 @@ def test_large_maps_are_read_in_little_memory(tmp_path: Path) -> None:
 def test_every_update_and_click_argument_is_checked() -> None:
     from boir.errors import BoirError
     from boir.stream import StreamingRecognizer
-    from boir.trial import Goal, StepObservation
+    from boir.trial import Goal
 
     goals = (Goal("a", 5.0, 0.0), Goal("b", 0.0, 5.0))
 
-    def observe(x: float, y: float, yaw: float) -> StepObservation:
-        d = [math.hypot(g.x - x, g.y - y) for g in goals]
-        return StepObservation(
-            angle_deg=np.array([10.0, 90.0]), path_m=np.array(d), euclid_m=np.array(d)
-        )
+    observe = straight_line(None, goals)
 
     stream = StreamingRecognizer(observe, goals, method="BOIR-AIRM")
     bad_values: list[object] = [
