@@ -108,14 +108,25 @@ def belief_msg(t_ns: int, label: str, probabilities: Sequence[float]) -> Msg:
     return Msg("/boir/belief", "std_msgs/msg/Float32MultiArray", t_ns, build)
 
 
+def _recognize(bag: Path, goals_file: Path, *options: str) -> int:
+    """``boir recognize BAG --goals GOALS_FILE OPTIONS...``: its exit code."""
+    return main(["recognize", str(bag), "--goals", str(goals_file), *options])
+
+
+def _recognized(tmp_path: Path, kind: str, goals_file: Path) -> tuple[Path, Path]:
+    """``boir recognize`` on the standard drive: (the input bag, the belief bag)."""
+    bag = write_bag(tmp_path / "run", kind, standard_messages())
+    out = tmp_path / ("out.bag" if kind == "ros1" else "out")
+    assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
+    return bag, out
+
+
 @pytest.mark.parametrize("kind", BAG_KINDS)
 def test_belief_labels_are_pipe_joined_and_old_comma_labels_still_read(
     tmp_path: Path, kind: str, goals_file: Path
 ) -> None:
     # "a|b|c", so that rostopic echo -p keeps the label in one CSV column.
-    bag = write_bag(tmp_path / "run", kind, standard_messages())
-    out = tmp_path / ("out.bag" if kind == "ros1" else "out")
-    assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
+    bag, out = _recognized(tmp_path, kind, goals_file)
     with AnyReader([out]) as reader:
         conns = [c for c in reader.connections if c.topic == "/boir/belief"]
         messages: list[Any] = [
@@ -149,10 +160,7 @@ def test_belief_labels_are_pipe_joined_and_old_comma_labels_still_read(
 def test_recognize_writes_the_in_memory_beliefs(
     tmp_path: Path, kind: str, goals_file: Path
 ) -> None:
-    bag = write_bag(tmp_path / "run", kind, standard_messages())
-    out = tmp_path / ("out.bag" if kind == "ros1" else "out")
-    assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 0
-
+    bag, out = _recognized(tmp_path, kind, goals_file)
     trial = bag_to_trial(read_bag(bag), BAG_GOALS).trial
     trace = run(make_bag_recognizer("BOIR-AIRM"), trial)
     got = read_beliefs(out)
@@ -177,22 +185,7 @@ def test_recognize_writes_the_in_memory_beliefs(
     assert types["/boir/most_probable_goal"] == "std_msgs/msg/String"
     # Never overwrite without --force.
     assert main(["recognize", str(bag), "--goals", str(goals_file), "--out", str(out)]) == 1
-    assert (
-        main(
-            [
-                "recognize",
-                str(bag),
-                "--goals",
-                str(goals_file),
-                "--out",
-                str(out),
-                "--method",
-                "BOIR",
-                "--force",
-            ]
-        )
-        == 0
-    )
+    assert _recognize(bag, goals_file, "--out", str(out), "--method", "BOIR", "--force") == 0
     assert read_beliefs(out).probabilities.shape == (N_POSES, 3)
 
 
@@ -246,21 +239,17 @@ def test_fixed_rate_sampling_and_map_file(tmp_path: Path, goals_file: Path) -> N
     np.testing.assert_allclose(made.trial.time_s, np.arange(len(stamps)) * 0.25)
     out = tmp_path / "out.bag"
     assert (
-        main(
-            [
-                "recognize",
-                str(bag),
-                "--goals",
-                str(goals_file),
-                "--map",
-                str(map_yaml),
-                "--rate",
-                "4",
-                "--out",
-                str(out),
-                "--method",
-                "RBII-1",
-            ]
+        _recognize(
+            bag,
+            goals_file,
+            "--map",
+            str(map_yaml),
+            "--rate",
+            "4",
+            "--out",
+            str(out),
+            "--method",
+            "RBII-1",
         )
         == 0
     )

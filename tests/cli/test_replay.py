@@ -109,23 +109,7 @@ def _replay(arena: dict[str, Path], *extra: str) -> int:
 
 def test_replay_on_an_open_room(open_arena: dict[str, Path]) -> None:
     out = open_arena["root"] / "out"
-    code = main(
-        [
-            "replay",
-            str(open_arena["traj"]),
-            "--map",
-            str(open_arena["map"]),
-            "--goals",
-            str(open_arena["goals"]),
-            "--truth",
-            str(open_arena["truth"]),
-            "--costmap",
-            "ros",
-            "--out",
-            str(out),
-            "--quiet",
-        ]
-    )
+    code = _replay(open_arena, "--costmap", "ros", "--quiet")
     assert code == 0
     with (out / "observations.csv").open(newline="") as handle:
         rows = list(csv.DictReader(handle))
@@ -162,22 +146,20 @@ def test_replay_in_two_threads_writes_the_same_files(
     assert "--workers: expected an integer >= 1, got 0" in capsys.readouterr().err
 
 
-def test_replay_needs_events_for_goal_changes(
-    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
+@pytest.mark.parametrize(
+    ("goals", "message"),
+    [
+        ("2>1", "--recordings"),  # a goal change needs the events of the recordings
+        ("3", "names goal 3"),  # the room has two goals
+    ],
+)
+def test_replay_refuses_a_truth_it_cannot_place(
+    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str], goals: str, message: str
 ) -> None:
-    _write(open_arena["truth"], "scenario,trial,goals\n5,1,2>1\n")
+    _write(open_arena["truth"], f"scenario,trial,goals\n5,1,{goals}\n")
     code = _replay(open_arena)
     assert code == 1
-    assert "--recordings" in capsys.readouterr().err
-
-
-def test_replay_truth_naming_a_missing_goal(
-    open_arena: dict[str, Path], capsys: pytest.CaptureFixture[str]
-) -> None:
-    _write(open_arena["truth"], "scenario,trial,goals\n5,1,3\n")
-    code = _replay(open_arena)
-    assert code == 1
-    assert "names goal 3" in capsys.readouterr().err
+    assert message in capsys.readouterr().err
 
 
 def test_replay_goal_off_the_map(

@@ -94,17 +94,25 @@ def test_ctg_three_goals_by_hand() -> None:
     )
 
 
-def test_boir_ctg_two_goals_by_hand() -> None:
+def _boir_ctg(
+    n_goals: int, weight: float, path_max_m: float, progress_rate_per_m: float, switch: float
+) -> BOIRCTG:
+    """A reset BOIR-CTG with both weights ``weight`` and angles up to 180°."""
     params = BOIRCTGParams(
-        weight_angle=0.5,
-        weight_path=0.5,
+        weight_angle=weight,
+        weight_path=weight,
         angle_max_deg=180.0,
-        path_max_m=25.0,
-        progress_rate_per_m=1.0,
-        switch_probability=0.2,
+        path_max_m=path_max_m,
+        progress_rate_per_m=progress_rate_per_m,
+        switch_probability=switch,
     )
     rec = BOIRCTG(params)
-    rec.reset(2)
+    rec.reset(n_goals)
+    return rec
+
+
+def test_boir_ctg_two_goals_by_hand() -> None:
+    rec = _boir_ctg(2, weight=0.5, path_max_m=25.0, progress_rate_per_m=1.0, switch=0.2)
     # Step 0: BOIR's terms only: a = -(0/180)/0.5 - (5/25)/0.5 = -0.4, b = -1 - 0.8 = -1.8.
     p0 = 1.0 / (1.0 + math.exp(-1.4))
     assert p0 == pytest.approx(0.802184, abs=1e-6)
@@ -117,16 +125,7 @@ def test_boir_ctg_two_goals_by_hand() -> None:
 
 
 def test_boir_ctg_three_goals_by_hand() -> None:
-    params = BOIRCTGParams(
-        weight_angle=1.0,
-        weight_path=1.0,
-        angle_max_deg=180.0,
-        path_max_m=10.0,
-        progress_rate_per_m=0.5,
-        switch_probability=0.0,
-    )
-    rec = BOIRCTG(params)
-    rec.reset(3)
+    rec = _boir_ctg(3, weight=1.0, path_max_m=10.0, progress_rate_per_m=0.5, switch=0.0)
     rec.step(_obs([0, 0, 0], [5.0, 5.0, 5.0]))  # equal evidence: uniform
     belief = rec.step(_obs([0, 90, 180], [4.0, 6.0, 5.0]))
     # log L: a = -0 - 0.4 + 0.5, b = -0.5 - 0.6 - 0.5, c = -1 - 0.5 + 0
