@@ -1,4 +1,6 @@
-"""Goals that come and go: the redistribution rules by hand, the streaming API, properties."""
+"""Goals that come and go in the streaming API: by hand, on a map, properties.
+
+The redistribution rules themselves are tested by hand in ``tests/filters/test_bayes.py``."""
 
 from __future__ import annotations
 
@@ -10,7 +12,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from boir.errors import GoalError, ParameterError
-from boir.filters.bayes import add_goal_log_belief, remove_goal_log_belief
 from boir.filters.methods import make_recognizer, method_names
 from boir.filters.recognizers import (
     TimeBasedParams,
@@ -22,25 +23,6 @@ from boir.trial import Goal
 
 FAST = settings(max_examples=60, deadline=None)
 METHOD_NAMES = method_names()
-
-
-def test_adding_a_goal_by_hand() -> None:
-    # N_new = 3: the new goal 1/3, the others times 2/3.
-    out = [math.exp(v) for v in add_goal_log_belief([math.log(0.8), math.log(0.2)])]
-    assert out == pytest.approx([0.8 * 2 / 3, 0.2 * 2 / 3, 1 / 3], abs=1e-15)
-    out = [math.exp(v) for v in add_goal_log_belief([math.log(p) for p in (0.5, 0.25, 0.25)])]
-    assert out == pytest.approx([0.375, 0.1875, 0.1875, 0.25], abs=1e-15)
-
-
-def test_removing_a_goal_by_hand() -> None:
-    b = [math.log(p) for p in (0.5, 0.3, 0.2)]
-    assert [math.exp(v) for v in remove_goal_log_belief(b, 0)] == pytest.approx([0.6, 0.4])
-    assert [math.exp(v) for v in remove_goal_log_belief(b, 2)] == pytest.approx([0.625, 0.375])
-    # All the mass on the removed goal: uniform over the rest.
-    lone = [0.0, -math.inf, -math.inf]
-    assert [math.exp(v) for v in remove_goal_log_belief(lone, 0)] == [0.5, 0.5]
-    with pytest.raises(ParameterError, match="goal index"):
-        remove_goal_log_belief(b, 3)
 
 
 _GOALS = (Goal("a", 6.0, 0.0), Goal("b", 0.0, 6.0), Goal("c", -6.0, 0.0))

@@ -8,7 +8,16 @@ import numpy as np
 import pytest
 
 from boir.errors import ParameterError
-from boir.filters.bayes import filter_step, log_normalize, log_uniform, predict, run_filter, update
+from boir.filters.bayes import (
+    add_goal_log_belief,
+    filter_step,
+    log_normalize,
+    log_uniform,
+    predict,
+    remove_goal_log_belief,
+    run_filter,
+    update,
+)
 
 
 def test_predict_orientation_with_an_asymmetric_matrix() -> None:
@@ -112,3 +121,25 @@ def test_sticky_kernel_rejects_nan() -> None:
 
     with pytest.raises(DataError, match="NaN"):
         sticky_filter_step([math.log(0.5)] * 2, 0.2, [0.0, math.nan])
+
+
+# ---- goals that come and go: the redistribution rules -----------------------------------------
+
+
+def test_adding_a_goal_by_hand() -> None:
+    # N_new = 3: the new goal 1/3, the others times 2/3.
+    out = [math.exp(v) for v in add_goal_log_belief([math.log(0.8), math.log(0.2)])]
+    assert out == pytest.approx([0.8 * 2 / 3, 0.2 * 2 / 3, 1 / 3], abs=1e-15)
+    out = [math.exp(v) for v in add_goal_log_belief([math.log(p) for p in (0.5, 0.25, 0.25)])]
+    assert out == pytest.approx([0.375, 0.1875, 0.1875, 0.25], abs=1e-15)
+
+
+def test_removing_a_goal_by_hand() -> None:
+    b = [math.log(p) for p in (0.5, 0.3, 0.2)]
+    assert [math.exp(v) for v in remove_goal_log_belief(b, 0)] == pytest.approx([0.6, 0.4])
+    assert [math.exp(v) for v in remove_goal_log_belief(b, 2)] == pytest.approx([0.625, 0.375])
+    # All the mass on the removed goal: uniform over the rest.
+    lone = [0.0, -math.inf, -math.inf]
+    assert [math.exp(v) for v in remove_goal_log_belief(lone, 0)] == [0.5, 0.5]
+    with pytest.raises(ParameterError, match="goal index"):
+        remove_goal_log_belief(b, 3)
