@@ -13,13 +13,13 @@ from boir.filters.recognizers import BOIR, boir_log_beliefs
 from boir.geometry.grid import OccupancyGrid
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal, Observations
-from tests.builders import straight_line_observer
+from tests import builders
 
 GOALS = (Goal("a", 10.0, 0.0), Goal("b", 0.0, 10.0), Goal("c", -10.0, 0.0))
 
 
-#: Observations on an empty plane (path = Euclidean distance).
-straight_line = straight_line_observer(GOALS, with_term=True)
+# Observations on an empty plane (path = Euclidean distance).
+straight_line = builders.straight_line(None, GOALS, term=True)
 
 
 def drive(

@@ -20,7 +20,7 @@ from boir.ros.config import NodeConfig
 from boir.scoring.evaluation import evaluate
 from boir.stream import StreamingRecognizer
 from boir.trial import Goal
-from tests.builders import free_grid, heading_trial, straight_line_observer
+from tests.builders import free_grid, heading_trial, straight_line
 
 GOALS = (Goal("a", 3.0, 2.0), Goal("b", 2.0, 3.0))
 OUT_OF_RANGE = "RBII-1.rate_per_m: expected a number in (0.0, inf), got -3.0"
@@ -35,7 +35,7 @@ def _params_file(tmp_path: Path, text: str) -> Path:
 
 def _entry_points(tmp_path: Path) -> dict[str, dict[str, Callable[[], object]]]:
     trials = [heading_trial(k, n_goals=2) for k in (1, 2)]
-    observe = straight_line_observer(GOALS)
+    observe = straight_line(None, GOALS)
     return {
         OUT_OF_RANGE: {
             "make_recognizer": lambda: make_recognizer("RBII-1", rate_per_m=-3.0),
@@ -76,7 +76,7 @@ def test_every_entry_point_gives_the_same_message(expected: str, tmp_path: Path)
 
 
 def test_the_stream_refuses_keywords_its_method_does_not_take() -> None:
-    observe = straight_line_observer(GOALS)
+    observe = straight_line(None, GOALS)
     with pytest.raises(
         ParameterError,
         match=r"^BOIR: unknown parameter 'airm_window_s', 'rbii1_rate_per_m'; BOIR takes its "

@@ -24,8 +24,7 @@ from tests.builders import (
     heading_trial,
     nearest_log_beliefs,
     nearest_row,
-    straight_line_factory,
-    straight_line_observer,
+    straight_line,
     toy_method,
 )
 
@@ -42,7 +41,7 @@ def test_a_toy_method_is_evaluated_streamed_run_by_the_node_fitted_and_swept() -
         )
         # Streamed: the class form, with its parameters by name.
         stream = StreamingRecognizer(
-            straight_line_observer(TWO_GOALS),
+            straight_line(None, TWO_GOALS),
             TWO_GOALS,
             method=TOY_NAME,
             params={"length_scale_m": 0.5},
@@ -53,7 +52,7 @@ def test_a_toy_method_is_evaluated_streamed_run_by_the_node_fitted_and_swept() -
         # Run by the node core, with its defaults (no node parameter is the toy's).
         core = NodeCore(
             NodeConfig(goals=TWO_GOALS, method=TOY_NAME),
-            observer_factory=straight_line_factory,
+            observer_factory=straight_line,
             synchronous=True,
         )
         try:
