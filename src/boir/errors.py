@@ -1,7 +1,8 @@
 """Errors raised by boir.
 
 Every error boir raises on bad input is a subclass of :class:`BoirError`, so a caller can catch
-one class; the command line turns any of them into one line on stderr and exit code 1. Messages
+one class; the command line turns any of them into one line on stderr and exit code 1 (2 for
+a usage error). Messages
 name the file, field or value at fault and say what was expected. Errors of other libraries are
 translated where boir calls them (``raise ... from err``), so the original stays in
 ``__cause__``.
@@ -10,6 +11,9 @@ The tree::
 
     BoirError
     ├── ParameterError      a parameter, option or method name is out of range or unknown
+    │   ├── UsageError      a command line that names an unknown command, option or method
+    │   │                   (boir.cli.usage; exit code 2)
+    │   └── UnknownParameterError  a node parameter boir does not have (boir.ros.config)
     ├── DataError           input data that cannot be used
     │   ├── RecordingError  the published recordings (authors' data_collection layout)
     │   ├── TruthError      ground-truth sequences that do not fit a trial
@@ -19,7 +23,11 @@ The tree::
     │   ├── TrajectoryError pose tables and pose streams (NaN poses, time going backwards)
     │   └── BagError        ROS bags: missing topics, unknown message types, frames
     ├── OutputError         an output location that would overwrite what the user has
-    └── MissingExtraError   an optional feature whose extra is not installed
+    ├── MissingExtraError   an optional feature whose extra is not installed
+    └── HelperGoneError     a helper process stopped before its work was done (boir.helper)
+
+UsageError, UnknownParameterError and HelperGoneError live in the modules that raise them; the
+rest are defined here.
 
 ``ParameterError`` also derives from :class:`ValueError`, and ``DataError`` from
 :class:`ValueError`, so code written against the standard exceptions keeps working.
