@@ -8,6 +8,7 @@ import no subcommand module, so neither numpy nor scipy.
 from __future__ import annotations
 
 import argparse
+import importlib
 import logging
 import os
 import sys
@@ -37,65 +38,14 @@ def _show_warning(
     logging.getLogger("boir").warning("%s", " ".join(str(message).split()))
 
 
-# Each command's options, added by its own module, imported only when the command is built.
-def _demo(sub: Any) -> None:
-    from boir.cli import demo
+def _options_of(module: str, function: str = "add_parser") -> Callable[[Any], None]:
+    """The builder of a command whose options ``boir.cli.<module>.<function>`` adds: the module
+    is imported only when the command is built."""
 
-    demo.add_parser(sub)
+    def build(sub: Any) -> None:
+        getattr(importlib.import_module(f"boir.cli.{module}"), function)(sub)
 
-
-def _reproduce(sub: Any) -> None:
-    from boir.cli import reproduce
-
-    reproduce.add_parser(sub)
-
-
-def _replay(sub: Any) -> None:
-    from boir.cli import replay
-
-    replay.add_parser(sub)
-
-
-def _simulate(sub: Any) -> None:
-    from boir.cli import simulate
-
-    simulate.add_parser(sub)
-
-
-def _evaluate(sub: Any) -> None:
-    from boir.cli import evaluate
-
-    evaluate.add_parser(sub)
-
-
-def _fit(sub: Any) -> None:
-    from boir.cli import fit
-
-    fit.add_parser(sub)
-
-
-def _sweep(sub: Any) -> None:
-    from boir.cli import sweep
-
-    sweep.add_parser(sub)
-
-
-def _bag2trial(sub: Any) -> None:
-    from boir.cli import bags
-
-    bags.add_bag2trial_parser(sub)
-
-
-def _recognize(sub: Any) -> None:
-    from boir.cli import bags
-
-    bags.add_recognize_parser(sub)
-
-
-def _methods(sub: Any) -> None:
-    from boir.cli import methods
-
-    methods.add_parser(sub)
+    return build
 
 
 def _completion(sub: Any) -> None:
@@ -119,17 +69,18 @@ def _run_completion(args: argparse.Namespace) -> int:
     return 0
 
 
+# Each command's options, added by its own module, imported only when the command is built.
 _BUILDERS: dict[str, Callable[[Any], None]] = {
-    "demo": _demo,
-    "reproduce": _reproduce,
-    "replay": _replay,
-    "simulate": _simulate,
-    "evaluate": _evaluate,
-    "fit": _fit,
-    "sweep": _sweep,
-    "bag2trial": _bag2trial,
-    "recognize": _recognize,
-    "methods": _methods,
+    "demo": _options_of("demo"),
+    "reproduce": _options_of("reproduce"),
+    "replay": _options_of("replay"),
+    "simulate": _options_of("simulate"),
+    "evaluate": _options_of("evaluate"),
+    "fit": _options_of("fit"),
+    "sweep": _options_of("sweep"),
+    "bag2trial": _options_of("bags", "add_bag2trial_parser"),
+    "recognize": _options_of("bags", "add_recognize_parser"),
+    "methods": _options_of("methods"),
     "completion": _completion,
 }
 
