@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
+from boir.cli.fitdata import add_data_options, add_dist_options, load_data, runner_from_args
 from boir.cli.options import InputPaths, add_subcommand, parse_methods
 from boir.cli.output import format_table, output_folder
 from boir.errors import MissingExtraError, ParameterError
@@ -46,12 +46,7 @@ def add_parser(sub: Any) -> None:
         ),
         quiet="print nothing but errors and warnings",
     )
-    parser.add_argument(
-        "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
-    )
-    parser.add_argument(
-        "--methods", nargs="+", metavar="METHOD", default=["BOIR"], help="methods to fit (BOIR)"
-    )
+    add_data_options(parser, "fit")
     parser.add_argument(
         "--by",
         choices=["scenario"],

@@ -1,4 +1,4 @@
-"""What ``boir fit`` and ``boir sweep`` share: reading DATA and the Dask options."""
+"""What ``boir fit`` and ``boir sweep`` share: reading DATA, its options and the Dask options."""
 
 from __future__ import annotations
 
@@ -16,6 +16,7 @@ from boir.trial import Trial
 
 __all__ = [
     "LoadedData",
+    "add_data_options",
     "add_dist_options",
     "load_data",
     "runner_from_args",
@@ -65,6 +66,17 @@ def load_data(paths: Sequence[Path], truth: Path | None = None) -> LoadedData:
         trials += found
         inputs += sorted(p for p in path.rglob("*") if p.is_file())
     return LoadedData(trials, clicks_from_truth=authors, authors=authors, inputs=inputs)
+
+
+def add_data_options(parser: argparse.ArgumentParser, verb: str) -> None:
+    """``--truth CSV`` (for :func:`load_data`) and ``--methods METHOD ...`` (BOIR by default),
+    the methods to ``verb``."""
+    parser.add_argument(
+        "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
+    )
+    parser.add_argument(
+        "--methods", nargs="+", metavar="METHOD", default=["BOIR"], help=f"methods to {verb} (BOIR)"
+    )
 
 
 def add_dist_options(parser: argparse.ArgumentParser) -> None:

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from boir.cli.fitdata import add_dist_options, load_data, runner_from_args
+from boir.cli.fitdata import add_data_options, add_dist_options, load_data, runner_from_args
 from boir.cli.options import InputPaths, add_subcommand, parse_methods
 from boir.cli.output import output_folder
 from boir.errors import MissingExtraError, ParameterError
@@ -26,12 +26,7 @@ def add_parser(sub: Any) -> None:
     parser = add_subcommand(
         sub, "sweep", run, InputPaths("data", "DATA", "trial folders", many=True)
     )
-    parser.add_argument(
-        "--truth", type=Path, metavar="CSV", help="ground truth for the authors' recordings"
-    )
-    parser.add_argument(
-        "--methods", nargs="+", metavar="METHOD", default=["BOIR"], help="methods to sweep (BOIR)"
-    )
+    add_data_options(parser, "sweep")
     parser.add_argument(
         "--grid",
         action="append",
