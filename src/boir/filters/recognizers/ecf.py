@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import ClassVar
+
 from boir.errors import DataError
 from boir.filters.bayes import (
     log_normalize_values,
@@ -20,7 +23,14 @@ from boir.trial import FloatArray, Floats, Observations
 
 
 class _Memoryless(_ListStepper):
-    """Shared state of ECF-style recognisers: a confidence normalised over goals each step."""
+    """Shared state of ECF-style recognisers: a confidence normalised over goals each step.
+
+    A subclass names its confidence on plain floats, :attr:`_confidence`: a function of the
+    straight-line distances and a heading, the authors' term where :attr:`_need_term` is set,
+    else the angle.
+    """
+
+    _confidence: ClassVar[Callable[..., Floats]]
 
     def __init__(self, heading_gain: float = ECFParams.heading_gain) -> None:
         ecf_log_confidence(0.0, 0.0, heading_gain=heading_gain)
@@ -34,17 +44,17 @@ class _Memoryless(_ListStepper):
         self._n = int(n_goals)
         self._log_belief = log_uniform(self._n).tolist()
 
-    def _log_confidence(
-        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        raise NotImplementedError
-
     def _log_values(
         self, angle_deg: Floats, path_m: Floats, euclid_m: Floats, term_deg: Floats | None
     ) -> Floats:
-        if self._need_term and term_deg is None:
-            raise DataError("observation.term_deg: required by this recogniser but missing")
-        confidence = _per_goal(self._log_confidence(angle_deg, euclid_m, term_deg), self._n)
+        heading_deg = angle_deg
+        if self._need_term:
+            if term_deg is None:
+                raise DataError("observation.term_deg: required by this recogniser but missing")
+            heading_deg = term_deg
+        confidence = _per_goal(
+            self._confidence(euclid_m, heading_deg, heading_gain=self.heading_gain), self._n
+        )
         if _has_nan(confidence):
             for name, values in (
                 ("euclid_m", euclid_m),
@@ -67,31 +77,21 @@ class ECF(_Memoryless):
     """
 
     _need_term = True
+    _confidence = staticmethod(ecf_log_confidence_values)
 
     @property
     def name(self) -> str:
         return "ECF"
 
-    def _log_confidence(
-        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        assert term_deg is not None
-        return ecf_log_confidence_values(euclid_m, term_deg, heading_gain=self.heading_gain)
-
 
 class ECFGeometric(_Memoryless):
     """ECF with the heading factor taken from the angle: ``exp(-d_i)·exp(-k·angle_i/180)``."""
 
+    _confidence = staticmethod(ecf_geometric_log_confidence_values)
+
     @property
     def name(self) -> str:
         return "ECF-geometric"
-
-    def _log_confidence(
-        self, angle_deg: Floats, euclid_m: Floats, term_deg: Floats | None
-    ) -> Floats:
-        return ecf_geometric_log_confidence_values(
-            euclid_m, angle_deg, heading_gain=self.heading_gain
-        )
 
 
 def ecf_log_beliefs(
