@@ -28,13 +28,7 @@ from typing import Any
 from boir.errors import ParameterError
 from boir.filters.params import MethodParams
 
-__all__ = [
-    "AIRM_RULES",
-    "BOIR_RULES",
-    "FitCoordinate",
-    "FitRules",
-    "fitted_names",
-]
+__all__ = ["AIRM_RULES", "BOIR_RULES", "FitCoordinate", "FitRules", "fitted_names"]
 
 
 @dataclass(frozen=True)

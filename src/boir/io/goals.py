@@ -34,14 +34,7 @@ from boir.errors import DataError, GoalError, short_repr
 from boir.io.yamlfile import load_yaml_file, parse_yaml
 from boir.trial import Goal, is_length
 
-__all__ = [
-    "GoalSet",
-    "goals_from",
-    "goals_from_items",
-    "parse_goals",
-    "read_goals",
-    "write_goals",
-]
+__all__ = ["GoalSet", "goals_from", "goals_from_items", "parse_goals", "read_goals", "write_goals"]
 
 
 @dataclass(frozen=True)
