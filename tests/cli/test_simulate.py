@@ -33,26 +33,28 @@ def _one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str], pattern
     return err[0]
 
 
+def _quietly(argv: list[str], out: Path) -> None:
+    """Run ``argv`` into ``out`` without progress output; it must succeed."""
+    assert main([*argv, "--out", str(out), "--quiet"]) == 0
+
+
+def _on_a_map(map_path: Path, goals: Path, start: str | Path, *extra: str) -> list[str]:
+    """``boir simulate`` on a user's map, goal file and start (a pose or a start file)."""
+    return [
+        "simulate",
+        "--map",
+        str(map_path),
+        "--goals",
+        str(goals),
+        "--start",
+        str(start),
+        *extra,
+    ]
+
+
 def test_simulate_then_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "sim"
-    assert (
-        main(
-            [
-                "simulate",
-                "--scenario",
-                "S1",
-                "3",
-                "--trials",
-                "2",
-                "--seed",
-                "4",
-                "--out",
-                str(out),
-                "--quiet",
-            ]
-        )
-        == 0
-    )
+    _quietly(["simulate", "--scenario", "S1", "3", "--trials", "2", "--seed", "4"], out)
     trial_set = load_trials(out)
     assert [(t.scenario, t.trial) for t in trial_set.trials] == [
         ("1", 1),
@@ -64,23 +66,7 @@ def test_simulate_then_evaluate(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert (out / "maps" / "scenario3_goals.yaml").exists()
     # The same seed gives the same files; scenario 3 alone gives the same trials.
     again = tmp_path / "again"
-    assert (
-        main(
-            [
-                "simulate",
-                "--scenario",
-                "3",
-                "--trials",
-                "2",
-                "--seed",
-                "4",
-                "--out",
-                str(again),
-                "--quiet",
-            ]
-        )
-        == 0
-    )
+    _quietly(["simulate", "--scenario", "3", "--trials", "2", "--seed", "4"], again)
     alone = load_trials(again).trials
     first, second = alone[1].poses, trial_set.trials[3].poses
     assert first is not None
@@ -110,52 +96,16 @@ def test_simulate_on_a_users_map(tmp_path: Path) -> None:
         tmp_path / "goals.yaml",
     )
     out = tmp_path / "out"
-    assert (
-        main(
-            [
-                "simulate",
-                "--map",
-                str(map_path),
-                "--goals",
-                str(goals),
-                "--start",
-                "1.0,4.5,0.0",
-                "--sequence",
-                "desk,door",
-                "--clicks",
-                "--trials",
-                "2",
-                "--out",
-                str(out),
-                "--quiet",
-            ]
-        )
-        == 0
-    )
+    sequence = ("--sequence", "desk,door", "--clicks", "--trials", "2")
+    _quietly(_on_a_map(map_path, goals, "1.0,4.5,0.0", *sequence), out)
     trials = load_trials(out).trials
     assert all(t.scenario == "custom" and t.truth_sequence == (1, 0) for t in trials)
     assert all(t.clicks for t in trials)
     # The exported start file runs the same setup again.
     again = tmp_path / "again"
-    assert (
-        main(
-            [
-                "simulate",
-                "--map",
-                str(out / "maps" / "scenariocustom.yaml"),
-                "--goals",
-                str(goals),
-                "--start",
-                str(out / "maps" / "scenariocustom_start.yaml"),
-                "--trials",
-                "1",
-                "--out",
-                str(again),
-                "--quiet",
-            ]
-        )
-        == 0
-    )
+    maps = out / "maps"
+    rerun = _on_a_map(maps / "scenariocustom.yaml", goals, maps / "scenariocustom_start.yaml")
+    _quietly([*rerun, "--trials", "1"], again)
     assert load_trials(again).trials[0].truth_sequence == (1, 0)
 
 
@@ -175,54 +125,15 @@ def test_bad_input_gives_one_line_errors(
     _one_line_error(capsys, ["simulate", "--trials", "0", "--out", out], "at least 1 trial")
     _one_line_error(capsys, ["demo", "--trials", "0", "--out", out], "at least 1 trial")
     map_path, goals = _user_map(tmp_path)
-    _one_line_error(
-        capsys,
-        [
-            "simulate",
-            "--map",
-            str(map_path),
-            "--goals",
-            str(goals),
-            "--start",
-            "0.5,3.5,0",
-            "--out",
-            out,
-        ],
-        "goal 'b' at (12.0, 3.0) is off the map",
-    )
     ok_goals = write_goals(
         GoalSet((Goal("a", 0.5, 0.5), Goal("b", 3.5, 0.5))), tmp_path / "ok.yaml"
     )
-    _one_line_error(
-        capsys,
-        [
-            "simulate",
-            "--map",
-            str(map_path),
-            "--goals",
-            str(ok_goals),
-            "--start",
-            "2.0,2.0,0",
-            "--out",
-            out,
-        ],
-        "lies in an obstacle",
-    )
-    _one_line_error(
-        capsys,
-        [
-            "simulate",
-            "--map",
-            str(map_path),
-            "--goals",
-            str(ok_goals),
-            "--start",
-            "two,2,0",
-            "--out",
-            out,
-        ],
-        "expected X,Y,YAW",
-    )
+    for goal_file, start, pattern in (
+        (goals, "0.5,3.5,0", "goal 'b' at (12.0, 3.0) is off the map"),
+        (ok_goals, "2.0,2.0,0", "lies in an obstacle"),
+        (ok_goals, "two,2,0", "expected X,Y,YAW"),
+    ):
+        _one_line_error(capsys, [*_on_a_map(map_path, goal_file, start), "--out", out], pattern)
     _one_line_error(capsys, ["simulate", "--map", str(map_path), "--out", out], "go together")
     _one_line_error(
         capsys, ["evaluate", str(tmp_path / "none"), "--out", out], "not a trial folder"
