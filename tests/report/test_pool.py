@@ -9,8 +9,9 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 import pytest
@@ -18,12 +19,14 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from boir.errors import ParameterError
-from boir.report.figures import FigureJob, draw_job, figure_jobs, write_figures
+from boir.report.figures import Figure, FigureJob, draw_job, figure_jobs, write_figures
 from boir.report.pool import FigurePool, figure_pool
 from boir.scoring.evaluation import Evaluation, evaluate
 from boir.sim.arenas import builtin_arena
 from boir.sim.operator import simulate_trials
 from boir.trial import Trial
+
+T = TypeVar("T")
 
 pytestmark = pytest.mark.skipif(os.name != "posix", reason="the helper process is POSIX only")
 
@@ -48,34 +51,36 @@ def _ready_pool() -> Iterator[FigurePool]:
         yield pool
 
 
-def _write(folder: Path, evaluated: tuple[list[Trial], Evaluation], **kwargs: object) -> list[str]:
+def _on_the_report(
+    function: Callable[..., T],
+    folder: Path,
+    evaluated: tuple[list[Trial], Evaluation],
+    **kwargs: Any,
+) -> T:
+    """``figure_jobs`` or ``write_figures`` (they take the same inputs) on the evaluated trials."""
     trials, result = evaluated
+    return function(folder, trials, result.traces, result.table1, result.scores, _maps(), **kwargs)
+
+
+def _write(folder: Path, evaluated: tuple[list[Trial], Evaluation], **kwargs: Any) -> list[Figure]:
     folder.mkdir()
-    figures = write_figures(
+    return _on_the_report(
+        write_figures,
         folder,
-        trials,
-        result.traces,
-        result.table1,
-        result.scores,
-        _maps(),  # type: ignore[arg-type]
+        evaluated,
         formats=("png", "svg"),
-        segments=result.segments,
+        segments=evaluated[1].segments,
         metrics=("accuracy", "logloss", "earliness"),
-        **kwargs,  # type: ignore[arg-type]
+        **kwargs,
     )
+
+
+def _names(figures: list[Figure]) -> list[str]:
     return [f.path.name for f in figures]
 
 
 def _jobs(folder: Path, evaluated: tuple[list[Trial], Evaluation]) -> list[FigureJob]:
-    trials, result = evaluated
-    return figure_jobs(
-        folder,
-        trials,
-        result.traces,
-        result.table1,
-        result.scores,
-        _maps(),  # type: ignore[arg-type]
-    )
+    return _on_the_report(figure_jobs, folder, evaluated)
 
 
 def _png_pixels(path: Path) -> bytes:
@@ -88,7 +93,7 @@ def _png_pixels(path: Path) -> bytes:
 def test_the_helper_draws_the_same_figures(
     tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
 ) -> None:
-    alone = _write(tmp_path / "alone", evaluated)
+    alone = _names(_write(tmp_path / "alone", evaluated))
     here: list[str] = []
     with _ready_pool() as pool:
         import boir.report.figures as figures
@@ -102,7 +107,7 @@ def test_the_helper_draws_the_same_figures(
 
         figures.draw_job = counted
         try:
-            shared = _write(tmp_path / "shared", evaluated, drawer=pool)
+            shared = _names(_write(tmp_path / "shared", evaluated, drawer=pool))
         finally:
             figures.draw_job = original
     assert shared == alone  # the same figures, in the same order, with the same captions
@@ -116,10 +121,11 @@ def test_the_helper_draws_the_same_figures(
 def test_figures_begun_scenario_by_scenario_are_the_report_s(
     tmp_path: Path, evaluated: tuple[list[Trial], Evaluation]
 ) -> None:
-    from boir.report.figures import Figure, ReportFigures
+    from boir.report.figures import ReportFigures
 
     trials, result = evaluated
-    alone = _write(tmp_path / "alone", evaluated)
+    plain = _write(tmp_path / "alone", evaluated)
+    alone = _names(plain)
     (tmp_path / "early").mkdir()
 
     def captions(figures: list[Figure]) -> list[tuple[str, str, str]]:
@@ -138,18 +144,7 @@ def test_figures_begun_scenario_by_scenario_are_the_report_s(
             plan.add_scenario(mine, result.traces, result.scores, result.segments)
         time.sleep(1.0)  # the helper draws meanwhile
         early = plan.finish(trials, result.traces, result.table1, result.scores, result.segments)
-    assert [f.path.name for f in early] == alone
-    plain = write_figures(
-        tmp_path / "alone",
-        trials,
-        result.traces,
-        result.table1,
-        result.scores,
-        _maps(),  # type: ignore[arg-type]
-        formats=("png", "svg"),
-        segments=result.segments,
-        metrics=("accuracy", "logloss", "earliness"),
-    )
+    assert _names(early) == alone
     assert [c[1:] for c in captions(early)] == [c[1:] for c in captions(plain)]
     for name in alone:
         assert _png_pixels(tmp_path / "early" / name) == _png_pixels(tmp_path / "alone" / name)
