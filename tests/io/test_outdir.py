@@ -3,13 +3,16 @@ staging folders of killed runs neither block nor survive the next run."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -119,6 +122,19 @@ def test_stale_staging_of_a_dead_run_neither_blocks_nor_survives(
     assert remove_stale_staging(out) == []
 
 
+@contextlib.contextmanager
+def _sigkilled_after(proc: subprocess.Popen[Any]) -> Iterator[None]:
+    """Run the block, then SIGKILL ``proc`` and reap it; it is killed also if the block fails."""
+    try:
+        yield
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
 _SLOW_WRITER = """
 import sys, time
 from pathlib import Path
@@ -139,20 +155,16 @@ def test_a_run_killed_while_writing_leaves_nothing_the_next_run_trips_on(
     out = tmp_path / "out"
     if existing:
         _write(out, {"table1.csv": "old\n"})
-    with subprocess.Popen(
-        [sys.executable, "-c", _SLOW_WRITER, str(out)], stdout=subprocess.PIPE, text=True
-    ) as writer:
-        try:
-            assert writer.stdout is not None
-            assert writer.stdout.readline().strip() == "writing"
-            where = out if existing else tmp_path
-            assert _staging_names(where), "the writer has a staging folder"
-            os.kill(writer.pid, signal.SIGKILL)
-            writer.wait(timeout=30)
-        finally:
-            if writer.poll() is None:
-                writer.kill()
-                writer.wait()
+    with (
+        subprocess.Popen(
+            [sys.executable, "-c", _SLOW_WRITER, str(out)], stdout=subprocess.PIPE, text=True
+        ) as writer,
+        _sigkilled_after(writer),
+    ):
+        assert writer.stdout is not None
+        assert writer.stdout.readline().strip() == "writing"
+        where = out if existing else tmp_path
+        assert _staging_names(where), "the writer has a staging folder"
     assert writer.returncode == -signal.SIGKILL
     assert _staging_names(where)  # the killed run left its staging folder behind
     if existing:
@@ -175,17 +187,11 @@ def test_sigkill_of_boir_demo_then_run_again(tmp_path: Path) -> None:
         stderr=subprocess.DEVNULL,
         env=env,
     )
-    try:
+    with _sigkilled_after(demo):
         deadline = time.monotonic() + 120
         while not _staging_names(tmp_path) and demo.poll() is None:
             assert time.monotonic() < deadline, "demo never started writing"
             time.sleep(0.005)
-        os.kill(demo.pid, signal.SIGKILL)
-        demo.wait(timeout=30)
-    finally:
-        if demo.poll() is None:
-            demo.kill()
-            demo.wait()
     if demo.returncode != -signal.SIGKILL:
         pytest.skip("the demo finished before it could be killed")
     rerun = subprocess.run(
