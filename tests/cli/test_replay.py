@@ -88,8 +88,12 @@ def open_arena(tmp_path: Path) -> dict[str, Path]:
     return {"map": map_yaml, "goals": goals, "traj": traj, "truth": truth, "root": tmp_path}
 
 
-def _replay(arena: dict[str, Path], *extra: str) -> int:
-    """``boir replay`` on the open room's files, into ``out/`` beside them."""
+def _replay(arena: dict[str, Path], *extra: str, recordings: Path | None = None) -> int:
+    """``boir replay`` on the open room's files, into ``out/`` beside them; the truth from the
+    room's truth table, or from ``recordings`` where given."""
+    truth = ["--truth", str(arena["truth"])]
+    if recordings is not None:
+        truth = ["--recordings", str(recordings)]
     return main(
         [
             "replay",
@@ -98,8 +102,7 @@ def _replay(arena: dict[str, Path], *extra: str) -> int:
             str(arena["map"]),
             "--goals",
             str(arena["goals"]),
-            "--truth",
-            str(arena["truth"]),
+            *truth,
             "--out",
             str(arena["root"] / "out"),
             *extra,
@@ -194,20 +197,7 @@ def test_replay_goal_file_must_match_the_recordings(
     root = recordings(n_trials=1, n_steps=12)  # scenario 1 was recorded with 3 goals
     rows = [f"1,1,{k},{0.5 * k},{5.0 + 0.5 * k},5.0,0.0\n" for k in range(12)]
     _write(open_arena["traj"], HEADER + "".join(rows))
-    code = main(
-        [
-            "replay",
-            str(open_arena["traj"]),
-            "--map",
-            str(open_arena["map"]),
-            "--goals",
-            str(open_arena["goals"]),
-            "--recordings",
-            str(root),
-            "--out",
-            str(open_arena["root"] / "out"),
-        ]
-    )
+    code = _replay(open_arena, recordings=root)
     err = capsys.readouterr().err
     assert code == 1
     assert "has 2 goals, but scenario 1 trial 1" in err
