@@ -45,6 +45,13 @@ def config(**kw: object) -> NodeConfig:
     return NodeConfig(goals=GOALS, **kw)  # type: ignore[arg-type]
 
 
+def ready_core(*, log: Recorder | None = None, **kw: object) -> NodeCore:
+    """A synchronous core with ``config(**kw)`` on the straight-line observer, ``a_map()`` in."""
+    core = NodeCore(config(**kw), observer_factory=straight_line, log=log, synchronous=True)
+    core.on_map(a_map())
+    return core
+
+
 def drive(
     core: NodeCore, t0: float = 0.0, n: int = 10, towards: Goal = GOALS[0]
 ) -> BeliefOut | None:
@@ -59,8 +66,7 @@ def drive(
 
 def test_belief_follows_the_driven_goal_and_the_click() -> None:
     log = Recorder()
-    core = NodeCore(config(), observer_factory=straight_line, log=log, synchronous=True)
-    core.on_map(a_map())
+    core = ready_core(log=log)
     out = drive(core)
     assert out is not None
     assert out.goal_names == ("a", "b", "c")
@@ -154,14 +160,10 @@ def test_a_new_map_replaces_the_old_one_safely() -> None:
 
 def test_a_jump_back_in_time_resets_the_belief() -> None:
     log = Recorder()
-    core = NodeCore(
-        config(method="BOIR"), observer_factory=straight_line, log=log, synchronous=True
-    )
-    core.on_map(a_map())
+    core = ready_core(log=log, method="BOIR")
     drive(core, t0=100.0, n=12)
     looped = core.on_pose(PoseIn(t_s=1.0, x_m=1.0, y_m=1.0, yaw_rad=0.0))
-    fresh = NodeCore(config(method="BOIR"), observer_factory=straight_line, synchronous=True)
-    fresh.on_map(a_map())
+    fresh = ready_core(method="BOIR")
     first = fresh.on_pose(PoseIn(t_s=1.0, x_m=1.0, y_m=1.0, yaw_rad=0.0))
     assert looped is not None
     assert first is not None
@@ -192,8 +194,7 @@ def test_malformed_and_wrong_frame_messages_are_dropped() -> None:
     assert core.on_click(ClickIn(0.3, 8.0, 1.0, frame_id="base_link")) is None
     assert core.on_click(ClickIn(0.3, math.nan, 1.0)) is None
     # A map the fields cannot use (broken factory) keeps the old one.
-    broken = NodeCore(config(), observer_factory=straight_line, log=log, synchronous=True)
-    broken.on_map(a_map())
+    broken = ready_core(log=log)
     broken._factory = lambda grid, goals: (_ for _ in ()).throw(GoalError("goal a in a wall"))
     broken.on_map(a_map(width=12))
     assert broken.on_pose(PoseIn(0.0, 1.0, 1.0, 0.0)) is not None
@@ -214,8 +215,7 @@ def test_malformed_and_wrong_frame_messages_are_dropped() -> None:
 
 
 def test_fixed_rate_updates_on_tick() -> None:
-    core = NodeCore(config(rate_hz=4.0), observer_factory=straight_line, synchronous=True)
-    core.on_map(a_map())
+    core = ready_core(rate_hz=4.0)
     assert core.tick(0.0) is None  # no pose yet
     assert core.on_pose(PoseIn(0.0, 1.0, 1.0, 0.0)) is None  # stored, no update
     out = core.tick(0.25)
@@ -330,8 +330,7 @@ def test_a_click_stamped_ahead_of_the_poses_applies_at_the_next_update() -> None
     # AMCL stamps poses with the laser scan's time, RViz stamps clicks with "now": the click's
     # stamp is 0.1 s ahead of every later pose. The click must not reset anything.
     log = Recorder()
-    core = NodeCore(config(), observer_factory=straight_line, log=log, synchronous=True)
-    core.on_map(a_map())
+    core = ready_core(log=log)
     drive_a = _drive_towards(core, GOALS[0], t0=10.0, n=8)
     assert drive_a[-1].most_probable == "a"
     t_last = 10.0 + 0.25 * 7
@@ -348,10 +347,7 @@ def test_a_click_stamped_ahead_of_the_poses_applies_at_the_next_update() -> None
 
 def test_stamps_slightly_out_of_order_are_taken_in_arrival_order() -> None:
     log = Recorder()
-    core = NodeCore(
-        config(method="BOIR"), observer_factory=straight_line, log=log, synchronous=True
-    )
-    core.on_map(a_map())
+    core = ready_core(log=log, method="BOIR")
     first = core.on_pose(PoseIn(5.0, 1.0, 1.0, 0.0))
     late = core.on_pose(PoseIn(4.9, 1.5, 1.0, 0.0))  # 0.1 s older: arrival order wins
     assert first is not None
@@ -369,9 +365,7 @@ def test_a_genuine_time_reset_resets_the_belief_once(
     tolerance_s: float, jump_s: float, resets: int
 ) -> None:
     log = Recorder()
-    cfg = config(method="BOIR", time_jump_tolerance_s=tolerance_s)
-    core = NodeCore(cfg, observer_factory=straight_line, log=log, synchronous=True)
-    core.on_map(a_map())
+    core = ready_core(log=log, method="BOIR", time_jump_tolerance_s=tolerance_s)
     t_end = 100.0 + 0.25 * 11
     _drive_towards(core, GOALS[0], t0=100.0, n=12)
     # The loop starts again jump_s earlier and runs on: one reset at most, not one per pose.
@@ -383,17 +377,13 @@ def test_a_genuine_time_reset_resets_the_belief_once(
 
 def test_a_clock_jump_resets_once() -> None:
     log = Recorder()
-    core = NodeCore(
-        config(method="BOIR"), observer_factory=straight_line, log=log, synchronous=True
-    )
-    core.on_map(a_map())
+    core = ready_core(log=log, method="BOIR")
     core.on_clock(100.0)
     _drive_towards(core, GOALS[0], t0=100.0, n=8)
     core.on_clock(102.0)
     core.on_clock(100.5)  # /clock went back: a bag loop under sim time (< the tolerance too)
     looped = core.on_pose(PoseIn(100.5, 1.0, 1.0, 0.0))
-    fresh = NodeCore(config(method="BOIR"), observer_factory=straight_line, synchronous=True)
-    fresh.on_map(a_map())
+    fresh = ready_core(method="BOIR")
     first = fresh.on_pose(PoseIn(100.5, 1.0, 1.0, 0.0))
     assert looped is not None
     assert first is not None
@@ -407,8 +397,7 @@ def test_a_clock_jump_resets_once() -> None:
 def test_at_a_fixed_rate_a_click_with_a_recorded_stamp_is_honoured() -> None:
     # A bag played without --clock: ticks run on wall time, the click has the bag's stamp.
     log = Recorder()
-    core = NodeCore(config(rate_hz=4.0), observer_factory=straight_line, log=log, synchronous=True)
-    core.on_map(a_map())
+    core = ready_core(log=log, rate_hz=4.0)
     wall = 1.7e9
     for k in range(8):
         core.on_pose(PoseIn(1000.0 + 0.25 * k, 1.0 + 0.5 * k, 1.0, 0.0))
@@ -422,8 +411,7 @@ def test_at_a_fixed_rate_a_click_with_a_recorded_stamp_is_honoured() -> None:
 
 
 def test_click_time_is_checked_for_finiteness_only() -> None:
-    core = NodeCore(config(), observer_factory=straight_line, synchronous=True)
-    core.on_map(a_map())
+    core = ready_core()
     drive(core, t0=50.0)
     assert core.stream.click("c", 1.0) == "c"  # long before the poses: still a click
     with pytest.raises(TrajectoryError, match="click time"):
@@ -585,8 +573,7 @@ def test_poses_and_clicks_in_other_frames_use_the_transform() -> None:
     assert "no transform" in log.text()
     # Without tf at all the warning says how to get it.
     no_tf = Recorder()
-    bare = NodeCore(config(), observer_factory=straight_line, log=no_tf, synchronous=True)
-    bare.on_map(a_map())
+    bare = ready_core(log=no_tf)
     assert bare.on_pose(PoseIn(0.0, 1.0, 1.0, 0.0, frame_id="odom")) is None
     assert "python3-tf2-ros" in no_tf.text()
     for c in (core, direct, bare):
