@@ -10,7 +10,7 @@ import pytest
 
 from boir.errors import GoalError, ParameterError
 from boir.geometry.fields import GoalFields
-from boir.geometry.grid import CostmapParams, OccupancyGrid
+from boir.geometry.grid import ERL_COSTMAP, CostmapParams, OccupancyGrid
 from boir.io.goals import read_goals
 from boir.io.mapfile import read_map
 from boir.sim.arenas import (
@@ -115,28 +115,22 @@ def _open_grid() -> OccupancyGrid:
     return OccupancyGrid(occ, resolution_m=0.1)
 
 
+def _open_arena(
+    goals: tuple[Goal, ...], sequence: tuple[str, ...], costmap: CostmapParams = ERL_COSTMAP
+) -> Arena:
+    """An arena on the open grid, started at (3, 3) heading 0, with ``goals`` and ``sequence``."""
+    start = StartPose(3.0, 3.0, 0.0)
+    return Arena("x", "", _open_grid(), goals, start, IntentScript(sequence), costmap)
+
+
 def test_goal_off_the_map() -> None:
     with pytest.raises(GoalError, match="off the map"):
-        Arena(
-            "x",
-            "",
-            _open_grid(),
-            (Goal("a", 0.5, 0.5), Goal("b", 9.0, 1.0)),
-            StartPose(3.0, 3.0, 0.0),
-            IntentScript(sequence=("a",)),
-        )
+        _open_arena((Goal("a", 0.5, 0.5), Goal("b", 9.0, 1.0)), ("a",))
 
 
 def test_goal_in_an_obstacle() -> None:
     with pytest.raises(GoalError, match="in an obstacle"):
-        Arena(
-            "x",
-            "",
-            _open_grid(),
-            (Goal("a", 1.5, 1.5), Goal("b", 3.0, 0.5)),
-            StartPose(3.0, 3.0, 0.0),
-            IntentScript(sequence=("a",)),
-        )
+        _open_arena((Goal("a", 1.5, 1.5), Goal("b", 3.0, 0.5)), ("a",))
 
 
 def test_start_in_an_obstacle() -> None:
@@ -148,15 +142,7 @@ def test_start_in_an_obstacle() -> None:
 
 def test_script_naming_unknown_goal() -> None:
     with pytest.raises(GoalError, match="names goal 'z'"):
-        Arena(
-            "x",
-            "",
-            _open_grid(),
-            (Goal("a", 0.5, 0.5), Goal("b", 3.0, 0.5)),
-            StartPose(3.0, 3.0, 0.0),
-            IntentScript(sequence=("z",)),
-            CostmapParams(0.1, 0.1),
-        )
+        _open_arena((Goal("a", 0.5, 0.5), Goal("b", 3.0, 0.5)), ("z",), CostmapParams(0.1, 0.1))
 
 
 @pytest.mark.parametrize(
