@@ -37,14 +37,21 @@ GOALS = [
 ]
 
 
+def _tool(name: str, debian_package: str = "") -> str:
+    """The path of the ROS command-line tool ``name``; the test is skipped where it is missing."""
+    path = shutil.which(name)
+    if path is None:
+        where = f" (Debian: {debian_package})" if debian_package else ""
+        pytest.skip(f"{name} is not installed{where}")
+    return path
+
+
 @pytest.fixture
 def ros_env(tmp_path: Path) -> Iterator[dict[str, str]]:
     """A running ``rosmaster --core`` on a free loopback port; yields the child environment."""
     pytest.importorskip("rospy")
     pytest.importorskip("rosgraph")
-    master = shutil.which("rosmaster")
-    if master is None:
-        pytest.skip("rosmaster is not installed")
+    master = _tool("rosmaster")
     import xmlrpc.client
 
     port = free_port()
@@ -102,29 +109,9 @@ def started(ros_env: dict[str, str]) -> Iterator[list[subprocess.Popen[Any]]]:
 def test_node_converges_to_the_driven_goal_and_follows_the_click(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
-    node_log = (tmp_path / "node.log").open("w")
-    goals_yaml = json.dumps(GOALS)  # JSON is YAML: rospy parses the parameter value
-    started.append(
-        subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "boir.ros.ros1",
-                f"_goals:={goals_yaml}",
-                "_method:=BOIR-AIRM",
-                "_costmap:=ros",
-            ],
-            env=ros_env,
-            stdout=node_log,
-            stderr=subprocess.STDOUT,
-        )
-    )
-    rc, out, err = _run_driver("driver", ros_env, started, 45)
-    node_log.close()
-    context = f"driver stderr:\n{err}\nnode log:\n{(tmp_path / 'node.log').read_text()}"
-    assert rc == 0, context
-    result = json.loads(out.strip().splitlines()[-1])
-
+    log_path = tmp_path / "node.log"
+    _start(ros_env, started, log_path, _node_cmd("_method:=BOIR-AIRM", "_costmap:=ros"))
+    result, context = _result(_run_driver("driver", ros_env, started, 45), log_path)
     drive = result["drive"]
     assert drive, context
     assert drive[-1]["names"] == ["a", "b", "c"]
@@ -136,7 +123,7 @@ def test_node_converges_to_the_driven_goal_and_follows_the_click(
     assert result["click"][-1]["p"][2] > 0.5, context
     # A jump back in time resets the belief: the click is forgotten.
     assert result["jump"][-1]["best"] == "a", context
-    assert "time went back" in (tmp_path / "node.log").read_text()
+    assert "time went back" in log_path.read_text()
     assert result["goal_topic"] in ("a", "b", "c")
     assert result["n_markers"] == 6
 
@@ -144,25 +131,9 @@ def test_node_converges_to_the_driven_goal_and_follows_the_click(
 def test_map_file_fixed_rate_and_bad_parameters(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
-    import numpy as np
-
-    from boir.geometry.grid import OccupancyGrid
-    from boir.io.mapfile import write_map
-
-    occ = np.zeros((32, 40), dtype=np.int8)
-    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = 100
-    map_yaml = write_map(OccupancyGrid(occ, resolution_m=0.25), tmp_path / "map.yaml")
-    goals_yaml = json.dumps(GOALS)
     # A misspelt parameter stops the node at start-up, saying which.
     bad = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "boir.ros.ros1",
-            f"_goals:={goals_yaml}",
-            "_colour:=red",
-            "__name:=boir_bad",
-        ],
+        _node_cmd("_colour:=red", "__name:=boir_bad"),
         env=ros_env,
         capture_output=True,
         text=True,
@@ -174,40 +145,10 @@ def test_map_file_fixed_rate_and_bad_parameters(
     assert "rosparam delete /boir_bad/colour" in bad.stdout + bad.stderr
     assert not _has_param(ros_env, "/boir_bad/colour")
     assert not _has_param(ros_env, "/boir_bad/goals")
-    node_log = (tmp_path / "node.log").open("w")
-    started.append(
-        subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "boir.ros.ros1",
-                f"_goals:={goals_yaml}",
-                f"_map_file:={map_yaml}",
-                "_rate_hz:=4.0",
-                "_method:=BOIR",
-            ],
-            env=ros_env,
-            stdout=node_log,
-            stderr=subprocess.STDOUT,
-        )
-    )
-    driver = subprocess.Popen(
-        [sys.executable, __file__, "driver-rate"],
-        env=ros_env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    started.append(driver)
-    try:
-        out, err = driver.communicate(timeout=40)
-    except subprocess.TimeoutExpired:
-        stop_process(driver)
-        out, err = driver.communicate()
-    node_log.close()
-    context = f"driver stderr:\n{err}\nnode log:\n{(tmp_path / 'node.log').read_text()}"
-    assert driver.returncode == 0, context
-    result = json.loads(out.strip().splitlines()[-1])
+    log_path = tmp_path / "node.log"
+    params = (f"_map_file:={_small_map(tmp_path)}", "_rate_hz:=4.0", "_method:=BOIR")
+    _start(ros_env, started, log_path, _node_cmd(*params))
+    result, context = _result(_run_driver("driver-rate", ros_env, started, 40), log_path)
     # 2 s of poses at 20 Hz give about 8 beliefs at 4 Hz, not 40.
     assert 4 <= result["n_beliefs"] <= 14, context
     assert result["best"] == "a", context
@@ -229,6 +170,33 @@ def _run_driver(
     script: str = __file__,
 ) -> tuple[int, str, str]:
     """Run ``script``'s driver ``mode`` against the node; returns (exit code, stdout, stderr)."""
+    driver = _start_driver(mode, env, started, *args, script=script)
+    try:
+        out, err = driver.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        stop_process(driver)
+        out, err = driver.communicate()
+    return driver.returncode, out, err
+
+
+def _start(
+    env: dict[str, str], started: list[subprocess.Popen[Any]], log_path: Path, cmd: list[str]
+) -> subprocess.Popen[Any]:
+    """Start ``cmd`` (the node, or roslaunch) with its output in ``log_path``."""
+    with log_path.open("w") as log:
+        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+    started.append(proc)
+    return proc
+
+
+def _start_driver(
+    mode: str,
+    env: dict[str, str],
+    started: list[subprocess.Popen[Any]],
+    *args: str,
+    script: str = __file__,
+) -> subprocess.Popen[str]:
+    """Start ``script``'s driver ``mode``, its output piped here."""
     driver = subprocess.Popen(
         [sys.executable, script, mode, *args],
         env=env,
@@ -237,12 +205,17 @@ def _run_driver(
         text=True,
     )
     started.append(driver)
-    try:
-        out, err = driver.communicate(timeout=timeout_s)
-    except subprocess.TimeoutExpired:
-        stop_process(driver)
-        out, err = driver.communicate()
-    return driver.returncode, out, err
+    return driver
+
+
+def _result(run: tuple[int, str, str], log_path: Path) -> tuple[dict[str, Any], str]:
+    """A driver ``run`` (exit code, stdout, stderr) that must have succeeded: what it printed
+    last (JSON), and a failure context, its stderr and the log in ``log_path``."""
+    rc, out, err = run
+    context = f"driver stderr:\n{err}\n{log_path.name}:\n{log_path.read_text()}"
+    assert rc == 0, context
+    result: dict[str, Any] = json.loads(out.strip().splitlines()[-1])
+    return result, context
 
 
 def _wait_for_text(path: Path, text: str, timeout_s: float) -> bool:
@@ -280,16 +253,10 @@ def test_clicks_stamped_ahead_of_the_poses_are_honoured(
     # AMCL stamps poses with the laser scan's time, RViz stamps clicks with "now": here every
     # pose is stamped 0.1 s behind the click. The click near c must win at the next update and
     # keep winning while the robot drives towards c.
-    node_log = (tmp_path / "node.log").open("w")
-    started.append(
-        subprocess.Popen(_node_cmd(), env=ros_env, stdout=node_log, stderr=subprocess.STDOUT)
-    )
-    rc, out, err = _run_driver("driver-stamps", ros_env, started, 45)
-    node_log.close()
-    text = (tmp_path / "node.log").read_text()
-    context = f"driver stderr:\n{err}\nnode log:\n{text}"
-    assert rc == 0, context
-    result = json.loads(out.strip().splitlines()[-1])
+    log_path = tmp_path / "node.log"
+    _start(ros_env, started, log_path, _node_cmd())
+    result, context = _result(_run_driver("driver-stamps", ros_env, started, 45), log_path)
+    text = log_path.read_text()
     assert result["before"][-1]["best"] == "a", context
     after = result["after"]
     assert len(after) >= 10, context
@@ -305,32 +272,16 @@ def test_fixed_rate_with_a_bag_played_without_clock_honours_the_click(
 ) -> None:
     # rosbag play without --clock: the poses and the click keep their recorded stamps (1000 s),
     # the node's 4 Hz timer runs on wall time. Every click used to reset the belief.
-    rosbag = shutil.which("rosbag")
-    if rosbag is None:
-        pytest.skip("rosbag is not installed (Debian: python3-rosbag)")
+    rosbag = _tool("rosbag", "python3-rosbag")
     bag = tmp_path / "drive.bag"
     rc, _, err = _run_driver("write-bag", ros_env, started, 30, str(bag))
     assert rc == 0, err
-    node_log = (tmp_path / "node.log").open("w")
-    started.append(
-        subprocess.Popen(
-            _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_rate_hz:=4"),
-            env=ros_env,
-            stdout=node_log,
-            stderr=subprocess.STDOUT,
-        )
+    log_path = tmp_path / "node.log"
+    _start(
+        ros_env, started, log_path, _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_rate_hz:=4")
     )
-    assert _wait_for_text(tmp_path / "node.log", "map #1 ready", 30), (
-        tmp_path / "node.log"
-    ).read_text()
-    recorder = subprocess.Popen(
-        [sys.executable, __file__, "record"],
-        env=ros_env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    started.append(recorder)
+    assert _wait_for_text(log_path, "map #1 ready", 30), log_path.read_text()
+    recorder = _start_driver("record", ros_env, started)
     assert recorder.stdout is not None
     assert recorder.stdout.readline().strip() == "ready"
     play = subprocess.run(
@@ -342,8 +293,7 @@ def test_fixed_rate_with_a_bag_played_without_clock_honours_the_click(
     )
     assert play.returncode == 0, play.stderr
     out, err = recorder.communicate(timeout=20)
-    node_log.close()
-    text = (tmp_path / "node.log").read_text()
+    text = log_path.read_text()
     context = f"recorder stderr:\n{err}\nnode log:\n{text}"
     beliefs = json.loads(out.strip().splitlines()[-1])
     best = [b["best"] for b in beliefs]
@@ -359,18 +309,10 @@ def test_poses_in_odom_are_transformed_with_tf(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
     pytest.importorskip("tf2_ros")
-    node_log = (tmp_path / "node.log").open("w")
-    started.append(
-        subprocess.Popen(
-            _node_cmd("_method:=BOIR"), env=ros_env, stdout=node_log, stderr=subprocess.STDOUT
-        )
-    )
-    rc, out, err = _run_driver("driver-tf", ros_env, started, 45)
-    node_log.close()
-    text = (tmp_path / "node.log").read_text()
-    context = f"driver stderr:\n{err}\nnode log:\n{text}"
-    assert rc == 0, context
-    result = json.loads(out.strip().splitlines()[-1])
+    log_path = tmp_path / "node.log"
+    _start(ros_env, started, log_path, _node_cmd("_method:=BOIR"))
+    result, context = _result(_run_driver("driver-tf", ros_env, started, 45), log_path)
+    text = log_path.read_text()
     # Driven along odom's -y axis, which is map's +x (towards a) with odom at (1.5, 1.5, 90°).
     assert len(result["beliefs"]) >= 15, context
     assert result["beliefs"][-1]["best"] == "a", context
@@ -392,11 +334,7 @@ def test_a_signal_during_map_processing_ends_the_node_at_once(
     occ[700, :700] = 100
     map_yaml = write_map(OccupancyGrid(occ, resolution_m=0.05), tmp_path / "big.yaml")
     log_path = tmp_path / "node.log"
-    node_log = log_path.open("w")
-    node = subprocess.Popen(
-        _node_cmd(f"_map_file:={map_yaml}"), env=ros_env, stdout=node_log, stderr=subprocess.STDOUT
-    )
-    started.append(node)
+    node = _start(ros_env, started, log_path, _node_cmd(f"_map_file:={map_yaml}"))
     assert _wait_for_text(log_path, "being solved by process", 30), log_path.read_text()
     time.sleep(0.5)
     text = log_path.read_text()
@@ -407,7 +345,6 @@ def test_a_signal_during_map_processing_ends_the_node_at_once(
         rc = node.wait(60)  # a hang guard only
     except subprocess.TimeoutExpired:
         rc = None
-    node_log.close()
     text = log_path.read_text()
     assert rc == 0, text
     # The node stopped the solve: it did not wait for it to finish.
@@ -433,29 +370,15 @@ def test_markers_expire_and_are_deleted_when_the_node_exits(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
     log_path = tmp_path / "node.log"
-    node_log = log_path.open("w")
-    node = subprocess.Popen(
-        _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_marker_lifetime_s:=2.5"),
-        env=ros_env,
-        stdout=node_log,
-        stderr=subprocess.STDOUT,
-    )
-    started.append(node)
-    watcher = subprocess.Popen(
-        [sys.executable, __file__, "watch-markers"],
-        env=ros_env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    started.append(watcher)
+    params = (f"_map_file:={_small_map(tmp_path)}", "_marker_lifetime_s:=2.5")
+    node = _start(ros_env, started, log_path, _node_cmd(*params))
+    watcher = _start_driver("watch-markers", ros_env, started)
     assert watcher.stdout is not None
     line = watcher.stdout.readline().strip()
     assert line == "ready", f"{line}\n{log_path.read_text()}"
     node.send_signal(signal.SIGINT)
     assert node.wait(10) == 0
     out, err = watcher.communicate(timeout=20)
-    node_log.close()
     result = json.loads(out.strip().splitlines()[-1])
     context = f"watcher stderr:\n{err}\nnode log:\n{log_path.read_text()}"
     assert result["lifetimes"] == [2.5], context
@@ -481,19 +404,9 @@ def test_rostopic_echo_p_gives_one_csv_column_per_field(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
     # The goal names in the belief's label must not split it into columns.
-    rostopic = shutil.which("rostopic")
-    if rostopic is None:
-        pytest.skip("rostopic is not installed (Debian: python3-rostopic)")
+    rostopic = _tool("rostopic", "python3-rostopic")
     log_path = tmp_path / "node.log"
-    node_log = log_path.open("w")
-    started.append(
-        subprocess.Popen(
-            _node_cmd(f"_map_file:={_small_map(tmp_path)}"),
-            env=ros_env,
-            stdout=node_log,
-            stderr=subprocess.STDOUT,
-        )
-    )
+    _start(ros_env, started, log_path, _node_cmd(f"_map_file:={_small_map(tmp_path)}"))
     echoes: dict[str, subprocess.Popen[str]] = {}
     for topic in ("/boir/belief", "/boir/belief_stamped"):
         echo = subprocess.Popen(
@@ -506,9 +419,7 @@ def test_rostopic_echo_p_gives_one_csv_column_per_field(
         started.append(echo)
         echoes[topic] = echo
         assert _wait_for_subscriber(ros_env, topic, "/rostopic", 20), topic
-    rc, _, err = _run_driver("driver-ns", ros_env, started, 60, "/")
-    node_log.close()
-    assert rc == 0, f"driver stderr:\n{err}\nnode log:\n{log_path.read_text()}"
+    _result(_run_driver("driver-ns", ros_env, started, 60, "/"), log_path)
     tables: dict[str, list[dict[str, str]]] = {}
     for topic, echo in echoes.items():
         out, err = echo.communicate(timeout=20)
@@ -531,8 +442,7 @@ def test_rostopic_echo_p_gives_one_csv_column_per_field(
 
 
 def _launch_env(ros_env: dict[str, str]) -> dict[str, str]:
-    if shutil.which("roslaunch") is None:
-        pytest.skip("roslaunch is not installed (Debian: python3-roslaunch)")
+    _tool("roslaunch", "python3-roslaunch")
     env = dict(ros_env)
     env["ROS_PACKAGE_PATH"] = str(REPO)
     # The node script runs with the python3 on PATH: this interpreter's, with boir importable.
@@ -567,28 +477,12 @@ def test_roslaunch_starts_the_node_from_the_launch_file(
         )
         method = ["method:=BOIR-sharp", f"params_file:={variants}"]
     log_path = tmp_path / "roslaunch.log"
-    launch_log = log_path.open("w")
-    started.append(
-        subprocess.Popen(
-            [
-                "roslaunch",
-                "boir",
-                "boir.launch",
-                f"goals:={goals}",
-                f"map:={_small_map(tmp_path)}",
-                *method,
-            ],
-            env=env,
-            stdout=launch_log,
-            stderr=subprocess.STDOUT,
-        )
-    )
+    launch = ["roslaunch", "boir", "boir.launch", f"goals:={goals}", f"map:={_small_map(tmp_path)}"]
+    _start(env, started, log_path, [*launch, *method])
     driver_env = dict(ros_env)
-    rc, out, err = _run_driver("driver-ns", driver_env, started, 60, namespace or "/")
-    launch_log.close()
-    context = f"driver stderr:\n{err}\nroslaunch log:\n{log_path.read_text()}"
-    assert rc == 0, context
-    result = json.loads(out.strip().splitlines()[-1])
+    result, context = _result(
+        _run_driver("driver-ns", driver_env, started, 60, namespace or "/"), log_path
+    )
     prefix = f"/{namespace}" if namespace else ""
     for topic in ("boir/belief", "boir/belief_stamped", "boir/most_probable_goal", "boir/markers"):
         assert f"{prefix}/{topic}" in result["topics"], context
@@ -608,69 +502,26 @@ def _driver() -> int:
     import rospy
     from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped
     from nav_msgs.msg import OccupancyGrid
-    from std_msgs.msg import Float32MultiArray, String
+    from std_msgs.msg import String
     from visualization_msgs.msg import MarkerArray
 
-    from boir.ros.messages import goal_names_from_label
-
     rospy.init_node("boir_test_driver", disable_signals=True)
-    beliefs: list[dict[str, Any]] = []
+    beliefs = _belief_recorder()
     last_goal: list[str] = []
     markers: list[int] = []
-
-    def on_belief(msg: Any) -> None:
-        names = goal_names_from_label(msg.layout.dim[0].label, msg.layout.dim[0].size)
-        p = list(msg.data)
-        beliefs.append({"names": names, "p": p, "best": names[p.index(max(p))]})
-
-    rospy.Subscriber("/boir/belief", Float32MultiArray, on_belief)
     rospy.Subscriber("/boir/most_probable_goal", String, lambda m: last_goal.append(m.data))
     rospy.Subscriber("/boir/markers", MarkerArray, lambda m: markers.append(len(m.markers)))
     map_pub = rospy.Publisher("/map", OccupancyGrid, queue_size=1, latch=True)
     pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
     click_pub = rospy.Publisher("/clicked_point", PointStamped, queue_size=5)
-
-    grid = OccupancyGrid()
-    grid.header.frame_id = "map"
-    grid.info.resolution = 0.25
-    grid.info.width, grid.info.height = 40, 32
-    grid.info.origin.orientation.w = 1.0
-    cells = [0] * (40 * 32)
-    for r in range(32):
-        for c in range(40):
-            if r in (0, 31) or c in (0, 39):
-                cells[r * 40 + c] = 100
-    grid.data = cells
-    map_pub.publish(grid)
+    map_pub.publish(_map_msg())
 
     def pose(x: float, y: float, yaw: float, stamp: Any) -> None:
-        msg = PoseWithCovarianceStamped()
-        msg.header.frame_id = "map"
-        msg.header.stamp = stamp
-        msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
-        msg.pose.pose.orientation.z = math.sin(yaw / 2)
-        msg.pose.pose.orientation.w = math.cos(yaw / 2)
-        pose_pub.publish(msg)
-
-    def wait_for(cond: Any, timeout_s: float) -> bool:
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end:
-            if cond():
-                return True
-            time.sleep(0.02)
-        return False
+        pose_pub.publish(_pose_msg(x, y, yaw, stamp))
 
     # Wait for the node: subscribed to our poses and publishing beliefs (map ready).
-    if not wait_for(lambda: pose_pub.get_num_connections() > 0, 20.0):
-        sys.stderr.write("node never subscribed to /amcl_pose\n")
-        return 2
     start = rospy.Time.now()
-    end = time.monotonic() + 20.0
-    while not beliefs and time.monotonic() < end:  # poses before the map is ready are dropped
-        pose(1.5, 1.5, 0.0, start)
-        time.sleep(0.1)
-    if not beliefs:
-        sys.stderr.write("no belief ever published (map never ready?)\n")
+    if not _until_beliefs(pose_pub, beliefs, lambda: _pose_msg(1.5, 1.5, 0.0, start)):
         return 3
     # Drive towards a along y = 1.5, 4 Hz in message time.
     beliefs.clear()
@@ -678,29 +529,26 @@ def _driver() -> int:
         t = 1.0 + 0.25 * k
         pose(1.5 + 0.25 * k, 1.5, 0.0, start + rospy.Duration(t))
         time.sleep(0.03)
-    wait_for(lambda: len(beliefs) >= 24, 5.0)
+    _wait(lambda: len(beliefs) >= 24, 5.0)
     drive = list(beliefs)
     # Click near c, keep driving towards a.
     beliefs.clear()
-    click = PointStamped()
-    click.header.frame_id = "map"
-    click.header.stamp = start + rospy.Duration(t + 0.1)
-    click.point.x, click.point.y = 1.8, 5.7
-    click_pub_wait = wait_for(lambda: click_pub.get_num_connections() > 0, 10.0)
+    click = _click_msg(1.8, 5.7, start + rospy.Duration(t + 0.1))
+    click_pub_wait = _wait(lambda: click_pub.get_num_connections() > 0, 10.0)
     click_pub.publish(click)
     time.sleep(0.3)
     for _ in range(4):
         t += 0.25
         pose(7.5, 1.5, 0.0, start + rospy.Duration(t))
         time.sleep(0.05)
-    wait_for(lambda: len(beliefs) >= 4, 5.0)
+    _wait(lambda: len(beliefs) >= 4, 5.0)
     after_click = list(beliefs)
     # A bag loop: time jumps back; the belief starts again from uniform.
     beliefs.clear()
     for k in range(6):
         pose(7.0 + 0.1 * k, 1.5, 0.0, start + rospy.Duration(0.25 * k))
         time.sleep(0.03)
-    wait_for(lambda: len(beliefs) >= 6, 5.0)
+    _wait(lambda: len(beliefs) >= 6, 5.0)
     jump = list(beliefs)
     print(
         json.dumps(
@@ -727,26 +575,11 @@ def _driver_rate() -> int:
     beliefs: list[list[float]] = []
     rospy.Subscriber("/boir/belief", Float32MultiArray, lambda m: beliefs.append(list(m.data)))
     pose_pub = rospy.Publisher("/amcl_pose", PoseWithCovarianceStamped, queue_size=50)
-    end = time.monotonic() + 20.0
-    while pose_pub.get_num_connections() == 0 or not beliefs:
-        if time.monotonic() > end:
-            sys.stderr.write("no belief from the node (map file not read?)\n")
-            return 2
-        msg = PoseWithCovarianceStamped()
-        msg.header.frame_id = "map"
-        msg.header.stamp = rospy.Time.now()
-        msg.pose.pose.position.x, msg.pose.pose.position.y = 1.5, 1.5
-        msg.pose.pose.orientation.w = 1.0
-        pose_pub.publish(msg)
-        time.sleep(0.05)
+    if not _until_beliefs(pose_pub, beliefs, lambda: _pose_msg(1.5, 1.5, 0.0, rospy.Time.now())):
+        return 3
     beliefs.clear()
     for k in range(40):  # 2 s at 20 Hz, heading for a
-        msg = PoseWithCovarianceStamped()
-        msg.header.frame_id = "map"
-        msg.header.stamp = rospy.Time.now()
-        msg.pose.pose.position.x, msg.pose.pose.position.y = 1.5 + 0.1 * k, 1.5
-        msg.pose.pose.orientation.w = 1.0
-        pose_pub.publish(msg)
+        pose_pub.publish(_pose_msg(1.5 + 0.1 * k, 1.5, 0.0, rospy.Time.now()))
         time.sleep(0.05)
     p = beliefs[-1] if beliefs else [0.0]
     print(json.dumps({"n_beliefs": len(beliefs), "best": "abc"[p.index(max(p))]}))
@@ -776,6 +609,16 @@ def _pose_msg(x: float, y: float, yaw: float, stamp: Any, frame: str = "map") ->
     msg.pose.pose.orientation.z = math.sin(yaw / 2)
     msg.pose.pose.orientation.w = math.cos(yaw / 2)
     return msg
+
+
+def _click_msg(x: float, y: float, stamp: Any) -> Any:
+    from geometry_msgs.msg import PointStamped
+
+    click = PointStamped()
+    click.header.frame_id = "map"
+    click.header.stamp = stamp
+    click.point.x, click.point.y = x, y
+    return click
 
 
 def _wait(cond: Any, timeout_s: float) -> bool:
@@ -847,11 +690,7 @@ def _driver_stamps() -> int:
         return 4
     # RViz stamps the click "now"; AMCL's next pose is stamped 0.1 s before it (its scan's
     # time), and so on: every pose arrives after the click with an older stamp than it had.
-    click = PointStamped()
-    click.header.frame_id = "map"
-    click.header.stamp = start + rospy.Duration(0.1 * 12 + 0.1)
-    click.point.x, click.point.y = 1.8, 5.7
-    click_pub.publish(click)
+    click_pub.publish(_click_msg(1.8, 5.7, start + rospy.Duration(0.1 * 12 + 0.1)))
     time.sleep(0.3)  # the click reaches the node before the next pose
     beliefs.clear()
     x, y = 3.7, 1.5
@@ -870,7 +709,6 @@ def _write_bag(path: str) -> int:
     # Debian's rosbag API: no node, no master needed.
     import rosbag
     import rospy
-    from geometry_msgs.msg import PointStamped
 
     t0 = 1000.0  # recorded long ago: far behind the wall clock the node's timer runs on
     with rosbag.Bag(path, "w") as bag:
@@ -884,11 +722,7 @@ def _write_bag(path: str) -> int:
                 x, y = x + 0.04 * math.cos(yaw), y + 0.04 * math.sin(yaw)
             bag.write("/amcl_pose", _pose_msg(x, y, yaw, t - rospy.Duration(0.1)), t)
             if k == 60:
-                click = PointStamped()
-                click.header.frame_id = "map"
-                click.header.stamp = t
-                click.point.x, click.point.y = 1.8, 5.7
-                bag.write("/clicked_point", click, t)
+                bag.write("/clicked_point", _click_msg(1.8, 5.7, t), t)
     return 0
 
 
@@ -1024,32 +858,15 @@ def test_a_new_goal_set_on_the_goals_topic_changes_the_belief_names(
     ros_env: dict[str, str], started: list[subprocess.Popen[Any]], tmp_path: Path
 ) -> None:
     log_path = tmp_path / "node.log"
-    node_log = log_path.open("w")
-    started.append(
-        subprocess.Popen(
-            _node_cmd(f"_map_file:={_small_map(tmp_path)}", "_method:=BOIR"),
-            env=ros_env,
-            stdout=node_log,
-            stderr=subprocess.STDOUT,
-        )
-    )
-    rc, out, err = _run_driver_here(ros_env, started)
-    node_log.close()
-    context = f"driver stderr:\n{err}\nnode log:\n{log_path.read_text()}"
-    assert rc == 0, context
-    result = json.loads(out.strip().splitlines()[-1])
+    params = (f"_map_file:={_small_map(tmp_path)}", "_method:=BOIR")
+    _start(ros_env, started, log_path, _node_cmd(*params))
+    result, context = _result(_run_driver("driver-goals", ros_env, started, 60), log_path)
     assert result["before"]["names"] == ["a", "b", "c"], context
     assert result["before"]["best"] == "a", context
     assert result["after"]["names"] == ["b", "d"], context
     assert abs(sum(result["after"]["p"]) - 1.0) < 1e-5, context
     assert result["after"]["best"] == "d", context
     assert "goal set from /boir/goals: b, d (added d) (removed a, c)" in log_path.read_text()
-
-
-def _run_driver_here(
-    env: dict[str, str], started: list[subprocess.Popen[Any]]
-) -> tuple[int, str, str]:
-    return _run_driver("driver-goals", env, started, 60)
 
 
 def _driver_goals() -> int:
