@@ -9,7 +9,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -19,12 +19,13 @@ import pytest
 pytest.importorskip("matplotlib")
 
 from boir.errors import ParameterError
-from boir.report.figures import Figure, FigureJob, draw_job, figure_jobs, write_figures
+from boir.geometry.grid import OccupancyGrid
+from boir.report.figures import Figure, FigureJob, ReportFigures, draw_job, write_figures
 from boir.report.pool import FigurePool, figure_pool
 from boir.scoring.evaluation import Evaluation, evaluate
 from boir.sim.arenas import builtin_arena
 from boir.sim.operator import simulate_trials
-from boir.trial import Trial
+from boir.trial import Goal, Trial
 
 T = TypeVar("T")
 
@@ -39,7 +40,7 @@ def evaluated() -> tuple[list[Trial], Evaluation]:
     return trials, evaluate(trials)
 
 
-def _maps() -> dict[str, tuple[object, object]]:
+def _maps() -> dict[str, tuple[OccupancyGrid, tuple[Goal, ...]]]:
     return {s: (builtin_arena(s).grid, builtin_arena(s).goals) for s in ("1", "3")}
 
 
@@ -51,23 +52,16 @@ def _ready_pool() -> Iterator[FigurePool]:
         yield pool
 
 
-def _on_the_report(
-    function: Callable[..., T],
-    folder: Path,
-    evaluated: tuple[list[Trial], Evaluation],
-    **kwargs: Any,
-) -> T:
-    """``figure_jobs`` or ``write_figures`` (they take the same inputs) on the evaluated trials."""
-    trials, result = evaluated
-    return function(folder, trials, result.traces, result.table1, result.scores, _maps(), **kwargs)
-
-
 def _write(folder: Path, evaluated: tuple[list[Trial], Evaluation], **kwargs: Any) -> list[Figure]:
     folder.mkdir()
-    return _on_the_report(
-        write_figures,
+    trials, result = evaluated
+    return write_figures(
         folder,
-        evaluated,
+        trials,
+        result.traces,
+        result.table1,
+        result.scores,
+        _maps(),
         formats=("png", "svg"),
         segments=evaluated[1].segments,
         metrics=("accuracy", "logloss", "earliness"),
@@ -80,7 +74,8 @@ def _names(figures: list[Figure]) -> list[str]:
 
 
 def _jobs(folder: Path, evaluated: tuple[list[Trial], Evaluation]) -> list[FigureJob]:
-    return _on_the_report(figure_jobs, folder, evaluated)
+    trials, result = evaluated
+    return ReportFigures(folder, _maps()).jobs(trials, result)
 
 
 def _png_pixels(path: Path) -> bytes:
@@ -134,7 +129,7 @@ def test_figures_begun_scenario_by_scenario_are_the_report_s(
     with _ready_pool() as pool:
         plan = ReportFigures(
             tmp_path / "early",
-            _maps(),  # type: ignore[arg-type]
+            _maps(),
             formats=("png", "svg"),
             metrics=("accuracy", "logloss", "earliness"),
             drawer=pool,

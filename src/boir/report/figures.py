@@ -34,7 +34,7 @@ import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -54,6 +54,9 @@ from boir.scoring.metrics import SegmentRow, TrialScore
 from boir.scoring.stats import Table1Row
 from boir.trial import Goal, Trace, Trial
 
+if TYPE_CHECKING:  # only its type: the figures' helper process loads no evaluation
+    from boir.scoring.evaluation import Evaluation
+
 __all__ = [
     "GOAL_COLOURS",
     "GOAL_MARKERS",
@@ -64,7 +67,6 @@ __all__ = [
     "belief_figure",
     "canvas_for",
     "draw_job",
-    "figure_jobs",
     "map_figure",
     "representative_trial",
     "write_figures",
@@ -592,6 +594,17 @@ class ReportFigures:
         if self._drawer is not None:
             self._drawer.add(_costliest_first(jobs))
 
+    def jobs(self, trials: Sequence[Trial], evaluation: Evaluation) -> list[FigureJob]:
+        """Every figure of the report on ``evaluation`` (of ``trials``) as a job, none drawn,
+        in the report's order: the bars, then per scenario its map and belief plot."""
+        jobs = [self._bars_job(evaluation.table1, metric) for metric in self._metrics]
+        for scenario in dict.fromkeys(t.scenario for t in trials):
+            mine = [t for t in trials if t.scenario == scenario]
+            jobs += self._scenario_jobs(
+                scenario, mine, evaluation.traces, evaluation.scores, evaluation.segments
+            )
+        return jobs
+
     def finish(
         self,
         trials: Sequence[Trial],
@@ -728,38 +741,6 @@ class ReportFigures:
 
 def _costliest_first(jobs: Sequence[FigureJob]) -> list[FigureJob]:
     return sorted(jobs, key=lambda job: _COST_ORDER.get(job.kind, 0))
-
-
-def figure_jobs(
-    folder: Path,
-    trials: Sequence[Trial],
-    traces: Mapping[tuple[str, int, str], Trace],
-    table1: Sequence[Table1Row],
-    scores: Sequence[TrialScore],
-    maps: Mapping[str, tuple[OccupancyGrid, Sequence[Goal]]],
-    titles: Mapping[str, str] | None = None,
-    *,
-    formats: Sequence[str] = ("png",),
-    error_bars: str = "ci",
-    segments: Sequence[SegmentRow] = (),
-    metrics: Sequence[str] = ("accuracy", "logloss"),
-    colours: Mapping[str, str] | None = None,
-) -> list[FigureJob]:
-    """The figures of a report as jobs, in the report's order (see :func:`write_figures`)."""
-    plan = ReportFigures(
-        folder,
-        maps,
-        titles,
-        formats=formats,
-        error_bars=error_bars,
-        metrics=metrics,
-        colours=colours,
-    )
-    jobs = [plan._bars_job(table1, metric) for metric in plan._metrics]
-    for scenario in dict.fromkeys(t.scenario for t in trials):
-        mine = [t for t in trials if t.scenario == scenario]
-        jobs += plan._scenario_jobs(scenario, mine, traces, scores, segments)
-    return jobs
 
 
 def write_figures(
