@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any, ClassVar, Generic, TypeVar
+
 import numpy as np
 
 from boir.filters.bayes import (
@@ -23,16 +25,28 @@ from boir.filters.recognizers.base import _apply_timing, _Recursive
 from boir.filters.recognizers.boir import _boir_terms
 from boir.trial import FloatArray, Floats, Observations
 
+_P = TypeVar("_P", CTGParams, BOIRCTGParams)
 
-class _Progress(_Recursive):
-    """A recursive recogniser with CTG's progress term: remembers the last path lengths."""
+
+class _Progress(_Recursive, Generic[_P]):
+    """A recursive recogniser with CTG's progress term: remembers the last path lengths.
+
+    A subclass names its parameter type (its defaults when none are given) and its method.
+    """
 
     _has_progress = True
     _prev_path: list[float] | None = None
+    _params_type: ClassVar[type[Any]]
+    _name: ClassVar[str]
 
-    def __init__(self, params: CTGParams | BOIRCTGParams, timing: TimeBasedParams | None) -> None:
-        self.progress_rate_per_m = params.progress_rate_per_m
-        super().__init__(params.switch_probability, None, timing)
+    def __init__(self, params: _P | None = None, *, timing: TimeBasedParams | None = None) -> None:
+        self.params: _P = self._params_type() if params is None else params
+        self.progress_rate_per_m = self.params.progress_rate_per_m
+        super().__init__(self.params.switch_probability, None, timing)
+
+    @property
+    def name(self) -> str:
+        return self._name
 
     def reset(self, n_goals: int) -> None:
         super().reset(n_goals)
@@ -56,7 +70,7 @@ class _Progress(_Recursive):
         return out
 
 
-class CTG(_Progress):
+class CTG(_Progress[CTGParams]):
     """Goal inference from progress along the cost-to-go, run recursively.
 
     Per step, ``log L_g = β (l_g(t-1) - l_g(t))`` with ``l_g`` the path length to goal g
@@ -85,21 +99,14 @@ class CTG(_Progress):
     [0.731059, 0.268941]
     """
 
-    def __init__(
-        self, params: CTGParams | None = None, *, timing: TimeBasedParams | None = None
-    ) -> None:
-        self.params = params or CTGParams()
-        super().__init__(self.params, timing)
-
-    @property
-    def name(self) -> str:
-        return "CTG"
+    _params_type = CTGParams
+    _name = "CTG"
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return [0.0] * len(path_m)
 
 
-class BOIRCTG(_Progress):
+class BOIRCTG(_Progress[BOIRCTGParams]):
     """BOIR's observation model times CTG's progress term, with the sticky transition.
 
     ``log L_g = -(φ_g/φ_max)/w_φ - (l_g/l_max)/w_l + β (l_g(t-1) - l_g(t))``.
@@ -112,15 +119,8 @@ class BOIRCTG(_Progress):
         Time-based transitions; BOIR's terms are weighted by ``dt / τ``, progress is not.
     """
 
-    def __init__(
-        self, params: BOIRCTGParams | None = None, *, timing: TimeBasedParams | None = None
-    ) -> None:
-        self.params = params or BOIRCTGParams()
-        super().__init__(self.params, timing)
-
-    @property
-    def name(self) -> str:
-        return "BOIR-CTG"
+    _params_type = BOIRCTGParams
+    _name = "BOIR-CTG"
 
     def _log_likelihood(self, angle_deg: Floats, path_m: Floats, euclid_m: Floats) -> Floats:
         return boir_log_likelihood_values(angle_deg, path_m, **_boir_terms(self.params))
