@@ -619,3 +619,29 @@ def heading_trial(
     names = tuple("abcdefgh"[:n_goals])
     time_s = np.arange(n_steps, dtype=np.float64) * 0.5
     return Trial(scenario, number, names, time_s, obs, (truth,), clicks=tuple(clicks))
+
+
+def one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str], pattern: str) -> str:
+    """Run ``boir <argv>``: it must fail with exit 1 and one line on stderr holding ``pattern``."""
+    from boir.cli.main import main
+
+    assert main(argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert pattern in err[0], err[0]
+    assert err[0].startswith(f"boir {argv[0]}: error: ")
+    return err[0]
+
+
+def sharp_variant_file(tmp_path: Path) -> Path:
+    """A parameter file with one variant, ``BOIR-sharp``: BOIR with Δ = 0.05, and in scenario 3
+    ``weight_angle`` 1.2."""
+    from boir.filters.config import Variant
+    from boir.io.paramsfile import write_variants
+
+    path = tmp_path / "params.yaml"
+    variant = Variant(
+        "BOIR-sharp", "BOIR", {"switch_probability": 0.05}, {"3": {"weight_angle": 1.2}}
+    )
+    write_variants(path, [variant])
+    return path

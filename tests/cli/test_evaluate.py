@@ -1,32 +1,24 @@
-"""Evaluations to publish: earliness, confidence intervals, any comparison, named variants,
-run records, vector figures and your own recordings."""
+"""``boir evaluate`` on simulated trials: click methods, comparisons, named variants, run
+records, several trial folders, vector figures, parameter files in the node, replay's events."""
 
 from __future__ import annotations
 
 import csv
 import json
-import math
 import re
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any
 
-import numpy as np
 import pytest
-import yaml
 
 from boir.cli.main import main
-from boir.errors import ParameterError, TrajectoryError
+from boir.errors import ParameterError
 from boir.filters.params import BOIRParams
-from boir.io.paramsfile import read_params_file, read_variants, write_variants
+from boir.io.paramsfile import read_params_file
 from boir.io.results import write_evaluation
 from boir.io.trials import load_trials
-from boir.scoring.evaluation import MethodConfig, Variant, evaluate
-from boir.scoring.metrics import TrialScore, earliness, settle_segments, switches
-from boir.scoring.stats import bootstrap_ci, describe, paired_comparisons
-from tests.builders import SHARED
-
-AUTHORS = SHARED / "erl" / "data_collection"
+from boir.scoring.evaluation import MethodConfig, evaluate
+from tests.builders import sharp_variant_file
 
 
 def _lines(path: Path) -> list[list[str]]:
@@ -37,148 +29,6 @@ def _lines(path: Path) -> list[list[str]]:
 def _rows(path: Path) -> list[dict[str, str]]:
     with path.open(encoding="utf-8", newline="") as handle:
         return list(csv.DictReader(handle))
-
-
-# ---- earliness: hand-computed ---------------------------------------------------------------
-
-
-def test_settle_fraction_by_hand_with_irregular_times_and_a_one_step_segment() -> None:
-    # truth 0 | 1 | 0 0 0 at t = 0, 1, 3, 4, 7 (median period 1.5 s)
-    # estimate 1 | 1 | 1 0 0: segment 1 never right, 2 right at once, 3 settles at step 3.
-    segs = settle_segments([1, 1, 1, 0, 0], [0, 1, 0, 0, 0], [0.0, 1.0, 3.0, 4.0, 7.0])
-    assert [(s.segment, s.goal, s.start_step, s.end_step) for s in segs] == [
-        (1, 0, 0, 0),
-        (2, 1, 1, 1),  # a one-step segment: it ends where the next begins (t = 3)
-        (3, 0, 2, 4),
-    ]
-    assert [s.duration_s for s in segs] == [1.0, 2.0, 7.0 + 1.5 - 3.0]
-    assert [s.settled for s in segs] == [False, True, True]
-    assert segs[0].settle_fraction == 1.0
-    assert segs[0].settle_s == 1.0
-    assert segs[1].settle_fraction == 0.0
-    assert segs[2].settle_s == 1.0  # t[3] - t[2]
-    assert segs[2].settle_fraction == pytest.approx(1.0 / 5.5)
-    assert earliness(segs) == pytest.approx((1.0 + 0.0 + 1.0 / 5.5) / 3)
-    assert switches([1, 1, 1, 0, 0]) == 1
-
-
-def test_settle_needs_the_true_goal_to_the_segment_end_and_ties_go_to_the_lowest_index() -> None:
-    # Right at step 0, wrong at 1, right again from 2: the settle step is 2, not 0.
-    (seg,) = settle_segments([0, 1, 0, 0], [0, 0, 0, 0], [0.0, 1.0, 2.0, 3.0])
-    assert seg.settle_s == 2.0
-    assert seg.settle_fraction == pytest.approx(2.0 / 4.0)
-    # Ties: P = (0.5, 0.5) is goal 0 (as accuracy): wrong for truth 1 at the last step.
-    log_belief = np.log([[0.2, 0.8], [0.5, 0.5]])
-    estimate = np.argmax(log_belief, axis=1)
-    (tied,) = settle_segments(estimate, [1, 1], [0.0, 1.0])
-    assert not tied.settled
-    assert tied.settle_fraction == 1.0
-    (right,) = settle_segments(estimate, [0, 0], [0.0, 1.0])
-    assert right.settled
-    assert right.settle_fraction == 0.5
-
-
-def test_single_step_trial_and_bad_input() -> None:
-    (seg,) = settle_segments([0], [0], [5.0])
-    assert (seg.duration_s, seg.settle_fraction, seg.settled) == (0.0, 0.0, True)
-    (wrong,) = settle_segments([1], [0], [5.0])
-    assert wrong.settle_fraction == 1.0
-    with pytest.raises(Exception, match="non-decreasing"):
-        settle_segments([0, 0], [0, 0], [1.0, 0.0])
-    with pytest.raises(Exception, match="one length"):
-        settle_segments([0, 0], [0], [0.0, 1.0])
-
-
-# ---- confidence intervals ---------------------------------------------------------------------
-
-
-def _direct_bca(x: np.ndarray, n: int, seed: int, confidence: float = 0.95) -> tuple[float, float]:
-    """BCa interval of the mean, written out from Efron & Tibshirani (1993), ch. 14."""
-    from scipy.stats import norm
-
-    rng = np.random.default_rng(seed)
-    theta = float(np.mean(x))
-    boot = x[rng.integers(0, x.size, size=(n, x.size))].mean(axis=1)
-    z0 = norm.ppf(np.mean(boot < theta))
-    jack = np.array([np.mean(np.delete(x, i)) for i in range(x.size)])
-    d = jack.mean() - jack
-    a = np.sum(d**3) / (6.0 * np.sum(d**2) ** 1.5)
-    out = []
-    for tail in ((1 - confidence) / 2, (1 + confidence) / 2):
-        z = norm.ppf(tail)
-        q = norm.cdf(z0 + (z0 + z) / (1 - a * (z0 + z)))
-        out.append(float(np.quantile(boot, q)))
-    return out[0], out[1]
-
-
-def test_bootstrap_interval_matches_a_direct_bca_computation() -> None:
-    x = np.random.default_rng(7).gamma(2.0, 0.2, size=40)  # skewed, as log-loss is
-    low, high = bootstrap_ci(x, n_resamples=20_000, seed=1)
-    d_low, d_high = _direct_bca(x, 40_000, seed=2)
-    width = d_high - d_low
-    assert abs(low - d_low) < 0.03 * width
-    assert abs(high - d_high) < 0.03 * width
-    assert low < float(np.mean(x)) < high
-    # Seeded: the same seed gives the same interval.
-    assert bootstrap_ci(x, n_resamples=2000, seed=3) == bootstrap_ci(x, n_resamples=2000, seed=3)
-    assert bootstrap_ci([2.0, 2.0, 2.0]) == (2.0, 2.0)
-    assert bootstrap_ci([4.0]) == (4.0, 4.0)
-
-
-def test_every_table1_interval_contains_its_mean() -> None:
-    rng = np.random.default_rng(0)
-    scores = [
-        TrialScore(
-            s,
-            t,
-            m,
-            10,
-            float(rng.uniform(40, 90)),
-            float(rng.gamma(2, 0.2)),
-            float(rng.uniform(0, 1)),
-            int(rng.integers(0, 4)),
-        )
-        for s in ("1", "2")
-        for t in range(1, 13)
-        for m in ("BOIR", "ECF")
-    ]
-    rows = describe(scores, ci_resamples=2000)
-    for r in rows:
-        for metric in ("accuracy", "logloss", "earliness"):
-            low = getattr(r, f"{metric}_ci_low")
-            high = getattr(r, f"{metric}_ci_high")
-            assert low <= getattr(r, f"{metric}_mean") <= high
-        assert r.switches_mean is not None
-
-
-# ---- Table II: better, effect, family ---------------------------------------------------------
-
-
-def test_table2_says_who_won_with_an_effect_size() -> None:
-    # Log-loss a - b = -0.1, -0.2, -0.3, -0.4, -0.5 plus noise: normal, so a t-test; d_z by hand.
-    diffs = np.array([-0.1, -0.25, -0.3, -0.42, -0.5])
-    scores = []
-    for t, d in enumerate(diffs, start=1):
-        scores.append(TrialScore("1", t, "BOIR", 9, 50.0 + t, 0.6 + 0.01 * t + d, 0.2, 1))
-        scores.append(TrialScore("1", t, "ECF", 9, 50.0, 0.6 + 0.01 * t, 0.2 + 0.1 * t, 2))
-    rows = {r.metric: r for r in paired_comparisons(scores, pairs=[("BOIR", "ECF")])}
-    ll = rows["logloss"]
-    assert ll.better == "BOIR"
-    assert ll.family_size == 1
-    if ll.test == "t":
-        assert ll.effect_kind == "cohen_dz"
-        assert ll.effect == pytest.approx(diffs.mean() / diffs.std(ddof=1))
-    acc = rows["accuracy"]  # a - b = 1..5 > 0: higher accuracy is better
-    assert acc.better == "BOIR"
-    early = rows["earliness"]  # BOIR 0.2 vs ECF 0.3 .. 0.7: lower is better
-    assert early.better == "BOIR"
-    if early.test == "wilcoxon":
-        assert early.effect_kind == "rank_biserial"
-        assert early.effect == -1.0  # every difference negative
-    assert ll.p_raw == ll.p_uncorrected
-
-
-# ---- the command line on simulated trials -----------------------------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -240,17 +90,8 @@ def test_compare_one_pair_has_a_family_of_one(simulated: Path, tmp_path: Path) -
     assert {r["family_size"] for r in rows} == {"2"}
 
 
-def _sharp_file(tmp_path: Path) -> Path:
-    path = tmp_path / "params.yaml"
-    variant = Variant(
-        "BOIR-sharp", "BOIR", {"switch_probability": 0.05}, {"3": {"weight_angle": 1.2}}
-    )
-    write_variants(path, [variant])
-    return path
-
-
 def test_a_variant_appears_in_every_output_under_its_name(simulated: Path, tmp_path: Path) -> None:
-    params = _sharp_file(tmp_path)
+    params = sharp_variant_file(tmp_path)
     out = tmp_path / "r"
     argv = ["evaluate", str(simulated), "--params", str(params), "--methods", "BOIR", "BOIR-sharp"]
     assert main([*argv, "--report", "--out", str(out), "--quiet"]) == 0
@@ -280,7 +121,7 @@ def test_a_variant_appears_in_every_output_under_its_name(simulated: Path, tmp_p
 
 
 def test_run_record_rebuilds_the_evaluation(simulated: Path, tmp_path: Path) -> None:
-    params = _sharp_file(tmp_path)
+    params = sharp_variant_file(tmp_path)
     out = tmp_path / "r"
     argv = ["evaluate", str(simulated), "--params", str(params), "--bootstrap-resamples", "500"]
     assert main([*argv, "--seed", "4", "--out", str(out), "--quiet"]) == 0
@@ -380,9 +221,6 @@ def test_trial_folders_together_and_a_clash(simulated: Path, tmp_path: Path) -> 
     assert main(["evaluate", str(simulated), str(simulated), "--out", str(tmp_path / "x")]) == 1
 
 
-# ---- figures ----------------------------------------------------------------------------------
-
-
 def _check_pdf(path: Path) -> int:
     """Parse a PDF's cross-reference table: every object where it says; returns the page count."""
     data = path.read_bytes()
@@ -418,102 +256,11 @@ def test_vector_figures_parse(simulated: Path, tmp_path: Path) -> None:
     assert main([*argv[:-1], "png,tiff", "--out", str(tmp_path / "bad"), "--quiet"]) == 1
 
 
-def test_log_loss_axis_palette_and_legend_placement(tmp_path: Path) -> None:
-    pytest.importorskip("matplotlib")
-    from boir.report.plots import GOAL_PALETTE, figure, log_loss_axis
-
-    fig = figure(6.4, 4.8, 100)
-    ax = fig.subplots()
-    ax.bar([0, 1], [0.05, 3.0])
-    log_loss_axis(ax)
-    fig.canvas.draw()
-    low, high = ax.get_ylim()
-    assert low <= 0.01
-    assert high >= 20.0
-    labels = [t.get_text() for t in ax.get_yticklabels() if low <= t.get_position()[1] <= high]
-    for text in ("0.01", "0.1", "0.2", "0.5", "1", "10", "20"):
-        assert text in labels
-    assert len(set(GOAL_PALETTE[:20])) == 20
-    assert len({colour for colour, _ in GOAL_PALETTE[:20]}) == 20
-
-
-def test_bar_chart_legend_is_outside_the_axes(tmp_path: Path) -> None:
-    pytest.importorskip("matplotlib")
-    import matplotlib.figure
-
-    from boir.report.plots import metric_charts
-
-    rows = describe(
-        [
-            TrialScore("1", t, m, 9, 50.0 + t, 0.1 * t, 0.1 * t, 1)
-            for t in range(1, 6)
-            for m in ("BOIR", "ECF", "RBII-1")
-        ],
-        ci_resamples=200,
-    )
-    seen = []
-    original = matplotlib.figure.Figure.savefig
-
-    def spy(self: matplotlib.figure.Figure, *args: Any, **kwargs: Any) -> None:
-        self.canvas.draw()
-        for ax in self.axes:
-            legend = ax.get_legend()
-            assert legend is not None
-            box = legend.get_window_extent()
-            seen.append(box.y1 <= ax.get_window_extent().y0 + 1e-6)
-        original(self, *args, **kwargs)
-
-    matplotlib.figure.Figure.savefig = spy  # type: ignore[method-assign]
-    try:
-        written = metric_charts(rows, tmp_path)
-    finally:
-        matplotlib.figure.Figure.savefig = original  # type: ignore[method-assign]
-    assert sorted(p.name for p in written) == ["accuracy.png", "earliness.png", "logloss.png"]
-    assert seen
-    assert all(seen)
-
-
-# ---- variants file ----------------------------------------------------------------------------
-
-
-def test_variants_file_round_trips_and_refuses_bad_entries(tmp_path: Path) -> None:
-    path = _sharp_file(tmp_path)
-    (variant,) = read_variants(path)
-    assert variant.name == "BOIR-sharp"
-    assert variant.base == "BOIR"
-    # Every parameter is written, so defaults changing later change nothing.
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    assert set(data["variants"][0]["params"]) == {s.name for s in BOIRParams.spec()}
-    assert read_variants(write_variants(tmp_path / "again.yaml", [variant])) == (variant,)
-    # The earlier form (built-ins only) still reads.
-    old = tmp_path / "old.yaml"
-    old.write_text("methods:\n  RBII-1: {rate_per_m: 2.0}\n", encoding="utf-8")
-    assert read_params_file(old).params_for("RBII-1").rate_per_m == 2.0  # type: ignore[attr-defined]
-    bad = [
-        ("variants: [{name: BOIR, method: BOIR}]", "registered method"),
-        ("variants: [{name: X, method: Kalman}]", "unknown method 'Kalman'"),
-        ("variants: [{name: X, method: BOIR, params: {speed: 1}}]", "unknown parameter 'speed'"),
-        ("variants: [{name: X, method: BOIR}, {name: X, method: ECF}]", "two variants"),
-        ("variants: [{method: BOIR}]", "missing key 'name'"),
-        ("variants: {X: 1}", "a list"),
-        (
-            "variants: [{name: X, method: RBII-1, scenarios: {'3': {rate_per_m: -1}}}]",
-            r"RBII-1\.rate_per_m",
-        ),
-    ]
-    for text, message in bad:
-        f = tmp_path / "bad.yaml"
-        f.write_text(text, encoding="utf-8")
-        with pytest.raises(ParameterError, match=message) as info:
-            read_params_file(f)
-        assert str(f) in str(info.value)
-
-
 def test_params_file_reaches_the_live_node_and_recognize(tmp_path: Path) -> None:
     from boir.cli.bags import make_bag_recognizer
     from boir.ros.config import NodeConfig
 
-    path = _sharp_file(tmp_path)
+    path = sharp_variant_file(tmp_path)
     goals = [{"name": "a", "x": 1.0, "y": 2.0}, {"name": "b", "x": 3.0, "y": 4.0}]
     node = NodeConfig.from_params(
         {"goals": goals, "method": "BOIR-sharp", "params_file": str(path)}
@@ -524,9 +271,6 @@ def test_params_file_reaches_the_live_node_and_recognize(tmp_path: Path) -> None
         NodeConfig.from_params({"goals": goals, "method": "BOIR-sharp"})
     rec = make_bag_recognizer("BOIR-sharp", config=read_params_file(path))
     assert rec.params.switch_probability == 0.05  # type: ignore[attr-defined]
-
-
-# ---- your own recordings ----------------------------------------------------------------------
 
 
 def test_replay_with_an_events_csv_and_boirs_steps_format(simulated: Path, tmp_path: Path) -> None:
@@ -567,46 +311,3 @@ def test_replay_with_an_events_csv_and_boirs_steps_format(simulated: Path, tmp_p
         mine = [s for s in segs if s["trial"] == str(number) and s["method"] == "BOIR"]
         assert [int(s["start_step"]) for s in mine] == [0, *trial.change_steps]
         assert [s["goal"] for s in mine] == [names[g] for g in trial.truth_sequence]
-
-
-def test_events_csv_errors_name_the_file_and_line(tmp_path: Path) -> None:
-    from boir.io.events import read_events_csv
-
-    path = tmp_path / "e.csv"
-    for text, message in [
-        ("trial,t,kind\n", "missing column 'goal'"),
-        ("trial,t,kind,goal\n1,0,jump,a\n", "line 2, column kind"),
-        ("trial,t,kind,goal\n1,x,change,a\n", "line 2, column t"),
-        ("trial,t,kind,goal\n1,0,change,\n", "needs the new goal"),
-        ("trial,t,kind,goal,x,y\n1,0,click,,1.0,\n", "goal name or the point"),
-    ]:
-        path.write_text(text, encoding="utf-8")
-        with pytest.raises(TrajectoryError, match=message) as info:
-            read_events_csv(path)
-        assert str(path) in str(info.value)
-
-
-# ---- the reference figures on the authors' recordings -----------------------------------------
-
-
-@pytest.mark.skipif(not AUTHORS.is_dir(), reason="../shared/erl is not here")
-def test_earliness_reference_figures_on_the_authors_trials() -> None:
-    from boir.io.erl import read_recordings
-
-    result = evaluate(read_recordings(AUTHORS), config=MethodConfig.paper(), ci_resamples=None)
-    mean = {(r.scenario, r.method): r.earliness_mean for r in result.table1}
-    expected = {
-        "BOIR": (0.149, 0.060, 0.376, 0.325),
-        "RBII-1": (0.356, 0.841, 0.377, 0.647),
-        "ECF": (0.111, 0.474, 0.594, 0.405),
-        "ECF-geometric": (0.111, 0.474, 0.347, 0.300),
-    }
-    for method, values in expected.items():
-        for scenario, value in zip("1234", values, strict=True):
-            assert mean[(scenario, method)] == pytest.approx(value, abs=0.01), (method, scenario)
-    assert mean[("3", "BOIR-AIRM")] == pytest.approx(0.229, abs=0.01)
-    assert mean[("4", "BOIR-AIRM")] == pytest.approx(0.031, abs=0.01)
-    flips = {r.scenario: r.switches_mean for r in result.table1 if r.method == "BOIR"}
-    for scenario, value in zip("1234", (1.0, 0.6, 3.8, 2.0), strict=True):
-        assert flips[scenario] == pytest.approx(value, abs=0.05)
-    assert all(math.isfinite(s.earliness or 0.0) for s in result.scores)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import math
 from pathlib import Path
@@ -20,17 +19,9 @@ from boir.io.mapfile import write_map
 from boir.io.trials import load_trials
 from boir.sim.arenas import builtin_arena
 from boir.trial import Goal
+from tests.builders import one_line_error
 
 CSV_FILES = ("per_trial.csv", "table1.csv", "table2.csv", "effect_sizes.csv")
-
-
-def _one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str], pattern: str) -> str:
-    assert main(argv) == 1
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1, err
-    assert pattern in err[0], err[0]
-    assert err[0].startswith(f"boir {argv[0]}: error: ")
-    return err[0]
 
 
 def _quietly(argv: list[str], out: Path) -> None:
@@ -121,9 +112,9 @@ def test_bad_input_gives_one_line_errors(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = str(tmp_path / "x")
-    _one_line_error(capsys, ["simulate", "--scenario", "9", "--out", out], "unknown scenario")
-    _one_line_error(capsys, ["simulate", "--trials", "0", "--out", out], "at least 1 trial")
-    _one_line_error(capsys, ["demo", "--trials", "0", "--out", out], "at least 1 trial")
+    one_line_error(capsys, ["simulate", "--scenario", "9", "--out", out], "unknown scenario")
+    one_line_error(capsys, ["simulate", "--trials", "0", "--out", out], "at least 1 trial")
+    one_line_error(capsys, ["demo", "--trials", "0", "--out", out], "at least 1 trial")
     map_path, goals = _user_map(tmp_path)
     ok_goals = write_goals(
         GoalSet((Goal("a", 0.5, 0.5), Goal("b", 3.5, 0.5))), tmp_path / "ok.yaml"
@@ -133,76 +124,10 @@ def test_bad_input_gives_one_line_errors(
         (ok_goals, "2.0,2.0,0", "lies in an obstacle"),
         (ok_goals, "two,2,0", "expected X,Y,YAW"),
     ):
-        _one_line_error(capsys, [*_on_a_map(map_path, goal_file, start), "--out", out], pattern)
-    _one_line_error(capsys, ["simulate", "--map", str(map_path), "--out", out], "go together")
-    _one_line_error(
-        capsys, ["evaluate", str(tmp_path / "none"), "--out", out], "not a trial folder"
-    )
+        one_line_error(capsys, [*_on_a_map(map_path, goal_file, start), "--out", out], pattern)
+    one_line_error(capsys, ["simulate", "--map", str(map_path), "--out", out], "go together")
+    one_line_error(capsys, ["evaluate", str(tmp_path / "none"), "--out", out], "not a trial folder")
     assert not Path(out).exists()
-
-
-def test_demo_refuses_a_non_empty_folder(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    (tmp_path / "keep.txt").write_text("mine")
-    _one_line_error(capsys, ["demo", "--out", str(tmp_path)], "--force")
-    assert [p.name for p in tmp_path.iterdir()] == ["keep.txt"]
-
-
-def test_demo_small(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--trials", "3"]) == 0
-    printed = capsys.readouterr().out
-    assert "Table I" in printed
-    assert "ECF-geometric" in printed
-    for name in (
-        *CSV_FILES,
-        "index.html",
-        "accuracy.png",
-        "logloss.png",
-        "map_4.png",
-        "belief_4.png",
-        "trials/manifest.json",
-    ):
-        assert (out / name).exists(), name
-    # The demo's trials evaluate again with boir evaluate.
-    assert main(["evaluate", str(out / "trials"), "--out", str(tmp_path / "re"), "--quiet"]) == 0
-    assert (tmp_path / "re" / "table1.csv").read_text() == (out / "table1.csv").read_text()
-    # --force writes into it again, keeping the user's other files.
-    (out / "notes.txt").write_text("mine")
-    assert main(["demo", "--out", str(out), "--trials", "3", "--force", "--quiet"]) == 0
-    assert (out / "notes.txt").read_text() == "mine"
-
-
-def test_demo_without_matplotlib_still_writes_tables(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
-) -> None:
-    import boir.cli.demo as demo
-    import boir.report.figures as figures
-    from boir.errors import MissingExtraError
-
-    def missing() -> None:
-        raise MissingExtraError("plots need matplotlib: pip install 'boir[plot]'")
-
-    monkeypatch.setattr(figures, "figure", lambda *a, **k: missing())
-    monkeypatch.setattr(figures, "bar_charts", lambda *a, **k: missing())
-    # Without matplotlib no helper process draws either (figure_pool gives None).
-    monkeypatch.setattr(demo, "figure_pool", lambda: contextlib.nullcontext(None))
-    out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out), "--trials", "2"]) == 0
-    assert "boir[plot]" in capsys.readouterr().out
-    assert (out / "table1.csv").exists()
-    assert not (out / "map_1.png").exists()
-    assert "boir[plot]" in (out / "index.html").read_text()
-
-
-@pytest.mark.slow
-def test_full_demo_writes_every_trial(tmp_path: Path) -> None:
-    # How fast it is, is measured in benchmarks/bench_demo.py, not asserted here.
-    assert main(["demo", "--out", str(tmp_path / "demo"), "--quiet"]) == 0
-    with (tmp_path / "demo" / "per_trial.csv").open() as handle:
-        rows = list(csv.DictReader(handle))
-    assert len({(r["scenario"], r["trial"]) for r in rows}) == 80
 
 
 @pytest.mark.parametrize("seed", ["-1", "-123456789"])
@@ -210,10 +135,10 @@ def test_negative_seed_is_a_one_line_error(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], seed: str
 ) -> None:
     out = str(tmp_path / "x")
-    _one_line_error(
+    one_line_error(
         capsys, ["simulate", "--seed", seed, "--trials", "1", "--out", out], f"seed {seed}"
     )
-    _one_line_error(capsys, ["demo", "--seed", seed, "--out", out], f"seed {seed}")
+    one_line_error(capsys, ["demo", "--seed", seed, "--out", out], f"seed {seed}")
     assert not Path(out).exists()
 
 
