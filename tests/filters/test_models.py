@@ -10,7 +10,6 @@ import pytest
 from boir.errors import ParameterError
 from boir.filters.models import (
     airm_action,
-    airm_log_action,
     airm_log_prior,
     boir_log_likelihood,
     distance_log_likelihood,
@@ -133,10 +132,7 @@ def test_airm_action_in_seconds_window() -> None:
     got = airm_action(2, 0, 2.5, window=10.0)
     assert got is not None
     assert got.tolist() == pytest.approx([0.8, 0.2])
-    log_got = airm_log_action(2, 0, 2.5, window=10.0)
-    assert log_got is not None
-    assert np.exp(log_got).tolist() == pytest.approx([0.8, 0.2])
-    assert airm_log_action(2, 0, 11.0, window=10.0) is None
+    assert airm_action(2, 0, 11.0, window=10.0) is None
 
 
 def test_airm_rejects_bad_parameters() -> None:

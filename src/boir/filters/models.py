@@ -36,7 +36,6 @@ from boir.trial import VECTOR_MIN_GOALS, FloatArray, Floats
 
 __all__ = [
     "airm_action",
-    "airm_log_action",
     "airm_log_prior",
     "boir_log_likelihood",
     "boir_log_likelihood_values",
@@ -368,27 +367,6 @@ def airm_action(
     out = np.full(n, (1.0 - a_y) / (n - 1), dtype=np.float64)
     out[y] = a_y
     return out
-
-
-def airm_log_action(
-    n_goals: int,
-    selected: int,
-    elapsed: float,
-    *,
-    window: float,
-    activated_belief: float = 0.95,
-    threshold_belief: float = 0.35,
-) -> FloatArray | None:
-    """Natural log of :func:`airm_action` (``None`` outside the window)."""
-    action = airm_action(
-        n_goals,
-        selected,
-        elapsed,
-        window=window,
-        activated_belief=activated_belief,
-        threshold_belief=threshold_belief,
-    )
-    return None if action is None else np.log(action)
 
 
 # ---- beyond the paper: progress along the cost-to-go, time-based transitions ---------------

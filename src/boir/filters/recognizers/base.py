@@ -19,7 +19,7 @@ from boir.filters.bayes import (
     sticky_filter_step,
 )
 from boir.filters.models import (
-    airm_log_action,
+    airm_action,
     airm_log_prior,
     check_probability,
     sticky_transition,
@@ -413,14 +413,7 @@ class _Recursive(_ListStepper):
         if elapsed >= airm.window:
             self._click_goal = None  # the window is over: no action term (Eq. 4)
             return None
-        log_action = airm_log_action(
-            self._n,
-            self._click_goal,
-            elapsed,
-            window=airm.window,
-            activated_belief=airm.activated_belief,
-            threshold_belief=airm.threshold_belief,
-        )
+        log_action = _airm_log_action(airm, self._n, self._click_goal, elapsed)
         self._click_steps += 1
         return None if log_action is None else log_action.tolist()
 
@@ -512,6 +505,22 @@ def _run_with_goal_events(recognizer: Recognizer, trial: Trial) -> Trace:
     return Trace(method=recognizer.name, log_belief=out)
 
 
+def _airm_log_action(
+    airm: AIRMParams, n_goals: int, goal: int, elapsed: float
+) -> FloatArray | None:
+    """AIRM's action term (Eq. 4 and 5) ``elapsed`` after a click on ``goal``, as a natural
+    log; None outside the window (``elapsed`` in the window's unit)."""
+    action = airm_action(
+        n_goals,
+        goal,
+        elapsed,
+        window=airm.window,
+        activated_belief=airm.activated_belief,
+        threshold_belief=airm.threshold_belief,
+    )
+    return None if action is None else np.log(action)
+
+
 def airm_schedule(
     click_goal_per_step: Sequence[int | None],
     n_goals: int,
@@ -538,14 +547,7 @@ def airm_schedule(
             resets[t] = airm_log_prior(n_goals, click, activated_belief=airm.activated_belief)
             goal, start = click, now
         if goal is not None:
-            actions[t] = airm_log_action(
-                n_goals,
-                goal,
-                now - start,
-                window=airm.window,
-                activated_belief=airm.activated_belief,
-                threshold_belief=airm.threshold_belief,
-            )
+            actions[t] = _airm_log_action(airm, n_goals, goal, now - start)
     return resets, actions
 
 
