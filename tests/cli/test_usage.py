@@ -36,6 +36,8 @@ def _usage_error(argv: list[str], capsys: pytest.CaptureFixture[str]) -> str:
             "did you mean 'ros'?",
         ),
         (["fit", "d", "--out", "o", "--metods", "BOIR"], "did you mean '--methods'?"),
+        # A misspelt option can be why a required one looks missing: both are said.
+        (["fit", "d", "--oot", "o"], "required: --out; unrecognized --oot; did you mean '--out'?"),
     ],
 )
 def test_near_misses_name_the_closest_word(

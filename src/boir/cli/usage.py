@@ -86,8 +86,28 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("allow_abbrev", False)
         super().__init__(*args, **kwargs)
 
+    def parse_known_args(  # type: ignore[override]
+        self, args: list[str] | None = None, namespace: argparse.Namespace | None = None
+    ) -> tuple[argparse.Namespace, list[str]]:
+        # Kept for error(): argparse reports a missing required argument before the words it
+        # did not recognise, and a misspelt option is often why the argument looks missing.
+        self._words = list(args) if args is not None else []
+        return super().parse_known_args(args, namespace)
+
     def error(self, message: str) -> NoReturn:
         """Print ``message`` as one line with where to look for help, and exit 2."""
+        if message.startswith("the following arguments are required"):
+            known = option_strings(self)
+            unknown = [
+                w.partition("=")[0]
+                for w in getattr(self, "_words", [])
+                if w.startswith("-") and w.partition("=")[0] not in known
+            ]
+            for word in unknown:
+                hint = did_you_mean(word, known)
+                if hint:
+                    message += f"; unrecognized {word}{hint}"
+                    break
         self.exit(USAGE_EXIT_CODE, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
     def _check_value(self, action: argparse.Action, value: Any) -> None:
