@@ -65,6 +65,7 @@ from typing import Any
 import numpy as np
 
 from boir.errors import BoirError, MapError
+from boir.filters.recognizers import min_goals_of
 from boir.geometry.grid import OccupancyGrid
 from boir.helper import HelperGoneError, HelperProcess
 from boir.ros.config import NodeConfig
@@ -567,7 +568,7 @@ class NodeCore:
             # As the trial replay (recognizers.run) and boir recognize do it: removals first, so
             # that a new goal enters at 1/N of the new set; additions first only where the
             # removals would leave fewer goals than the recogniser needs.
-            needs = int(getattr(self.stream.recognizer, "min_goals", 2))
+            needs = min_goals_of(self.stream.recognizer)
             removals_first = len(old) - len(removed) >= needs
             try:
                 if removals_first:
